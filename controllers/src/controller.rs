@@ -1,0 +1,197 @@
+//! The control tick (sample, estimate, compute, hold) and the sensorless force estimate.
+//!
+//! At each tick t_k the controller reads the encoder registers, updates its state estimates
+//! ([`crate::estimator`]), evaluates the impedance law ([`crate::impedance`]) on them, clamps
+//! each motor torque to its model's limit, and returns the torque to hold until t_{k+1}.
+//!
+//! **Sensorless external force** — the residual of the model (1) on the estimated states:
+//!
+//!   Jᵀ F̂e = I(θ̂) θ̂̈ + Dv θ̂̇ + C(θ̂, θ̂̇) − Q_held,
+//!
+//! where Q_held is the generalized force of the torque held over the period that just ended.
+//! F̂e = J⁻ᵀ(…) for the 2-DOF arm; for link 2 alone, the force at link 2's end normal to it.
+//! Filtering: θ̂̈ is already low-passed by the acceleration filter; the residual force is passed
+//! through one more first-order low-pass at `force_cutoff_hz` (0 = none).
+
+use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::impedance::{cartesian_law, joint_law, CartesianTarget, JointTarget, Path, Reference};
+use crate::model::ArmModel;
+use crate::sensor::{EncoderSample, EncoderSpec};
+use crate::ControllerError;
+use nalgebra::Vector2;
+
+/// Which law runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Law {
+    /// No torque at all (free swing).
+    None,
+    /// (28) on link 2 alone; the path's first component is θ0.
+    Joint(JointTarget),
+    /// (12)/(A17); the path is X0.
+    Cartesian(CartesianTarget),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig {
+    pub model: ArmModel,
+    pub law: Law,
+    /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
+    pub acceleration_term: bool,
+    pub encoder: EncoderSpec,
+    pub estimator: EstimatorConfig,
+    pub period_s: f64,
+    pub force_cutoff_hz: f64,
+    pub path: Path,
+}
+
+/// What the controller is fed at a tick.
+#[derive(Clone, Copy, Debug)]
+pub enum Sensing<'a> {
+    /// Encoder registers, one per joint (joint 3's reads θ3 − θ2).
+    Encoders(&'a [EncoderSample]),
+    /// A labelled reference for checking the law: absolute angles, velocities and
+    /// accelerations supplied from outside (in the testbed, the plant's true state).
+    Reference(&'a [JointEstimate]),
+}
+
+/// Everything the tick computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TickOutput {
+    /// Motor torques to hold until the next tick (τa2, τa3), after the controller's clamp.
+    pub tau_cmd_nm: [f64; 2],
+    /// Absolute-angle estimates (θ2, θ3), their rates and accelerations.
+    pub estimate: [JointEstimate; 2],
+    /// Sensorless external force on the arm at the tip, (Fy, Fz).
+    pub force_est_n: [f64; 2],
+    /// The reference at this tick.
+    pub reference: Reference,
+}
+
+pub struct Controller {
+    cfg: ControllerConfig,
+    estimators: Vec<JointEstimator>,
+    held_tau: [f64; 2],
+    force_lp: [LowPass; 2],
+    last_force: [f64; 2],
+}
+
+impl Controller {
+    pub fn new(cfg: ControllerConfig) -> Result<Self, ControllerError> {
+        let n = if cfg.model.link3.is_some() { 2 } else { 1 };
+        if matches!(cfg.law, Law::Cartesian(_)) && n == 1 {
+            return Err(ControllerError::Invalid {
+                field: "controller.law",
+                requirement: "`joint` or `none` for link 2 alone (the Cartesian law needs link 3)",
+                value: 1.0,
+            });
+        }
+        if !(cfg.force_cutoff_hz.is_finite() && cfg.force_cutoff_hz >= 0.0) {
+            return Err(ControllerError::Invalid {
+                field: "force_cutoff_hz",
+                requirement: "a finite number ≥ 0",
+                value: cfg.force_cutoff_hz,
+            });
+        }
+        let estimators = (0..n)
+            .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
+            .collect::<Result<Vec<_>, _>>()?;
+        let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
+        Ok(Self {
+            cfg,
+            estimators,
+            held_tau: [0.0; 2],
+            force_lp: [lp, lp],
+            last_force: [0.0; 2],
+        })
+    }
+
+    pub fn config(&self) -> &ControllerConfig {
+        &self.cfg
+    }
+
+    /// Number of joints this controller drives.
+    pub fn joints(&self) -> usize {
+        self.estimators.len()
+    }
+
+    /// One control tick at counter-clock value `now_tick`.
+    pub fn tick(&mut self, now_tick: u64, sensing: Sensing<'_>) -> TickOutput {
+        let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
+        let n = self.joints();
+        let mut est = [JointEstimate::default(); 2];
+        match sensing {
+            Sensing::Encoders(samples) => {
+                for (i, e) in self.estimators.iter_mut().enumerate() {
+                    est[i] = e.update(now_tick, &samples[i]);
+                }
+                if n == 2 {
+                    // Joint 3's encoder reads θ3 − θ2.
+                    est[1].q_rad += est[0].q_rad;
+                    est[1].qd_rad_s += est[0].qd_rad_s;
+                    est[1].qdd_rad_s2 += est[0].qdd_rad_s2;
+                }
+            }
+            Sensing::Reference(states) => est[..n].copy_from_slice(&states[..n]),
+        }
+        let model = &self.cfg.model;
+        let reference = self.cfg.path.at(t_s);
+        let (tau, residual_force) = if n == 2 {
+            let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+            let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+            let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
+            let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
+            let residual = model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - held_q;
+            let force = model.jacobian(q).transpose().lu().solve(&residual);
+            let q_gen = match self.cfg.law {
+                Law::Cartesian(t) => {
+                    cartesian_law(model, &t, self.cfg.acceleration_term, q, qd, qdd, &reference)
+                }
+                Law::Joint(_) | Law::None => Vector2::zeros(),
+            };
+            let tau = ArmModel::motor_torques(q_gen);
+            (
+                [tau[0], tau[1]],
+                force.map(|f| [f[0], f[1]]),
+            )
+        } else {
+            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
+            let a = model.link2;
+            let residual = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
+                - self.held_tau[0];
+            let f = residual / a.length_m;
+            let tau = match self.cfg.law {
+                Law::Joint(t) => joint_law(
+                    model,
+                    &t,
+                    self.cfg.acceleration_term,
+                    q,
+                    qd,
+                    qdd,
+                    reference.x0[0],
+                    reference.xd0[0],
+                    reference.xdd0[0],
+                ),
+                Law::Cartesian(_) | Law::None => 0.0,
+            };
+            ([tau, 0.0], Some([f * q.cos(), f * q.sin()]))
+        };
+        if let Some(f) = residual_force.filter(|f| f.iter().all(|v| v.is_finite())) {
+            self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
+        }
+        let limits = [
+            model.link2.torque_limit_nm,
+            model.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ];
+        let mut tau_cmd = [0.0; 2];
+        for i in 0..n {
+            tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
+        }
+        self.held_tau = tau_cmd;
+        TickOutput {
+            tau_cmd_nm: tau_cmd,
+            estimate: est,
+            force_est_n: self.last_force,
+            reference,
+        }
+    }
+}

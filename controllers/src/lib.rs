@@ -1,0 +1,49 @@
+//! What would run on the arm's own computer: the computer model of the arm, the state
+//! estimators fed by encoder counts and pulse times, and the impedance laws of
+//! Tachi et al., "Impedance control of a direct-drive manipulator without using force sensors".
+//!
+//! This crate knows nothing of the simulator (no rapier, parry, bevy or rerun). Its inputs are
+//! what a real controller sees: [`sensor::EncoderSample`]s latched on a counter clock, and its
+//! output is a torque command per motor. Angles are radians, SI units throughout.
+//!
+//! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — NOTES §2, eqs. (1), (A5)–(A7).
+//! - [`sensor`]: the encoder interface (what the hardware latches).
+//! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
+//!   first-order low-pass, and the sensorless external-force estimate from the model residual.
+//! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
+//! - [`controller`]: the tick — sample, estimate, compute, hold.
+
+pub mod controller;
+pub mod estimator;
+pub mod impedance;
+pub mod model;
+pub mod sensor;
+
+pub use controller::{Controller, ControllerConfig, Law, TickOutput};
+pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};
+pub use impedance::{CartesianTarget, JointTarget, Reference};
+pub use model::{ArmModel, LinkParams};
+pub use sensor::{EncoderSample, EncoderSpec};
+
+/// Errors from building a controller with impossible parameters.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ControllerError {
+    #[error("`{field}` must be {requirement} (got {value})")]
+    Invalid {
+        field: &'static str,
+        requirement: &'static str,
+        value: f64,
+    },
+}
+
+pub(crate) fn require_positive(field: &'static str, value: f64) -> Result<f64, ControllerError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ControllerError::Invalid {
+            field,
+            requirement: "a finite number > 0",
+            value,
+        })
+    }
+}
