@@ -1,1 +1,16 @@
+//! Simulation testbed for impedance control without force sensors (Tachi et al.).
+//!
+//! The plant side — Rapier multibody ([`plant`]), encoder emulation ([`encoder`]) — and the
+//! controller side (the `controllers` crate) meet only at encoder registers and torque commands.
+//! [`sim`] schedules them with bevy_ecs; [`record`] writes the rerun recording and CSV;
+//! [`world`] and [`config`] read and check world files; [`analysis`] fits what came out.
 
+pub mod analysis;
+pub mod config;
+pub mod encoder;
+pub mod plant;
+pub mod record;
+pub mod run;
+pub mod sim;
+pub mod trace;
+pub mod world;

@@ -1,1 +1,176 @@
-fn main() {}
+//! `ddarm`: run a world headless, write its recording, print a summary.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use ddarm::config::{Knobs, RunConfig};
+use ddarm::world::{list_worlds, Sensing, World};
+use ddarm::{record, run};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SensingArg {
+    Paper,
+    Reference,
+}
+
+#[derive(Parser, Debug)]
+#[command(name = "ddarm", about = "Sensorless impedance control of a direct-drive arm, simulated (Tachi et al.)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    /// World name from worlds/ or a path to a world file.
+    #[arg(long)]
+    world: Option<String>,
+    /// List the worlds with their one-line descriptions.
+    #[arg(long)]
+    list: bool,
+    /// Recording path (default recordings/<world>.rrd).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write the scalar channels as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Simulated duration, overriding the world's.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// paper: encoder-derived estimates only; reference: the plant's true state (a labelled check).
+    #[arg(long, value_enum)]
+    sensing: Option<SensingArg>,
+    /// Control period in seconds.
+    #[arg(long)]
+    control_period: Option<f64>,
+    /// Coulomb friction off in plant and model.
+    #[arg(long)]
+    no_coulomb: bool,
+    /// Override any world key, e.g. --set rates.substeps=4 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Real-time factor of every world (or the named ones): full pipeline with recording.
+    Bench {
+        /// Worlds to measure (default: all).
+        worlds: Vec<String>,
+        /// Simulated seconds per world (default: each world's duration).
+        #[arg(long)]
+        duration: Option<f64>,
+    },
+}
+
+fn knobs(cli: &Cli) -> Knobs {
+    Knobs {
+        duration_s: cli.duration,
+        sensing: cli.sensing.map(|s| match s {
+            SensingArg::Paper => Sensing::Paper,
+            SensingArg::Reference => Sensing::Reference,
+        }),
+        control_period_s: cli.control_period,
+        no_coulomb: cli.no_coulomb,
+    }
+}
+
+fn run_one(cli: &Cli, name: &str) -> Result<()> {
+    let path = World::resolve(name)?;
+    let world = World::load(&path, &cli.set)?;
+    let cfg = RunConfig::from_world(&world, &knobs(cli))?;
+    let out_path = cli.out.clone().unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", cfg.name)));
+    record::check_writable(&out_path)?;
+    if let Some(csv) = &cli.csv {
+        record::check_writable(csv)?;
+    }
+    let bar = if cli.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(cfg.duration_ns);
+        b.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% sim time, {elapsed} wall")
+                .context("progress template")?
+                .progress_chars("=> "),
+        );
+        b.set_message(cfg.name.clone());
+        b
+    };
+    let out = run::simulate(&cfg, |t| bar.set_position(t))?;
+    bar.finish_and_clear();
+    let t0 = Instant::now();
+    record::write_rrd(&out_path, &cfg.name, &cfg.description, &out.trace, &out.scene)?;
+    if let Some(csv) = &cli.csv {
+        record::write_csv(csv, &out.trace)?;
+    }
+    print!("{}", run::summary(&cfg, &out));
+    println!("recording  {} (written in {:.2} s); view with: rerun {}", out_path.display(), t0.elapsed().as_secs_f64(), out_path.display());
+    if let Some(csv) = &cli.csv {
+        println!("csv        {}", csv.display());
+    }
+    Ok(())
+}
+
+fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
+    let names: Vec<String> = if worlds.is_empty() { list_worlds().into_iter().map(|(n, _)| n).collect() } else { worlds.to_vec() };
+    let dir = std::env::temp_dir().join(format!("ddarm-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    println!("{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9}", "world", "sim s", "wall s", "RTF", "physics", "sensors", "control", "record");
+    for name in &names {
+        let world = World::load(&World::resolve(name)?, &cli.set)?;
+        let mut k = knobs(cli);
+        k.duration_s = duration.or(k.duration_s);
+        let cfg = RunConfig::from_world(&world, &k)?;
+        let t0 = Instant::now();
+        let out = run::simulate(&cfg, |_| {})?;
+        let rrd = dir.join(format!("{name}.rrd"));
+        let tw = Instant::now();
+        record::write_rrd(&rrd, name, &cfg.description, &out.trace, &out.scene)?;
+        let write_s = tw.elapsed().as_secs_f64();
+        let wall = t0.elapsed().as_secs_f64();
+        let sim_s = cfg.duration_ns as f64 * 1e-9;
+        let t = out.timing;
+        println!(
+            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}%",
+            name,
+            sim_s,
+            wall,
+            sim_s / wall,
+            100.0 * t.physics.as_secs_f64() / wall,
+            100.0 * t.sensors.as_secs_f64() / wall,
+            100.0 * t.control.as_secs_f64() / wall,
+            100.0 * (t.recording.as_secs_f64() + write_s) / wall,
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+fn main() -> std::process::ExitCode {
+    match real_main() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn real_main() -> Result<()> {
+    let cli = Cli::parse();
+    if cli.list {
+        for (name, desc) in list_worlds() {
+            println!("{name:<24} {desc}");
+        }
+        return Ok(());
+    }
+    if let Some(Command::Bench { worlds, duration }) = &cli.command {
+        return bench(&cli, worlds, *duration);
+    }
+    let Some(name) = cli.world.clone() else {
+        let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();
+        bail!("no world given: use --world NAME (one of: {}) or --list", names.join(", "));
+    };
+    run_one(&cli, &name)
+}

@@ -1,0 +1,444 @@
+//! From a [`World`] plus command-line knobs to a checked [`RunConfig`]: every time converted to
+//! integer nanoseconds (1 µs, 0.25 ms and 2 ms stay exact), every number range-checked, the
+//! controller's model set apart from the plant.
+
+use crate::world::{Elbow, LawKind, Sensing, TargetMode, World, WorldError};
+use controllers::impedance::Path;
+use controllers::{
+    ArmModel, CartesianTarget, ControllerConfig, EncoderSpec, EstimatorConfig, JointTarget, Law,
+    LinkParams,
+};
+use nalgebra::Vector2;
+
+/// Knobs the command line may turn, validated like the file.
+#[derive(Clone, Debug, Default)]
+pub struct Knobs {
+    pub duration_s: Option<f64>,
+    pub sensing: Option<Sensing>,
+    pub control_period_s: Option<f64>,
+    pub no_coulomb: bool,
+}
+
+/// The true plant, as Rapier will build it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParams {
+    pub link2: LinkParams,
+    pub link3: Option<LinkParams>,
+    pub gravity_m_s2: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Body {
+    Link2,
+    Link3,
+}
+
+/// A known external force (the world's, not a contact).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExternalForce {
+    pub body: Body,
+    /// Distance along the link's axis from its joint.
+    pub at_m: f64,
+    pub start_s: f64,
+    pub ramp_s: f64,
+    pub hold_s: f64,
+    pub force_n: [f64; 2],
+}
+
+impl ExternalForce {
+    /// Force at time t: linear ramp, hold, released at once.
+    pub fn at(&self, t_s: f64) -> [f64; 2] {
+        let s = if t_s < self.start_s || t_s >= self.start_s + self.ramp_s + self.hold_s {
+            0.0
+        } else if self.ramp_s > 0.0 && t_s < self.start_s + self.ramp_s {
+            (t_s - self.start_s) / self.ramp_s
+        } else {
+            1.0
+        };
+        [self.force_n[0] * s, self.force_n[1] * s]
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub name: String,
+    pub description: String,
+    pub plant: PlantParams,
+    pub controller: ControllerConfig,
+    pub sensing: Sensing,
+    pub encoder: EncoderSpec,
+    pub control_ns: u64,
+    pub substep_ns: u64,
+    pub record_ns: u64,
+    pub scene_ns: u64,
+    pub duration_ns: u64,
+    pub solver_iterations: usize,
+    /// Initial absolute angles (θ2, θ3), at rest.
+    pub q0_rad: [f64; 2],
+    pub external: Vec<ExternalForce>,
+}
+
+fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
+    if !(s.is_finite() && s > 0.0) {
+        return Err(world.invalid(key, format!("must be a finite time > 0 s (got {s})")));
+    }
+    let ns = (s * 1e9).round();
+    if ns < 1.0 || ((ns - s * 1e9).abs() > 1e-6 * ns) || ns > 1e15 {
+        return Err(world.invalid(key, format!("{s} s is not a whole number of nanoseconds in range")));
+    }
+    Ok(ns as u64)
+}
+
+fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldError> {
+    let checks: [(&str, f64, bool); 7] = [
+        ("mass_kg", l.mass_kg, l.mass_kg > 0.0),
+        ("length_m", l.length_m, l.length_m > 0.0),
+        ("com_m", l.com_m, l.com_m >= 0.0 && l.com_m <= l.length_m),
+        ("inertia_kgm2", l.inertia_kgm2, l.inertia_kgm2 > 0.0),
+        ("viscous_nms_rad", l.viscous_nms_rad, l.viscous_nms_rad >= 0.0),
+        ("coulomb_nm", l.coulomb_nm, l.coulomb_nm >= 0.0),
+        ("torque_limit_nm", l.torque_limit_nm, l.torque_limit_nm > 0.0),
+    ];
+    for (k, v, ok) in checks {
+        if !v.is_finite() || !ok {
+            let need = match k {
+                "com_m" => "between 0 and length_m",
+                "viscous_nms_rad" | "coulomb_nm" => "finite and ≥ 0",
+                _ => "finite and > 0",
+            };
+            return Err(world.invalid(&format!("{key}.{k}"), format!("must be {need} (got {v})")));
+        }
+    }
+    // The inertia about the joint must hold the mass at its centre: J0 ≥ M l².
+    if l.inertia_kgm2 < l.mass_kg * l.com_m * l.com_m {
+        return Err(world.invalid(
+            &format!("{key}.inertia_kgm2"),
+            format!(
+                "{} kg·m² is below M·l² = {:.6} kg·m² (a body's inertia about its joint cannot be less)",
+                l.inertia_kgm2,
+                l.mass_kg * l.com_m * l.com_m
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
+    LinkParams {
+        inertia_kgm2: l.inertia_kgm2 * inertia,
+        viscous_nms_rad: l.viscous_nms_rad * friction,
+        coulomb_nm: l.coulomb_nm * friction,
+        ..l
+    }
+}
+
+fn finite_vec(world: &World, key: &str, v: &[f64], n: usize, positive: bool) -> Result<Vec<f64>, WorldError> {
+    if v.len() != n {
+        return Err(world.invalid(key, format!("needs {n} value(s) (got {})", v.len())));
+    }
+    for x in v {
+        if !x.is_finite() || (positive && *x <= 0.0) || *x < 0.0 {
+            let need = if positive { "> 0" } else { "≥ 0" };
+            return Err(world.invalid(key, format!("every value must be finite and {need} (got {x})")));
+        }
+    }
+    Ok(v.to_vec())
+}
+
+impl RunConfig {
+    pub fn from_world(world: &World, knobs: &Knobs) -> Result<RunConfig, WorldError> {
+        let s = &world.spec;
+        let g = s.plant.gravity_m_s2;
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(world.invalid("plant.gravity_m_s2", format!("must be finite and ≥ 0 (got {g})")));
+        }
+        let mut link2 = s.plant.link2.over(&LinkParams::paper_link2());
+        let mut link3 = s.plant.with_link3.then(|| s.plant.link3.over(&LinkParams::paper_link3()));
+        if !s.plant.with_link3 && !s.plant.link3.is_empty() {
+            return Err(world.invalid("plant.link3", "given, but plant.with_link3 = false"));
+        }
+        if knobs.no_coulomb {
+            link2.coulomb_nm = 0.0;
+            if let Some(l) = link3.as_mut() {
+                l.coulomb_nm = 0.0;
+            }
+        }
+        check_link(world, "plant.link2", &link2)?;
+        if let Some(l) = &link3 {
+            check_link(world, "plant.link3", l)?;
+        }
+        let plant = PlantParams { link2, link3, gravity_m_s2: g };
+
+        // The controller's model.
+        let (m2, m3) = match &s.model {
+            None => (link2, link3),
+            Some(m) => {
+                for (k, v) in [("model.inertia_scale", m.inertia_scale), ("model.friction_scale", m.friction_scale)] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(world.invalid(k, format!("must be finite and > 0 (got {v})")));
+                    }
+                }
+                let a = scale_model(m.link2.over(&link2), m.inertia_scale, m.friction_scale);
+                let b = link3.map(|l| scale_model(m.link3.over(&l), m.inertia_scale, m.friction_scale));
+                (a, b)
+            }
+        };
+        let (mut m2, mut m3) = (m2, m3);
+        if knobs.no_coulomb {
+            m2.coulomb_nm = 0.0;
+            if let Some(l) = m3.as_mut() {
+                l.coulomb_nm = 0.0;
+            }
+        }
+        check_link(world, "model.link2", &m2)?;
+        if let Some(l) = &m3 {
+            check_link(world, "model.link3", l)?;
+        }
+        let band = s.estimator.coulomb_band_rad_s;
+        if !(band.is_finite() && band >= 0.0) {
+            return Err(world.invalid("estimator.coulomb_band_rad_s", format!("must be finite and ≥ 0 (got {band})")));
+        }
+        let model = ArmModel { link2: m2, link3: m3, gravity_m_s2: g, coulomb_band_rad_s: band };
+
+        // Sensors and rates.
+        if s.sensors.pulses_per_rev == 0 {
+            return Err(world.invalid("sensors.pulses_per_rev", "must be ≥ 1 (the paper's encoder: 8000)"));
+        }
+        if s.sensors.clock_hz == 0 || s.sensors.clock_hz > 1_000_000_000 {
+            return Err(world.invalid("sensors.clock_hz", "must be between 1 Hz and 1 GHz (the paper's: 1000000)"));
+        }
+        let encoder = EncoderSpec { pulses_per_rev: s.sensors.pulses_per_rev, clock_hz: s.sensors.clock_hz };
+        let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
+        let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
+        if (control_ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 != 0 {
+            return Err(world.invalid(
+                "rates.control_period_s",
+                format!("{period_s} s is not a whole number of counter ticks at {} Hz", encoder.clock_hz),
+            ));
+        }
+        if s.rates.substeps == 0 || control_ns % u64::from(s.rates.substeps) != 0 {
+            return Err(world.invalid(
+                "rates.substeps",
+                format!("{} does not divide the control period ({control_ns} ns) into whole nanoseconds", s.rates.substeps),
+            ));
+        }
+        let substep_ns = control_ns / u64::from(s.rates.substeps);
+        if s.rates.solver_iterations == 0 || s.rates.solver_iterations > 64 {
+            return Err(world.invalid("rates.solver_iterations", "must be between 1 and 64"));
+        }
+        let record_ns = ns_of(world, "rates.record_period_s", s.rates.record_period_s)?;
+        let scene_ns = ns_of(world, "rates.scene_period_s", s.rates.scene_period_s)?;
+        for (k, v) in [("rates.record_period_s", record_ns), ("rates.scene_period_s", scene_ns)] {
+            if v % substep_ns != 0 {
+                return Err(world.invalid(k, format!("must be a whole number of physics steps ({substep_ns} ns)")));
+            }
+        }
+        let duration_s = knobs.duration_s.unwrap_or(s.duration_s);
+        let duration_ns = ns_of(world, "duration_s", duration_s)?;
+
+        // Estimator.
+        let est = &s.estimator;
+        for (k, v) in [
+            ("estimator.velocity_timeout_s", est.velocity_timeout_s),
+            ("estimator.accel_cutoff_hz", est.accel_cutoff_hz + 1.0),
+            ("estimator.force_cutoff_hz", est.force_cutoff_hz + 1.0),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(world.invalid(k, "must be finite (and ≥ 0; the timeout > 0)"));
+            }
+        }
+        let estimator = EstimatorConfig {
+            velocity: est.velocity,
+            velocity_timeout_s: est.velocity_timeout_s,
+            accel_stencil: est.accel_stencil,
+            accel_cutoff_hz: est.accel_cutoff_hz,
+        };
+
+        // Law and target.
+        let c = &s.controller;
+        let t = &c.target;
+        let law = match c.law {
+            LawKind::None => Law::None,
+            LawKind::Joint => {
+                if link3.is_some() {
+                    return Err(world.invalid("controller.law", "`joint` is the 1-DOF law (28): set plant.with_link3 = false, or use `cartesian`"));
+                }
+                let (m, b, k) = match t.mode {
+                    TargetMode::Ratio => {
+                        let r = t.reference_mass_kg.unwrap_or(model.link2.inertia_kgm2);
+                        let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, 1, true)?;
+                        let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, 1, true)?;
+                        let z = finite_vec(world, "controller.target.zeta", &t.zeta, 1, false)?;
+                        controllers::impedance::assign(r, xi[0], f[0], z[0])
+                    }
+                    TargetMode::Direct => {
+                        let m = finite_vec(world, "controller.target.mass", &t.mass, 1, true)?;
+                        let b = finite_vec(world, "controller.target.damping", &t.damping, 1, false)?;
+                        let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, 1, false)?;
+                        (m[0], b[0], k[0])
+                    }
+                };
+                Law::Joint(JointTarget { inertia_kgm2: m, damping_nms_rad: b, stiffness_nm_rad: k })
+            }
+            LawKind::Cartesian => {
+                if link3.is_none() {
+                    return Err(world.invalid("controller.law", "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`"));
+                }
+                let target = match t.mode {
+                    TargetMode::Ratio => {
+                        let r = t.reference_mass_kg.unwrap_or(4.727);
+                        if !(r.is_finite() && r > 0.0) {
+                            return Err(world.invalid("controller.target.reference_mass_kg", "must be finite and > 0"));
+                        }
+                        let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, 2, true)?;
+                        let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, 2, true)?;
+                        let z = finite_vec(world, "controller.target.zeta", &t.zeta, 2, false)?;
+                        CartesianTarget::from_ratios(r, [xi[0], xi[1]], [f[0], f[1]], [z[0], z[1]])
+                    }
+                    TargetMode::Direct => {
+                        let m = finite_vec(world, "controller.target.mass", &t.mass, 2, true)?;
+                        let b = finite_vec(world, "controller.target.damping", &t.damping, 2, false)?;
+                        let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, 2, false)?;
+                        CartesianTarget {
+                            mass_kg: Vector2::new(m[0], m[1]),
+                            damping_n_s_m: Vector2::new(b[0], b[1]),
+                            stiffness_n_m: Vector2::new(k[0], k[1]),
+                        }
+                    }
+                };
+                Law::Cartesian(target)
+            }
+        };
+
+        // Planned reference.
+        let p = &s.x0;
+        for (k, v) in [
+            ("x0.start", p.start[0]), ("x0.start", p.start[1]), ("x0.step", p.step[0]), ("x0.step", p.step[1]),
+            ("x0.velocity", p.velocity[0]), ("x0.velocity", p.velocity[1]), ("x0.step_at_s", p.step_at_s),
+            ("x0.move_start_s", p.move_start_s), ("x0.move_duration_s", p.move_duration_s),
+        ] {
+            if !v.is_finite() {
+                return Err(world.invalid(k, format!("must be finite (got {v})")));
+            }
+        }
+        if p.move_duration_s < 0.0 {
+            return Err(world.invalid("x0.move_duration_s", "must be ≥ 0"));
+        }
+        let path = Path {
+            start: Vector2::from(p.start),
+            step: Vector2::from(p.step),
+            step_at_s: p.step_at_s,
+            velocity: Vector2::from(p.velocity),
+            move_start_s: p.move_start_s,
+            move_duration_s: p.move_duration_s,
+        };
+        if matches!(law, Law::Cartesian(_)) {
+            // Every planned X0 must be inside the arm's reach.
+            let reach_hi = link2.length_m + link3.map_or(0.0, |l| l.length_m);
+            let reach_lo = (link2.length_m - link3.map_or(0.0, |l| l.length_m)).abs();
+            let n = 200;
+            for i in 0..=n {
+                let ts = duration_s * i as f64 / n as f64;
+                let x = path.at(ts).x0;
+                let r = x.norm();
+                if r >= reach_hi || r <= reach_lo {
+                    return Err(world.invalid(
+                        "x0",
+                        format!(
+                            "X0 = ({:.4}, {:.4}) m at t = {ts:.3} s is {r:.4} m from joint 2, outside the reach ({reach_lo:.3}, {reach_hi:.3}) m",
+                            x[0], x[1]
+                        ),
+                    ));
+                }
+            }
+        }
+
+        // Initial state.
+        let n = if link3.is_some() { 2 } else { 1 };
+        let q0_rad = match (&s.initial.q_rad, &s.initial.tip_offset_m) {
+            (Some(_), Some(_)) => return Err(world.invalid("initial", "give either q_rad or tip_offset_m, not both")),
+            (Some(q), None) => {
+                let q = finite_vec_any(world, "initial.q_rad", q, n)?;
+                [q[0], if n == 2 { q[1] } else { 0.0 }]
+            }
+            (None, Some(off)) => {
+                if n == 1 {
+                    return Err(world.invalid("initial.tip_offset_m", "needs link 3; for link 2 alone give initial.q_rad = [θ2]"));
+                }
+                let x = path.at(0.0).x0 + Vector2::new(off[0], off[1]);
+                let sign = if s.initial.elbow == Elbow::Positive { 1.0 } else { -1.0 };
+                let pm = ArmModel { link2, link3, gravity_m_s2: g, coulomb_band_rad_s: 0.0 };
+                let q = pm.inverse_kinematics(x, sign).ok_or_else(|| {
+                    world.invalid("initial.tip_offset_m", format!("puts the tip at ({:.4}, {:.4}) m, out of reach", x[0], x[1]))
+                })?;
+                [q[0], q[1]]
+            }
+            (None, None) => [0.0, 0.0],
+        };
+
+        // External forces.
+        let mut external = Vec::new();
+        for (i, f) in s.external_force.iter().enumerate() {
+            let key = format!("external_force[{i}]");
+            let (body, len) = match (f.body.as_str(), &link3) {
+                ("link2", _) => (Body::Link2, link2.length_m),
+                ("link3", Some(l)) => (Body::Link3, l.length_m),
+                (other, _) => {
+                    let have = if link3.is_some() { "`link2` or `link3`" } else { "`link2` (link 3 is removed)" };
+                    return Err(world.invalid(&format!("{key}.body"), format!("no body `{other}` in this plant; use {have}")));
+                }
+            };
+            let at_m = f.at_m.unwrap_or(len);
+            for (k, v, ok) in [
+                ("at_m", at_m, (0.0..=len).contains(&at_m)),
+                ("start_s", f.start_s, f.start_s >= 0.0),
+                ("ramp_s", f.ramp_s, f.ramp_s >= 0.0),
+                ("hold_s", f.hold_s, f.hold_s >= 0.0),
+                ("force_n", f.force_n[0], true),
+                ("force_n", f.force_n[1], true),
+            ] {
+                if !v.is_finite() || !ok {
+                    return Err(world.invalid(&format!("{key}.{k}"), format!("must be finite and in range (got {v}; at_m within the link's length {len} m, times ≥ 0)")));
+                }
+            }
+            external.push(ExternalForce { body, at_m, start_s: f.start_s, ramp_s: f.ramp_s, hold_s: f.hold_s, force_n: f.force_n });
+        }
+
+        let controller = ControllerConfig {
+            model,
+            law,
+            acceleration_term: c.acceleration_term,
+            encoder,
+            estimator,
+            period_s: control_ns as f64 * 1e-9,
+            force_cutoff_hz: est.force_cutoff_hz,
+            path,
+        };
+        Ok(RunConfig {
+            name: world.name.clone(),
+            description: s.description.clone(),
+            plant,
+            controller,
+            sensing: knobs.sensing.unwrap_or(c.sensing),
+            encoder,
+            control_ns,
+            substep_ns,
+            record_ns,
+            scene_ns,
+            duration_ns,
+            solver_iterations: s.rates.solver_iterations as usize,
+            q0_rad,
+            external,
+        })
+    }
+}
+
+fn finite_vec_any(world: &World, key: &str, v: &[f64], n: usize) -> Result<Vec<f64>, WorldError> {
+    if v.len() != n {
+        return Err(world.invalid(key, format!("needs {n} value(s) (got {})", v.len())));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(world.invalid(key, format!("must be finite (got {x})")));
+    }
+    Ok(v.to_vec())
+}

@@ -1,0 +1,170 @@
+//! Output: the rerun recording (`.rrd`, rerun 0.36.3 SDK) and the CSV of scalar channels.
+//!
+//! Scalars go out batched, one `send_columns` per entity path on the `sim_time` timeline
+//! (integer nanoseconds, shown as seconds). Vector channels (`plant/tip/pos_m` = [y, z], …) are
+//! one entity with two scalars, named `y` and `z`. The 3D scene (`world/…`) is logged frame by
+//! frame at the scene period: the links, the virtual equilibrium X0, the tip, and the true
+//! (`world/force/true`) and estimated (`world/force/estimated`) external force as arrows at the
+//! tip, 1 N drawn as [`ARROW_M_PER_N`] m.
+//!
+//! A recording is written to `PATH.tmp` and renamed to `PATH` only once complete, so a failed
+//! run never leaves a half-written recording under the final name.
+
+use crate::trace::{SceneFrame, Trace};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+pub const ARROW_M_PER_N: f64 = 0.02;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}: cannot write: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("{path}: rerun: {message}")]
+    Rerun { path: String, message: String },
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".tmp");
+    PathBuf::from(s)
+}
+
+/// Checks before a run that `path` can be written: creates its folder and a probe file.
+pub fn check_writable(path: &Path) -> Result<(), RecordError> {
+    let io = |source| RecordError::Io { path: path.display().to_string(), source };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    if path.is_dir() {
+        return Err(io(std::io::Error::other("is a directory; give a file name such as out.rrd")));
+    }
+    let probe = tmp_path(path);
+    std::fs::File::create(&probe).map_err(io)?;
+    std::fs::remove_file(&probe).map_err(io)?;
+    Ok(())
+}
+
+/// Entity path and component names of the trace's channels, grouped.
+fn groups(trace: &Trace) -> Vec<(String, Vec<usize>)> {
+    let mut out: Vec<(String, Vec<usize>)> = Vec::new();
+    for (i, n) in trace.names.iter().enumerate() {
+        let entity = n.split(':').next().unwrap_or(n).to_string();
+        match out.last_mut() {
+            Some((e, idx)) if *e == entity => idx.push(i),
+            _ => out.push((entity, vec![i])),
+        }
+    }
+    out
+}
+
+fn v3(p: [f64; 2]) -> [f32; 3] {
+    [0.0, p[0] as f32, p[1] as f32]
+}
+
+/// Writes the recording of one run.
+pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene: &[SceneFrame]) -> Result<(), RecordError> {
+    let tmp = tmp_path(path);
+    let rr = |e: &dyn std::fmt::Display| RecordError::Rerun { path: path.display().to_string(), message: e.to_string() };
+    let rec = rerun::RecordingStreamBuilder::new("ddarm")
+        .recording_name(app.to_string())
+        .save(&tmp)
+        .map_err(|e| rr(&e))?;
+    let result = (|| -> Result<(), RecordError> {
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(|e| rr(&e))?;
+        rec.log_static("description", &rerun::TextDocument::new(description.to_string())).map_err(|e| rr(&e))?;
+        let times = trace.time_ns.clone();
+        for (entity, idx) in groups(trace) {
+            let k = idx.len();
+            let mut values = Vec::with_capacity(k * trace.len());
+            for row in 0..trace.len() {
+                for &i in &idx {
+                    values.push(trace.data[i][row]);
+                }
+            }
+            let time = rerun::TimeColumn::new_duration_nanos("sim_time", times.iter().copied());
+            let cols = rerun::Scalars::new(values)
+                .columns(std::iter::repeat_n(k, trace.len()))
+                .map_err(|e| rr(&e))?;
+            rec.send_columns(entity.as_str(), [time], cols).map_err(|e| rr(&e))?;
+            if k == 2 {
+                rec.log_static(entity.as_str(), &rerun::SeriesLines::new().with_names(["y", "z"]))
+                    .map_err(|e| rr(&e))?;
+            }
+        }
+        for f in scene {
+            rec.set_time("sim_time", std::time::Duration::from_nanos(f.t_ns));
+            let mut strip = Vec::new();
+            if let Some(first) = f.links.first() {
+                strip.push(v3(first.0));
+            }
+            for l in &f.links {
+                strip.push(v3(l.1));
+            }
+            rec.log(
+                "world/arm/links",
+                &rerun::LineStrips3D::new([strip.clone()]).with_radii([0.006]).with_colors([rerun::Color::from_rgb(170, 170, 190)]),
+            )
+            .map_err(|e| rr(&e))?;
+            rec.log("world/arm/joints", &rerun::Points3D::new(strip).with_radii([0.012]))
+                .map_err(|e| rr(&e))?;
+            rec.log(
+                "world/x0",
+                &rerun::Points3D::new([v3(f.x0_m)]).with_radii([0.008]).with_colors([rerun::Color::from_rgb(80, 200, 120)]).with_labels(["X0"]),
+            )
+            .map_err(|e| rr(&e))?;
+            let s = ARROW_M_PER_N;
+            for (name, force, color) in [
+                ("world/force/true", f.force_true_n, rerun::Color::from_rgb(230, 80, 60)),
+                ("world/force/estimated", f.force_est_n, rerun::Color::from_rgb(70, 140, 240)),
+            ] {
+                rec.log(
+                    name,
+                    &rerun::Arrows3D::from_vectors([[0.0, (force[0] * s) as f32, (force[1] * s) as f32]])
+                        .with_origins([v3(f.tip_m)])
+                        .with_colors([color]),
+                )
+                .map_err(|e| rr(&e))?;
+            }
+        }
+        rec.flush_blocking().map_err(|e| rr(&e))?;
+        Ok(())
+    })();
+    drop(rec);
+    match result {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| RecordError::Io { path: path.display().to_string(), source }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Writes the scalar channels as one CSV, time first (`time_s`).
+pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
+    let tmp = tmp_path(path);
+    let io = |source| RecordError::Io { path: path.display().to_string(), source };
+    let file = std::fs::File::create(&tmp).map_err(io)?;
+    let mut w = std::io::BufWriter::new(file);
+    let write = |w: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
+        write!(w, "time_s")?;
+        for n in &trace.names {
+            write!(w, ",{n}")?;
+        }
+        writeln!(w)?;
+        for row in 0..trace.len() {
+            write!(w, "{:.9}", trace.time_ns[row] as f64 * 1e-9)?;
+            for col in &trace.data {
+                write!(w, ",{}", col[row])?;
+            }
+            writeln!(w)?;
+        }
+        w.flush()
+    };
+    if let Err(e) = write(&mut w) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io(e));
+    }
+    drop(w);
+    std::fs::rename(&tmp, path).map_err(io)
+}

@@ -1,0 +1,417 @@
+//! The simulation schedule (bevy_ecs), run single-threaded from an exclusive driver loop.
+//!
+//! Time is integer nanoseconds. One pass of the [`Substep`] schedule at time t does, in order:
+//!
+//! 1. `control_tick` — only when t is a control tick: sample the encoder registers as they
+//!    stand at t (every edge up to t is latched), estimate, compute the law, and set the
+//!    **held** torque command. It is held (zero-order hold) until the next tick. **This is where
+//!    the torque is computed** (in `controllers`; here it is only called).
+//! 2. `record_row` / `record_scene` — only on their own grids: the plant state at t, the latest
+//!    estimates, and the torque held from t on.
+//! 3. `actuate` — saturate the held command and apply it, with the world's external forces at t
+//!    (`plant.rs`, where the torque is applied).
+//! 4. `physics_step` — one Rapier step, t → t + h.
+//! 5. `sensor_emulation` — find the encoder edges crossed during the step (`encoder.rs`).
+//! 6. `advance_clock` — t += h.
+//!
+//! Steps 3–6 are skipped at the final time, so the run ends with a sample at exactly t_end.
+
+use crate::config::{ExternalForce, RunConfig};
+use crate::encoder::Encoder;
+use crate::plant::{Plant, PlantError};
+use crate::trace::{SceneFrame, Trace};
+use crate::world::Sensing as SensingMode;
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+use controllers::controller::Sensing;
+use controllers::{Controller, ControllerError, JointEstimate, TickOutput};
+use std::time::{Duration, Instant};
+
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Substep;
+
+#[derive(Resource, Debug, Clone)]
+pub struct Clock {
+    pub t_ns: u64,
+    pub substep_ns: u64,
+    pub control_ns: u64,
+    pub record_ns: u64,
+    pub scene_ns: u64,
+    pub end_ns: u64,
+    pub finished: bool,
+}
+
+#[derive(Resource)]
+pub struct PlantRes(pub Plant);
+
+#[derive(Resource)]
+pub struct Encoders(pub Vec<Encoder>);
+
+#[derive(Resource)]
+pub struct Ctrl {
+    pub controller: Controller,
+    pub sensing: SensingMode,
+    pub clock_hz: u64,
+    pub last: TickOutput,
+    pub ticks: u64,
+}
+
+#[derive(Resource, Default)]
+pub struct Applied {
+    pub tau_nm: [f64; 2],
+    pub ext_force_n: [f64; 2],
+    pub saturated_steps: [u64; 2],
+}
+
+#[derive(Resource)]
+pub struct Loads(pub Vec<ExternalForce>);
+
+#[derive(Resource)]
+pub struct Recorder {
+    pub trace: Trace,
+    pub scene: Vec<SceneFrame>,
+    pub joints: usize,
+    row: Vec<f64>,
+}
+
+/// Wall time spent per stage.
+#[derive(Resource, Default, Debug, Clone, Copy)]
+pub struct Timing {
+    pub physics: Duration,
+    pub sensors: Duration,
+    pub control: Duration,
+    pub recording: Duration,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    #[error("controller: {0}")]
+    Controller(#[from] ControllerError),
+}
+
+/// The channel names recorded for a plant with `joints` joints.
+pub fn channel_names(joints: usize) -> Vec<String> {
+    let js: Vec<u32> = if joints == 2 { vec![2, 3] } else { vec![2] };
+    let mut names = Vec::new();
+    for (prefix, leaf) in [
+        ("plant", "q_rad"),
+        ("plant", "qd_rad_s"),
+        ("plant", "qdd_rad_s2"),
+        ("sensor", "count"),
+        ("estimate", "q_rad"),
+        ("estimate", "qd_rad_s"),
+        ("estimate", "qdd_rad_s2"),
+        ("control", "tau_cmd_nm"),
+        ("plant", "tau_applied_nm"),
+    ] {
+        for j in &js {
+            names.push(format!("{prefix}/joint{j}/{leaf}"));
+        }
+    }
+    for v in ["plant/tip/pos_m", "control/x0_m", "plant/external/force_n", "estimate/external/force_n"] {
+        names.push(format!("{v}:y"));
+        names.push(format!("{v}:z"));
+    }
+    names
+}
+
+fn at_control_tick(c: Res<Clock>) -> bool {
+    c.t_ns % c.control_ns == 0
+}
+fn at_record_tick(c: Res<Clock>) -> bool {
+    c.t_ns % c.record_ns == 0
+}
+fn at_scene_tick(c: Res<Clock>) -> bool {
+    c.t_ns % c.scene_ns == 0
+}
+fn before_end(c: Res<Clock>) -> bool {
+    c.t_ns < c.end_ns
+}
+
+fn control_tick(
+    clock: Res<Clock>,
+    plant: Res<PlantRes>,
+    enc: Res<Encoders>,
+    mut ctrl: ResMut<Ctrl>,
+    mut timing: ResMut<Timing>,
+) {
+    let t0 = Instant::now();
+    let now_tick = (clock.t_ns as u128 * ctrl.clock_hz as u128 / 1_000_000_000) as u64;
+    let out = match ctrl.sensing {
+        SensingMode::Paper => {
+            let samples: Vec<_> = enc.0.iter().map(Encoder::sample).collect();
+            ctrl.controller.tick(now_tick, Sensing::Encoders(&samples))
+        }
+        SensingMode::Reference => {
+            let s = plant.0.state();
+            let states: Vec<JointEstimate> = (0..2)
+                .map(|i| JointEstimate { q_rad: s.q_rad[i], qd_rad_s: s.qd_rad_s[i], qdd_rad_s2: s.qdd_rad_s2[i] })
+                .collect();
+            ctrl.controller.tick(now_tick, Sensing::Reference(&states))
+        }
+    };
+    ctrl.last = out;
+    ctrl.ticks += 1;
+    timing.control += t0.elapsed();
+}
+
+fn record_row(
+    clock: Res<Clock>,
+    plant: Res<PlantRes>,
+    enc: Res<Encoders>,
+    ctrl: Res<Ctrl>,
+    applied: Res<Applied>,
+    loads: Res<Loads>,
+    mut rec: ResMut<Recorder>,
+    mut timing: ResMut<Timing>,
+) {
+    let t0 = Instant::now();
+    let s = plant.0.state();
+    let o = &ctrl.last;
+    let n = rec.joints;
+    let t_s = clock.t_ns as f64 * 1e-9;
+    let ext = total_external(&loads.0, t_s);
+    let _ = &applied;
+    let tau_applied = plant_torque_applied(&plant.0, o.tau_cmd_nm);
+    let mut row = std::mem::take(&mut rec.row);
+    row.clear();
+    let per_joint: [&dyn Fn(usize) -> f64; 9] = [
+        &|i| s.q_rad[i],
+        &|i| s.qd_rad_s[i],
+        &|i| s.qdd_rad_s2[i],
+        &|i| enc.0[i].sample().count as f64,
+        &|i| o.estimate[i].q_rad,
+        &|i| o.estimate[i].qd_rad_s,
+        &|i| o.estimate[i].qdd_rad_s2,
+        &|i| o.tau_cmd_nm[i],
+        &|i| tau_applied[i],
+    ];
+    for f in per_joint {
+        for i in 0..n {
+            row.push(f(i));
+        }
+    }
+    row.extend_from_slice(&s.tip_m);
+    row.extend_from_slice(&[o.reference.x0[0], o.reference.x0[1]]);
+    row.extend_from_slice(&ext);
+    row.extend_from_slice(&o.force_est_n);
+    rec.trace.push(clock.t_ns, &row);
+    rec.row = row;
+    timing.recording += t0.elapsed();
+}
+
+fn record_scene(
+    clock: Res<Clock>,
+    plant: Res<PlantRes>,
+    ctrl: Res<Ctrl>,
+    loads: Res<Loads>,
+    mut rec: ResMut<Recorder>,
+    mut timing: ResMut<Timing>,
+) {
+    let t0 = Instant::now();
+    let s = plant.0.state();
+    let o = &ctrl.last;
+    rec.scene.push(SceneFrame {
+        t_ns: clock.t_ns,
+        links: plant.0.link_segments(),
+        x0_m: [o.reference.x0[0], o.reference.x0[1]],
+        tip_m: s.tip_m,
+        force_true_n: total_external(&loads.0, clock.t_ns as f64 * 1e-9),
+        force_est_n: o.force_est_n,
+    });
+    timing.recording += t0.elapsed();
+}
+
+/// The saturated torque the plant applies for command `cmd`.
+fn plant_torque_applied(p: &Plant, cmd: [f64; 2]) -> [f64; 2] {
+    let l = p.torque_limits_nm();
+    let mut out = [0.0; 2];
+    for i in 0..p.joints() {
+        out[i] = cmd[i].clamp(-l[i], l[i]);
+    }
+    out
+}
+
+/// Sum of the world's applied forces at `t_s`, (Fy, Fz).
+pub fn total_external(loads: &[ExternalForce], t_s: f64) -> [f64; 2] {
+    loads.iter().fold([0.0; 2], |acc, l| {
+        let f = l.at(t_s);
+        [acc[0] + f[0], acc[1] + f[1]]
+    })
+}
+
+fn actuate(clock: Res<Clock>, mut plant: ResMut<PlantRes>, ctrl: Res<Ctrl>, loads: Res<Loads>, mut applied: ResMut<Applied>) {
+    let t_s = clock.t_ns as f64 * 1e-9;
+    let ext: Vec<_> = loads.0.iter().map(|l| (l.body, l.at_m, l.at(t_s))).collect();
+    let cmd = ctrl.last.tau_cmd_nm;
+    let tau = plant.0.actuate(cmd, &ext);
+    for i in 0..2 {
+        if tau[i] != cmd[i] {
+            applied.saturated_steps[i] += 1;
+        }
+    }
+    applied.tau_nm = tau;
+    applied.ext_force_n = total_external(&loads.0, t_s);
+}
+
+#[derive(Resource, Default)]
+struct PrevJoints([f64; 2]);
+
+fn physics_step(mut plant: ResMut<PlantRes>, mut prev: ResMut<PrevJoints>, mut timing: ResMut<Timing>) {
+    let t0 = Instant::now();
+    prev.0 = plant.0.state().joint_rad;
+    plant.0.step();
+    timing.physics += t0.elapsed();
+}
+
+fn sensor_emulation(
+    clock: Res<Clock>,
+    plant: Res<PlantRes>,
+    prev: Res<PrevJoints>,
+    mut enc: ResMut<Encoders>,
+    mut timing: ResMut<Timing>,
+) {
+    let t0 = Instant::now();
+    let q1 = plant.0.state().joint_rad;
+    let (ta, tb) = (clock.t_ns, clock.t_ns + clock.substep_ns);
+    for (i, e) in enc.0.iter_mut().enumerate() {
+        e.advance(ta, prev.0[i], tb, q1[i]);
+    }
+    timing.sensors += t0.elapsed();
+}
+
+fn advance_clock(mut clock: ResMut<Clock>) {
+    clock.t_ns += clock.substep_ns;
+}
+
+fn finish(mut clock: ResMut<Clock>) {
+    if clock.t_ns >= clock.end_ns {
+        clock.finished = true;
+    }
+}
+
+/// Everything a run produced.
+pub struct RunOutput {
+    pub trace: Trace,
+    pub scene: Vec<SceneFrame>,
+    pub timing: Timing,
+    pub wall: Duration,
+    pub control_ticks: u64,
+    pub physics_steps: u64,
+    pub encoder_edges: Vec<u64>,
+    pub saturated_steps: [u64; 2],
+    pub joints: usize,
+}
+
+/// A simulation ready to run: the ECS world and its schedule.
+pub struct Simulation {
+    world: World,
+    schedule: Schedule,
+}
+
+impl Simulation {
+    pub fn new(cfg: &RunConfig) -> Result<Self, SimError> {
+        let dt_s = cfg.substep_ns as f64 * 1e-9;
+        let plant = Plant::new(&cfg.plant, cfg.q0_rad, dt_s, cfg.solver_iterations)?;
+        let joints = plant.joints();
+        let enc = plant.state().joint_rad[..joints].iter().map(|&q| Encoder::new(cfg.encoder, q)).collect();
+        let controller = Controller::new(cfg.controller.clone())?;
+        let mut world = World::new();
+        world.insert_resource(Clock {
+            t_ns: 0,
+            substep_ns: cfg.substep_ns,
+            control_ns: cfg.control_ns,
+            record_ns: cfg.record_ns,
+            scene_ns: cfg.scene_ns,
+            end_ns: cfg.duration_ns,
+            finished: false,
+        });
+        world.insert_resource(PlantRes(plant));
+        world.insert_resource(Encoders(enc));
+        world.insert_resource(Ctrl {
+            controller,
+            sensing: cfg.sensing,
+            clock_hz: cfg.encoder.clock_hz,
+            last: TickOutput::default(),
+            ticks: 0,
+        });
+        world.insert_resource(Applied::default());
+        world.insert_resource(Loads(cfg.external.clone()));
+        let names = channel_names(joints);
+        world.insert_resource(Recorder {
+            row: Vec::with_capacity(names.len()),
+            trace: Trace::new(names),
+            scene: Vec::new(),
+            joints,
+        });
+        world.insert_resource(Timing::default());
+        world.insert_resource(PrevJoints::default());
+        let mut schedule = Schedule::new(Substep);
+        schedule.set_executor(SingleThreadedExecutor::new());
+        schedule.add_systems(
+            (
+                control_tick.run_if(at_control_tick),
+                record_row.run_if(at_record_tick),
+                record_scene.run_if(at_scene_tick),
+                (actuate, physics_step, sensor_emulation, advance_clock).chain().run_if(before_end),
+                finish,
+            )
+                .chain(),
+        );
+        Ok(Self { world, schedule })
+    }
+
+    /// Simulated time now, ns.
+    pub fn t_ns(&self) -> u64 {
+        self.world.resource::<Clock>().t_ns
+    }
+
+    /// Runs one substep; false once the run is over.
+    pub fn step(&mut self) -> bool {
+        if self.world.resource::<Clock>().finished {
+            return false;
+        }
+        self.schedule.run(&mut self.world);
+        !self.world.resource::<Clock>().finished
+    }
+
+    /// Runs to the end, calling `progress(t_ns)` every `every` substeps.
+    pub fn run(mut self, every: u64, mut progress: impl FnMut(u64)) -> RunOutput {
+        let start = Instant::now();
+        let mut n = 0u64;
+        while self.step() {
+            n += 1;
+            if every > 0 && n % every == 0 {
+                progress(self.t_ns());
+            }
+        }
+        let wall = start.elapsed();
+        self.finish(n, wall)
+    }
+
+    fn finish(mut self, physics_steps: u64, wall: Duration) -> RunOutput {
+        let rec = self.world.remove_resource::<Recorder>();
+        let timing = *self.world.resource::<Timing>();
+        let ctrl = self.world.resource::<Ctrl>();
+        let control_ticks = ctrl.ticks;
+        let encoder_edges = self.world.resource::<Encoders>().0.iter().map(Encoder::edges).collect();
+        let saturated_steps = self.world.resource::<Applied>().saturated_steps;
+        let (trace, scene, joints) = match rec {
+            Some(r) => (r.trace, r.scene, r.joints),
+            None => (Trace::default(), Vec::new(), 0),
+        };
+        RunOutput {
+            trace,
+            scene,
+            timing,
+            wall,
+            control_ticks,
+            physics_steps,
+            encoder_edges,
+            saturated_steps,
+            joints,
+        }
+    }
+}

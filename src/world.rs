@@ -1,0 +1,587 @@
+//! World files (`worlds/*.toml`): the true plant, the controller's model of it, sensors, rates,
+//! the controller and its target, the planned X0, the initial state, applied external forces
+//! and the duration. Read with serde; unknown keys are rejected; every number is checked
+//! before a run, and an error names the file, the key and what would be valid.
+//!
+//! Defaults are the paper's (NOTES §3): Table 2/3 links with the derived l2 = 0.1063 m and the
+//! assumed l3 = L3/2, Table 1 peak torques read as N·m, 8000 p/r encoders on a 1 MHz clock,
+//! a 2 ms control period.
+
+use controllers::{AccelStencil, LinkParams, VelocityMethod};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// An error in a world file or an override: file, key, what is wrong and what would be valid.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    #[error("{file}: key `{key}`: {problem}")]
+    Invalid {
+        file: String,
+        key: String,
+        problem: String,
+    },
+    #[error("unknown world `{name}`; available: {available}")]
+    Unknown { name: String, available: String },
+    #[error("--set {arg}: {problem}")]
+    Override { arg: String, problem: String },
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    /// One line: what the world demonstrates.
+    pub description: String,
+    pub duration_s: f64,
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// The controller's model; absent = the same numbers as the plant.
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
+    #[serde(default)]
+    pub sensors: SensorSpec,
+    #[serde(default)]
+    pub rates: RateSpec,
+    #[serde(default)]
+    pub estimator: EstimatorSpec,
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    #[serde(default)]
+    pub x0: PathSpec,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub external_force: Vec<ExternalForceSpec>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    #[serde(default = "nan")]
+    pub mass_kg: f64,
+    #[serde(default = "nan")]
+    pub length_m: f64,
+    #[serde(default = "nan")]
+    pub com_m: f64,
+    #[serde(default = "nan")]
+    pub inertia_kgm2: f64,
+    #[serde(default = "nan")]
+    pub viscous_nms_rad: f64,
+    #[serde(default = "nan")]
+    pub coulomb_nm: f64,
+    #[serde(default = "nan")]
+    pub torque_limit_nm: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+impl Default for LinkSpec {
+    fn default() -> Self {
+        Self {
+            mass_kg: nan(),
+            length_m: nan(),
+            com_m: nan(),
+            inertia_kgm2: nan(),
+            viscous_nms_rad: nan(),
+            coulomb_nm: nan(),
+            torque_limit_nm: nan(),
+        }
+    }
+}
+
+impl LinkSpec {
+    /// True when the file gave none of the keys.
+    pub fn is_empty(&self) -> bool {
+        [self.mass_kg, self.length_m, self.com_m, self.inertia_kgm2, self.viscous_nms_rad, self.coulomb_nm, self.torque_limit_nm]
+            .iter()
+            .all(|v| v.is_nan())
+    }
+    /// Fills keys the file left out (NaN marks "not given") from `base`.
+    pub fn over(&self, base: &LinkParams) -> LinkParams {
+        let pick = |v: f64, b: f64| if v.is_nan() { b } else { v };
+        LinkParams {
+            mass_kg: pick(self.mass_kg, base.mass_kg),
+            length_m: pick(self.length_m, base.length_m),
+            com_m: pick(self.com_m, base.com_m),
+            inertia_kgm2: pick(self.inertia_kgm2, base.inertia_kgm2),
+            viscous_nms_rad: pick(self.viscous_nms_rad, base.viscous_nms_rad),
+            coulomb_nm: pick(self.coulomb_nm, base.coulomb_nm),
+            torque_limit_nm: pick(self.torque_limit_nm, base.torque_limit_nm),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: f64,
+    /// false: link 3 removed, link 2 alone (NOTES §7 free swing, 1-DOF step).
+    #[serde(default = "yes")]
+    pub with_link3: bool,
+    #[serde(default)]
+    pub link2: LinkSpec,
+    #[serde(default)]
+    pub link3: LinkSpec,
+}
+
+fn default_gravity() -> f64 {
+    9.81
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        Self {
+            gravity_m_s2: default_gravity(),
+            with_link3: true,
+            link2: LinkSpec::default(),
+            link3: LinkSpec::default(),
+        }
+    }
+}
+
+/// The controller's model: explicit link values over the plant's, then scale factors.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    #[serde(default)]
+    pub link2: LinkSpec,
+    #[serde(default)]
+    pub link3: LinkSpec,
+    /// Multiplies both links' inertia (mismatch studies).
+    #[serde(default = "one")]
+    pub inertia_scale: f64,
+    /// Multiplies both links' viscous and Coulomb friction.
+    #[serde(default = "one")]
+    pub friction_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    #[serde(default = "default_ppr")]
+    pub pulses_per_rev: u32,
+    #[serde(default = "default_clock")]
+    pub clock_hz: u64,
+}
+
+fn default_ppr() -> u32 {
+    8000
+}
+fn default_clock() -> u64 {
+    1_000_000
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self {
+            pulses_per_rev: default_ppr(),
+            clock_hz: default_clock(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RateSpec {
+    #[serde(default = "default_period")]
+    pub control_period_s: f64,
+    /// Physics steps per control period.
+    #[serde(default = "default_substeps")]
+    pub substeps: u32,
+    /// Rapier's internal solver iterations per physics step.
+    #[serde(default = "one_u")]
+    pub solver_iterations: u32,
+    /// Scalar channels are recorded at this period (a whole number of physics steps).
+    #[serde(default = "default_record")]
+    pub record_period_s: f64,
+    /// The 3D scene is recorded at this period (a whole number of physics steps).
+    #[serde(default = "default_scene")]
+    pub scene_period_s: f64,
+}
+
+fn default_period() -> f64 {
+    0.002
+}
+fn default_substeps() -> u32 {
+    8
+}
+fn one_u() -> u32 {
+    1
+}
+fn default_record() -> f64 {
+    0.001
+}
+fn default_scene() -> f64 {
+    0.02
+}
+
+impl Default for RateSpec {
+    fn default() -> Self {
+        Self {
+            control_period_s: default_period(),
+            substeps: default_substeps(),
+            solver_iterations: 1,
+            record_period_s: default_record(),
+            scene_period_s: default_scene(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimatorSpec {
+    #[serde(default = "default_velocity")]
+    pub velocity: VelocityMethod,
+    #[serde(default = "default_timeout")]
+    pub velocity_timeout_s: f64,
+    #[serde(default = "default_stencil")]
+    pub accel_stencil: AccelStencil,
+    #[serde(default = "default_accel_cutoff")]
+    pub accel_cutoff_hz: f64,
+    #[serde(default = "default_force_cutoff")]
+    pub force_cutoff_hz: f64,
+    /// The model's Coulomb term uses a ramp of this half-width instead of sgn(θ̇).
+    #[serde(default = "default_band")]
+    pub coulomb_band_rad_s: f64,
+}
+
+fn default_velocity() -> VelocityMethod {
+    VelocityMethod::PulseInterval
+}
+fn default_timeout() -> f64 {
+    0.05
+}
+fn default_stencil() -> AccelStencil {
+    AccelStencil::LeastSquares
+}
+fn default_accel_cutoff() -> f64 {
+    50.0
+}
+fn default_force_cutoff() -> f64 {
+    20.0
+}
+fn default_band() -> f64 {
+    0.02
+}
+
+impl Default for EstimatorSpec {
+    fn default() -> Self {
+        Self {
+            velocity: default_velocity(),
+            velocity_timeout_s: default_timeout(),
+            accel_stencil: default_stencil(),
+            accel_cutoff_hz: default_accel_cutoff(),
+            force_cutoff_hz: default_force_cutoff(),
+            coulomb_band_rad_s: default_band(),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    None,
+    Joint,
+    Cartesian,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sensing {
+    /// Encoder counts and pulse times only (the paper's chain).
+    Paper,
+    /// The plant's true angle and velocity and the last substep's acceleration: a labelled
+    /// reference for checking the law, never the default.
+    Reference,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    #[serde(default = "default_law")]
+    pub law: LawKind,
+    #[serde(default = "yes")]
+    pub acceleration_term: bool,
+    #[serde(default = "default_sensing")]
+    pub sensing: Sensing,
+    #[serde(default)]
+    pub target: TargetSpec,
+}
+
+fn default_law() -> LawKind {
+    LawKind::None
+}
+fn default_sensing() -> Sensing {
+    Sensing::Paper
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            law: default_law(),
+            acceleration_term: true,
+            sensing: default_sensing(),
+            target: TargetSpec::default(),
+        }
+    }
+}
+
+/// Target impedance, per axis (y, z) for the Cartesian law, one value for the joint law.
+/// Either `mode = "ratio"` with `xi_pct`, `fn_hz`, `zeta` (A13), or `mode = "direct"` with
+/// `mass`, `damping`, `stiffness` (kg, N·s/m, N/m — or kg·m², N·m·s/rad, N·m/rad for the joint law).
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    #[serde(default)]
+    pub mode: TargetMode,
+    /// Reference inertia for ξ: 4.727 kg for the Cartesian law; the model's J02 for the joint law.
+    pub reference_mass_kg: Option<f64>,
+    #[serde(default)]
+    pub xi_pct: Vec<f64>,
+    #[serde(default)]
+    pub fn_hz: Vec<f64>,
+    #[serde(default)]
+    pub zeta: Vec<f64>,
+    #[serde(default)]
+    pub mass: Vec<f64>,
+    #[serde(default)]
+    pub damping: Vec<f64>,
+    #[serde(default)]
+    pub stiffness: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TargetMode {
+    #[default]
+    Ratio,
+    Direct,
+}
+
+/// The planned virtual equilibrium: X0 = (y0, z0) in metres for the Cartesian law, θ0 in
+/// `start[0]` radians for the joint law. `start + step·H(t − step_at_s) +
+/// velocity·clamp(t − move_start_s, 0, move_duration_s)`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    #[serde(default = "default_x0")]
+    pub start: [f64; 2],
+    #[serde(default)]
+    pub step: [f64; 2],
+    #[serde(default)]
+    pub step_at_s: f64,
+    #[serde(default)]
+    pub velocity: [f64; 2],
+    #[serde(default)]
+    pub move_start_s: f64,
+    #[serde(default)]
+    pub move_duration_s: f64,
+}
+
+fn default_x0() -> [f64; 2] {
+    [0.125, -0.36]
+}
+
+impl Default for PathSpec {
+    fn default() -> Self {
+        Self {
+            start: default_x0(),
+            step: [0.0; 2],
+            step_at_s: 0.0,
+            velocity: [0.0; 2],
+            move_start_s: 0.0,
+            move_duration_s: 0.0,
+        }
+    }
+}
+
+/// Initial state, at rest: either joint angles `q_rad` (absolute θ2, θ3), or the tip at
+/// X0(0) + `tip_offset_m` with the elbow branch chosen by the sign of θ3 − θ2.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    pub q_rad: Option<Vec<f64>>,
+    pub tip_offset_m: Option<[f64; 2]>,
+    #[serde(default)]
+    pub elbow: Elbow,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Elbow {
+    #[default]
+    Positive,
+    Negative,
+}
+
+/// A known force applied to a body point: ramps up over `ramp_s` from `start_s`, is held for
+/// `hold_s`, then released at once.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalForceSpec {
+    /// `link2` or `link3`; the point is on the link's axis, `at_m` from its joint (default: its end).
+    pub body: String,
+    pub at_m: Option<f64>,
+    pub start_s: f64,
+    #[serde(default)]
+    pub ramp_s: f64,
+    pub hold_s: f64,
+    /// (Fy, Fz) in world axes.
+    pub force_n: [f64; 2],
+}
+
+/// A world file read from disk, with where it came from.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub name: String,
+    pub path: PathBuf,
+    pub spec: WorldFile,
+}
+
+/// The folder that holds the shipped worlds.
+pub fn worlds_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds")
+}
+
+/// (name, description) of every world in `worlds/`.
+pub fn list_worlds() -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    if let Ok(rd) = std::fs::read_dir(worlds_dir()) {
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                let name = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let desc = World::load(&p, &[])
+                    .map(|w| w.spec.description)
+                    .unwrap_or_else(|e| format!("(invalid: {e})"));
+                out.push((name, desc));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Parses `KEY=VALUE` into a dotted key and a TOML value (a bare word is taken as a string).
+fn parse_override(arg: &str) -> Result<(Vec<String>, toml::Value), WorldError> {
+    let (key, value) = arg.split_once('=').ok_or_else(|| WorldError::Override {
+        arg: arg.into(),
+        problem: "expected KEY=VALUE, e.g. rates.substeps=4".into(),
+    })?;
+    let parsed = format!("v = {value}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(value.to_string()));
+    let path: Vec<String> = key.trim().split('.').map(str::to_string).collect();
+    if path.iter().any(|p| p.is_empty()) {
+        return Err(WorldError::Override {
+            arg: arg.into(),
+            problem: "empty key segment".into(),
+        });
+    }
+    Ok((path, parsed))
+}
+
+fn set_dotted(table: &mut toml::Table, path: &[String], value: toml::Value, arg: &str) -> Result<(), WorldError> {
+    let (last, parents) = path.split_last().ok_or_else(|| WorldError::Override {
+        arg: arg.into(),
+        problem: "empty key".into(),
+    })?;
+    let mut cur = table;
+    for p in parents {
+        let entry = cur
+            .entry(p.clone())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        cur = entry.as_table_mut().ok_or_else(|| WorldError::Override {
+            arg: arg.into(),
+            problem: format!("`{p}` is not a table"),
+        })?;
+    }
+    cur.insert(last.clone(), value);
+    Ok(())
+}
+
+impl World {
+    /// Resolves a name from `worlds/` or a path to a file.
+    pub fn resolve(name_or_path: &str) -> Result<PathBuf, WorldError> {
+        let p = Path::new(name_or_path);
+        if p.is_file() {
+            return Ok(p.to_path_buf());
+        }
+        let candidate = worlds_dir().join(format!("{name_or_path}.toml"));
+        if candidate.is_file() {
+            return Ok(candidate);
+        }
+        let available = list_worlds()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect::<Vec<_>>()
+            .join(", ");
+        Err(WorldError::Unknown {
+            name: name_or_path.into(),
+            available,
+        })
+    }
+
+    /// Reads a world file and applies `--set KEY=VALUE` overrides before deserializing.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<World, WorldError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| WorldError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let spec = if overrides.is_empty() {
+            toml::from_str::<WorldFile>(&text).map_err(|e| WorldError::Parse {
+                file: file.clone(),
+                message: e.to_string().trim_end().to_string(),
+            })?
+        } else {
+            let mut table = text.parse::<toml::Table>().map_err(|e| WorldError::Parse {
+                file: file.clone(),
+                message: e.to_string().trim_end().to_string(),
+            })?;
+            for arg in overrides {
+                let (key, value) = parse_override(arg)?;
+                set_dotted(&mut table, &key, value, arg)?;
+            }
+            WorldFile::deserialize(toml::Value::Table(table)).map_err(|e| WorldError::Parse {
+                file: format!("{file} (with --set {})", overrides.join(" ")),
+                message: e.to_string().trim_end().to_string(),
+            })?
+        };
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "world".into());
+        Ok(World {
+            name,
+            path: path.to_path_buf(),
+            spec,
+        })
+    }
+
+    pub fn invalid(&self, key: &str, problem: impl Into<String>) -> WorldError {
+        WorldError::Invalid {
+            file: self.path.display().to_string(),
+            key: key.into(),
+            problem: problem.into(),
+        }
+    }
+}
