@@ -98,7 +98,7 @@ mod tests {
 
     #[test]
     fn prony_recovers_a_known_oscillation() {
-        let (f, z) = (1.3, 0.08);
+        let (f, z): (f64, f64) = (1.3, 0.08);
         let wn = std::f64::consts::TAU * f;
         let wd = wn * (1.0 - z * z).sqrt();
         let h = 0.01;

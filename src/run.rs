@@ -62,7 +62,7 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         t.recording.as_secs_f64()
     );
     let _ = writeln!(s, "saturation physics steps with a clipped torque: joint2 {}, joint3 {}", out.saturated_steps[0], out.saturated_steps[1]);
-    if let Law::Cartesian(target) = cfg.controller.law {
+    if let (Law::Cartesian(target), true) = (cfg.controller.law, cfg.external.is_empty()) {
         let f = target.natural_frequency_hz();
         let z = target.damping_ratio();
         let fits = fit_axes(&out.trace);

@@ -1,0 +1,23 @@
+//! Shared helpers for the regression tests: run a shipped world the way the CLI does.
+#![allow(dead_code)]
+
+use ddarm::config::{Knobs, RunConfig};
+use ddarm::sim::RunOutput;
+use ddarm::world::World;
+
+pub fn config(name: &str, knobs: &Knobs, sets: &[&str]) -> RunConfig {
+    let path = World::resolve(name).expect("world exists");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let world = World::load(&path, &sets).expect("world parses");
+    RunConfig::from_world(&world, knobs).expect("world is valid")
+}
+
+pub fn run(name: &str, knobs: &Knobs, sets: &[&str]) -> (RunConfig, RunOutput) {
+    let cfg = config(name, knobs, sets);
+    let out = ddarm::run::simulate(&cfg, |_| {}).expect("simulation builds");
+    (cfg, out)
+}
+
+pub fn ch<'a>(out: &'a RunOutput, name: &str) -> &'a [f64] {
+    out.trace.channel(name).unwrap_or_else(|| panic!("channel {name} recorded"))
+}

@@ -1,0 +1,71 @@
+//! The Cartesian law realises the assigned impedance: with the reference state at 0.25 ms the
+//! fitted fn and ζ per axis are within 2 % and 5 %; with the paper's sensing chain it stays
+//! stable and fn is within 10 %.
+
+mod common;
+use common::*;
+use ddarm::config::Knobs;
+use ddarm::run::fit_axes;
+use ddarm::world::Sensing;
+
+fn assigned(cfg: &ddarm::config::RunConfig) -> ([f64; 2], [f64; 2]) {
+    match cfg.controller.law {
+        controllers::Law::Cartesian(t) => {
+            let f = t.natural_frequency_hz();
+            let z = t.damping_ratio();
+            ([f[0], f[1]], [z[0], z[1]])
+        }
+        _ => panic!("cartesian world"),
+    }
+}
+
+#[test]
+fn reference_run_realises_assigned_impedance() {
+    let knobs = Knobs {
+        sensing: Some(Sensing::Reference),
+        control_period_s: Some(0.00025),
+        no_coulomb: true,
+        ..Default::default()
+    };
+    for world in ["damped-oscillation", "damped-oscillation-2hz"] {
+        let (cfg, out) = run(world, &knobs, &[]);
+        let (f, z) = assigned(&cfg);
+        let fits = fit_axes(&out.trace);
+        for axis in 0..2 {
+            let fit = fits[axis].expect("an oscillation to fit");
+            println!("{world} axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4} (assigned {:.3})", fit.fn_hz, f[axis], fit.zeta, z[axis]);
+            assert!((fit.fn_hz / f[axis] - 1.0).abs() < 0.02, "{world} axis {axis}: fn {}", fit.fn_hz);
+            assert!((fit.zeta / z[axis] - 1.0).abs() < 0.05, "{world} axis {axis}: ζ {}", fit.zeta);
+        }
+    }
+}
+
+#[test]
+fn paper_run_is_stable_and_keeps_the_frequency() {
+    let (cfg, out) = run("damped-oscillation", &Knobs::default(), &[]);
+    assert_eq!(cfg.sensing, Sensing::Paper);
+    let (f, _) = assigned(&cfg);
+    // Stable: every channel finite, and the swing about X0 in the last second is well below
+    // the swing in the first (it may settle anywhere inside the Coulomb friction band).
+    for (name, col) in out.trace.names.iter().zip(&out.trace.data) {
+        assert!(col.iter().all(|v| v.is_finite()), "{name} went non-finite");
+    }
+    for (axis, c) in [(0, ":y"), (1, ":z")] {
+        let tip = ch(&out, &format!("plant/tip/pos_m{c}"));
+        let x0 = ch(&out, &format!("control/x0_m{c}"));
+        let n = tip.len();
+        let swing = |r: std::ops::Range<usize>| {
+            let e: Vec<f64> = r.map(|k| tip[k] - x0[k]).collect();
+            e.iter().cloned().fold(f64::MIN, f64::max) - e.iter().cloned().fold(f64::MAX, f64::min)
+        };
+        let (first, last) = (swing(0..n / 6), swing(n * 5 / 6..n));
+        println!("paper run axis {axis}: peak-to-peak {first:.4} m in the first second, {last:.4} m in the last");
+        assert!(last < 0.5 * first, "axis {axis}: swing {last} m at the end vs {first} m at the start");
+    }
+    let fits = fit_axes(&out.trace);
+    for axis in 0..2 {
+        let fit = fits[axis].expect("an oscillation to fit");
+        println!("paper run axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4}", fit.fn_hz, f[axis], fit.zeta);
+        assert!((fit.fn_hz / f[axis] - 1.0).abs() < 0.10, "axis {axis}: fn {}", fit.fn_hz);
+    }
+}
