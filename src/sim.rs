@@ -38,6 +38,8 @@ pub struct Clock {
     pub record_ns: u64,
     pub scene_ns: u64,
     pub end_ns: u64,
+    /// Set by `advance_clock`; a pass that did not advance was the final sample at t_end.
+    pub advanced: bool,
     pub finished: bool,
 }
 
@@ -284,12 +286,14 @@ fn sensor_emulation(
 
 fn advance_clock(mut clock: ResMut<Clock>) {
     clock.t_ns += clock.substep_ns;
+    clock.advanced = true;
 }
 
 fn finish(mut clock: ResMut<Clock>) {
-    if clock.t_ns >= clock.end_ns {
+    if !clock.advanced {
         clock.finished = true;
     }
+    clock.advanced = false;
 }
 
 /// Everything a run produced.
@@ -326,6 +330,7 @@ impl Simulation {
             record_ns: cfg.record_ns,
             scene_ns: cfg.scene_ns,
             end_ns: cfg.duration_ns,
+            advanced: false,
             finished: false,
         });
         world.insert_resource(PlantRes(plant));
