@@ -15,7 +15,8 @@ pub struct SecondOrderFit {
 
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let det = |m: [[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det(a);
@@ -61,7 +62,10 @@ pub fn fit_second_order(x: &[f64], h_s: f64) -> Option<SecondOrderFit> {
     let sigma = r.ln() / h_s; // = −ζωn
     let wd = theta / h_s;
     let wn = (sigma * sigma + wd * wd).sqrt();
-    Some(SecondOrderFit { fn_hz: wn / std::f64::consts::TAU, zeta: -sigma / wn })
+    Some(SecondOrderFit {
+        fn_hz: wn / std::f64::consts::TAU,
+        zeta: -sigma / wn,
+    })
 }
 
 /// Frequency from the mean spacing of zero crossings of `x − offset` (linear interpolation).
@@ -102,10 +106,12 @@ mod tests {
         let wn = std::f64::consts::TAU * f;
         let wd = wn * (1.0 - z * z).sqrt();
         let h = 0.01;
-        let x: Vec<f64> = (0..600).map(|k| {
-            let t = k as f64 * h;
-            0.03 * (-z * wn * t).exp() * (wd * t + 0.4).cos() + 0.125
-        }).collect();
+        let x: Vec<f64> = (0..600)
+            .map(|k| {
+                let t = k as f64 * h;
+                0.03 * (-z * wn * t).exp() * (wd * t + 0.4).cos() + 0.125
+            })
+            .collect();
         let fit = fit_second_order(&x, h).unwrap();
         assert!((fit.fn_hz - f).abs() < 1e-6, "{fit:?}");
         assert!((fit.zeta - z).abs() < 1e-6, "{fit:?}");
@@ -114,7 +120,10 @@ mod tests {
     #[test]
     fn zero_crossings_of_a_sine() {
         let t: Vec<f64> = (0..10_000).map(|k| k as f64 * 1e-3).collect();
-        let x: Vec<f64> = t.iter().map(|t| (std::f64::consts::TAU * 0.781 * t + 0.3).sin()).collect();
+        let x: Vec<f64> = t
+            .iter()
+            .map(|t| (std::f64::consts::TAU * 0.781 * t + 0.3).sin())
+            .collect();
         let f = zero_crossing_frequency(&t, &x, 0.0).unwrap();
         assert!((f - 0.781).abs() < 1e-4, "{f}");
     }

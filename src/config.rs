@@ -84,7 +84,10 @@ fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
     }
     let ns = (s * 1e9).round();
     if ns < 1.0 || ((ns - s * 1e9).abs() > 1e-6 * ns) || ns > 1e15 {
-        return Err(world.invalid(key, format!("{s} s is not a whole number of nanoseconds in range")));
+        return Err(world.invalid(
+            key,
+            format!("{s} s is not a whole number of nanoseconds in range"),
+        ));
     }
     Ok(ns as u64)
 }
@@ -95,9 +98,17 @@ fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldError
         ("length_m", l.length_m, l.length_m > 0.0),
         ("com_m", l.com_m, l.com_m >= 0.0 && l.com_m <= l.length_m),
         ("inertia_kgm2", l.inertia_kgm2, l.inertia_kgm2 > 0.0),
-        ("viscous_nms_rad", l.viscous_nms_rad, l.viscous_nms_rad >= 0.0),
+        (
+            "viscous_nms_rad",
+            l.viscous_nms_rad,
+            l.viscous_nms_rad >= 0.0,
+        ),
         ("coulomb_nm", l.coulomb_nm, l.coulomb_nm >= 0.0),
-        ("torque_limit_nm", l.torque_limit_nm, l.torque_limit_nm > 0.0),
+        (
+            "torque_limit_nm",
+            l.torque_limit_nm,
+            l.torque_limit_nm > 0.0,
+        ),
     ];
     for (k, v, ok) in checks {
         if !v.is_finite() || !ok {
@@ -132,14 +143,23 @@ fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
     }
 }
 
-fn finite_vec(world: &World, key: &str, v: &[f64], n: usize, positive: bool) -> Result<Vec<f64>, WorldError> {
+fn finite_vec(
+    world: &World,
+    key: &str,
+    v: &[f64],
+    n: usize,
+    positive: bool,
+) -> Result<Vec<f64>, WorldError> {
     if v.len() != n {
         return Err(world.invalid(key, format!("needs {n} value(s) (got {})", v.len())));
     }
     for x in v {
         if !x.is_finite() || (positive && *x <= 0.0) || *x < 0.0 {
             let need = if positive { "> 0" } else { "≥ 0" };
-            return Err(world.invalid(key, format!("every value must be finite and {need} (got {x})")));
+            return Err(world.invalid(
+                key,
+                format!("every value must be finite and {need} (got {x})"),
+            ));
         }
     }
     Ok(v.to_vec())
@@ -150,10 +170,16 @@ impl RunConfig {
         let s = &world.spec;
         let g = s.plant.gravity_m_s2;
         if !(g.is_finite() && g >= 0.0) {
-            return Err(world.invalid("plant.gravity_m_s2", format!("must be finite and ≥ 0 (got {g})")));
+            return Err(world.invalid(
+                "plant.gravity_m_s2",
+                format!("must be finite and ≥ 0 (got {g})"),
+            ));
         }
         let mut link2 = s.plant.link2.over(&LinkParams::paper_link2());
-        let mut link3 = s.plant.with_link3.then(|| s.plant.link3.over(&LinkParams::paper_link3()));
+        let mut link3 = s
+            .plant
+            .with_link3
+            .then(|| s.plant.link3.over(&LinkParams::paper_link3()));
         if !s.plant.with_link3 && !s.plant.link3.is_empty() {
             return Err(world.invalid("plant.link3", "given, but plant.with_link3 = false"));
         }
@@ -167,19 +193,27 @@ impl RunConfig {
         if let Some(l) = &link3 {
             check_link(world, "plant.link3", l)?;
         }
-        let plant = PlantParams { link2, link3, gravity_m_s2: g };
+        let plant = PlantParams {
+            link2,
+            link3,
+            gravity_m_s2: g,
+        };
 
         // The controller's model.
         let (m2, m3) = match &s.model {
             None => (link2, link3),
             Some(m) => {
-                for (k, v) in [("model.inertia_scale", m.inertia_scale), ("model.friction_scale", m.friction_scale)] {
+                for (k, v) in [
+                    ("model.inertia_scale", m.inertia_scale),
+                    ("model.friction_scale", m.friction_scale),
+                ] {
                     if !(v.is_finite() && v > 0.0) {
                         return Err(world.invalid(k, format!("must be finite and > 0 (got {v})")));
                     }
                 }
                 let a = scale_model(m.link2.over(&link2), m.inertia_scale, m.friction_scale);
-                let b = link3.map(|l| scale_model(m.link3.over(&l), m.inertia_scale, m.friction_scale));
+                let b =
+                    link3.map(|l| scale_model(m.link3.over(&l), m.inertia_scale, m.friction_scale));
                 (a, b)
             }
         };
@@ -196,24 +230,44 @@ impl RunConfig {
         }
         let band = s.estimator.coulomb_band_rad_s;
         if !(band.is_finite() && band >= 0.0) {
-            return Err(world.invalid("estimator.coulomb_band_rad_s", format!("must be finite and ≥ 0 (got {band})")));
+            return Err(world.invalid(
+                "estimator.coulomb_band_rad_s",
+                format!("must be finite and ≥ 0 (got {band})"),
+            ));
         }
-        let model = ArmModel { link2: m2, link3: m3, gravity_m_s2: g, coulomb_band_rad_s: band };
+        let model = ArmModel {
+            link2: m2,
+            link3: m3,
+            gravity_m_s2: g,
+            coulomb_band_rad_s: band,
+        };
 
         // Sensors and rates.
         if s.sensors.pulses_per_rev == 0 {
-            return Err(world.invalid("sensors.pulses_per_rev", "must be ≥ 1 (the paper's encoder: 8000)"));
+            return Err(world.invalid(
+                "sensors.pulses_per_rev",
+                "must be ≥ 1 (the paper's encoder: 8000)",
+            ));
         }
         if s.sensors.clock_hz == 0 || s.sensors.clock_hz > 1_000_000_000 {
-            return Err(world.invalid("sensors.clock_hz", "must be between 1 Hz and 1 GHz (the paper's: 1000000)"));
+            return Err(world.invalid(
+                "sensors.clock_hz",
+                "must be between 1 Hz and 1 GHz (the paper's: 1000000)",
+            ));
         }
-        let encoder = EncoderSpec { pulses_per_rev: s.sensors.pulses_per_rev, clock_hz: s.sensors.clock_hz };
+        let encoder = EncoderSpec {
+            pulses_per_rev: s.sensors.pulses_per_rev,
+            clock_hz: s.sensors.clock_hz,
+        };
         let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
         let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
         if (control_ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 != 0 {
             return Err(world.invalid(
                 "rates.control_period_s",
-                format!("{period_s} s is not a whole number of counter ticks at {} Hz", encoder.clock_hz),
+                format!(
+                    "{period_s} s is not a whole number of counter ticks at {} Hz",
+                    encoder.clock_hz
+                ),
             ));
         }
         if s.rates.substeps == 0 || control_ns % u64::from(s.rates.substeps) != 0 {
@@ -228,9 +282,15 @@ impl RunConfig {
         }
         let record_ns = ns_of(world, "rates.record_period_s", s.rates.record_period_s)?;
         let scene_ns = ns_of(world, "rates.scene_period_s", s.rates.scene_period_s)?;
-        for (k, v) in [("rates.record_period_s", record_ns), ("rates.scene_period_s", scene_ns)] {
+        for (k, v) in [
+            ("rates.record_period_s", record_ns),
+            ("rates.scene_period_s", scene_ns),
+        ] {
             if v % substep_ns != 0 {
-                return Err(world.invalid(k, format!("must be a whole number of physics steps ({substep_ns} ns)")));
+                return Err(world.invalid(
+                    k,
+                    format!("must be a whole number of physics steps ({substep_ns} ns)"),
+                ));
             }
         }
         let duration_s = knobs.duration_s.unwrap_or(s.duration_s);
@@ -273,22 +333,39 @@ impl RunConfig {
                     }
                     TargetMode::Direct => {
                         let m = finite_vec(world, "controller.target.mass", &t.mass, 1, true)?;
-                        let b = finite_vec(world, "controller.target.damping", &t.damping, 1, false)?;
-                        let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, 1, false)?;
+                        let b =
+                            finite_vec(world, "controller.target.damping", &t.damping, 1, false)?;
+                        let k = finite_vec(
+                            world,
+                            "controller.target.stiffness",
+                            &t.stiffness,
+                            1,
+                            false,
+                        )?;
                         (m[0], b[0], k[0])
                     }
                 };
-                Law::Joint(JointTarget { inertia_kgm2: m, damping_nms_rad: b, stiffness_nm_rad: k })
+                Law::Joint(JointTarget {
+                    inertia_kgm2: m,
+                    damping_nms_rad: b,
+                    stiffness_nm_rad: k,
+                })
             }
             LawKind::Cartesian => {
                 if link3.is_none() {
-                    return Err(world.invalid("controller.law", "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`"));
+                    return Err(world.invalid(
+                        "controller.law",
+                        "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`",
+                    ));
                 }
                 let target = match t.mode {
                     TargetMode::Ratio => {
                         let r = t.reference_mass_kg.unwrap_or(4.727);
                         if !(r.is_finite() && r > 0.0) {
-                            return Err(world.invalid("controller.target.reference_mass_kg", "must be finite and > 0"));
+                            return Err(world.invalid(
+                                "controller.target.reference_mass_kg",
+                                "must be finite and > 0",
+                            ));
                         }
                         let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, 2, true)?;
                         let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, 2, true)?;
@@ -297,8 +374,15 @@ impl RunConfig {
                     }
                     TargetMode::Direct => {
                         let m = finite_vec(world, "controller.target.mass", &t.mass, 2, true)?;
-                        let b = finite_vec(world, "controller.target.damping", &t.damping, 2, false)?;
-                        let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, 2, false)?;
+                        let b =
+                            finite_vec(world, "controller.target.damping", &t.damping, 2, false)?;
+                        let k = finite_vec(
+                            world,
+                            "controller.target.stiffness",
+                            &t.stiffness,
+                            2,
+                            false,
+                        )?;
                         CartesianTarget {
                             mass_kg: Vector2::new(m[0], m[1]),
                             damping_n_s_m: Vector2::new(b[0], b[1]),
@@ -313,9 +397,15 @@ impl RunConfig {
         // Planned reference.
         let p = &s.x0;
         for (k, v) in [
-            ("x0.start", p.start[0]), ("x0.start", p.start[1]), ("x0.step", p.step[0]), ("x0.step", p.step[1]),
-            ("x0.velocity", p.velocity[0]), ("x0.velocity", p.velocity[1]), ("x0.step_at_s", p.step_at_s),
-            ("x0.move_start_s", p.move_start_s), ("x0.move_duration_s", p.move_duration_s),
+            ("x0.start", p.start[0]),
+            ("x0.start", p.start[1]),
+            ("x0.step", p.step[0]),
+            ("x0.step", p.step[1]),
+            ("x0.velocity", p.velocity[0]),
+            ("x0.velocity", p.velocity[1]),
+            ("x0.step_at_s", p.step_at_s),
+            ("x0.move_start_s", p.move_start_s),
+            ("x0.move_duration_s", p.move_duration_s),
         ] {
             if !v.is_finite() {
                 return Err(world.invalid(k, format!("must be finite (got {v})")));
@@ -356,20 +446,37 @@ impl RunConfig {
         // Initial state.
         let n = if link3.is_some() { 2 } else { 1 };
         let q0_rad = match (&s.initial.q_rad, &s.initial.tip_offset_m) {
-            (Some(_), Some(_)) => return Err(world.invalid("initial", "give either q_rad or tip_offset_m, not both")),
+            (Some(_), Some(_)) => {
+                return Err(world.invalid("initial", "give either q_rad or tip_offset_m, not both"))
+            }
             (Some(q), None) => {
                 let q = finite_vec_any(world, "initial.q_rad", q, n)?;
                 [q[0], if n == 2 { q[1] } else { 0.0 }]
             }
             (None, Some(off)) => {
                 if n == 1 {
-                    return Err(world.invalid("initial.tip_offset_m", "needs link 3; for link 2 alone give initial.q_rad = [θ2]"));
+                    return Err(world.invalid(
+                        "initial.tip_offset_m",
+                        "needs link 3; for link 2 alone give initial.q_rad = [θ2]",
+                    ));
                 }
                 let x = path.at(0.0).x0 + Vector2::new(off[0], off[1]);
-                let sign = if s.initial.elbow == Elbow::Positive { 1.0 } else { -1.0 };
-                let pm = ArmModel { link2, link3, gravity_m_s2: g, coulomb_band_rad_s: 0.0 };
+                let sign = if s.initial.elbow == Elbow::Positive {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let pm = ArmModel {
+                    link2,
+                    link3,
+                    gravity_m_s2: g,
+                    coulomb_band_rad_s: 0.0,
+                };
                 let q = pm.inverse_kinematics(x, sign).ok_or_else(|| {
-                    world.invalid("initial.tip_offset_m", format!("puts the tip at ({:.4}, {:.4}) m, out of reach", x[0], x[1]))
+                    world.invalid(
+                        "initial.tip_offset_m",
+                        format!("puts the tip at ({:.4}, {:.4}) m, out of reach", x[0], x[1]),
+                    )
                 })?;
                 [q[0], q[1]]
             }
@@ -384,8 +491,15 @@ impl RunConfig {
                 ("link2", _) => (Body::Link2, link2.length_m),
                 ("link3", Some(l)) => (Body::Link3, l.length_m),
                 (other, _) => {
-                    let have = if link3.is_some() { "`link2` or `link3`" } else { "`link2` (link 3 is removed)" };
-                    return Err(world.invalid(&format!("{key}.body"), format!("no body `{other}` in this plant; use {have}")));
+                    let have = if link3.is_some() {
+                        "`link2` or `link3`"
+                    } else {
+                        "`link2` (link 3 is removed)"
+                    };
+                    return Err(world.invalid(
+                        &format!("{key}.body"),
+                        format!("no body `{other}` in this plant; use {have}"),
+                    ));
                 }
             };
             let at_m = f.at_m.unwrap_or(len);
@@ -401,7 +515,14 @@ impl RunConfig {
                     return Err(world.invalid(&format!("{key}.{k}"), format!("must be finite and in range (got {v}; at_m within the link's length {len} m, times ≥ 0)")));
                 }
             }
-            external.push(ExternalForce { body, at_m, start_s: f.start_s, ramp_s: f.ramp_s, hold_s: f.hold_s, force_n: f.force_n });
+            external.push(ExternalForce {
+                body,
+                at_m,
+                start_s: f.start_s,
+                ramp_s: f.ramp_s,
+                hold_s: f.hold_s,
+                force_n: f.force_n,
+            });
         }
 
         let controller = ControllerConfig {

@@ -66,7 +66,8 @@ impl Encoder {
             return;
         }
         let (t0, h) = (t0_ns as f64, (t1_ns - t0_ns) as f64);
-        let at = |level: f64| (t0 + h * ((level - q0) / (q1 - q0)).clamp(0.0, 1.0)).min(t1_ns as f64);
+        let at =
+            |level: f64| (t0 + h * ((level - q0) / (q1 - q0)).clamp(0.0, 1.0)).min(t1_ns as f64);
         if c1 > c0 {
             for k in (c0 + 1)..=c1 {
                 self.latch(at(k as f64 * d), k, 1);
@@ -83,7 +84,10 @@ impl Encoder {
 mod tests {
     use super::*;
 
-    const SPEC: EncoderSpec = EncoderSpec { pulses_per_rev: 8000, clock_hz: 1_000_000 };
+    const SPEC: EncoderSpec = EncoderSpec {
+        pulses_per_rev: 8000,
+        clock_hz: 1_000_000,
+    };
 
     #[test]
     fn edges_are_interpolated_between_steps_and_quantized_to_the_clock() {

@@ -16,7 +16,10 @@ enum SensingArg {
 }
 
 #[derive(Parser, Debug)]
-#[command(name = "ddarm", about = "Sensorless impedance control of a direct-drive arm, simulated (Tachi et al.)")]
+#[command(
+    name = "ddarm",
+    about = "Sensorless impedance control of a direct-drive arm, simulated (Tachi et al.)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -80,7 +83,10 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
     let path = World::resolve(name)?;
     let world = World::load(&path, &cli.set)?;
     let cfg = RunConfig::from_world(&world, &knobs(cli))?;
-    let out_path = cli.out.clone().unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", cfg.name)));
+    let out_path = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", cfg.name)));
     record::check_writable(&out_path)?;
     if let Some(csv) = &cli.csv {
         record::check_writable(csv)?;
@@ -100,12 +106,23 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
     let out = run::simulate(&cfg, |t| bar.set_position(t))?;
     bar.finish_and_clear();
     let t0 = Instant::now();
-    record::write_rrd(&out_path, &cfg.name, &cfg.description, &out.trace, &out.scene)?;
+    record::write_rrd(
+        &out_path,
+        &cfg.name,
+        &cfg.description,
+        &out.trace,
+        &out.scene,
+    )?;
     if let Some(csv) = &cli.csv {
         record::write_csv(csv, &out.trace)?;
     }
     print!("{}", run::summary(&cfg, &out));
-    println!("recording  {} (written in {:.2} s); view with: rerun {}", out_path.display(), t0.elapsed().as_secs_f64(), out_path.display());
+    println!(
+        "recording  {} (written in {:.2} s); view with: rerun {}",
+        out_path.display(),
+        t0.elapsed().as_secs_f64(),
+        out_path.display()
+    );
     if let Some(csv) = &cli.csv {
         println!("csv        {}", csv.display());
     }
@@ -113,10 +130,17 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
 }
 
 fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
-    let names: Vec<String> = if worlds.is_empty() { list_worlds().into_iter().map(|(n, _)| n).collect() } else { worlds.to_vec() };
+    let names: Vec<String> = if worlds.is_empty() {
+        list_worlds().into_iter().map(|(n, _)| n).collect()
+    } else {
+        worlds.to_vec()
+    };
     let dir = std::env::temp_dir().join(format!("ddarm-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    println!("{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9}", "world", "sim s", "wall s", "RTF", "physics", "sensors", "control", "record");
+    println!(
+        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9}",
+        "world", "sim s", "wall s", "RTF", "physics", "sensors", "control", "record"
+    );
     for name in &names {
         let world = World::load(&World::resolve(name)?, &cli.set)?;
         let mut k = knobs(cli);
@@ -170,7 +194,10 @@ fn real_main() -> Result<()> {
     }
     let Some(name) = cli.world.clone() else {
         let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();
-        bail!("no world given: use --world NAME (one of: {}) or --list", names.join(", "));
+        bail!(
+            "no world given: use --world NAME (one of: {}) or --list",
+            names.join(", ")
+        );
     };
     run_one(&cli, &name)
 }

@@ -68,25 +68,47 @@ fn link_body(p: &LinkParams, translation: Vector) -> RigidBodyBuilder {
 
 impl Plant {
     /// Builds the arm at absolute angles `q0` (θ2, θ3), at rest, stepping `dt_s` per physics step.
-    pub fn new(p: &PlantParams, q0: [f64; 2], dt_s: f64, solver_iterations: usize) -> Result<Self, PlantError> {
+    pub fn new(
+        p: &PlantParams,
+        q0: [f64; 2],
+        dt_s: f64,
+        solver_iterations: usize,
+    ) -> Result<Self, PlantError> {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
         world.integration_parameters.dt = dt_s;
         world.integration_parameters.num_solver_iterations = solver_iterations;
         let base = world.insert_body(RigidBodyBuilder::fixed());
         let l2 = world.insert_body(link_body(&p.link2, Vector::ZERO));
-        let j2 = RevoluteJointBuilder::new(Vector::X).local_anchor1(Vector::ZERO).local_anchor2(Vector::ZERO);
-        let h2 = world.insert_multibody_joint(base, l2, j2).ok_or(PlantError::Joint("joint 2"))?;
+        let j2 = RevoluteJointBuilder::new(Vector::X)
+            .local_anchor1(Vector::ZERO)
+            .local_anchor2(Vector::ZERO);
+        let h2 = world
+            .insert_multibody_joint(base, l2, j2)
+            .ok_or(PlantError::Joint("joint 2"))?;
         let mut links = vec![(l2, h2, p.link2)];
         if let Some(p3) = p.link3 {
             let elbow = Vector::new(0.0, 0.0, -p.link2.length_m);
             let l3 = world.insert_body(link_body(&p3, elbow));
-            let j3 = RevoluteJointBuilder::new(Vector::X).local_anchor1(elbow).local_anchor2(Vector::ZERO);
-            let h3 = world.insert_multibody_joint(l2, l3, j3).ok_or(PlantError::Joint("joint 3"))?;
+            let j3 = RevoluteJointBuilder::new(Vector::X)
+                .local_anchor1(elbow)
+                .local_anchor2(Vector::ZERO);
+            let h3 = world
+                .insert_multibody_joint(l2, l3, j3)
+                .ok_or(PlantError::Joint("joint 3"))?;
             links.push((l3, h3, p3));
         }
-        let torque_limit_nm = [p.link2.torque_limit_nm, p.link3.map_or(0.0, |l| l.torque_limit_nm)];
-        let mut plant = Plant { world, links, torque_limit_nm, state: PlantState::default(), dt_s };
+        let torque_limit_nm = [
+            p.link2.torque_limit_nm,
+            p.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ];
+        let mut plant = Plant {
+            world,
+            links,
+            torque_limit_nm,
+            state: PlantState::default(),
+            dt_s,
+        };
         plant.set_up_joints(q0);
         plant.state = plant.read_state(None);
         Ok(plant)
@@ -126,7 +148,10 @@ impl Plant {
             }
         }
         s.q_rad = [s.joint_rad[0], s.joint_rad[0] + s.joint_rad[1]];
-        s.qd_rad_s = [s.joint_vel_rad_s[0], s.joint_vel_rad_s[0] + s.joint_vel_rad_s[1]];
+        s.qd_rad_s = [
+            s.joint_vel_rad_s[0],
+            s.joint_vel_rad_s[0] + s.joint_vel_rad_s[1],
+        ];
         if let Some(p) = prev {
             for i in 0..2 {
                 s.qdd_rad_s2[i] = (s.qd_rad_s[i] - p.qd_rad_s[i]) / self.dt_s;
@@ -134,7 +159,9 @@ impl Plant {
         }
         let last = self.links.len() - 1;
         let (hl, _, pl) = self.links[last];
-        let tip = self.world.bodies[hl].position().transform_point(Vector::new(0.0, 0.0, -pl.length_m));
+        let tip = self.world.bodies[hl]
+            .position()
+            .transform_point(Vector::new(0.0, 0.0, -pl.length_m));
         s.tip_m = [tip.y, tip.z];
         let elbow = self.world.bodies[self.links[0].0]
             .position()

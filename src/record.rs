@@ -19,7 +19,10 @@ pub const ARROW_M_PER_N: f64 = 0.02;
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     #[error("{path}: cannot write: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{path}: rerun: {message}")]
     Rerun { path: String, message: String },
 }
@@ -32,12 +35,17 @@ fn tmp_path(path: &Path) -> PathBuf {
 
 /// Checks before a run that `path` can be written: creates its folder and a probe file.
 pub fn check_writable(path: &Path) -> Result<(), RecordError> {
-    let io = |source| RecordError::Io { path: path.display().to_string(), source };
+    let io = |source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io)?;
     }
     if path.is_dir() {
-        return Err(io(std::io::Error::other("is a directory; give a file name such as out.rrd")));
+        return Err(io(std::io::Error::other(
+            "is a directory; give a file name such as out.rrd",
+        )));
     }
     let probe = tmp_path(path);
     std::fs::File::create(&probe).map_err(io)?;
@@ -63,16 +71,30 @@ fn v3(p: [f64; 2]) -> [f32; 3] {
 }
 
 /// Writes the recording of one run.
-pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene: &[SceneFrame]) -> Result<(), RecordError> {
+pub fn write_rrd(
+    path: &Path,
+    app: &str,
+    description: &str,
+    trace: &Trace,
+    scene: &[SceneFrame],
+) -> Result<(), RecordError> {
     let tmp = tmp_path(path);
-    let rr = |e: &dyn std::fmt::Display| RecordError::Rerun { path: path.display().to_string(), message: e.to_string() };
+    let rr = |e: &dyn std::fmt::Display| RecordError::Rerun {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
     let rec = rerun::RecordingStreamBuilder::new("ddarm")
         .recording_name(app.to_string())
         .save(&tmp)
         .map_err(|e| rr(&e))?;
     let result = (|| -> Result<(), RecordError> {
-        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()).map_err(|e| rr(&e))?;
-        rec.log_static("description", &rerun::TextDocument::new(description.to_string())).map_err(|e| rr(&e))?;
+        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
+            .map_err(|e| rr(&e))?;
+        rec.log_static(
+            "description",
+            &rerun::TextDocument::new(description.to_string()),
+        )
+        .map_err(|e| rr(&e))?;
         let times = trace.time_ns.clone();
         for (entity, idx) in groups(trace) {
             let k = idx.len();
@@ -86,10 +108,14 @@ pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene
             let cols = rerun::Scalars::new(values)
                 .columns(std::iter::repeat_n(k, trace.len()))
                 .map_err(|e| rr(&e))?;
-            rec.send_columns(entity.as_str(), [time], cols).map_err(|e| rr(&e))?;
+            rec.send_columns(entity.as_str(), [time], cols)
+                .map_err(|e| rr(&e))?;
             if k == 2 {
-                rec.log_static(entity.as_str(), &rerun::SeriesLines::new().with_names(["y", "z"]))
-                    .map_err(|e| rr(&e))?;
+                rec.log_static(
+                    entity.as_str(),
+                    &rerun::SeriesLines::new().with_names(["y", "z"]),
+                )
+                .map_err(|e| rr(&e))?;
             }
         }
         for f in scene {
@@ -103,26 +129,46 @@ pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene
             }
             rec.log(
                 "world/arm/links",
-                &rerun::LineStrips3D::new([strip.clone()]).with_radii([0.006]).with_colors([rerun::Color::from_rgb(170, 170, 190)]),
+                &rerun::LineStrips3D::new([strip.clone()])
+                    .with_radii([0.006])
+                    .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
             )
             .map_err(|e| rr(&e))?;
-            rec.log("world/arm/joints", &rerun::Points3D::new(strip).with_radii([0.012]))
-                .map_err(|e| rr(&e))?;
+            rec.log(
+                "world/arm/joints",
+                &rerun::Points3D::new(strip).with_radii([0.012]),
+            )
+            .map_err(|e| rr(&e))?;
             rec.log(
                 "world/x0",
-                &rerun::Points3D::new([v3(f.x0_m)]).with_radii([0.008]).with_colors([rerun::Color::from_rgb(80, 200, 120)]).with_labels(["X0"]),
+                &rerun::Points3D::new([v3(f.x0_m)])
+                    .with_radii([0.008])
+                    .with_colors([rerun::Color::from_rgb(80, 200, 120)])
+                    .with_labels(["X0"]),
             )
             .map_err(|e| rr(&e))?;
             let s = ARROW_M_PER_N;
             for (name, force, color) in [
-                ("world/force/true", f.force_true_n, rerun::Color::from_rgb(230, 80, 60)),
-                ("world/force/estimated", f.force_est_n, rerun::Color::from_rgb(70, 140, 240)),
+                (
+                    "world/force/true",
+                    f.force_true_n,
+                    rerun::Color::from_rgb(230, 80, 60),
+                ),
+                (
+                    "world/force/estimated",
+                    f.force_est_n,
+                    rerun::Color::from_rgb(70, 140, 240),
+                ),
             ] {
                 rec.log(
                     name,
-                    &rerun::Arrows3D::from_vectors([[0.0, (force[0] * s) as f32, (force[1] * s) as f32]])
-                        .with_origins([v3(f.tip_m)])
-                        .with_colors([color]),
+                    &rerun::Arrows3D::from_vectors([[
+                        0.0,
+                        (force[0] * s) as f32,
+                        (force[1] * s) as f32,
+                    ]])
+                    .with_origins([v3(f.tip_m)])
+                    .with_colors([color]),
                 )
                 .map_err(|e| rr(&e))?;
             }
@@ -132,7 +178,10 @@ pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene
     })();
     drop(rec);
     match result {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| RecordError::Io { path: path.display().to_string(), source }),
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        }),
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
             Err(e)
@@ -143,7 +192,10 @@ pub fn write_rrd(path: &Path, app: &str, description: &str, trace: &Trace, scene
 /// Writes the scalar channels as one CSV, time first (`time_s`).
 pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
     let tmp = tmp_path(path);
-    let io = |source| RecordError::Io { path: path.display().to_string(), source };
+    let io = |source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    };
     let file = std::fs::File::create(&tmp).map_err(io)?;
     let mut w = std::io::BufWriter::new(file);
     let write = |w: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {

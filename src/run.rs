@@ -15,20 +15,38 @@ pub fn simulate(cfg: &RunConfig, progress: impl FnMut(u64)) -> Result<RunOutput,
 }
 
 /// Tip deviation from X0 on one axis (0 = y, 1 = z), decimated to `decim_ns`, from `from_s` on.
-pub fn deviation(trace: &Trace, axis: usize, from_s: f64, decim_ns: i64) -> Option<(Vec<f64>, f64)> {
+pub fn deviation(
+    trace: &Trace,
+    axis: usize,
+    from_s: f64,
+    decim_ns: i64,
+) -> Option<(Vec<f64>, f64)> {
     let c = if axis == 0 { ":y" } else { ":z" };
     let tip = trace.channel(&format!("plant/tip/pos_m{c}"))?;
     let x0 = trace.channel(&format!("control/x0_m{c}"))?;
-    let step = trace.time_ns.get(1).map(|t| t - trace.time_ns[0]).unwrap_or(1).max(1);
+    let step = trace
+        .time_ns
+        .get(1)
+        .map(|t| t - trace.time_ns[0])
+        .unwrap_or(1)
+        .max(1);
     let every = (decim_ns / step).max(1) as usize;
-    let start = trace.time_ns.iter().position(|&t| t as f64 * 1e-9 >= from_s)?;
-    let e: Vec<f64> = (start..trace.len()).step_by(every).map(|k| tip[k] - x0[k]).collect();
+    let start = trace
+        .time_ns
+        .iter()
+        .position(|&t| t as f64 * 1e-9 >= from_s)?;
+    let e: Vec<f64> = (start..trace.len())
+        .step_by(every)
+        .map(|k| tip[k] - x0[k])
+        .collect();
     Some((e, (every as i64 * step) as f64 * 1e-9))
 }
 
 /// Per-axis (fn, ζ) of the released oscillation of the tip about X0.
 pub fn fit_axes(trace: &Trace) -> [Option<SecondOrderFit>; 2] {
-    [0, 1].map(|axis| deviation(trace, axis, 0.0, 10_000_000).and_then(|(e, h)| fit_second_order(&e, h)))
+    [0, 1].map(|axis| {
+        deviation(trace, axis, 0.0, 10_000_000).and_then(|(e, h)| fit_second_order(&e, h))
+    })
 }
 
 pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
@@ -51,7 +69,11 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         out.physics_steps,
         cfg.sensing
     );
-    let _ = writeln!(s, "encoders   {} p/r, {} Hz clock; edges per joint {:?}", cfg.encoder.pulses_per_rev, cfg.encoder.clock_hz, &out.encoder_edges);
+    let _ = writeln!(
+        s,
+        "encoders   {} p/r, {} Hz clock; edges per joint {:?}",
+        cfg.encoder.pulses_per_rev, cfg.encoder.clock_hz, &out.encoder_edges
+    );
     let t = &out.timing;
     let _ = writeln!(
         s,
@@ -61,7 +83,11 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         t.control.as_secs_f64(),
         t.recording.as_secs_f64()
     );
-    let _ = writeln!(s, "saturation physics steps with a clipped torque: joint2 {}, joint3 {}", out.saturated_steps[0], out.saturated_steps[1]);
+    let _ = writeln!(
+        s,
+        "saturation physics steps with a clipped torque: joint2 {}, joint3 {}",
+        out.saturated_steps[0], out.saturated_steps[1]
+    );
     if let (Law::Cartesian(target), true) = (cfg.controller.law, cfg.external.is_empty()) {
         let f = target.natural_frequency_hz();
         let z = target.damping_ratio();
@@ -76,20 +102,38 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
                     );
                 }
                 None => {
-                    let _ = writeln!(s, "axis {name}     assigned fn {:.3} Hz ζ {:.3}; no oscillation to fit", f[i], z[i]);
+                    let _ = writeln!(
+                        s,
+                        "axis {name}     assigned fn {:.3} Hz ζ {:.3}; no oscillation to fit",
+                        f[i], z[i]
+                    );
                 }
             }
         }
     }
-    if let (Some(ty), Some(ey)) = (out.trace.channel("plant/external/force_n:y"), out.trace.channel("estimate/external/force_n:y")) {
+    if let (Some(ty), Some(ey)) = (
+        out.trace.channel("plant/external/force_n:y"),
+        out.trace.channel("estimate/external/force_n:y"),
+    ) {
         let tz = out.trace.channel("plant/external/force_n:z").unwrap_or(&[]);
-        let ez = out.trace.channel("estimate/external/force_n:z").unwrap_or(&[]);
-        let peak = ty.iter().zip(tz).map(|(a, b)| a.hypot(*b)).fold(0.0, f64::max);
+        let ez = out
+            .trace
+            .channel("estimate/external/force_n:z")
+            .unwrap_or(&[]);
+        let peak = ty
+            .iter()
+            .zip(tz)
+            .map(|(a, b)| a.hypot(*b))
+            .fold(0.0, f64::max);
         if peak > 0.0 {
             let rms = (ty.iter().zip(ey).map(|(a, b)| (a - b).powi(2)).sum::<f64>()
                 + tz.iter().zip(ez).map(|(a, b)| (a - b).powi(2)).sum::<f64>())
                 / ty.len().max(1) as f64;
-            let _ = writeln!(s, "force      peak true external {peak:.3} N; sensorless estimate RMS error {:.3} N", rms.sqrt());
+            let _ = writeln!(
+                s,
+                "force      peak true external {peak:.3} N; sensorless estimate RMS error {:.3} N",
+                rms.sqrt()
+            );
         }
     }
     s

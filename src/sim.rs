@@ -112,7 +112,12 @@ pub fn channel_names(joints: usize) -> Vec<String> {
             names.push(format!("{prefix}/joint{j}/{leaf}"));
         }
     }
-    for v in ["plant/tip/pos_m", "control/x0_m", "plant/external/force_n", "estimate/external/force_n"] {
+    for v in [
+        "plant/tip/pos_m",
+        "control/x0_m",
+        "plant/external/force_n",
+        "estimate/external/force_n",
+    ] {
         names.push(format!("{v}:y"));
         names.push(format!("{v}:z"));
     }
@@ -149,7 +154,11 @@ fn control_tick(
         SensingMode::Reference => {
             let s = plant.0.state();
             let states: Vec<JointEstimate> = (0..2)
-                .map(|i| JointEstimate { q_rad: s.q_rad[i], qd_rad_s: s.qd_rad_s[i], qdd_rad_s2: s.qdd_rad_s2[i] })
+                .map(|i| JointEstimate {
+                    q_rad: s.q_rad[i],
+                    qd_rad_s: s.qd_rad_s[i],
+                    qdd_rad_s2: s.qdd_rad_s2[i],
+                })
                 .collect();
             ctrl.controller.tick(now_tick, Sensing::Reference(&states))
         }
@@ -244,9 +253,19 @@ pub fn total_external(loads: &[ExternalForce], t_s: f64) -> [f64; 2] {
     })
 }
 
-fn actuate(clock: Res<Clock>, mut plant: ResMut<PlantRes>, ctrl: Res<Ctrl>, loads: Res<Loads>, mut applied: ResMut<Applied>) {
+fn actuate(
+    clock: Res<Clock>,
+    mut plant: ResMut<PlantRes>,
+    ctrl: Res<Ctrl>,
+    loads: Res<Loads>,
+    mut applied: ResMut<Applied>,
+) {
     let t_s = clock.t_ns as f64 * 1e-9;
-    let ext: Vec<_> = loads.0.iter().map(|l| (l.body, l.at_m, l.at(t_s))).collect();
+    let ext: Vec<_> = loads
+        .0
+        .iter()
+        .map(|l| (l.body, l.at_m, l.at(t_s)))
+        .collect();
     let cmd = ctrl.last.tau_cmd_nm;
     let tau = plant.0.actuate(cmd, &ext);
     for i in 0..2 {
@@ -261,7 +280,11 @@ fn actuate(clock: Res<Clock>, mut plant: ResMut<PlantRes>, ctrl: Res<Ctrl>, load
 #[derive(Resource, Default)]
 struct PrevJoints([f64; 2]);
 
-fn physics_step(mut plant: ResMut<PlantRes>, mut prev: ResMut<PrevJoints>, mut timing: ResMut<Timing>) {
+fn physics_step(
+    mut plant: ResMut<PlantRes>,
+    mut prev: ResMut<PrevJoints>,
+    mut timing: ResMut<Timing>,
+) {
     let t0 = Instant::now();
     prev.0 = plant.0.state().joint_rad;
     plant.0.step();
@@ -320,7 +343,10 @@ impl Simulation {
         let dt_s = cfg.substep_ns as f64 * 1e-9;
         let plant = Plant::new(&cfg.plant, cfg.q0_rad, dt_s, cfg.solver_iterations)?;
         let joints = plant.joints();
-        let enc = plant.state().joint_rad[..joints].iter().map(|&q| Encoder::new(cfg.encoder, q)).collect();
+        let enc = plant.state().joint_rad[..joints]
+            .iter()
+            .map(|&q| Encoder::new(cfg.encoder, q))
+            .collect();
         let controller = Controller::new(cfg.controller.clone())?;
         let mut world = World::new();
         world.insert_resource(Clock {
@@ -360,7 +386,9 @@ impl Simulation {
                 control_tick.run_if(at_control_tick),
                 record_row.run_if(at_record_tick),
                 record_scene.run_if(at_scene_tick),
-                (actuate, physics_step, sensor_emulation, advance_clock).chain().run_if(before_end),
+                (actuate, physics_step, sensor_emulation, advance_clock)
+                    .chain()
+                    .run_if(before_end),
                 finish,
             )
                 .chain(),
@@ -401,7 +429,13 @@ impl Simulation {
         let timing = *self.world.resource::<Timing>();
         let ctrl = self.world.resource::<Ctrl>();
         let control_ticks = ctrl.ticks;
-        let encoder_edges = self.world.resource::<Encoders>().0.iter().map(Encoder::edges).collect();
+        let encoder_edges = self
+            .world
+            .resource::<Encoders>()
+            .0
+            .iter()
+            .map(Encoder::edges)
+            .collect();
         let saturated_steps = self.world.resource::<Applied>().saturated_steps;
         let (trace, scene, joints) = match rec {
             Some(r) => (r.trace, r.scene, r.joints),

@@ -12,7 +12,11 @@ pub struct Trace {
 impl Trace {
     pub fn new(names: Vec<String>) -> Self {
         let data = vec![Vec::new(); names.len()];
-        Self { names, time_ns: Vec::new(), data }
+        Self {
+            names,
+            time_ns: Vec::new(),
+            data,
+        }
     }
 
     pub fn push(&mut self, t_ns: u64, row: &[f64]) {
@@ -24,7 +28,10 @@ impl Trace {
 
     /// The column named `name`, if recorded.
     pub fn channel(&self, name: &str) -> Option<&[f64]> {
-        self.names.iter().position(|n| n == name).map(|i| self.data[i].as_slice())
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.data[i].as_slice())
     }
 
     /// Time of every row in seconds.

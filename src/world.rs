@@ -100,9 +100,17 @@ impl Default for LinkSpec {
 impl LinkSpec {
     /// True when the file gave none of the keys.
     pub fn is_empty(&self) -> bool {
-        [self.mass_kg, self.length_m, self.com_m, self.inertia_kgm2, self.viscous_nms_rad, self.coulomb_nm, self.torque_limit_nm]
-            .iter()
-            .all(|v| v.is_nan())
+        [
+            self.mass_kg,
+            self.length_m,
+            self.com_m,
+            self.inertia_kgm2,
+            self.viscous_nms_rad,
+            self.coulomb_nm,
+            self.torque_limit_nm,
+        ]
+        .iter()
+        .all(|v| v.is_nan())
     }
     /// Fills keys the file left out (NaN marks "not given") from `base`.
     pub fn over(&self, base: &LinkParams) -> LinkParams {
@@ -466,7 +474,10 @@ pub fn list_worlds() -> Vec<(String, String)> {
         for e in rd.flatten() {
             let p = e.path();
             if p.extension().is_some_and(|x| x == "toml") {
-                let name = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let name = p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
                 let desc = World::load(&p, &[])
                     .map(|w| w.spec.description)
                     .unwrap_or_else(|e| format!("(invalid: {e})"));
@@ -499,7 +510,12 @@ fn parse_override(arg: &str) -> Result<(Vec<String>, toml::Value), WorldError> {
     Ok((path, parsed))
 }
 
-fn set_dotted(table: &mut toml::Table, path: &[String], value: toml::Value, arg: &str) -> Result<(), WorldError> {
+fn set_dotted(
+    table: &mut toml::Table,
+    path: &[String],
+    value: toml::Value,
+    arg: &str,
+) -> Result<(), WorldError> {
     let (last, parents) = path.split_last().ok_or_else(|| WorldError::Override {
         arg: arg.into(),
         problem: "empty key".into(),

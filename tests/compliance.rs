@@ -10,11 +10,19 @@ use nalgebra::{Matrix2, Vector2};
 /// Tip force that the joints' Coulomb friction can hold at absolute angles q, per axis:
 /// generalized friction Q = (a − b, b) with |a| ≤ Cf2, |b| ≤ Cf3, mapped by J⁻ᵀ.
 fn friction_band(l2: f64, l3: f64, cf2: f64, cf3: f64, q: [f64; 2]) -> [f64; 2] {
-    let j = Matrix2::new(l2 * q[0].cos(), l3 * q[1].cos(), l2 * q[0].sin(), l3 * q[1].sin());
+    let j = Matrix2::new(
+        l2 * q[0].cos(),
+        l3 * q[1].cos(),
+        l2 * q[0].sin(),
+        l3 * q[1].sin(),
+    );
     let jit = j.transpose().try_inverse().expect("not singular");
     let a = jit * Vector2::new(1.0, 0.0);
     let b = jit * Vector2::new(-1.0, 1.0);
-    [a[0].abs() * cf2 + b[0].abs() * cf3, a[1].abs() * cf2 + b[1].abs() * cf3]
+    [
+        a[0].abs() * cf2 + b[0].abs() * cf3,
+        a[1].abs() * cf2 + b[1].abs() * cf3,
+    ]
 }
 
 #[test]
@@ -31,19 +39,34 @@ fn holds_match_applied_force_within_friction_band() {
     let (ty, tz) = (c("plant/tip/pos_m:y"), c("plant/tip/pos_m:z"));
     let (x0y, x0z) = (c("control/x0_m:y"), c("control/x0_m:z"));
     let (fy, fz) = (c("plant/external/force_n:y"), c("plant/external/force_n:z"));
-    let (ey, ez) = (c("estimate/external/force_n:y"), c("estimate/external/force_n:z"));
+    let (ey, ez) = (
+        c("estimate/external/force_n:y"),
+        c("estimate/external/force_n:z"),
+    );
     let (q2, q3) = (c("plant/joint2/q_rad"), c("plant/joint3/q_rad"));
     let mut holds = 0;
     for f in &cfg.external {
         // The last second of each hold, after the transient (ζ ≈ 0.7, fn ≈ 1 Hz).
         let end = f.start_s + f.ramp_s + f.hold_s;
-        let k_end = t.iter().position(|&x| x >= end - 0.01).expect("hold in the run");
-        let k_start = t.iter().position(|&x| x >= end - 1.0).expect("hold in the run");
+        let k_end = t
+            .iter()
+            .position(|&x| x >= end - 0.01)
+            .expect("hold in the run");
+        let k_start = t
+            .iter()
+            .position(|&x| x >= end - 1.0)
+            .expect("hold in the run");
         for kk in [k_start, k_end] {
             let spring = [k[0] * (ty[kk] - x0y[kk]), k[1] * (tz[kk] - x0z[kk])];
             let applied = [fy[kk], fz[kk]];
             let est = [ey[kk], ez[kk]];
-            let band = friction_band(p.link2.length_m, l3.length_m, p.link2.coulomb_nm, l3.coulomb_nm, [q2[kk], q3[kk]]);
+            let band = friction_band(
+                p.link2.length_m,
+                l3.length_m,
+                p.link2.coulomb_nm,
+                l3.coulomb_nm,
+                [q2[kk], q3[kk]],
+            );
             for axis in 0..2 {
                 let err = (spring[axis] - applied[axis]).abs();
                 let err_est = (est[axis] - applied[axis]).abs();
@@ -54,8 +77,20 @@ fn holds_match_applied_force_within_friction_band() {
                     t[kk], applied[axis], spring[axis], est[axis], band[axis],
                     100.0 * (err - 0.02 * applied[axis].abs()).max(0.0) / band[axis]
                 );
-                assert!(err <= tol, "t = {}: K·(X − X0) {} vs applied {} (tolerance {tol})", t[kk], spring[axis], applied[axis]);
-                assert!(err_est <= tol_est, "t = {}: estimate {} vs applied {} (tolerance {tol_est})", t[kk], est[axis], applied[axis]);
+                assert!(
+                    err <= tol,
+                    "t = {}: K·(X − X0) {} vs applied {} (tolerance {tol})",
+                    t[kk],
+                    spring[axis],
+                    applied[axis]
+                );
+                assert!(
+                    err_est <= tol_est,
+                    "t = {}: estimate {} vs applied {} (tolerance {tol_est})",
+                    t[kk],
+                    est[axis],
+                    applied[axis]
+                );
             }
             holds += 1;
         }

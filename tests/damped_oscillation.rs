@@ -33,9 +33,20 @@ fn reference_run_realises_assigned_impedance() {
         let fits = fit_axes(&out.trace);
         for axis in 0..2 {
             let fit = fits[axis].expect("an oscillation to fit");
-            println!("{world} axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4} (assigned {:.3})", fit.fn_hz, f[axis], fit.zeta, z[axis]);
-            assert!((fit.fn_hz / f[axis] - 1.0).abs() < 0.02, "{world} axis {axis}: fn {}", fit.fn_hz);
-            assert!((fit.zeta / z[axis] - 1.0).abs() < 0.05, "{world} axis {axis}: ζ {}", fit.zeta);
+            println!(
+                "{world} axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4} (assigned {:.3})",
+                fit.fn_hz, f[axis], fit.zeta, z[axis]
+            );
+            assert!(
+                (fit.fn_hz / f[axis] - 1.0).abs() < 0.02,
+                "{world} axis {axis}: fn {}",
+                fit.fn_hz
+            );
+            assert!(
+                (fit.zeta / z[axis] - 1.0).abs() < 0.05,
+                "{world} axis {axis}: ζ {}",
+                fit.zeta
+            );
         }
     }
 }
@@ -60,12 +71,22 @@ fn paper_run_is_stable_and_keeps_the_frequency() {
         };
         let (first, last) = (swing(0..n / 6), swing(n * 5 / 6..n));
         println!("paper run axis {axis}: peak-to-peak {first:.4} m in the first second, {last:.4} m in the last");
-        assert!(last < 0.5 * first, "axis {axis}: swing {last} m at the end vs {first} m at the start");
+        assert!(
+            last < 0.5 * first,
+            "axis {axis}: swing {last} m at the end vs {first} m at the start"
+        );
     }
     let fits = fit_axes(&out.trace);
     for axis in 0..2 {
         let fit = fits[axis].expect("an oscillation to fit");
-        println!("paper run axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4}", fit.fn_hz, f[axis], fit.zeta);
-        assert!((fit.fn_hz / f[axis] - 1.0).abs() < 0.10, "axis {axis}: fn {}", fit.fn_hz);
+        println!(
+            "paper run axis {axis}: fn {:.4} Hz (assigned {:.3}), ζ {:.4}",
+            fit.fn_hz, f[axis], fit.zeta
+        );
+        assert!(
+            (fit.fn_hz / f[axis] - 1.0).abs() < 0.10,
+            "axis {axis}: fn {}",
+            fit.fn_hz
+        );
     }
 }

@@ -54,11 +54,22 @@ fn free_swing_with_friction_follows_equation_22() {
     let (cfg, out) = run("free-swing-friction", &Knobs::default(), &[]);
     let l = cfg.plant.link2;
     let mgl = l.mass_kg * cfg.plant.gravity_m_s2 * l.com_m;
-    let reference = pendulum_peaks(l.inertia_kgm2, l.viscous_nms_rad, l.coulomb_nm, mgl, 1.0, 12.0);
+    let reference = pendulum_peaks(
+        l.inertia_kgm2,
+        l.viscous_nms_rad,
+        l.coulomb_nm,
+        mgl,
+        1.0,
+        12.0,
+    );
     let q = ch(&out, "plant/joint2/q_rad");
     let t = out.trace.time_s();
     // The testbed's turning points, start excluded.
-    let mut sim: Vec<(f64, f64)> = extrema(q).into_iter().filter(|(k, _)| *k > 0).map(|(k, v)| (t[k], v)).collect();
+    let mut sim: Vec<(f64, f64)> = extrema(q)
+        .into_iter()
+        .filter(|(k, _)| *k > 0)
+        .map(|(k, v)| (t[k], v))
+        .collect();
     // The last turning point is where dry friction holds it for good; Rapier's friction
     // constraint leaves a creep of ~1e-10 rad/s there, so take the final angle as that peak.
     if let (Some(&last), Some(&q_end)) = (t.last(), q.last()) {
@@ -67,13 +78,23 @@ fn free_swing_with_friction_follows_equation_22() {
         }
     }
     // From 1.0 rad the dry friction stops it after a few swings.
-    assert!(reference.len() >= 3, "the reference swings several times: {reference:?}");
+    assert!(
+        reference.len() >= 3,
+        "the reference swings several times: {reference:?}"
+    );
     let n = reference.len();
-    assert_eq!(sim.len(), n, "same number of turning points\ntestbed {sim:?}\nreference {reference:?}");
+    assert_eq!(
+        sim.len(),
+        n,
+        "same number of turning points\ntestbed {sim:?}\nreference {reference:?}"
+    );
     for k in 0..n {
         let (ts, qs) = sim[k];
         let (tr, qr) = reference[k];
         println!("peak {k}: testbed {qs:+.5} rad at {ts:.3} s, eq. (22) {qr:+.5} rad at {tr:.3} s");
-        assert!((qs - qr).abs() <= 0.05 * qr.abs(), "peak {k}: testbed {qs} vs eq. (22) {qr}");
+        assert!(
+            (qs - qr).abs() <= 0.05 * qr.abs(),
+            "peak {k}: testbed {qs} vs eq. (22) {qr}"
+        );
     }
 }

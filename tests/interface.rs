@@ -8,22 +8,52 @@ use ddarm::world::World;
 use std::process::Command;
 
 const DOCUMENTED: &[&str] = &[
-    "plant/joint2/q_rad", "plant/joint3/q_rad", "plant/joint2/qd_rad_s", "plant/joint3/qd_rad_s",
-    "plant/joint2/qdd_rad_s2", "plant/joint3/qdd_rad_s2", "sensor/joint2/count", "sensor/joint3/count",
-    "estimate/joint2/q_rad", "estimate/joint3/q_rad", "estimate/joint2/qd_rad_s", "estimate/joint3/qd_rad_s",
-    "estimate/joint2/qdd_rad_s2", "estimate/joint3/qdd_rad_s2", "control/joint2/tau_cmd_nm",
-    "control/joint3/tau_cmd_nm", "plant/joint2/tau_applied_nm", "plant/joint3/tau_applied_nm",
-    "plant/tip/pos_m:y", "plant/tip/pos_m:z", "control/x0_m:y", "control/x0_m:z",
-    "plant/external/force_n:y", "plant/external/force_n:z", "estimate/external/force_n:y", "estimate/external/force_n:z",
+    "plant/joint2/q_rad",
+    "plant/joint3/q_rad",
+    "plant/joint2/qd_rad_s",
+    "plant/joint3/qd_rad_s",
+    "plant/joint2/qdd_rad_s2",
+    "plant/joint3/qdd_rad_s2",
+    "sensor/joint2/count",
+    "sensor/joint3/count",
+    "estimate/joint2/q_rad",
+    "estimate/joint3/q_rad",
+    "estimate/joint2/qd_rad_s",
+    "estimate/joint3/qd_rad_s",
+    "estimate/joint2/qdd_rad_s2",
+    "estimate/joint3/qdd_rad_s2",
+    "control/joint2/tau_cmd_nm",
+    "control/joint3/tau_cmd_nm",
+    "plant/joint2/tau_applied_nm",
+    "plant/joint3/tau_applied_nm",
+    "plant/tip/pos_m:y",
+    "plant/tip/pos_m:z",
+    "control/x0_m:y",
+    "control/x0_m:z",
+    "plant/external/force_n:y",
+    "plant/external/force_n:z",
+    "estimate/external/force_n:y",
+    "estimate/external/force_n:z",
 ];
 
 #[test]
 fn documented_channels_are_recorded() {
-    let (_, out) = run("damped-oscillation", &Knobs { duration_s: Some(0.2), ..Default::default() }, &[]);
+    let (_, out) = run(
+        "damped-oscillation",
+        &Knobs {
+            duration_s: Some(0.2),
+            ..Default::default()
+        },
+        &[],
+    );
     for name in DOCUMENTED {
         assert!(out.trace.channel(name).is_some(), "{name} missing");
     }
-    assert_eq!(out.trace.len(), 201, "1 ms records from 0 to 0.2 s inclusive");
+    assert_eq!(
+        out.trace.len(),
+        201,
+        "1 ms records from 0 to 0.2 s inclusive"
+    );
 }
 
 #[test]
@@ -32,25 +62,42 @@ fn cli_writes_recording_and_csv() {
     let rrd = dir.join("c.rrd");
     let csv = dir.join("c.csv");
     let status = Command::new(env!("CARGO_BIN_EXE_ddarm"))
-        .args(["--world", "compliance", "--duration", "0.5", "--quiet", "--out"])
+        .args([
+            "--world",
+            "compliance",
+            "--duration",
+            "0.5",
+            "--quiet",
+            "--out",
+        ])
         .arg(&rrd)
         .arg("--csv")
         .arg(&csv)
         .output()
         .expect("binary runs");
-    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
     let text = std::fs::read_to_string(&csv).expect("csv written");
     let header = text.lines().next().unwrap_or_default();
     assert!(header.starts_with("time_s,plant/joint2/q_rad,"), "{header}");
     assert_eq!(text.lines().count(), 1 + 501);
     let bytes = std::fs::read(&rrd).expect("rrd written");
-    assert!(bytes.len() > 10_000 && &bytes[..4] == b"RRF2", "an rrd file");
+    assert!(
+        bytes.len() > 10_000 && &bytes[..4] == b"RRF2",
+        "an rrd file"
+    );
     assert!(!dir.join("c.rrd.tmp").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 fn cli_error(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_ddarm")).args(args).output().expect("binary runs");
+    let out = Command::new(env!("CARGO_BIN_EXE_ddarm"))
+        .args(args)
+        .output()
+        .expect("binary runs");
     assert_eq!(out.status.code(), Some(2), "exit code for {args:?}");
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(!err.contains("panicked"), "{err}");
@@ -60,7 +107,10 @@ fn cli_error(args: &[&str]) -> String {
 #[test]
 fn unknown_world_lists_the_available_ones() {
     let err = cli_error(&["--world", "no-such-world"]);
-    assert!(err.contains("unknown world `no-such-world`") && err.contains("damped-oscillation"), "{err}");
+    assert!(
+        err.contains("unknown world `no-such-world`") && err.contains("damped-oscillation"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -78,8 +128,17 @@ fn bad_keys_and_values_name_file_and_key() {
     for (i, (text, key)) in cases.iter().enumerate() {
         let p = dir.join(format!("bad{i}.toml"));
         std::fs::write(&p, text).unwrap();
-        let err = cli_error(&["--world", p.to_str().unwrap(), "--quiet", "--out", dir.join("never.rrd").to_str().unwrap()]);
-        assert!(err.contains(&format!("bad{i}.toml")) && err.contains(key), "case {i}: {err}");
+        let err = cli_error(&[
+            "--world",
+            p.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            dir.join("never.rrd").to_str().unwrap(),
+        ]);
+        assert!(
+            err.contains(&format!("bad{i}.toml")) && err.contains(key),
+            "case {i}: {err}"
+        );
         assert!(!dir.join("never.rrd").exists(), "no recording left behind");
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -92,23 +151,43 @@ fn set_overrides_are_validated_like_the_file() {
     let cfg = RunConfig::from_world(&w, &Knobs::default()).unwrap();
     assert_eq!(cfg.substep_ns, 500_000);
     let w = World::load(&path, &["rates.substeps=7".into()]).unwrap();
-    let err = RunConfig::from_world(&w, &Knobs::default()).unwrap_err().to_string();
+    let err = RunConfig::from_world(&w, &Knobs::default())
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("rates.substeps"), "{err}");
-    let err = World::load(&path, &["rates.nope=1".into()]).unwrap_err().to_string();
+    let err = World::load(&path, &["rates.nope=1".into()])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("nope"), "{err}");
 }
 
 #[test]
 fn controllers_crate_depends_on_nothing_of_the_simulator() {
     let out = Command::new(env!("CARGO"))
-        .args(["tree", "-p", "controllers", "-e", "normal", "--prefix", "none", "--offline"])
+        .args([
+            "tree",
+            "-p",
+            "controllers",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo tree runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let tree = String::from_utf8_lossy(&out.stdout);
     assert!(tree.contains("nalgebra"), "{tree}");
     for banned in ["rapier", "parry", "bevy", "rerun", "re_"] {
-        assert!(!tree.lines().any(|l| l.starts_with(banned)), "controllers pulls in {banned}:\n{tree}");
+        assert!(
+            !tree.lines().any(|l| l.starts_with(banned)),
+            "controllers pulls in {banned}:\n{tree}"
+        );
     }
 }

@@ -7,7 +7,14 @@ use ddarm::config::Knobs;
 
 #[test]
 fn held_torque_changes_only_at_control_ticks() {
-    let (cfg, out) = run("damped-oscillation", &Knobs { duration_s: Some(1.5), ..Default::default() }, &["rates.record_period_s=0.00075"]);
+    let (cfg, out) = run(
+        "damped-oscillation",
+        &Knobs {
+            duration_s: Some(1.5),
+            ..Default::default()
+        },
+        &["rates.record_period_s=0.00075"],
+    );
     assert_eq!(cfg.record_ns, 750_000);
     assert_eq!(cfg.control_ns, 2_000_000);
     let t = &out.trace.time_ns;
@@ -20,7 +27,12 @@ fn held_torque_changes_only_at_control_ticks() {
             let tick_now = t[k].div_euclid(2_000_000);
             if tau[k] != tau[k - 1] {
                 changes += 1;
-                assert!(tick_now > tick_before, "{name} changed between {} and {} ns with no tick between", t[k - 1], t[k]);
+                assert!(
+                    tick_now > tick_before,
+                    "{name} changed between {} and {} ns with no tick between",
+                    t[k - 1],
+                    t[k]
+                );
             }
         }
         // The oscillating arm needs a new torque at nearly every tick.

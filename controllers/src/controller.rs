@@ -140,24 +140,29 @@ impl Controller {
             let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
             let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
             let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
-            let residual = model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - held_q;
+            let residual =
+                model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - held_q;
             let force = model.jacobian(q).transpose().lu().solve(&residual);
             let q_gen = match self.cfg.law {
-                Law::Cartesian(t) => {
-                    cartesian_law(model, &t, self.cfg.acceleration_term, q, qd, qdd, &reference)
-                }
+                Law::Cartesian(t) => cartesian_law(
+                    model,
+                    &t,
+                    self.cfg.acceleration_term,
+                    q,
+                    qd,
+                    qdd,
+                    &reference,
+                ),
                 Law::Joint(_) | Law::None => Vector2::zeros(),
             };
             let tau = ArmModel::motor_torques(q_gen);
-            (
-                [tau[0], tau[1]],
-                force.map(|f| [f[0], f[1]]),
-            )
+            ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]))
         } else {
             let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
             let a = model.link2;
-            let residual = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                - self.held_tau[0];
+            let residual =
+                a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
+                    - self.held_tau[0];
             let f = residual / a.length_m;
             let tau = match self.cfg.law {
                 Law::Joint(t) => joint_law(

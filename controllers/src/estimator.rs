@@ -184,7 +184,11 @@ impl JointEstimator {
                 VelocityMethod::MeanInterval => match self.ref_edge {
                     Some(r) => r,
                     None => match s.prev_edge_tick {
-                        Some(t) => (t, last_angle - f64::from(s.last_edge_dir) * pulse, s.prev_edge_dir),
+                        Some(t) => (
+                            t,
+                            last_angle - f64::from(s.last_edge_dir) * pulse,
+                            s.prev_edge_dir,
+                        ),
                         None => return 0.0,
                     },
                 },
@@ -233,8 +237,12 @@ impl JointEstimator {
         // Acceleration: four-point differential, then low-pass.
         self.history = [omega, self.history[0], self.history[1], self.history[2]];
         let w = self.cfg.accel_stencil.weights();
-        let raw: f64 =
-            w.iter().zip(self.history.iter()).map(|(w, h)| w * h).sum::<f64>() / self.period_s;
+        let raw: f64 = w
+            .iter()
+            .zip(self.history.iter())
+            .map(|(w, h)| w * h)
+            .sum::<f64>()
+            / self.period_s;
         let qdd = self.accel_lp.update(raw);
         JointEstimate {
             q_rad: q,
@@ -272,15 +280,26 @@ mod tests {
     fn constant_speed_is_measured_to_clock_quantization() {
         // 2 rad/s: one pulse every 392.7 µs; the interval is known to ±1 tick → ±0.26 %.
         for method in [VelocityMethod::PulseInterval, VelocityMethod::MeanInterval] {
-            let cfg = EstimatorConfig { velocity: method, ..Default::default() };
+            let cfg = EstimatorConfig {
+                velocity: method,
+                ..Default::default()
+            };
             let mut e = JointEstimator::new(SPEC, cfg, 0.002).unwrap();
             let mut last = JointEstimate::default();
             for k in 1..200u64 {
                 last = e.update(k * 2000, &registers(2.0, k * 2000));
             }
             let tol = 2.0 * (1.0 / 392.0) + 1e-9;
-            assert!((last.qd_rad_s - 2.0).abs() / 2.0 < tol, "{method:?}: {}", last.qd_rad_s);
-            assert!(last.qdd_rad_s2.abs() < 20.0, "accel at constant speed: {}", last.qdd_rad_s2);
+            assert!(
+                (last.qd_rad_s - 2.0).abs() / 2.0 < tol,
+                "{method:?}: {}",
+                last.qd_rad_s
+            );
+            assert!(
+                last.qdd_rad_s2.abs() < 20.0,
+                "accel at constant speed: {}",
+                last.qdd_rad_s2
+            );
             // Angle within one pulse of the truth.
             assert!((last.q_rad - 2.0 * 199.0 * 0.002).abs() < SPEC.pulse_rad());
         }
@@ -288,7 +307,10 @@ mod tests {
 
     #[test]
     fn no_pulse_decays_as_one_pulse_over_elapsed_time_then_zero() {
-        let cfg = EstimatorConfig { velocity_timeout_s: 0.05, ..Default::default() };
+        let cfg = EstimatorConfig {
+            velocity_timeout_s: 0.05,
+            ..Default::default()
+        };
         let mut e = JointEstimator::new(SPEC, cfg, 0.002).unwrap();
         // Edges at 1000 and 1500 µs: 1.5708 rad/s.
         let s = EncoderSample {

@@ -44,7 +44,12 @@ pub fn assign(reference: f64, xi_pct: f64, fn_hz: f64, zeta: f64) -> (f64, f64, 
 
 impl CartesianTarget {
     /// Per-axis (A13) with the reference mass (4.727 kg in the paper).
-    pub fn from_ratios(reference_kg: f64, xi_pct: [f64; 2], fn_hz: [f64; 2], zeta: [f64; 2]) -> Self {
+    pub fn from_ratios(
+        reference_kg: f64,
+        xi_pct: [f64; 2],
+        fn_hz: [f64; 2],
+        zeta: [f64; 2],
+    ) -> Self {
         let a = assign(reference_kg, xi_pct[0], fn_hz[0], zeta[0]);
         let b = assign(reference_kg, xi_pct[1], fn_hz[1], zeta[1]);
         Self {
@@ -93,7 +98,8 @@ pub fn cartesian_law(
     let b = Matrix2::from_diagonal(&target.damping_n_s_m);
     let k = Matrix2::from_diagonal(&target.stiffness_n_m);
     let spring = jt * k * (r.x0 - model.tip(q));
-    let mut out = model.viscous() * qd - jt * b * j * qd + jt * b * r.xd0 + spring + model.c_terms(q, qd);
+    let mut out =
+        model.viscous() * qd - jt * b * j * qd + jt * b * r.xd0 + spring + model.c_terms(q, qd);
     if acceleration_term {
         let jdot = model.jacobian_dot(q, qd);
         out += (model.inertia(q) - jt * m * j) * qdd - jt * m * jdot * qd + jt * m * r.xdd0;
@@ -148,8 +154,13 @@ mod tests {
         let model = ArmModel::paper();
         let target = CartesianTarget::from_ratios(4.727, [20.0, 75.0], [1.0, 2.0], [0.1, 0.1]);
         let x0 = Vector2::new(0.125, -0.36);
-        let r = Reference { x0, ..Default::default() };
-        let mut q = model.inverse_kinematics(x0 + Vector2::new(-0.03, 0.03), 1.0).unwrap();
+        let r = Reference {
+            x0,
+            ..Default::default()
+        };
+        let mut q = model
+            .inverse_kinematics(x0 + Vector2::new(-0.03, 0.03), 1.0)
+            .unwrap();
         let mut qd = Vector2::zeros();
         // Ideal: e'' = −M⁻¹(B e' + K e) per axis.
         let mut e = model.tip(q) - x0;
@@ -166,32 +177,46 @@ mod tests {
             let rhs = q_free - model.viscous() * qd - model.c_terms(q, qd);
             qdd = jmj.lu().solve(&rhs).unwrap();
             let tau = cartesian_law(&model, &target, true, q, qd, qdd, &r);
-            let residual = model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - tau;
+            let residual =
+                model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - tau;
             assert!(residual.norm() < 1e-6, "closed-loop residual {residual}");
             qd += qdd * h;
             q += qd * h;
             let edd = Vector2::new(
-                -(target.damping_n_s_m[0] * ed[0] + target.stiffness_n_m[0] * e[0]) / target.mass_kg[0],
-                -(target.damping_n_s_m[1] * ed[1] + target.stiffness_n_m[1] * e[1]) / target.mass_kg[1],
+                -(target.damping_n_s_m[0] * ed[0] + target.stiffness_n_m[0] * e[0])
+                    / target.mass_kg[0],
+                -(target.damping_n_s_m[1] * ed[1] + target.stiffness_n_m[1] * e[1])
+                    / target.mass_kg[1],
             );
             ed += edd * h;
             e += ed * h;
             max_err = max_err.max((model.tip(q) - x0 - e).norm());
         }
         // Both integrated with the same semi-implicit Euler step; the mismatch is O(h).
-        assert!(max_err < 5e-5, "max deviation from the ideal closed loop: {max_err} m");
+        assert!(
+            max_err < 5e-5,
+            "max deviation from the ideal closed loop: {max_err} m"
+        );
     }
 
     #[test]
     fn joint_law_with_exact_state_is_the_target_pendulum() {
         // Closed loop with exact θ̈: I θ̈ = τ − Dθ̇ − C → M θ̈ + B θ̇ + K (θ − θ0) = 0.
-        let model = ArmModel { link3: None, ..ArmModel::paper() };
+        let model = ArmModel {
+            link3: None,
+            ..ArmModel::paper()
+        };
         let (m, b, k) = assign(model.link2.inertia_kgm2, 50.0, 2.0, 0.1);
-        let t = JointTarget { inertia_kgm2: m, damping_nms_rad: b, stiffness_nm_rad: k };
+        let t = JointTarget {
+            inertia_kgm2: m,
+            damping_nms_rad: b,
+            stiffness_nm_rad: k,
+        };
         let (q, qd, qdd, q0) = (0.1, -0.3, 2.0, 0.2);
         let tau = joint_law(&model, &t, true, q, qd, qdd, q0, 0.0, 0.0);
         let i = model.link2.inertia_kgm2;
-        let plant_residual = i * qdd + model.link2.viscous_nms_rad * qd + model.c_terms_1dof(q, qd) - tau;
+        let plant_residual =
+            i * qdd + model.link2.viscous_nms_rad * qd + model.c_terms_1dof(q, qd) - tau;
         let target_residual = m * qdd + b * qd + k * (q - q0);
         assert!((plant_residual - target_residual).abs() < 1e-12);
     }
@@ -212,15 +237,26 @@ pub struct Path {
 
 impl Path {
     pub fn fixed(x0: Vector2<f64>) -> Self {
-        Self { start: x0, ..Default::default() }
+        Self {
+            start: x0,
+            ..Default::default()
+        }
     }
     pub fn at(&self, t_s: f64) -> Reference {
         let moving = t_s >= self.move_start_s && t_s < self.move_start_s + self.move_duration_s;
         let travelled = (t_s - self.move_start_s).clamp(0.0, self.move_duration_s.max(0.0));
-        let stepped = if t_s >= self.step_at_s && self.step != Vector2::zeros() { self.step } else { Vector2::zeros() };
+        let stepped = if t_s >= self.step_at_s && self.step != Vector2::zeros() {
+            self.step
+        } else {
+            Vector2::zeros()
+        };
         Reference {
             x0: self.start + stepped + self.velocity * travelled,
-            xd0: if moving { self.velocity } else { Vector2::zeros() },
+            xd0: if moving {
+                self.velocity
+            } else {
+                Vector2::zeros()
+            },
             xdd0: Vector2::zeros(),
         }
     }

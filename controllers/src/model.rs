@@ -226,7 +226,7 @@ impl ArmModel {
             return None;
         }
         let rel = elbow_sign.signum() * c.acos(); // θ3 − θ2
-        // Tip direction angle from the downward vertical: y = r sin φ, z = −r cos φ.
+                                                  // Tip direction angle from the downward vertical: y = r sin φ, z = −r cos φ.
         let phi = x[0].atan2(-x[1]);
         let beta = (l3 * rel.sin()).atan2(l2 + l3 * rel.cos());
         let th2 = phi - beta;

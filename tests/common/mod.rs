@@ -19,5 +19,7 @@ pub fn run(name: &str, knobs: &Knobs, sets: &[&str]) -> (RunConfig, RunOutput) {
 }
 
 pub fn ch<'a>(out: &'a RunOutput, name: &str) -> &'a [f64] {
-    out.trace.channel(name).unwrap_or_else(|| panic!("channel {name} recorded"))
+    out.trace
+        .channel(name)
+        .unwrap_or_else(|| panic!("channel {name} recorded"))
 }
