@@ -2,7 +2,7 @@
 //! integer nanoseconds (1 µs, 0.25 ms and 2 ms stay exact), every number range-checked, the
 //! controller's model set apart from the plant.
 
-use crate::world::{Elbow, LawKind, Sensing, TargetMode, World, WorldError};
+use crate::world::{Elbow, LawKind, Sensing, TargetMode, TargetSpec, World, WorldError};
 use controllers::impedance::Path;
 use controllers::{
     ArmModel, CartesianTarget, ControllerConfig, EncoderSpec, EstimatorConfig, JointTarget, Law,
@@ -323,28 +323,7 @@ impl RunConfig {
                 if link3.is_some() {
                     return Err(world.invalid("controller.law", "`joint` is the 1-DOF law (28): set plant.with_link3 = false, or use `cartesian`"));
                 }
-                let (m, b, k) = match t.mode {
-                    TargetMode::Ratio => {
-                        let r = t.reference_mass_kg.unwrap_or(model.link2.inertia_kgm2);
-                        let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, 1, true)?;
-                        let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, 1, true)?;
-                        let z = finite_vec(world, "controller.target.zeta", &t.zeta, 1, false)?;
-                        controllers::impedance::assign(r, xi[0], f[0], z[0])
-                    }
-                    TargetMode::Direct => {
-                        let m = finite_vec(world, "controller.target.mass", &t.mass, 1, true)?;
-                        let b =
-                            finite_vec(world, "controller.target.damping", &t.damping, 1, false)?;
-                        let k = finite_vec(
-                            world,
-                            "controller.target.stiffness",
-                            &t.stiffness,
-                            1,
-                            false,
-                        )?;
-                        (m[0], b[0], k[0])
-                    }
-                };
+                let (m, b, k) = target_mbk(world, t, 1, model.link2.inertia_kgm2)?[0];
                 Law::Joint(JointTarget {
                     inertia_kgm2: m,
                     damping_nms_rad: b,
@@ -358,37 +337,11 @@ impl RunConfig {
                         "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`",
                     ));
                 }
-                let target = match t.mode {
-                    TargetMode::Ratio => {
-                        let r = t.reference_mass_kg.unwrap_or(4.727);
-                        if !(r.is_finite() && r > 0.0) {
-                            return Err(world.invalid(
-                                "controller.target.reference_mass_kg",
-                                "must be finite and > 0",
-                            ));
-                        }
-                        let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, 2, true)?;
-                        let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, 2, true)?;
-                        let z = finite_vec(world, "controller.target.zeta", &t.zeta, 2, false)?;
-                        CartesianTarget::from_ratios(r, [xi[0], xi[1]], [f[0], f[1]], [z[0], z[1]])
-                    }
-                    TargetMode::Direct => {
-                        let m = finite_vec(world, "controller.target.mass", &t.mass, 2, true)?;
-                        let b =
-                            finite_vec(world, "controller.target.damping", &t.damping, 2, false)?;
-                        let k = finite_vec(
-                            world,
-                            "controller.target.stiffness",
-                            &t.stiffness,
-                            2,
-                            false,
-                        )?;
-                        CartesianTarget {
-                            mass_kg: Vector2::new(m[0], m[1]),
-                            damping_n_s_m: Vector2::new(b[0], b[1]),
-                            stiffness_n_m: Vector2::new(k[0], k[1]),
-                        }
-                    }
+                let axes = target_mbk(world, t, 2, 4.727)?;
+                let target = CartesianTarget {
+                    mass_kg: Vector2::new(axes[0].0, axes[1].0),
+                    damping_n_s_m: Vector2::new(axes[0].1, axes[1].1),
+                    stiffness_n_m: Vector2::new(axes[0].2, axes[1].2),
                 };
                 Law::Cartesian(target)
             }
@@ -551,6 +504,39 @@ impl RunConfig {
             q0_rad,
             external,
         })
+    }
+}
+
+/// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default
+/// `default_reference`), fn and ζ, or given directly.
+fn target_mbk(
+    world: &World,
+    t: &TargetSpec,
+    n: usize,
+    default_reference: f64,
+) -> Result<Vec<(f64, f64, f64)>, WorldError> {
+    match t.mode {
+        TargetMode::Ratio => {
+            let r = t.reference_mass_kg.unwrap_or(default_reference);
+            if !(r.is_finite() && r > 0.0) {
+                return Err(world.invalid(
+                    "controller.target.reference_mass_kg",
+                    format!("must be finite and > 0 (got {r})"),
+                ));
+            }
+            let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, n, true)?;
+            let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, n, true)?;
+            let z = finite_vec(world, "controller.target.zeta", &t.zeta, n, false)?;
+            Ok((0..n)
+                .map(|i| controllers::impedance::assign(r, xi[i], f[i], z[i]))
+                .collect())
+        }
+        TargetMode::Direct => {
+            let m = finite_vec(world, "controller.target.mass", &t.mass, n, true)?;
+            let b = finite_vec(world, "controller.target.damping", &t.damping, n, false)?;
+            let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, n, false)?;
+            Ok((0..n).map(|i| (m[i], b[i], k[i])).collect())
+        }
     }
 }
 

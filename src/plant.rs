@@ -183,8 +183,13 @@ impl Plant {
         self.links.len()
     }
 
-    pub fn torque_limits_nm(&self) -> [f64; 2] {
-        self.torque_limit_nm
+    /// The torque each actuator delivers for command `tau_cmd_nm`: clipped at its peak torque.
+    pub fn saturate(&self, tau_cmd_nm: [f64; 2]) -> [f64; 2] {
+        let mut tau = [0.0; 2];
+        for i in 0..self.links.len() {
+            tau[i] = tau_cmd_nm[i].clamp(-self.torque_limit_nm[i], self.torque_limit_nm[i]);
+        }
+        tau
     }
 
     /// Saturates the command at each joint's limit and applies it as joint torques, with the
@@ -192,10 +197,7 @@ impl Plant {
     /// torques applied. Both persist until the next call.
     pub fn actuate(&mut self, tau_cmd_nm: [f64; 2], ext: &[(Body, f64, [f64; 2])]) -> [f64; 2] {
         let n = self.links.len();
-        let mut tau = [0.0; 2];
-        for i in 0..n {
-            tau[i] = tau_cmd_nm[i].clamp(-self.torque_limit_nm[i], self.torque_limit_nm[i]);
-        }
+        let tau = self.saturate(tau_cmd_nm);
         for i in 0..n {
             let child = tau[i];
             let reaction = if i + 1 < n { tau[i + 1] } else { 0.0 };

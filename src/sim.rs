@@ -173,7 +173,6 @@ fn record_row(
     plant: Res<PlantRes>,
     enc: Res<Encoders>,
     ctrl: Res<Ctrl>,
-    applied: Res<Applied>,
     loads: Res<Loads>,
     mut rec: ResMut<Recorder>,
     mut timing: ResMut<Timing>,
@@ -184,8 +183,7 @@ fn record_row(
     let n = rec.joints;
     let t_s = clock.t_ns as f64 * 1e-9;
     let ext = total_external(&loads.0, t_s);
-    let _ = &applied;
-    let tau_applied = plant_torque_applied(&plant.0, o.tau_cmd_nm);
+    let tau_applied = plant.0.saturate(o.tau_cmd_nm);
     let mut row = std::mem::take(&mut rec.row);
     row.clear();
     let per_joint: [&dyn Fn(usize) -> f64; 9] = [
@@ -233,16 +231,6 @@ fn record_scene(
         force_est_n: o.force_est_n,
     });
     timing.recording += t0.elapsed();
-}
-
-/// The saturated torque the plant applies for command `cmd`.
-fn plant_torque_applied(p: &Plant, cmd: [f64; 2]) -> [f64; 2] {
-    let l = p.torque_limits_nm();
-    let mut out = [0.0; 2];
-    for i in 0..p.joints() {
-        out[i] = cmd[i].clamp(-l[i], l[i]);
-    }
-    out
 }
 
 /// Sum of the world's applied forces at `t_s`, (Fy, Fz).
