@@ -59,6 +59,47 @@ impl ExternalForce {
     }
 }
 
+/// Colliders on the arm.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactParams {
+    pub tip_radius_m: f64,
+    pub link_radius_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceParams {
+    pub height_m: f64,
+    pub friction: f64,
+    pub length_m: f64,
+    pub y_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleParams {
+    pub radius_m: f64,
+    pub y_m: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PendulumParams {
+    pub pivot_m: [f64; 2],
+    pub rod_length_m: f64,
+    pub bob_mass_kg: f64,
+    pub bob_radius_m: f64,
+    pub pad_stiffness_n_m: f64,
+    pub pad_damping_n_s_m: f64,
+    pub angle_rad: f64,
+}
+
+/// What the arm can touch: the plant side only (the controller knows none of it).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Environment {
+    pub contact: Option<ContactParams>,
+    pub surface: Option<SurfaceParams>,
+    pub obstacle: Option<ObstacleParams>,
+    pub pendulum: Option<PendulumParams>,
+}
+
 #[derive(Clone, Debug)]
 pub struct RunConfig {
     pub name: String,
@@ -76,6 +117,110 @@ pub struct RunConfig {
     /// Initial absolute angles (θ2, θ3), at rest.
     pub q0_rad: [f64; 2],
     pub external: Vec<ExternalForce>,
+    pub env: Environment,
+}
+
+fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(world.invalid(key, format!("must be finite and > 0 (got {v})")))
+    }
+}
+
+fn check_finite(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(world.invalid(key, format!("must be finite (got {v})")))
+    }
+}
+
+fn environment(world: &World) -> Result<Environment, WorldError> {
+    let s = &world.spec;
+    let contact = match &s.contact {
+        None => None,
+        Some(c) => Some(ContactParams {
+            tip_radius_m: check_pos(world, "contact.tip_radius_m", c.tip_radius_m)?,
+            link_radius_m: check_pos(world, "contact.link_radius_m", c.link_radius_m)?,
+        }),
+    };
+    let needs_contact = |key: &str| {
+        world.invalid(
+            key,
+            "the arm has no colliders: add [contact] with tip_radius_m and link_radius_m",
+        )
+    };
+    let surface = match &s.surface {
+        None => None,
+        Some(p) => {
+            if contact.is_none() {
+                return Err(needs_contact("surface"));
+            }
+            let friction = p.friction;
+            if !(friction.is_finite() && friction >= 0.0) {
+                return Err(world.invalid(
+                    "surface.friction",
+                    format!("must be finite and ≥ 0 (got {friction})"),
+                ));
+            }
+            Some(SurfaceParams {
+                height_m: check_finite(world, "surface.height_m", p.height_m)?,
+                friction,
+                length_m: check_pos(world, "surface.length_m", p.length_m)?,
+                y_m: check_finite(world, "surface.y_m", p.y_m)?,
+            })
+        }
+    };
+    let obstacle = match &s.obstacle {
+        None => None,
+        Some(o) => {
+            if surface.is_none() {
+                return Err(world.invalid("obstacle", "sits on the surface: add [surface]"));
+            }
+            Some(ObstacleParams {
+                radius_m: check_pos(world, "obstacle.radius_m", o.radius_m)?,
+                y_m: check_finite(world, "obstacle.y_m", o.y_m)?,
+            })
+        }
+    };
+    let pendulum = match &s.pendulum {
+        None => None,
+        Some(p) => {
+            if contact.is_none() {
+                return Err(needs_contact("pendulum"));
+            }
+            let damping = p.pad_damping_n_s_m;
+            if !(damping.is_finite() && damping >= 0.0) {
+                return Err(world.invalid(
+                    "pendulum.pad_damping_n_s_m",
+                    format!("must be finite and ≥ 0 (got {damping})"),
+                ));
+            }
+            Some(PendulumParams {
+                pivot_m: [
+                    check_finite(world, "pendulum.pivot_m", p.pivot_m[0])?,
+                    check_finite(world, "pendulum.pivot_m", p.pivot_m[1])?,
+                ],
+                rod_length_m: check_pos(world, "pendulum.rod_length_m", p.rod_length_m)?,
+                bob_mass_kg: check_pos(world, "pendulum.bob_mass_kg", p.bob_mass_kg)?,
+                bob_radius_m: check_pos(world, "pendulum.bob_radius_m", p.bob_radius_m)?,
+                pad_stiffness_n_m: check_pos(
+                    world,
+                    "pendulum.pad_stiffness_n_m",
+                    p.pad_stiffness_n_m,
+                )?,
+                pad_damping_n_s_m: damping,
+                angle_rad: check_finite(world, "pendulum.angle_rad", p.angle_rad)?,
+            })
+        }
+    };
+    Ok(Environment {
+        contact,
+        surface,
+        obstacle,
+        pendulum,
+    })
 }
 
 fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
@@ -367,8 +512,17 @@ impl RunConfig {
         if p.move_duration_s < 0.0 {
             return Err(world.invalid("x0.move_duration_s", "must be ≥ 0"));
         }
+        let env = environment(world)?;
+        let mut start = p.start;
+        if let Some(depth) = p.below_surface_m {
+            let (Some(surf), Some(c)) = (env.surface, env.contact) else {
+                return Err(world.invalid("x0.below_surface_m", "needs [surface] and [contact]"));
+            };
+            start[1] =
+                surf.height_m + c.tip_radius_m - check_finite(world, "x0.below_surface_m", depth)?;
+        }
         let path = Path {
-            start: Vector2::from(p.start),
+            start: Vector2::from(start),
             step: Vector2::from(p.step),
             step_at_s: p.step_at_s,
             velocity: Vector2::from(p.velocity),
@@ -487,6 +641,7 @@ impl RunConfig {
             period_s: control_ns as f64 * 1e-9,
             force_cutoff_hz: est.force_cutoff_hz,
             path,
+            shape: est.shape,
         };
         Ok(RunConfig {
             name: world.name.clone(),
@@ -503,6 +658,7 @@ impl RunConfig {
             solver_iterations: s.rates.solver_iterations as usize,
             q0_rad,
             external,
+            env,
         })
     }
 }

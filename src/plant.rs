@@ -15,10 +15,35 @@
 //! - A motor torque τ is +τ on the child link and −τ on the parent: link 2 gets τa2 − τa3 and
 //!   link 3 gets τa3, after saturation at each joint's torque limit.
 //! - Bodies never sleep. Ground truth is read back from Rapier, never from a model.
+//!
+//! Contact (when the world has `[contact]`): each link is a capsule along its axis and the end
+//! effector a sphere on the last link's tip, all massless (density 0: the link's mass properties
+//! stay the world's), in collision group ARM, which meets only the environment group ENV.
+//! Self-contacts of the multibody are off. The flat surface is a fixed cuboid; the semicircular
+//! obstacle is a cylinder with its axis along x lying in the surface's top face, so only its
+//! upper half stands out. Friction between the arm and both is the surface's coefficient.
+//!
+//! **Ground-truth contact force** on the arm: after each step, for every contact point between
+//! an arm collider and the environment, Rapier's normal impulse along the manifold normal plus
+//! its friction impulse (as the world-space vector the solver keeps for warm-starting), divided
+//! by the step: F = Σ (λn n + λt) / h, in world (y, z).
+//!
+//! **The pendulum's padding** (tennis balls) is a Kelvin–Voigt shell rather than a Rapier
+//! contact: Rapier's contact softness is a natural frequency scaled by the bodies' effective
+//! mass, not a stiffness, so it cannot be given in N/m. Before each step parry's contact query
+//! gives the penetration δ of every arm collider into the padded bob and its rate δ̇; the shell
+//! pushes them apart with F = max(0, k δ + c δ̇) at the contact point, equal and opposite. Its
+//! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). The bob is a
+//! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
 
-use crate::config::{Body, PlantParams};
+use crate::config::{Body, Environment, PendulumParams, PlantParams};
 use controllers::LinkParams;
+use rapier3d_f64::parry::query;
+use rapier3d_f64::parry::shape::Ball;
 use rapier3d_f64::prelude::*;
+
+const ARM: Group = Group::GROUP_1;
+const ENV: Group = Group::GROUP_2;
 
 /// The plant's state as Rapier has it after a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -34,6 +59,42 @@ pub struct PlantState {
     pub tip_m: [f64; 2],
     /// Elbow (joint 3), (y, z).
     pub elbow_m: [f64; 2],
+    /// Total contact force on the arm over the last step (Rapier contacts + the pendulum's
+    /// padding), (Fy, Fz).
+    pub contact_force_n: [f64; 2],
+    /// Sum of the normal components of those forces.
+    pub contact_normal_n: f64,
+    /// Force-weighted mean contact point, (y, z); NaN when not in contact.
+    pub contact_point_m: [f64; 2],
+    /// Pendulum angle from hanging, and its rate (0 without a pendulum).
+    pub pendulum_angle_rad: f64,
+    pub pendulum_rate_rad_s: f64,
+}
+
+struct Pendulum {
+    body: RigidBodyHandle,
+    joint: MultibodyJointHandle,
+    p: PendulumParams,
+    ball: Ball,
+}
+
+/// Accumulates contact forces: total, normal sum, force-weighted point.
+#[derive(Default)]
+struct ContactSum {
+    force: [f64; 2],
+    normal: f64,
+    weighted_point: [f64; 2],
+}
+
+impl ContactSum {
+    fn add(&mut self, f: Vector, normal_part: f64, point: Vector) {
+        self.force[0] += f.y;
+        self.force[1] += f.z;
+        let w = normal_part.abs();
+        self.normal += w;
+        self.weighted_point[0] += w * point.y;
+        self.weighted_point[1] += w * point.z;
+    }
 }
 
 pub struct Plant {
@@ -42,6 +103,9 @@ pub struct Plant {
     torque_limit_nm: [f64; 2],
     state: PlantState,
     dt_s: f64,
+    arm_colliders: Vec<ColliderHandle>,
+    pendulum: Option<Pendulum>,
+    pad: ContactSum,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -70,6 +134,7 @@ impl Plant {
     /// Builds the arm at absolute angles `q0` (θ2, θ3), at rest, stepping `dt_s` per physics step.
     pub fn new(
         p: &PlantParams,
+        env: &Environment,
         q0: [f64; 2],
         dt_s: f64,
         solver_iterations: usize,
@@ -108,10 +173,184 @@ impl Plant {
             torque_limit_nm,
             state: PlantState::default(),
             dt_s,
+            arm_colliders: Vec::new(),
+            pendulum: None,
+            pad: ContactSum::default(),
         };
         plant.set_up_joints(q0);
+        plant.build_environment(env)?;
         plant.state = plant.read_state(None);
         Ok(plant)
+    }
+
+    fn build_environment(&mut self, env: &Environment) -> Result<(), PlantError> {
+        let arm_groups = InteractionGroups::new(ARM, ENV, InteractionTestMode::And);
+        let env_groups = InteractionGroups::new(ENV, ARM, InteractionTestMode::And);
+        let friction = env.surface.map_or(0.0, |s| s.friction);
+        if let Some(c) = env.contact {
+            if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.links[0].1) {
+                mb.set_self_contacts_enabled(false);
+            }
+            let n = self.links.len();
+            for i in 0..n {
+                let (body, _, lp) = self.links[i];
+                let capsule = ColliderBuilder::capsule_z(0.5 * lp.length_m, c.link_radius_m)
+                    .translation(Vector::new(0.0, 0.0, -0.5 * lp.length_m))
+                    .density(0.0)
+                    .friction(1.0)
+                    .collision_groups(arm_groups)
+                    .solver_groups(arm_groups);
+                let h = self.world.insert_collider(capsule, Some(body));
+                self.arm_colliders.push(h);
+                if i + 1 == n {
+                    let tip = ColliderBuilder::ball(c.tip_radius_m)
+                        .translation(Vector::new(0.0, 0.0, -lp.length_m))
+                        .density(0.0)
+                        .friction(1.0)
+                        .collision_groups(arm_groups)
+                        .solver_groups(arm_groups);
+                    let h = self.world.insert_collider(tip, Some(body));
+                    self.arm_colliders.push(h);
+                }
+            }
+        }
+        if let Some(sf) = env.surface {
+            let ground = self.world.insert_body(RigidBodyBuilder::fixed());
+            let thickness = 0.05;
+            let slab = ColliderBuilder::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness)
+                .translation(Vector::new(0.0, sf.y_m, sf.height_m - 0.5 * thickness))
+                .friction(friction)
+                .friction_combine_rule(CoefficientCombineRule::Min)
+                .collision_groups(env_groups)
+                .solver_groups(env_groups);
+            self.world.insert_collider(slab, Some(ground));
+            if let Some(ob) = env.obstacle {
+                // Parry's cylinder stands along y: turn it about z to lie along x.
+                let bump = ColliderBuilder::cylinder(0.1, ob.radius_m)
+                    .rotation(Vector::new(0.0, 0.0, std::f64::consts::FRAC_PI_2))
+                    .translation(Vector::new(0.0, ob.y_m, sf.height_m))
+                    .friction(friction)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .collision_groups(env_groups)
+                    .solver_groups(env_groups);
+                self.world.insert_collider(bump, Some(ground));
+            }
+        }
+        if let Some(pp) = env.pendulum {
+            let pivot = self
+                .world
+                .insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
+                    0.0,
+                    pp.pivot_m[0],
+                    pp.pivot_m[1],
+                )));
+            let inertia = 0.4 * pp.bob_mass_kg * pp.bob_radius_m * pp.bob_radius_m;
+            let bob = self.world.insert_body(
+                RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(
+                        0.0,
+                        pp.pivot_m[0],
+                        pp.pivot_m[1] - pp.rod_length_m,
+                    ))
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        pp.bob_mass_kg,
+                        Vector::new(inertia, inertia, inertia),
+                    ))
+                    .can_sleep(false),
+            );
+            let joint = RevoluteJointBuilder::new(Vector::X)
+                .local_anchor1(Vector::ZERO)
+                .local_anchor2(Vector::new(0.0, 0.0, pp.rod_length_m));
+            let jh = self
+                .world
+                .insert_multibody_joint(pivot, bob, joint)
+                .ok_or(PlantError::Joint("pendulum"))?;
+            if let Some((mb, _)) = self.world.multibody_joints.get_mut(jh) {
+                let mut disp = vec![0.0; mb.ndofs()];
+                if let Some(id) = mb.link(1).map(|l| l.assembly_id()) {
+                    mb.damping_mut()[id] = 0.0;
+                    disp[id] = pp.angle_rad;
+                }
+                mb.apply_displacements(&disp);
+                mb.forward_kinematics(&self.world.bodies, true);
+                mb.update_rigid_bodies(&mut self.world.bodies, false);
+            }
+            self.pendulum = Some(Pendulum {
+                body: bob,
+                joint: jh,
+                p: pp,
+                ball: Ball::new(pp.bob_radius_m),
+            });
+        }
+        Ok(())
+    }
+
+    /// The padding's Kelvin–Voigt force between the bob and every arm collider, applied to both
+    /// bodies for the coming step; returns its sum on the arm.
+    fn apply_pad(&mut self) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let Some(pd) = &self.pendulum else {
+            return sum;
+        };
+        let (bob, k, c_damp) = (pd.body, pd.p.pad_stiffness_n_m, pd.p.pad_damping_n_s_m);
+        let ball = pd.ball;
+        self.world.bodies[bob].reset_forces(false);
+        let bob_pose = *self.world.bodies[bob].position();
+        let mut pushes = Vec::new();
+        for &ch in &self.arm_colliders {
+            let col = &self.world.colliders[ch];
+            let Some(parent) = col.parent() else { continue };
+            let Ok(Some(c)) = query::contact(&bob_pose, &ball, col.position(), col.shape(), 0.0)
+            else {
+                continue;
+            };
+            if c.dist >= 0.0 {
+                continue;
+            }
+            let depth = -c.dist;
+            let v_arm = self.world.bodies[parent].velocity_at_point(c.point2);
+            let v_bob = self.world.bodies[bob].velocity_at_point(c.point1);
+            let rate = -(v_arm - v_bob).dot(c.normal1);
+            let f = (k * depth + c_damp * rate).max(0.0);
+            if f > 0.0 {
+                pushes.push((parent, c.normal1 * f, c.point1, c.point2, f));
+            }
+        }
+        for (parent, f, p_bob, p_arm, mag) in pushes {
+            self.world.bodies[parent].add_force_at_point(f, p_arm, false);
+            self.world.bodies[bob].add_force_at_point(-f, p_bob, false);
+            sum.add(f, mag, p_arm);
+        }
+        sum
+    }
+
+    /// Rapier's contact impulses on the arm over the last step, as forces.
+    fn measure_contacts(&self) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let h = self.dt_s;
+        for &ch in &self.arm_colliders {
+            for pair in self.world.narrow_phase.contact_pairs_with(ch) {
+                if !pair.has_any_active_contact() {
+                    continue;
+                }
+                // The stored impulses act on collider 1's body; collider 2's gets the opposite.
+                let sign = if pair.collider1 == ch { 1.0 } else { -1.0 };
+                let Some(c1) = self.world.colliders.get(pair.collider1) else {
+                    continue;
+                };
+                for m in pair.solver_manifolds() {
+                    for pt in &m.points {
+                        let impulse =
+                            m.data.normal * (-pt.data.impulse) - pt.data.warmstart_tangent_world;
+                        let f = impulse * (sign / h);
+                        let point = c1.position().transform_point(pt.local_p1);
+                        sum.add(f, pt.data.impulse / h, point);
+                    }
+                }
+            }
+        }
+        sum
     }
 
     /// Friction per DoF, and the initial displacement to the relative coordinates of `q0`.
@@ -167,6 +406,34 @@ impl Plant {
             .position()
             .transform_point(Vector::new(0.0, 0.0, -self.links[0].2.length_m));
         s.elbow_m = [elbow.y, elbow.z];
+        if prev.is_some() {
+            let rapier = self.measure_contacts();
+            let total = [
+                rapier.force[0] + self.pad.force[0],
+                rapier.force[1] + self.pad.force[1],
+            ];
+            let w = rapier.normal + self.pad.normal;
+            s.contact_force_n = total;
+            s.contact_normal_n = w;
+            s.contact_point_m = if w > 0.0 {
+                [
+                    (rapier.weighted_point[0] + self.pad.weighted_point[0]) / w,
+                    (rapier.weighted_point[1] + self.pad.weighted_point[1]) / w,
+                ]
+            } else {
+                [f64::NAN, f64::NAN]
+            };
+        } else {
+            s.contact_point_m = [f64::NAN, f64::NAN];
+        }
+        if let Some(p) = &self.pendulum {
+            if let Some((mb, id)) = self.world.multibody_joints.get(p.joint) {
+                if let Some(link) = mb.link(id) {
+                    s.pendulum_angle_rad = link.joint().coords()[3];
+                    s.pendulum_rate_rad_s = mb.generalized_velocity()[link.assembly_id()];
+                }
+            }
+        }
         if self.links.len() == 1 {
             s.q_rad[1] = 0.0;
             s.qd_rad_s[1] = 0.0;
@@ -220,11 +487,20 @@ impl Plant {
         tau
     }
 
-    /// One physics step of `dt_s`.
+    /// One physics step of `dt_s` (the padding's force is set at its start).
     pub fn step(&mut self) {
         let prev = self.state;
+        self.pad = self.apply_pad();
         self.world.step();
         self.state = self.read_state(Some(&prev));
+    }
+
+    /// Pendulum bob centre, (y, z), when there is one.
+    pub fn bob_m(&self) -> Option<[f64; 2]> {
+        self.pendulum.as_ref().map(|p| {
+            let t = self.world.bodies[p.body].translation();
+            [t.y, t.z]
+        })
     }
 
     /// World pose (y, z, angle about x) of each link's joint, for drawing.

@@ -73,6 +73,7 @@ pub struct Recorder {
     pub trace: Trace,
     pub scene: Vec<SceneFrame>,
     pub joints: usize,
+    pub pendulum: bool,
     row: Vec<f64>,
 }
 
@@ -93,8 +94,8 @@ pub enum SimError {
     Controller(#[from] ControllerError),
 }
 
-/// The channel names recorded for a plant with `joints` joints.
-pub fn channel_names(joints: usize) -> Vec<String> {
+/// The channel names recorded for a plant with `joints` joints (and a pendulum).
+pub fn channel_names(joints: usize, pendulum: bool) -> Vec<String> {
     let js: Vec<u32> = if joints == 2 { vec![2, 3] } else { vec![2] };
     let mut names = Vec::new();
     for (prefix, leaf) in [
@@ -120,6 +121,15 @@ pub fn channel_names(joints: usize) -> Vec<String> {
     ] {
         names.push(format!("{v}:y"));
         names.push(format!("{v}:z"));
+    }
+    names.push("plant/contact/normal_force_n".into());
+    names.push("plant/contact/point_m:y".into());
+    names.push("plant/contact/point_m:z".into());
+    names.push("estimate/surface/path_m:y".into());
+    names.push("estimate/surface/path_m:z".into());
+    if pendulum {
+        names.push("plant/pendulum/angle_rad".into());
+        names.push("plant/pendulum/rate_rad_s".into());
     }
     names
 }
@@ -204,8 +214,15 @@ fn record_row(
     }
     row.extend_from_slice(&s.tip_m);
     row.extend_from_slice(&[o.reference.x0[0], o.reference.x0[1]]);
-    row.extend_from_slice(&ext);
+    row.extend_from_slice(&[ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]]);
     row.extend_from_slice(&o.force_est_n);
+    row.push(s.contact_normal_n);
+    row.extend_from_slice(&s.contact_point_m);
+    row.extend_from_slice(&o.surface_point_m);
+    if rec.pendulum {
+        row.push(s.pendulum_angle_rad);
+        row.push(s.pendulum_rate_rad_s);
+    }
     rec.trace.push(clock.t_ns, &row);
     rec.row = row;
     timing.recording += t0.elapsed();
@@ -227,8 +244,13 @@ fn record_scene(
         links: plant.0.link_segments(),
         x0_m: [o.reference.x0[0], o.reference.x0[1]],
         tip_m: s.tip_m,
-        force_true_n: total_external(&loads.0, clock.t_ns as f64 * 1e-9),
+        force_true_n: {
+            let ext = total_external(&loads.0, clock.t_ns as f64 * 1e-9);
+            [ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]]
+        },
         force_est_n: o.force_est_n,
+        bob_m: plant.0.bob_m(),
+        surface_point_m: o.surface_point_m,
     });
     timing.recording += t0.elapsed();
 }
@@ -329,7 +351,13 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(cfg: &RunConfig) -> Result<Self, SimError> {
         let dt_s = cfg.substep_ns as f64 * 1e-9;
-        let plant = Plant::new(&cfg.plant, cfg.q0_rad, dt_s, cfg.solver_iterations)?;
+        let plant = Plant::new(
+            &cfg.plant,
+            &cfg.env,
+            cfg.q0_rad,
+            dt_s,
+            cfg.solver_iterations,
+        )?;
         let joints = plant.joints();
         let enc = plant.state().joint_rad[..joints]
             .iter()
@@ -358,12 +386,14 @@ impl Simulation {
         });
         world.insert_resource(Applied::default());
         world.insert_resource(Loads(cfg.external.clone()));
-        let names = channel_names(joints);
+        let pendulum = cfg.env.pendulum.is_some();
+        let names = channel_names(joints, pendulum);
         world.insert_resource(Recorder {
             row: Vec::with_capacity(names.len()),
             trace: Trace::new(names),
             scene: Vec::new(),
             joints,
+            pendulum,
         });
         world.insert_resource(Timing::default());
         world.insert_resource(PrevJoints::default());

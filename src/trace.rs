@@ -58,4 +58,8 @@ pub struct SceneFrame {
     pub tip_m: [f64; 2],
     pub force_true_n: [f64; 2],
     pub force_est_n: [f64; 2],
+    /// Pendulum bob centre, when there is one.
+    pub bob_m: Option<[f64; 2]>,
+    /// The controller's reconstructed surface point (NaN out of contact).
+    pub surface_point_m: [f64; 2],
 }

@@ -58,6 +58,79 @@ pub struct WorldFile {
     pub initial: InitialSpec,
     #[serde(default)]
     pub external_force: Vec<ExternalForceSpec>,
+    /// Colliders on the arm (absent: the arm touches nothing).
+    pub contact: Option<ContactSpec>,
+    /// A flat surface: a fixed cuboid whose top face is at `height_m`.
+    pub surface: Option<SurfaceSpec>,
+    /// A semicircular bump on the surface.
+    pub obstacle: Option<ObstacleSpec>,
+    /// A free pendulum with a padded bob.
+    pub pendulum: Option<PendulumSpec>,
+    /// Named variants run side by side in one recording, each with its own `--set` overrides;
+    /// every entity path of a case is prefixed with its name.
+    #[serde(default)]
+    pub case: Vec<CaseSpec>,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    /// The end effector: a sphere centred on the tip of the last link.
+    pub tip_radius_m: f64,
+    /// Every link is a capsule of this radius along its axis.
+    pub link_radius_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceSpec {
+    /// z of the top face.
+    pub height_m: f64,
+    /// Coulomb friction coefficient between the arm and the surface (and the obstacle).
+    pub friction: f64,
+    /// y extent of the surface, centred on `y_m`.
+    #[serde(default = "default_surface_len")]
+    pub length_m: f64,
+    #[serde(default)]
+    pub y_m: f64,
+}
+
+fn default_surface_len() -> f64 {
+    0.6
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Radius of the half-cylinder (axis along x, normal to the arm's plane).
+    pub radius_m: f64,
+    /// y of its axis; the axis lies in the surface's top face.
+    pub y_m: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PendulumSpec {
+    /// (y, z) of the pivot.
+    pub pivot_m: [f64; 2],
+    /// Pivot to bob centre (massless rod).
+    pub rod_length_m: f64,
+    pub bob_mass_kg: f64,
+    pub bob_radius_m: f64,
+    /// The padding (tennis balls): a Kelvin–Voigt shell, F = k δ + c δ̇ while compressed.
+    pub pad_stiffness_n_m: f64,
+    pub pad_damping_n_s_m: f64,
+    /// Initial angle from the hanging position.
+    #[serde(default)]
+    pub angle_rad: f64,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    pub name: String,
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -267,6 +340,9 @@ pub struct EstimatorSpec {
     /// The model's Coulomb term uses a ramp of this half-width instead of sgn(θ̇).
     #[serde(default = "default_band")]
     pub coulomb_band_rad_s: f64,
+    /// Surface recovery: `full-impedance` (default) or `printed` ((31) as printed).
+    #[serde(default)]
+    pub shape: controllers::shape::ShapeMethod,
 }
 
 fn default_velocity() -> VelocityMethod {
@@ -297,6 +373,7 @@ impl Default for EstimatorSpec {
             accel_cutoff_hz: default_accel_cutoff(),
             force_cutoff_hz: default_force_cutoff(),
             coulomb_band_rad_s: default_band(),
+            shape: Default::default(),
         }
     }
 }
@@ -400,6 +477,9 @@ pub struct PathSpec {
     pub move_start_s: f64,
     #[serde(default)]
     pub move_duration_s: f64,
+    /// When given, z0 of `start` is replaced by the contact height of the surface
+    /// (`surface.height_m` + `contact.tip_radius_m`) minus this depth.
+    pub below_surface_m: Option<f64>,
 }
 
 fn default_x0() -> [f64; 2] {
@@ -415,6 +495,7 @@ impl Default for PathSpec {
             velocity: [0.0; 2],
             move_start_s: 0.0,
             move_duration_s: 0.0,
+            below_surface_m: None,
         }
     }
 }

@@ -59,6 +59,9 @@ fn paper_run_is_stable_and_keeps_the_frequency() {
     // Stable: every channel finite, and the swing about X0 in the last second is well below
     // the swing in the first (it may settle anywhere inside the Coulomb friction band).
     for (name, col) in out.trace.names.iter().zip(&out.trace.data) {
+        if name.starts_with("plant/contact/point_m") {
+            continue; // NaN by design while nothing touches the arm
+        }
         assert!(col.iter().all(|v| v.is_finite()), "{name} went non-finite");
     }
     for (axis, c) in [(0, ":y"), (1, ":z")] {

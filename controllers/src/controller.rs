@@ -42,6 +42,8 @@ pub struct ControllerConfig {
     pub period_s: f64,
     pub force_cutoff_hz: f64,
     pub path: Path,
+    /// How the surface path is recovered from the force estimate.
+    pub shape: crate::shape::ShapeMethod,
 }
 
 /// What the controller is fed at a tick.
@@ -65,6 +67,9 @@ pub struct TickOutput {
     pub force_est_n: [f64; 2],
     /// The reference at this tick.
     pub reference: Reference,
+    /// The tip path recovered from the force estimate and the target impedance, (29)–(31)
+    /// (Cartesian law only; NaN otherwise).
+    pub surface_point_m: [f64; 2],
 }
 
 pub struct Controller {
@@ -135,6 +140,7 @@ impl Controller {
         }
         let model = &self.cfg.model;
         let reference = self.cfg.path.at(t_s);
+        let mut tip_rates = None;
         let (tau, residual_force) = if n == 2 {
             let q = Vector2::new(est[0].q_rad, est[1].q_rad);
             let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
@@ -144,15 +150,19 @@ impl Controller {
                 model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - held_q;
             let force = model.jacobian(q).transpose().lu().solve(&residual);
             let q_gen = match self.cfg.law {
-                Law::Cartesian(t) => cartesian_law(
-                    model,
-                    &t,
-                    self.cfg.acceleration_term,
-                    q,
-                    qd,
-                    qdd,
-                    &reference,
-                ),
+                Law::Cartesian(t) => {
+                    let j = model.jacobian(q);
+                    tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
+                    cartesian_law(
+                        model,
+                        &t,
+                        self.cfg.acceleration_term,
+                        q,
+                        qd,
+                        qdd,
+                        &reference,
+                    )
+                }
                 Law::Joint(_) | Law::None => Vector2::zeros(),
             };
             let tau = ArmModel::motor_torques(q_gen);
@@ -183,6 +193,14 @@ impl Controller {
         if let Some(f) = residual_force.filter(|f| f.iter().all(|v| v.is_finite())) {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
         }
+        let surface_point_m = match tip_rates {
+            Some((t, xd, xdd)) => {
+                let f = Vector2::from(self.last_force);
+                let p = crate::shape::recover(self.cfg.shape, &t, &reference, f, xd, xdd);
+                [p[0], p[1]]
+            }
+            None => [f64::NAN; 2],
+        };
         let limits = [
             model.link2.torque_limit_nm,
             model.link3.map_or(0.0, |l| l.torque_limit_nm),
@@ -197,6 +215,7 @@ impl Controller {
             estimate: est,
             force_est_n: self.last_force,
             reference,
+            surface_point_m,
         }
     }
 }

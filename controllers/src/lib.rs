@@ -11,6 +11,7 @@
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
 //! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
+//! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod controller;
@@ -18,6 +19,7 @@ pub mod estimator;
 pub mod impedance;
 pub mod model;
 pub mod sensor;
+pub mod shape;
 
 pub use controller::{Controller, ControllerConfig, Law, TickOutput};
 pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};
