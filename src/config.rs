@@ -642,6 +642,7 @@ impl RunConfig {
             force_cutoff_hz: est.force_cutoff_hz,
             path,
             shape: est.shape,
+            coulomb_sign: est.coulomb_sign,
         };
         Ok(RunConfig {
             name: world.name.clone(),

@@ -23,6 +23,9 @@
 //! obstacle is a cylinder with its axis along x lying in the surface's top face, so only its
 //! upper half stands out. Friction between the arm and both is the surface's coefficient.
 //!
+//! Rapier's contact recycling (reuse of a pair's points until it has moved 5 cm) and contact
+//! clustering are off: a tip sliding over a curved bump needs fresh contact geometry each step.
+//!
 //! **Ground-truth contact force** on the arm: after each step, for every contact point between
 //! an arm collider and the environment, Rapier's normal impulse along the manifold normal plus
 //! its friction impulse (as the world-space vector the solver keeps for warm-starting), divided
@@ -143,6 +146,10 @@ impl Plant {
         world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
         world.integration_parameters.dt = dt_s;
         world.integration_parameters.num_solver_iterations = solver_iterations;
+        // Rapier recycles a pair's contact points until it has moved 5 cm, and merges
+        // manifolds into clusters: both leave stale normals and points on a sliding tip.
+        world.integration_parameters.contact_recycling = false;
+        world.integration_parameters.contact_clustering = false;
         let base = world.insert_body(RigidBodyBuilder::fixed());
         let l2 = world.insert_body(link_body(&p.link2, Vector::ZERO));
         let j2 = RevoluteJointBuilder::new(Vector::X)
@@ -198,6 +205,7 @@ impl Plant {
                     .translation(Vector::new(0.0, 0.0, -0.5 * lp.length_m))
                     .density(0.0)
                     .friction(1.0)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
                     .collision_groups(arm_groups)
                     .solver_groups(arm_groups);
                 let h = self.world.insert_collider(capsule, Some(body));
@@ -207,6 +215,7 @@ impl Plant {
                         .translation(Vector::new(0.0, 0.0, -lp.length_m))
                         .density(0.0)
                         .friction(1.0)
+                        .friction_combine_rule(CoefficientCombineRule::Min)
                         .collision_groups(arm_groups)
                         .solver_groups(arm_groups);
                     let h = self.world.insert_collider(tip, Some(body));
@@ -339,10 +348,10 @@ impl Plant {
                 let Some(c1) = self.world.colliders.get(pair.collider1) else {
                     continue;
                 };
-                for m in pair.solver_manifolds() {
+                for m in pair.manifolds() {
                     for pt in &m.points {
                         let impulse =
-                            m.data.normal * (-pt.data.impulse) - pt.data.warmstart_tangent_world;
+                            m.data.normal * (-pt.data.impulse) + pt.data.warmstart_tangent_world;
                         let f = impulse * (sign / h);
                         let point = c1.position().transform_point(pt.local_p1);
                         sum.add(f, pt.data.impulse / h, point);

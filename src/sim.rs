@@ -184,6 +184,7 @@ fn record_row(
     enc: Res<Encoders>,
     ctrl: Res<Ctrl>,
     loads: Res<Loads>,
+    mut contact: ResMut<ContactMean>,
     mut rec: ResMut<Recorder>,
     mut timing: ResMut<Timing>,
 ) {
@@ -214,10 +215,11 @@ fn record_row(
     }
     row.extend_from_slice(&s.tip_m);
     row.extend_from_slice(&[o.reference.x0[0], o.reference.x0[1]]);
-    row.extend_from_slice(&[ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]]);
+    let (contact_f, contact_n, contact_p) = contact.take();
+    row.extend_from_slice(&[ext[0] + contact_f[0], ext[1] + contact_f[1]]);
     row.extend_from_slice(&o.force_est_n);
-    row.push(s.contact_normal_n);
-    row.extend_from_slice(&s.contact_point_m);
+    row.push(contact_n);
+    row.extend_from_slice(&contact_p);
     row.extend_from_slice(&o.surface_point_m);
     if rec.pendulum {
         row.push(s.pendulum_angle_rad);
@@ -290,14 +292,60 @@ fn actuate(
 #[derive(Resource, Default)]
 struct PrevJoints([f64; 2]);
 
+/// Contact force averaged over the physics steps since the last record: the impulse over the
+/// record period divided by its length. A rigid contact's per-step impulse alternates from step
+/// to step; its mean over the interval is the force the interval saw.
+#[derive(Resource, Default)]
+pub struct ContactMean {
+    steps: u32,
+    force: [f64; 2],
+    normal: f64,
+    weighted_point: [f64; 2],
+}
+
+impl ContactMean {
+    fn add(&mut self, s: &crate::plant::PlantState) {
+        self.steps += 1;
+        self.force[0] += s.contact_force_n[0];
+        self.force[1] += s.contact_force_n[1];
+        self.normal += s.contact_normal_n;
+        if s.contact_normal_n > 0.0 {
+            self.weighted_point[0] += s.contact_normal_n * s.contact_point_m[0];
+            self.weighted_point[1] += s.contact_normal_n * s.contact_point_m[1];
+        }
+    }
+
+    /// (force, normal force, point) averaged since the last call; resets.
+    fn take(&mut self) -> ([f64; 2], f64, [f64; 2]) {
+        let n = f64::from(self.steps.max(1));
+        let point = if self.normal > 0.0 {
+            [
+                self.weighted_point[0] / self.normal,
+                self.weighted_point[1] / self.normal,
+            ]
+        } else {
+            [f64::NAN; 2]
+        };
+        let out = (
+            [self.force[0] / n, self.force[1] / n],
+            self.normal / n,
+            point,
+        );
+        *self = Self::default();
+        out
+    }
+}
+
 fn physics_step(
     mut plant: ResMut<PlantRes>,
     mut prev: ResMut<PrevJoints>,
+    mut contact: ResMut<ContactMean>,
     mut timing: ResMut<Timing>,
 ) {
     let t0 = Instant::now();
     prev.0 = plant.0.state().joint_rad;
     plant.0.step();
+    contact.add(plant.0.state());
     timing.physics += t0.elapsed();
 }
 
@@ -397,6 +445,7 @@ impl Simulation {
         });
         world.insert_resource(Timing::default());
         world.insert_resource(PrevJoints::default());
+        world.insert_resource(ContactMean::default());
         let mut schedule = Schedule::new(Substep);
         schedule.set_executor(SingleThreadedExecutor::new());
         schedule.add_systems(

@@ -343,6 +343,10 @@ pub struct EstimatorSpec {
     /// Surface recovery: `full-impedance` (default) or `printed` ((31) as printed).
     #[serde(default)]
     pub shape: controllers::shape::ShapeMethod,
+    /// Coulomb compensation follows the `estimate`d velocity (default) or, inside the band,
+    /// the `planned` motion.
+    #[serde(default)]
+    pub coulomb_sign: controllers::controller::CoulombSign,
 }
 
 fn default_velocity() -> VelocityMethod {
@@ -374,6 +378,7 @@ impl Default for EstimatorSpec {
             force_cutoff_hz: default_force_cutoff(),
             coulomb_band_rad_s: default_band(),
             shape: Default::default(),
+            coulomb_sign: Default::default(),
         }
     }
 }

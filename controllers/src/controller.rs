@@ -20,6 +20,17 @@ use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::ControllerError;
 use nalgebra::Vector2;
 
+/// Which velocity's sign the Coulomb compensation follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CoulombSign {
+    /// The estimated joint velocity (the paper's C(θ, θ̇)).
+    #[default]
+    Estimate,
+    /// The estimate, or inside the Coulomb band the planned motion's direction.
+    Planned,
+}
+
 /// Which law runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Law {
@@ -44,6 +55,7 @@ pub struct ControllerConfig {
     pub path: Path,
     /// How the surface path is recovered from the force estimate.
     pub shape: crate::shape::ShapeMethod,
+    pub coulomb_sign: CoulombSign,
 }
 
 /// What the controller is fed at a tick.
@@ -119,6 +131,32 @@ impl Controller {
         self.estimators.len()
     }
 
+    /// The velocity whose sign the Coulomb term compensates (absolute coordinates). With
+    /// [`CoulombSign::Planned`], a joint whose estimated relative speed is inside the model's
+    /// Coulomb band takes the direction of the planned motion, θ̇_plan = J⁻¹ Ẋ0, instead:
+    /// friction is compensated from the moment the plan moves rather than after the joint has
+    /// broken away by itself.
+    fn coulomb_velocity(&self, q: Vector2<f64>, qd: Vector2<f64>, r: &Reference) -> Vector2<f64> {
+        if self.cfg.coulomb_sign == CoulombSign::Estimate {
+            return qd;
+        }
+        let Some(plan) = self.cfg.model.jacobian(q).lu().solve(&r.xd0) else {
+            return qd;
+        };
+        let band = self.cfg.model.coulomb_band_rad_s;
+        let rel_est = [qd[0], qd[1] - qd[0]];
+        let rel_plan = [plan[0], plan[1] - plan[0]];
+        let pick = |i: usize| {
+            if rel_est[i].abs() > band || rel_plan[i] == 0.0 {
+                rel_est[i]
+            } else {
+                rel_plan[i].signum() * band
+            }
+        };
+        let (r2, r3) = (pick(0), pick(1));
+        Vector2::new(r2, r2 + r3)
+    }
+
     /// One control tick at counter-clock value `now_tick`.
     pub fn tick(&mut self, now_tick: u64, sensing: Sensing<'_>) -> TickOutput {
         let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
@@ -146,8 +184,13 @@ impl Controller {
             let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
             let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
             let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
-            let residual =
-                model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - held_q;
+            let qd_c = self.coulomb_velocity(q, qd, &reference);
+            let residual = model.inertia(q) * qdd
+                + model.viscous() * qd
+                + model.coriolis(q, qd)
+                + model.gravity(q)
+                + model.coulomb(qd_c)
+                - held_q;
             let force = model.jacobian(q).transpose().lu().solve(&residual);
             let q_gen = match self.cfg.law {
                 Law::Cartesian(t) => {
@@ -160,6 +203,7 @@ impl Controller {
                         q,
                         qd,
                         qdd,
+                        qd_c,
                         &reference,
                     )
                 }

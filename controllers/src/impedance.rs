@@ -83,6 +83,8 @@ pub struct Reference {
 }
 
 /// (12)/(A17): generalized force Q in absolute coordinates.
+/// `qd_coulomb` is the velocity whose sign the Coulomb term compensates (normally `qd`).
+#[allow(clippy::too_many_arguments)]
 pub fn cartesian_law(
     model: &ArmModel,
     target: &CartesianTarget,
@@ -90,6 +92,7 @@ pub fn cartesian_law(
     q: Vector2<f64>,
     qd: Vector2<f64>,
     qdd: Vector2<f64>,
+    qd_coulomb: Vector2<f64>,
     r: &Reference,
 ) -> Vector2<f64> {
     let j = model.jacobian(q);
@@ -98,8 +101,12 @@ pub fn cartesian_law(
     let b = Matrix2::from_diagonal(&target.damping_n_s_m);
     let k = Matrix2::from_diagonal(&target.stiffness_n_m);
     let spring = jt * k * (r.x0 - model.tip(q));
-    let mut out =
-        model.viscous() * qd - jt * b * j * qd + jt * b * r.xd0 + spring + model.c_terms(q, qd);
+    let mut out = model.viscous() * qd - jt * b * j * qd
+        + jt * b * r.xd0
+        + spring
+        + model.coriolis(q, qd)
+        + model.gravity(q)
+        + model.coulomb(qd_coulomb);
     if acceleration_term {
         let jdot = model.jacobian_dot(q, qd);
         out += (model.inertia(q) - jt * m * j) * qdd - jt * m * jdot * qd + jt * m * r.xdd0;
@@ -171,12 +178,12 @@ mod tests {
         for _ in 0..200_000 {
             // Plant I θ̈ + Dv θ̇ + C = Q(θ̈) with the law fed the exact θ̈: the law is affine in
             // θ̈, Q = Q(0) + (I − JᵀMJ) θ̈, so the closed loop solves JᵀMJ θ̈ = Q(0) − Dv θ̇ − C.
-            let q_free = cartesian_law(&model, &target, true, q, qd, Vector2::zeros(), &r);
+            let q_free = cartesian_law(&model, &target, true, q, qd, Vector2::zeros(), qd, &r);
             let j = model.jacobian(q);
             let jmj = j.transpose() * Matrix2::from_diagonal(&target.mass_kg) * j;
             let rhs = q_free - model.viscous() * qd - model.c_terms(q, qd);
             qdd = jmj.lu().solve(&rhs).unwrap();
-            let tau = cartesian_law(&model, &target, true, q, qd, qdd, &r);
+            let tau = cartesian_law(&model, &target, true, q, qd, qdd, qd, &r);
             let residual =
                 model.inertia(q) * qdd + model.viscous() * qd + model.c_terms(q, qd) - tau;
             assert!(residual.norm() < 1e-6, "closed-loop residual {residual}");
