@@ -110,6 +110,7 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         &out_path,
         &cfg.name,
         &cfg.description,
+        &cfg.env,
         &out.trace,
         &out.scene,
     )?;
@@ -150,7 +151,14 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         let out = run::simulate(&cfg, |_| {})?;
         let rrd = dir.join(format!("{name}.rrd"));
         let tw = Instant::now();
-        record::write_rrd(&rrd, name, &cfg.description, &out.trace, &out.scene)?;
+        record::write_rrd(
+            &rrd,
+            name,
+            &cfg.description,
+            &cfg.env,
+            &out.trace,
+            &out.scene,
+        )?;
         let write_s = tw.elapsed().as_secs_f64();
         let wall = t0.elapsed().as_secs_f64();
         let sim_s = cfg.duration_ns as f64 * 1e-9;

@@ -10,6 +10,7 @@
 //! A recording is written to `PATH.tmp` and renamed to `PATH` only once complete, so a failed
 //! run never leaves a half-written recording under the final name.
 
+use crate::config::Environment;
 use crate::trace::{SceneFrame, Trace};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -75,6 +76,7 @@ pub fn write_rrd(
     path: &Path,
     app: &str,
     description: &str,
+    env: &Environment,
     trace: &Trace,
     scene: &[SceneFrame],
 ) -> Result<(), RecordError> {
@@ -95,6 +97,68 @@ pub fn write_rrd(
             &rerun::TextDocument::new(description.to_string()),
         )
         .map_err(|e| rr(&e))?;
+        if let Some(s) = env.surface {
+            rec.log_static(
+                "world/surface",
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [[0.0, s.y_m as f32, (s.height_m - 0.025) as f32]],
+                    [[0.1, (0.5 * s.length_m) as f32, 0.025]],
+                )
+                .with_colors([rerun::Color::from_rgb(120, 100, 80)]),
+            )
+            .map_err(|e| rr(&e))?;
+            if let Some(o) = env.obstacle {
+                let arc: Vec<[f32; 3]> = (0..=48)
+                    .map(|i| {
+                        let a = std::f64::consts::PI * f64::from(i) / 48.0;
+                        v3([
+                            o.y_m + o.radius_m * a.cos(),
+                            s.height_m + o.radius_m * a.sin(),
+                        ])
+                    })
+                    .collect();
+                rec.log_static(
+                    "world/obstacle",
+                    &rerun::LineStrips3D::new([arc]).with_radii([0.004]),
+                )
+                .map_err(|e| rr(&e))?;
+            }
+        }
+        // Whole paths: the true tip and the one recovered from the force estimate (29)–(31).
+        for (entity, channel, color) in [
+            (
+                "world/path/true_tip",
+                "plant/tip/pos_m",
+                rerun::Color::from_rgb(230, 80, 60),
+            ),
+            (
+                "world/path/recovered",
+                "estimate/surface/path_m",
+                rerun::Color::from_rgb(70, 140, 240),
+            ),
+        ] {
+            if let (Some(y), Some(z)) = (
+                trace.channel(&format!("{channel}:y")),
+                trace.channel(&format!("{channel}:z")),
+            ) {
+                let strip: Vec<[f32; 3]> = y
+                    .iter()
+                    .zip(z)
+                    .filter(|(a, b)| a.is_finite() && b.is_finite())
+                    .step_by(10)
+                    .map(|(a, b)| v3([*a, *b]))
+                    .collect();
+                if strip.len() > 1 {
+                    rec.log_static(
+                        entity,
+                        &rerun::LineStrips3D::new([strip])
+                            .with_radii([0.001])
+                            .with_colors([color]),
+                    )
+                    .map_err(|e| rr(&e))?;
+                }
+            }
+        }
         let times = trace.time_ns.clone();
         for (entity, idx) in groups(trace) {
             let k = idx.len();
@@ -147,6 +211,20 @@ pub fn write_rrd(
                     .with_labels(["X0"]),
             )
             .map_err(|e| rr(&e))?;
+            if let (Some(bob), Some(pd)) = (f.bob_m, env.pendulum) {
+                rec.log(
+                    "world/pendulum/rod",
+                    &rerun::LineStrips3D::new([[v3(pd.pivot_m), v3(bob)]]).with_radii([0.002]),
+                )
+                .map_err(|e| rr(&e))?;
+                rec.log(
+                    "world/pendulum/bob",
+                    &rerun::Points3D::new([v3(bob)])
+                        .with_radii([pd.bob_radius_m as f32])
+                        .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
+                )
+                .map_err(|e| rr(&e))?;
+            }
             let s = ARROW_M_PER_N;
             for (name, force, color) in [
                 (
