@@ -198,26 +198,27 @@ impl Plant {
             if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.links[0].1) {
                 mb.set_self_contacts_enabled(false);
             }
-            let n = self.links.len();
-            for i in 0..n {
-                let (body, _, lp) = self.links[i];
-                let capsule = ColliderBuilder::capsule_z(0.5 * lp.length_m, c.link_radius_m)
-                    .translation(Vector::new(0.0, 0.0, -0.5 * lp.length_m))
+            // Massless (the link keeps the world's mass properties); friction is the
+            // environment's (the lower coefficient wins).
+            let arm_part = |shape: ColliderBuilder, down_m: f64| {
+                shape
+                    .translation(Vector::new(0.0, 0.0, -down_m))
                     .density(0.0)
                     .friction(1.0)
                     .friction_combine_rule(CoefficientCombineRule::Min)
                     .collision_groups(arm_groups)
-                    .solver_groups(arm_groups);
-                let h = self.world.insert_collider(capsule, Some(body));
+                    .solver_groups(arm_groups)
+            };
+            let n = self.links.len();
+            for i in 0..n {
+                let (body, _, lp) = self.links[i];
+                let capsule = ColliderBuilder::capsule_z(0.5 * lp.length_m, c.link_radius_m);
+                let h = self
+                    .world
+                    .insert_collider(arm_part(capsule, 0.5 * lp.length_m), Some(body));
                 self.arm_colliders.push(h);
                 if i + 1 == n {
-                    let tip = ColliderBuilder::ball(c.tip_radius_m)
-                        .translation(Vector::new(0.0, 0.0, -lp.length_m))
-                        .density(0.0)
-                        .friction(1.0)
-                        .friction_combine_rule(CoefficientCombineRule::Min)
-                        .collision_groups(arm_groups)
-                        .solver_groups(arm_groups);
+                    let tip = arm_part(ColliderBuilder::ball(c.tip_radius_m), lp.length_m);
                     let h = self.world.insert_collider(tip, Some(body));
                     self.arm_colliders.push(h);
                 }
