@@ -19,7 +19,7 @@ pub const ARROW_M_PER_N: f64 = 0.02;
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("{path}: cannot write: {source}")]
+    #[error("{path}: cannot write")]
     Io {
         path: String,
         source: std::io::Error,

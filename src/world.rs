@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 /// An error in a world file or an override: file, key, what is wrong and what would be valid.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
-    #[error("{file}: cannot read: {source}")]
+    #[error("{file}: cannot read")]
     Io {
         file: String,
         source: std::io::Error,
