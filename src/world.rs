@@ -66,10 +66,6 @@ pub struct WorldFile {
     pub obstacle: Option<ObstacleSpec>,
     /// A free pendulum with a padded bob.
     pub pendulum: Option<PendulumSpec>,
-    /// Named variants run side by side in one recording, each with its own `--set` overrides;
-    /// every entity path of a case is prefixed with its name.
-    #[serde(default)]
-    pub case: Vec<CaseSpec>,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -123,14 +119,6 @@ pub struct PendulumSpec {
     /// Initial angle from the hanging position.
     #[serde(default)]
     pub angle_rad: f64,
-}
-
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CaseSpec {
-    pub name: String,
-    #[serde(default)]
-    pub set: Vec<String>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
