@@ -2,7 +2,10 @@
 //! integer nanoseconds (1 µs, 0.25 ms and 2 ms stay exact), every number range-checked, the
 //! controller's model set apart from the plant.
 
-use crate::world::{Elbow, LawKind, Sensing, TargetMode, TargetSpec, World, WorldError};
+use crate::world::{
+    ContactSpec, Elbow, LawKind, ObstacleSpec, PendulumSpec, Sensing, SurfaceSpec, TargetMode,
+    TargetSpec, World, WorldError,
+};
 use controllers::impedance::Path;
 use controllers::{
     ArmModel, CartesianTarget, ControllerConfig, EncoderSpec, EstimatorConfig, JointTarget, Law,
@@ -59,45 +62,14 @@ impl ExternalForce {
     }
 }
 
-/// Colliders on the arm.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ContactParams {
-    pub tip_radius_m: f64,
-    pub link_radius_m: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SurfaceParams {
-    pub height_m: f64,
-    pub friction: f64,
-    pub length_m: f64,
-    pub y_m: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObstacleParams {
-    pub radius_m: f64,
-    pub y_m: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PendulumParams {
-    pub pivot_m: [f64; 2],
-    pub rod_length_m: f64,
-    pub bob_mass_kg: f64,
-    pub bob_radius_m: f64,
-    pub pad_stiffness_n_m: f64,
-    pub pad_damping_n_s_m: f64,
-    pub angle_rad: f64,
-}
-
 /// What the arm can touch: the plant side only (the controller knows none of it).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
+/// The world file's own sections, checked.
 pub struct Environment {
-    pub contact: Option<ContactParams>,
-    pub surface: Option<SurfaceParams>,
-    pub obstacle: Option<ObstacleParams>,
-    pub pendulum: Option<PendulumParams>,
+    pub contact: Option<ContactSpec>,
+    pub surface: Option<SurfaceSpec>,
+    pub obstacle: Option<ObstacleSpec>,
+    pub pendulum: Option<PendulumSpec>,
 }
 
 #[derive(Clone, Debug)]
@@ -128,6 +100,14 @@ fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
     }
 }
 
+fn check_nonneg(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(world.invalid(key, format!("must be finite and ≥ 0 (got {v})")))
+    }
+}
+
 fn check_finite(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
     if v.is_finite() {
         Ok(v)
@@ -140,7 +120,7 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
     let s = &world.spec;
     let contact = match &s.contact {
         None => None,
-        Some(c) => Some(ContactParams {
+        Some(c) => Some(ContactSpec {
             tip_radius_m: check_pos(world, "contact.tip_radius_m", c.tip_radius_m)?,
             link_radius_m: check_pos(world, "contact.link_radius_m", c.link_radius_m)?,
         }),
@@ -157,14 +137,8 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
             if contact.is_none() {
                 return Err(needs_contact("surface"));
             }
-            let friction = p.friction;
-            if !(friction.is_finite() && friction >= 0.0) {
-                return Err(world.invalid(
-                    "surface.friction",
-                    format!("must be finite and ≥ 0 (got {friction})"),
-                ));
-            }
-            Some(SurfaceParams {
+            let friction = check_nonneg(world, "surface.friction", p.friction)?;
+            Some(SurfaceSpec {
                 height_m: check_finite(world, "surface.height_m", p.height_m)?,
                 friction,
                 length_m: check_pos(world, "surface.length_m", p.length_m)?,
@@ -178,7 +152,7 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
             if surface.is_none() {
                 return Err(world.invalid("obstacle", "sits on the surface: add [surface]"));
             }
-            Some(ObstacleParams {
+            Some(ObstacleSpec {
                 radius_m: check_pos(world, "obstacle.radius_m", o.radius_m)?,
                 y_m: check_finite(world, "obstacle.y_m", o.y_m)?,
             })
@@ -190,14 +164,8 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
             if contact.is_none() {
                 return Err(needs_contact("pendulum"));
             }
-            let damping = p.pad_damping_n_s_m;
-            if !(damping.is_finite() && damping >= 0.0) {
-                return Err(world.invalid(
-                    "pendulum.pad_damping_n_s_m",
-                    format!("must be finite and ≥ 0 (got {damping})"),
-                ));
-            }
-            Some(PendulumParams {
+            let damping = check_nonneg(world, "pendulum.pad_damping_n_s_m", p.pad_damping_n_s_m)?;
+            Some(PendulumSpec {
                 pivot_m: [
                     check_finite(world, "pendulum.pivot_m", p.pivot_m[0])?,
                     check_finite(world, "pendulum.pivot_m", p.pivot_m[1])?,

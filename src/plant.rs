@@ -39,7 +39,8 @@
 //! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
 
-use crate::config::{Body, Environment, PendulumParams, PlantParams};
+use crate::config::{Body, Environment, PlantParams};
+use crate::world::PendulumSpec;
 use controllers::LinkParams;
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::Ball;
@@ -60,8 +61,6 @@ pub struct PlantState {
     pub qdd_rad_s2: [f64; 2],
     /// Tip of the last link, (y, z), from the body pose.
     pub tip_m: [f64; 2],
-    /// Elbow (joint 3), (y, z).
-    pub elbow_m: [f64; 2],
     /// Total contact force on the arm over the last step (Rapier contacts + the pendulum's
     /// padding), (Fy, Fz).
     pub contact_force_n: [f64; 2],
@@ -77,7 +76,7 @@ pub struct PlantState {
 struct Pendulum {
     body: RigidBodyHandle,
     joint: MultibodyJointHandle,
-    p: PendulumParams,
+    p: PendulumSpec,
     ball: Ball,
 }
 
@@ -227,23 +226,26 @@ impl Plant {
         if let Some(sf) = env.surface {
             let ground = self.world.insert_body(RigidBodyBuilder::fixed());
             let thickness = 0.05;
-            let slab = ColliderBuilder::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness)
-                .translation(Vector::new(0.0, sf.y_m, sf.height_m - 0.5 * thickness))
-                .friction(friction)
-                .friction_combine_rule(CoefficientCombineRule::Min)
-                .collision_groups(env_groups)
-                .solver_groups(env_groups);
-            self.world.insert_collider(slab, Some(ground));
-            if let Some(ob) = env.obstacle {
-                // Parry's cylinder stands along y: turn it about z to lie along x.
-                let bump = ColliderBuilder::cylinder(0.1, ob.radius_m)
-                    .rotation(Vector::new(0.0, 0.0, std::f64::consts::FRAC_PI_2))
-                    .translation(Vector::new(0.0, ob.y_m, sf.height_m))
+            let env_part = |shape: ColliderBuilder, y_m: f64, z_m: f64| {
+                shape
+                    .translation(Vector::new(0.0, y_m, z_m))
                     .friction(friction)
                     .friction_combine_rule(CoefficientCombineRule::Min)
                     .collision_groups(env_groups)
-                    .solver_groups(env_groups);
-                self.world.insert_collider(bump, Some(ground));
+                    .solver_groups(env_groups)
+            };
+            let slab = ColliderBuilder::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness);
+            let slab = env_part(slab, sf.y_m, sf.height_m - 0.5 * thickness);
+            self.world.insert_collider(slab, Some(ground));
+            if let Some(ob) = env.obstacle {
+                // Parry's cylinder stands along y: turn it about z to lie along x.
+                let bump = ColliderBuilder::cylinder(0.1, ob.radius_m).rotation(Vector::new(
+                    0.0,
+                    0.0,
+                    std::f64::consts::FRAC_PI_2,
+                ));
+                self.world
+                    .insert_collider(env_part(bump, ob.y_m, sf.height_m), Some(ground));
             }
         }
         if let Some(pp) = env.pendulum {
@@ -412,10 +414,6 @@ impl Plant {
             .position()
             .transform_point(Vector::new(0.0, 0.0, -pl.length_m));
         s.tip_m = [tip.y, tip.z];
-        let elbow = self.world.bodies[self.links[0].0]
-            .position()
-            .transform_point(Vector::new(0.0, 0.0, -self.links[0].2.length_m));
-        s.elbow_m = [elbow.y, elbow.z];
         if prev.is_some() {
             let rapier = self.measure_contacts();
             let total = [

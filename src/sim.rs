@@ -58,11 +58,10 @@ pub struct Ctrl {
     pub ticks: u64,
 }
 
+/// Physics steps in which each joint's command was clipped at its torque limit.
 #[derive(Resource, Default)]
-pub struct Applied {
-    pub tau_nm: [f64; 2],
-    pub ext_force_n: [f64; 2],
-    pub saturated_steps: [u64; 2],
+pub struct Saturation {
+    pub steps: [u64; 2],
 }
 
 #[derive(Resource)]
@@ -270,7 +269,7 @@ fn actuate(
     mut plant: ResMut<PlantRes>,
     ctrl: Res<Ctrl>,
     loads: Res<Loads>,
-    mut applied: ResMut<Applied>,
+    mut saturation: ResMut<Saturation>,
 ) {
     let t_s = clock.t_ns as f64 * 1e-9;
     let ext: Vec<_> = loads
@@ -282,11 +281,9 @@ fn actuate(
     let tau = plant.0.actuate(cmd, &ext);
     for i in 0..2 {
         if tau[i] != cmd[i] {
-            applied.saturated_steps[i] += 1;
+            saturation.steps[i] += 1;
         }
     }
-    applied.tau_nm = tau;
-    applied.ext_force_n = total_external(&loads.0, t_s);
 }
 
 #[derive(Resource, Default)]
@@ -432,7 +429,7 @@ impl Simulation {
             last: TickOutput::default(),
             ticks: 0,
         });
-        world.insert_resource(Applied::default());
+        world.insert_resource(Saturation::default());
         world.insert_resource(Loads(cfg.external.clone()));
         let pendulum = cfg.env.pendulum.is_some();
         let names = channel_names(joints, pendulum);
@@ -503,7 +500,7 @@ impl Simulation {
             .iter()
             .map(Encoder::edges)
             .collect();
-        let saturated_steps = self.world.resource::<Applied>().saturated_steps;
+        let saturated_steps = self.world.resource::<Saturation>().steps;
         let (trace, scene, joints) = match rec {
             Some(r) => (r.trace, r.scene, r.joints),
             None => (Trace::default(), Vec::new(), 0),

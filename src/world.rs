@@ -68,7 +68,7 @@ pub struct WorldFile {
     pub pendulum: Option<PendulumSpec>,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ContactSpec {
     /// The end effector: a sphere centred on the tip of the last link.
@@ -77,7 +77,7 @@ pub struct ContactSpec {
     pub link_radius_m: f64,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SurfaceSpec {
     /// z of the top face.
@@ -95,7 +95,7 @@ fn default_surface_len() -> f64 {
     0.6
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Radius of the half-cylinder (axis along x, normal to the arm's plane).
@@ -104,7 +104,7 @@ pub struct ObstacleSpec {
     pub y_m: f64,
 }
 
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PendulumSpec {
     /// (y, z) of the pivot.
