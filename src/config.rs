@@ -415,9 +415,10 @@ impl RunConfig {
             ("estimator.velocity_timeout_s", est.velocity_timeout_s),
             ("estimator.accel_cutoff_hz", est.accel_cutoff_hz + 1.0),
             ("estimator.force_cutoff_hz", est.force_cutoff_hz + 1.0),
+            ("estimator.observer_hz", est.observer_hz),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(world.invalid(k, "must be finite (and ≥ 0; the timeout > 0)"));
+                return Err(world.invalid(k, "must be finite: cut-offs ≥ 0 (0 = off), the timeout and the observer bandwidth > 0"));
             }
         }
         let estimator = EstimatorConfig {
@@ -611,6 +612,8 @@ impl RunConfig {
             path,
             shape: est.shape,
             coulomb_sign: est.coulomb_sign,
+            observer_hz: (est.acceleration == crate::world::AccelSource::Observer)
+                .then_some(est.observer_hz),
         };
         Ok(RunConfig {
             name: world.name.clone(),

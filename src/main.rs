@@ -6,7 +6,7 @@ use ddarm::config::{Knobs, RunConfig};
 use ddarm::world::{list_worlds, Sensing, World};
 use ddarm::{record, run};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -79,45 +79,115 @@ fn knobs(cli: &Cli) -> Knobs {
     }
 }
 
+/// The CSV path of one case: `out.csv` → `out.CASE.csv`.
+fn case_csv(csv: &Path, case: Option<&str>) -> PathBuf {
+    match case {
+        None => csv.to_path_buf(),
+        Some(c) => {
+            let stem = csv
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let ext = csv
+                .extension()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "csv".into());
+            csv.with_file_name(format!("{stem}.{c}.{ext}"))
+        }
+    }
+}
+
 fn run_one(cli: &Cli, name: &str) -> Result<()> {
     let path = World::resolve(name)?;
-    let world = World::load(&path, &cli.set)?;
-    let cfg = RunConfig::from_world(&world, &knobs(cli))?;
+    let worlds = World::load_cases(&path, &cli.set)?;
+    let cfgs = worlds
+        .iter()
+        .map(|w| RunConfig::from_world(w, &knobs(cli)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cases: Vec<Option<String>> = worlds
+        .iter()
+        .map(|w| w.case.as_ref().map(|c| c.name.clone()))
+        .collect();
+    let world_name = worlds.first().map(|w| w.name.clone()).unwrap_or_default();
     let out_path = cli
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", cfg.name)));
+        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("{world_name}.rrd")));
     record::check_writable(&out_path)?;
     if let Some(csv) = &cli.csv {
-        record::check_writable(csv)?;
+        for c in &cases {
+            record::check_writable(&case_csv(csv, c.as_deref()))?;
+        }
     }
-    let bar = if cli.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(cfg.duration_ns);
-        b.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% sim time, {elapsed} wall")
+    let mut outs = Vec::new();
+    for (cfg, case) in cfgs.iter().zip(&cases) {
+        let bar = if cli.quiet {
+            ProgressBar::hidden()
+        } else {
+            let b = ProgressBar::new(cfg.duration_ns);
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{msg} [{bar:40}] {percent:>3}% sim time, {elapsed} wall",
+                )
                 .context("progress template")?
                 .progress_chars("=> "),
-        );
-        b.set_message(cfg.name.clone());
-        b
-    };
-    let out = run::simulate(&cfg, |t| bar.set_position(t))?;
-    bar.finish_and_clear();
-    let t0 = Instant::now();
-    record::write_rrd(
-        &out_path,
-        &cfg.name,
-        &cfg.description,
-        &cfg.env,
-        &out.trace,
-        &out.scene,
-    )?;
-    if let Some(csv) = &cli.csv {
-        record::write_csv(csv, &out.trace)?;
+            );
+            b.set_message(match case {
+                Some(c) => format!("{}/{c}", cfg.name),
+                None => cfg.name.clone(),
+            });
+            b
+        };
+        outs.push(run::simulate(cfg, |t| bar.set_position(t))?);
+        bar.finish_and_clear();
     }
-    print!("{}", run::summary(&cfg, &out));
+    let t0 = Instant::now();
+    let runs: Vec<record::RunRecording<'_>> = cfgs
+        .iter()
+        .zip(&outs)
+        .zip(&cases)
+        .map(|((cfg, out), case)| record::RunRecording {
+            prefix: case.as_ref().map(|c| format!("{c}/")).unwrap_or_default(),
+            env: &cfg.env,
+            trace: &out.trace,
+            scene: &out.scene,
+        })
+        .collect();
+    let description = worlds
+        .first()
+        .map(|w| w.spec.description.clone())
+        .unwrap_or_default();
+    record::write_rrd(&out_path, &world_name, &description, &runs)?;
+    if let Some(csv) = &cli.csv {
+        for (out, case) in outs.iter().zip(&cases) {
+            record::write_csv(&case_csv(csv, case.as_deref()), &out.trace)?;
+        }
+    }
+    for ((cfg, out), w) in cfgs.iter().zip(&outs).zip(&worlds) {
+        if let Some(c) = &w.case {
+            println!("case       {} — {}", c.name, c.description);
+        }
+        print!("{}", run::summary(cfg, out));
+    }
+    if cases.len() > 1 {
+        let reports: Vec<_> = cfgs
+            .iter()
+            .zip(&outs)
+            .map(|(cfg, out)| run::collision_report(cfg, out))
+            .collect();
+        if let [Some(a), Some(b)] = reports.as_slice() {
+            println!(
+                "compare    peak swing {} {:.4} rad vs {} {:.4} rad (ratio {:.2}); momentum {:.4} vs {:.4} N·s",
+                cases[0].as_deref().unwrap_or("?"),
+                a.peak_swing_rad,
+                cases[1].as_deref().unwrap_or("?"),
+                b.peak_swing_rad,
+                a.peak_swing_rad / b.peak_swing_rad,
+                a.momentum_n_s,
+                b.momentum_n_s
+            );
+        }
+    }
     println!(
         "recording  {} (written in {:.2} s); view with: rerun {}",
         out_path.display(),
@@ -125,7 +195,9 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         out_path.display()
     );
     if let Some(csv) = &cli.csv {
-        println!("csv        {}", csv.display());
+        for c in &cases {
+            println!("csv        {}", case_csv(csv, c.as_deref()).display());
+        }
     }
     Ok(())
 }
@@ -143,7 +215,11 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         "world", "sim s", "wall s", "RTF", "physics", "sensors", "control", "record"
     );
     for name in &names {
-        let world = World::load(&World::resolve(name)?, &cli.set)?;
+        // A world with cases is measured on its first case.
+        let world = World::load_cases(&World::resolve(name)?, &cli.set)?
+            .into_iter()
+            .next()
+            .context("world with no runs")?;
         let mut k = knobs(cli);
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
@@ -155,9 +231,12 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
             &rrd,
             name,
             &cfg.description,
-            &cfg.env,
-            &out.trace,
-            &out.scene,
+            &[record::RunRecording {
+                prefix: String::new(),
+                env: &cfg.env,
+                trace: &out.trace,
+                scene: &out.scene,
+            }],
         )?;
         let write_s = tw.elapsed().as_secs_f64();
         let wall = t0.elapsed().as_secs_f64();

@@ -71,14 +71,21 @@ fn v3(p: [f64; 2]) -> [f32; 3] {
     [0.0, p[0] as f32, p[1] as f32]
 }
 
-/// Writes the recording of one run.
+/// One run's part of a recording: its entity paths start with `prefix` (empty, or a case
+/// name and `/`).
+pub struct RunRecording<'a> {
+    pub prefix: String,
+    pub env: &'a Environment,
+    pub trace: &'a Trace,
+    pub scene: &'a [SceneFrame],
+}
+
+/// Writes the recording of one or more runs (cases side by side).
 pub fn write_rrd(
     path: &Path,
     app: &str,
     description: &str,
-    env: &Environment,
-    trace: &Trace,
-    scene: &[SceneFrame],
+    runs: &[RunRecording<'_>],
 ) -> Result<(), RecordError> {
     let tmp = tmp_path(path);
     let rr = |e: &dyn std::fmt::Display| RecordError::Rerun {
@@ -90,166 +97,13 @@ pub fn write_rrd(
         .save(&tmp)
         .map_err(|e| rr(&e))?;
     let result = (|| -> Result<(), RecordError> {
-        rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
-            .map_err(|e| rr(&e))?;
         rec.log_static(
             "description",
             &rerun::TextDocument::new(description.to_string()),
         )
         .map_err(|e| rr(&e))?;
-        if let Some(s) = env.surface {
-            rec.log_static(
-                "world/surface",
-                &rerun::Boxes3D::from_centers_and_half_sizes(
-                    [[0.0, s.y_m as f32, (s.height_m - 0.025) as f32]],
-                    [[0.1, (0.5 * s.length_m) as f32, 0.025]],
-                )
-                .with_colors([rerun::Color::from_rgb(120, 100, 80)]),
-            )
-            .map_err(|e| rr(&e))?;
-            if let Some(o) = env.obstacle {
-                let arc: Vec<[f32; 3]> = (0..=48)
-                    .map(|i| {
-                        let a = std::f64::consts::PI * f64::from(i) / 48.0;
-                        v3([
-                            o.y_m + o.radius_m * a.cos(),
-                            s.height_m + o.radius_m * a.sin(),
-                        ])
-                    })
-                    .collect();
-                rec.log_static(
-                    "world/obstacle",
-                    &rerun::LineStrips3D::new([arc]).with_radii([0.004]),
-                )
-                .map_err(|e| rr(&e))?;
-            }
-        }
-        // Whole paths: the true tip and the one recovered from the force estimate (29)–(31).
-        for (entity, channel, color) in [
-            (
-                "world/path/true_tip",
-                "plant/tip/pos_m",
-                rerun::Color::from_rgb(230, 80, 60),
-            ),
-            (
-                "world/path/recovered",
-                "estimate/surface/path_m",
-                rerun::Color::from_rgb(70, 140, 240),
-            ),
-        ] {
-            if let (Some(y), Some(z)) = (
-                trace.channel(&format!("{channel}:y")),
-                trace.channel(&format!("{channel}:z")),
-            ) {
-                let strip: Vec<[f32; 3]> = y
-                    .iter()
-                    .zip(z)
-                    .filter(|(a, b)| a.is_finite() && b.is_finite())
-                    .step_by(10)
-                    .map(|(a, b)| v3([*a, *b]))
-                    .collect();
-                if strip.len() > 1 {
-                    rec.log_static(
-                        entity,
-                        &rerun::LineStrips3D::new([strip])
-                            .with_radii([0.001])
-                            .with_colors([color]),
-                    )
-                    .map_err(|e| rr(&e))?;
-                }
-            }
-        }
-        let times = trace.time_ns.clone();
-        for (entity, idx) in groups(trace) {
-            let k = idx.len();
-            let mut values = Vec::with_capacity(k * trace.len());
-            for row in 0..trace.len() {
-                for &i in &idx {
-                    values.push(trace.data[i][row]);
-                }
-            }
-            let time = rerun::TimeColumn::new_duration_nanos("sim_time", times.iter().copied());
-            let cols = rerun::Scalars::new(values)
-                .columns(std::iter::repeat_n(k, trace.len()))
-                .map_err(|e| rr(&e))?;
-            rec.send_columns(entity.as_str(), [time], cols)
-                .map_err(|e| rr(&e))?;
-            if k == 2 {
-                rec.log_static(
-                    entity.as_str(),
-                    &rerun::SeriesLines::new().with_names(["y", "z"]),
-                )
-                .map_err(|e| rr(&e))?;
-            }
-        }
-        for f in scene {
-            rec.set_time("sim_time", std::time::Duration::from_nanos(f.t_ns));
-            let mut strip = Vec::new();
-            if let Some(first) = f.links.first() {
-                strip.push(v3(first.0));
-            }
-            for l in &f.links {
-                strip.push(v3(l.1));
-            }
-            rec.log(
-                "world/arm/links",
-                &rerun::LineStrips3D::new([strip.clone()])
-                    .with_radii([0.006])
-                    .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
-            )
-            .map_err(|e| rr(&e))?;
-            rec.log(
-                "world/arm/joints",
-                &rerun::Points3D::new(strip).with_radii([0.012]),
-            )
-            .map_err(|e| rr(&e))?;
-            rec.log(
-                "world/x0",
-                &rerun::Points3D::new([v3(f.x0_m)])
-                    .with_radii([0.008])
-                    .with_colors([rerun::Color::from_rgb(80, 200, 120)])
-                    .with_labels(["X0"]),
-            )
-            .map_err(|e| rr(&e))?;
-            if let (Some(bob), Some(pd)) = (f.bob_m, env.pendulum) {
-                rec.log(
-                    "world/pendulum/rod",
-                    &rerun::LineStrips3D::new([[v3(pd.pivot_m), v3(bob)]]).with_radii([0.002]),
-                )
-                .map_err(|e| rr(&e))?;
-                rec.log(
-                    "world/pendulum/bob",
-                    &rerun::Points3D::new([v3(bob)])
-                        .with_radii([pd.bob_radius_m as f32])
-                        .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
-                )
-                .map_err(|e| rr(&e))?;
-            }
-            let s = ARROW_M_PER_N;
-            for (name, force, color) in [
-                (
-                    "world/force/true",
-                    f.force_true_n,
-                    rerun::Color::from_rgb(230, 80, 60),
-                ),
-                (
-                    "world/force/estimated",
-                    f.force_est_n,
-                    rerun::Color::from_rgb(70, 140, 240),
-                ),
-            ] {
-                rec.log(
-                    name,
-                    &rerun::Arrows3D::from_vectors([[
-                        0.0,
-                        (force[0] * s) as f32,
-                        (force[1] * s) as f32,
-                    ]])
-                    .with_origins([v3(f.tip_m)])
-                    .with_colors([color]),
-                )
-                .map_err(|e| rr(&e))?;
-            }
+        for run in runs {
+            log_run(&rec, run).map_err(|e| rr(&e))?;
         }
         rec.flush_blocking().map_err(|e| rr(&e))?;
         Ok(())
@@ -297,4 +151,156 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
     }
     drop(w);
     std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Logs one run under its prefix.
+fn log_run(
+    rec: &rerun::RecordingStream,
+    run: &RunRecording<'_>,
+) -> Result<(), rerun::RecordingStreamError> {
+    let (env, trace, scene) = (run.env, run.trace, run.scene);
+    let e = |path: &str| format!("{}{path}", run.prefix);
+    rec.log_static(e("world"), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    if let Some(s) = env.surface {
+        rec.log_static(
+            e("world/surface"),
+            &rerun::Boxes3D::from_centers_and_half_sizes(
+                [[0.0, s.y_m as f32, (s.height_m - 0.025) as f32]],
+                [[0.1, (0.5 * s.length_m) as f32, 0.025]],
+            )
+            .with_colors([rerun::Color::from_rgb(120, 100, 80)]),
+        )?;
+        if let Some(o) = env.obstacle {
+            let arc: Vec<[f32; 3]> = (0..=48)
+                .map(|i| {
+                    let a = std::f64::consts::PI * f64::from(i) / 48.0;
+                    v3([
+                        o.y_m + o.radius_m * a.cos(),
+                        s.height_m + o.radius_m * a.sin(),
+                    ])
+                })
+                .collect();
+            rec.log_static(
+                e("world/obstacle"),
+                &rerun::LineStrips3D::new([arc]).with_radii([0.004]),
+            )?;
+        }
+    }
+    // Whole paths: the true tip and the one recovered from the force estimate (29)–(31).
+    for (entity, channel, color) in [
+        (
+            "world/path/true_tip",
+            "plant/tip/pos_m",
+            rerun::Color::from_rgb(230, 80, 60),
+        ),
+        (
+            "world/path/recovered",
+            "estimate/surface/path_m",
+            rerun::Color::from_rgb(70, 140, 240),
+        ),
+    ] {
+        if let (Some(y), Some(z)) = (
+            trace.channel(&format!("{channel}:y")),
+            trace.channel(&format!("{channel}:z")),
+        ) {
+            let strip: Vec<[f32; 3]> = y
+                .iter()
+                .zip(z)
+                .filter(|(a, b)| a.is_finite() && b.is_finite())
+                .step_by(10)
+                .map(|(a, b)| v3([*a, *b]))
+                .collect();
+            if strip.len() > 1 {
+                rec.log_static(
+                    e(entity),
+                    &rerun::LineStrips3D::new([strip])
+                        .with_radii([0.001])
+                        .with_colors([color]),
+                )?;
+            }
+        }
+    }
+    let times = trace.time_ns.clone();
+    for (entity, idx) in groups(trace) {
+        let k = idx.len();
+        let mut values = Vec::with_capacity(k * trace.len());
+        for row in 0..trace.len() {
+            for &i in &idx {
+                values.push(trace.data[i][row]);
+            }
+        }
+        let time = rerun::TimeColumn::new_duration_nanos("sim_time", times.iter().copied());
+        let cols = rerun::Scalars::new(values).columns(std::iter::repeat_n(k, trace.len()))?;
+        rec.send_columns(e(&entity), [time], cols)?;
+        if k == 2 {
+            rec.log_static(
+                e(&entity),
+                &rerun::SeriesLines::new().with_names(["y", "z"]),
+            )?;
+        }
+    }
+    for f in scene {
+        rec.set_time("sim_time", std::time::Duration::from_nanos(f.t_ns));
+        let mut strip = Vec::new();
+        if let Some(first) = f.links.first() {
+            strip.push(v3(first.0));
+        }
+        for l in &f.links {
+            strip.push(v3(l.1));
+        }
+        rec.log(
+            e("world/arm/links"),
+            &rerun::LineStrips3D::new([strip.clone()])
+                .with_radii([0.006])
+                .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
+        )?;
+        rec.log(
+            e("world/arm/joints"),
+            &rerun::Points3D::new(strip).with_radii([0.012]),
+        )?;
+        rec.log(
+            e("world/x0"),
+            &rerun::Points3D::new([v3(f.x0_m)])
+                .with_radii([0.008])
+                .with_colors([rerun::Color::from_rgb(80, 200, 120)])
+                .with_labels(["X0"]),
+        )?;
+        if let (Some(bob), Some(pd)) = (f.bob_m, env.pendulum) {
+            rec.log(
+                e("world/pendulum/rod"),
+                &rerun::LineStrips3D::new([[v3(pd.pivot_m), v3(bob)]]).with_radii([0.002]),
+            )?;
+            rec.log(
+                e("world/pendulum/bob"),
+                &rerun::Points3D::new([v3(bob)])
+                    .with_radii([pd.bob_radius_m as f32])
+                    .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
+            )?;
+        }
+        let s = ARROW_M_PER_N;
+        for (name, force, color) in [
+            (
+                "world/force/true",
+                f.force_true_n,
+                rerun::Color::from_rgb(230, 80, 60),
+            ),
+            (
+                "world/force/estimated",
+                f.force_est_n,
+                rerun::Color::from_rgb(70, 140, 240),
+            ),
+        ] {
+            rec.log(
+                e(name),
+                &rerun::Arrows3D::from_vectors([[
+                    0.0,
+                    (force[0] * s) as f32,
+                    (force[1] * s) as f32,
+                ]])
+                .with_origins([v3(f.tip_m)])
+                .with_colors([color]),
+            )?;
+        }
+    }
+    Ok(())
 }

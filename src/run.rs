@@ -88,7 +88,8 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         "saturation physics steps with a clipped torque: joint2 {}, joint3 {}",
         out.saturated_steps[0], out.saturated_steps[1]
     );
-    if let (Law::Cartesian(target), true) = (cfg.controller.law, cfg.external.is_empty()) {
+    let free = cfg.external.is_empty() && cfg.env.surface.is_none() && cfg.env.pendulum.is_none();
+    if let (Law::Cartesian(target), true) = (cfg.controller.law, free) {
         let f = target.natural_frequency_hz();
         let z = target.damping_ratio();
         let fits = fit_axes(&out.trace);
@@ -136,5 +137,121 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
             );
         }
     }
+    if let Some(c) = collision_report(cfg, out) {
+        s.push_str(&collision_summary(&c));
+    }
     s
+}
+
+/// What one collision run did to the pendulum, and what the apparent-inertia impact model
+/// predicts for it.
+///
+/// Impact model (the contact lasts π√(m/k) ≈ tens of ms, short against the target impedance's
+/// period, so the spring and damper to X0 add little): two bodies meeting at speed v along y, the
+/// arm with apparent mass m_a at the tip, the bob with effective mass m_b = I_pivot / L² at its
+/// centre, through the pad (k, c). The momentum handed to the pendulum is
+///   p = (1 + e) m_a m_b / (m_a + m_b) · v,   e = exp(−πζ/√(1 − ζ²)),  ζ = c / (2√(k m_red)).
+/// m_a is the target M_y when the acceleration term is used, and the arm's own Cartesian inertia
+/// along y, 1 / (e_yᵀ J I⁻¹ Jᵀ e_y) at the impact pose (true Table-3 parameters), when it is off.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollisionReport {
+    /// Time of first contact and of separation.
+    pub contact_s: f64,
+    pub separation_s: f64,
+    /// Tip speed along y just before contact.
+    pub approach_m_s: f64,
+    /// Largest |pendulum angle| after contact.
+    pub peak_swing_rad: f64,
+    /// Momentum received: I_pivot ω / L at separation.
+    pub momentum_n_s: f64,
+    /// Apparent mass of the arm used in the prediction, and the predicted momentum.
+    pub apparent_mass_kg: f64,
+    pub predicted_n_s: f64,
+    pub restitution: f64,
+    /// The arm's apparent mass the measured momentum implies (the impact model solved for m_a).
+    pub measured_mass_kg: f64,
+    /// Peak contact force.
+    pub peak_force_n: f64,
+}
+
+pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionReport> {
+    let pd = cfg.env.pendulum?;
+    let tr = &out.trace;
+    let t = tr.time_s();
+    let normal = tr.channel("plant/contact/normal_force_n")?;
+    let angle = tr.channel("plant/pendulum/angle_rad")?;
+    let rate = tr.channel("plant/pendulum/rate_rad_s")?;
+    let tip_y = tr.channel("plant/tip/pos_m:y")?;
+    let first = normal.iter().position(|&f| f > 0.0)?;
+    let sep = first + normal[first..].iter().position(|&f| f <= 0.0)?;
+    let (m, r, l) = (pd.bob_mass_kg, pd.bob_radius_m, pd.rod_length_m);
+    let i_pivot = m * l * l + 0.4 * m * r * r;
+    let m_b = i_pivot / (l * l);
+    let momentum = i_pivot * rate[sep] / l;
+    let peak_swing = angle[first..].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let peak_force = normal[first..sep].iter().fold(0.0_f64, |a, v| a.max(*v));
+    let k0 = first.saturating_sub(2);
+    let approach = (tip_y[first] - tip_y[k0]) / (t[first] - t[k0]).max(1e-12);
+    let m_a = match cfg.controller.law {
+        Law::Cartesian(target) if cfg.controller.acceleration_term => target.mass_kg[0],
+        _ => {
+            let model = controllers::ArmModel {
+                link2: cfg.plant.link2,
+                link3: cfg.plant.link3,
+                gravity_m_s2: cfg.plant.gravity_m_s2,
+                coulomb_band_rad_s: 0.0,
+            };
+            let q = nalgebra::Vector2::new(
+                tr.channel("plant/joint2/q_rad")?[first],
+                tr.channel("plant/joint3/q_rad")?[first],
+            );
+            let j = model.jacobian(q);
+            let lambda_inv = j * model.inertia(q).try_inverse()? * j.transpose();
+            1.0 / lambda_inv[(0, 0)]
+        }
+    };
+    let m_red = m_a * m_b / (m_a + m_b);
+    let zeta = pd.pad_damping_n_s_m / (2.0 * (pd.pad_stiffness_n_m * m_red).sqrt());
+    let e = if zeta < 1.0 {
+        (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp()
+    } else {
+        0.0
+    };
+    // p = (1 + e) m_red v  →  m_red, then m_a = m_red m_b / (m_b − m_red).
+    let m_red_meas = momentum / ((1.0 + e) * approach);
+    let measured_mass = if m_red_meas < m_b {
+        m_red_meas * m_b / (m_b - m_red_meas)
+    } else {
+        f64::INFINITY
+    };
+    Some(CollisionReport {
+        contact_s: t[first],
+        separation_s: t[sep],
+        approach_m_s: approach,
+        peak_swing_rad: peak_swing,
+        momentum_n_s: momentum,
+        apparent_mass_kg: m_a,
+        predicted_n_s: (1.0 + e) * m_red * approach,
+        restitution: e,
+        measured_mass_kg: measured_mass,
+        peak_force_n: peak_force,
+    })
+}
+
+/// The collision lines of the summary.
+pub fn collision_summary(c: &CollisionReport) -> String {
+    format!(
+        "collision  contact {:.3}–{:.3} s at {:.3} m/s, peak force {:.2} N; pendulum peak swing {:.4} rad\n           momentum received {:.4} N·s, predicted {:.4} N·s from apparent mass {:.3} kg (e {:.2}): ratio {:.2}; the momentum implies {:.3} kg\n",
+        c.contact_s,
+        c.separation_s,
+        c.approach_m_s,
+        c.peak_force_n,
+        c.peak_swing_rad,
+        c.momentum_n_s,
+        c.predicted_n_s,
+        c.apparent_mass_kg,
+        c.restitution,
+        c.momentum_n_s / c.predicted_n_s,
+        c.measured_mass_kg
+    )
 }

@@ -66,6 +66,23 @@ pub struct WorldFile {
     pub obstacle: Option<ObstacleSpec>,
     /// A free pendulum with a padded bob.
     pub pendulum: Option<PendulumSpec>,
+    /// Several runs of this world side by side in one recording (see [`CaseSpec`]).
+    #[serde(default)]
+    pub case: Vec<CaseSpec>,
+}
+
+/// One run of a world with cases: the world file with `set` applied (the `--set KEY=VALUE`
+/// syntax), then the user's own `--set`. Its entity paths in the recording start with `NAME/`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    /// Letters, digits, `_` and `-` (it becomes an entity-path prefix).
+    pub name: String,
+    /// One line: what this case shows.
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub set: Vec<String>,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
@@ -335,6 +352,24 @@ pub struct EstimatorSpec {
     /// the `planned` motion.
     #[serde(default)]
     pub coulomb_sign: controllers::controller::CoulombSign,
+    /// θ̈ from the `stencil` (the paper's four-point differential + low-pass, default) or the
+    /// model-based `observer` (controllers::observer) of bandwidth `observer_hz`.
+    #[serde(default)]
+    pub acceleration: AccelSource,
+    #[serde(default = "default_observer_hz")]
+    pub observer_hz: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelSource {
+    #[default]
+    Stencil,
+    Observer,
+}
+
+fn default_observer_hz() -> f64 {
+    20.0
 }
 
 fn default_velocity() -> VelocityMethod {
@@ -367,6 +402,8 @@ impl Default for EstimatorSpec {
             coulomb_band_rad_s: default_band(),
             shape: Default::default(),
             coulomb_sign: Default::default(),
+            acceleration: Default::default(),
+            observer_hz: default_observer_hz(),
         }
     }
 }
@@ -534,10 +571,18 @@ pub struct World {
     pub name: String,
     pub path: PathBuf,
     pub spec: WorldFile,
+    /// The case this is, for a world with `[[case]]`s.
+    pub case: Option<CaseSpec>,
 }
 
 /// The folder that holds the shipped worlds.
+/// `worlds/` in the current directory if there is one (a user running from the repository or
+/// a copy of it), else the one beside the sources this binary was built from.
 pub fn worlds_dir() -> PathBuf {
+    let here = PathBuf::from("worlds");
+    if here.is_dir() {
+        return here;
+    }
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds")
 }
 
@@ -664,7 +709,46 @@ impl World {
             name,
             path: path.to_path_buf(),
             spec,
+            case: None,
         })
+    }
+
+    /// The runs a world file stands for: itself, or one world per `[[case]]`, each with the
+    /// case's settings and then `overrides` applied.
+    pub fn load_cases(path: &Path, overrides: &[String]) -> Result<Vec<World>, WorldError> {
+        let base = World::load(path, overrides)?;
+        if base.spec.case.is_empty() {
+            return Ok(vec![base]);
+        }
+        let mut out: Vec<World> = Vec::new();
+        for (i, case) in base.spec.case.iter().enumerate() {
+            let key = format!("case[{i}].name");
+            let ok = !case.name.is_empty()
+                && case
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            if !ok {
+                return Err(base.invalid(
+                    &key,
+                    format!(
+                        "`{}` must be non-empty letters, digits, `_` or `-` (it prefixes entity paths)",
+                        case.name
+                    ),
+                ));
+            }
+            if out
+                .iter()
+                .any(|w| w.case.as_ref().is_some_and(|c| c.name == case.name))
+            {
+                return Err(base.invalid(&key, format!("`{}` names two cases", case.name)));
+            }
+            let sets: Vec<String> = case.set.iter().chain(overrides).cloned().collect();
+            let mut w = World::load(path, &sets)?;
+            w.case = Some(case.clone());
+            out.push(w);
+        }
+        Ok(out)
     }
 
     pub fn invalid(&self, key: &str, problem: impl Into<String>) -> WorldError {

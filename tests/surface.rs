@@ -1,5 +1,6 @@
 //! Surface following (Fig. 9): sliding along a flat surface with X0 2 cm below its contact
-//! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %.
+//! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %,
+//! and the sensorless estimate follows the true contact force to within 20 % of it (RMS).
 
 mod common;
 use common::*;
@@ -38,4 +39,46 @@ fn mean_normal_force_is_kz_times_depth() {
         mean_y < 0.0 && (mean_y.abs() / (surface.friction * mean_z) - 1.0).abs() < 0.10,
         "friction {mean_y}"
     );
+}
+
+/// The estimate is the model residual through a first-order 20 Hz low-pass
+/// (`estimator.force_cutoff_hz`), so it is compared with the true force through the same
+/// low-pass: Rapier's rigid contact hands over its force in single-step impulses (spikes of a few
+/// newtons for 0.25 ms) that no 2 ms controller could see, and comparing against them would
+/// measure the contact solver, not the estimate.
+#[test]
+fn sensorless_estimate_follows_the_contact_force() {
+    let (cfg, out) = run("surface", &Knobs::default(), &[]);
+    let t = out.trace.time_s();
+    let h = cfg.record_ns as f64 * 1e-9;
+    let cutoff = 20.0;
+    let mut sq = 0.0;
+    let mut sq_raw = 0.0;
+    let mut n = 0usize;
+    let mut mean_normal = 0.0;
+    let normal = ch(&out, "plant/contact/normal_force_n");
+    for axis in ["y", "z"] {
+        let truth = ch(&out, &format!("plant/external/force_n:{axis}"));
+        let est = ch(&out, &format!("estimate/external/force_n:{axis}"));
+        let mut lp = controllers::estimator::LowPass::new(cutoff, h);
+        for k in 0..t.len() {
+            let f = lp.update(truth[k]);
+            if t[k] >= 3.0 && t[k] <= 12.0 {
+                sq += (f - est[k]).powi(2);
+                sq_raw += (truth[k] - est[k]).powi(2);
+                if axis == "y" {
+                    mean_normal += normal[k];
+                    n += 1;
+                }
+            }
+        }
+    }
+    mean_normal /= n as f64;
+    let rms = (sq / n as f64).sqrt();
+    let rms_raw = (sq_raw / n as f64).sqrt();
+    println!(
+        "estimate vs true contact force (both 20 Hz low-passed): RMS {rms:.4} N = {:.1} % of the mean normal force {mean_normal:.4} N; against the unfiltered truth {rms_raw:.4} N",
+        100.0 * rms / mean_normal
+    );
+    assert!(rms < 0.2 * mean_normal, "RMS {rms} vs mean normal {mean_normal}");
 }

@@ -16,6 +16,7 @@
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::impedance::{cartesian_law, joint_law, CartesianTarget, JointTarget, Path, Reference};
 use crate::model::ArmModel;
+use crate::observer::AccelObserver;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::ControllerError;
 use nalgebra::Vector2;
@@ -29,6 +30,9 @@ pub enum CoulombSign {
     Estimate,
     /// The estimate, or inside the Coulomb band the planned motion's direction.
     Planned,
+    /// The estimate, or inside the Coulomb band the direction the target spring and damper
+    /// pull the tip: J⁻¹ (K (X0 − X) + B (Ẋ0 − Ẋ)) (Cartesian law only; else as `planned`).
+    Spring,
 }
 
 /// Which law runs.
@@ -56,6 +60,9 @@ pub struct ControllerConfig {
     /// How the surface path is recovered from the force estimate.
     pub shape: crate::shape::ShapeMethod,
     pub coulomb_sign: CoulombSign,
+    /// `Some(f_o)`: θ̈ from the model-based observer of [`crate::observer`] with bandwidth f_o
+    /// instead of the four-point stencil and low-pass.
+    pub observer_hz: Option<f64>,
 }
 
 /// What the controller is fed at a tick.
@@ -90,6 +97,7 @@ pub struct Controller {
     held_tau: [f64; 2],
     force_lp: [LowPass; 2],
     last_force: [f64; 2],
+    observers: Option<[AccelObserver; 2]>,
 }
 
 impl Controller {
@@ -113,12 +121,20 @@ impl Controller {
             .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
             .collect::<Result<Vec<_>, _>>()?;
         let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
+        let observers = match cfg.observer_hz {
+            Some(f) => {
+                let o = AccelObserver::new(f, cfg.period_s)?;
+                Some([o, o])
+            }
+            None => None,
+        };
         Ok(Self {
             cfg,
             estimators,
             held_tau: [0.0; 2],
             force_lp: [lp, lp],
             last_force: [0.0; 2],
+            observers,
         })
     }
 
@@ -137,10 +153,17 @@ impl Controller {
     /// friction is compensated from the moment the plan moves rather than after the joint has
     /// broken away by itself.
     fn coulomb_velocity(&self, q: Vector2<f64>, qd: Vector2<f64>, r: &Reference) -> Vector2<f64> {
-        if self.cfg.coulomb_sign == CoulombSign::Estimate {
-            return qd;
-        }
-        let Some(plan) = self.cfg.model.jacobian(q).lu().solve(&r.xd0) else {
+        let model = &self.cfg.model;
+        let j = model.jacobian(q);
+        let pull = match (self.cfg.coulomb_sign, self.cfg.law) {
+            (CoulombSign::Estimate, _) => return qd,
+            (CoulombSign::Spring, Law::Cartesian(t)) => {
+                t.stiffness_n_m.component_mul(&(r.x0 - model.tip(q)))
+                    + t.damping_n_s_m.component_mul(&(r.xd0 - j * qd))
+            }
+            _ => r.xd0,
+        };
+        let Some(plan) = j.lu().solve(&pull) else {
             return qd;
         };
         let band = self.cfg.model.coulomb_band_rad_s;
@@ -175,6 +198,15 @@ impl Controller {
                 }
             }
             Sensing::Reference(states) => est[..n].copy_from_slice(&states[..n]),
+        }
+        if let Some(obs) = self.observers.as_mut() {
+            let a_m = self
+                .cfg
+                .model
+                .predicted_acceleration(&est, self.held_tau, n);
+            for i in 0..n {
+                est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
+            }
         }
         let model = &self.cfg.model;
         let reference = self.cfg.path.at(t_s);

@@ -216,6 +216,35 @@ impl ArmModel {
             + a.coulomb_nm * soft_sign(qd, self.coulomb_band_rad_s)
     }
 
+    /// The acceleration (1) predicts for motor torques `tau_nm` held at the estimated state, with
+    /// no external force: I⁻¹ (Q − Dv θ̇ − C(θ, θ̇)), absolute coordinates; `joints` = 1 for
+    /// link 2 alone. Zero where the inertia matrix cannot be inverted.
+    pub fn predicted_acceleration(
+        &self,
+        est: &[crate::JointEstimate; 2],
+        tau_nm: [f64; 2],
+        joints: usize,
+    ) -> [f64; 2] {
+        if joints == 1 {
+            let (q, qd) = (est[0].q_rad, est[0].qd_rad_s);
+            let a = self.link2;
+            let acc =
+                (tau_nm[0] - a.viscous_nms_rad * qd - self.c_terms_1dof(q, qd)) / a.inertia_kgm2;
+            return [acc, 0.0];
+        }
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+        let rhs = Self::generalized_force(Vector2::from(tau_nm))
+            - self.viscous() * qd
+            - self.coriolis(q, qd)
+            - self.gravity(q)
+            - self.coulomb(qd);
+        self.inertia(q)
+            .lu()
+            .solve(&rhs)
+            .map_or([0.0; 2], |a| [a[0], a[1]])
+    }
+
     /// Inverse kinematics: absolute angles that put the tip at `x`; `elbow_sign` chooses the
     /// branch by the sign of θ3 − θ2. None when `x` is out of reach.
     pub fn inverse_kinematics(&self, x: Vector2<f64>, elbow_sign: f64) -> Option<Vector2<f64>> {
