@@ -138,11 +138,27 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
                 return Err(needs_contact("surface"));
             }
             let friction = check_nonneg(world, "surface.friction", p.friction)?;
+            let (stiffness_n_m, damping_n_s_m) = match (p.stiffness_n_m, p.damping_n_s_m) {
+                (None, None) => (None, None),
+                (Some(k), Some(c)) => (
+                    Some(check_pos(world, "surface.stiffness_n_m", k)?),
+                    Some(check_nonneg(world, "surface.damping_n_s_m", c)?),
+                ),
+                _ => {
+                    return Err(world.invalid(
+                        "surface.stiffness_n_m",
+                        "a compliant surface needs both stiffness_n_m and damping_n_s_m (neither = rigid)",
+                    ))
+                }
+            };
             Some(SurfaceSpec {
                 height_m: check_finite(world, "surface.height_m", p.height_m)?,
                 friction,
                 length_m: check_pos(world, "surface.length_m", p.length_m)?,
                 y_m: check_finite(world, "surface.y_m", p.y_m)?,
+                stiffness_n_m,
+                damping_n_s_m,
+                slip_speed_m_s: check_pos(world, "surface.slip_speed_m_s", p.slip_speed_m_s)?,
             })
         }
     };

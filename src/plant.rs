@@ -31,6 +31,12 @@
 //! its friction impulse (as the world-space vector the solver keeps for warm-starting), divided
 //! by the step: F = Σ (λn n + λt) / h, in world (y, z).
 //!
+//! **A compliant surface** (world `surface.stiffness_n_m` and `damping_n_s_m`): the surface
+//! and the bump are not Rapier colliders but parry shapes with the same Kelvin–Voigt law as the
+//! padding below, F_n = max(0, k δ + c δ̇), plus Coulomb friction against the sliding velocity
+//! v_t, μ F_n · v_t / max(|v_t|, v_slip) (regularised below `slip_speed_m_s`). Its force is the
+//! ground truth for those contacts.
+//!
 //! **The pendulum's padding** (tennis balls) is a Kelvin–Voigt shell rather than a Rapier
 //! contact: Rapier's contact softness is a natural frequency scaled by the bodies' effective
 //! mass, not a stiffness, so it cannot be given in N/m. Before each step parry's contact query
@@ -73,6 +79,16 @@ pub struct PlantState {
     pub pendulum_rate_rad_s: f64,
 }
 
+/// A compliant piece of the environment (fixed): shape, pose and its contact law.
+struct SoftShape {
+    pose: Pose,
+    shape: SharedShape,
+    stiffness_n_m: f64,
+    damping_n_s_m: f64,
+    friction: f64,
+    slip_speed_m_s: f64,
+}
+
 struct Pendulum {
     body: RigidBodyHandle,
     joint: MultibodyJointHandle,
@@ -107,6 +123,8 @@ pub struct Plant {
     dt_s: f64,
     arm_colliders: Vec<ColliderHandle>,
     pendulum: Option<Pendulum>,
+    soft_env: Vec<SoftShape>,
+    /// Forces from the padding and the compliant environment over the coming step.
     pad: ContactSum,
 }
 
@@ -181,6 +199,7 @@ impl Plant {
             dt_s,
             arm_colliders: Vec::new(),
             pendulum: None,
+            soft_env: Vec::new(),
             pad: ContactSum::default(),
         };
         plant.set_up_joints(q0);
@@ -234,18 +253,35 @@ impl Plant {
                     .collision_groups(env_groups)
                     .solver_groups(env_groups)
             };
-            let slab = ColliderBuilder::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness);
-            let slab = env_part(slab, sf.y_m, sf.height_m - 0.5 * thickness);
-            self.world.insert_collider(slab, Some(ground));
+            // Parry's cylinder stands along y: turned about z it lies along x.
+            let turn = Vector::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+            let mut parts = vec![(
+                SharedShape::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness),
+                Vector::new(0.0, sf.y_m, sf.height_m - 0.5 * thickness),
+                Vector::ZERO,
+            )];
             if let Some(ob) = env.obstacle {
-                // Parry's cylinder stands along y: turn it about z to lie along x.
-                let bump = ColliderBuilder::cylinder(0.1, ob.radius_m).rotation(Vector::new(
-                    0.0,
-                    0.0,
-                    std::f64::consts::FRAC_PI_2,
+                parts.push((
+                    SharedShape::cylinder(0.1, ob.radius_m),
+                    Vector::new(0.0, ob.y_m, sf.height_m),
+                    turn,
                 ));
-                self.world
-                    .insert_collider(env_part(bump, ob.y_m, sf.height_m), Some(ground));
+            }
+            for (shape, at, rot) in parts {
+                match (sf.stiffness_n_m, sf.damping_n_s_m) {
+                    (Some(k), Some(c)) => self.soft_env.push(SoftShape {
+                        pose: Pose::new(at, rot),
+                        shape,
+                        stiffness_n_m: k,
+                        damping_n_s_m: c,
+                        friction,
+                        slip_speed_m_s: sf.slip_speed_m_s,
+                    }),
+                    _ => {
+                        let part = env_part(ColliderBuilder::new(shape), at.y, at.z).rotation(rot);
+                        self.world.insert_collider(part, Some(ground));
+                    }
+                }
             }
         }
         if let Some(pp) = env.pendulum {
@@ -333,6 +369,42 @@ impl Plant {
             self.world.bodies[parent].add_force_at_point(f, p_arm, false);
             self.world.bodies[bob].add_force_at_point(-f, p_bob, false);
             sum.add(f, mag, p_arm);
+        }
+        sum
+    }
+
+    /// The compliant environment's Kelvin–Voigt force on every arm collider, applied for the
+    /// coming step; returns its sum. Normal F_n = max(0, k δ + c δ̇); friction opposes the
+    /// sliding velocity v_t with μ F_n · v_t / max(|v_t|, v_slip).
+    fn apply_soft_env(&mut self) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let mut pushes = Vec::new();
+        for s in &self.soft_env {
+            for &ch in &self.arm_colliders {
+                let col = &self.world.colliders[ch];
+                let Some(parent) = col.parent() else { continue };
+                let Ok(Some(c)) =
+                    query::contact(&s.pose, s.shape.as_ref(), col.position(), col.shape(), 0.0)
+                else {
+                    continue;
+                };
+                if c.dist >= 0.0 {
+                    continue;
+                }
+                let n = c.normal1;
+                let v = self.world.bodies[parent].velocity_at_point(c.point2);
+                let f_n = (s.stiffness_n_m * (-c.dist) - s.damping_n_s_m * v.dot(n)).max(0.0);
+                if f_n <= 0.0 {
+                    continue;
+                }
+                let v_t = v - n * v.dot(n);
+                let f_t = v_t * (-s.friction * f_n / v_t.length().max(s.slip_speed_m_s));
+                pushes.push((parent, n * f_n + f_t, c.point2, f_n));
+            }
+        }
+        for (parent, f, point, f_n) in pushes {
+            self.world.bodies[parent].add_force_at_point(f, point, false);
+            sum.add(f, f_n, point);
         }
         sum
     }
@@ -498,7 +570,14 @@ impl Plant {
     /// One physics step of `dt_s` (the padding's force is set at its start).
     pub fn step(&mut self) {
         let prev = self.state;
-        self.pad = self.apply_pad();
+        let mut pad = self.apply_pad();
+        let soft = self.apply_soft_env();
+        for i in 0..2 {
+            pad.force[i] += soft.force[i];
+            pad.weighted_point[i] += soft.weighted_point[i];
+        }
+        pad.normal += soft.normal;
+        self.pad = pad;
         self.world.step();
         self.state = self.read_state(Some(&prev));
     }

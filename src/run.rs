@@ -140,6 +140,20 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
     if let Some(c) = collision_report(cfg, out) {
         s.push_str(&collision_summary(&c));
     }
+    if let Some(c) = contact_report(cfg, out) {
+        let _ = writeln!(
+            s,
+            "contact    longest gap {:.3} s (from {:.3} s); tip rose {:.1} mm, ended at y = {:.3} m; peak normal force on the bump {:.2} N",
+            c.longest_gap_s, c.gap_start_s, 1e3 * c.max_tip_rise_m, c.final_tip_y_m, c.peak_bump_force_n
+        );
+        let _ = writeln!(
+            s,
+            "shape      recovered path ({:?}): RMS {:.2} mm from the true tip path, {:.2} mm (vertical) from the traced surface",
+            cfg.controller.shape,
+            1e3 * c.recovered_vs_tip_rms_m,
+            1e3 * c.recovered_vs_surface_rms_m
+        );
+    }
     s
 }
 
@@ -254,4 +268,103 @@ pub fn collision_summary(c: &CollisionReport) -> String {
         c.momentum_n_s / c.predicted_n_s,
         c.measured_mass_kg
     )
+}
+
+/// How a surface-following run kept contact, and how well the shape came back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactReport {
+    /// Longest stretch with no contact while X0 moves (from 0.5 s after it starts), and where
+    /// it began.
+    pub longest_gap_s: f64,
+    pub gap_start_s: f64,
+    /// Largest normal force on the bump (contact point within the bump's width), if any.
+    pub peak_bump_force_n: f64,
+    /// Largest height of the tip above its start, and its final y.
+    pub max_tip_rise_m: f64,
+    pub final_tip_y_m: f64,
+    /// RMS of the recovered path (29)–(31) against the true tip path, and its vertical distance
+    /// to the surface the tip centre traces (the surface and bump grown by the tip radius), over
+    /// the samples in contact.
+    pub recovered_vs_tip_rms_m: f64,
+    pub recovered_vs_surface_rms_m: f64,
+}
+
+/// Height of the tip centre resting on the surface (and bump) at `y`.
+fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
+    let s = cfg.env.surface?;
+    let r = cfg.env.contact?.tip_radius_m;
+    let flat = s.height_m + r;
+    Some(match cfg.env.obstacle {
+        Some(o) => {
+            let d = y - o.y_m;
+            let rr = o.radius_m + r;
+            if d.abs() < rr {
+                flat.max(s.height_m + (rr * rr - d * d).sqrt())
+            } else {
+                flat
+            }
+        }
+        None => flat,
+    })
+}
+
+pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport> {
+    cfg.env.surface?;
+    let tr = &out.trace;
+    let t = tr.time_s();
+    let normal = tr.channel("plant/contact/normal_force_n")?;
+    let cp_y = tr.channel("plant/contact/point_m:y")?;
+    let (ty, tz) = (
+        tr.channel("plant/tip/pos_m:y")?,
+        tr.channel("plant/tip/pos_m:z")?,
+    );
+    let (ry, rz) = (
+        tr.channel("estimate/surface/path_m:y")?,
+        tr.channel("estimate/surface/path_m:z")?,
+    );
+    let path = &cfg.controller.path;
+    let (from, to) = (
+        path.move_start_s + 0.5,
+        path.move_start_s + path.move_duration_s,
+    );
+    let (mut gap, mut gap_at, mut run_from) = (0.0_f64, f64::NAN, None::<f64>);
+    let mut peak_bump = 0.0_f64;
+    let (mut se_tip, mut se_surf, mut n) = (0.0, 0.0, 0usize);
+    for k in 0..t.len() {
+        if t[k] < from || t[k] > to {
+            continue;
+        }
+        if normal[k] <= 0.0 {
+            let s = *run_from.get_or_insert(t[k]);
+            if t[k] - s > gap {
+                gap = t[k] - s;
+                gap_at = s;
+            }
+            continue;
+        }
+        run_from = None;
+        if let Some(o) = cfg.env.obstacle {
+            if (cp_y[k] - o.y_m).abs() < o.radius_m {
+                peak_bump = peak_bump.max(normal[k]);
+            }
+        }
+        if ry[k].is_finite() && rz[k].is_finite() {
+            se_tip += (ry[k] - ty[k]).powi(2) + (rz[k] - tz[k]).powi(2);
+            if let Some(h) = traced_height(cfg, ry[k]) {
+                se_surf += (rz[k] - h).powi(2);
+            }
+            n += 1;
+        }
+    }
+    let z0 = tz.first().copied().unwrap_or(0.0);
+    let nn = n.max(1) as f64;
+    Some(ContactReport {
+        longest_gap_s: gap,
+        gap_start_s: gap_at,
+        peak_bump_force_n: peak_bump,
+        max_tip_rise_m: tz.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v)) - z0,
+        final_tip_y_m: ty.last().copied().unwrap_or(f64::NAN),
+        recovered_vs_tip_rms_m: (se_tip / nn).sqrt(),
+        recovered_vs_surface_rms_m: (se_surf / nn).sqrt(),
+    })
 }

@@ -106,10 +106,21 @@ pub struct SurfaceSpec {
     pub length_m: f64,
     #[serde(default)]
     pub y_m: f64,
+    /// A compliant surface (and obstacle): a Kelvin–Voigt contact of this stiffness and damping
+    /// instead of Rapier's rigid contact. Give both or neither.
+    pub stiffness_n_m: Option<f64>,
+    pub damping_n_s_m: Option<f64>,
+    /// Compliant surface only: below this sliding speed the Coulomb friction force grows
+    /// linearly with speed (regularised stick).
+    #[serde(default = "default_slip_speed")]
+    pub slip_speed_m_s: f64,
 }
 
 fn default_surface_len() -> f64 {
     0.6
+}
+fn default_slip_speed() -> f64 {
+    0.002
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]

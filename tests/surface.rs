@@ -80,5 +80,8 @@ fn sensorless_estimate_follows_the_contact_force() {
         "estimate vs true contact force (both 20 Hz low-passed): RMS {rms:.4} N = {:.1} % of the mean normal force {mean_normal:.4} N; against the unfiltered truth {rms_raw:.4} N",
         100.0 * rms / mean_normal
     );
-    assert!(rms < 0.2 * mean_normal, "RMS {rms} vs mean normal {mean_normal}");
+    assert!(
+        rms < 0.2 * mean_normal,
+        "RMS {rms} vs mean normal {mean_normal}"
+    );
 }

@@ -30,9 +30,6 @@ pub enum CoulombSign {
     Estimate,
     /// The estimate, or inside the Coulomb band the planned motion's direction.
     Planned,
-    /// The estimate, or inside the Coulomb band the direction the target spring and damper
-    /// pull the tip: J⁻¹ (K (X0 − X) + B (Ẋ0 − Ẋ)) (Cartesian law only; else as `planned`).
-    Spring,
 }
 
 /// Which law runs.
@@ -153,17 +150,10 @@ impl Controller {
     /// friction is compensated from the moment the plan moves rather than after the joint has
     /// broken away by itself.
     fn coulomb_velocity(&self, q: Vector2<f64>, qd: Vector2<f64>, r: &Reference) -> Vector2<f64> {
-        let model = &self.cfg.model;
-        let j = model.jacobian(q);
-        let pull = match (self.cfg.coulomb_sign, self.cfg.law) {
-            (CoulombSign::Estimate, _) => return qd,
-            (CoulombSign::Spring, Law::Cartesian(t)) => {
-                t.stiffness_n_m.component_mul(&(r.x0 - model.tip(q)))
-                    + t.damping_n_s_m.component_mul(&(r.xd0 - j * qd))
-            }
-            _ => r.xd0,
-        };
-        let Some(plan) = j.lu().solve(&pull) else {
+        if self.cfg.coulomb_sign == CoulombSign::Estimate {
+            return qd;
+        }
+        let Some(plan) = self.cfg.model.jacobian(q).lu().solve(&r.xd0) else {
             return qd;
         };
         let band = self.cfg.model.coulomb_band_rad_s;
