@@ -388,8 +388,28 @@ impl RunConfig {
             pulses_per_rev: s.sensors.pulses_per_rev,
             clock_hz: s.sensors.clock_hz,
         };
+        let world_control_ns = ns_of(world, "rates.control_period_s", s.rates.control_period_s)?;
+        if s.rates.substeps == 0 || world_control_ns % u64::from(s.rates.substeps) != 0 {
+            return Err(world.invalid(
+                "rates.substeps",
+                format!("{} does not divide the control period ({world_control_ns} ns) into whole nanoseconds", s.rates.substeps),
+            ));
+        }
+        let world_substep_ns = world_control_ns / u64::from(s.rates.substeps);
         let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
         let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
+        // With --control-period the physics step stays the world's when it divides the new
+        // period; a period shorter than it becomes the physics step itself.
+        let substep_ns = if control_ns % world_substep_ns == 0 {
+            world_substep_ns
+        } else if control_ns < world_substep_ns {
+            control_ns
+        } else {
+            return Err(world.invalid(
+                "rates.control_period_s",
+                format!("{period_s} s is not a whole number of the world's physics steps ({world_substep_ns} ns)"),
+            ));
+        };
         if (control_ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 != 0 {
             return Err(world.invalid(
                 "rates.control_period_s",
@@ -399,13 +419,6 @@ impl RunConfig {
                 ),
             ));
         }
-        if s.rates.substeps == 0 || control_ns % u64::from(s.rates.substeps) != 0 {
-            return Err(world.invalid(
-                "rates.substeps",
-                format!("{} does not divide the control period ({control_ns} ns) into whole nanoseconds", s.rates.substeps),
-            ));
-        }
-        let substep_ns = control_ns / u64::from(s.rates.substeps);
         if s.rates.solver_iterations == 0 || s.rates.solver_iterations > 64 {
             return Err(world.invalid("rates.solver_iterations", "must be between 1 and 64"));
         }
@@ -630,6 +643,7 @@ impl RunConfig {
             coulomb_sign: est.coulomb_sign,
             observer_hz: (est.acceleration == crate::world::AccelSource::Observer)
                 .then_some(est.observer_hz),
+            lead_s: est.lead_s,
         };
         Ok(RunConfig {
             name: world.name.clone(),

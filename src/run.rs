@@ -11,7 +11,84 @@ use std::fmt::Write;
 pub fn simulate(cfg: &RunConfig, progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
     let sim = Simulation::new(cfg)?;
     let every = (cfg.duration_ns / cfg.substep_ns / 200).max(1);
-    Ok(sim.run(every, progress))
+    let mut out = sim.run(every, progress);
+    add_theory(cfg, &mut out.trace);
+    Ok(out)
+}
+
+/// The ideal response beside the simulated one (Fig. 6): for the 1-DOF law (28), the target
+/// impedance with no external force, I_t (θ̈ − θ̈0) + B (θ̇ − θ̇0) + K (θ − θ0) = 0, from the
+/// plant's initial angle at rest, driven by the recorded θ0(t) (held over each record period),
+/// integrated by RK4 at the record period: `theory/joint2/q_rad`.
+pub fn add_theory(cfg: &RunConfig, trace: &mut Trace) {
+    let Law::Joint(t) = cfg.controller.law else {
+        return;
+    };
+    let (Some(q0), Some(q)) = (
+        trace.channel("control/x0_m:y").map(<[f64]>::to_vec),
+        trace.channel("plant/joint2/q_rad"),
+    ) else {
+        return;
+    };
+    let Some(&start) = q.first() else { return };
+    let h = cfg.record_ns as f64 * 1e-9;
+    let (m, b, k) = (t.inertia_kgm2, t.damping_nms_rad, t.stiffness_nm_rad);
+    let mut x = [start, 0.0];
+    let mut theory = Vec::with_capacity(q0.len());
+    for &target in &q0 {
+        theory.push(x[0]);
+        let f = |s: [f64; 2]| [s[1], (-b * s[1] - k * (s[0] - target)) / m];
+        let k1 = f(x);
+        let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
+        let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
+        let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
+        for i in 0..2 {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    trace.names.push("theory/joint2/q_rad".into());
+    trace.data.push(theory);
+}
+
+/// The 1-DOF step response against its target: fitted (fn, ζ) of θ − θ0 after the last change
+/// of θ0, and the RMS difference from `theory/joint2/q_rad` over the same span.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepReport {
+    pub fit: Option<SecondOrderFit>,
+    pub rms_from_theory_rad: f64,
+    pub step_rad: f64,
+}
+
+pub fn step_report(cfg: &RunConfig, trace: &Trace) -> Option<StepReport> {
+    let Law::Joint(_) = cfg.controller.law else {
+        return None;
+    };
+    let q = trace.channel("plant/joint2/q_rad")?;
+    let q0 = trace.channel("control/x0_m:y")?;
+    let th = trace.channel("theory/joint2/q_rad")?;
+    let from = (1..q0.len())
+        .rev()
+        .find(|&k| q0[k] != q0[k - 1])
+        .unwrap_or(0);
+    let step = q0[from] - q0[from.saturating_sub(1)];
+    let h_ns = trace
+        .time_ns
+        .get(1)
+        .map_or(1, |t| t - trace.time_ns[0])
+        .max(1);
+    let every = (10_000_000 / h_ns).max(1) as usize;
+    let e: Vec<f64> = (from..q.len())
+        .step_by(every)
+        .map(|k| q[k] - q0[k])
+        .collect();
+    let fit = fit_second_order(&e, every as f64 * h_ns as f64 * 1e-9);
+    let n = (q.len() - from).max(1) as f64;
+    let rms = ((from..q.len()).map(|k| (q[k] - th[k]).powi(2)).sum::<f64>() / n).sqrt();
+    Some(StepReport {
+        fit,
+        rms_from_theory_rad: rms,
+        step_rad: step,
+    })
 }
 
 /// Tip deviation from X0 on one axis (0 = y, 1 = z), decimated to `decim_ns`, from `from_s` on.
@@ -139,6 +216,26 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
     }
     if let Some(c) = collision_report(cfg, out) {
         s.push_str(&collision_summary(&c));
+    }
+    if let (Some(r), Law::Joint(t)) = (step_report(cfg, &out.trace), cfg.controller.law) {
+        let f = (t.stiffness_nm_rad / t.inertia_kgm2).sqrt() / std::f64::consts::TAU;
+        let z = t.damping_nms_rad / (2.0 * (t.stiffness_nm_rad * t.inertia_kgm2).sqrt());
+        match r.fit {
+            Some(fit) => {
+                let _ = writeln!(
+                    s,
+                    "step       θ0 step {:.3} rad; assigned fn {f:.3} Hz ζ {z:.3}; fitted fn {:.3} Hz ({:+.1} %), ζ {:.3} ({:+.1} %); RMS from the ideal response {:.4} rad",
+                    r.step_rad, fit.fn_hz, 100.0 * (fit.fn_hz / f - 1.0), fit.zeta, 100.0 * (fit.zeta / z - 1.0), r.rms_from_theory_rad
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    s,
+                    "step       no oscillation to fit; RMS from the ideal response {:.4} rad",
+                    r.rms_from_theory_rad
+                );
+            }
+        }
     }
     if let Some(c) = contact_report(cfg, out) {
         let _ = writeln!(

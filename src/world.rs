@@ -369,6 +369,9 @@ pub struct EstimatorSpec {
     pub acceleration: AccelSource,
     #[serde(default = "default_observer_hz")]
     pub observer_hz: f64,
+    /// Delay compensation: evaluate the law on the state predicted this far ahead (s).
+    #[serde(default)]
+    pub lead_s: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
@@ -415,6 +418,7 @@ impl Default for EstimatorSpec {
             coulomb_sign: Default::default(),
             acceleration: Default::default(),
             observer_hz: default_observer_hz(),
+            lead_s: 0.0,
         }
     }
 }

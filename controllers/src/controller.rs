@@ -60,6 +60,10 @@ pub struct ControllerConfig {
     /// `Some(f_o)`: θ̈ from the model-based observer of [`crate::observer`] with bandwidth f_o
     /// instead of the four-point stencil and low-pass.
     pub observer_hz: Option<f64>,
+    /// Delay compensation: the law is evaluated on the state predicted this far ahead,
+    /// θ + θ̇ τ + ½ θ̈ τ², θ̇ + θ̈ τ (0 = off). Half the control period offsets the zero-order
+    /// hold's mean delay.
+    pub lead_s: f64,
 }
 
 /// What the controller is fed at a tick.
@@ -105,6 +109,13 @@ impl Controller {
                 field: "controller.law",
                 requirement: "`joint` or `none` for link 2 alone (the Cartesian law needs link 3)",
                 value: 1.0,
+            });
+        }
+        if !(cfg.lead_s.is_finite() && cfg.lead_s >= 0.0) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.lead_s",
+                requirement: "a finite number ≥ 0",
+                value: cfg.lead_s,
             });
         }
         if !(cfg.force_cutoff_hz.is_finite() && cfg.force_cutoff_hz >= 0.0) {
@@ -196,6 +207,13 @@ impl Controller {
                 .predicted_acceleration(&est, self.held_tau, n);
             for i in 0..n {
                 est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
+            }
+        }
+        let lead = self.cfg.lead_s;
+        if lead > 0.0 {
+            for e in est.iter_mut().take(n) {
+                e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
+                e.qd_rad_s += e.qdd_rad_s2 * lead;
             }
         }
         let model = &self.cfg.model;
