@@ -6,6 +6,7 @@ use crate::world::{
     ContactSpec, Elbow, LawKind, ObstacleSpec, PendulumSpec, Sensing, SurfaceSpec, TargetMode,
     TargetSpec, World, WorldError,
 };
+use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::impedance::Path;
 use controllers::{
     ArmModel, CartesianTarget, ControllerConfig, EncoderSpec, EstimatorConfig, JointTarget, Law,
@@ -340,9 +341,19 @@ impl RunConfig {
                         return Err(world.invalid(k, format!("must be finite and > 0 (got {v})")));
                     }
                 }
-                let a = scale_model(m.link2.over(&link2), m.inertia_scale, m.friction_scale);
-                let b =
-                    link3.map(|l| scale_model(m.link3.over(&l), m.inertia_scale, m.friction_scale));
+                let file = world.model_file()?.unwrap_or_default();
+                let a = scale_model(
+                    m.link2.over(&file.link2.over(&link2)),
+                    m.inertia_scale,
+                    m.friction_scale,
+                );
+                let b = link3.map(|l| {
+                    scale_model(
+                        m.link3.over(&file.link3.over(&l)),
+                        m.inertia_scale,
+                        m.friction_scale,
+                    )
+                });
                 (a, b)
             }
         };
@@ -471,6 +482,35 @@ impl RunConfig {
                     inertia_kgm2: m,
                     damping_nms_rad: b,
                     stiffness_nm_rad: k,
+                })
+            }
+            LawKind::Identify => {
+                let id = &s.identify;
+                let (joint, spec) = match (id.swing, link3.is_some()) {
+                    (2, false) => (IdJoint::Two, id.joint2),
+                    (3, true) => (IdJoint::Three, id.joint3),
+                    (2, true) => return Err(world.invalid("identify.swing", "joint 2 is identified on link 2 alone (its Table 3 inertia is J02): set plant.with_link3 = false")),
+                    (3, false) => return Err(world.invalid("identify.swing", "joint 3 needs link 3: set plant.with_link3 = true")),
+                    (n, _) => return Err(world.invalid("identify.swing", format!("must be 2 or 3 (got {n})"))),
+                };
+                let key = if joint == IdJoint::Two {
+                    "identify.joint2.spring_nm_rad"
+                } else {
+                    "identify.joint3.spring_nm_rad"
+                };
+                Law::Identify(IdentifyTarget {
+                    joint,
+                    spring_nm_rad: check_pos(world, key, spec.spring_nm_rad)?,
+                    hold_kp_nm_rad: check_nonneg(
+                        world,
+                        "identify.hold_kp_nm_rad",
+                        id.hold_kp_nm_rad,
+                    )?,
+                    hold_kd_nms_rad: check_nonneg(
+                        world,
+                        "identify.hold_kd_nms_rad",
+                        id.hold_kd_nms_rad,
+                    )?,
                 })
             }
             LawKind::Cartesian => {

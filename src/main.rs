@@ -24,39 +24,46 @@ struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
     /// World name from worlds/ or a path to a world file.
-    #[arg(long)]
+    #[arg(long, global = true)]
     world: Option<String>,
     /// List the worlds with their one-line descriptions.
-    #[arg(long)]
+    #[arg(long, global = true)]
     list: bool,
     /// Recording path (default recordings/<world>.rrd).
-    #[arg(long)]
+    #[arg(long, global = true)]
     out: Option<PathBuf>,
     /// Also write the scalar channels as CSV.
-    #[arg(long)]
+    #[arg(long, global = true)]
     csv: Option<PathBuf>,
     /// Simulated duration, overriding the world's.
-    #[arg(long)]
+    #[arg(long, global = true)]
     duration: Option<f64>,
     /// paper: encoder-derived estimates only; reference: the plant's true state (a labelled check).
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, global = true)]
     sensing: Option<SensingArg>,
     /// Control period in seconds.
-    #[arg(long)]
+    #[arg(long, global = true)]
     control_period: Option<f64>,
     /// Coulomb friction off in plant and model.
-    #[arg(long)]
+    #[arg(long, global = true)]
     no_coulomb: bool,
     /// Override any world key, e.g. --set rates.substeps=4 (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
     set: Vec<String>,
     /// No progress bar.
-    #[arg(long)]
+    #[arg(long, global = true)]
     quiet: bool,
 }
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Identify the plant of a world the paper's way (virtual-spring releases, (A10)/(A11))
+    /// and write the model file a world can name as `model.file`.
+    Identify {
+        /// Model file to write.
+        #[arg(long, default_value = "models/identified.toml")]
+        model_out: PathBuf,
+    },
     /// Real-time factor of every world (or the named ones): full pipeline with recording.
     Bench {
         /// Worlds to measure (default: all).
@@ -151,6 +158,7 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             env: &cfg.env,
             trace: &out.trace,
             scene: &out.scene,
+            plots: Vec::new(),
         })
         .collect();
     let description = worlds
@@ -236,6 +244,7 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
                 env: &cfg.env,
                 trace: &out.trace,
                 scene: &out.scene,
+                plots: Vec::new(),
             }],
         )?;
         let write_s = tw.elapsed().as_secs_f64();
@@ -255,6 +264,69 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+fn identify(cli: &Cli, model_out: &Path) -> Result<()> {
+    let name = cli
+        .world
+        .clone()
+        .unwrap_or_else(|| "free-swing-friction".into());
+    let path = World::resolve(&name)?;
+    let world_name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let out_path = cli
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("identify-{world_name}.rrd")));
+    record::check_writable(&out_path)?;
+    record::check_writable(model_out)?;
+    let t0 = Instant::now();
+    let runs = ddarm::identify::identify(&path, &cli.set, &knobs(cli))?;
+    let sim_s: f64 = runs.iter().map(|r| r.cfg.duration_ns as f64 * 1e-9).sum();
+    println!(
+        "identify   plant of {} — {:.0} s simulated in {:.2} s wall",
+        path.display(),
+        sim_s,
+        t0.elapsed().as_secs_f64()
+    );
+    print!("{}", ddarm::identify::report(&runs));
+    let recs: Vec<record::RunRecording<'_>> = runs
+        .iter()
+        .map(|r| {
+            let f = &r.fit;
+            let xmax = f.pairs.iter().fold(0.0_f64, |a, p| a.max(p.0));
+            record::RunRecording {
+                prefix: format!("joint{}/", r.joint),
+                env: &r.cfg.env,
+                trace: &r.out.trace,
+                scene: &r.out.scene,
+                plots: vec![record::Plot2D {
+                    entity: "identify/double_amplitude".into(),
+                    points: f.pairs.iter().map(|p| [p.0 as f32, p.1 as f32]).collect(),
+                    line: [0.0, xmax]
+                        .iter()
+                        .map(|&x| [x as f32, (f.slope * x + f.intercept) as f32])
+                        .collect(),
+                }],
+            }
+        })
+        .collect();
+    record::write_rrd(
+        &out_path,
+        &format!("identify-{world_name}"),
+        "Identification: virtual-spring releases of joint 2 (link 2 alone) and joint 3 (joint 2 held); identify/double_amplitude plots X_k against X_{k+1} with the (A10) line",
+        &recs,
+    )?;
+    ddarm::identify::write_model(model_out, &world_name, &runs)?;
+    println!("model      {}", model_out.display());
+    println!(
+        "recording  {}; view with: rerun {}",
+        out_path.display(),
+        out_path.display()
+    );
     Ok(())
 }
 
@@ -278,6 +350,9 @@ fn real_main() -> Result<()> {
     }
     if let Some(Command::Bench { worlds, duration }) = &cli.command {
         return bench(&cli, worlds, *duration);
+    }
+    if let Some(Command::Identify { model_out }) = &cli.command {
+        return identify(&cli, model_out);
     }
     let Some(name) = cli.world.clone() else {
         let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();

@@ -78,6 +78,15 @@ pub struct RunRecording<'a> {
     pub env: &'a Environment,
     pub trace: &'a Trace,
     pub scene: &'a [SceneFrame],
+    /// Static 2D plots (a fit's data points and its line), logged under the prefix.
+    pub plots: Vec<Plot2D>,
+}
+
+/// Points and a line on one 2D entity (e.g. `identify/fit`).
+pub struct Plot2D {
+    pub entity: String,
+    pub points: Vec<[f32; 2]>,
+    pub line: Vec<[f32; 2]>,
 }
 
 /// Writes the recording of one or more runs (cases side by side).
@@ -161,6 +170,16 @@ fn log_run(
     let (env, trace, scene) = (run.env, run.trace, run.scene);
     let e = |path: &str| format!("{}{path}", run.prefix);
     rec.log_static(e("world"), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    for p in &run.plots {
+        rec.log_static(
+            e(&format!("{}/points", p.entity)),
+            &rerun::Points2D::new(p.points.iter().copied()).with_radii([0.002]),
+        )?;
+        rec.log_static(
+            e(&format!("{}/line", p.entity)),
+            &rerun::LineStrips2D::new([p.line.clone()]),
+        )?;
+    }
     if let Some(s) = env.surface {
         rec.log_static(
             e("world/surface"),

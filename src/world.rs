@@ -69,6 +69,77 @@ pub struct WorldFile {
     /// Several runs of this world side by side in one recording (see [`CaseSpec`]).
     #[serde(default)]
     pub case: Vec<CaseSpec>,
+    /// Settings of the identification (`ddarm identify`, law `identify`).
+    #[serde(default)]
+    pub identify: IdentifySpec,
+}
+
+/// One joint's release in the identification.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifyJointSpec {
+    /// The virtual spring K of (23).
+    pub spring_nm_rad: f64,
+    /// Step of the spring's equilibrium at 0.5 s (the release amplitude).
+    pub step_rad: f64,
+    pub duration_s: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifySpec {
+    /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held).
+    #[serde(default = "two")]
+    pub swing: u8,
+    #[serde(default = "default_id2")]
+    pub joint2: IdentifyJointSpec,
+    #[serde(default = "default_id3")]
+    pub joint3: IdentifyJointSpec,
+    /// PD gains of joint 2's hold while joint 3 swings.
+    #[serde(default = "default_hold_kp")]
+    pub hold_kp_nm_rad: f64,
+    #[serde(default = "default_hold_kd")]
+    pub hold_kd_nms_rad: f64,
+}
+
+fn two() -> u8 {
+    2
+}
+// Joint 2: K = 60 N·m/rad (2.8 Hz on J02 = 0.187), dead band Cf/K ≈ 8 mrad, 0.2 rad release
+// (12.9 N·m peak with gravity, inside the 15.2 N·m limit).
+fn default_id2() -> IdentifyJointSpec {
+    IdentifyJointSpec {
+        spring_nm_rad: 60.0,
+        step_rad: 0.2,
+        duration_s: 8.0,
+    }
+}
+// Joint 3: K = 1 N·m/rad (0.85 Hz on J03 = 0.035), dead band Cf/K ≈ 3 mrad (4 pulses), a
+// 0.5 rad release and 40 s: ζ ≈ 0.003, so the viscous part shows only over many swings.
+fn default_id3() -> IdentifyJointSpec {
+    IdentifyJointSpec {
+        spring_nm_rad: 1.0,
+        step_rad: 0.5,
+        duration_s: 40.0,
+    }
+}
+fn default_hold_kp() -> f64 {
+    200.0
+}
+fn default_hold_kd() -> f64 {
+    5.0
+}
+
+impl Default for IdentifySpec {
+    fn default() -> Self {
+        Self {
+            swing: two(),
+            joint2: default_id2(),
+            joint3: default_id3(),
+            hold_kp_nm_rad: default_hold_kp(),
+            hold_kd_nms_rad: default_hold_kd(),
+        }
+    }
 }
 
 /// One run of a world with cases: the world file with `set` applied (the `--set KEY=VALUE`
@@ -252,6 +323,10 @@ impl Default for PlantSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ModelSpec {
+    /// A model file (as `ddarm identify` writes: `[link2]`, `[link3]` tables of link values) over
+    /// the plant's numbers, under the values below. A relative path is taken from the current
+    /// directory, else from the world file's folder.
+    pub file: Option<String>,
     #[serde(default)]
     pub link2: LinkSpec,
     #[serde(default)]
@@ -266,6 +341,16 @@ pub struct ModelSpec {
 
 fn one() -> f64 {
     1.0
+}
+
+/// A model file's contents.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    #[serde(default)]
+    pub link2: LinkSpec,
+    #[serde(default)]
+    pub link3: LinkSpec,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -429,6 +514,8 @@ pub enum LawKind {
     None,
     Joint,
     Cartesian,
+    /// The identification pendulum (23) on the joint `identify.swing` names.
+    Identify,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
@@ -764,6 +851,39 @@ impl World {
             out.push(w);
         }
         Ok(out)
+    }
+
+    /// The model file `model.file` names, read and parsed (None when there is none).
+    pub fn model_file(&self) -> Result<Option<ModelFile>, WorldError> {
+        let Some(name) = self.spec.model.as_ref().and_then(|m| m.file.as_ref()) else {
+            return Ok(None);
+        };
+        let given = PathBuf::from(name);
+        let path = if given.is_absolute() || given.is_file() {
+            given
+        } else {
+            self.path
+                .parent()
+                .map(|d| d.join(&given))
+                .filter(|p| p.is_file())
+                .unwrap_or(given)
+        };
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            self.invalid(
+                "model.file",
+                format!(
+                    "cannot read {}: {e} (write one with `cargo run -- identify --world NAME --model-out {}`, or give an existing file)",
+                    path.display(),
+                    path.display()
+                ),
+            )
+        })?;
+        toml::from_str::<ModelFile>(&text)
+            .map(Some)
+            .map_err(|e| WorldError::Parse {
+                file: path.display().to_string(),
+                message: e.to_string().trim_end().to_string(),
+            })
     }
 
     pub fn invalid(&self, key: &str, problem: impl Into<String>) -> WorldError {

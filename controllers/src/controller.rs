@@ -14,6 +14,7 @@
 //! through one more first-order low-pass at `force_cutoff_hz` (0 = none).
 
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::identify::{identify_law, IdentifyTarget};
 use crate::impedance::{cartesian_law, joint_law, CartesianTarget, JointTarget, Path, Reference};
 use crate::model::ArmModel;
 use crate::observer::AccelObserver;
@@ -41,6 +42,9 @@ pub enum Law {
     Joint(JointTarget),
     /// (12)/(A17); the path is X0.
     Cartesian(CartesianTarget),
+    /// (23), the virtual-spring pendulum of the identification; the path's first component is
+    /// the spring's equilibrium (θ2, or φ = θ3 − θ2 for joint 3), its second joint 2's hold angle.
+    Identify(IdentifyTarget),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -219,61 +223,74 @@ impl Controller {
         let model = &self.cfg.model;
         let reference = self.cfg.path.at(t_s);
         let mut tip_rates = None;
-        let (tau, residual_force) = if n == 2 {
-            let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-            let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-            let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
-            let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
-            let qd_c = self.coulomb_velocity(q, qd, &reference);
-            let residual = model.inertia(q) * qdd
-                + model.viscous() * qd
-                + model.coriolis(q, qd)
-                + model.gravity(q)
-                + model.coulomb(qd_c)
-                - held_q;
-            let force = model.jacobian(q).transpose().lu().solve(&residual);
-            let q_gen = match self.cfg.law {
-                Law::Cartesian(t) => {
-                    let j = model.jacobian(q);
-                    tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
-                    cartesian_law(
+        let (tau, residual_force) =
+            if n == 2 {
+                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+                let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+                let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
+                let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
+                let qd_c = self.coulomb_velocity(q, qd, &reference);
+                let residual = model.inertia(q) * qdd
+                    + model.viscous() * qd
+                    + model.coriolis(q, qd)
+                    + model.gravity(q)
+                    + model.coulomb(qd_c)
+                    - held_q;
+                let force = model.jacobian(q).transpose().lu().solve(&residual);
+                let q_gen =
+                    match self.cfg.law {
+                        Law::Cartesian(t) => {
+                            let j = model.jacobian(q);
+                            tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
+                            cartesian_law(
+                                model,
+                                &t,
+                                self.cfg.acceleration_term,
+                                q,
+                                qd,
+                                qdd,
+                                qd_c,
+                                &reference,
+                            )
+                        }
+                        Law::Identify(t) => ArmModel::generalized_force(Vector2::from(
+                            identify_law(model, &t, q, qd, reference.x0[0], reference.x0[1]),
+                        )),
+                        Law::Joint(_) | Law::None => Vector2::zeros(),
+                    };
+                let tau = ArmModel::motor_torques(q_gen);
+                ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]))
+            } else {
+                let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
+                let a = model.link2;
+                let residual =
+                    a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
+                        - self.held_tau[0];
+                let f = residual / a.length_m;
+                let tau = match self.cfg.law {
+                    Law::Joint(t) => joint_law(
                         model,
                         &t,
                         self.cfg.acceleration_term,
                         q,
                         qd,
                         qdd,
-                        qd_c,
-                        &reference,
-                    )
-                }
-                Law::Joint(_) | Law::None => Vector2::zeros(),
+                        reference.x0[0],
+                        reference.xd0[0],
+                        reference.xdd0[0],
+                    ),
+                    Law::Identify(t) => identify_law(
+                        model,
+                        &t,
+                        Vector2::new(q, 0.0),
+                        Vector2::new(qd, 0.0),
+                        reference.x0[0],
+                        0.0,
+                    )[0],
+                    Law::Cartesian(_) | Law::None => 0.0,
+                };
+                ([tau, 0.0], Some([f * q.cos(), f * q.sin()]))
             };
-            let tau = ArmModel::motor_torques(q_gen);
-            ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]))
-        } else {
-            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
-            let a = model.link2;
-            let residual =
-                a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                    - self.held_tau[0];
-            let f = residual / a.length_m;
-            let tau = match self.cfg.law {
-                Law::Joint(t) => joint_law(
-                    model,
-                    &t,
-                    self.cfg.acceleration_term,
-                    q,
-                    qd,
-                    qdd,
-                    reference.x0[0],
-                    reference.xd0[0],
-                    reference.xdd0[0],
-                ),
-                Law::Cartesian(_) | Law::None => 0.0,
-            };
-            ([tau, 0.0], Some([f * q.cos(), f * q.sin()]))
-        };
         if let Some(f) = residual_force.filter(|f| f.iter().all(|v| v.is_finite())) {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
         }

@@ -10,6 +10,7 @@
 //! - [`sensor`]: the encoder interface (what the hardware latches).
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
+//! - [`identify`]: the virtual-spring identification law (23) and the (A10)/(A11) fit.
 //! - [`observer`]: a model-based acceleration observer (an option beyond the paper).
 //! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
@@ -17,6 +18,7 @@
 
 pub mod controller;
 pub mod estimator;
+pub mod identify;
 pub mod impedance;
 pub mod model;
 pub mod observer;
