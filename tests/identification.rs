@@ -1,0 +1,41 @@
+//! Identification (section 3.3, Appendix 2): released on a virtual spring and seen only through
+//! its encoder, each joint of the Table 3 plant gives back its inertia within 2 %, its Coulomb
+//! friction within 10 % and its viscous coefficient within 20 %.
+
+use ddarm::config::Knobs;
+use ddarm::world::World;
+
+#[test]
+fn recovers_table3_from_virtual_spring_releases() {
+    let path = World::resolve("free-swing-friction").expect("world");
+    let runs = ddarm::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    print!("{}", ddarm::identify::report(&runs));
+    assert_eq!(runs.len(), 2);
+    for r in &runs {
+        let (f, t) = (&r.fit, &r.truth);
+        let err = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(err(f.inertia_kgm2, t.inertia_kgm2) < 0.02, "joint {} I {}", r.joint, f.inertia_kgm2);
+        assert!(err(f.coulomb_nm, t.coulomb_nm) < 0.10, "joint {} Cf {}", r.joint, f.coulomb_nm);
+        assert!(err(f.viscous_nms_rad, t.viscous_nms_rad) < 0.20, "joint {} D {}", r.joint, f.viscous_nms_rad);
+    }
+}
+
+/// The model file it writes is what a world reads back as its controller's model.
+#[test]
+fn the_model_file_round_trips() {
+    let path = World::resolve("free-swing-friction").expect("world");
+    let runs = ddarm::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let dir = std::env::temp_dir().join(format!("ddarm-id-{}", std::process::id()));
+    let file = dir.join("model.toml");
+    ddarm::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
+    let set = format!("model.file='{}'", file.display());
+    let world = World::load(&World::resolve("link2-step").expect("world"), &[set]).expect("load");
+    let cfg = ddarm::config::RunConfig::from_world(&world, &Knobs::default()).expect("valid");
+    let m = cfg.controller.model.link2;
+    assert_eq!(m.inertia_kgm2, runs[0].fit.inertia_kgm2);
+    assert_eq!(m.viscous_nms_rad, runs[0].fit.viscous_nms_rad);
+    assert_eq!(m.coulomb_nm, runs[0].fit.coulomb_nm);
+    // What the file does not give stays the plant's.
+    assert_eq!(m.mass_kg, cfg.plant.link2.mass_kg);
+    let _ = std::fs::remove_dir_all(&dir);
+}
