@@ -399,7 +399,24 @@ impl RunConfig {
             pulses_per_rev: s.sensors.pulses_per_rev,
             clock_hz: s.sensors.clock_hz,
         };
+        let ticks_ok = |ns: u64| (ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 == 0;
         let world_control_ns = ns_of(world, "rates.control_period_s", s.rates.control_period_s)?;
+        let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
+        let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
+        for (ns, p) in [
+            (world_control_ns, s.rates.control_period_s),
+            (control_ns, period_s),
+        ] {
+            if !ticks_ok(ns) {
+                return Err(world.invalid(
+                    "rates.control_period_s",
+                    format!(
+                        "{p} s is not a whole number of counter ticks at {} Hz",
+                        encoder.clock_hz
+                    ),
+                ));
+            }
+        }
         if s.rates.substeps == 0 || world_control_ns % u64::from(s.rates.substeps) != 0 {
             return Err(world.invalid(
                 "rates.substeps",
@@ -407,8 +424,6 @@ impl RunConfig {
             ));
         }
         let world_substep_ns = world_control_ns / u64::from(s.rates.substeps);
-        let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
-        let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
         // With --control-period the physics step stays the world's when it divides the new
         // period; a period shorter than it becomes the physics step itself.
         let substep_ns = if control_ns % world_substep_ns == 0 {
@@ -421,15 +436,6 @@ impl RunConfig {
                 format!("{period_s} s is not a whole number of the world's physics steps ({world_substep_ns} ns)"),
             ));
         };
-        if (control_ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 != 0 {
-            return Err(world.invalid(
-                "rates.control_period_s",
-                format!(
-                    "{period_s} s is not a whole number of counter ticks at {} Hz",
-                    encoder.clock_hz
-                ),
-            ));
-        }
         if s.rates.solver_iterations == 0 || s.rates.solver_iterations > 64 {
             return Err(world.invalid("rates.solver_iterations", "must be between 1 and 64"));
         }

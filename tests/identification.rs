@@ -14,9 +14,24 @@ fn recovers_table3_from_virtual_spring_releases() {
     for r in &runs {
         let (f, t) = (&r.fit, &r.truth);
         let err = |a: f64, b: f64| (a / b - 1.0).abs();
-        assert!(err(f.inertia_kgm2, t.inertia_kgm2) < 0.02, "joint {} I {}", r.joint, f.inertia_kgm2);
-        assert!(err(f.coulomb_nm, t.coulomb_nm) < 0.10, "joint {} Cf {}", r.joint, f.coulomb_nm);
-        assert!(err(f.viscous_nms_rad, t.viscous_nms_rad) < 0.20, "joint {} D {}", r.joint, f.viscous_nms_rad);
+        assert!(
+            err(f.inertia_kgm2, t.inertia_kgm2) < 0.02,
+            "joint {} I {}",
+            r.joint,
+            f.inertia_kgm2
+        );
+        assert!(
+            err(f.coulomb_nm, t.coulomb_nm) < 0.10,
+            "joint {} Cf {}",
+            r.joint,
+            f.coulomb_nm
+        );
+        assert!(
+            err(f.viscous_nms_rad, t.viscous_nms_rad) < 0.20,
+            "joint {} D {}",
+            r.joint,
+            f.viscous_nms_rad
+        );
     }
 }
 
