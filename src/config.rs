@@ -557,6 +557,39 @@ impl RunConfig {
             return Err(world.invalid("x0.move_duration_s", "must be ≥ 0"));
         }
         let env = environment(world)?;
+        // An explicit Kelvin–Voigt contact is stable while ω·h < 2 (ω = √(k/m)); with m = 0.1 kg,
+        // well under any effective mass at the arm's links, that is k < 0.1 kg / h² (1.6 MN/m
+        // at 0.25 ms) and c < 0.1 kg / h.
+        let h = substep_ns as f64 * 1e-9;
+        for (key, value, limit) in [
+            (
+                "surface.stiffness_n_m",
+                env.surface.and_then(|s| s.stiffness_n_m),
+                0.1 / (h * h),
+            ),
+            (
+                "surface.damping_n_s_m",
+                env.surface.and_then(|s| s.damping_n_s_m),
+                0.1 / h,
+            ),
+            (
+                "pendulum.pad_stiffness_n_m",
+                env.pendulum.map(|p| p.pad_stiffness_n_m),
+                0.1 / (h * h),
+            ),
+            (
+                "pendulum.pad_damping_n_s_m",
+                env.pendulum.map(|p| p.pad_damping_n_s_m),
+                0.1 / h,
+            ),
+        ] {
+            if let Some(v) = value.filter(|&v| v > limit) {
+                return Err(world.invalid(
+                    key,
+                    format!("{v} is too stiff for the physics step of {} µs (the explicit contact diverges above {limit:.3e}); lower it or raise rates.substeps", h * 1e6),
+                ));
+            }
+        }
         let mut start = p.start;
         if let Some(depth) = p.below_surface_m {
             let (Some(surf), Some(c)) = (env.surface, env.contact) else {

@@ -1,6 +1,8 @@
 //! Obstacle (Figs. 10–11): with X0 on the same straight path as on the flat surface, the tip
 //! climbs over the semicircular bump — it rises by the bump's radius and ends past the bump —
-//! pushed by nothing but the target spring; the bump carries a normal force on the way.
+//! pushed by nothing but the target spring, stays in contact (no gap over 50 ms), and the path
+//! recovered from the sensorless force estimate ((29)–(31), full impedance) is within 3 mm RMS
+//! of the true tip path.
 
 mod common;
 use common::*;
@@ -34,4 +36,19 @@ fn climbs_over_the_bump_without_replanning() {
     assert!(c.final_tip_y_m > ob.y_m + ob.radius_m + tip_r);
     // The bump pushed back while the tip climbed it.
     assert!(c.peak_bump_force_n > 0.0);
+    assert!(
+        c.longest_gap_s <= 0.050,
+        "gap {} s from {} s",
+        c.longest_gap_s,
+        c.gap_start_s
+    );
+    assert_eq!(
+        cfg.controller.shape,
+        controllers::shape::ShapeMethod::FullImpedance
+    );
+    assert!(
+        c.recovered_vs_tip_rms_m < 0.003,
+        "RMS {}",
+        c.recovered_vs_tip_rms_m
+    );
 }
