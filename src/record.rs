@@ -277,6 +277,14 @@ fn log_run(
             e("world/arm/joints"),
             &rerun::Points3D::new(strip).with_radii([0.012]),
         )?;
+        if let Some(c) = env.contact {
+            rec.log(
+                e("world/arm/tip"),
+                &rerun::Points3D::new([v3(f.tip_m)])
+                    .with_radii([c.tip_radius_m as f32])
+                    .with_colors([rerun::Color::from_unmultiplied_rgba(200, 200, 220, 160)]),
+            )?;
+        }
         rec.log(
             e("world/x0"),
             &rerun::Points3D::new([v3(f.x0_m)])
