@@ -8,6 +8,7 @@
 pub mod analysis;
 pub mod config;
 pub mod encoder;
+pub mod golden;
 pub mod identify;
 pub mod plant;
 pub mod record;

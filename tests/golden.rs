@@ -1,0 +1,137 @@
+//! Regression on force traces: every world — every case of it — reproduces its golden trace
+//! (`tests/golden/WORLD[.CASE].csv`) within the per-channel tolerances of `src/golden.rs`, and
+//! a real change to the controller's model or the encoders is caught on the channels it moves.
+//! Goldens are (re)written only by `BLESS=1 cargo test --test golden`.
+
+use ddarm::config::{Knobs, RunConfig};
+use ddarm::golden::{compare, describe, downsample, Golden};
+use ddarm::world::{list_worlds, World};
+use std::path::PathBuf;
+
+fn golden_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+/// (run name, downsampled trace) of every case of `world` with `sets` applied.
+fn runs(world: &str, sets: &[String]) -> Vec<(String, Golden)> {
+    full_runs(world, sets)
+        .into_iter()
+        .map(|(n, t)| (n, downsample(&t)))
+        .collect()
+}
+
+/// (run name, whole trace) of every case of `world` with `sets` applied.
+fn full_runs(world: &str, sets: &[String]) -> Vec<(String, ddarm::trace::Trace)> {
+    let path = World::resolve(world).expect("world exists");
+    World::load_cases(&path, sets)
+        .expect("world parses")
+        .into_iter()
+        .map(|w| {
+            let name = match &w.case {
+                Some(c) => format!("{world}.{}", c.name),
+                None => world.to_string(),
+            };
+            let cfg = RunConfig::from_world(&w, &Knobs::default()).expect("valid");
+            let out = ddarm::run::simulate(&cfg, |_| {}).expect("runs");
+            (name, out.trace)
+        })
+        .collect()
+}
+
+#[test]
+fn every_world_matches_its_golden() {
+    let bless = std::env::var("BLESS").is_ok_and(|v| v == "1");
+    let dir = golden_dir();
+    let mut failures = String::new();
+    let mut checked = 0;
+    for (world, _) in list_worlds() {
+        for (name, actual) in runs(&world, &[]) {
+            let golden = dir.join(format!("{name}.csv"));
+            let actual_path = dir.join(format!("{name}.actual.csv"));
+            if bless {
+                std::fs::write(&golden, actual.to_csv()).expect("write golden");
+                let _ = std::fs::remove_file(&actual_path);
+                println!("blessed {}", golden.display());
+                continue;
+            }
+            let expected = match Golden::read(&golden) {
+                Ok(g) => g,
+                Err(e) => {
+                    failures.push_str(&format!(
+                        "{name}: no golden ({e}); if this world is new, check its trace and run `BLESS=1 cargo test --test golden`\n"
+                    ));
+                    continue;
+                }
+            };
+            let m = compare(&expected, &actual);
+            checked += 1;
+            if m.is_empty() {
+                let _ = std::fs::remove_file(&actual_path);
+            } else {
+                std::fs::write(&actual_path, actual.to_csv()).expect("write actual");
+                failures.push_str(&describe(&name, &m));
+                failures.push_str(&format!(
+                    "{name}: actual trace written to {} beside the golden\n",
+                    actual_path.display()
+                ));
+            }
+        }
+    }
+    println!("{checked} traces compared");
+    assert!(failures.is_empty(), "golden traces differ:\n{failures}");
+}
+
+/// The comparison is not blind: the controller's model 10 % heavier, or 4000 p/r encoders, and
+/// the collision world's traces leave their tolerances on the channels such a change moves.
+#[test]
+fn a_real_change_fails_on_the_channels_it_moves() {
+    let reference = runs("collision", &[]);
+    for (change, must_move) in [
+        (
+            "model.inertia_scale=1.1",
+            &["control/joint2/tau_cmd_nm", "plant/joint2/tau_applied_nm"][..],
+        ),
+        (
+            "sensors.pulses_per_rev=4000",
+            &["control/joint2/tau_cmd_nm", "estimate/external/force_n:y"][..],
+        ),
+    ] {
+        let changed = runs("collision", &[change.to_string()]);
+        let (name, expected) = &reference[0];
+        let (_, actual) = &changed[0];
+        let m = compare(expected, actual);
+        let text = describe(&format!("{name} with {change}"), &m);
+        println!("{text}");
+        for ch in must_move {
+            assert!(
+                m.iter().any(|x| x.channel == *ch),
+                "{change}: expected `{ch}` to be outside tolerance; got:\n{text}"
+            );
+        }
+        // X0 is the plan: no change of model or sensor may move it.
+        assert!(
+            !m.iter().any(|x| x.channel.starts_with("control/x0_m")),
+            "{text}"
+        );
+    }
+}
+
+/// Determinism: every world, run twice in one process, gives bit-identical traces.
+#[test]
+fn every_world_twice_is_bit_identical() {
+    for (world, _) in list_worlds() {
+        let a = full_runs(&world, &[]);
+        let b = full_runs(&world, &[]);
+        for ((name, x), (_, y)) in a.iter().zip(&b) {
+            assert_eq!(x.names, y.names, "{name}");
+            assert_eq!(x.time_ns, y.time_ns, "{name}");
+            for (c, (p, q)) in x.data.iter().zip(&y.data).enumerate() {
+                assert!(
+                    p.iter().zip(q).all(|(u, v)| u.to_bits() == v.to_bits()),
+                    "{name}: channel {} differs between two runs",
+                    x.names[c]
+                );
+            }
+        }
+    }
+}
