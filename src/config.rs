@@ -21,6 +21,8 @@ pub struct Knobs {
     pub sensing: Option<Sensing>,
     pub control_period_s: Option<f64>,
     pub no_coulomb: bool,
+    /// Run even if the planned X0 path needs more torque than an actuator has.
+    pub allow_saturation: bool,
 }
 
 /// The true plant, as Rapier will build it.
@@ -29,6 +31,8 @@ pub struct PlantParams {
     pub link2: LinkParams,
     pub link3: Option<LinkParams>,
     pub gravity_m_s2: f64,
+    /// |joint coordinate| allowed, per joint (θ2, θ3 − θ2).
+    pub joint_range_rad: [f64; 2],
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,6 +95,68 @@ pub struct RunConfig {
     pub q0_rad: [f64; 2],
     pub external: Vec<ExternalForce>,
     pub env: Environment,
+}
+
+/// The simplest form of Appendix 5's impedance-controllable space: along the planned X0 path
+/// (every 10 ms), the torque the law needs to hold the target there — gravity, plus the target
+/// damper on the planned velocity — against each actuator's limit. The first offending time and
+/// joint is an error.
+fn check_actuators(
+    world: &World,
+    plant: &PlantParams,
+    model: &ArmModel,
+    law: &Law,
+    path: &Path,
+    q0: [f64; 2],
+    duration_ns: u64,
+) -> Result<(), WorldError> {
+    let limits = [
+        plant.link2.torque_limit_nm,
+        plant.link3.map_or(f64::INFINITY, |l| l.torque_limit_nm),
+    ];
+    let elbow = if q0[1] - q0[0] >= 0.0 { 1.0 } else { -1.0 };
+    let steps = duration_ns / 10_000_000;
+    for k in 0..=steps {
+        let t = k as f64 * 0.01;
+        let r = path.at(t);
+        let (tau, what) = match law {
+            Law::Cartesian(target) => {
+                let Some(q) = model.inverse_kinematics(r.x0, elbow) else {
+                    continue; // the reach check has its own message
+                };
+                let j = model.jacobian(q);
+                let f = target.damping_n_s_m.component_mul(&r.xd0);
+                let q_gen = model.gravity(q) + j.transpose() * f;
+                let tau = ArmModel::motor_torques(q_gen);
+                (
+                    [tau[0], tau[1]],
+                    format!("X0 = ({:.3}, {:.3}) m", r.x0[0], r.x0[1]),
+                )
+            }
+            Law::Joint(target) => {
+                let a = model.link2;
+                let tau = a.mass_kg * model.gravity_m_s2 * a.com_m * r.x0[0].sin()
+                    + target.damping_nms_rad * r.xd0[0];
+                ([tau, 0.0], format!("θ0 = {:.3} rad", r.x0[0]))
+            }
+            _ => return Ok(()),
+        };
+        for i in 0..2 {
+            if tau[i].abs() > limits[i] {
+                return Err(world.invalid(
+                    "x0",
+                    format!(
+                        "at t = {t:.2} s joint {} needs {:.3} N·m to hold {what}, over its {:.3} N·m limit (plant.link{}.torque_limit_nm); change the path or the limit, or pass --allow-saturation to run anyway",
+                        i + 2,
+                        tau[i].abs(),
+                        limits[i],
+                        i + 2
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
@@ -323,10 +389,14 @@ impl RunConfig {
         if let Some(l) = &link3 {
             check_link(world, "plant.link3", l)?;
         }
+        for r in s.plant.joint_range_rad {
+            check_pos(world, "plant.joint_range_rad", r)?;
+        }
         let plant = PlantParams {
             link2,
             link3,
             gravity_m_s2: g,
+            joint_range_rad: s.plant.joint_range_rad,
         };
 
         // The controller's model.
@@ -666,6 +736,23 @@ impl RunConfig {
             }
             (None, None) => [0.0, 0.0],
         };
+        let rel0 = [q0_rad[0], q0_rad[1] - q0_rad[0]];
+        for i in 0..n {
+            if rel0[i].abs() > s.plant.joint_range_rad[i] {
+                return Err(world.invalid(
+                    "initial",
+                    format!(
+                        "joint {} starts at {:.4} rad, outside its range ±{:.4} rad (plant.joint_range_rad)",
+                        i + 2,
+                        rel0[i],
+                        s.plant.joint_range_rad[i]
+                    ),
+                ));
+            }
+        }
+        if !knobs.allow_saturation {
+            check_actuators(world, &plant, &model, &law, &path, q0_rad, duration_ns)?;
+        }
 
         // External forces.
         let mut external = Vec::new();
@@ -692,11 +779,11 @@ impl RunConfig {
                 ("start_s", f.start_s, f.start_s >= 0.0),
                 ("ramp_s", f.ramp_s, f.ramp_s >= 0.0),
                 ("hold_s", f.hold_s, f.hold_s >= 0.0),
-                ("force_n", f.force_n[0], true),
-                ("force_n", f.force_n[1], true),
+                ("force_n", f.force_n[0], f.force_n[0].abs() <= 1e4),
+                ("force_n", f.force_n[1], f.force_n[1].abs() <= 1e4),
             ] {
                 if !v.is_finite() || !ok {
-                    return Err(world.invalid(&format!("{key}.{k}"), format!("must be finite and in range (got {v}; at_m within the link's length {len} m, times ≥ 0)")));
+                    return Err(world.invalid(&format!("{key}.{k}"), format!("must be finite and in range (got {v}; at_m within the link's length {len} m, times ≥ 0, |force| ≤ 10 kN)")));
                 }
             }
             external.push(ExternalForce {

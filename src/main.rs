@@ -50,6 +50,10 @@ struct Cli {
     /// Override any world key, e.g. --set rates.substeps=4 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
     set: Vec<String>,
+    /// Run even if the planned path needs more torque than an actuator has (the run records
+    /// `plant/joint*/saturated` and counts it in the summary).
+    #[arg(long, global = true)]
+    allow_saturation: bool,
     /// No progress bar.
     #[arg(long, global = true)]
     quiet: bool,
@@ -83,6 +87,7 @@ fn knobs(cli: &Cli) -> Knobs {
         }),
         control_period_s: cli.control_period,
         no_coulomb: cli.no_coulomb,
+        allow_saturation: cli.allow_saturation,
     }
 }
 
@@ -145,8 +150,13 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             });
             b
         };
-        outs.push(run::simulate(cfg, |t| bar.set_position(t))?);
+        let out = run::simulate(cfg, |t| bar.set_position(t))?;
         bar.finish_and_clear();
+        let stop = out.fault.is_some();
+        outs.push(out);
+        if stop {
+            break;
+        }
     }
     let t0 = Instant::now();
     let runs: Vec<record::RunRecording<'_>> = cfgs
@@ -203,9 +213,21 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         out_path.display()
     );
     if let Some(csv) = &cli.csv {
-        for c in &cases {
+        for c in cases.iter().take(outs.len()) {
             println!("csv        {}", case_csv(csv, c.as_deref()).display());
         }
+    }
+    if let Some((f, case)) = outs
+        .iter()
+        .zip(&cases)
+        .find_map(|(o, c)| o.fault.as_ref().map(|f| (f, c)))
+    {
+        bail!(
+            "{}{}: {f}; the recording up to there is {}",
+            world_name,
+            case.as_ref().map(|c| format!("/{c}")).unwrap_or_default(),
+            out_path.display()
+        );
     }
     Ok(())
 }
@@ -342,6 +364,13 @@ fn main() -> std::process::ExitCode {
 
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
+    // Ctrl-C stops the run at the next physics step; what was simulated is recorded. A second
+    // Ctrl-C quits at once.
+    let _ = ctrlc::set_handler(|| {
+        if ddarm::sim::INTERRUPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
     if cli.list {
         for (name, desc) in list_worlds() {
             println!("{name:<24} {desc}");

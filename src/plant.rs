@@ -530,6 +530,46 @@ impl Plant {
         self.links.len()
     }
 
+    /// Kinetic plus gravitational energy of the arm's links and the pendulum's bob, from
+    /// Rapier's bodies (J).
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let g = self.world.gravity;
+        let bodies = self
+            .links
+            .iter()
+            .map(|l| l.0)
+            .chain(self.pendulum.as_ref().map(|p| p.body));
+        bodies
+            .map(|h| {
+                let rb = &self.world.bodies[h];
+                let com = rb.mass_properties().world_com;
+                rb.kinetic_energy() - rb.mass() * g.dot(com)
+            })
+            .sum()
+    }
+
+    /// Power the motors (applied torques on the joints' own velocities) and the world's known
+    /// loads put into the arm now (W).
+    pub fn input_power_w(&self, tau_applied_nm: [f64; 2], ext: &[(Body, f64, [f64; 2])]) -> f64 {
+        let s = &self.state;
+        let mut p: f64 = (0..self.links.len())
+            .map(|i| tau_applied_nm[i] * s.joint_vel_rad_s[i])
+            .sum();
+        for &(body, at_m, f) in ext {
+            let i = match body {
+                Body::Link2 => 0,
+                Body::Link3 => 1,
+            };
+            if let Some(&(h, _, _)) = self.links.get(i) {
+                let rb = &self.world.bodies[h];
+                let point = rb.position().transform_point(Vector::new(0.0, 0.0, -at_m));
+                let v = rb.velocity_at_point(point);
+                p += f[0] * v.y + f[1] * v.z;
+            }
+        }
+        p
+    }
+
     /// The torque each actuator delivers for command `tau_cmd_nm`: clipped at its peak torque.
     pub fn saturate(&self, tau_cmd_nm: [f64; 2]) -> [f64; 2] {
         let mut tau = [0.0; 2];

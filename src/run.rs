@@ -165,6 +165,14 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         "saturation physics steps with a clipped torque: joint2 {}, joint3 {}",
         out.saturated_steps[0], out.saturated_steps[1]
     );
+    if let Some(f) = &out.fault {
+        let _ = writeln!(s, "FAULT      {f}");
+    }
+    let _ = writeln!(
+        s,
+        "energy     largest unexplained gain {:.4} J over {:.3} J of work exchanged",
+        out.max_energy_excess_j, out.work_exchanged_j
+    );
     let free = cfg.external.is_empty() && cfg.env.surface.is_none() && cfg.env.pendulum.is_none();
     if let (Law::Cartesian(target), true) = (cfg.controller.law, free) {
         let f = target.natural_frequency_hz();

@@ -107,6 +107,7 @@ pub fn channel_names(joints: usize, pendulum: bool) -> Vec<String> {
         ("estimate", "qdd_rad_s2"),
         ("control", "tau_cmd_nm"),
         ("plant", "tau_applied_nm"),
+        ("plant", "saturated"),
     ] {
         for j in &js {
             names.push(format!("{prefix}/joint{j}/{leaf}"));
@@ -196,7 +197,7 @@ fn record_row(
     let tau_applied = plant.0.saturate(o.tau_cmd_nm);
     let mut row = std::mem::take(&mut rec.row);
     row.clear();
-    let per_joint: [&dyn Fn(usize) -> f64; 9] = [
+    let per_joint: [&dyn Fn(usize) -> f64; 10] = [
         &|i| s.q_rad[i],
         &|i| s.qd_rad_s[i],
         &|i| s.qdd_rad_s2[i],
@@ -206,6 +207,7 @@ fn record_row(
         &|i| o.estimate[i].qdd_rad_s2,
         &|i| o.tau_cmd_nm[i],
         &|i| tau_applied[i],
+        &|i| f64::from(u8::from(tau_applied[i] != o.tau_cmd_nm[i])),
     ];
     for f in per_joint {
         for i in 0..n {
@@ -362,6 +364,149 @@ fn sensor_emulation(
     timing.sensors += t0.elapsed();
 }
 
+/// Set by a Ctrl-C handler: the run stops at the next physics step as if it had faulted.
+pub static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Why a run stopped before its end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FaultKind {
+    NonFinite,
+    JointRange {
+        joint: u8,
+        angle_rad: f64,
+        limit_rad: f64,
+    },
+    /// The arm and pendulum gained more energy than the motors and loads put in.
+    EnergyGrowth {
+        gain_j: f64,
+        input_j: f64,
+    },
+    Interrupted,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fault {
+    pub t_s: f64,
+    pub kind: FaultKind,
+    /// The plant's state when it stopped, in words.
+    pub state: String,
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match &self.kind {
+            FaultKind::NonFinite => "the plant's state is not finite".to_string(),
+            FaultKind::JointRange { joint, angle_rad, limit_rad } => format!(
+                "joint {joint} left its range: {angle_rad:.4} rad beyond ±{limit_rad:.4} rad (plant.joint_range_rad)"
+            ),
+            FaultKind::EnergyGrowth { gain_j, input_j } => format!(
+                "energy grew by {gain_j:.4} J more than the {input_j:.4} J the motors and loads put in"
+            ),
+            FaultKind::Interrupted => "interrupted (Ctrl-C)".to_string(),
+        };
+        write!(
+            f,
+            "stopped at t = {:.4} s: {what}; state: {}",
+            self.t_s, self.state
+        )
+    }
+}
+
+/// Energy bookkeeping and limits for the watchdog.
+#[derive(Resource)]
+struct Watch {
+    e0_j: Option<f64>,
+    input_j: f64,
+    abs_input_j: f64,
+    range_rad: [f64; 2],
+    fault: Option<Fault>,
+    /// Largest energy − start − input seen, and that slack at the time.
+    max_excess_j: f64,
+}
+
+/// Energy the books may be off by before it counts as growth: 0.05 J, plus 5 % of all the work
+/// exchanged (the semi-implicit integrator's energy error, contact corrections and the padding's
+/// stored spring energy are well inside this on every shipped world).
+const ENERGY_SLACK_J: f64 = 0.05;
+const ENERGY_SLACK_REL: f64 = 0.05;
+
+/// The energy rule: `excess` = energy − start − work put in, against the slack.
+pub fn energy_grew(excess_j: f64, work_exchanged_j: f64) -> bool {
+    excess_j > ENERGY_SLACK_J + ENERGY_SLACK_REL * work_exchanged_j
+}
+
+fn watch(
+    mut clock: ResMut<Clock>,
+    plant: Res<PlantRes>,
+    ctrl: Res<Ctrl>,
+    loads: Res<Loads>,
+    mut w: ResMut<Watch>,
+) {
+    if w.fault.is_some() {
+        return;
+    }
+    let p = &plant.0;
+    let s = p.state();
+    let t_s = clock.t_ns as f64 * 1e-9;
+    let h = clock.substep_ns as f64 * 1e-9;
+    let ext: Vec<_> = loads
+        .0
+        .iter()
+        .map(|l| (l.body, l.at_m, l.at(t_s)))
+        .collect();
+    let power = p.input_power_w(p.saturate(ctrl.last.tau_cmd_nm), &ext);
+    w.input_j += power * h;
+    w.abs_input_j += power.abs() * h;
+    let e = p.mechanical_energy_j();
+    let e0 = *w.e0_j.get_or_insert(e);
+    let excess = e - e0 - w.input_j;
+    if excess > w.max_excess_j {
+        w.max_excess_j = excess;
+    }
+    let n = p.joints();
+    let finite = s
+        .joint_rad
+        .iter()
+        .chain(&s.joint_vel_rad_s)
+        .chain(&s.tip_m)
+        .all(|v| v.is_finite())
+        && e.is_finite()
+        && s.pendulum_angle_rad.is_finite();
+    let kind = if !finite {
+        Some(FaultKind::NonFinite)
+    } else if let Some(i) = (0..n).find(|&i| s.joint_rad[i].abs() > w.range_rad[i]) {
+        Some(FaultKind::JointRange {
+            joint: i as u8 + 2,
+            angle_rad: s.joint_rad[i],
+            limit_rad: w.range_rad[i],
+        })
+    } else if energy_grew(excess, w.abs_input_j) {
+        Some(FaultKind::EnergyGrowth {
+            gain_j: e - e0 - w.input_j,
+            input_j: w.input_j,
+        })
+    } else if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
+        Some(FaultKind::Interrupted)
+    } else {
+        None
+    };
+    if let Some(kind) = kind {
+        w.fault = Some(Fault {
+            t_s,
+            kind,
+            state: format!(
+                "joints {:?} rad, rates {:?} rad/s, tip {:?} m, energy {:.4} J (start {:.4} J)",
+                &s.joint_rad[..n],
+                &s.joint_vel_rad_s[..n],
+                s.tip_m,
+                e,
+                e0
+            ),
+        });
+        clock.end_ns = clock.t_ns;
+    }
+}
+
 fn advance_clock(mut clock: ResMut<Clock>) {
     clock.t_ns += clock.substep_ns;
     clock.advanced = true;
@@ -385,6 +530,12 @@ pub struct RunOutput {
     pub encoder_edges: Vec<u64>,
     pub saturated_steps: [u64; 2],
     pub joints: usize,
+    /// Why the run stopped early, if it did (the trace ends there).
+    pub fault: Option<Fault>,
+    /// The energy books: the largest excess of (energy − start − work put in) over the run, and
+    /// the total |work| exchanged, J.
+    pub max_energy_excess_j: f64,
+    pub work_exchanged_j: f64,
 }
 
 /// A simulation ready to run: the ECS world and its schedule.
@@ -443,6 +594,14 @@ impl Simulation {
         world.insert_resource(Timing::default());
         world.insert_resource(PrevJoints::default());
         world.insert_resource(ContactMean::default());
+        world.insert_resource(Watch {
+            e0_j: None,
+            input_j: 0.0,
+            abs_input_j: 0.0,
+            range_rad: cfg.plant.joint_range_rad,
+            fault: None,
+            max_excess_j: 0.0,
+        });
         let mut schedule = Schedule::new(Substep);
         schedule.set_executor(SingleThreadedExecutor::new());
         schedule.add_systems(
@@ -450,7 +609,13 @@ impl Simulation {
                 control_tick.run_if(at_control_tick),
                 record_row.run_if(at_record_tick),
                 record_scene.run_if(at_scene_tick),
-                (actuate, physics_step, sensor_emulation, advance_clock)
+                (
+                    actuate,
+                    physics_step,
+                    sensor_emulation,
+                    advance_clock,
+                    watch,
+                )
                     .chain()
                     .run_if(before_end),
                 finish,
@@ -501,6 +666,9 @@ impl Simulation {
             .map(Encoder::edges)
             .collect();
         let saturated_steps = self.world.resource::<Saturation>().steps;
+        let watch = self.world.resource::<Watch>();
+        let (fault, max_energy_excess_j, work_exchanged_j) =
+            (watch.fault.clone(), watch.max_excess_j, watch.abs_input_j);
         let (trace, scene, joints) = match rec {
             Some(r) => (r.trace, r.scene, r.joints),
             None => (Trace::default(), Vec::new(), 0),
@@ -515,6 +683,9 @@ impl Simulation {
             encoder_edges,
             saturated_steps,
             joints,
+            fault,
+            max_energy_excess_j,
+            work_exchanged_j,
         }
     }
 }

@@ -220,69 +220,35 @@ pub struct PendulumSpec {
     pub angle_rad: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+/// Link values a file gives; the ones it leaves out come from elsewhere (the paper's, the
+/// plant's). A given value is checked like any other — `nan` is an error, not "unset".
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
-    #[serde(default = "nan")]
-    pub mass_kg: f64,
-    #[serde(default = "nan")]
-    pub length_m: f64,
-    #[serde(default = "nan")]
-    pub com_m: f64,
-    #[serde(default = "nan")]
-    pub inertia_kgm2: f64,
-    #[serde(default = "nan")]
-    pub viscous_nms_rad: f64,
-    #[serde(default = "nan")]
-    pub coulomb_nm: f64,
-    #[serde(default = "nan")]
-    pub torque_limit_nm: f64,
-}
-
-fn nan() -> f64 {
-    f64::NAN
-}
-
-impl Default for LinkSpec {
-    fn default() -> Self {
-        Self {
-            mass_kg: nan(),
-            length_m: nan(),
-            com_m: nan(),
-            inertia_kgm2: nan(),
-            viscous_nms_rad: nan(),
-            coulomb_nm: nan(),
-            torque_limit_nm: nan(),
-        }
-    }
+    pub mass_kg: Option<f64>,
+    pub length_m: Option<f64>,
+    pub com_m: Option<f64>,
+    pub inertia_kgm2: Option<f64>,
+    pub viscous_nms_rad: Option<f64>,
+    pub coulomb_nm: Option<f64>,
+    pub torque_limit_nm: Option<f64>,
 }
 
 impl LinkSpec {
     /// True when the file gave none of the keys.
     pub fn is_empty(&self) -> bool {
-        [
-            self.mass_kg,
-            self.length_m,
-            self.com_m,
-            self.inertia_kgm2,
-            self.viscous_nms_rad,
-            self.coulomb_nm,
-            self.torque_limit_nm,
-        ]
-        .iter()
-        .all(|v| v.is_nan())
+        *self == LinkSpec::default()
     }
-    /// Fills keys the file left out (NaN marks "not given") from `base`.
+    /// Fills keys the file left out from `base`.
     pub fn over(&self, base: &LinkParams) -> LinkParams {
-        let pick = |v: f64, b: f64| if v.is_nan() { b } else { v };
         LinkParams {
-            mass_kg: pick(self.mass_kg, base.mass_kg),
-            length_m: pick(self.length_m, base.length_m),
-            com_m: pick(self.com_m, base.com_m),
-            inertia_kgm2: pick(self.inertia_kgm2, base.inertia_kgm2),
-            viscous_nms_rad: pick(self.viscous_nms_rad, base.viscous_nms_rad),
-            coulomb_nm: pick(self.coulomb_nm, base.coulomb_nm),
-            torque_limit_nm: pick(self.torque_limit_nm, base.torque_limit_nm),
+            mass_kg: self.mass_kg.unwrap_or(base.mass_kg),
+            length_m: self.length_m.unwrap_or(base.length_m),
+            com_m: self.com_m.unwrap_or(base.com_m),
+            inertia_kgm2: self.inertia_kgm2.unwrap_or(base.inertia_kgm2),
+            viscous_nms_rad: self.viscous_nms_rad.unwrap_or(base.viscous_nms_rad),
+            coulomb_nm: self.coulomb_nm.unwrap_or(base.coulomb_nm),
+            torque_limit_nm: self.torque_limit_nm.unwrap_or(base.torque_limit_nm),
         }
     }
 }
@@ -299,6 +265,13 @@ pub struct PlantSpec {
     pub link2: LinkSpec,
     #[serde(default)]
     pub link3: LinkSpec,
+    /// Each joint's range, as its encoder reads it (θ2, θ3 − θ2): |angle| beyond it stops the run.
+    #[serde(default = "default_range")]
+    pub joint_range_rad: [f64; 2],
+}
+
+fn default_range() -> [f64; 2] {
+    [std::f64::consts::PI, std::f64::consts::PI]
 }
 
 fn default_gravity() -> f64 {
@@ -315,6 +288,7 @@ impl Default for PlantSpec {
             with_link3: true,
             link2: LinkSpec::default(),
             link3: LinkSpec::default(),
+            joint_range_rad: default_range(),
         }
     }
 }
