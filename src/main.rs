@@ -75,6 +75,26 @@ enum Command {
         /// Simulated seconds per world (default: each world's duration).
         #[arg(long)]
         duration: Option<f64>,
+        /// Also: cost against duration (10 s → 100 s), physics substeps and encoder resolution,
+        /// and the peak memory of a 60 s run, on the first world named.
+        #[arg(long)]
+        scaling: bool,
+    },
+    /// Run a world over a grid of parameters in parallel: one recording per run and one
+    /// summary table (CSV).
+    Sweep {
+        /// KEY=V1,V2,… (a world key and its values, as for --set); repeat for a grid.
+        #[arg(long = "grid", value_name = "KEY=V1,V2,...", required = true)]
+        grid: Vec<String>,
+        /// Where the recordings and summary.csv go.
+        #[arg(long, default_value = "recordings/sweep")]
+        out_dir: PathBuf,
+        /// Parallel runs (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// No recordings, only the table.
+        #[arg(long)]
+        no_recordings: bool,
     },
 }
 
@@ -241,8 +261,17 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("ddarm-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     println!(
-        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9}",
-        "world", "sim s", "wall s", "RTF", "physics", "sensors", "control", "record"
+        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9}",
+        "world",
+        "sim s",
+        "wall s",
+        "RTF",
+        "physics",
+        "sensors",
+        "control",
+        "record",
+        "bare RTF",
+        "overhead"
     );
     for name in &names {
         // A world with cases is measured on its first case.
@@ -273,8 +302,9 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         let wall = t0.elapsed().as_secs_f64();
         let sim_s = cfg.duration_ns as f64 * 1e-9;
         let t = out.timing;
+        let bare = run::bare_physics(&cfg)?.as_secs_f64();
         println!(
-            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}%",
+            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}%",
             name,
             sim_s,
             wall,
@@ -283,9 +313,231 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
             100.0 * t.sensors.as_secs_f64() / wall,
             100.0 * t.control.as_secs_f64() / wall,
             100.0 * (t.recording.as_secs_f64() + write_s) / wall,
+            sim_s / bare,
+            100.0 * (wall / bare - 1.0),
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+/// Peak resident memory of this process so far (VmHWM), KiB.
+fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
+        })
+        .unwrap_or(0)
+}
+
+/// Wall time of the full pipeline (with the recording written) for `world` with `sets`.
+fn timed_run(cli: &Cli, world: &str, duration: f64, sets: &[String]) -> Result<f64> {
+    let mut all = cli.set.clone();
+    all.extend(sets.iter().cloned());
+    let w = World::load_cases(&World::resolve(world)?, &all)?
+        .into_iter()
+        .next()
+        .context("world with no runs")?;
+    let mut k = knobs(cli);
+    k.duration_s = Some(duration);
+    let cfg = RunConfig::from_world(&w, &k)?;
+    let t0 = Instant::now();
+    let out = run::simulate(&cfg, |_| {})?;
+    let rrd = std::env::temp_dir().join(format!("ddarm-scaling-{}.rrd", std::process::id()));
+    record::write_rrd(
+        &rrd,
+        world,
+        &cfg.description,
+        &[record::RunRecording {
+            prefix: String::new(),
+            env: &cfg.env,
+            trace: &out.trace,
+            scene: &out.scene,
+            plots: Vec::new(),
+        }],
+    )?;
+    let _ = std::fs::remove_file(&rrd);
+    Ok(t0.elapsed().as_secs_f64())
+}
+
+fn bench_scaling(cli: &Cli, world: &str) -> Result<()> {
+    println!("\nscaling of `{world}` (full pipeline, recording written):");
+    let (a, b) = (
+        timed_run(cli, world, 10.0, &[])?,
+        timed_run(cli, world, 100.0, &[])?,
+    );
+    println!(
+        "  duration   10 s: {a:.3} s wall; 100 s: {b:.3} s wall; ratio {:.2} for 10× the time",
+        b / a
+    );
+    for sub in [8u32, 4, 2] {
+        let w = timed_run(cli, world, 10.0, &[format!("rates.substeps={sub}")])?;
+        println!(
+            "  substeps {sub} (physics step {} µs): {w:.3} s wall for 10 s, {:.1}×",
+            2000 / sub,
+            10.0 / w
+        );
+    }
+    for ppr in [8000u32, 80_000] {
+        let w = timed_run(cli, world, 10.0, &[format!("sensors.pulses_per_rev={ppr}")])?;
+        println!(
+            "  encoders {ppr} p/r: {w:.3} s wall for 10 s, {:.1}×",
+            10.0 / w
+        );
+    }
+    let before = peak_rss_kib();
+    let w = timed_run(cli, world, 60.0, &[])?;
+    println!(
+        "  a 60 s run: {w:.3} s wall; peak RSS of this process {} KiB (was {before} KiB before it)",
+        peak_rss_kib()
+    );
+    Ok(())
+}
+
+/// The cartesian product of the grid's values, as --set lists.
+fn grid_points(grid: &[String]) -> Result<Vec<Vec<String>>> {
+    let mut points: Vec<Vec<String>> = vec![Vec::new()];
+    for g in grid {
+        let (key, values) = g
+            .split_once('=')
+            .with_context(|| format!("--grid `{g}`: expected KEY=V1,V2,..."))?;
+        // Split on commas outside brackets so array values like [1.0,2.0] survive.
+        let mut vals = Vec::new();
+        let (mut depth, mut cur) = (0i32, String::new());
+        for c in values.chars() {
+            match c {
+                '[' | '{' => depth += 1,
+                ']' | '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    vals.push(std::mem::take(&mut cur));
+                    continue;
+                }
+                _ => {}
+            }
+            cur.push(c);
+        }
+        vals.push(cur);
+        if vals.iter().any(String::is_empty) {
+            bail!("--grid `{g}`: an empty value");
+        }
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                vals.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push(format!("{key}={v}"));
+                    q
+                })
+            })
+            .collect();
+    }
+    Ok(points)
+}
+
+fn sweep(
+    cli: &Cli,
+    grid: &[String],
+    out_dir: &Path,
+    jobs: Option<usize>,
+    recordings: bool,
+) -> Result<()> {
+    use rayon::prelude::*;
+    let name = cli.world.clone().context("sweep needs --world NAME")?;
+    let path = World::resolve(&name)?;
+    let points = grid_points(grid)?;
+    // Check every point before running any.
+    let mut cfgs = Vec::new();
+    for p in &points {
+        let mut sets = cli.set.clone();
+        sets.extend(p.iter().cloned());
+        let w = World::load_cases(&path, &sets)?
+            .into_iter()
+            .next()
+            .context("world with no runs")?;
+        cfgs.push((p.clone(), RunConfig::from_world(&w, &knobs(cli))?));
+    }
+    std::fs::create_dir_all(out_dir)
+        .with_context(|| format!("{}: cannot create", out_dir.display()))?;
+    let table = out_dir.join("summary.csv");
+    record::check_writable(&table)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("thread pool")?;
+    let t0 = Instant::now();
+    let results: Vec<Result<(Vec<(&'static str, f64)>, f64)>> = pool.install(|| {
+        cfgs.par_iter()
+            .enumerate()
+            .map(|(i, (_, cfg))| -> Result<(Vec<(&'static str, f64)>, f64)> {
+                let out = run::simulate(cfg, |_| {})?;
+                if recordings {
+                    record::write_rrd(
+                        &out_dir.join(format!("{name}-{i:03}.rrd")),
+                        &format!("{name}-{i:03}"),
+                        &cfg.description,
+                        &[record::RunRecording {
+                            prefix: String::new(),
+                            env: &cfg.env,
+                            trace: &out.trace,
+                            scene: &out.scene,
+                            plots: Vec::new(),
+                        }],
+                    )?;
+                }
+                Ok((run::summary_fields(cfg, &out), out.wall.as_secs_f64()))
+            })
+            .collect()
+    });
+    let elapsed = t0.elapsed().as_secs_f64();
+    let mut csv = String::new();
+    let keys: Vec<String> = grid
+        .iter()
+        .filter_map(|g| g.split_once('=').map(|(k, _)| k.to_string()))
+        .collect();
+    let mut header_done = false;
+    let mut busy = 0.0;
+    for (i, ((p, _), r)) in cfgs.iter().zip(&results).enumerate() {
+        let (fields, wall) = r
+            .as_ref()
+            .map_err(|e| anyhow::anyhow!("run {i} ({}): {e:#}", p.join(" ")))?;
+        busy += wall;
+        if !header_done {
+            csv.push_str("run");
+            for k in &keys {
+                csv.push_str(&format!(",{k}"));
+            }
+            for (k, _) in fields {
+                csv.push_str(&format!(",{k}"));
+            }
+            csv.push('\n');
+            header_done = true;
+        }
+        csv.push_str(&format!("{i}"));
+        for s in p {
+            let v = s.split_once('=').map_or("", |(_, v)| v);
+            csv.push_str(&format!(",\"{}\"", v.replace('"', "'")));
+        }
+        for (_, v) in fields {
+            csv.push_str(&format!(",{v}"));
+        }
+        csv.push('\n');
+    }
+    let tmp = out_dir.join("summary.csv.tmp");
+    std::fs::write(&tmp, csv).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, &table).with_context(|| format!("{}: cannot write", table.display()))?;
+    println!(
+        "sweep      {} runs of {name} in {elapsed:.2} s wall on {} threads; the runs' own wall times add up to {busy:.2} s: {:.2}× from running in parallel",
+        cfgs.len(),
+        pool.current_num_threads(),
+        busy / elapsed
+    );
+    println!("table      {}", table.display());
+    if recordings {
+        println!("recordings {}/{name}-NNN.rrd", out_dir.display());
+    }
     Ok(())
 }
 
@@ -377,8 +629,27 @@ fn real_main() -> Result<()> {
         }
         return Ok(());
     }
-    if let Some(Command::Bench { worlds, duration }) = &cli.command {
-        return bench(&cli, worlds, *duration);
+    if let Some(Command::Bench {
+        worlds,
+        duration,
+        scaling,
+    }) = &cli.command
+    {
+        bench(&cli, worlds, *duration)?;
+        if *scaling {
+            let w = worlds.first().map_or("collision", String::as_str);
+            bench_scaling(&cli, w)?;
+        }
+        return Ok(());
+    }
+    if let Some(Command::Sweep {
+        grid,
+        out_dir,
+        jobs,
+        no_recordings,
+    }) = &cli.command
+    {
+        return sweep(&cli, grid, out_dir, *jobs, !*no_recordings);
     }
     if let Some(Command::Identify { model_out }) = &cli.command {
         return identify(&cli, model_out);

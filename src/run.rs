@@ -473,3 +473,72 @@ pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport>
         recovered_vs_surface_rms_m: (se_surf / nn).sqrt(),
     })
 }
+
+/// The same world with bare physics only: the plant with the same Rapier settings stepped for
+/// the run's duration with no torque, no sensors, no control and no recording. Its wall time.
+pub fn bare_physics(cfg: &RunConfig) -> Result<std::time::Duration, SimError> {
+    let mut plant = crate::plant::Plant::new(
+        &cfg.plant,
+        &cfg.env,
+        cfg.q0_rad,
+        cfg.substep_ns as f64 * 1e-9,
+        cfg.solver_iterations,
+    )?;
+    let steps = cfg.duration_ns / cfg.substep_ns;
+    let t0 = std::time::Instant::now();
+    for _ in 0..steps {
+        plant.actuate([0.0, 0.0], &[]);
+        plant.step();
+    }
+    Ok(t0.elapsed())
+}
+
+/// One line of a sweep's summary table: the figures each kind of world is judged by (NaN where
+/// they do not apply).
+pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f64)> {
+    let mut v = vec![
+        ("sim_s", cfg.duration_ns as f64 * 1e-9),
+        ("wall_s", out.wall.as_secs_f64()),
+        ("fault", f64::from(u8::from(out.fault.is_some()))),
+        (
+            "saturated_steps",
+            (out.saturated_steps[0] + out.saturated_steps[1]) as f64,
+        ),
+        ("energy_excess_j", out.max_energy_excess_j),
+    ];
+    let fits = fit_axes(&out.trace);
+    for (i, k) in [("fit_fn_y_hz", "fit_zeta_y"), ("fit_fn_z_hz", "fit_zeta_z")]
+        .iter()
+        .enumerate()
+    {
+        v.push((k.0, fits[i].map_or(f64::NAN, |f| f.fn_hz)));
+        v.push((k.1, fits[i].map_or(f64::NAN, |f| f.zeta)));
+    }
+    let st = step_report(cfg, &out.trace);
+    v.push((
+        "step_fn_hz",
+        st.and_then(|s| s.fit).map_or(f64::NAN, |f| f.fn_hz),
+    ));
+    v.push((
+        "step_zeta",
+        st.and_then(|s| s.fit).map_or(f64::NAN, |f| f.zeta),
+    ));
+    v.push((
+        "step_rms_rad",
+        st.map_or(f64::NAN, |s| s.rms_from_theory_rad),
+    ));
+    let c = contact_report(cfg, out);
+    v.push(("contact_gap_s", c.map_or(f64::NAN, |c| c.longest_gap_s)));
+    v.push((
+        "recovered_rms_m",
+        c.map_or(f64::NAN, |c| c.recovered_vs_tip_rms_m),
+    ));
+    let col = collision_report(cfg, out);
+    v.push(("peak_swing_rad", col.map_or(f64::NAN, |c| c.peak_swing_rad)));
+    v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
+    v.push((
+        "momentum_ratio",
+        col.map_or(f64::NAN, |c| c.momentum_n_s / c.predicted_n_s),
+    ));
+    v
+}
