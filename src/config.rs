@@ -159,6 +159,32 @@ fn check_actuators(
     Ok(())
 }
 
+/// Every length in the world is the size of a lab: 0 < v ≤ 10 m (parry's contact queries fail
+/// on shapes of astronomical size).
+const MAX_SIZE_M: f64 = 10.0;
+
+fn check_size(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    if v.is_finite() && v > 0.0 && v <= MAX_SIZE_M {
+        Ok(v)
+    } else {
+        Err(world.invalid(
+            key,
+            format!("must be a length > 0 and ≤ {MAX_SIZE_M} m (got {v})"),
+        ))
+    }
+}
+
+fn check_coord(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    if v.is_finite() && v.abs() <= MAX_SIZE_M {
+        Ok(v)
+    } else {
+        Err(world.invalid(
+            key,
+            format!("must be a position within ±{MAX_SIZE_M} m (got {v})"),
+        ))
+    }
+}
+
 fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
@@ -188,8 +214,8 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
     let contact = match &s.contact {
         None => None,
         Some(c) => Some(ContactSpec {
-            tip_radius_m: check_pos(world, "contact.tip_radius_m", c.tip_radius_m)?,
-            link_radius_m: check_pos(world, "contact.link_radius_m", c.link_radius_m)?,
+            tip_radius_m: check_size(world, "contact.tip_radius_m", c.tip_radius_m)?,
+            link_radius_m: check_size(world, "contact.link_radius_m", c.link_radius_m)?,
         }),
     };
     let needs_contact = |key: &str| {
@@ -219,10 +245,10 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
                 }
             };
             Some(SurfaceSpec {
-                height_m: check_finite(world, "surface.height_m", p.height_m)?,
+                height_m: check_coord(world, "surface.height_m", p.height_m)?,
                 friction,
-                length_m: check_pos(world, "surface.length_m", p.length_m)?,
-                y_m: check_finite(world, "surface.y_m", p.y_m)?,
+                length_m: check_size(world, "surface.length_m", p.length_m)?,
+                y_m: check_coord(world, "surface.y_m", p.y_m)?,
                 stiffness_n_m,
                 damping_n_s_m,
                 slip_speed_m_s: check_pos(world, "surface.slip_speed_m_s", p.slip_speed_m_s)?,
@@ -236,8 +262,8 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
                 return Err(world.invalid("obstacle", "sits on the surface: add [surface]"));
             }
             Some(ObstacleSpec {
-                radius_m: check_pos(world, "obstacle.radius_m", o.radius_m)?,
-                y_m: check_finite(world, "obstacle.y_m", o.y_m)?,
+                radius_m: check_size(world, "obstacle.radius_m", o.radius_m)?,
+                y_m: check_coord(world, "obstacle.y_m", o.y_m)?,
             })
         }
     };
@@ -250,12 +276,12 @@ fn environment(world: &World) -> Result<Environment, WorldError> {
             let damping = check_nonneg(world, "pendulum.pad_damping_n_s_m", p.pad_damping_n_s_m)?;
             Some(PendulumSpec {
                 pivot_m: [
-                    check_finite(world, "pendulum.pivot_m", p.pivot_m[0])?,
-                    check_finite(world, "pendulum.pivot_m", p.pivot_m[1])?,
+                    check_coord(world, "pendulum.pivot_m", p.pivot_m[0])?,
+                    check_coord(world, "pendulum.pivot_m", p.pivot_m[1])?,
                 ],
-                rod_length_m: check_pos(world, "pendulum.rod_length_m", p.rod_length_m)?,
+                rod_length_m: check_size(world, "pendulum.rod_length_m", p.rod_length_m)?,
                 bob_mass_kg: check_pos(world, "pendulum.bob_mass_kg", p.bob_mass_kg)?,
-                bob_radius_m: check_pos(world, "pendulum.bob_radius_m", p.bob_radius_m)?,
+                bob_radius_m: check_size(world, "pendulum.bob_radius_m", p.bob_radius_m)?,
                 pad_stiffness_n_m: check_pos(
                     world,
                     "pendulum.pad_stiffness_n_m",
@@ -290,8 +316,12 @@ fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
 
 fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldError> {
     let checks: [(&str, f64, bool); 7] = [
-        ("mass_kg", l.mass_kg, l.mass_kg > 0.0),
-        ("length_m", l.length_m, l.length_m > 0.0),
+        ("mass_kg", l.mass_kg, l.mass_kg > 0.0 && l.mass_kg <= 1e3),
+        (
+            "length_m",
+            l.length_m,
+            l.length_m > 0.0 && l.length_m <= MAX_SIZE_M,
+        ),
         ("com_m", l.com_m, l.com_m >= 0.0 && l.com_m <= l.length_m),
         ("inertia_kgm2", l.inertia_kgm2, l.inertia_kgm2 > 0.0),
         (
@@ -311,6 +341,8 @@ fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldError
             let need = match k {
                 "com_m" => "between 0 and length_m",
                 "viscous_nms_rad" | "coulomb_nm" => "finite and ≥ 0",
+                "mass_kg" => "> 0 and ≤ 1000 kg",
+                "length_m" => "> 0 and ≤ 10 m",
                 _ => "finite and > 0",
             };
             return Err(world.invalid(&format!("{key}.{k}"), format!("must be {need} (got {v})")));
