@@ -365,6 +365,12 @@ fn timed_run(cli: &Cli, world: &str, duration: f64, sets: &[String]) -> Result<f
 
 fn bench_scaling(cli: &Cli, world: &str) -> Result<()> {
     println!("\nscaling of `{world}` (full pipeline, recording written):");
+    let before = peak_rss_kib();
+    let w = timed_run(cli, world, 60.0, &[])?;
+    println!(
+        "  a 60 s run: {w:.3} s wall; peak RSS of this process {} KiB (was {before} KiB before it)",
+        peak_rss_kib()
+    );
     let (a, b) = (
         timed_run(cli, world, 10.0, &[])?,
         timed_run(cli, world, 100.0, &[])?,
@@ -388,12 +394,6 @@ fn bench_scaling(cli: &Cli, world: &str) -> Result<()> {
             10.0 / w
         );
     }
-    let before = peak_rss_kib();
-    let w = timed_run(cli, world, 60.0, &[])?;
-    println!(
-        "  a 60 s run: {w:.3} s wall; peak RSS of this process {} KiB (was {before} KiB before it)",
-        peak_rss_kib()
-    );
     Ok(())
 }
 
@@ -529,7 +529,7 @@ fn sweep(
     std::fs::write(&tmp, csv).with_context(|| format!("{}: cannot write", tmp.display()))?;
     std::fs::rename(&tmp, &table).with_context(|| format!("{}: cannot write", table.display()))?;
     println!(
-        "sweep      {} runs of {name} in {elapsed:.2} s wall on {} threads; the runs' own wall times add up to {busy:.2} s: {:.2}× from running in parallel",
+        "sweep      {} runs of {name} in {elapsed:.2} s wall on {} threads; the simulations alone took {busy:.2} s between them ({:.2}× the wall time)",
         cfgs.len(),
         pool.current_num_threads(),
         busy / elapsed
