@@ -103,6 +103,7 @@ pub fn write_rrd(
     };
     let rec = rerun::RecordingStreamBuilder::new("ddarm")
         .recording_name(app.to_string())
+        .with_default_blueprint(blueprint(runs))
         .save(&tmp)
         .map_err(|e| rr(&e))?;
     let result = (|| -> Result<(), RecordError> {
@@ -160,6 +161,105 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
     }
     drop(w);
     std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// The layout a user sees on opening the recording, per run (side by side for cases): the 3D
+/// scene, and time series grouped as a controls engineer reads them — true vs estimated
+/// external force, commanded vs applied torque, tip vs X0, estimated vs true joint velocity and
+/// acceleration (and the pendulum, the ideal step response, where there are).
+fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
+    use rerun::blueprint::{
+        Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+    };
+    let columns: Vec<ContainerLike> = runs
+        .iter()
+        .map(|run| {
+            let p = |s: &str| format!("/{}{s}", run.prefix);
+            let has = |c: &str| run.trace.names.iter().any(|n| n.starts_with(c));
+            let series = |title: &str, paths: &[String]| -> ContainerLike {
+                TimeSeriesView::new(title)
+                    .with_origin("/")
+                    .with_contents(paths.iter().map(|s| format!("+ {s}")))
+                    .into()
+            };
+            let joints: Vec<u32> = if has("plant/joint3") {
+                vec![2, 3]
+            } else {
+                vec![2]
+            };
+            let per_joint = |a: &str, b: &str| -> Vec<String> {
+                joints
+                    .iter()
+                    .flat_map(|j| {
+                        [
+                            p(&format!("{a}/joint{j}/{b}")),
+                            p(&format!("plant/joint{j}/{b}")),
+                        ]
+                    })
+                    .collect()
+            };
+            let mut views = vec![
+                series(
+                    "external force: true vs estimated (N)",
+                    &[p("plant/external/force_n"), p("estimate/external/force_n")],
+                ),
+                series(
+                    "torque: commanded vs applied (N·m)",
+                    &joints
+                        .iter()
+                        .flat_map(|j| {
+                            [
+                                p(&format!("control/joint{j}/tau_cmd_nm")),
+                                p(&format!("plant/joint{j}/tau_applied_nm")),
+                            ]
+                        })
+                        .collect::<Vec<_>>(),
+                ),
+                series("tip vs X0 (m)", &[p("plant/tip/pos_m"), p("control/x0_m")]),
+                series(
+                    "joint velocity: estimated vs true (rad/s)",
+                    &per_joint("estimate", "qd_rad_s"),
+                ),
+                series(
+                    "joint acceleration: estimated vs true (rad/s²)",
+                    &per_joint("estimate", "qdd_rad_s2"),
+                ),
+            ];
+            if has("plant/pendulum") {
+                views.push(series(
+                    "pendulum angle (rad)",
+                    &[p("plant/pendulum/angle_rad")],
+                ));
+            }
+            for plot in &run.plots {
+                views.push(
+                    rerun::blueprint::Spatial2DView::new(plot.entity.as_str())
+                        .with_origin(p(&plot.entity))
+                        .into(),
+                );
+            }
+            if has("theory/joint2") {
+                views.push(series(
+                    "joint 2: simulated vs ideal (rad)",
+                    &[p("plant/joint2/q_rad"), p("theory/joint2/q_rad")],
+                ));
+            }
+            let title = if run.prefix.is_empty() {
+                "arm".to_string()
+            } else {
+                run.prefix.trim_end_matches('/').to_string()
+            };
+            Vertical::new([
+                Spatial3DView::new(format!("{title}: 3D"))
+                    .with_origin(p("world"))
+                    .into(),
+                Grid::new(views).with_grid_columns(2).into(),
+            ])
+            .with_row_shares([0.45, 0.55])
+            .into()
+        })
+        .collect();
+    Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
 }
 
 /// Logs one run under its prefix.
