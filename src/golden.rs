@@ -177,6 +177,22 @@ pub struct Mismatch {
     pub count: usize,
 }
 
+impl Mismatch {
+    /// A channel present in only one of the two traces, of `len` buckets.
+    fn one_sided(channel: &str, len: usize) -> Mismatch {
+        let (abs_tol, rel_tol) = tolerance(channel);
+        Mismatch {
+            channel: channel.to_string(),
+            time_s: f64::NAN,
+            expected: f64::NAN,
+            actual: f64::NAN,
+            abs_tol,
+            rel_tol,
+            count: len,
+        }
+    }
+}
+
 /// Channel-by-channel comparison; a channel missing on one side, or a different length, is a
 /// mismatch too (`expected`/`actual` NaN).
 pub fn compare(expected: &Golden, actual: &Golden) -> Vec<Mismatch> {
@@ -184,15 +200,7 @@ pub fn compare(expected: &Golden, actual: &Golden) -> Vec<Mismatch> {
     for (i, name) in expected.names.iter().enumerate() {
         let (abs_tol, rel_tol) = tolerance(name);
         let Some(j) = actual.names.iter().position(|n| n == name) else {
-            out.push(Mismatch {
-                channel: name.clone(),
-                time_s: f64::NAN,
-                expected: f64::NAN,
-                actual: f64::NAN,
-                abs_tol,
-                rel_tol,
-                count: expected.time_s.len(),
-            });
+            out.push(Mismatch::one_sided(name, expected.time_s.len()));
             continue;
         };
         let (e, a) = (&expected.data[i], &actual.data[j]);
@@ -231,16 +239,7 @@ pub fn compare(expected: &Golden, actual: &Golden) -> Vec<Mismatch> {
     }
     for name in &actual.names {
         if !expected.names.contains(name) {
-            let (abs_tol, rel_tol) = tolerance(name);
-            out.push(Mismatch {
-                channel: name.clone(),
-                time_s: f64::NAN,
-                expected: f64::NAN,
-                actual: f64::NAN,
-                abs_tol,
-                rel_tol,
-                count: actual.time_s.len(),
-            });
+            out.push(Mismatch::one_sided(name, actual.time_s.len()));
         }
     }
     out

@@ -275,10 +275,7 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
     );
     for name in &names {
         // A world with cases is measured on its first case.
-        let world = World::load_cases(&World::resolve(name)?, &cli.set)?
-            .into_iter()
-            .next()
-            .context("world with no runs")?;
+        let world = first_case(&World::resolve(name)?, &cli.set)?;
         let mut k = knobs(cli);
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
@@ -286,17 +283,13 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         let out = run::simulate(&cfg, |_| {})?;
         let rrd = dir.join(format!("{name}.rrd"));
         let tw = Instant::now();
-        record::write_rrd(
+        record::write_single_rrd(
             &rrd,
             name,
             &cfg.description,
-            &[record::RunRecording {
-                prefix: String::new(),
-                env: &cfg.env,
-                trace: &out.trace,
-                scene: &out.scene,
-                plots: Vec::new(),
-            }],
+            &cfg.env,
+            &out.trace,
+            &out.scene,
         )?;
         let write_s = tw.elapsed().as_secs_f64();
         let wall = t0.elapsed().as_secs_f64();
@@ -323,41 +316,35 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
 
 /// Peak resident memory of this process so far (VmHWM), KiB.
 fn peak_rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
-        })
-        .unwrap_or(0)
+    run::proc_status_kib("VmHWM").unwrap_or(0)
+}
+
+/// The first run of a world file (its first case, for a world with cases).
+fn first_case(path: &Path, sets: &[String]) -> Result<World> {
+    World::load_cases(path, sets)?
+        .into_iter()
+        .next()
+        .context("world with no runs")
 }
 
 /// Wall time of the full pipeline (with the recording written) for `world` with `sets`.
 fn timed_run(cli: &Cli, world: &str, duration: f64, sets: &[String]) -> Result<f64> {
     let mut all = cli.set.clone();
     all.extend(sets.iter().cloned());
-    let w = World::load_cases(&World::resolve(world)?, &all)?
-        .into_iter()
-        .next()
-        .context("world with no runs")?;
+    let w = first_case(&World::resolve(world)?, &all)?;
     let mut k = knobs(cli);
     k.duration_s = Some(duration);
     let cfg = RunConfig::from_world(&w, &k)?;
     let t0 = Instant::now();
     let out = run::simulate(&cfg, |_| {})?;
     let rrd = std::env::temp_dir().join(format!("ddarm-scaling-{}.rrd", std::process::id()));
-    record::write_rrd(
+    record::write_single_rrd(
         &rrd,
         world,
         &cfg.description,
-        &[record::RunRecording {
-            prefix: String::new(),
-            env: &cfg.env,
-            trace: &out.trace,
-            scene: &out.scene,
-            plots: Vec::new(),
-        }],
+        &cfg.env,
+        &out.trace,
+        &out.scene,
     )?;
     let _ = std::fs::remove_file(&rrd);
     Ok(t0.elapsed().as_secs_f64())
@@ -453,10 +440,7 @@ fn sweep(
     for p in &points {
         let mut sets = cli.set.clone();
         sets.extend(p.iter().cloned());
-        let w = World::load_cases(&path, &sets)?
-            .into_iter()
-            .next()
-            .context("world with no runs")?;
+        let w = first_case(&path, &sets)?;
         cfgs.push((p.clone(), RunConfig::from_world(&w, &knobs(cli))?));
     }
     std::fs::create_dir_all(out_dir)
@@ -474,17 +458,13 @@ fn sweep(
             .map(|(i, (_, cfg))| -> Result<(Vec<(&'static str, f64)>, f64)> {
                 let out = run::simulate(cfg, |_| {})?;
                 if recordings {
-                    record::write_rrd(
+                    record::write_single_rrd(
                         &out_dir.join(format!("{name}-{i:03}.rrd")),
                         &format!("{name}-{i:03}"),
                         &cfg.description,
-                        &[record::RunRecording {
-                            prefix: String::new(),
-                            env: &cfg.env,
-                            trace: &out.trace,
-                            scene: &out.scene,
-                            plots: Vec::new(),
-                        }],
+                        &cfg.env,
+                        &out.trace,
+                        &out.scene,
                     )?;
                 }
                 Ok((run::summary_fields(cfg, &out), out.wall.as_secs_f64()))

@@ -262,6 +262,29 @@ fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
     Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
 }
 
+/// Writes the recording of a single run (no prefix, no plots).
+pub fn write_single_rrd(
+    path: &Path,
+    app: &str,
+    description: &str,
+    env: &Environment,
+    trace: &Trace,
+    scene: &[SceneFrame],
+) -> Result<(), RecordError> {
+    write_rrd(
+        path,
+        app,
+        description,
+        &[RunRecording {
+            prefix: String::new(),
+            env,
+            trace,
+            scene,
+            plots: Vec::new(),
+        }],
+    )
+}
+
 /// Logs one run under its prefix.
 fn log_run(
     rec: &rerun::RecordingStream,

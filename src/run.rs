@@ -7,6 +7,15 @@ use crate::trace::Trace;
 use controllers::Law;
 use std::fmt::Write;
 
+/// A `kB` field of /proc/self/status (`VmRSS`, `VmHWM`, …), KiB; None where there is none.
+pub fn proc_status_kib(field: &str) -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status
+        .lines()
+        .find(|l| l.strip_prefix(field).is_some_and(|r| r.starts_with(':')))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
 /// Runs `cfg` to the end, calling `progress(t_ns)` now and then.
 pub fn simulate(cfg: &RunConfig, progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
     let sim = Simulation::new(cfg)?;

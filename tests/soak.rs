@@ -9,14 +9,7 @@ use common::*;
 use ddarm::config::Knobs;
 
 fn rss_kib() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmRSS:"))
-                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
-        })
-        .unwrap_or(0)
+    ddarm::run::proc_status_kib("VmRSS").unwrap_or(0)
 }
 
 #[test]
