@@ -10,6 +10,16 @@
 //! and latched as the counter-clock value ⌊t · f_clk⌋ (1 MHz in the paper). Crossed upward the
 //! count becomes k, downward k − 1 (see `controllers::sensor`). A reversal inside one step is not
 //! seen — consistent with the integrator, which has none either.
+//!
+//! With Rapier's internal solver substeps (`rates.solver_iterations` > 1) one physics step is
+//! several integrator steps whose intermediate states are not handed out, so the angle inside
+//! the step is taken as the cubic Hermite curve through both ends' angles and rates,
+//!
+//!   q(s) = h₀₀(s) q₀ + h₁₀(s) h q̇₀ + h₀₁(s) q₁ + h₁₁(s) h q̇₁,   s = (t − t₀)/h ∈ [0, 1],
+//!
+//! split at its turning points (roots of q′(s)) into monotone pieces; every level a piece
+//! crosses is located by bisection to 1e-12 of the step (far below one 1 µs clock tick), so a
+//! reversal inside a step is seen as edges down and back up.
 
 use controllers::{EncoderSample, EncoderSpec};
 
@@ -55,6 +65,71 @@ impl Encoder {
         s.last_edge_dir = dir;
         s.count = count;
         self.edges += 1;
+    }
+
+    /// The angle moved along the cubic Hermite curve from (`q0`, rate `v0`) at `t0_ns` to
+    /// (`q1`, `v1`) at `t1_ns`: latch every edge crossed, in time order.
+    pub fn advance_cubic(&mut self, t0_ns: u64, q0: f64, v0: f64, t1_ns: u64, q1: f64, v1: f64) {
+        let h_ns = (t1_ns - t0_ns) as f64;
+        let h_s = h_ns * 1e-9;
+        // q(s) = a s³ + b s² + c s + d on s ∈ [0, 1].
+        let (m0, m1) = (h_s * v0, h_s * v1);
+        let a = 2.0 * q0 + m0 - 2.0 * q1 + m1;
+        let b = -3.0 * q0 - 2.0 * m0 + 3.0 * q1 - m1;
+        let c = m0;
+        let q = |s: f64| ((a * s + b) * s + c) * s + q0;
+        // Turning points: 3a s² + 2b s + c = 0 inside (0, 1).
+        let mut cuts = vec![0.0];
+        let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
+        let mut roots = Vec::with_capacity(2);
+        if qa.abs() > 1e-300 {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc > 0.0 {
+                let r = disc.sqrt();
+                roots.push((-qb - r) / (2.0 * qa));
+                roots.push((-qb + r) / (2.0 * qa));
+            }
+        } else if qb.abs() > 1e-300 {
+            roots.push(-qc / qb);
+        }
+        roots.sort_by(f64::total_cmp);
+        cuts.extend(roots.into_iter().filter(|r| *r > 0.0 && *r < 1.0));
+        cuts.push(1.0);
+        let d = self.pulse_rad;
+        let t0 = t0_ns as f64;
+        for w in cuts.windows(2) {
+            let (sa, sb) = (w[0], w[1]);
+            let (ya, yb) = (q(sa), if sb == 1.0 { q1 } else { q(sb) });
+            let (c0, c1) = ((ya / d).floor() as i64, (yb / d).floor() as i64);
+            if c0 == c1 {
+                continue;
+            }
+            // The piece is monotone: bisect for each level.
+            let crossing = |level: f64| {
+                let (mut lo, mut hi) = (sa, sb);
+                let up = yb > ya;
+                while hi - lo > 1e-12 {
+                    let mid = 0.5 * (lo + hi);
+                    if (q(mid) < level) == up {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                (t0 + h_ns * hi).min(t1_ns as f64)
+            };
+            if c1 > c0 {
+                for k in (c0 + 1)..=c1 {
+                    let t = crossing(k as f64 * d);
+                    self.latch(t, k, 1);
+                }
+            } else {
+                for k in ((c1 + 1)..=c0).rev() {
+                    let t = crossing(k as f64 * d);
+                    self.latch(t, k - 1, -1);
+                }
+            }
+        }
     }
 
     /// The angle moved from `q0` at `t0_ns` to `q1` at `t1_ns`: latch every edge crossed.
@@ -108,6 +183,35 @@ mod tests {
         assert_eq!(s.last_edge_dir, -1);
         assert!((s.angle_at_last_edge(&SPEC).unwrap() - 2.0 * d).abs() < 1e-15);
         assert_eq!(s.last_edge_tick, Some(1250 + 187)); // 3/4 of the step, 187.5 µs floored
+    }
+
+    #[test]
+    fn cubic_edges_follow_the_curve_through_both_ends() {
+        let d = SPEC.pulse_rad();
+        // Constant rate: the cubic is the line, so it agrees with `advance`.
+        let (mut lin, mut cub) = (Encoder::new(SPEC, 0.5 * d), Encoder::new(SPEC, 0.5 * d));
+        let h_s = 250e-6;
+        let v = 3.0 * d / h_s;
+        lin.advance(1_000_000, 0.5 * d, 1_250_000, 3.5 * d);
+        cub.advance_cubic(1_000_000, 0.5 * d, v, 1_250_000, 3.5 * d, v);
+        assert_eq!(lin.sample(), cub.sample());
+        assert_eq!(cub.edges(), 3);
+        // A reversal inside the step: up from 0.5Δ at rate +v, back to 0.5Δ at rate −v. The
+        // curve peaks at 0.5Δ + v·h/4 = 1.25Δ: one edge up across Δ, one back down.
+        let mut e = Encoder::new(SPEC, 0.5 * d);
+        e.advance_cubic(0, 0.5 * d, v, 250_000, 0.5 * d, -v);
+        assert_eq!(e.edges(), 2);
+        let s = e.sample();
+        assert_eq!(s.count, 0);
+        assert_eq!(s.last_edge_dir, -1);
+        assert_eq!(s.prev_edge_dir, 1);
+        // q(s) = 0.5Δ + 3Δ·s(1 − s) crosses Δ at s = (1 ± √(1/3))/2.
+        let s_up = 0.5 * (1.0 - (1.0f64 / 3.0).sqrt());
+        assert_eq!(s.prev_edge_tick, Some((s_up * 250.0).floor() as u64));
+        assert_eq!(
+            s.last_edge_tick,
+            Some(((1.0 - s_up) * 250.0).floor() as u64)
+        );
     }
 
     #[test]

@@ -28,8 +28,9 @@
 //!
 //! **Ground-truth contact force** on the arm: after each step, for every contact point between
 //! an arm collider and the environment, Rapier's normal impulse along the manifold normal plus
-//! its friction impulse (as the world-space vector the solver keeps for warm-starting), divided
-//! by the step: F = Σ (λn n + λt) / h, in world (y, z).
+//! its friction impulse (both totals over Rapier's internal substeps; the friction's world
+//! direction is the one the solver keeps for warm-starting), divided by the step:
+//! F = Σ (λn n + λt) / h, in world (y, z).
 //!
 //! **A compliant surface** (world `surface.stiffness_n_m` and `damping_n_s_m`): the surface
 //! and the bump are not Rapier colliders but parry shapes with the same Kelvin–Voigt law as the
@@ -41,7 +42,10 @@
 //! contact: Rapier's contact softness is a natural frequency scaled by the bodies' effective
 //! mass, not a stiffness, so it cannot be given in N/m. Before each step parry's contact query
 //! gives the penetration δ of every arm collider into the padded bob and its rate δ̇; the shell
-//! pushes them apart with F = max(0, k δ + c δ̇) at the contact point, equal and opposite. Its
+//! pushes them apart with F = max(0, k δ + c δ̇) at the contact point, equal and opposite. The
+//! force is held over the physics step, so it is evaluated at the step's midpoint, with the depth
+//! predicted there, δ + δ̇ h/2: the impulse F·h is then right to second order in h (a force taken
+//! at the step's start is first-order and, at a 2 ms step, hands over 2 % more momentum). Its
 //! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
 
@@ -51,6 +55,10 @@ use controllers::LinkParams;
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::Ball;
 use rapier3d_f64::prelude::*;
+
+/// Contacts of the padding and the compliant environment are looked for this far out, so a
+/// contact that begins inside the coming step is seen at its start (see `apply_pad`).
+const PREDICT_M: f64 = 0.01;
 
 const ARM: Group = Group::GROUP_1;
 const ENV: Group = Group::GROUP_2;
@@ -342,6 +350,7 @@ impl Plant {
             return sum;
         };
         let (bob, k, c_damp) = (pd.body, pd.p.pad_stiffness_n_m, pd.p.pad_damping_n_s_m);
+        let h = self.dt_s;
         let ball = pd.ball;
         self.world.bodies[bob].reset_forces(false);
         let bob_pose = *self.world.bodies[bob].position();
@@ -349,17 +358,18 @@ impl Plant {
         for &ch in &self.arm_colliders {
             let col = &self.world.colliders[ch];
             let Some(parent) = col.parent() else { continue };
-            let Ok(Some(c)) = query::contact(&bob_pose, &ball, col.position(), col.shape(), 0.0)
+            let Ok(Some(c)) =
+                query::contact(&bob_pose, &ball, col.position(), col.shape(), PREDICT_M)
             else {
                 continue;
             };
-            if c.dist >= 0.0 {
-                continue;
-            }
-            let depth = -c.dist;
             let v_arm = self.world.bodies[parent].velocity_at_point(c.point2);
             let v_bob = self.world.bodies[bob].velocity_at_point(c.point1);
             let rate = -(v_arm - v_bob).dot(c.normal1);
+            let depth = -c.dist + 0.5 * h * rate;
+            if depth <= 0.0 {
+                continue;
+            }
             let f = (k * depth + c_damp * rate).max(0.0);
             if f > 0.0 {
                 pushes.push((parent, c.normal1 * f, c.point1, c.point2, f));
@@ -383,17 +393,22 @@ impl Plant {
             for &ch in &self.arm_colliders {
                 let col = &self.world.colliders[ch];
                 let Some(parent) = col.parent() else { continue };
-                let Ok(Some(c)) =
-                    query::contact(&s.pose, s.shape.as_ref(), col.position(), col.shape(), 0.0)
-                else {
+                let Ok(Some(c)) = query::contact(
+                    &s.pose,
+                    s.shape.as_ref(),
+                    col.position(),
+                    col.shape(),
+                    PREDICT_M,
+                ) else {
                     continue;
                 };
-                if c.dist >= 0.0 {
-                    continue;
-                }
                 let n = c.normal1;
                 let v = self.world.bodies[parent].velocity_at_point(c.point2);
-                let f_n = (s.stiffness_n_m * (-c.dist) - s.damping_n_s_m * v.dot(n)).max(0.0);
+                let depth = -c.dist - 0.5 * self.dt_s * v.dot(n);
+                if depth <= 0.0 {
+                    continue;
+                }
+                let f_n = (s.stiffness_n_m * depth - s.damping_n_s_m * v.dot(n)).max(0.0);
                 if f_n <= 0.0 {
                     continue;
                 }
@@ -425,8 +440,17 @@ impl Plant {
                 };
                 for m in pair.manifolds() {
                     for pt in &m.points {
-                        let impulse =
-                            m.data.normal * (-pt.data.impulse) + pt.data.warmstart_tangent_world;
+                        // `impulse` and `tangent_impulse` are totals over Rapier's internal
+                        // substeps; the world-space tangent is the last substep's, so it gives
+                        // the direction and `tangent_impulse` the size (equal with one substep).
+                        let last = pt.data.warmstart_tangent_world;
+                        let total_t = pt.data.tangent_impulse.norm();
+                        let tangent = if last.length() > 0.0 {
+                            last * (total_t / last.length())
+                        } else {
+                            Vector::ZERO
+                        };
+                        let impulse = m.data.normal * (-pt.data.impulse) + tangent;
                         let f = impulse * (sign / h);
                         let point = c1.position().transform_point(pt.local_p1);
                         sum.add(f, pt.data.impulse / h, point);

@@ -381,76 +381,171 @@ fn log_run(
             )?;
         }
     }
-    for f in scene {
-        rec.set_time("sim_time", std::time::Duration::from_nanos(f.t_ns));
-        let mut strip = Vec::new();
-        if let Some(first) = f.links.first() {
-            strip.push(v3(first.0));
-        }
-        for l in &f.links {
-            strip.push(v3(l.1));
-        }
-        rec.log(
-            e("world/arm/links"),
-            &rerun::LineStrips3D::new([strip.clone()])
-                .with_radii([0.006])
-                .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
+    log_static_styles(rec, run)?;
+    log_scene(rec, &run.prefix, env, scene)?;
+    Ok(())
+}
+
+/// Radii, colours and labels of the scene's entities: static, logged once per run, so the
+/// per-frame columns carry only what moves.
+fn log_static_styles(
+    rec: &rerun::RecordingStream,
+    run: &RunRecording<'_>,
+) -> Result<(), rerun::RecordingStreamError> {
+    let e = |path: &str| format!("{}{path}", run.prefix);
+    rec.log_static(
+        e("world/arm/links"),
+        &rerun::LineStrips3D::update_fields()
+            .with_radii([0.006])
+            .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
+    )?;
+    rec.log_static(
+        e("world/arm/joints"),
+        &rerun::Points3D::update_fields().with_radii([0.012]),
+    )?;
+    if let Some(c) = run.env.contact {
+        rec.log_static(
+            e("world/arm/tip"),
+            &rerun::Points3D::update_fields()
+                .with_radii([c.tip_radius_m as f32])
+                .with_colors([rerun::Color::from_unmultiplied_rgba(200, 200, 220, 160)]),
         )?;
-        rec.log(
-            e("world/arm/joints"),
-            &rerun::Points3D::new(strip).with_radii([0.012]),
+    }
+    rec.log_static(
+        e("world/x0"),
+        &rerun::Points3D::update_fields()
+            .with_radii([0.008])
+            .with_colors([rerun::Color::from_rgb(80, 200, 120)])
+            .with_labels(["X0"]),
+    )?;
+    if let Some(pd) = run.env.pendulum {
+        rec.log_static(
+            e("world/pendulum/rod"),
+            &rerun::LineStrips3D::update_fields().with_radii([0.002]),
         )?;
-        if let Some(c) = env.contact {
-            rec.log(
-                e("world/arm/tip"),
-                &rerun::Points3D::new([v3(f.tip_m)])
-                    .with_radii([c.tip_radius_m as f32])
-                    .with_colors([rerun::Color::from_unmultiplied_rgba(200, 200, 220, 160)]),
-            )?;
-        }
-        rec.log(
-            e("world/x0"),
-            &rerun::Points3D::new([v3(f.x0_m)])
-                .with_radii([0.008])
-                .with_colors([rerun::Color::from_rgb(80, 200, 120)])
-                .with_labels(["X0"]),
+        rec.log_static(
+            e("world/pendulum/bob"),
+            &rerun::Points3D::update_fields()
+                .with_radii([pd.bob_radius_m as f32])
+                .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
         )?;
-        if let (Some(bob), Some(pd)) = (f.bob_m, env.pendulum) {
-            rec.log(
-                e("world/pendulum/rod"),
-                &rerun::LineStrips3D::new([[v3(pd.pivot_m), v3(bob)]]).with_radii([0.002]),
-            )?;
-            rec.log(
-                e("world/pendulum/bob"),
-                &rerun::Points3D::new([v3(bob)])
-                    .with_radii([pd.bob_radius_m as f32])
-                    .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
-            )?;
-        }
-        let s = ARROW_M_PER_N;
-        for (name, force, color) in [
-            (
-                "world/force/true",
-                f.force_true_n,
-                rerun::Color::from_rgb(230, 80, 60),
-            ),
-            (
-                "world/force/estimated",
-                f.force_est_n,
-                rerun::Color::from_rgb(70, 140, 240),
-            ),
-        ] {
-            rec.log(
-                e(name),
-                &rerun::Arrows3D::from_vectors([[
-                    0.0,
-                    (force[0] * s) as f32,
-                    (force[1] * s) as f32,
-                ]])
-                .with_origins([v3(f.tip_m)])
-                .with_colors([color]),
-            )?;
-        }
+    }
+    for (name, color) in [
+        ("world/force/true", rerun::Color::from_rgb(230, 80, 60)),
+        (
+            "world/force/estimated",
+            rerun::Color::from_rgb(70, 140, 240),
+        ),
+    ] {
+        rec.log_static(
+            e(name),
+            &rerun::Arrows3D::update_fields().with_colors([color]),
+        )?;
+    }
+    Ok(())
+}
+
+/// The moving part of the 3D scene for `frames`, batched: one `send_columns` per entity, one
+/// row per frame on `sim_time`. Called once for a whole run, or per slice while streaming.
+pub fn log_scene(
+    rec: &rerun::RecordingStream,
+    prefix: &str,
+    env: &Environment,
+    frames: &[SceneFrame],
+) -> Result<(), rerun::RecordingStreamError> {
+    if frames.is_empty() {
+        return Ok(());
+    }
+    let e = |path: &str| format!("{prefix}{path}");
+    let time =
+        || rerun::TimeColumn::new_duration_nanos("sim_time", frames.iter().map(|f| f.t_ns as i64));
+    let strips: Vec<Vec<[f32; 3]>> = frames
+        .iter()
+        .map(|f| {
+            let mut strip = Vec::with_capacity(f.links.len() + 1);
+            if let Some(first) = f.links.first() {
+                strip.push(v3(first.0));
+            }
+            strip.extend(f.links.iter().map(|l| v3(l.1)));
+            strip
+        })
+        .collect();
+    let lengths: Vec<usize> = strips.iter().map(Vec::len).collect();
+    rec.send_columns(
+        e("world/arm/joints"),
+        [time()],
+        rerun::Points3D::update_fields()
+            .with_positions(strips.iter().flatten().copied())
+            .columns(lengths)?,
+    )?;
+    rec.send_columns(
+        e("world/arm/links"),
+        [time()],
+        rerun::LineStrips3D::update_fields()
+            .with_strips(strips)
+            .columns_of_unit_batches()?,
+    )?;
+    if env.contact.is_some() {
+        rec.send_columns(
+            e("world/arm/tip"),
+            [time()],
+            rerun::Points3D::update_fields()
+                .with_positions(frames.iter().map(|f| v3(f.tip_m)))
+                .columns_of_unit_batches()?,
+        )?;
+    }
+    rec.send_columns(
+        e("world/x0"),
+        [time()],
+        rerun::Points3D::update_fields()
+            .with_positions(frames.iter().map(|f| v3(f.x0_m)))
+            .columns_of_unit_batches()?,
+    )?;
+    if let Some(pd) = env.pendulum {
+        let with_bob: Vec<(&SceneFrame, [f64; 2])> = frames
+            .iter()
+            .filter_map(|f| f.bob_m.map(|b| (f, b)))
+            .collect();
+        let bob_time = || {
+            rerun::TimeColumn::new_duration_nanos(
+                "sim_time",
+                with_bob.iter().map(|(f, _)| f.t_ns as i64),
+            )
+        };
+        rec.send_columns(
+            e("world/pendulum/rod"),
+            [bob_time()],
+            rerun::LineStrips3D::update_fields()
+                .with_strips(with_bob.iter().map(|(_, b)| [v3(pd.pivot_m), v3(*b)]))
+                .columns_of_unit_batches()?,
+        )?;
+        rec.send_columns(
+            e("world/pendulum/bob"),
+            [bob_time()],
+            rerun::Points3D::update_fields()
+                .with_positions(with_bob.iter().map(|(_, b)| v3(*b)))
+                .columns_of_unit_batches()?,
+        )?;
+    }
+    let s = ARROW_M_PER_N;
+    for (name, force) in [
+        (
+            "world/force/true",
+            (|f: &SceneFrame| f.force_true_n) as fn(&SceneFrame) -> [f64; 2],
+        ),
+        ("world/force/estimated", |f: &SceneFrame| f.force_est_n),
+    ] {
+        rec.send_columns(
+            e(name),
+            [time()],
+            rerun::Arrows3D::update_fields()
+                .with_vectors(frames.iter().map(|f| {
+                    let v = force(f);
+                    [0.0, (v[0] * s) as f32, (v[1] * s) as f32]
+                }))
+                .with_origins(frames.iter().map(|f| v3(f.tip_m)))
+                .columns_of_unit_batches()?,
+        )?;
     }
     Ok(())
 }

@@ -288,8 +288,14 @@ fn actuate(
     }
 }
 
+/// Joint angles and rates at the start of the step, and whether the step's inside is a curve
+/// (Rapier's internal substeps) or a line (one semi-implicit Euler step).
 #[derive(Resource, Default)]
-struct PrevJoints([f64; 2]);
+struct PrevJoints {
+    q_rad: [f64; 2],
+    v_rad_s: [f64; 2],
+    cubic: bool,
+}
 
 /// Contact force averaged over the physics steps since the last record: the impulse over the
 /// record period divided by its length. A rigid contact's per-step impulse alternates from step
@@ -342,7 +348,9 @@ fn physics_step(
     mut timing: ResMut<Timing>,
 ) {
     let t0 = Instant::now();
-    prev.0 = plant.0.state().joint_rad;
+    let s0 = plant.0.state();
+    prev.q_rad = s0.joint_rad;
+    prev.v_rad_s = s0.joint_vel_rad_s;
     plant.0.step();
     contact.add(plant.0.state());
     timing.physics += t0.elapsed();
@@ -356,10 +364,21 @@ fn sensor_emulation(
     mut timing: ResMut<Timing>,
 ) {
     let t0 = Instant::now();
-    let q1 = plant.0.state().joint_rad;
+    let s1 = plant.0.state();
     let (ta, tb) = (clock.t_ns, clock.t_ns + clock.substep_ns);
     for (i, e) in enc.0.iter_mut().enumerate() {
-        e.advance(ta, prev.0[i], tb, q1[i]);
+        if prev.cubic {
+            e.advance_cubic(
+                ta,
+                prev.q_rad[i],
+                prev.v_rad_s[i],
+                tb,
+                s1.joint_rad[i],
+                s1.joint_vel_rad_s[i],
+            );
+        } else {
+            e.advance(ta, prev.q_rad[i], tb, s1.joint_rad[i]);
+        }
     }
     timing.sensors += t0.elapsed();
 }
@@ -592,7 +611,10 @@ impl Simulation {
             pendulum,
         });
         world.insert_resource(Timing::default());
-        world.insert_resource(PrevJoints::default());
+        world.insert_resource(PrevJoints {
+            cubic: cfg.solver_iterations > 1,
+            ..Default::default()
+        });
         world.insert_resource(ContactMean::default());
         world.insert_resource(Watch {
             e0_j: None,
