@@ -3,6 +3,7 @@
 //! The plant side — Rapier multibody ([`plant`]), encoder emulation ([`encoder`]) — and the
 //! controller side (the `controllers` crate) meet only at encoder registers and torque commands.
 //! [`sim`] schedules them with bevy_ecs; [`record`] writes the rerun recording and CSV;
+//! [`live`] streams a run to a viewer while it simulates;
 //! [`world`] and [`config`] read and check world files; [`analysis`] fits what came out.
 
 pub mod analysis;
@@ -10,6 +11,7 @@ pub mod config;
 pub mod encoder;
 pub mod golden;
 pub mod identify;
+pub mod live;
 pub mod plant;
 pub mod record;
 pub mod run;

@@ -3,8 +3,9 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use ddarm::config::{Knobs, RunConfig};
+use ddarm::trace::Trace;
 use ddarm::world::{list_worlds, Sensing, World};
-use ddarm::{record, run};
+use ddarm::{live, record, run};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -57,6 +58,20 @@ struct Cli {
     /// No progress bar.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Start the rerun viewer (`rerun` on PATH, listening on 127.0.0.1 only) and stream the run
+    /// to it while it simulates. The recording file is written as usual.
+    #[arg(long, conflicts_with = "connect")]
+    spawn: bool,
+    /// Port of the viewer `--spawn` starts.
+    #[arg(long, default_value_t = 9876, value_name = "PORT")]
+    spawn_port: u16,
+    /// Stream the run while it simulates to a running viewer or server, e.g.
+    /// rerun+http://127.0.0.1:9876/proxy (start one with `rerun --bind 127.0.0.1`).
+    #[arg(long, value_name = "URL")]
+    connect: Option<String>,
+    /// Pace the live stream to real time: one simulated second per wall second.
+    #[arg(long)]
+    realtime: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -151,8 +166,17 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             record::check_writable(&case_csv(csv, c.as_deref()))?;
         }
     }
+    let description = worlds
+        .first()
+        .map(|w| w.spec.description.clone())
+        .unwrap_or_default();
+    let prefixes: Vec<String> = cases
+        .iter()
+        .map(|c| c.as_ref().map(|c| format!("{c}/")).unwrap_or_default())
+        .collect();
+    let mut live = open_live(cli, &world_name, &description, &cfgs, &prefixes)?;
     let mut outs = Vec::new();
-    for (cfg, case) in cfgs.iter().zip(&cases) {
+    for ((cfg, case), prefix) in cfgs.iter().zip(&cases).zip(&prefixes) {
         let bar = if cli.quiet {
             ProgressBar::hidden()
         } else {
@@ -170,7 +194,32 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             });
             b
         };
-        let out = run::simulate(cfg, |t| bar.set_position(t))?;
+        let out = match live.as_mut() {
+            None => run::simulate(cfg, |t| bar.set_position(t))?,
+            Some(l) => {
+                l.begin_run(prefix, &cfg.env, &run::channel_layout(cfg))?;
+                // A push every 50 ms simulated: the viewer updates at 20 Hz in real time.
+                let every = (50_000_000 / cfg.substep_ns).max(1);
+                let mut failed = None;
+                let out = run::simulate_with(cfg, every, |sim| {
+                    bar.set_position(sim.t_ns());
+                    if failed.is_none() {
+                        failed = l.push(sim).err();
+                    }
+                })?;
+                if let Some(e) = failed {
+                    return Err(e.into());
+                }
+                l.end_run(&record::RunRecording {
+                    prefix: prefix.clone(),
+                    env: &cfg.env,
+                    trace: &out.trace,
+                    scene: &out.scene,
+                    plots: Vec::new(),
+                })?;
+                out
+            }
+        };
         bar.finish_and_clear();
         let stop = out.fault.is_some();
         outs.push(out);
@@ -178,23 +227,22 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             break;
         }
     }
+    if let Some(l) = live {
+        l.close()?;
+    }
     let t0 = Instant::now();
     let runs: Vec<record::RunRecording<'_>> = cfgs
         .iter()
         .zip(&outs)
-        .zip(&cases)
-        .map(|((cfg, out), case)| record::RunRecording {
-            prefix: case.as_ref().map(|c| format!("{c}/")).unwrap_or_default(),
+        .zip(&prefixes)
+        .map(|((cfg, out), prefix)| record::RunRecording {
+            prefix: prefix.clone(),
             env: &cfg.env,
             trace: &out.trace,
             scene: &out.scene,
             plots: Vec::new(),
         })
         .collect();
-    let description = worlds
-        .first()
-        .map(|w| w.spec.description.clone())
-        .unwrap_or_default();
     record::write_rrd(&out_path, &world_name, &description, &runs)?;
     if let Some(csv) = &cli.csv {
         for (out, case) in outs.iter().zip(&cases) {
@@ -250,6 +298,51 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The live stream `--spawn` / `--connect` ask for, opened with the recording's layout.
+fn open_live(
+    cli: &Cli,
+    app: &str,
+    description: &str,
+    cfgs: &[RunConfig],
+    prefixes: &[String],
+) -> Result<Option<live::Live>> {
+    let target = match (&cli.connect, cli.spawn) {
+        (Some(url), _) => live::Target::Connect(url.clone()),
+        (None, true) => live::Target::Spawn {
+            port: cli.spawn_port,
+        },
+        (None, false) => {
+            if cli.realtime {
+                bail!("--realtime paces a live stream: use it with --spawn or --connect URL");
+            }
+            return Ok(None);
+        }
+    };
+    let names: Vec<Trace> = cfgs
+        .iter()
+        .map(|c| Trace::new(run::channel_layout(c)))
+        .collect();
+    let layout: Vec<record::RunRecording<'_>> = cfgs
+        .iter()
+        .zip(&names)
+        .zip(prefixes)
+        .map(|((cfg, trace), prefix)| record::RunRecording {
+            prefix: prefix.clone(),
+            env: &cfg.env,
+            trace,
+            scene: &[],
+            plots: Vec::new(),
+        })
+        .collect();
+    Ok(Some(live::Live::open(
+        &target,
+        app,
+        description,
+        &layout,
+        cli.realtime,
+    )?))
 }
 
 fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
@@ -603,6 +696,9 @@ fn real_main() -> Result<()> {
             std::process::exit(130);
         }
     });
+    if cli.command.is_some() && (cli.spawn || cli.connect.is_some() || cli.realtime) {
+        bail!("--spawn, --connect and --realtime stream a world's run (`ddarm --world NAME --spawn`); the subcommands do not stream");
+    }
     if cli.list {
         for (name, desc) in list_worlds() {
             println!("{name:<24} {desc}");

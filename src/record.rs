@@ -28,6 +28,14 @@ pub enum RecordError {
     Rerun { path: String, message: String },
 }
 
+/// The rerun application id of a world's recordings, `ddarm-WORLD`. The viewer keeps the layout
+/// a user arranged per application id, so each world gets its own: one world's layout never
+/// replaces another's default blueprint.
+pub fn application_id(world: &str) -> rerun::ApplicationId {
+    // `try_new` refuses only an empty id (other characters are mapped), never this one.
+    rerun::ApplicationId::try_new(format!("ddarm-{world}")).unwrap_or_else(|_| "ddarm".into())
+}
+
 fn tmp_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(".tmp");
@@ -101,7 +109,7 @@ pub fn write_rrd(
         path: path.display().to_string(),
         message: e.to_string(),
     };
-    let rec = rerun::RecordingStreamBuilder::new("ddarm")
+    let rec = rerun::RecordingStreamBuilder::new(application_id(app))
         .recording_name(app.to_string())
         .with_default_blueprint(blueprint(runs))
         .save(&tmp)
@@ -167,7 +175,7 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
 /// scene, and time series grouped as a controls engineer reads them — true vs estimated
 /// external force, commanded vs applied torque, tip vs X0, estimated vs true joint velocity and
 /// acceleration (and the pendulum, the ideal step response, where there are).
-fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
+pub fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
         Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
     };
@@ -290,19 +298,22 @@ fn log_run(
     rec: &rerun::RecordingStream,
     run: &RunRecording<'_>,
 ) -> Result<(), rerun::RecordingStreamError> {
-    let (env, trace, scene) = (run.env, run.trace, run.scene);
-    let e = |path: &str| format!("{}{path}", run.prefix);
+    log_setup(rec, &run.prefix, run.env, &run.trace.names)?;
+    log_scalars(rec, &run.prefix, run.trace, 0..run.trace.len(), |_| true)?;
+    log_scene(rec, &run.prefix, run.env, run.scene)?;
+    log_finish(rec, run)
+}
+
+/// What a run's part of the recording holds before any data: the view coordinates, the
+/// environment, the scene's styles, and the names of two-component series.
+pub fn log_setup(
+    rec: &rerun::RecordingStream,
+    prefix: &str,
+    env: &Environment,
+    names: &[String],
+) -> Result<(), rerun::RecordingStreamError> {
+    let e = |path: &str| format!("{prefix}{path}");
     rec.log_static(e("world"), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
-    for p in &run.plots {
-        rec.log_static(
-            e(&format!("{}/points", p.entity)),
-            &rerun::Points2D::new(p.points.iter().copied()).with_radii([0.002]),
-        )?;
-        rec.log_static(
-            e(&format!("{}/line", p.entity)),
-            &rerun::LineStrips2D::new([p.line.clone()]),
-        )?;
-    }
     if let Some(s) = env.surface {
         rec.log_static(
             e("world/surface"),
@@ -327,6 +338,60 @@ fn log_run(
                 &rerun::LineStrips3D::new([arc]).with_radii([0.004]),
             )?;
         }
+    }
+    for entity in names.iter().filter_map(|n| n.strip_suffix(":y")) {
+        rec.log_static(e(entity), &rerun::SeriesLines::new().with_names(["y", "z"]))?;
+    }
+    log_static_styles(rec, prefix, env)
+}
+
+/// Rows `rows` of the scalar channels for which `keep(name)` holds, batched: one
+/// `send_columns` per entity path on `sim_time`.
+pub fn log_scalars(
+    rec: &rerun::RecordingStream,
+    prefix: &str,
+    trace: &Trace,
+    rows: std::ops::Range<usize>,
+    keep: impl Fn(&str) -> bool,
+) -> Result<(), rerun::RecordingStreamError> {
+    if rows.is_empty() {
+        return Ok(());
+    }
+    let times = &trace.time_ns[rows.clone()];
+    for (entity, idx) in groups(trace) {
+        if !keep(&entity) {
+            continue;
+        }
+        let k = idx.len();
+        let mut values = Vec::with_capacity(k * times.len());
+        for row in rows.clone() {
+            for &i in &idx {
+                values.push(trace.data[i][row]);
+            }
+        }
+        let time = rerun::TimeColumn::new_duration_nanos("sim_time", times.iter().copied());
+        let cols = rerun::Scalars::new(values).columns(std::iter::repeat_n(k, times.len()))?;
+        rec.send_columns(format!("{prefix}{entity}"), [time], cols)?;
+    }
+    Ok(())
+}
+
+/// What needs the whole run: static 2D plots and the whole paths drawn in the scene.
+pub fn log_finish(
+    rec: &rerun::RecordingStream,
+    run: &RunRecording<'_>,
+) -> Result<(), rerun::RecordingStreamError> {
+    let trace = run.trace;
+    let e = |path: &str| format!("{}{path}", run.prefix);
+    for p in &run.plots {
+        rec.log_static(
+            e(&format!("{}/points", p.entity)),
+            &rerun::Points2D::new(p.points.iter().copied()).with_radii([0.002]),
+        )?;
+        rec.log_static(
+            e(&format!("{}/line", p.entity)),
+            &rerun::LineStrips2D::new([p.line.clone()]),
+        )?;
     }
     // Whole paths: the true tip and the one recovered from the force estimate (29)–(31).
     for (entity, channel, color) in [
@@ -362,27 +427,6 @@ fn log_run(
             }
         }
     }
-    let times = trace.time_ns.clone();
-    for (entity, idx) in groups(trace) {
-        let k = idx.len();
-        let mut values = Vec::with_capacity(k * trace.len());
-        for row in 0..trace.len() {
-            for &i in &idx {
-                values.push(trace.data[i][row]);
-            }
-        }
-        let time = rerun::TimeColumn::new_duration_nanos("sim_time", times.iter().copied());
-        let cols = rerun::Scalars::new(values).columns(std::iter::repeat_n(k, trace.len()))?;
-        rec.send_columns(e(&entity), [time], cols)?;
-        if k == 2 {
-            rec.log_static(
-                e(&entity),
-                &rerun::SeriesLines::new().with_names(["y", "z"]),
-            )?;
-        }
-    }
-    log_static_styles(rec, run)?;
-    log_scene(rec, &run.prefix, env, scene)?;
     Ok(())
 }
 
@@ -390,9 +434,10 @@ fn log_run(
 /// per-frame columns carry only what moves.
 fn log_static_styles(
     rec: &rerun::RecordingStream,
-    run: &RunRecording<'_>,
+    prefix: &str,
+    env: &Environment,
 ) -> Result<(), rerun::RecordingStreamError> {
-    let e = |path: &str| format!("{}{path}", run.prefix);
+    let e = |path: &str| format!("{prefix}{path}");
     rec.log_static(
         e("world/arm/links"),
         &rerun::LineStrips3D::update_fields()
@@ -403,7 +448,7 @@ fn log_static_styles(
         e("world/arm/joints"),
         &rerun::Points3D::update_fields().with_radii([0.012]),
     )?;
-    if let Some(c) = run.env.contact {
+    if let Some(c) = env.contact {
         rec.log_static(
             e("world/arm/tip"),
             &rerun::Points3D::update_fields()
@@ -418,7 +463,7 @@ fn log_static_styles(
             .with_colors([rerun::Color::from_rgb(80, 200, 120)])
             .with_labels(["X0"]),
     )?;
-    if let Some(pd) = run.env.pendulum {
+    if let Some(pd) = env.pendulum {
         rec.log_static(
             e("world/pendulum/rod"),
             &rerun::LineStrips3D::update_fields().with_radii([0.002]),

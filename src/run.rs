@@ -17,12 +17,33 @@ pub fn proc_status_kib(field: &str) -> Option<u64> {
 }
 
 /// Runs `cfg` to the end, calling `progress(t_ns)` now and then.
-pub fn simulate(cfg: &RunConfig, progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
-    let sim = Simulation::new(cfg)?;
+pub fn simulate(cfg: &RunConfig, mut progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
     let every = (cfg.duration_ns / cfg.substep_ns / 200).max(1);
+    simulate_with(cfg, every, |sim| progress(sim.t_ns()))
+}
+
+/// As [`simulate`], handing the running simulation to `progress` every `every` physics steps
+/// (the live stream reads what has been recorded so far).
+pub fn simulate_with(
+    cfg: &RunConfig,
+    every: u64,
+    progress: impl FnMut(&Simulation),
+) -> Result<RunOutput, SimError> {
+    let sim = Simulation::new(cfg)?;
     let mut out = sim.run(every, progress);
     add_theory(cfg, &mut out.trace);
     Ok(out)
+}
+
+/// Every channel a run of `cfg` records, in order, before it runs (for a live stream's layout):
+/// the simulation's own and the theory added after the run.
+pub fn channel_layout(cfg: &RunConfig) -> Vec<String> {
+    let joints = if cfg.plant.link3.is_some() { 2 } else { 1 };
+    let mut names = crate::sim::channel_names(joints, cfg.env.pendulum.is_some());
+    if matches!(cfg.controller.law, Law::Joint(_)) {
+        names.push("theory/joint2/q_rad".into());
+    }
+    names
 }
 
 /// The ideal response beside the simulated one (Fig. 6): for the 1-DOF law (28), the target

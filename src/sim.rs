@@ -661,14 +661,21 @@ impl Simulation {
         !self.world.resource::<Clock>().finished
     }
 
-    /// Runs to the end, calling `progress(t_ns)` every `every` substeps.
-    pub fn run(mut self, every: u64, mut progress: impl FnMut(u64)) -> RunOutput {
+    /// What has been recorded so far: the scalar rows and the scene frames (for streaming).
+    pub fn recorded(&self) -> Option<(&Trace, &[SceneFrame])> {
+        self.world
+            .get_resource::<Recorder>()
+            .map(|r| (&r.trace, r.scene.as_slice()))
+    }
+
+    /// Runs to the end, calling `progress(&self)` every `every` substeps.
+    pub fn run(mut self, every: u64, mut progress: impl FnMut(&Self)) -> RunOutput {
         let start = Instant::now();
         let mut n = 0u64;
         while self.step() {
             n += 1;
             if every > 0 && n % every == 0 {
-                progress(self.t_ns());
+                progress(&self);
             }
         }
         let wall = start.elapsed();
