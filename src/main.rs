@@ -3,9 +3,8 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use ddarm::config::{Knobs, RunConfig};
-use ddarm::trace::Trace;
 use ddarm::world::{list_worlds, Sensing, World};
-use ddarm::{live, record, run};
+use ddarm::{live, record, run, stream};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -95,6 +94,13 @@ enum Command {
         #[arg(long)]
         scaling: bool,
     },
+    /// Run the paper's experiments and redraw Figs. 6–11 and 13 as PNG, each with its ideal or
+    /// theoretical curve.
+    Figures {
+        /// Where the PNGs go.
+        #[arg(long, default_value = "docs/figures")]
+        out_dir: PathBuf,
+    },
     /// Run a world over a grid of parameters in parallel: one recording per run and one
     /// summary table (CSV).
     Sweep {
@@ -174,7 +180,22 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         .iter()
         .map(|c| c.as_ref().map(|c| format!("{c}/")).unwrap_or_default())
         .collect();
-    let mut live = open_live(cli, &world_name, &description, &cfgs, &prefixes)?;
+    let traces = stream::layout_traces(&cfgs);
+    let layout: Vec<record::RunRecording<'_>> = cfgs
+        .iter()
+        .zip(&traces)
+        .zip(&prefixes)
+        .map(|((cfg, trace), prefix)| record::RunRecording {
+            prefix: prefix.clone(),
+            env: &cfg.env,
+            trace,
+            scene: &[],
+            plots: Vec::new(),
+        })
+        .collect();
+    let mut live = open_live(cli, &world_name, &description, &layout)?;
+    let mut file = stream::Stream::to_file(&out_path, &world_name, &description, &layout)?;
+    let t_run = Instant::now();
     let mut outs = Vec::new();
     for ((cfg, case), prefix) in cfgs.iter().zip(&cases).zip(&prefixes) {
         let bar = if cli.quiet {
@@ -194,32 +215,11 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
             });
             b
         };
-        let out = match live.as_mut() {
-            None => run::simulate(cfg, |t| bar.set_position(t))?,
-            Some(l) => {
-                l.begin_run(prefix, &cfg.env, &run::channel_layout(cfg))?;
-                // A push every 50 ms simulated: the viewer updates at 20 Hz in real time.
-                let every = (50_000_000 / cfg.substep_ns).max(1);
-                let mut failed = None;
-                let out = run::simulate_with(cfg, every, |sim| {
-                    bar.set_position(sim.t_ns());
-                    if failed.is_none() {
-                        failed = l.push(sim).err();
-                    }
-                })?;
-                if let Some(e) = failed {
-                    return Err(e.into());
-                }
-                l.end_run(&record::RunRecording {
-                    prefix: prefix.clone(),
-                    env: &cfg.env,
-                    trace: &out.trace,
-                    scene: &out.scene,
-                    plots: Vec::new(),
-                })?;
-                out
-            }
-        };
+        let mut streams: Vec<&mut stream::Stream> = vec![&mut file];
+        if let Some(l) = live.as_mut() {
+            streams.push(l);
+        }
+        let out = stream::simulate_streamed(cfg, prefix, &mut streams, |t| bar.set_position(t))?;
         bar.finish_and_clear();
         let stop = out.fault.is_some();
         outs.push(out);
@@ -228,22 +228,11 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         }
     }
     if let Some(l) = live {
-        l.close()?;
+        l.finish()?;
     }
     let t0 = Instant::now();
-    let runs: Vec<record::RunRecording<'_>> = cfgs
-        .iter()
-        .zip(&outs)
-        .zip(&prefixes)
-        .map(|((cfg, out), prefix)| record::RunRecording {
-            prefix: prefix.clone(),
-            env: &cfg.env,
-            trace: &out.trace,
-            scene: &out.scene,
-            plots: Vec::new(),
-        })
-        .collect();
-    record::write_rrd(&out_path, &world_name, &description, &runs)?;
+    file.finish()?;
+    let wall_s = t_run.elapsed().as_secs_f64();
     if let Some(csv) = &cli.csv {
         for (out, case) in outs.iter().zip(&cases) {
             record::write_csv(&case_csv(csv, case.as_deref()), &out.trace)?;
@@ -275,9 +264,10 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         }
     }
     println!(
-        "recording  {} (written in {:.2} s); view with: rerun {}",
+        "recording  {} (streamed while simulating; {:.3} s to finish after the last step, {:.3} s wall for everything); view with: rerun {}",
         out_path.display(),
         t0.elapsed().as_secs_f64(),
+        wall_s,
         out_path.display()
     );
     if let Some(csv) = &cli.csv {
@@ -305,9 +295,8 @@ fn open_live(
     cli: &Cli,
     app: &str,
     description: &str,
-    cfgs: &[RunConfig],
-    prefixes: &[String],
-) -> Result<Option<live::Live>> {
+    layout: &[record::RunRecording<'_>],
+) -> Result<Option<stream::Stream>> {
     let target = match (&cli.connect, cli.spawn) {
         (Some(url), _) => live::Target::Connect(url.clone()),
         (None, true) => live::Target::Spawn {
@@ -320,27 +309,11 @@ fn open_live(
             return Ok(None);
         }
     };
-    let names: Vec<Trace> = cfgs
-        .iter()
-        .map(|c| Trace::new(run::channel_layout(c)))
-        .collect();
-    let layout: Vec<record::RunRecording<'_>> = cfgs
-        .iter()
-        .zip(&names)
-        .zip(prefixes)
-        .map(|((cfg, trace), prefix)| record::RunRecording {
-            prefix: prefix.clone(),
-            env: &cfg.env,
-            trace,
-            scene: &[],
-            plots: Vec::new(),
-        })
-        .collect();
-    Ok(Some(live::Live::open(
+    Ok(Some(live::open(
         &target,
         app,
         description,
-        &layout,
+        layout,
         cli.realtime,
     )?))
 }
@@ -372,18 +345,21 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         let mut k = knobs(cli);
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
-        let t0 = Instant::now();
-        let out = run::simulate(&cfg, |_| {})?;
         let rrd = dir.join(format!("{name}.rrd"));
+        // As a user's run: the recording streamed to its file while simulating.
+        let t0 = Instant::now();
+        let traces = stream::layout_traces(std::slice::from_ref(&cfg));
+        let layout = [record::RunRecording {
+            prefix: String::new(),
+            env: &cfg.env,
+            trace: &traces[0],
+            scene: &[],
+            plots: Vec::new(),
+        }];
+        let mut file = stream::Stream::to_file(&rrd, name, &cfg.description, &layout)?;
+        let out = stream::simulate_streamed(&cfg, "", &mut [&mut file], |_| {})?;
         let tw = Instant::now();
-        record::write_single_rrd(
-            &rrd,
-            name,
-            &cfg.description,
-            &cfg.env,
-            &out.trace,
-            &out.scene,
-        )?;
+        file.finish()?;
         let write_s = tw.elapsed().as_secs_f64();
         let wall = t0.elapsed().as_secs_f64();
         let sim_s = cfg.duration_ns as f64 * 1e-9;
@@ -716,6 +692,17 @@ fn real_main() -> Result<()> {
             let w = worlds.first().map_or("collision", String::as_str);
             bench_scaling(&cli, w)?;
         }
+        return Ok(());
+    }
+    if let Some(Command::Figures { out_dir }) = &cli.command {
+        let t0 = Instant::now();
+        for f in ddarm::figures::write_all(out_dir)? {
+            println!("{:<28} {}", f.title, f.file.display());
+            for n in &f.notes {
+                println!("    {n}");
+            }
+        }
+        println!("figures written in {:.1} s", t0.elapsed().as_secs_f64());
         return Ok(());
     }
     if let Some(Command::Sweep {

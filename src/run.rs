@@ -425,7 +425,7 @@ pub struct ContactReport {
 }
 
 /// Height of the tip centre resting on the surface (and bump) at `y`.
-fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
+pub fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
     let s = cfg.env.surface?;
     let r = cfg.env.contact?.tip_radius_m;
     let flat = s.height_m + r;

@@ -1,0 +1,340 @@
+//! A recording written while the run simulates — to the `.rrd` file, and to a live viewer.
+//!
+//! Every [`Stream::push`] copies the scalar rows and scene frames recorded since the last one
+//! and hands them to a writer thread, which logs them with one `send_columns` per entity (rerun's
+//! own threads then encode and write them). The simulation thread only copies; the rerun work
+//! runs beside it on the second core. Pushes come every `every_ns` of simulated time: 1 s for a
+//! file (large chunks, as compact as writing the run at the end), 50 ms for a viewer (it updates
+//! at 20 Hz). With `realtime` a push then waits until the wall clock has caught up with
+//! simulated time.
+//!
+//! A file stream writes `PATH.tmp` and renames it to `PATH` only in [`Stream::finish`]; a
+//! stream dropped unfinished (an error on the way) removes it, so no half-written recording is
+//! ever left under the final name.
+
+use crate::config::Environment;
+use crate::record::{self, RecordError, RunRecording};
+use crate::sim::Simulation;
+use crate::trace::{SceneFrame, Trace};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// Push period of a file stream.
+pub const FILE_EVERY_NS: u64 = 1_000_000_000;
+/// Push period of a live stream.
+pub const LIVE_EVERY_NS: u64 = 50_000_000;
+
+/// Rows and frames copied for the writer thread.
+struct Batch {
+    prefix: String,
+    env: Environment,
+    trace: Trace,
+    frames: Vec<SceneFrame>,
+}
+
+pub struct Stream {
+    rec: rerun::RecordingStream,
+    /// What the stream goes to, for messages: the file or the URL.
+    label: String,
+    tx: Option<mpsc::Sender<Batch>>,
+    worker: Option<JoinHandle<Result<(), String>>>,
+    every_ns: u64,
+    next_push_ns: u64,
+    realtime: bool,
+    prefix: String,
+    env: Environment,
+    rows_sent: usize,
+    frames_sent: usize,
+    run_start: Instant,
+    /// (temporary, final) paths of a file stream.
+    file: Option<(PathBuf, PathBuf)>,
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".tmp");
+    PathBuf::from(s)
+}
+
+/// The part of `trace` in `rows` for the channels `keep` accepts.
+fn slice(trace: &Trace, rows: std::ops::Range<usize>, keep: impl Fn(&str) -> bool) -> Trace {
+    let (names, data) = trace
+        .names
+        .iter()
+        .zip(&trace.data)
+        .filter(|(n, _)| keep(n))
+        .map(|(n, col)| (n.clone(), col[rows.clone()].to_vec()))
+        .unzip();
+    Trace {
+        names,
+        time_ns: trace.time_ns[rows].to_vec(),
+        data,
+    }
+}
+
+impl Stream {
+    /// A stream over `rec` (already opened with its blueprint), pushing every `every_ns`.
+    pub fn new(
+        rec: rerun::RecordingStream,
+        label: String,
+        description: &str,
+        every_ns: u64,
+        realtime: bool,
+    ) -> Result<Self, RecordError> {
+        let err = |e: &dyn std::fmt::Display| RecordError::Rerun {
+            path: label.clone(),
+            message: e.to_string(),
+        };
+        rec.log_static(
+            "description",
+            &rerun::TextDocument::new(description.to_string()),
+        )
+        .map_err(|e| err(&e))?;
+        let (tx, rx) = mpsc::channel::<Batch>();
+        let wrec = rec.clone();
+        let worker = std::thread::Builder::new()
+            .name("recording-writer".into())
+            .spawn(move || {
+                let mut first_error = None;
+                for b in rx {
+                    if first_error.is_some() {
+                        continue;
+                    }
+                    let r =
+                        record::log_scalars(&wrec, &b.prefix, &b.trace, 0..b.trace.len(), |_| true)
+                            .and_then(|()| record::log_scene(&wrec, &b.prefix, &b.env, &b.frames));
+                    if let Err(e) = r {
+                        first_error = Some(e.to_string());
+                    }
+                }
+                first_error.map_or(Ok(()), Err)
+            })
+            .map_err(|e| err(&e))?;
+        Ok(Self {
+            rec,
+            label,
+            tx: Some(tx),
+            worker: Some(worker),
+            every_ns,
+            next_push_ns: every_ns,
+            realtime,
+            prefix: String::new(),
+            env: Environment::default(),
+            rows_sent: 0,
+            frames_sent: 0,
+            run_start: Instant::now(),
+            file: None,
+        })
+    }
+
+    /// A recording file at `path` (written as `PATH.tmp` until [`Stream::finish`]), laid out
+    /// for the runs of `layout`.
+    pub fn to_file(
+        path: &Path,
+        app: &str,
+        description: &str,
+        layout: &[RunRecording<'_>],
+    ) -> Result<Self, RecordError> {
+        let tmp = tmp_path(path);
+        let rec = rerun::RecordingStreamBuilder::new(record::application_id(app))
+            .recording_name(app.to_string())
+            .with_default_blueprint(record::blueprint(layout))
+            .save(&tmp)
+            .map_err(|e| RecordError::Rerun {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+        let mut s = Self::new(
+            rec,
+            path.display().to_string(),
+            description,
+            FILE_EVERY_NS,
+            false,
+        )?;
+        s.file = Some((tmp, path.to_path_buf()));
+        Ok(s)
+    }
+
+    fn err(&self, message: String) -> RecordError {
+        RecordError::Rerun {
+            path: self.label.clone(),
+            message,
+        }
+    }
+
+    fn send(&self, b: Batch) -> Result<(), RecordError> {
+        match &self.tx {
+            Some(tx) => tx
+                .send(b)
+                .map_err(|_| self.err("the recording writer stopped".into())),
+            None => Err(self.err("the stream is finished".into())),
+        }
+    }
+
+    /// Starts one run's part (one case) under `prefix`, with its static set-up.
+    pub fn begin_run(
+        &mut self,
+        prefix: &str,
+        env: &Environment,
+        names: &[String],
+    ) -> Result<(), RecordError> {
+        self.prefix = prefix.to_string();
+        self.env = *env;
+        self.rows_sent = 0;
+        self.frames_sent = 0;
+        self.next_push_ns = self.every_ns;
+        self.run_start = Instant::now();
+        record::log_setup(&self.rec, prefix, env, names).map_err(|e| self.err(e.to_string()))
+    }
+
+    /// Called as the run goes: once `every_ns` of simulated time has passed since the last
+    /// push, hands what `sim` recorded since to the writer (then, with `realtime`, waits for
+    /// the wall clock).
+    pub fn push(&mut self, sim: &Simulation) -> Result<(), RecordError> {
+        let t_ns = sim.t_ns();
+        if t_ns < self.next_push_ns {
+            return Ok(());
+        }
+        self.next_push_ns = t_ns + self.every_ns;
+        let Some((trace, scene)) = sim.recorded() else {
+            return Ok(());
+        };
+        self.send(Batch {
+            prefix: self.prefix.clone(),
+            env: self.env,
+            trace: slice(trace, self.rows_sent..trace.len(), |_| true),
+            frames: scene[self.frames_sent..].to_vec(),
+        })?;
+        self.rows_sent = trace.len();
+        self.frames_sent = scene.len();
+        if self.realtime {
+            let sim_elapsed = Duration::from_nanos(t_ns);
+            let wall = self.run_start.elapsed();
+            if sim_elapsed > wall {
+                std::thread::sleep(sim_elapsed - wall);
+            }
+        }
+        Ok(())
+    }
+
+    /// Ends a run's part: the rows after the last push, the channels computed after the run
+    /// (`theory/…`) for the rows already sent, then the whole paths and plots.
+    pub fn end_run(&mut self, run: &RunRecording<'_>) -> Result<(), RecordError> {
+        let tr = run.trace;
+        let sent = self.rows_sent.min(tr.len());
+        self.send(Batch {
+            prefix: self.prefix.clone(),
+            env: self.env,
+            trace: slice(tr, sent..tr.len(), |_| true),
+            frames: run.scene[self.frames_sent.min(run.scene.len())..].to_vec(),
+        })?;
+        self.send(Batch {
+            prefix: self.prefix.clone(),
+            env: self.env,
+            trace: slice(tr, 0..sent, |n| n.starts_with("theory/")),
+            frames: Vec::new(),
+        })?;
+        self.rows_sent = tr.len();
+        self.frames_sent = run.scene.len();
+        record::log_finish(&self.rec, run).map_err(|e| self.err(e.to_string()))
+    }
+
+    /// Waits for the writer, flushes, and (for a file) renames `PATH.tmp` to `PATH`.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        self.tx = None;
+        let worker = self.worker.take();
+        let written = match worker.map(JoinHandle::join) {
+            Some(Ok(r)) => r.map_err(|m| self.err(m)),
+            Some(Err(_)) => Err(self.err("the recording writer panicked".into())),
+            None => Ok(()),
+        };
+        written?;
+        self.rec
+            .flush_with_timeout(Duration::from_secs(30))
+            .map_err(|e| self.err(e.to_string()))?;
+        if let Some((tmp, path)) = self.file.take() {
+            // Closing the file sink writes the footer before the rename.
+            self.rec = rerun::RecordingStream::disabled();
+            std::fs::rename(&tmp, &path).map_err(|source| RecordError::Io {
+                path: path.display().to_string(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Stream {
+    fn drop(&mut self) {
+        // Unfinished: stop the writer and remove the partial file.
+        self.tx = None;
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+        if let Some((tmp, _)) = self.file.take() {
+            self.rec = rerun::RecordingStream::disabled();
+            let _ = std::fs::remove_file(tmp);
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// Runs `cfg` as one run's part (under `prefix`) of every stream in `streams`, pushing to them
+/// as it goes; `progress(t_ns)` is called on the way.
+pub fn simulate_streamed(
+    cfg: &crate::config::RunConfig,
+    prefix: &str,
+    streams: &mut [&mut Stream],
+    mut progress: impl FnMut(u64),
+) -> Result<crate::sim::RunOutput, RunError> {
+    let names = crate::run::channel_layout(cfg);
+    for s in streams.iter_mut() {
+        s.begin_run(prefix, &cfg.env, &names)?;
+    }
+    let period = streams
+        .iter()
+        .map(|s| s.every_ns)
+        .min()
+        .unwrap_or(LIVE_EVERY_NS);
+    let every = (period / cfg.substep_ns).max(1);
+    let mut failed = None;
+    let out = crate::run::simulate_with(cfg, every, |sim| {
+        progress(sim.t_ns());
+        for s in streams.iter_mut() {
+            if failed.is_none() {
+                failed = s.push(sim).err();
+            }
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    let run = RunRecording {
+        prefix: prefix.to_string(),
+        env: &cfg.env,
+        trace: &out.trace,
+        scene: &out.scene,
+        plots: Vec::new(),
+    };
+    for s in streams.iter_mut() {
+        s.end_run(&run)?;
+    }
+    Ok(out)
+}
+
+/// The recording layout of runs not yet made: each run's channel names (as
+/// [`crate::run::channel_layout`] gives them) under its prefix.
+pub fn layout_traces(cfgs: &[crate::config::RunConfig]) -> Vec<Trace> {
+    cfgs.iter()
+        .map(|c| Trace::new(crate::run::channel_layout(c)))
+        .collect()
+}

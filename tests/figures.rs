@@ -1,0 +1,45 @@
+//! `figures` runs the experiments and writes the seven PNGs (Figs. 6–11, 13), each a complete
+//! image of the drawn size, and reports each against its theory.
+
+#[test]
+fn every_figure_is_written_as_a_png() {
+    let dir = std::env::temp_dir().join(format!("ddarm-figures-{}", std::process::id()));
+    let figs = ddarm::figures::write_all(&dir).expect("figures");
+    let names: Vec<String> = figs
+        .iter()
+        .map(|f| f.file.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "fig06_step.png",
+            "fig07_compliance.png",
+            "fig08_damped_oscillation.png",
+            "fig09_surface.png",
+            "fig10_obstacle.png",
+            "fig11_shape.png",
+            "fig13_collision.png"
+        ]
+    );
+    for f in &figs {
+        let bytes = std::fs::read(&f.file).expect("written");
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", f.file.display());
+        // IHDR: width and height, big-endian, at bytes 16..24.
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert!(w >= 700 && h >= 400, "{}: {w}×{h}", f.file.display());
+        assert!(
+            !f.notes.is_empty(),
+            "{}: no comparison with theory",
+            f.title
+        );
+    }
+    // No partial files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
