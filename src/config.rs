@@ -91,6 +91,8 @@ pub struct RunConfig {
     pub scene_ns: u64,
     pub duration_ns: u64,
     pub solver_iterations: usize,
+    /// Physics steps in soft contact are split into this many (1 = never).
+    pub contact_substeps: usize,
     /// Initial absolute angles (θ2, θ3), at rest.
     pub q0_rad: [f64; 2],
     pub external: Vec<ExternalForce>,
@@ -541,6 +543,9 @@ impl RunConfig {
         if s.rates.solver_iterations == 0 || s.rates.solver_iterations > 64 {
             return Err(world.invalid("rates.solver_iterations", "must be between 1 and 64"));
         }
+        if s.rates.contact_substeps == 0 || s.rates.contact_substeps > 64 {
+            return Err(world.invalid("rates.contact_substeps", "must be between 1 and 64"));
+        }
         let record_ns = ns_of(world, "rates.record_period_s", s.rates.record_period_s)?;
         let scene_ns = ns_of(world, "rates.scene_period_s", s.rates.scene_period_s)?;
         for (k, v) in [
@@ -662,7 +667,8 @@ impl RunConfig {
         // An explicit Kelvin–Voigt contact is stable while ω·h < 2 (ω = √(k/m)); with m = 0.1 kg,
         // well under any effective mass at the arm's links, that is k < 0.1 kg / h² (1.6 MN/m
         // at 0.25 ms) and c < 0.1 kg / h.
-        let h = substep_ns as f64 * 1e-9;
+        // The soft contacts are stepped at the physics step split by `rates.contact_substeps`.
+        let h = substep_ns as f64 * 1e-9 / f64::from(s.rates.contact_substeps.max(1));
         for (key, value, limit) in [
             (
                 "surface.stiffness_n_m",
@@ -688,7 +694,7 @@ impl RunConfig {
             if let Some(v) = value.filter(|&v| v > limit) {
                 return Err(world.invalid(
                     key,
-                    format!("{v} is too stiff for the physics step of {} µs (the explicit contact diverges above {limit:.3e}); lower it or raise rates.substeps", h * 1e6),
+                    format!("{v} is too stiff for the contact step of {} µs (the explicit contact diverges above {limit:.3e}); lower it or raise rates.substeps or rates.contact_substeps", h * 1e6),
                 ));
             }
         }
@@ -856,6 +862,7 @@ impl RunConfig {
             scene_ns,
             duration_ns,
             solver_iterations: s.rates.solver_iterations as usize,
+            contact_substeps: s.rates.contact_substeps as usize,
             q0_rad,
             external,
             env,

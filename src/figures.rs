@@ -670,7 +670,7 @@ mod tests {
 
     #[test]
     fn released_starts_at_rest_and_decays_by_the_logarithmic_decrement() {
-        let (m, k, zeta) = (0.945, 37.3, 0.1);
+        let (m, k, zeta): (f64, f64, f64) = (0.945, 37.3, 0.1);
         let b = 2.0 * zeta * (k * m).sqrt();
         let a = 0.03;
         assert!((released(m, b, k, a, 0.0) - a).abs() < 1e-15);

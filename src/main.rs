@@ -346,25 +346,12 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
         let rrd = dir.join(format!("{name}.rrd"));
-        // As a user's run: the recording streamed to its file while simulating.
         let t0 = Instant::now();
-        let traces = stream::layout_traces(std::slice::from_ref(&cfg));
-        let layout = [record::RunRecording {
-            prefix: String::new(),
-            env: &cfg.env,
-            trace: &traces[0],
-            scene: &[],
-            plots: Vec::new(),
-        }];
-        let mut file = stream::Stream::to_file(&rrd, name, &cfg.description, &layout)?;
-        let out = stream::simulate_streamed(&cfg, "", &mut [&mut file], |_| {})?;
-        let tw = Instant::now();
-        file.finish()?;
-        let write_s = tw.elapsed().as_secs_f64();
+        let (out, write_s) = recorded_run(&cfg, &rrd, name)?;
         let wall = t0.elapsed().as_secs_f64();
         let sim_s = cfg.duration_ns as f64 * 1e-9;
         let t = out.timing;
-        let bare = run::bare_physics(&cfg)?.as_secs_f64();
+        let bare = run::bare_physics(&cfg, &out.trace)?.as_secs_f64();
         println!(
             "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}%",
             name,
@@ -381,6 +368,24 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
+}
+
+/// One run as a user's: its recording streamed to `rrd` while it simulates. Returns the output
+/// and the seconds spent finishing the file after the last step.
+fn recorded_run(cfg: &RunConfig, rrd: &Path, app: &str) -> Result<(ddarm::sim::RunOutput, f64)> {
+    let traces = stream::layout_traces(std::slice::from_ref(cfg));
+    let layout = [record::RunRecording {
+        prefix: String::new(),
+        env: &cfg.env,
+        trace: &traces[0],
+        scene: &[],
+        plots: Vec::new(),
+    }];
+    let mut file = stream::Stream::to_file(rrd, app, &cfg.description, &layout)?;
+    let out = stream::simulate_streamed(cfg, "", &mut [&mut file], |_| {})?;
+    let tw = Instant::now();
+    file.finish()?;
+    Ok((out, tw.elapsed().as_secs_f64()))
 }
 
 /// Peak resident memory of this process so far (VmHWM), KiB.
@@ -404,19 +409,12 @@ fn timed_run(cli: &Cli, world: &str, duration: f64, sets: &[String]) -> Result<f
     let mut k = knobs(cli);
     k.duration_s = Some(duration);
     let cfg = RunConfig::from_world(&w, &k)?;
-    let t0 = Instant::now();
-    let out = run::simulate(&cfg, |_| {})?;
     let rrd = std::env::temp_dir().join(format!("ddarm-scaling-{}.rrd", std::process::id()));
-    record::write_single_rrd(
-        &rrd,
-        world,
-        &cfg.description,
-        &cfg.env,
-        &out.trace,
-        &out.scene,
-    )?;
+    let t0 = Instant::now();
+    recorded_run(&cfg, &rrd, world)?;
+    let wall = t0.elapsed().as_secs_f64();
     let _ = std::fs::remove_file(&rrd);
-    Ok(t0.elapsed().as_secs_f64())
+    Ok(wall)
 }
 
 fn bench_scaling(cli: &Cli, world: &str) -> Result<()> {
@@ -435,11 +433,22 @@ fn bench_scaling(cli: &Cli, world: &str) -> Result<()> {
         "  duration   10 s: {a:.3} s wall; 100 s: {b:.3} s wall; ratio {:.2} for 10× the time",
         b / a
     );
-    for sub in [8u32, 4, 2] {
-        let w = timed_run(cli, world, 10.0, &[format!("rates.substeps={sub}")])?;
+    // Physics steps per 2 ms control period × Rapier's internal solver substeps per step.
+    for (sub, iters) in [(8u32, 1u32), (4, 1), (2, 1), (1, 8), (1, 4), (1, 2)] {
+        let w = timed_run(
+            cli,
+            world,
+            10.0,
+            &[
+                format!("rates.substeps={sub}"),
+                format!("rates.solver_iterations={iters}"),
+                "rates.record_period_s=0.002".into(),
+            ],
+        )?;
         println!(
-            "  substeps {sub} (physics step {} µs): {w:.3} s wall for 10 s, {:.1}×",
+            "  {sub} step(s) of {} µs × {iters} solver substep(s) ({} µs integration step): {w:.3} s wall for 10 s, {:.1}×",
             2000 / sub,
+            2000 / (sub * iters),
             10.0 / w
         );
     }

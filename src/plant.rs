@@ -46,7 +46,9 @@
 //! force is held over the physics step, so it is evaluated at the step's midpoint, with the depth
 //! predicted there, δ + δ̇ h/2: the impulse F·h is then right to second order in h (a force taken
 //! at the step's start is first-order and, at a 2 ms step, hands over 2 % more momentum). Its
-//! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). The bob is a
+//! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). A step that
+//! begins with the pad (or a compliant surface) within reach is split into
+//! `rates.contact_substeps` pieces, each with the force evaluated afresh. The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
 
 use crate::config::{Body, Environment, PlantParams};
@@ -113,6 +115,15 @@ struct ContactSum {
 }
 
 impl ContactSum {
+    /// Adds `w` times `other` (the mean over the pieces of a split step).
+    fn accumulate(&mut self, other: &ContactSum, w: f64) {
+        for i in 0..2 {
+            self.force[i] += w * other.force[i];
+            self.weighted_point[i] += w * other.weighted_point[i];
+        }
+        self.normal += w * other.normal;
+    }
+
     fn add(&mut self, f: Vector, normal_part: f64, point: Vector) {
         self.force[0] += f.y;
         self.force[1] += f.z;
@@ -132,8 +143,18 @@ pub struct Plant {
     arm_colliders: Vec<ColliderHandle>,
     pendulum: Option<Pendulum>,
     soft_env: Vec<SoftShape>,
-    /// Forces from the padding and the compliant environment over the coming step.
+    /// Forces from the padding and the compliant environment over the last step.
     pad: ContactSum,
+    /// Rapier's contact forces over the last step.
+    rigid: ContactSum,
+    /// The held actuation (applied torques, known loads), re-applied to each piece of a split
+    /// step.
+    actuation: ([f64; 2], Vec<(Body, f64, [f64; 2])>),
+    /// Pieces a step in soft contact is split into (1 = never).
+    contact_substeps: usize,
+    /// Joint angles and rates at the end of each piece of the last step, with the piece's end
+    /// as a fraction of the step (one entry, 1.0, for an unsplit step).
+    pieces: Vec<(f64, [f64; 2], [f64; 2])>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -166,6 +187,7 @@ impl Plant {
         q0: [f64; 2],
         dt_s: f64,
         solver_iterations: usize,
+        contact_substeps: usize,
     ) -> Result<Self, PlantError> {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
@@ -209,6 +231,10 @@ impl Plant {
             pendulum: None,
             soft_env: Vec::new(),
             pad: ContactSum::default(),
+            rigid: ContactSum::default(),
+            actuation: ([0.0; 2], Vec::new()),
+            contact_substeps: contact_substeps.max(1),
+            pieces: Vec::new(),
         };
         plant.set_up_joints(q0);
         plant.build_environment(env)?;
@@ -350,7 +376,8 @@ impl Plant {
             return sum;
         };
         let (bob, k, c_damp) = (pd.body, pd.p.pad_stiffness_n_m, pd.p.pad_damping_n_s_m);
-        let h = self.dt_s;
+        // The coming (piece of the) step.
+        let h = self.world.integration_parameters.dt;
         let ball = pd.ball;
         self.world.bodies[bob].reset_forces(false);
         let bob_pose = *self.world.bodies[bob].position();
@@ -404,7 +431,7 @@ impl Plant {
                 };
                 let n = c.normal1;
                 let v = self.world.bodies[parent].velocity_at_point(c.point2);
-                let depth = -c.dist - 0.5 * self.dt_s * v.dot(n);
+                let depth = -c.dist - 0.5 * self.world.integration_parameters.dt * v.dot(n);
                 if depth <= 0.0 {
                     continue;
                 }
@@ -427,7 +454,7 @@ impl Plant {
     /// Rapier's contact impulses on the arm over the last step, as forces.
     fn measure_contacts(&self) -> ContactSum {
         let mut sum = ContactSum::default();
-        let h = self.dt_s;
+        let h = self.world.integration_parameters.dt;
         for &ch in &self.arm_colliders {
             for pair in self.world.narrow_phase.contact_pairs_with(ch) {
                 if !pair.has_any_active_contact() {
@@ -511,7 +538,7 @@ impl Plant {
             .transform_point(Vector::new(0.0, 0.0, -pl.length_m));
         s.tip_m = [tip.y, tip.z];
         if prev.is_some() {
-            let rapier = self.measure_contacts();
+            let rapier = &self.rigid;
             let total = [
                 rapier.force[0] + self.pad.force[0],
                 rapier.force[1] + self.pad.force[1],
@@ -607,8 +634,16 @@ impl Plant {
     /// external point forces `ext` ((body, distance along the link, (Fy, Fz))). Returns the
     /// torques applied. Both persist until the next call.
     pub fn actuate(&mut self, tau_cmd_nm: [f64; 2], ext: &[(Body, f64, [f64; 2])]) -> [f64; 2] {
-        let n = self.links.len();
         let tau = self.saturate(tau_cmd_nm);
+        self.actuation = (tau, ext.to_vec());
+        self.apply_actuation();
+        tau
+    }
+
+    /// Sets the links' torques and forces to the held actuation (clearing the padding's).
+    fn apply_actuation(&mut self) {
+        let n = self.links.len();
+        let (tau, ext) = (self.actuation.0, std::mem::take(&mut self.actuation.1));
         for i in 0..n {
             let child = tau[i];
             let reaction = if i + 1 < n { tau[i + 1] } else { 0.0 };
@@ -617,7 +652,7 @@ impl Plant {
             rb.reset_forces(false);
             rb.add_torque(Vector::new(child - reaction, 0.0, 0.0), false);
         }
-        for &(body, at_m, f) in ext {
+        for &(body, at_m, f) in &ext {
             let i = match body {
                 Body::Link2 => 0,
                 Body::Link3 => 1,
@@ -628,21 +663,83 @@ impl Plant {
                 rb.add_force_at_point(Vector::new(0.0, f[0], f[1]), point, false);
             }
         }
-        tau
+        self.actuation.1 = ext;
     }
 
-    /// One physics step of `dt_s` (the padding's force is set at its start).
+    /// Whether an arm collider is within [`PREDICT_M`] of the padded bob or a compliant shape.
+    fn soft_contact_near(&self) -> bool {
+        let near = |pose: &Pose, shape: &dyn Shape| {
+            self.arm_colliders.iter().any(|&ch| {
+                let col = &self.world.colliders[ch];
+                matches!(
+                    query::contact(pose, shape, col.position(), col.shape(), PREDICT_M),
+                    Ok(Some(_))
+                )
+            })
+        };
+        let pad = self
+            .pendulum
+            .as_ref()
+            .is_some_and(|p| near(self.world.bodies[p.body].position(), &p.ball));
+        pad || self
+            .soft_env
+            .iter()
+            .any(|s| near(&s.pose, s.shape.as_ref()))
+    }
+
+    fn joint_coords(&self) -> ([f64; 2], [f64; 2]) {
+        let (mut q, mut v) = ([0.0; 2], [0.0; 2]);
+        if let Some((mb, _)) = self.world.multibody_joints.get(self.links[0].1) {
+            let vel = mb.generalized_velocity();
+            for i in 0..self.links.len() {
+                if let Some(link) = mb.link(i + 1) {
+                    q[i] = link.joint().coords()[3];
+                    v[i] = vel[link.assembly_id()];
+                }
+            }
+        }
+        (q, v)
+    }
+
+    /// The joint angles and rates at the end of each piece of the last step, with the piece's
+    /// end as a fraction of the step: one entry for an ordinary step, `rates.contact_substeps`
+    /// for a step split in soft contact. The encoders' edges are found piece by piece.
+    pub fn pieces(&self) -> &[(f64, [f64; 2], [f64; 2])] {
+        &self.pieces
+    }
+
+    /// One physics step of `dt_s` (the padding's force is set at its start). A step that starts
+    /// with the padding or a compliant surface within reach is split into
+    /// `contact_substeps` equal pieces, each with the soft forces evaluated afresh and the
+    /// actuation held; the contact forces are then the means over the pieces.
     pub fn step(&mut self) {
         let prev = self.state;
-        let mut pad = self.apply_pad();
-        let soft = self.apply_soft_env();
-        for i in 0..2 {
-            pad.force[i] += soft.force[i];
-            pad.weighted_point[i] += soft.weighted_point[i];
+        let n = if self.contact_substeps > 1 && self.soft_contact_near() {
+            self.contact_substeps
+        } else {
+            1
+        };
+        let h = self.dt_s;
+        let w = 1.0 / n as f64;
+        self.world.integration_parameters.dt = h * w;
+        let (mut soft_sum, mut rigid_sum) = (ContactSum::default(), ContactSum::default());
+        self.pieces.clear();
+        for k in 0..n {
+            if k > 0 {
+                self.apply_actuation();
+            }
+            let pad = self.apply_pad();
+            let soft = self.apply_soft_env();
+            soft_sum.accumulate(&pad, w);
+            soft_sum.accumulate(&soft, w);
+            self.world.step();
+            rigid_sum.accumulate(&self.measure_contacts(), w);
+            let (q, v) = self.joint_coords();
+            self.pieces.push(((k + 1) as f64 * w, q, v));
         }
-        pad.normal += soft.normal;
-        self.pad = pad;
-        self.world.step();
+        self.world.integration_parameters.dt = h;
+        self.pad = soft_sum;
+        self.rigid = rigid_sum;
         self.state = self.read_state(Some(&prev));
     }
 

@@ -505,19 +505,46 @@ pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport>
 }
 
 /// The same world with bare physics only: the plant with the same Rapier settings stepped for
-/// the run's duration with no torque, no sensors, no control and no recording. Its wall time.
-pub fn bare_physics(cfg: &RunConfig) -> Result<std::time::Duration, SimError> {
+/// the run's duration with no sensors, no control and no recording. So that it does the same
+/// physical work (the same contacts), it replays the torques the full run applied
+/// (`plant/joint*/tau_applied_nm`, held over each record period) and the world's loads, open
+/// loop. Its wall time.
+pub fn bare_physics(cfg: &RunConfig, full_run: &Trace) -> Result<std::time::Duration, SimError> {
     let mut plant = crate::plant::Plant::new(
         &cfg.plant,
         &cfg.env,
         cfg.q0_rad,
         cfg.substep_ns as f64 * 1e-9,
         cfg.solver_iterations,
+        cfg.contact_substeps,
     )?;
+    let zeros = vec![0.0; full_run.len()];
+    let tau = [
+        full_run
+            .channel("plant/joint2/tau_applied_nm")
+            .unwrap_or(&zeros),
+        full_run
+            .channel("plant/joint3/tau_applied_nm")
+            .unwrap_or(&zeros),
+    ];
+    let rows = full_run.len();
     let steps = cfg.duration_ns / cfg.substep_ns;
+    let per_row = (cfg.record_ns / cfg.substep_ns).max(1);
     let t0 = std::time::Instant::now();
-    for _ in 0..steps {
-        plant.actuate([0.0, 0.0], &[]);
+    for k in 0..steps {
+        let row = ((k / per_row) as usize).min(rows.saturating_sub(1));
+        let t_s = (k * cfg.substep_ns) as f64 * 1e-9;
+        let loads: Vec<_> = cfg
+            .external
+            .iter()
+            .map(|l| (l.body, l.at_m, l.at(t_s)))
+            .collect();
+        let cmd = if rows > 0 {
+            [tau[0][row], tau[1][row]]
+        } else {
+            [0.0; 2]
+        };
+        plant.actuate(cmd, &loads);
         plant.step();
     }
     Ok(t0.elapsed())

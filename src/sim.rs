@@ -364,21 +364,19 @@ fn sensor_emulation(
     mut timing: ResMut<Timing>,
 ) {
     let t0 = Instant::now();
-    let s1 = plant.0.state();
-    let (ta, tb) = (clock.t_ns, clock.t_ns + clock.substep_ns);
-    for (i, e) in enc.0.iter_mut().enumerate() {
-        if prev.cubic {
-            e.advance_cubic(
-                ta,
-                prev.q_rad[i],
-                prev.v_rad_s[i],
-                tb,
-                s1.joint_rad[i],
-                s1.joint_vel_rad_s[i],
-            );
-        } else {
-            e.advance(ta, prev.q_rad[i], tb, s1.joint_rad[i]);
+    // Piece by piece (one piece unless the step was split in soft contact).
+    let h = clock.substep_ns as f64;
+    let (mut ta, mut qa, mut va) = (clock.t_ns, prev.q_rad, prev.v_rad_s);
+    for &(frac, qb, vb) in plant.0.pieces() {
+        let tb = clock.t_ns + (frac * h).round() as u64;
+        for (i, e) in enc.0.iter_mut().enumerate() {
+            if prev.cubic {
+                e.advance_cubic(ta, qa[i], va[i], tb, qb[i], vb[i]);
+            } else {
+                e.advance(ta, qa[i], tb, qb[i]);
+            }
         }
+        (ta, qa, va) = (tb, qb, vb);
     }
     timing.sensors += t0.elapsed();
 }
@@ -572,6 +570,7 @@ impl Simulation {
             cfg.q0_rad,
             dt_s,
             cfg.solver_iterations,
+            cfg.contact_substeps,
         )?;
         let joints = plant.joints();
         let enc = plant.state().joint_rad[..joints]

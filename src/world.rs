@@ -363,6 +363,10 @@ pub struct RateSpec {
     /// Rapier's internal solver iterations per physics step.
     #[serde(default = "one_u")]
     pub solver_iterations: u32,
+    /// A physics step that starts with the padding or a compliant surface in (or about to be
+    /// in) contact is split into this many steps: their forces are explicit and held per step.
+    #[serde(default = "one_u")]
+    pub contact_substeps: u32,
     /// Scalar channels are recorded at this period (a whole number of physics steps).
     #[serde(default = "default_record")]
     pub record_period_s: f64,
@@ -393,6 +397,7 @@ impl Default for RateSpec {
             control_period_s: default_period(),
             substeps: default_substeps(),
             solver_iterations: 1,
+            contact_substeps: 1,
             record_period_s: default_record(),
             scene_period_s: default_scene(),
         }
