@@ -47,8 +47,9 @@
 //! predicted there, δ + δ̇ h/2: the impulse F·h is then right to second order in h (a force taken
 //! at the step's start is first-order and, at a 2 ms step, hands over 2 % more momentum). Its
 //! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). A step that
-//! begins with the pad (or a compliant surface) within reach is split into
-//! `rates.contact_substeps` pieces, each with the force evaluated afresh. The bob is a
+//! begins with the pad (or a compliant surface) within reach is split into as many pieces (up
+//! to `rates.contact_substeps`) as keep the force's change per piece, k |δ̇| h / n, under 0.1 N,
+//! each with the force evaluated afresh. The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
 
 use crate::config::{Body, Environment, PlantParams};
@@ -61,6 +62,10 @@ use rapier3d_f64::prelude::*;
 /// Contacts of the padding and the compliant environment are looked for this far out, so a
 /// contact that begins inside the coming step is seen at its start (see `apply_pad`).
 const PREDICT_M: f64 = 0.01;
+
+/// A soft contact's force may change by this much within one piece of a split step
+/// (`rates.contact_substeps` is the most pieces a step is split into).
+const CONTACT_FORCE_STEP_N: f64 = 0.05;
 
 const ARM: Group = Group::GROUP_1;
 const ENV: Group = Group::GROUP_2;
@@ -666,25 +671,39 @@ impl Plant {
         self.actuation.1 = ext;
     }
 
-    /// Whether an arm collider is within [`PREDICT_M`] of the padded bob or a compliant shape.
-    fn soft_contact_near(&self) -> bool {
-        let near = |pose: &Pose, shape: &dyn Shape| {
-            self.arm_colliders.iter().any(|&ch| {
-                let col = &self.world.colliders[ch];
-                matches!(
-                    query::contact(pose, shape, col.position(), col.shape(), PREDICT_M),
-                    Ok(Some(_))
-                )
-            })
-        };
-        let pad = self
-            .pendulum
-            .as_ref()
-            .is_some_and(|p| near(self.world.bodies[p.body].position(), &p.ball));
-        pad || self
-            .soft_env
-            .iter()
-            .any(|s| near(&s.pose, s.shape.as_ref()))
+    /// How many pieces the coming step needs so that no soft contact's force changes by more
+    /// than [`CONTACT_FORCE_STEP_N`] within one: ⌈k |δ̇| h / ΔF⌉ for every arm collider within
+    /// [`PREDICT_M`] of the padded bob or a compliant shape (δ̇ its closing speed), at most
+    /// `contact_substeps`. 1 when nothing is near.
+    fn pieces_needed(&self) -> usize {
+        let h = self.dt_s;
+        let mut worst = 0.0_f64;
+        let mut check =
+            |pose: &Pose, shape: &dyn Shape, k: f64, other_v: &dyn Fn(Vector) -> Vector| {
+                for &ch in &self.arm_colliders {
+                    let col = &self.world.colliders[ch];
+                    let Some(parent) = col.parent() else { continue };
+                    if let Ok(Some(c)) =
+                        query::contact(pose, shape, col.position(), col.shape(), PREDICT_M)
+                    {
+                        let v = self.world.bodies[parent].velocity_at_point(c.point2)
+                            - other_v(c.point1);
+                        worst = worst.max(k * v.dot(c.normal1).abs() * h);
+                    }
+                }
+            };
+        if let Some(p) = &self.pendulum {
+            let bob = &self.world.bodies[p.body];
+            check(bob.position(), &p.ball, p.p.pad_stiffness_n_m, &|at| {
+                bob.velocity_at_point(at)
+            });
+        }
+        for s in &self.soft_env {
+            check(&s.pose, s.shape.as_ref(), s.stiffness_n_m, &|_| {
+                Vector::ZERO
+            });
+        }
+        ((worst / CONTACT_FORCE_STEP_N).ceil() as usize).clamp(1, self.contact_substeps)
     }
 
     fn joint_coords(&self) -> ([f64; 2], [f64; 2]) {
@@ -709,13 +728,14 @@ impl Plant {
     }
 
     /// One physics step of `dt_s` (the padding's force is set at its start). A step that starts
-    /// with the padding or a compliant surface within reach is split into
-    /// `contact_substeps` equal pieces, each with the soft forces evaluated afresh and the
-    /// actuation held; the contact forces are then the means over the pieces.
+    /// with the padding or a compliant surface within reach is split into up to
+    /// `contact_substeps` equal pieces (as many as keep each piece's force change under
+    /// [`CONTACT_FORCE_STEP_N`]), each with the soft forces evaluated afresh and the actuation
+    /// held; the contact forces are then the means over the pieces.
     pub fn step(&mut self) {
         let prev = self.state;
-        let n = if self.contact_substeps > 1 && self.soft_contact_near() {
-            self.contact_substeps
+        let n = if self.contact_substeps > 1 {
+            self.pieces_needed()
         } else {
             1
         };
