@@ -76,6 +76,21 @@ fn run_world_with(name: &str, knobs: &Knobs) -> Result<Vec<Run>, FigureError> {
     Ok(runs)
 }
 
+/// The first run of a world with the Cartesian law, and its target impedance.
+fn cartesian_run(
+    world: &str,
+    figure: &'static str,
+) -> Result<(Run, controllers::impedance::CartesianTarget), FigureError> {
+    let r = run_world(world)?
+        .into_iter()
+        .next()
+        .ok_or_else(|| missing(figure, "run"))?;
+    let Law::Cartesian(target) = r.cfg.controller.law else {
+        return Err(missing(figure, "Cartesian law"));
+    };
+    Ok((r, target))
+}
+
 fn missing(figure: &'static str, what: &str) -> FigureError {
     FigureError::Data {
         figure,
@@ -169,11 +184,7 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
 
 fn fig7(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "Fig. 7";
-    let runs = run_world("compliance")?;
-    let r = runs.first().ok_or_else(|| missing(F, "run"))?;
-    let Law::Cartesian(target) = r.cfg.controller.law else {
-        return Err(missing(F, "Cartesian law"));
-    };
+    let (r, target) = cartesian_run("compliance", F)?;
     let tr = &r.out.trace;
     let mut panels = Vec::new();
     let mut notes = Vec::new();
@@ -272,11 +283,7 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         ("damped-oscillation", "(a) fy = fz = 1 Hz"),
         ("damped-oscillation-2hz", "(b) fy = 1 Hz, fz = 2 Hz"),
     ] {
-        let runs = run_world(world)?;
-        let r = runs.first().ok_or_else(|| missing(F, "run"))?;
-        let Law::Cartesian(target) = r.cfg.controller.law else {
-            return Err(missing(F, "Cartesian law"));
-        };
+        let (r, target) = cartesian_run(world, F)?;
         // The labelled check beside it: the law fed the plant's true state at 0.25 ms, with
         // the joints' Coulomb friction off in plant and model.
         let check = run_world_with(
@@ -371,11 +378,7 @@ fn low_pass(x: &[f64], h_s: f64, fc_hz: f64) -> Vec<f64> {
 
 fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "Fig. 9";
-    let runs = run_world("surface")?;
-    let r = runs.first().ok_or_else(|| missing(F, "run"))?;
-    let Law::Cartesian(target) = r.cfg.controller.law else {
-        return Err(missing(F, "Cartesian law"));
-    };
+    let (r, target) = cartesian_run("surface", F)?;
     let surface = r.cfg.env.surface.ok_or_else(|| missing(F, "surface"))?;
     let tip_r = r.cfg.env.contact.map_or(0.0, |c| c.tip_radius_m);
     let tr = &r.out.trace;

@@ -70,6 +70,9 @@ const CONTACT_FORCE_STEP_N: f64 = 0.05;
 const ARM: Group = Group::GROUP_1;
 const ENV: Group = Group::GROUP_2;
 
+/// A known load: the body, its point's distance along the link from the joint, (Fy, Fz) in N.
+pub type Load = (Body, f64, [f64; 2]);
+
 /// The plant's state as Rapier has it after a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantState {
@@ -154,7 +157,7 @@ pub struct Plant {
     rigid: ContactSum,
     /// The held actuation (applied torques, known loads), re-applied to each piece of a split
     /// step.
-    actuation: ([f64; 2], Vec<(Body, f64, [f64; 2])>),
+    actuation: ([f64; 2], Vec<Load>),
     /// Pieces a step in soft contact is split into (1 = never).
     contact_substeps: usize,
     /// Joint angles and rates at the end of each piece of the last step, with the piece's end
@@ -606,7 +609,7 @@ impl Plant {
 
     /// Power the motors (applied torques on the joints' own velocities) and the world's known
     /// loads put into the arm now (W).
-    pub fn input_power_w(&self, tau_applied_nm: [f64; 2], ext: &[(Body, f64, [f64; 2])]) -> f64 {
+    pub fn input_power_w(&self, tau_applied_nm: [f64; 2], ext: &[Load]) -> f64 {
         let s = &self.state;
         let mut p: f64 = (0..self.links.len())
             .map(|i| tau_applied_nm[i] * s.joint_vel_rad_s[i])
@@ -638,7 +641,7 @@ impl Plant {
     /// Saturates the command at each joint's limit and applies it as joint torques, with the
     /// external point forces `ext` ((body, distance along the link, (Fy, Fz))). Returns the
     /// torques applied. Both persist until the next call.
-    pub fn actuate(&mut self, tau_cmd_nm: [f64; 2], ext: &[(Body, f64, [f64; 2])]) -> [f64; 2] {
+    pub fn actuate(&mut self, tau_cmd_nm: [f64; 2], ext: &[Load]) -> [f64; 2] {
         let tau = self.saturate(tau_cmd_nm);
         self.actuation = (tau, ext.to_vec());
         self.apply_actuation();

@@ -207,21 +207,11 @@ fn draw_panel(
                         PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2))
                     });
             }
-            Style::Theory => {
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        s.points.iter().copied(),
-                        8,
-                        5,
-                        BLACK.stroke_width(2),
-                    ))?
-                    .label(s.name.as_str())
-                    .legend(|(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2))
-                    });
-            }
-            Style::TheoryOf(i) => {
-                let c = PALETTE[i % PALETTE.len()];
+            Style::Theory | Style::TheoryOf(_) => {
+                let c = match s.style {
+                    Style::TheoryOf(i) => PALETTE[i % PALETTE.len()],
+                    _ => BLACK,
+                };
                 chart
                     .draw_series(DashedLineSeries::new(
                         s.points.iter().copied(),

@@ -530,22 +530,20 @@ pub fn log_scene(
             .with_strips(strips)
             .columns_of_unit_batches()?,
     )?;
-    if env.contact.is_some() {
+    // One point per frame.
+    let point_per_frame = |entity: &str, at: fn(&SceneFrame) -> [f64; 2]| {
         rec.send_columns(
-            e("world/arm/tip"),
+            e(entity),
             [time()],
             rerun::Points3D::update_fields()
-                .with_positions(frames.iter().map(|f| v3(f.tip_m)))
+                .with_positions(frames.iter().map(|f| v3(at(f))))
                 .columns_of_unit_batches()?,
-        )?;
+        )
+    };
+    if env.contact.is_some() {
+        point_per_frame("world/arm/tip", |f| f.tip_m)?;
     }
-    rec.send_columns(
-        e("world/x0"),
-        [time()],
-        rerun::Points3D::update_fields()
-            .with_positions(frames.iter().map(|f| v3(f.x0_m)))
-            .columns_of_unit_batches()?,
-    )?;
+    point_per_frame("world/x0", |f| f.x0_m)?;
     if let Some(pd) = env.pendulum {
         let with_bob: Vec<(&SceneFrame, [f64; 2])> = frames
             .iter()

@@ -4,52 +4,33 @@
 
 use std::process::Command;
 
-/// Runs ddarm with `args` (and `--out OUT` when given), PATH replaced by `path_env` if given.
-fn ddarm_out(
-    args: &[&str],
-    out: Option<&std::path::Path>,
-    path_env: Option<&str>,
-) -> (i32, String) {
+/// Runs a 0.1 s free swing with `live_args`, PATH replaced by `path_env` if given; asserts it
+/// exits with code 2 and leaves no recording. Returns its stderr.
+fn refused(name: &str, live_args: &[&str], path_env: Option<&str>) -> String {
+    let out = std::env::temp_dir().join(format!("ddarm-live-{}-{name}.rrd", std::process::id()));
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_ddarm"));
-    cmd.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    if let Some(o) = out {
-        cmd.arg("--out").arg(o);
-    }
+    cmd.args(["--world", "free-swing", "--duration", "0.1", "--quiet"])
+        .args(live_args)
+        .arg("--out")
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"));
     if let Some(p) = path_env {
         cmd.env("PATH", p);
     }
-    let out = cmd.output().expect("ddarm runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn out_path(name: &str) -> std::path::PathBuf {
-    std::env::temp_dir().join(format!("ddarm-live-{}-{name}.rrd", std::process::id()))
+    let run = cmd.output().expect("ddarm runs");
+    let err = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert_eq!(run.status.code(), Some(2), "{live_args:?}: {err}");
+    assert!(!out.exists(), "{live_args:?}: a recording was written");
+    err
 }
 
 #[test]
 fn realtime_needs_a_stream() {
-    let out = out_path("rt");
-    let (code, err) = ddarm_out(
-        &[
-            "--world",
-            "free-swing",
-            "--duration",
-            "0.1",
-            "--quiet",
-            "--realtime",
-        ],
-        Some(&out),
-        None,
-    );
-    assert_eq!(code, 2, "{err}");
+    let err = refused("rt", &["--realtime"], None);
     assert!(
         err.contains("--realtime") && err.contains("--spawn"),
         "{err}"
     );
-    assert!(!out.exists());
 }
 
 #[test]
@@ -60,24 +41,9 @@ fn a_malformed_url_is_refused_with_the_expected_form() {
         ("rerun+http://127.0.0.1/proxy", "port"),
         ("rerun+http://127.0.0.1:99999/proxy", "port number"),
     ] {
-        let out = out_path("url");
-        let (code, err) = ddarm_out(
-            &[
-                "--world",
-                "free-swing",
-                "--duration",
-                "0.1",
-                "--quiet",
-                "--connect",
-                url,
-            ],
-            Some(&out),
-            None,
-        );
-        assert_eq!(code, 2, "{url}: {err}");
+        let err = refused("url", &["--connect", url], None);
         assert!(err.contains(url) && err.contains(what), "{url}: {err}");
         assert!(err.contains("rerun+http://127.0.0.1:9876/proxy"), "{err}");
-        assert!(!out.exists(), "{url}: a recording was written");
     }
 }
 
@@ -89,56 +55,28 @@ fn nothing_listening_is_an_error_not_a_hang() {
         .expect("a free port")
         .port();
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let out = out_path("none");
     let t0 = std::time::Instant::now();
-    let (code, err) = ddarm_out(
-        &[
-            "--world",
-            "free-swing",
-            "--duration",
-            "0.1",
-            "--quiet",
-            "--connect",
-            &url,
-        ],
-        Some(&out),
-        None,
-    );
-    assert_eq!(code, 2, "{err}");
+    let err = refused("none", &["--connect", &url], None);
     assert!(err.contains("nothing accepts connections"), "{err}");
     assert!(t0.elapsed().as_secs() < 30);
-    assert!(!out.exists());
 }
 
 #[test]
 fn spawn_without_a_viewer_on_path_says_how_to_get_one() {
     let empty = std::env::temp_dir().join(format!("ddarm-empty-path-{}", std::process::id()));
     std::fs::create_dir_all(&empty).unwrap();
-    let out = out_path("spawn");
-    let (code, err) = ddarm_out(
-        &[
-            "--world",
-            "free-swing",
-            "--duration",
-            "0.1",
-            "--quiet",
-            "--spawn",
-        ],
-        Some(&out),
-        Some(empty.to_str().unwrap()),
-    );
-    assert_eq!(code, 2, "{err}");
+    let err = refused("spawn", &["--spawn"], Some(empty.to_str().unwrap()));
     assert!(err.contains("--spawn") && err.contains("rerun"), "{err}");
-    assert!(!out.exists());
 }
 
 #[test]
 fn live_flags_belong_to_a_world_run() {
-    let (code, err) = ddarm_out(
-        &["--connect", "rerun+http://127.0.0.1:9876/proxy", "bench"],
-        None,
-        None,
-    );
-    assert_eq!(code, 2, "{err}");
+    let run = Command::new(env!("CARGO_BIN_EXE_ddarm"))
+        .args(["--connect", "rerun+http://127.0.0.1:9876/proxy", "bench"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("ddarm runs");
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
     assert!(err.contains("subcommands do not stream"), "{err}");
 }
