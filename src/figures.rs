@@ -361,19 +361,11 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-/// First-order low-pass of `x` (sample period `h_s`, cut-off `fc_hz`), as the estimate has.
+/// `x` through the estimate's own first-order low-pass (sample period `h_s`, cut-off `fc_hz`,
+/// 0 = none), started on the first sample.
 fn low_pass(x: &[f64], h_s: f64, fc_hz: f64) -> Vec<f64> {
-    if fc_hz <= 0.0 {
-        return x.to_vec();
-    }
-    let a = 1.0 - (-std::f64::consts::TAU * fc_hz * h_s).exp();
-    let mut y = x.first().copied().unwrap_or(0.0);
-    x.iter()
-        .map(|v| {
-            y += a * (v - y);
-            y
-        })
-        .collect()
+    let mut lp = controllers::estimator::LowPass::new(fc_hz, h_s);
+    x.iter().map(|&v| lp.update(v)).collect()
 }
 
 fn fig9(dir: &Path) -> Result<Figure, FigureError> {

@@ -100,9 +100,7 @@ pub fn open(
     layout: &[RunRecording<'_>],
     realtime: bool,
 ) -> Result<Stream, LiveError> {
-    let builder = rerun::RecordingStreamBuilder::new(record::application_id(app))
-        .recording_name(app.to_string())
-        .with_default_blueprint(record::blueprint(layout));
+    let builder = record::builder(app, layout);
     let (rec, label) = match target {
         Target::Spawn { port } => {
             let opts = rerun::SpawnOptions {

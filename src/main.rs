@@ -181,18 +181,7 @@ fn run_one(cli: &Cli, name: &str) -> Result<()> {
         .map(|c| c.as_ref().map(|c| format!("{c}/")).unwrap_or_default())
         .collect();
     let traces = stream::layout_traces(&cfgs);
-    let layout: Vec<record::RunRecording<'_>> = cfgs
-        .iter()
-        .zip(&traces)
-        .zip(&prefixes)
-        .map(|((cfg, trace), prefix)| record::RunRecording {
-            prefix: prefix.clone(),
-            env: &cfg.env,
-            trace,
-            scene: &[],
-            plots: Vec::new(),
-        })
-        .collect();
+    let layout = stream::layout(&cfgs, &traces, &prefixes);
     let mut live = open_live(cli, &world_name, &description, &layout)?;
     let mut file = stream::Stream::to_file(&out_path, &world_name, &description, &layout)?;
     let t_run = Instant::now();
@@ -373,14 +362,9 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
 /// One run as a user's: its recording streamed to `rrd` while it simulates. Returns the output
 /// and the seconds spent finishing the file after the last step.
 fn recorded_run(cfg: &RunConfig, rrd: &Path, app: &str) -> Result<(ddarm::sim::RunOutput, f64)> {
-    let traces = stream::layout_traces(std::slice::from_ref(cfg));
-    let layout = [record::RunRecording {
-        prefix: String::new(),
-        env: &cfg.env,
-        trace: &traces[0],
-        scene: &[],
-        plots: Vec::new(),
-    }];
+    let cfgs = std::slice::from_ref(cfg);
+    let traces = stream::layout_traces(cfgs);
+    let layout = stream::layout(cfgs, &traces, &[String::new()]);
     let mut file = stream::Stream::to_file(rrd, app, &cfg.description, &layout)?;
     let out = stream::simulate_streamed(cfg, "", &mut [&mut file], |_| {})?;
     let tw = Instant::now();

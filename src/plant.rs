@@ -519,16 +519,7 @@ impl Plant {
 
     fn read_state(&self, prev: Option<&PlantState>) -> PlantState {
         let mut s = PlantState::default();
-        let (_, h2, _) = self.links[0];
-        if let Some((mb, _)) = self.world.multibody_joints.get(h2) {
-            let v = mb.generalized_velocity();
-            for i in 0..self.links.len() {
-                if let Some(link) = mb.link(i + 1) {
-                    s.joint_rad[i] = link.joint().coords()[3];
-                    s.joint_vel_rad_s[i] = v[link.assembly_id()];
-                }
-            }
-        }
+        (s.joint_rad, s.joint_vel_rad_s) = self.joint_coords();
         s.q_rad = [s.joint_rad[0], s.joint_rad[0] + s.joint_rad[1]];
         s.qd_rad_s = [
             s.joint_vel_rad_s[0],

@@ -2,8 +2,9 @@
 //!
 //! Scalars go out batched, one `send_columns` per entity path on the `sim_time` timeline
 //! (integer nanoseconds, shown as seconds). Vector channels (`plant/tip/pos_m` = [y, z], …) are
-//! one entity with two scalars, named `y` and `z`. The 3D scene (`world/…`) is logged frame by
-//! frame at the scene period: the links, the virtual equilibrium X0, the tip, and the true
+//! one entity with two scalars, named `y` and `z`. The 3D scene (`world/…`) is one row per
+//! frame at the scene period, also sent as columns: the links, the virtual equilibrium X0, the
+//! tip, and the true
 //! (`world/force/true`) and estimated (`world/force/estimated`) external force as arrows at the
 //! tip, 1 N drawn as [`ARROW_M_PER_N`] m.
 //!
@@ -36,7 +37,8 @@ pub fn application_id(world: &str) -> rerun::ApplicationId {
     rerun::ApplicationId::try_new(format!("ddarm-{world}")).unwrap_or_else(|_| "ddarm".into())
 }
 
-fn tmp_path(path: &Path) -> PathBuf {
+/// `PATH.tmp`: where a recording or CSV is written until it is complete.
+pub(crate) fn tmp_path(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(".tmp");
     PathBuf::from(s)
@@ -97,46 +99,28 @@ pub struct Plot2D {
     pub line: Vec<[f32; 2]>,
 }
 
-/// Writes the recording of one or more runs (cases side by side).
+/// The recording stream's builder for world (or command) `app`: its application id, its name
+/// and the default blueprint for the runs of `layout` (whose data may still be empty).
+pub fn builder(app: &str, layout: &[RunRecording<'_>]) -> rerun::RecordingStreamBuilder {
+    rerun::RecordingStreamBuilder::new(application_id(app))
+        .recording_name(app.to_string())
+        .with_default_blueprint(blueprint(layout))
+}
+
+/// Writes the recording of one or more finished runs (cases side by side): the same writer as a
+/// run streamed while it simulates ([`crate::stream::Stream`]), fed each run whole.
 pub fn write_rrd(
     path: &Path,
     app: &str,
     description: &str,
     runs: &[RunRecording<'_>],
 ) -> Result<(), RecordError> {
-    let tmp = tmp_path(path);
-    let rr = |e: &dyn std::fmt::Display| RecordError::Rerun {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    let rec = rerun::RecordingStreamBuilder::new(application_id(app))
-        .recording_name(app.to_string())
-        .with_default_blueprint(blueprint(runs))
-        .save(&tmp)
-        .map_err(|e| rr(&e))?;
-    let result = (|| -> Result<(), RecordError> {
-        rec.log_static(
-            "description",
-            &rerun::TextDocument::new(description.to_string()),
-        )
-        .map_err(|e| rr(&e))?;
-        for run in runs {
-            log_run(&rec, run).map_err(|e| rr(&e))?;
-        }
-        rec.flush_blocking().map_err(|e| rr(&e))?;
-        Ok(())
-    })();
-    drop(rec);
-    match result {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
+    let mut file = crate::stream::Stream::to_file(path, app, description, runs)?;
+    for run in runs {
+        file.begin_run(&run.prefix, run.env, &run.trace.names)?;
+        file.end_run(run)?;
     }
+    file.finish()
 }
 
 /// Writes the scalar channels as one CSV, time first (`time_s`).
@@ -175,7 +159,7 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
 /// scene, and time series grouped as a controls engineer reads them — true vs estimated
 /// external force, commanded vs applied torque, tip vs X0, estimated vs true joint velocity and
 /// acceleration (and the pendulum, the ideal step response, where there are).
-pub fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
+fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
         Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
     };
@@ -291,17 +275,6 @@ pub fn write_single_rrd(
             plots: Vec::new(),
         }],
     )
-}
-
-/// Logs one run under its prefix.
-fn log_run(
-    rec: &rerun::RecordingStream,
-    run: &RunRecording<'_>,
-) -> Result<(), rerun::RecordingStreamError> {
-    log_setup(rec, &run.prefix, run.env, &run.trace.names)?;
-    log_scalars(rec, &run.prefix, run.trace, 0..run.trace.len(), |_| true)?;
-    log_scene(rec, &run.prefix, run.env, run.scene)?;
-    log_finish(rec, run)
 }
 
 /// What a run's part of the recording holds before any data: the view coordinates, the

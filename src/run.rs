@@ -534,11 +534,7 @@ pub fn bare_physics(cfg: &RunConfig, full_run: &Trace) -> Result<std::time::Dura
     for k in 0..steps {
         let row = ((k / per_row) as usize).min(rows.saturating_sub(1));
         let t_s = (k * cfg.substep_ns) as f64 * 1e-9;
-        let loads: Vec<_> = cfg
-            .external
-            .iter()
-            .map(|l| (l.body, l.at_m, l.at(t_s)))
-            .collect();
+        let loads = crate::sim::loads_at(&cfg.external, t_s);
         let cmd = if rows > 0 {
             [tau[0][row], tau[1][row]]
         } else {

@@ -18,7 +18,7 @@
 
 use crate::config::{ExternalForce, RunConfig};
 use crate::encoder::Encoder;
-use crate::plant::{Plant, PlantError};
+use crate::plant::{Load, Plant, PlantError};
 use crate::trace::{SceneFrame, Trace};
 use crate::world::Sensing as SensingMode;
 use bevy_ecs::prelude::*;
@@ -258,6 +258,11 @@ fn record_scene(
     timing.recording += t0.elapsed();
 }
 
+/// The world's applied forces at `t_s`, as the plant takes them: body, point, (Fy, Fz).
+pub fn loads_at(loads: &[ExternalForce], t_s: f64) -> Vec<Load> {
+    loads.iter().map(|l| (l.body, l.at_m, l.at(t_s))).collect()
+}
+
 /// Sum of the world's applied forces at `t_s`, (Fy, Fz).
 pub fn total_external(loads: &[ExternalForce], t_s: f64) -> [f64; 2] {
     loads.iter().fold([0.0; 2], |acc, l| {
@@ -274,11 +279,7 @@ fn actuate(
     mut saturation: ResMut<Saturation>,
 ) {
     let t_s = clock.t_ns as f64 * 1e-9;
-    let ext: Vec<_> = loads
-        .0
-        .iter()
-        .map(|l| (l.body, l.at_m, l.at(t_s)))
-        .collect();
+    let ext = loads_at(&loads.0, t_s);
     let cmd = ctrl.last.tau_cmd_nm;
     let tau = plant.0.actuate(cmd, &ext);
     for i in 0..2 {
@@ -466,11 +467,7 @@ fn watch(
     let s = p.state();
     let t_s = clock.t_ns as f64 * 1e-9;
     let h = clock.substep_ns as f64 * 1e-9;
-    let ext: Vec<_> = loads
-        .0
-        .iter()
-        .map(|l| (l.body, l.at_m, l.at(t_s)))
-        .collect();
+    let ext = loads_at(&loads.0, t_s);
     let power = p.input_power_w(p.saturate(ctrl.last.tau_cmd_nm), &ext);
     w.input_j += power * h;
     w.abs_input_j += power.abs() * h;

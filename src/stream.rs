@@ -52,12 +52,6 @@ pub struct Stream {
     file: Option<(PathBuf, PathBuf)>,
 }
 
-fn tmp_path(path: &Path) -> PathBuf {
-    let mut s = path.as_os_str().to_owned();
-    s.push(".tmp");
-    PathBuf::from(s)
-}
-
 /// The part of `trace` in `rows` for the channels `keep` accepts.
 fn slice(trace: &Trace, rows: std::ops::Range<usize>, keep: impl Fn(&str) -> bool) -> Trace {
     let (names, data) = trace
@@ -137,10 +131,8 @@ impl Stream {
         description: &str,
         layout: &[RunRecording<'_>],
     ) -> Result<Self, RecordError> {
-        let tmp = tmp_path(path);
-        let rec = rerun::RecordingStreamBuilder::new(record::application_id(app))
-            .recording_name(app.to_string())
-            .with_default_blueprint(record::blueprint(layout))
+        let tmp = record::tmp_path(path);
+        let rec = record::builder(app, layout)
             .save(&tmp)
             .map_err(|e| RecordError::Rerun {
                 path: path.display().to_string(),
@@ -331,10 +323,30 @@ pub fn simulate_streamed(
     Ok(out)
 }
 
-/// The recording layout of runs not yet made: each run's channel names (as
-/// [`crate::run::channel_layout`] gives them) under its prefix.
+/// The channel names of runs not yet made (as [`crate::run::channel_layout`] gives them), as
+/// empty traces for [`layout`].
 pub fn layout_traces(cfgs: &[crate::config::RunConfig]) -> Vec<Trace> {
     cfgs.iter()
         .map(|c| Trace::new(crate::run::channel_layout(c)))
+        .collect()
+}
+
+/// The recording layout of runs not yet made: each run's environment and (empty) trace under
+/// its prefix, for a stream's blueprint.
+pub fn layout<'a>(
+    cfgs: &'a [crate::config::RunConfig],
+    traces: &'a [Trace],
+    prefixes: &[String],
+) -> Vec<RunRecording<'a>> {
+    cfgs.iter()
+        .zip(traces)
+        .zip(prefixes)
+        .map(|((cfg, trace), prefix)| RunRecording {
+            prefix: prefix.clone(),
+            env: &cfg.env,
+            trace,
+            scene: &[],
+            plots: Vec::new(),
+        })
         .collect()
 }
