@@ -634,7 +634,9 @@ impl Plant {
     /// torques applied. Both persist until the next call.
     pub fn actuate(&mut self, tau_cmd_nm: [f64; 2], ext: &[Load]) -> [f64; 2] {
         let tau = self.saturate(tau_cmd_nm);
-        self.actuation = (tau, ext.to_vec());
+        self.actuation.0 = tau;
+        self.actuation.1.clear();
+        self.actuation.1.extend_from_slice(ext);
         self.apply_actuation();
         tau
     }

@@ -530,11 +530,12 @@ pub fn bare_physics(cfg: &RunConfig, full_run: &Trace) -> Result<std::time::Dura
     let rows = full_run.len();
     let steps = cfg.duration_ns / cfg.substep_ns;
     let per_row = (cfg.record_ns / cfg.substep_ns).max(1);
+    let mut loads = Vec::with_capacity(cfg.external.len());
     let t0 = std::time::Instant::now();
     for k in 0..steps {
         let row = ((k / per_row) as usize).min(rows.saturating_sub(1));
         let t_s = (k * cfg.substep_ns) as f64 * 1e-9;
-        let loads = crate::sim::loads_at(&cfg.external, t_s);
+        crate::sim::loads_at(&cfg.external, t_s, &mut loads);
         let cmd = if rows > 0 {
             [tau[0][row], tau[1][row]]
         } else {

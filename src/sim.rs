@@ -6,15 +6,18 @@
 //!    stand at t (every edge up to t is latched), estimate, compute the law, and set the
 //!    **held** torque command. It is held (zero-order hold) until the next tick. **This is where
 //!    the torque is computed** (in `controllers`; here it is only called).
-//! 2. `record_row` / `record_scene` — only on their own grids: the plant state at t, the latest
-//!    estimates, and the torque held from t on.
+//! 2. `record` — on its own grids: the plant state at t, the latest estimates, and the torque
+//!    held from t on (a scalar row every `record_ns`, a scene frame every `scene_ns`).
 //! 3. `actuate` — saturate the held command and apply it, with the world's external forces at t
 //!    (`plant.rs`, where the torque is applied).
 //! 4. `physics_step` — one Rapier step, t → t + h.
 //! 5. `sensor_emulation` — find the encoder edges crossed during the step (`encoder.rs`).
-//! 6. `advance_clock` — t += h.
+//! 6. `watch` — check the state at t + h (finite, joint range, energy books).
 //!
-//! Steps 3–6 are skipped at the final time, so the run ends with a sample at exactly t_end.
+//! The driver ([`Simulation::step`]) then advances the clock, t += h. Steps 3–6 are skipped at
+//! the final time, so the run ends with a sample at exactly t_end. Each system checks its own
+//! grid from the clock (no run conditions: with physics at a few µs per step, every extra
+//! system the executor visits per pass is measurable).
 
 use crate::config::{ExternalForce, RunConfig};
 use crate::encoder::Encoder;
@@ -24,6 +27,7 @@ use crate::world::Sensing as SensingMode;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use controllers::controller::Sensing;
+use controllers::sensor::EncoderSample;
 use controllers::{Controller, ControllerError, JointEstimate, TickOutput};
 use std::time::{Duration, Instant};
 
@@ -38,9 +42,16 @@ pub struct Clock {
     pub record_ns: u64,
     pub scene_ns: u64,
     pub end_ns: u64,
-    /// Set by `advance_clock`; a pass that did not advance was the final sample at t_end.
-    pub advanced: bool,
+    /// Set by the driver before each pass: t < t_end, so this pass steps the physics (else it
+    /// is the final sample at t_end).
+    pub stepping: bool,
     pub finished: bool,
+}
+
+impl Clock {
+    fn on(&self, period_ns: u64) -> bool {
+        self.t_ns % period_ns == 0
+    }
 }
 
 #[derive(Resource)]
@@ -64,8 +75,12 @@ pub struct Saturation {
     pub steps: [u64; 2],
 }
 
+/// The world's applied forces, and a buffer for their values at one instant.
 #[derive(Resource)]
-pub struct Loads(pub Vec<ExternalForce>);
+pub struct Loads {
+    pub forces: Vec<ExternalForce>,
+    now: Vec<Load>,
+}
 
 #[derive(Resource)]
 pub struct Recorder {
@@ -76,13 +91,62 @@ pub struct Recorder {
     row: Vec<f64>,
 }
 
-/// Wall time spent per stage.
-#[derive(Resource, Default, Debug, Clone, Copy)]
+/// Passes per timed pass: see [`Timing`].
+pub const TIMING_SAMPLE: u32 = 8;
+
+/// Wall time spent per stage. The physics step is timed on every pass; the small stages
+/// (sensors, control, recording) are estimated from a sample of the passes: each pass is timed
+/// with probability 1/[`TIMING_SAMPLE`] (a fixed-seed xorshift, so the sample neither lines up
+/// with the control, record or scene grids nor changes from run to run), and a timed pass
+/// counts [`TIMING_SAMPLE`]-fold. Timing every stage of every pass would take eight clock reads
+/// (~25 ns each) per 2 ms physics step of a few µs; a sampled physics step would be too noisy
+/// (its cost varies tenfold between free motion and a split contact step).
+#[derive(Resource, Debug, Clone, Copy)]
 pub struct Timing {
     pub physics: Duration,
     pub sensors: Duration,
     pub control: Duration,
     pub recording: Duration,
+    /// This pass is timed.
+    sampled: bool,
+    rng: u64,
+}
+
+impl Default for Timing {
+    fn default() -> Self {
+        Self {
+            physics: Duration::ZERO,
+            sensors: Duration::ZERO,
+            control: Duration::ZERO,
+            recording: Duration::ZERO,
+            sampled: false,
+            rng: 0x9E37_79B9_7F4A_7C15,
+        }
+    }
+}
+
+impl Timing {
+    /// Draws whether the coming pass is timed.
+    fn next_pass(&mut self) {
+        let mut x = self.rng;
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        self.rng = x;
+        self.sampled = x % u64::from(TIMING_SAMPLE) == 0;
+    }
+
+    /// The start of a stage, if this pass is timed.
+    fn start(&self) -> Option<Instant> {
+        self.sampled.then(Instant::now)
+    }
+
+    /// Adds a timed stage's wall time, scaled up for the passes not timed.
+    fn add(stage: &mut Duration, start: Option<Instant>) {
+        if let Some(t0) = start {
+            *stage += t0.elapsed() * TIMING_SAMPLE;
+        }
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -134,19 +198,6 @@ pub fn channel_names(joints: usize, pendulum: bool) -> Vec<String> {
     names
 }
 
-fn at_control_tick(c: Res<Clock>) -> bool {
-    c.t_ns % c.control_ns == 0
-}
-fn at_record_tick(c: Res<Clock>) -> bool {
-    c.t_ns % c.record_ns == 0
-}
-fn at_scene_tick(c: Res<Clock>) -> bool {
-    c.t_ns % c.scene_ns == 0
-}
-fn before_end(c: Res<Clock>) -> bool {
-    c.t_ns < c.end_ns
-}
-
 fn control_tick(
     clock: Res<Clock>,
     plant: Res<PlantRes>,
@@ -154,12 +205,19 @@ fn control_tick(
     mut ctrl: ResMut<Ctrl>,
     mut timing: ResMut<Timing>,
 ) {
-    let t0 = Instant::now();
+    if !clock.on(clock.control_ns) {
+        return;
+    }
+    let t0 = timing.start();
     let now_tick = (clock.t_ns as u128 * ctrl.clock_hz as u128 / 1_000_000_000) as u64;
     let out = match ctrl.sensing {
         SensingMode::Paper => {
-            let samples: Vec<_> = enc.0.iter().map(Encoder::sample).collect();
-            ctrl.controller.tick(now_tick, Sensing::Encoders(&samples))
+            let mut samples = [EncoderSample::default(); 2];
+            for (s, e) in samples.iter_mut().zip(&enc.0) {
+                *s = e.sample();
+            }
+            ctrl.controller
+                .tick(now_tick, Sensing::Encoders(&samples[..enc.0.len()]))
         }
         SensingMode::Reference => {
             let s = plant.0.state();
@@ -175,10 +233,11 @@ fn control_tick(
     };
     ctrl.last = out;
     ctrl.ticks += 1;
-    timing.control += t0.elapsed();
+    Timing::add(&mut timing.control, t0);
 }
 
-fn record_row(
+#[allow(clippy::too_many_arguments)]
+fn record(
     clock: Res<Clock>,
     plant: Res<PlantRes>,
     enc: Res<Encoders>,
@@ -188,20 +247,49 @@ fn record_row(
     mut rec: ResMut<Recorder>,
     mut timing: ResMut<Timing>,
 ) {
-    let t0 = Instant::now();
-    let s = plant.0.state();
-    let o = &ctrl.last;
+    let (row, scene) = (clock.on(clock.record_ns), clock.on(clock.scene_ns));
+    if !(row || scene) {
+        return;
+    }
+    let t0 = timing.start();
+    let ext = total_external(&loads.forces, clock.t_ns as f64 * 1e-9);
+    if row {
+        record_row(
+            clock.t_ns,
+            &plant.0,
+            &enc.0,
+            &ctrl.last,
+            ext,
+            &mut contact,
+            &mut rec,
+        );
+    }
+    if scene {
+        record_scene(clock.t_ns, &plant.0, &ctrl.last, ext, &mut rec);
+    }
+    Timing::add(&mut timing.recording, t0);
+}
+
+/// One scalar row at `t_ns`, in [`channel_names`] order.
+fn record_row(
+    t_ns: u64,
+    plant: &Plant,
+    enc: &[Encoder],
+    o: &TickOutput,
+    ext: [f64; 2],
+    contact: &mut ContactMean,
+    rec: &mut Recorder,
+) {
+    let s = plant.state();
     let n = rec.joints;
-    let t_s = clock.t_ns as f64 * 1e-9;
-    let ext = total_external(&loads.0, t_s);
-    let tau_applied = plant.0.saturate(o.tau_cmd_nm);
+    let tau_applied = plant.saturate(o.tau_cmd_nm);
     let mut row = std::mem::take(&mut rec.row);
     row.clear();
     let per_joint: [&dyn Fn(usize) -> f64; 10] = [
         &|i| s.q_rad[i],
         &|i| s.qd_rad_s[i],
         &|i| s.qdd_rad_s2[i],
-        &|i| enc.0[i].sample().count as f64,
+        &|i| enc[i].sample().count as f64,
         &|i| o.estimate[i].q_rad,
         &|i| o.estimate[i].qd_rad_s,
         &|i| o.estimate[i].qdd_rad_s2,
@@ -226,41 +314,30 @@ fn record_row(
         row.push(s.pendulum_angle_rad);
         row.push(s.pendulum_rate_rad_s);
     }
-    rec.trace.push(clock.t_ns, &row);
+    rec.trace.push(t_ns, &row);
     rec.row = row;
-    timing.recording += t0.elapsed();
 }
 
-fn record_scene(
-    clock: Res<Clock>,
-    plant: Res<PlantRes>,
-    ctrl: Res<Ctrl>,
-    loads: Res<Loads>,
-    mut rec: ResMut<Recorder>,
-    mut timing: ResMut<Timing>,
-) {
-    let t0 = Instant::now();
-    let s = plant.0.state();
-    let o = &ctrl.last;
+/// One scene frame at `t_ns`.
+fn record_scene(t_ns: u64, plant: &Plant, o: &TickOutput, ext: [f64; 2], rec: &mut Recorder) {
+    let s = plant.state();
     rec.scene.push(SceneFrame {
-        t_ns: clock.t_ns,
-        links: plant.0.link_segments(),
+        t_ns,
+        links: plant.link_segments(),
         x0_m: [o.reference.x0[0], o.reference.x0[1]],
         tip_m: s.tip_m,
-        force_true_n: {
-            let ext = total_external(&loads.0, clock.t_ns as f64 * 1e-9);
-            [ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]]
-        },
+        force_true_n: [ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]],
         force_est_n: o.force_est_n,
-        bob_m: plant.0.bob_m(),
+        bob_m: plant.bob_m(),
         surface_point_m: o.surface_point_m,
     });
-    timing.recording += t0.elapsed();
 }
 
 /// The world's applied forces at `t_s`, as the plant takes them: body, point, (Fy, Fz).
-pub fn loads_at(loads: &[ExternalForce], t_s: f64) -> Vec<Load> {
-    loads.iter().map(|l| (l.body, l.at_m, l.at(t_s))).collect()
+/// Written into `out` (cleared first), so the step loop allocates nothing.
+pub fn loads_at(loads: &[ExternalForce], t_s: f64, out: &mut Vec<Load>) {
+    out.clear();
+    out.extend(loads.iter().map(|l| (l.body, l.at_m, l.at(t_s))));
 }
 
 /// Sum of the world's applied forces at `t_s`, (Fy, Fz).
@@ -275,13 +352,17 @@ fn actuate(
     clock: Res<Clock>,
     mut plant: ResMut<PlantRes>,
     ctrl: Res<Ctrl>,
-    loads: Res<Loads>,
+    mut loads: ResMut<Loads>,
     mut saturation: ResMut<Saturation>,
 ) {
+    if !clock.stepping {
+        return;
+    }
     let t_s = clock.t_ns as f64 * 1e-9;
-    let ext = loads_at(&loads.0, t_s);
+    let Loads { forces, now } = &mut *loads;
+    loads_at(forces, t_s, now);
     let cmd = ctrl.last.tau_cmd_nm;
-    let tau = plant.0.actuate(cmd, &ext);
+    let tau = plant.0.actuate(cmd, now);
     for i in 0..2 {
         if tau[i] != cmd[i] {
             saturation.steps[i] += 1;
@@ -343,11 +424,15 @@ impl ContactMean {
 }
 
 fn physics_step(
+    clock: Res<Clock>,
     mut plant: ResMut<PlantRes>,
     mut prev: ResMut<PrevJoints>,
     mut contact: ResMut<ContactMean>,
     mut timing: ResMut<Timing>,
 ) {
+    if !clock.stepping {
+        return;
+    }
     let t0 = Instant::now();
     let s0 = plant.0.state();
     prev.q_rad = s0.joint_rad;
@@ -364,7 +449,10 @@ fn sensor_emulation(
     mut enc: ResMut<Encoders>,
     mut timing: ResMut<Timing>,
 ) {
-    let t0 = Instant::now();
+    if !clock.stepping {
+        return;
+    }
+    let t0 = timing.start();
     // Piece by piece (one piece unless the step was split in soft contact).
     let h = clock.substep_ns as f64;
     let (mut ta, mut qa, mut va) = (clock.t_ns, prev.q_rad, prev.v_rad_s);
@@ -379,7 +467,7 @@ fn sensor_emulation(
         }
         (ta, qa, va) = (tb, qb, vb);
     }
-    timing.sensors += t0.elapsed();
+    Timing::add(&mut timing.sensors, t0);
 }
 
 /// Set by a Ctrl-C handler: the run stops at the next physics step as if it had faulted.
@@ -453,22 +541,25 @@ pub fn energy_grew(excess_j: f64, work_exchanged_j: f64) -> bool {
     excess_j > ENERGY_SLACK_J + ENERGY_SLACK_REL * work_exchanged_j
 }
 
+/// Checks the state the step just reached, at t + h; on a fault the run ends there.
 fn watch(
     mut clock: ResMut<Clock>,
     plant: Res<PlantRes>,
     ctrl: Res<Ctrl>,
-    loads: Res<Loads>,
+    mut loads: ResMut<Loads>,
     mut w: ResMut<Watch>,
 ) {
-    if w.fault.is_some() {
+    if !clock.stepping || w.fault.is_some() {
         return;
     }
     let p = &plant.0;
     let s = p.state();
-    let t_s = clock.t_ns as f64 * 1e-9;
+    let t_end_ns = clock.t_ns + clock.substep_ns;
+    let t_s = t_end_ns as f64 * 1e-9;
     let h = clock.substep_ns as f64 * 1e-9;
-    let ext = loads_at(&loads.0, t_s);
-    let power = p.input_power_w(p.saturate(ctrl.last.tau_cmd_nm), &ext);
+    let Loads { forces, now } = &mut *loads;
+    loads_at(forces, t_s, now);
+    let power = p.input_power_w(p.saturate(ctrl.last.tau_cmd_nm), now);
     w.input_j += power * h;
     w.abs_input_j += power.abs() * h;
     let e = p.mechanical_energy_j();
@@ -517,20 +608,8 @@ fn watch(
                 e0
             ),
         });
-        clock.end_ns = clock.t_ns;
+        clock.end_ns = t_end_ns;
     }
-}
-
-fn advance_clock(mut clock: ResMut<Clock>) {
-    clock.t_ns += clock.substep_ns;
-    clock.advanced = true;
-}
-
-fn finish(mut clock: ResMut<Clock>) {
-    if !clock.advanced {
-        clock.finished = true;
-    }
-    clock.advanced = false;
 }
 
 /// Everything a run produced.
@@ -583,7 +662,7 @@ impl Simulation {
             record_ns: cfg.record_ns,
             scene_ns: cfg.scene_ns,
             end_ns: cfg.duration_ns,
-            advanced: false,
+            stepping: false,
             finished: false,
         });
         world.insert_resource(PlantRes(plant));
@@ -596,7 +675,10 @@ impl Simulation {
             ticks: 0,
         });
         world.insert_resource(Saturation::default());
-        world.insert_resource(Loads(cfg.external.clone()));
+        world.insert_resource(Loads {
+            forces: cfg.external.clone(),
+            now: Vec::with_capacity(cfg.external.len()),
+        });
         let pendulum = cfg.env.pendulum.is_some();
         let names = channel_names(joints, pendulum);
         world.insert_resource(Recorder {
@@ -624,19 +706,12 @@ impl Simulation {
         schedule.set_executor(SingleThreadedExecutor::new());
         schedule.add_systems(
             (
-                control_tick.run_if(at_control_tick),
-                record_row.run_if(at_record_tick),
-                record_scene.run_if(at_scene_tick),
-                (
-                    actuate,
-                    physics_step,
-                    sensor_emulation,
-                    advance_clock,
-                    watch,
-                )
-                    .chain()
-                    .run_if(before_end),
-                finish,
+                control_tick,
+                record,
+                actuate,
+                physics_step,
+                sensor_emulation,
+                watch,
             )
                 .chain(),
         );
@@ -648,13 +723,28 @@ impl Simulation {
         self.world.resource::<Clock>().t_ns
     }
 
-    /// Runs one substep; false once the run is over.
+    /// When the run ends, ns (earlier than planned once it has faulted).
+    pub fn end_ns(&self) -> u64 {
+        self.world.resource::<Clock>().end_ns
+    }
+
+    /// Runs one pass of the schedule and advances the clock by one substep; false once the
+    /// run is over (the pass at t_end only samples).
     pub fn step(&mut self) -> bool {
-        if self.world.resource::<Clock>().finished {
+        let mut clock = self.world.resource_mut::<Clock>();
+        if clock.finished {
             return false;
         }
+        clock.stepping = clock.t_ns < clock.end_ns;
+        self.world.resource_mut::<Timing>().next_pass();
         self.schedule.run(&mut self.world);
-        !self.world.resource::<Clock>().finished
+        let mut clock = self.world.resource_mut::<Clock>();
+        if clock.stepping {
+            clock.t_ns += clock.substep_ns;
+        } else {
+            clock.finished = true;
+        }
+        !clock.finished
     }
 
     /// What has been recorded so far: the scalar rows and the scene frames (for streaming).
