@@ -18,8 +18,8 @@
 //!   q(s) = h₀₀(s) q₀ + h₁₀(s) h q̇₀ + h₀₁(s) q₁ + h₁₁(s) h q̇₁,   s = (t − t₀)/h ∈ [0, 1],
 //!
 //! split at its turning points (roots of q′(s)) into monotone pieces; every level a piece
-//! crosses is located by bisection to 1e-12 of the step (far below one 1 µs clock tick), so a
-//! reversal inside a step is seen as edges down and back up.
+//! crosses is located by Newton's method, kept inside a shrinking bracket, to 1e-12 of the step
+//! (far below one 1 µs clock tick), so a reversal inside a step is seen as edges down and back up.
 
 use controllers::{EncoderSample, EncoderSpec};
 
@@ -78,45 +78,69 @@ impl Encoder {
         let b = -3.0 * q0 - 2.0 * m0 + 3.0 * q1 - m1;
         let c = m0;
         let q = |s: f64| ((a * s + b) * s + c) * s + q0;
-        // Turning points: 3a s² + 2b s + c = 0 inside (0, 1).
-        let mut cuts = vec![0.0];
+        let dq = |s: f64| (3.0 * a * s + 2.0 * b) * s + c;
+        // Turning points: 3a s² + 2b s + c = 0 inside (0, 1); the cuts 0, roots…, 1, in order.
+        let mut cuts = [0.0; 4];
+        let mut n = 1;
         let (qa, qb, qc) = (3.0 * a, 2.0 * b, c);
-        let mut roots = Vec::with_capacity(2);
+        let mut roots = [f64::NAN; 2];
         if qa.abs() > 1e-300 {
             let disc = qb * qb - 4.0 * qa * qc;
             if disc > 0.0 {
                 let r = disc.sqrt();
-                roots.push((-qb - r) / (2.0 * qa));
-                roots.push((-qb + r) / (2.0 * qa));
+                let (r0, r1) = ((-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa));
+                roots = [r0.min(r1), r0.max(r1)];
             }
         } else if qb.abs() > 1e-300 {
-            roots.push(-qc / qb);
+            roots[0] = -qc / qb;
         }
-        roots.sort_by(f64::total_cmp);
-        cuts.extend(roots.into_iter().filter(|r| *r > 0.0 && *r < 1.0));
-        cuts.push(1.0);
+        for r in roots {
+            if r > 0.0 && r < 1.0 {
+                cuts[n] = r;
+                n += 1;
+            }
+        }
+        cuts[n] = 1.0;
+        n += 1;
         let d = self.pulse_rad;
         let t0 = t0_ns as f64;
-        for w in cuts.windows(2) {
+        for w in cuts[..n].windows(2) {
             let (sa, sb) = (w[0], w[1]);
             let (ya, yb) = (q(sa), if sb == 1.0 { q1 } else { q(sb) });
             let (c0, c1) = ((ya / d).floor() as i64, (yb / d).floor() as i64);
             if c0 == c1 {
                 continue;
             }
-            // The piece is monotone: bisect for each level.
+            // The piece is monotone: Newton's method for each level, kept inside a bracket
+            // that shrinks with every evaluation (a bisection step whenever Newton would leave
+            // it), to 1e-12 of the step.
+            let up = yb > ya;
             let crossing = |level: f64| {
                 let (mut lo, mut hi) = (sa, sb);
-                let up = yb > ya;
-                while hi - lo > 1e-12 {
-                    let mid = 0.5 * (lo + hi);
-                    if (q(mid) < level) == up {
-                        lo = mid;
+                let mut s = sa + (sb - sa) * ((level - ya) / (yb - ya)).clamp(0.0, 1.0);
+                for _ in 0..100 {
+                    let f = q(s) - level;
+                    if (f < 0.0) == up {
+                        lo = s;
                     } else {
-                        hi = mid;
+                        hi = s;
+                    }
+                    let newton = s - f / dq(s);
+                    if (newton - s).abs() <= 1e-12 {
+                        // Converged: s stands (on a straight piece that is the first guess,
+                        // the same crossing as `advance` finds).
+                        break;
+                    }
+                    s = if newton > lo && newton < hi {
+                        newton
+                    } else {
+                        0.5 * (lo + hi)
+                    };
+                    if hi - lo <= 1e-12 {
+                        break;
                     }
                 }
-                (t0 + h_ns * hi).min(t1_ns as f64)
+                (t0 + h_ns * s).min(t1_ns as f64)
             };
             if c1 > c0 {
                 for k in (c0 + 1)..=c1 {
@@ -222,5 +246,78 @@ mod tests {
         e.advance(0, 0.1 * d, 100_000, -1.2 * d);
         assert_eq!(e.sample().count, -2);
         assert_eq!(e.edges(), 2);
+    }
+
+    /// The edges of a cubic step by brute force: every level crossing of q(s) found by
+    /// bisection between samples 1e-4 of the step apart (no turning points needed; a level
+    /// crossed twice between samples would be missed, which a 2 ms step at these rates cannot
+    /// do), latched as `latch` does.
+    fn reference_edges(q0: f64, v0: f64, q1: f64, v1: f64, h_ns: u64) -> Vec<(i64, u64, i8)> {
+        let h_s = h_ns as f64 * 1e-9;
+        let (m0, m1) = (h_s * v0, h_s * v1);
+        let a = 2.0 * q0 + m0 - 2.0 * q1 + m1;
+        let b = -3.0 * q0 - 2.0 * m0 + 3.0 * q1 - m1;
+        let q = |s: f64| ((a * s + b) * s + m0) * s + q0;
+        let d = SPEC.pulse_rad();
+        let mut out = Vec::new();
+        let n = 10_000;
+        for i in 0..n {
+            let (sa, sb) = (i as f64 / n as f64, (i + 1) as f64 / n as f64);
+            let (ya, yb) = (q(sa), if i + 1 == n { q1 } else { q(sb) });
+            let (c0, c1) = ((ya / d).floor() as i64, (yb / d).floor() as i64);
+            let levels: Vec<i64> = if c1 > c0 {
+                ((c0 + 1)..=c1).collect()
+            } else {
+                ((c1 + 1)..=c0).rev().collect()
+            };
+            for k in levels {
+                let level = k as f64 * d;
+                let (mut lo, mut hi) = (sa, sb);
+                while hi - lo > 1e-15 {
+                    let mid = 0.5 * (lo + hi);
+                    if (q(mid) < level) == (yb > ya) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                let tick = (0.5 * (lo + hi) * h_ns as f64 * 1e-3).floor() as u64;
+                out.push(if yb > ya {
+                    (k, tick, 1)
+                } else {
+                    (k - 1, tick, -1)
+                });
+            }
+        }
+        out
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, failure_persistence: None, ..Default::default() })]
+
+        /// Newton's method on the cubic finds the same edges, in the same order and on the
+        /// same 1 µs ticks, as brute-force bisection, reversals included.
+        #[test]
+        fn cubic_edges_match_brute_force(
+            q0 in -0.01f64..0.01,
+            v0 in -3.0f64..3.0,
+            v1 in -3.0f64..3.0,
+            dq in -0.006f64..0.006,
+        ) {
+            let h_ns = 2_000_000;
+            let q1 = q0 + dq;
+            let mut e = Encoder::new(SPEC, q0);
+            e.advance_cubic(0, q0, v0, h_ns, q1, v1);
+            let want = reference_edges(q0, v0, q1, v1, h_ns);
+            proptest::prop_assert_eq!(e.edges() as usize, want.len());
+            let got = e.sample();
+            if let Some(&(count, tick, dir)) = want.last() {
+                proptest::prop_assert_eq!((got.count, got.last_edge_tick, got.last_edge_dir), (count, Some(tick), dir));
+            }
+            if want.len() >= 2 {
+                let (_, tick, dir) = want[want.len() - 2];
+                proptest::prop_assert_eq!((got.prev_edge_tick, got.prev_edge_dir), (Some(tick), dir));
+            }
+        }
     }
 }
