@@ -129,6 +129,12 @@ pub fn open(
             (rec, url.clone())
         }
     };
-    Stream::new(rec, label, description, stream::LIVE_EVERY_NS, realtime)
-        .map_err(|e| LiveError::Stream(e.to_string()))
+    Stream::new(
+        stream::Sink::Open(rec),
+        label,
+        description,
+        stream::LIVE_EVERY_NS,
+        realtime,
+    )
+    .map_err(|e| LiveError::Stream(e.to_string()))
 }

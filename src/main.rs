@@ -93,6 +93,10 @@ enum Command {
         /// and the peak memory of a 60 s run, on the first world named.
         #[arg(long)]
         scaling: bool,
+        /// Measurements per world (each a full run and its bare-physics replay, back to back);
+        /// the one with the median overhead is shown.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
+        repeat: u32,
     },
     /// Run the paper's experiments and redraw Figs. 6–11 and 13 as PNG, each with its ideal or
     /// theoretical curve.
@@ -307,7 +311,16 @@ fn open_live(
     )?))
 }
 
-fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
+/// One measurement of a world: the full run's wall time, its stage split and the
+/// recording's finishing time, and the bare-physics replay of the same run.
+struct Measured {
+    wall_s: f64,
+    write_s: f64,
+    timing: ddarm::sim::Timing,
+    bare_s: f64,
+}
+
+fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>, repeat: u32) -> Result<()> {
     let names: Vec<String> = if worlds.is_empty() {
         list_worlds().into_iter().map(|(n, _)| n).collect()
     } else {
@@ -316,7 +329,11 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
     let dir = std::env::temp_dir().join(format!("ddarm-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     println!(
-        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9}",
+        "each world measured {repeat}× (a full run with its recording, then bare physics \
+         replaying it); the row is the measurement with the median overhead"
+    );
+    println!(
+        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>13}",
         "world",
         "sim s",
         "wall s",
@@ -326,7 +343,8 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         "control",
         "record",
         "bare RTF",
-        "overhead"
+        "overhead",
+        "(min–max)"
     );
     for name in &names {
         // A world with cases is measured on its first case.
@@ -335,14 +353,28 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
         let rrd = dir.join(format!("{name}.rrd"));
-        let t0 = Instant::now();
-        let (out, write_s) = recorded_run(&cfg, &rrd, name)?;
-        let wall = t0.elapsed().as_secs_f64();
+        let mut all = Vec::new();
+        for _ in 0..repeat {
+            let t0 = Instant::now();
+            let (out, write_s) = recorded_run(&cfg, &rrd, name)?;
+            let wall_s = t0.elapsed().as_secs_f64();
+            let bare_s = run::bare_physics(&cfg, &out.trace)?.as_secs_f64();
+            all.push(Measured {
+                wall_s,
+                write_s,
+                timing: out.timing,
+                bare_s,
+            });
+        }
+        let overhead = |m: &Measured| m.wall_s / m.bare_s - 1.0;
+        all.sort_by(|a, b| overhead(a).total_cmp(&overhead(b)));
+        let m = &all[all.len() / 2];
+        let (lo, hi) = (overhead(&all[0]), overhead(&all[all.len() - 1]));
         let sim_s = cfg.duration_ns as f64 * 1e-9;
-        let t = out.timing;
-        let bare = run::bare_physics(&cfg, &out.trace)?.as_secs_f64();
+        let t = m.timing;
+        let wall = m.wall_s;
         println!(
-            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}%",
+            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}% {:>13}",
             name,
             sim_s,
             wall,
@@ -350,9 +382,10 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>) -> Result<()> {
             100.0 * t.physics.as_secs_f64() / wall,
             100.0 * t.sensors.as_secs_f64() / wall,
             100.0 * t.control.as_secs_f64() / wall,
-            100.0 * (t.recording.as_secs_f64() + write_s) / wall,
-            sim_s / bare,
-            100.0 * (wall / bare - 1.0),
+            100.0 * (t.recording.as_secs_f64() + m.write_s) / wall,
+            sim_s / m.bare_s,
+            100.0 * overhead(m),
+            format!("({:.0}–{:.0} %)", 100.0 * lo, 100.0 * hi),
         );
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -678,9 +711,10 @@ fn real_main() -> Result<()> {
         worlds,
         duration,
         scaling,
+        repeat,
     }) = &cli.command
     {
-        bench(&cli, worlds, *duration)?;
+        bench(&cli, worlds, *duration, *repeat)?;
         if *scaling {
             let w = worlds.first().map_or("collision", String::as_str);
             bench_scaling(&cli, w)?;

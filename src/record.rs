@@ -93,6 +93,7 @@ pub struct RunRecording<'a> {
 }
 
 /// Points and a line on one 2D entity (e.g. `identify/fit`).
+#[derive(Clone)]
 pub struct Plot2D {
     pub entity: String,
     pub points: Vec<[f32; 2]>,
@@ -349,24 +350,20 @@ pub fn log_scalars(
     Ok(())
 }
 
-/// What needs the whole run: static 2D plots and the whole paths drawn in the scene.
-pub fn log_finish(
-    rec: &rerun::RecordingStream,
-    run: &RunRecording<'_>,
-) -> Result<(), rerun::RecordingStreamError> {
+/// What a run's part logs once the run is over, owned (for the recording's writer thread):
+/// its static 2D plots and the whole paths drawn in the scene.
+pub struct Finish {
+    prefix: String,
+    plots: Vec<Plot2D>,
+    /// (entity, points, colour) of each whole path.
+    paths: Vec<(&'static str, Vec<[f32; 3]>, rerun::Color)>,
+}
+
+/// The whole-run part of `run`: its plots, and the true tip's path and the one recovered from
+/// the force estimate (29)–(31), every tenth row.
+pub fn finish_of(run: &RunRecording<'_>) -> Finish {
     let trace = run.trace;
-    let e = |path: &str| format!("{}{path}", run.prefix);
-    for p in &run.plots {
-        rec.log_static(
-            e(&format!("{}/points", p.entity)),
-            &rerun::Points2D::new(p.points.iter().copied()).with_radii([0.002]),
-        )?;
-        rec.log_static(
-            e(&format!("{}/line", p.entity)),
-            &rerun::LineStrips2D::new([p.line.clone()]),
-        )?;
-    }
-    // Whole paths: the true tip and the one recovered from the force estimate (29)–(31).
+    let mut paths = Vec::new();
     for (entity, channel, color) in [
         (
             "world/path/true_tip",
@@ -391,14 +388,40 @@ pub fn log_finish(
                 .map(|(a, b)| v3([*a, *b]))
                 .collect();
             if strip.len() > 1 {
-                rec.log_static(
-                    e(entity),
-                    &rerun::LineStrips3D::new([strip])
-                        .with_radii([0.001])
-                        .with_colors([color]),
-                )?;
+                paths.push((entity, strip, color));
             }
         }
+    }
+    Finish {
+        prefix: run.prefix.clone(),
+        plots: run.plots.clone(),
+        paths,
+    }
+}
+
+/// Logs what [`finish_of`] gathered.
+pub fn log_finish(
+    rec: &rerun::RecordingStream,
+    f: &Finish,
+) -> Result<(), rerun::RecordingStreamError> {
+    let e = |path: &str| format!("{}{path}", f.prefix);
+    for p in &f.plots {
+        rec.log_static(
+            e(&format!("{}/points", p.entity)),
+            &rerun::Points2D::new(p.points.iter().copied()).with_radii([0.002]),
+        )?;
+        rec.log_static(
+            e(&format!("{}/line", p.entity)),
+            &rerun::LineStrips2D::new([p.line.clone()]),
+        )?;
+    }
+    for (entity, strip, color) in &f.paths {
+        rec.log_static(
+            e(entity),
+            &rerun::LineStrips3D::new([strip.clone()])
+                .with_radii([0.001])
+                .with_colors([*color]),
+        )?;
     }
     Ok(())
 }

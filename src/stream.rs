@@ -1,16 +1,17 @@
 //! A recording written while the run simulates — to the `.rrd` file, and to a live viewer.
 //!
-//! Every [`Stream::push`] copies the scalar rows and scene frames recorded since the last one
-//! and hands them to a writer thread, which logs them with one `send_columns` per entity (rerun's
-//! own threads then encode and write them). The simulation thread only copies; the rerun work
-//! runs beside it on the second core. Pushes come every `every_ns` of simulated time: 1 s for a
-//! file (large chunks, as compact as writing the run at the end), 50 ms for a viewer (it updates
-//! at 20 Hz). With `realtime` a push then waits until the wall clock has caught up with
-//! simulated time.
+//! All rerun work happens on one writer thread per stream: for a file it even opens the
+//! recording itself (rerun's `save` spawns its threads and writes the blueprint, ~0.7 ms),
+//! so the simulation thread never waits on rerun. That thread only copies: every
+//! [`Stream::push`] hands the scalar rows and scene frames recorded since the last one to the
+//! writer, which logs them with one `send_columns` per entity (rerun's own threads then encode
+//! and write them). Pushes come every `every_ns` of simulated time: 1 s for a file (large
+//! chunks, as compact as writing the run at the end), 50 ms for a viewer (it updates at 20 Hz).
+//! With `realtime` a push then waits until the wall clock has caught up with simulated time.
 //!
-//! A file stream writes `PATH.tmp` and renames it to `PATH` only in [`Stream::finish`]; a
-//! stream dropped unfinished (an error on the way) removes it, so no half-written recording is
-//! ever left under the final name.
+//! A file stream writes `PATH.tmp` and renames it to `PATH` only in [`Stream::finish`], after
+//! the writer has flushed and closed it; a stream dropped unfinished (an error on the way)
+//! removes it, so no half-written recording is ever left under the final name.
 
 use crate::config::Environment;
 use crate::record::{self, RecordError, RunRecording};
@@ -26,19 +27,39 @@ pub const FILE_EVERY_NS: u64 = 1_000_000_000;
 /// Push period of a live stream.
 pub const LIVE_EVERY_NS: u64 = 50_000_000;
 
-/// Rows and frames copied for the writer thread.
-struct Batch {
-    prefix: String,
-    env: Environment,
-    trace: Trace,
-    frames: Vec<SceneFrame>,
+/// What the writer thread is handed, in order.
+enum Msg {
+    /// A run's static set-up under its prefix.
+    Setup {
+        prefix: String,
+        env: Environment,
+        names: Vec<String>,
+    },
+    /// Rows and frames copied from the simulation.
+    Batch {
+        prefix: String,
+        env: Environment,
+        trace: Trace,
+        frames: Vec<SceneFrame>,
+    },
+    /// What needs the whole run.
+    Finish(record::Finish),
+}
+
+/// Where a writer's recording goes: a stream already open (to a viewer), or a file the
+/// writer opens itself.
+pub enum Sink {
+    Open(rerun::RecordingStream),
+    File {
+        builder: rerun::RecordingStreamBuilder,
+        tmp: PathBuf,
+    },
 }
 
 pub struct Stream {
-    rec: rerun::RecordingStream,
     /// What the stream goes to, for messages: the file or the URL.
     label: String,
-    tx: Option<mpsc::Sender<Batch>>,
+    tx: Option<mpsc::Sender<Msg>>,
     worker: Option<JoinHandle<Result<(), String>>>,
     every_ns: u64,
     next_push_ns: u64,
@@ -68,46 +89,58 @@ fn slice(trace: &Trace, rows: std::ops::Range<usize>, keep: impl Fn(&str) -> boo
     }
 }
 
+/// The writer thread: opens the sink, logs every message, then flushes and closes the
+/// recording (a file's footer is written as it closes). The first error is kept and returned
+/// at the end; later messages are drained unlogged.
+fn write(sink: Sink, description: String, rx: mpsc::Receiver<Msg>) -> Result<(), String> {
+    let rec = match sink {
+        Sink::Open(rec) => rec,
+        Sink::File { builder, tmp } => builder.save(&tmp).map_err(|e| e.to_string())?,
+    };
+    let mut result = rec
+        .log_static("description", &rerun::TextDocument::new(description))
+        .map_err(|e| e.to_string());
+    for msg in rx {
+        if result.is_err() {
+            continue;
+        }
+        result = match &msg {
+            Msg::Setup { prefix, env, names } => record::log_setup(&rec, prefix, env, names),
+            Msg::Batch {
+                prefix,
+                env,
+                trace,
+                frames,
+            } => record::log_scalars(&rec, prefix, trace, 0..trace.len(), |_| true)
+                .and_then(|()| record::log_scene(&rec, prefix, env, frames)),
+            Msg::Finish(f) => record::log_finish(&rec, f),
+        }
+        .map_err(|e| e.to_string());
+    }
+    result?;
+    rec.flush_with_timeout(Duration::from_secs(30))
+        .map_err(|e| e.to_string())
+}
+
 impl Stream {
-    /// A stream over `rec` (already opened with its blueprint), pushing every `every_ns`.
+    /// A stream to `sink`, pushing every `every_ns`.
     pub fn new(
-        rec: rerun::RecordingStream,
+        sink: Sink,
         label: String,
         description: &str,
         every_ns: u64,
         realtime: bool,
     ) -> Result<Self, RecordError> {
-        let err = |e: &dyn std::fmt::Display| RecordError::Rerun {
-            path: label.clone(),
-            message: e.to_string(),
-        };
-        rec.log_static(
-            "description",
-            &rerun::TextDocument::new(description.to_string()),
-        )
-        .map_err(|e| err(&e))?;
-        let (tx, rx) = mpsc::channel::<Batch>();
-        let wrec = rec.clone();
+        let (tx, rx) = mpsc::channel::<Msg>();
+        let description = description.to_string();
         let worker = std::thread::Builder::new()
             .name("recording-writer".into())
-            .spawn(move || {
-                let mut first_error = None;
-                for b in rx {
-                    if first_error.is_some() {
-                        continue;
-                    }
-                    let r =
-                        record::log_scalars(&wrec, &b.prefix, &b.trace, 0..b.trace.len(), |_| true)
-                            .and_then(|()| record::log_scene(&wrec, &b.prefix, &b.env, &b.frames));
-                    if let Err(e) = r {
-                        first_error = Some(e.to_string());
-                    }
-                }
-                first_error.map_or(Ok(()), Err)
-            })
-            .map_err(|e| err(&e))?;
+            .spawn(move || write(sink, description, rx))
+            .map_err(|e| RecordError::Rerun {
+                path: label.clone(),
+                message: e.to_string(),
+            })?;
         Ok(Self {
-            rec,
             label,
             tx: Some(tx),
             worker: Some(worker),
@@ -124,7 +157,8 @@ impl Stream {
     }
 
     /// A recording file at `path` (written as `PATH.tmp` until [`Stream::finish`]), laid out
-    /// for the runs of `layout`.
+    /// for the runs of `layout`. Whether `PATH.tmp` can be created is checked here, before
+    /// any run; the writer thread then opens it.
     pub fn to_file(
         path: &Path,
         app: &str,
@@ -132,19 +166,27 @@ impl Stream {
         layout: &[RunRecording<'_>],
     ) -> Result<Self, RecordError> {
         let tmp = record::tmp_path(path);
-        let rec = record::builder(app, layout)
-            .save(&tmp)
-            .map_err(|e| RecordError::Rerun {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            })?;
-        let mut s = Self::new(
-            rec,
+        std::fs::File::create(&tmp).map_err(|source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let sink = Sink::File {
+            builder: record::builder(app, layout),
+            tmp: tmp.clone(),
+        };
+        let mut s = match Self::new(
+            sink,
             path.display().to_string(),
             description,
             FILE_EVERY_NS,
             false,
-        )?;
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                return Err(e);
+            }
+        };
         s.file = Some((tmp, path.to_path_buf()));
         Ok(s)
     }
@@ -156,13 +198,23 @@ impl Stream {
         }
     }
 
-    fn send(&self, b: Batch) -> Result<(), RecordError> {
-        match &self.tx {
-            Some(tx) => tx
-                .send(b)
-                .map_err(|_| self.err("the recording writer stopped".into())),
-            None => Err(self.err("the stream is finished".into())),
+    /// Hands `msg` to the writer; if it has stopped, its error.
+    fn send(&mut self, msg: Msg) -> Result<(), RecordError> {
+        let sent = match &self.tx {
+            Some(tx) => tx.send(msg).is_ok(),
+            None => return Err(self.err("the stream is finished".into())),
+        };
+        if sent {
+            return Ok(());
         }
+        // The writer only stops early on an error: report that one.
+        self.tx = None;
+        let why = match self.worker.take().map(JoinHandle::join) {
+            Some(Ok(Err(m))) => m,
+            Some(Err(_)) => "the recording writer panicked".into(),
+            _ => "the recording writer stopped".into(),
+        };
+        Err(self.err(why))
     }
 
     /// Starts one run's part (one case) under `prefix`, with its static set-up.
@@ -178,29 +230,35 @@ impl Stream {
         self.frames_sent = 0;
         self.next_push_ns = self.every_ns;
         self.run_start = Instant::now();
-        record::log_setup(&self.rec, prefix, env, names).map_err(|e| self.err(e.to_string()))
+        self.send(Msg::Setup {
+            prefix: prefix.to_string(),
+            env: *env,
+            names: names.to_vec(),
+        })
     }
 
     /// Called as the run goes: once `every_ns` of simulated time has passed since the last
     /// push, hands what `sim` recorded since to the writer (then, with `realtime`, waits for
-    /// the wall clock).
+    /// the wall clock). The rows of the run's last period go with [`Stream::end_run`].
     pub fn push(&mut self, sim: &Simulation) -> Result<(), RecordError> {
         let t_ns = sim.t_ns();
-        if t_ns < self.next_push_ns {
+        if t_ns < self.next_push_ns || t_ns >= sim.end_ns() {
             return Ok(());
         }
         self.next_push_ns = t_ns + self.every_ns;
         let Some((trace, scene)) = sim.recorded() else {
             return Ok(());
         };
-        self.send(Batch {
+        let batch = Msg::Batch {
             prefix: self.prefix.clone(),
             env: self.env,
             trace: slice(trace, self.rows_sent..trace.len(), |_| true),
             frames: scene[self.frames_sent..].to_vec(),
-        })?;
-        self.rows_sent = trace.len();
-        self.frames_sent = scene.len();
+        };
+        let (rows, frames) = (trace.len(), scene.len());
+        self.send(batch)?;
+        self.rows_sent = rows;
+        self.frames_sent = frames;
         if self.realtime {
             let sim_elapsed = Duration::from_nanos(t_ns);
             let wall = self.run_start.elapsed();
@@ -216,39 +274,38 @@ impl Stream {
     pub fn end_run(&mut self, run: &RunRecording<'_>) -> Result<(), RecordError> {
         let tr = run.trace;
         let sent = self.rows_sent.min(tr.len());
-        self.send(Batch {
+        let rest = Msg::Batch {
             prefix: self.prefix.clone(),
             env: self.env,
             trace: slice(tr, sent..tr.len(), |_| true),
             frames: run.scene[self.frames_sent.min(run.scene.len())..].to_vec(),
-        })?;
-        self.send(Batch {
-            prefix: self.prefix.clone(),
-            env: self.env,
-            trace: slice(tr, 0..sent, |n| n.starts_with("theory/")),
-            frames: Vec::new(),
-        })?;
+        };
+        self.send(rest)?;
+        if sent > 0 && tr.names.iter().any(|n| n.starts_with("theory/")) {
+            let theory = Msg::Batch {
+                prefix: self.prefix.clone(),
+                env: self.env,
+                trace: slice(tr, 0..sent, |n| n.starts_with("theory/")),
+                frames: Vec::new(),
+            };
+            self.send(theory)?;
+        }
         self.rows_sent = tr.len();
         self.frames_sent = run.scene.len();
-        record::log_finish(&self.rec, run).map_err(|e| self.err(e.to_string()))
+        self.send(Msg::Finish(record::finish_of(run)))
     }
 
-    /// Waits for the writer, flushes, and (for a file) renames `PATH.tmp` to `PATH`.
+    /// Waits for the writer to log, flush and close everything, then (for a file) renames
+    /// `PATH.tmp` to `PATH`.
     pub fn finish(mut self) -> Result<(), RecordError> {
         self.tx = None;
-        let worker = self.worker.take();
-        let written = match worker.map(JoinHandle::join) {
+        let written = match self.worker.take().map(JoinHandle::join) {
             Some(Ok(r)) => r.map_err(|m| self.err(m)),
             Some(Err(_)) => Err(self.err("the recording writer panicked".into())),
-            None => Ok(()),
+            None => Err(self.err("the recording writer stopped".into())),
         };
         written?;
-        self.rec
-            .flush_with_timeout(Duration::from_secs(30))
-            .map_err(|e| self.err(e.to_string()))?;
         if let Some((tmp, path)) = self.file.take() {
-            // Closing the file sink writes the footer before the rename.
-            self.rec = rerun::RecordingStream::disabled();
             std::fs::rename(&tmp, &path).map_err(|source| RecordError::Io {
                 path: path.display().to_string(),
                 source,
@@ -266,7 +323,6 @@ impl Drop for Stream {
             let _ = w.join();
         }
         if let Some((tmp, _)) = self.file.take() {
-            self.rec = rerun::RecordingStream::disabled();
             let _ = std::fs::remove_file(tmp);
         }
     }
