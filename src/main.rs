@@ -352,13 +352,16 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>, repeat: u32) -> Re
         let mut k = knobs(cli);
         k.duration_s = duration.or(k.duration_s);
         let cfg = RunConfig::from_world(&world, &k)?;
-        let rrd = dir.join(format!("{name}.rrd"));
         let mut all = Vec::new();
-        for _ in 0..repeat {
+        for r in 0..repeat {
+            // A fresh file each time, as a user's first run writes it (replacing the last
+            // measurement's file would make this one pay for freeing that one).
+            let rrd = dir.join(format!("{name}-{r}.rrd"));
             let t0 = Instant::now();
             let (out, write_s) = recorded_run(&cfg, &rrd, name)?;
             let wall_s = t0.elapsed().as_secs_f64();
             let bare_s = run::bare_physics(&cfg, &out.trace)?.as_secs_f64();
+            let _ = std::fs::remove_file(&rrd);
             all.push(Measured {
                 wall_s,
                 write_s,
