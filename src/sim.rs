@@ -8,13 +8,12 @@
 //!    the torque is computed** (in `controllers`; here it is only called).
 //! 2. `record` — on its own grids: the plant state at t, the latest estimates, and the torque
 //!    held from t on (a scalar row every `record_ns`, a scene frame every `scene_ns`).
-//! 3. `actuate` — saturate the held command and apply it, with the world's external forces at t
-//!    (`plant.rs`, where the torque is applied).
-//! 4. `physics_step` — one Rapier step, t → t + h.
-//! 5. `sensor_emulation` — find the encoder edges crossed during the step (`encoder.rs`).
-//! 6. `watch` — check the state at t + h (finite, joint range, energy books).
+//! 3. `physics_step` — saturate the held command and apply it, with the world's external forces
+//!    at t (`plant.rs`, where the torque is applied); one Rapier step, t → t + h; then the
+//!    watchdog checks the state reached (finite, joint range, energy books).
+//! 4. `sensor_emulation` — find the encoder edges crossed during the step (`encoder.rs`).
 //!
-//! The driver ([`Simulation::step`]) then advances the clock, t += h. Steps 3–6 are skipped at
+//! The driver ([`Simulation::step`]) then advances the clock, t += h. Steps 3–4 are skipped at
 //! the final time, so the run ends with a sample at exactly t_end. Each system checks its own
 //! grid from the clock (no run conditions: with physics at a few µs per step, every extra
 //! system the executor visits per pass is measurable).
@@ -50,7 +49,7 @@ pub struct Clock {
 
 impl Clock {
     fn on(&self, period_ns: u64) -> bool {
-        self.t_ns % period_ns == 0
+        self.t_ns.is_multiple_of(period_ns)
     }
 }
 
@@ -348,28 +347,6 @@ pub fn total_external(loads: &[ExternalForce], t_s: f64) -> [f64; 2] {
     })
 }
 
-fn actuate(
-    clock: Res<Clock>,
-    mut plant: ResMut<PlantRes>,
-    ctrl: Res<Ctrl>,
-    mut loads: ResMut<Loads>,
-    mut saturation: ResMut<Saturation>,
-) {
-    if !clock.stepping {
-        return;
-    }
-    let t_s = clock.t_ns as f64 * 1e-9;
-    let Loads { forces, now } = &mut *loads;
-    loads_at(forces, t_s, now);
-    let cmd = ctrl.last.tau_cmd_nm;
-    let tau = plant.0.actuate(cmd, now);
-    for i in 0..2 {
-        if tau[i] != cmd[i] {
-            saturation.steps[i] += 1;
-        }
-    }
-}
-
 /// Joint angles and rates at the start of the step, and whether the step's inside is a curve
 /// (Rapier's internal substeps) or a line (one semi-implicit Euler step).
 #[derive(Resource, Default)]
@@ -423,23 +400,43 @@ impl ContactMean {
     }
 }
 
+/// Step 3: apply the held command, saturated, with the world's loads at t (the plant applies
+/// them: `plant.rs`); one Rapier step, t → t + h; then the watchdog's check of the state
+/// reached.
+#[allow(clippy::too_many_arguments)]
 fn physics_step(
-    clock: Res<Clock>,
+    mut clock: ResMut<Clock>,
     mut plant: ResMut<PlantRes>,
+    ctrl: Res<Ctrl>,
+    mut loads: ResMut<Loads>,
+    mut saturation: ResMut<Saturation>,
     mut prev: ResMut<PrevJoints>,
     mut contact: ResMut<ContactMean>,
     mut timing: ResMut<Timing>,
+    mut watch: ResMut<Watch>,
 ) {
     if !clock.stepping {
         return;
     }
     let t0 = Instant::now();
+    let Loads { forces, now } = &mut *loads;
+    loads_at(forces, clock.t_ns as f64 * 1e-9, now);
+    let cmd = ctrl.last.tau_cmd_nm;
+    let tau = plant.0.actuate(cmd, now);
+    for i in 0..2 {
+        if tau[i] != cmd[i] {
+            saturation.steps[i] += 1;
+        }
+    }
     let s0 = plant.0.state();
     prev.q_rad = s0.joint_rad;
     prev.v_rad_s = s0.joint_vel_rad_s;
     plant.0.step();
     contact.add(plant.0.state());
     timing.physics += t0.elapsed();
+    if let Some(end_ns) = watch.check(clock.t_ns, clock.substep_ns, &plant.0, cmd, &mut loads) {
+        clock.end_ns = end_ns;
+    }
 }
 
 fn sensor_emulation(
@@ -541,62 +538,64 @@ pub fn energy_grew(excess_j: f64, work_exchanged_j: f64) -> bool {
     excess_j > ENERGY_SLACK_J + ENERGY_SLACK_REL * work_exchanged_j
 }
 
-/// Checks the state the step just reached, at t + h; on a fault the run ends there.
-fn watch(
-    mut clock: ResMut<Clock>,
-    plant: Res<PlantRes>,
-    ctrl: Res<Ctrl>,
-    mut loads: ResMut<Loads>,
-    mut w: ResMut<Watch>,
-) {
-    if !clock.stepping || w.fault.is_some() {
-        return;
-    }
-    let p = &plant.0;
-    let s = p.state();
-    let t_end_ns = clock.t_ns + clock.substep_ns;
-    let t_s = t_end_ns as f64 * 1e-9;
-    let h = clock.substep_ns as f64 * 1e-9;
-    let Loads { forces, now } = &mut *loads;
-    loads_at(forces, t_s, now);
-    let power = p.input_power_w(p.saturate(ctrl.last.tau_cmd_nm), now);
-    w.input_j += power * h;
-    w.abs_input_j += power.abs() * h;
-    let e = p.mechanical_energy_j();
-    let e0 = *w.e0_j.get_or_insert(e);
-    let excess = e - e0 - w.input_j;
-    if excess > w.max_excess_j {
-        w.max_excess_j = excess;
-    }
-    let n = p.joints();
-    let finite = s
-        .joint_rad
-        .iter()
-        .chain(&s.joint_vel_rad_s)
-        .chain(&s.tip_m)
-        .all(|v| v.is_finite())
-        && e.is_finite()
-        && s.pendulum_angle_rad.is_finite();
-    let kind = if !finite {
-        Some(FaultKind::NonFinite)
-    } else if let Some(i) = (0..n).find(|&i| s.joint_rad[i].abs() > w.range_rad[i]) {
-        Some(FaultKind::JointRange {
-            joint: i as u8 + 2,
-            angle_rad: s.joint_rad[i],
-            limit_rad: w.range_rad[i],
-        })
-    } else if energy_grew(excess, w.abs_input_j) {
-        Some(FaultKind::EnergyGrowth {
-            gain_j: e - e0 - w.input_j,
-            input_j: w.input_j,
-        })
-    } else if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
-        Some(FaultKind::Interrupted)
-    } else {
-        None
-    };
-    if let Some(kind) = kind {
-        w.fault = Some(Fault {
+impl Watch {
+    /// Checks the state the step from `t_ns` just reached, at t + h: finite, inside the joint
+    /// range, energy books balanced. Returns the fault's time (the run ends there) if one
+    /// appeared.
+    fn check(
+        &mut self,
+        t_ns: u64,
+        h_ns: u64,
+        p: &Plant,
+        tau_cmd_nm: [f64; 2],
+        loads: &mut Loads,
+    ) -> Option<u64> {
+        if self.fault.is_some() {
+            return None;
+        }
+        let s = p.state();
+        let t_end_ns = t_ns + h_ns;
+        let t_s = t_end_ns as f64 * 1e-9;
+        let h = h_ns as f64 * 1e-9;
+        let Loads { forces, now } = loads;
+        loads_at(forces, t_s, now);
+        let power = p.input_power_w(p.saturate(tau_cmd_nm), now);
+        self.input_j += power * h;
+        self.abs_input_j += power.abs() * h;
+        let e = p.mechanical_energy_j();
+        let e0 = *self.e0_j.get_or_insert(e);
+        let excess = e - e0 - self.input_j;
+        if excess > self.max_excess_j {
+            self.max_excess_j = excess;
+        }
+        let n = p.joints();
+        let finite = s
+            .joint_rad
+            .iter()
+            .chain(&s.joint_vel_rad_s)
+            .chain(&s.tip_m)
+            .all(|v| v.is_finite())
+            && e.is_finite()
+            && s.pendulum_angle_rad.is_finite();
+        let kind = if !finite {
+            FaultKind::NonFinite
+        } else if let Some(i) = (0..n).find(|&i| s.joint_rad[i].abs() > self.range_rad[i]) {
+            FaultKind::JointRange {
+                joint: i as u8 + 2,
+                angle_rad: s.joint_rad[i],
+                limit_rad: self.range_rad[i],
+            }
+        } else if energy_grew(excess, self.abs_input_j) {
+            FaultKind::EnergyGrowth {
+                gain_j: e - e0 - self.input_j,
+                input_j: self.input_j,
+            }
+        } else if INTERRUPT.load(std::sync::atomic::Ordering::Relaxed) {
+            FaultKind::Interrupted
+        } else {
+            return None;
+        };
+        self.fault = Some(Fault {
             t_s,
             kind,
             state: format!(
@@ -608,7 +607,7 @@ fn watch(
                 e0
             ),
         });
-        clock.end_ns = t_end_ns;
+        Some(t_end_ns)
     }
 }
 
@@ -704,17 +703,7 @@ impl Simulation {
         });
         let mut schedule = Schedule::new(Substep);
         schedule.set_executor(SingleThreadedExecutor::new());
-        schedule.add_systems(
-            (
-                control_tick,
-                record,
-                actuate,
-                physics_step,
-                sensor_emulation,
-                watch,
-            )
-                .chain(),
-        );
+        schedule.add_systems((control_tick, record, physics_step, sensor_emulation).chain());
         Ok(Self { world, schedule })
     }
 
