@@ -132,7 +132,7 @@ impl Timing {
         x ^= x >> 7;
         x ^= x << 17;
         self.rng = x;
-        self.sampled = x % u64::from(TIMING_SAMPLE) == 0;
+        self.sampled = x.is_multiple_of(u64::from(TIMING_SAMPLE));
     }
 
     /// The start of a stage, if this pass is timed.
