@@ -680,10 +680,13 @@ impl Simulation {
         });
         let pendulum = cfg.env.pendulum.is_some();
         let names = channel_names(joints, pendulum);
+        // Room for every row and frame of the run up front (the columns never reallocate).
+        let rows = (cfg.duration_ns / cfg.record_ns + 1) as usize;
+        let frames = (cfg.duration_ns / cfg.scene_ns + 1) as usize;
         world.insert_resource(Recorder {
             row: Vec::with_capacity(names.len()),
-            trace: Trace::new(names),
-            scene: Vec::new(),
+            trace: Trace::with_capacity(names, rows),
+            scene: Vec::with_capacity(frames),
             joints,
             pendulum,
         });

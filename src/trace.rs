@@ -19,6 +19,16 @@ impl Trace {
         }
     }
 
+    /// Empty columns with room for `rows` rows each.
+    pub fn with_capacity(names: Vec<String>, rows: usize) -> Self {
+        let data = (0..names.len()).map(|_| Vec::with_capacity(rows)).collect();
+        Self {
+            names,
+            time_ns: Vec::with_capacity(rows),
+            data,
+        }
+    }
+
     pub fn push(&mut self, t_ns: u64, row: &[f64]) {
         self.time_ns.push(t_ns as i64);
         for (col, v) in self.data.iter_mut().zip(row) {
