@@ -398,14 +398,25 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>, repeat: u32) -> Re
 /// One run as a user's: its recording streamed to `rrd` while it simulates. Returns the output
 /// and the seconds spent finishing the file after the last step.
 fn recorded_run(cfg: &RunConfig, rrd: &Path, app: &str) -> Result<(ddarm::sim::RunOutput, f64)> {
+    let (out, file) = streamed_run(cfg, rrd, app)?;
+    let tw = Instant::now();
+    file.finish()?;
+    Ok((out, tw.elapsed().as_secs_f64()))
+}
+
+/// One run with its recording streamed to `rrd` while it simulates; the file is left for the
+/// caller to [`stream::Stream::finish`] (its writer may still be encoding the last batch).
+fn streamed_run(
+    cfg: &RunConfig,
+    rrd: &Path,
+    app: &str,
+) -> Result<(ddarm::sim::RunOutput, stream::Stream)> {
     let cfgs = std::slice::from_ref(cfg);
     let traces = stream::layout_traces(cfgs);
     let layout = stream::layout(cfgs, &traces, &[String::new()]);
     let mut file = stream::Stream::to_file(rrd, app, &cfg.description, &layout)?;
     let out = stream::simulate_streamed(cfg, "", &mut [&mut file], |_| {})?;
-    let tw = Instant::now();
-    file.finish()?;
-    Ok((out, tw.elapsed().as_secs_f64()))
+    Ok((out, file))
 }
 
 /// Peak resident memory of this process so far (VmHWM), KiB.
@@ -550,25 +561,44 @@ fn sweep(
         .build()
         .context("thread pool")?;
     let t0 = Instant::now();
-    let results: Vec<Result<(Vec<(&'static str, f64)>, f64)>> = pool.install(|| {
+    type Row = (Vec<(&'static str, f64)>, f64, Option<stream::Stream>);
+    let mut results: Vec<Result<Row>> = pool.install(|| {
         cfgs.par_iter()
             .enumerate()
-            .map(|(i, (_, cfg))| -> Result<(Vec<(&'static str, f64)>, f64)> {
+            .map(|(i, (_, cfg))| -> Result<Row> {
+                // Each recording is handed to its writer whole once the run is over (one
+                // chunk per entity: in a sweep both cores simulate, so the writers' total work
+                // counts), and written in the background while the next run simulates.
                 let out = run::simulate(cfg, |_| {})?;
-                if recordings {
-                    record::write_single_rrd(
-                        &out_dir.join(format!("{name}-{i:03}.rrd")),
-                        &format!("{name}-{i:03}"),
-                        &cfg.description,
-                        &cfg.env,
-                        &out.trace,
-                        &out.scene,
-                    )?;
-                }
-                Ok((run::summary_fields(cfg, &out), out.wall.as_secs_f64()))
+                let file = if recordings {
+                    let rrd = out_dir.join(format!("{name}-{i:03}.rrd"));
+                    let run = record::RunRecording {
+                        prefix: String::new(),
+                        env: &cfg.env,
+                        trace: &out.trace,
+                        scene: &out.scene,
+                        plots: Vec::new(),
+                    };
+                    let layout = std::slice::from_ref(&run);
+                    let app = format!("{name}-{i:03}");
+                    let mut file = stream::Stream::to_file(&rrd, &app, &cfg.description, layout)?;
+                    file.begin_run("", &cfg.env, &out.trace.names)?;
+                    file.end_run(&run)?;
+                    file.close();
+                    Some(file)
+                } else {
+                    None
+                };
+                Ok((run::summary_fields(cfg, &out), out.wall.as_secs_f64(), file))
             })
             .collect()
     });
+    for r in &mut results {
+        let file = r.as_mut().ok().and_then(|(_, _, f)| f.take());
+        if let Some(Err(e)) = file.map(stream::Stream::finish) {
+            *r = Err(e.into());
+        }
+    }
     let elapsed = t0.elapsed().as_secs_f64();
     let mut csv = String::new();
     let keys: Vec<String> = grid
@@ -578,7 +608,7 @@ fn sweep(
     let mut header_done = false;
     let mut busy = 0.0;
     for (i, ((p, _), r)) in cfgs.iter().zip(&results).enumerate() {
-        let (fields, wall) = r
+        let (fields, wall, _) = r
             .as_ref()
             .map_err(|e| anyhow::anyhow!("run {i} ({}): {e:#}", p.join(" ")))?;
         busy += wall;

@@ -255,29 +255,6 @@ fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
     Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
 }
 
-/// Writes the recording of a single run (no prefix, no plots).
-pub fn write_single_rrd(
-    path: &Path,
-    app: &str,
-    description: &str,
-    env: &Environment,
-    trace: &Trace,
-    scene: &[SceneFrame],
-) -> Result<(), RecordError> {
-    write_rrd(
-        path,
-        app,
-        description,
-        &[RunRecording {
-            prefix: String::new(),
-            env,
-            trace,
-            scene,
-            plots: Vec::new(),
-        }],
-    )
-}
-
 /// What a run's part of the recording holds before any data: the view coordinates, the
 /// environment, the scene's styles, and the names of two-component series.
 pub fn log_setup(

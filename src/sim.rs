@@ -752,7 +752,7 @@ impl Simulation {
         let mut n = 0u64;
         while self.step() {
             n += 1;
-            if every > 0 && n % every == 0 {
+            if every > 0 && n.is_multiple_of(every) {
                 progress(&self);
             }
         }

@@ -51,7 +51,7 @@ enum Msg {
 pub enum Sink {
     Open(rerun::RecordingStream),
     File {
-        builder: rerun::RecordingStreamBuilder,
+        builder: Box<rerun::RecordingStreamBuilder>,
         tmp: PathBuf,
     },
 }
@@ -171,7 +171,7 @@ impl Stream {
             source,
         })?;
         let sink = Sink::File {
-            builder: record::builder(app, layout),
+            builder: Box::new(record::builder(app, layout)),
             tmp: tmp.clone(),
         };
         let mut s = match Self::new(
@@ -295,10 +295,16 @@ impl Stream {
         self.send(Msg::Finish(record::finish_of(run)))
     }
 
+    /// No more runs: the writer logs what it has, then flushes and closes the recording in
+    /// the background. [`Stream::finish`] waits for it.
+    pub fn close(&mut self) {
+        self.tx = None;
+    }
+
     /// Waits for the writer to log, flush and close everything, then (for a file) renames
     /// `PATH.tmp` to `PATH`.
     pub fn finish(mut self) -> Result<(), RecordError> {
-        self.tx = None;
+        self.close();
         let written = match self.worker.take().map(JoinHandle::join) {
             Some(Ok(r)) => r.map_err(|m| self.err(m)),
             Some(Err(_)) => Err(self.err("the recording writer panicked".into())),
