@@ -2,12 +2,13 @@
 //!
 //! All rerun work happens on one writer thread per stream: for a file it even opens the
 //! recording itself (rerun's `save` spawns its threads and writes the blueprint, ~0.7 ms),
-//! so the simulation thread never waits on rerun. That thread only copies: every
+//! so the simulation thread never waits on rerun. The simulation thread only copies: every
 //! [`Stream::push`] hands the scalar rows and scene frames recorded since the last one to the
 //! writer, which logs them with one `send_columns` per entity (rerun's own threads then encode
 //! and write them). Pushes come every `every_ns` of simulated time: 1 s for a file (large
-//! chunks, as compact as writing the run at the end), 50 ms for a viewer (it updates at 20 Hz).
-//! With `realtime` a push then waits until the wall clock has caught up with simulated time.
+//! chunks: `surface`'s file is 9 % larger than one written whole at the end), 50 ms for a
+//! viewer (it updates at 20 Hz). With `realtime` a push then waits until the wall clock has
+//! caught up with simulated time.
 //!
 //! A file stream writes `PATH.tmp` and renames it to `PATH` only in [`Stream::finish`], after
 //! the writer has flushed and closed it; a stream dropped unfinished (an error on the way)
