@@ -260,6 +260,13 @@ impl Stream {
         self.send(batch)?;
         self.rows_sent = rows;
         self.frames_sent = frames;
+        self.pace(t_ns);
+        Ok(())
+    }
+
+    /// With `realtime`, waits until the run's wall time has caught up with `t_ns` of
+    /// simulated time.
+    fn pace(&self, t_ns: u64) {
         if self.realtime {
             let sim_elapsed = Duration::from_nanos(t_ns);
             let wall = self.run_start.elapsed();
@@ -267,13 +274,14 @@ impl Stream {
                 std::thread::sleep(sim_elapsed - wall);
             }
         }
-        Ok(())
     }
 
     /// Ends a run's part: the rows after the last push, the channels computed after the run
     /// (`theory/…`) for the rows already sent, then the whole paths and plots.
     pub fn end_run(&mut self, run: &RunRecording<'_>) -> Result<(), RecordError> {
         let tr = run.trace;
+        // The run's last period, paced like the pushes before it.
+        self.pace(tr.time_ns.last().map_or(0, |&t| t.max(0) as u64));
         let sent = self.rows_sent.min(tr.len());
         let rest = Msg::Batch {
             prefix: self.prefix.clone(),
