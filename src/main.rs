@@ -398,25 +398,14 @@ fn bench(cli: &Cli, worlds: &[String], duration: Option<f64>, repeat: u32) -> Re
 /// One run as a user's: its recording streamed to `rrd` while it simulates. Returns the output
 /// and the seconds spent finishing the file after the last step.
 fn recorded_run(cfg: &RunConfig, rrd: &Path, app: &str) -> Result<(ddarm::sim::RunOutput, f64)> {
-    let (out, file) = streamed_run(cfg, rrd, app)?;
-    let tw = Instant::now();
-    file.finish()?;
-    Ok((out, tw.elapsed().as_secs_f64()))
-}
-
-/// One run with its recording streamed to `rrd` while it simulates; the file is left for the
-/// caller to [`stream::Stream::finish`] (its writer may still be encoding the last batch).
-fn streamed_run(
-    cfg: &RunConfig,
-    rrd: &Path,
-    app: &str,
-) -> Result<(ddarm::sim::RunOutput, stream::Stream)> {
     let cfgs = std::slice::from_ref(cfg);
     let traces = stream::layout_traces(cfgs);
     let layout = stream::layout(cfgs, &traces, &[String::new()]);
     let mut file = stream::Stream::to_file(rrd, app, &cfg.description, &layout)?;
     let out = stream::simulate_streamed(cfg, "", &mut [&mut file], |_| {})?;
-    Ok((out, file))
+    let tw = Instant::now();
+    file.finish()?;
+    Ok((out, tw.elapsed().as_secs_f64()))
 }
 
 /// Peak resident memory of this process so far (VmHWM), KiB.
@@ -571,7 +560,6 @@ fn sweep(
                 // counts), and written in the background while the next run simulates.
                 let out = run::simulate(cfg, |_| {})?;
                 let file = if recordings {
-                    let rrd = out_dir.join(format!("{name}-{i:03}.rrd"));
                     let run = record::RunRecording {
                         prefix: String::new(),
                         env: &cfg.env,
@@ -579,13 +567,12 @@ fn sweep(
                         scene: &out.scene,
                         plots: Vec::new(),
                     };
-                    let layout = std::slice::from_ref(&run);
-                    let app = format!("{name}-{i:03}");
-                    let mut file = stream::Stream::to_file(&rrd, &app, &cfg.description, layout)?;
-                    file.begin_run("", &cfg.env, &out.trace.names)?;
-                    file.end_run(&run)?;
-                    file.close();
-                    Some(file)
+                    Some(record::start_rrd(
+                        &out_dir.join(format!("{name}-{i:03}.rrd")),
+                        &format!("{name}-{i:03}"),
+                        &cfg.description,
+                        std::slice::from_ref(&run),
+                    )?)
                 } else {
                     None
                 };

@@ -116,12 +116,25 @@ pub fn write_rrd(
     description: &str,
     runs: &[RunRecording<'_>],
 ) -> Result<(), RecordError> {
+    start_rrd(path, app, description, runs)?.finish()
+}
+
+/// [`write_rrd`] without the wait: the runs are handed to the writer thread, which writes and
+/// closes the file in the background; [`crate::stream::Stream::finish`] waits for it and
+/// renames the file into place.
+pub fn start_rrd(
+    path: &Path,
+    app: &str,
+    description: &str,
+    runs: &[RunRecording<'_>],
+) -> Result<crate::stream::Stream, RecordError> {
     let mut file = crate::stream::Stream::to_file(path, app, description, runs)?;
     for run in runs {
         file.begin_run(&run.prefix, run.env, &run.trace.names)?;
         file.end_run(run)?;
     }
-    file.finish()
+    file.close();
+    Ok(file)
 }
 
 /// Writes the scalar channels as one CSV, time first (`time_s`).

@@ -30,7 +30,7 @@ pub const LIVE_EVERY_NS: u64 = 50_000_000;
 
 /// What the writer thread is handed, in order.
 enum Msg {
-    /// A run's static set-up under its prefix.
+    /// A run's static set-up under its prefix; the batches after it belong to that run.
     Setup {
         prefix: String,
         env: Environment,
@@ -38,8 +38,6 @@ enum Msg {
     },
     /// Rows and frames copied from the simulation.
     Batch {
-        prefix: String,
-        env: Environment,
         trace: Trace,
         frames: Vec<SceneFrame>,
     },
@@ -65,8 +63,6 @@ pub struct Stream {
     every_ns: u64,
     next_push_ns: u64,
     realtime: bool,
-    prefix: String,
-    env: Environment,
     rows_sent: usize,
     frames_sent: usize,
     run_start: Instant,
@@ -101,20 +97,26 @@ fn write(sink: Sink, description: String, rx: mpsc::Receiver<Msg>) -> Result<(),
     let mut result = rec
         .log_static("description", &rerun::TextDocument::new(description))
         .map_err(|e| e.to_string());
+    // The run the batches belong to: set by each `Setup`.
+    let (mut prefix, mut env) = (String::new(), Environment::default());
     for msg in rx {
         if result.is_err() {
             continue;
         }
-        result = match &msg {
-            Msg::Setup { prefix, env, names } => record::log_setup(&rec, prefix, env, names),
-            Msg::Batch {
-                prefix,
-                env,
-                trace,
-                frames,
-            } => record::log_scalars(&rec, prefix, trace, 0..trace.len(), |_| true)
-                .and_then(|()| record::log_scene(&rec, prefix, env, frames)),
-            Msg::Finish(f) => record::log_finish(&rec, f),
+        result = match msg {
+            Msg::Setup {
+                prefix: p,
+                env: e,
+                names,
+            } => {
+                (prefix, env) = (p, e);
+                record::log_setup(&rec, &prefix, &env, &names)
+            }
+            Msg::Batch { trace, frames } => {
+                record::log_scalars(&rec, &prefix, &trace, 0..trace.len(), |_| true)
+                    .and_then(|()| record::log_scene(&rec, &prefix, &env, &frames))
+            }
+            Msg::Finish(f) => record::log_finish(&rec, &f),
         }
         .map_err(|e| e.to_string());
     }
@@ -148,8 +150,6 @@ impl Stream {
             every_ns,
             next_push_ns: every_ns,
             realtime,
-            prefix: String::new(),
-            env: Environment::default(),
             rows_sent: 0,
             frames_sent: 0,
             run_start: Instant::now(),
@@ -225,8 +225,6 @@ impl Stream {
         env: &Environment,
         names: &[String],
     ) -> Result<(), RecordError> {
-        self.prefix = prefix.to_string();
-        self.env = *env;
         self.rows_sent = 0;
         self.frames_sent = 0;
         self.next_push_ns = self.every_ns;
@@ -251,8 +249,6 @@ impl Stream {
             return Ok(());
         };
         let batch = Msg::Batch {
-            prefix: self.prefix.clone(),
-            env: self.env,
             trace: slice(trace, self.rows_sent..trace.len(), |_| true),
             frames: scene[self.frames_sent..].to_vec(),
         };
@@ -284,16 +280,12 @@ impl Stream {
         self.pace(tr.time_ns.last().map_or(0, |&t| t.max(0) as u64));
         let sent = self.rows_sent.min(tr.len());
         let rest = Msg::Batch {
-            prefix: self.prefix.clone(),
-            env: self.env,
             trace: slice(tr, sent..tr.len(), |_| true),
             frames: run.scene[self.frames_sent.min(run.scene.len())..].to_vec(),
         };
         self.send(rest)?;
         if sent > 0 && tr.names.iter().any(|n| n.starts_with("theory/")) {
             let theory = Msg::Batch {
-                prefix: self.prefix.clone(),
-                env: self.env,
                 trace: slice(tr, 0..sent, |n| n.starts_with("theory/")),
                 frames: Vec::new(),
             };
