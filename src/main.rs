@@ -727,42 +727,39 @@ fn real_main() -> Result<()> {
         }
         return Ok(());
     }
-    if let Some(Command::Bench {
-        worlds,
-        duration,
-        scaling,
-        repeat,
-    }) = &cli.command
-    {
-        bench(&cli, worlds, *duration, *repeat)?;
-        if *scaling {
-            let w = worlds.first().map_or("collision", String::as_str);
-            bench_scaling(&cli, w)?;
-        }
-        return Ok(());
-    }
-    if let Some(Command::Figures { out_dir }) = &cli.command {
-        let t0 = Instant::now();
-        for f in ddarm::figures::write_all(out_dir)? {
-            println!("{:<28} {}", f.title, f.file.display());
-            for n in &f.notes {
-                println!("    {n}");
+    match &cli.command {
+        Some(Command::Bench {
+            worlds,
+            duration,
+            scaling,
+            repeat,
+        }) => {
+            bench(&cli, worlds, *duration, *repeat)?;
+            if *scaling {
+                let w = worlds.first().map_or("collision", String::as_str);
+                bench_scaling(&cli, w)?;
             }
+            return Ok(());
         }
-        println!("figures written in {:.1} s", t0.elapsed().as_secs_f64());
-        return Ok(());
-    }
-    if let Some(Command::Sweep {
-        grid,
-        out_dir,
-        jobs,
-        no_recordings,
-    }) = &cli.command
-    {
-        return sweep(&cli, grid, out_dir, *jobs, !*no_recordings);
-    }
-    if let Some(Command::Identify { model_out }) = &cli.command {
-        return identify(&cli, model_out);
+        Some(Command::Figures { out_dir }) => {
+            let t0 = Instant::now();
+            for f in ddarm::figures::write_all(out_dir)? {
+                println!("{:<28} {}", f.title, f.file.display());
+                for n in &f.notes {
+                    println!("    {n}");
+                }
+            }
+            println!("figures written in {:.1} s", t0.elapsed().as_secs_f64());
+            return Ok(());
+        }
+        Some(Command::Sweep {
+            grid,
+            out_dir,
+            jobs,
+            no_recordings,
+        }) => return sweep(&cli, grid, out_dir, *jobs, !*no_recordings),
+        Some(Command::Identify { model_out }) => return identify(&cli, model_out),
+        None => {}
     }
     let Some(name) = cli.world.clone() else {
         let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();
