@@ -165,50 +165,55 @@ fn check_actuators(
 /// on shapes of astronomical size).
 const MAX_SIZE_M: f64 = 10.0;
 
-fn check_size(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
-    if v.is_finite() && v > 0.0 && v <= MAX_SIZE_M {
+/// `v` if it passes, else the error `KEY: must be WHAT (got v)`.
+fn check(
+    world: &World,
+    key: &str,
+    v: f64,
+    passes: bool,
+    what: std::fmt::Arguments<'_>,
+) -> Result<f64, WorldError> {
+    if passes {
         Ok(v)
     } else {
-        Err(world.invalid(
-            key,
-            format!("must be a length > 0 and ≤ {MAX_SIZE_M} m (got {v})"),
-        ))
+        Err(world.invalid(key, format!("must be {what} (got {v})")))
     }
+}
+
+fn check_size(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    let passes = v.is_finite() && v > 0.0 && v <= MAX_SIZE_M;
+    check(
+        world,
+        key,
+        v,
+        passes,
+        format_args!("a length > 0 and ≤ {MAX_SIZE_M} m"),
+    )
 }
 
 fn check_coord(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
-    if v.is_finite() && v.abs() <= MAX_SIZE_M {
-        Ok(v)
-    } else {
-        Err(world.invalid(
-            key,
-            format!("must be a position within ±{MAX_SIZE_M} m (got {v})"),
-        ))
-    }
+    let passes = v.is_finite() && v.abs() <= MAX_SIZE_M;
+    check(
+        world,
+        key,
+        v,
+        passes,
+        format_args!("a position within ±{MAX_SIZE_M} m"),
+    )
 }
 
 fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(world.invalid(key, format!("must be finite and > 0 (got {v})")))
-    }
+    let passes = v.is_finite() && v > 0.0;
+    check(world, key, v, passes, format_args!("finite and > 0"))
 }
 
 fn check_nonneg(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(world.invalid(key, format!("must be finite and ≥ 0 (got {v})")))
-    }
+    let passes = v.is_finite() && v >= 0.0;
+    check(world, key, v, passes, format_args!("finite and ≥ 0"))
 }
 
 fn check_finite(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(world.invalid(key, format!("must be finite (got {v})")))
-    }
+    check(world, key, v, v.is_finite(), format_args!("finite"))
 }
 
 fn environment(world: &World) -> Result<Environment, WorldError> {
