@@ -434,7 +434,7 @@ fn physics_step(
     plant.0.step();
     contact.add(plant.0.state());
     timing.physics += t0.elapsed();
-    if let Some(end_ns) = watch.check(clock.t_ns, clock.substep_ns, &plant.0, cmd, &mut loads) {
+    if let Some(end_ns) = watch.check(clock.t_ns, clock.substep_ns, &plant.0, tau, &mut loads) {
         clock.end_ns = end_ns;
     }
 }
@@ -540,14 +540,14 @@ pub fn energy_grew(excess_j: f64, work_exchanged_j: f64) -> bool {
 
 impl Watch {
     /// Checks the state the step from `t_ns` just reached, at t + h: finite, inside the joint
-    /// range, energy books balanced. Returns the fault's time (the run ends there) if one
-    /// appeared.
+    /// range, energy books balanced (`tau_applied_nm`: the torque the actuators delivered over
+    /// the step). Returns the fault's time (the run ends there) if one appeared.
     fn check(
         &mut self,
         t_ns: u64,
         h_ns: u64,
         p: &Plant,
-        tau_cmd_nm: [f64; 2],
+        tau_applied_nm: [f64; 2],
         loads: &mut Loads,
     ) -> Option<u64> {
         if self.fault.is_some() {
@@ -559,7 +559,7 @@ impl Watch {
         let h = h_ns as f64 * 1e-9;
         let Loads { forces, now } = loads;
         loads_at(forces, t_s, now);
-        let power = p.input_power_w(p.saturate(tau_cmd_nm), now);
+        let power = p.input_power_w(tau_applied_nm, now);
         self.input_j += power * h;
         self.abs_input_j += power.abs() * h;
         let e = p.mechanical_energy_j();
