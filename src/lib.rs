@@ -1,24 +1,32 @@
 //! Simulation testbed for impedance control without force sensors (Tachi et al.).
 //!
-//! The plant side — Rapier multibody ([`plant`]), encoder emulation ([`encoder`]) — and the
-//! controller side (the `controllers` crate) meet only at encoder registers and torque commands.
-//! [`sim`] schedules them with bevy_ecs; [`record`] writes the rerun recording and CSV;
-//! [`live`] streams a run to a viewer while it simulates; [`figures`] redraws the paper's
-//! figures with their theory ([`plot`] draws the PNGs);
-//! [`world`] and [`config`] read and check world files; [`analysis`] fits what came out.
+//! The layers, each depending only on those below it (see `ARCHITECTURE.md`):
+//!
+//! - [`commands`]: what a user runs — a world, the benchmark, a sweep, the identification, the
+//!   paper's figures.
+//! - [`experiment`]: the one path from a world name plus overrides to its checked cases and
+//!   their simulated runs.
+//! - [`input`] (world files → checked parameters), [`sim`] (the Rapier plant, the encoders,
+//!   the bevy_ecs schedule that runs the controller), [`output`] (the rerun recording, the live
+//!   stream, CSV), [`analysis`] (fits, theory, reports, golden traces).
+//! - [`params`] (the checked configuration of a run), [`channels`] (the names of everything a
+//!   run records, and the in-memory trace), [`outcome`] (what a run produced).
+//!
+//! The controller itself is the `controllers` crate: it knows nothing of Rapier, bevy or
+//! rerun, and meets the plant only at encoder registers and torque commands.
 
 pub mod analysis;
-pub mod config;
-pub mod encoder;
-pub mod figures;
-pub mod golden;
-pub mod identify;
-pub mod live;
-pub mod plant;
-pub mod plot;
-pub mod record;
-pub mod run;
+pub mod channels;
+pub mod commands;
+pub mod experiment;
+pub mod input;
+pub mod outcome;
+pub mod output;
+pub mod params;
 pub mod sim;
-pub mod stream;
-pub mod trace;
-pub mod world;
+
+pub use channels::Trace;
+pub use experiment::{Case, Experiment};
+pub use input::{World, WorldError};
+pub use outcome::{Fault, FaultKind, RunOutput};
+pub use params::{Knobs, RunConfig, Sensing};

@@ -5,9 +5,9 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
-use ddarm::run::{collision_report, CollisionReport};
-use ddarm::world::Sensing;
+use ddarm::analysis::report::{collision_report, CollisionReport};
+use ddarm::Knobs;
+use ddarm::Sensing;
 
 fn reports(knobs: &Knobs) -> (CollisionReport, CollisionReport) {
     let runs = run_cases("collision", knobs, &[]);

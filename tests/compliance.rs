@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
+use ddarm::Knobs;
 use nalgebra::{Matrix2, Vector2};
 
 /// Tip force that the joints' Coulomb friction can hold at absolute angles q, per axis:

@@ -4,11 +4,11 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
-use ddarm::run::fit_axes;
-use ddarm::world::Sensing;
+use ddarm::analysis::report::fit_axes;
+use ddarm::Knobs;
+use ddarm::Sensing;
 
-fn assigned(cfg: &ddarm::config::RunConfig) -> ([f64; 2], [f64; 2]) {
+fn assigned(cfg: &ddarm::RunConfig) -> ([f64; 2], [f64; 2]) {
     match cfg.controller.law {
         controllers::Law::Cartesian(t) => {
             let f = t.natural_frequency_hz();

@@ -4,8 +4,9 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
-use ddarm::sim::{energy_grew, FaultKind};
+use ddarm::sim::energy_grew;
+use ddarm::FaultKind;
+use ddarm::Knobs;
 use std::process::Command;
 
 #[test]

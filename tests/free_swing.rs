@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use ddarm::analysis::{extrema, zero_crossing_frequency};
-use ddarm::config::Knobs;
+use ddarm::analysis::fit::{extrema, zero_crossing_frequency};
+use ddarm::Knobs;
 
 #[test]
 fn free_swing_period_is_0_781_hz() {

@@ -5,8 +5,9 @@
 //! `cargo test --test fuzz_world` runs a short campaign (FUZZ_CASES, default 64 per world);
 //! the long one is `FUZZ_CASES=20000 cargo test --release --test fuzz_world -- --nocapture`.
 
-use ddarm::config::{Knobs, RunConfig};
-use ddarm::world::{list_worlds, worlds_dir, World};
+use ddarm::input::{list_worlds, worlds_dir};
+use ddarm::World;
+use ddarm::{Knobs, RunConfig};
 use proptest::prelude::*;
 
 #[derive(Clone, Debug)]
@@ -133,8 +134,8 @@ proptest! {
         if let Ok(worlds) = World::load_cases(&path, &[]) {
             for w in worlds.iter().take(1) {
                 let knobs = Knobs { duration_s: Some(0.02), ..Knobs::default() };
-                if let Ok(cfg) = RunConfig::from_world(w, &knobs) {
-                    let _ = ddarm::run::simulate(&cfg, |_| {});
+                if let Ok(cfg) = w.config(&knobs) {
+                    let _ = ddarm::experiment::simulate(&cfg, |_| {});
                 }
             }
         }

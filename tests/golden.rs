@@ -3,9 +3,10 @@
 //! a real change to the controller's model or the encoders is caught on the channels it moves.
 //! Goldens are (re)written only by `BLESS=1 cargo test --test golden`.
 
-use ddarm::config::{Knobs, RunConfig};
-use ddarm::golden::{compare, describe, downsample, Golden};
-use ddarm::world::{list_worlds, World};
+use ddarm::analysis::golden::{compare, describe, downsample, Golden};
+use ddarm::input::list_worlds;
+use ddarm::World;
+use ddarm::{Knobs, RunConfig};
 use std::path::PathBuf;
 
 fn golden_dir() -> PathBuf {
@@ -21,7 +22,7 @@ fn runs(world: &str, sets: &[String]) -> Vec<(String, Golden)> {
 }
 
 /// (run name, whole trace) of every case of `world` with `sets` applied.
-fn full_runs(world: &str, sets: &[String]) -> Vec<(String, ddarm::trace::Trace)> {
+fn full_runs(world: &str, sets: &[String]) -> Vec<(String, ddarm::Trace)> {
     let path = World::resolve(world).expect("world exists");
     World::load_cases(&path, sets)
         .expect("world parses")
@@ -31,8 +32,8 @@ fn full_runs(world: &str, sets: &[String]) -> Vec<(String, ddarm::trace::Trace)>
                 Some(c) => format!("{world}.{}", c.name),
                 None => world.to_string(),
             };
-            let cfg = RunConfig::from_world(&w, &Knobs::default()).expect("valid");
-            let out = ddarm::run::simulate(&cfg, |_| {}).expect("runs");
+            let cfg = w.config(&Knobs::default()).expect("valid");
+            let out = ddarm::experiment::simulate(&cfg, |_| {}).expect("runs");
             (name, out.trace)
         })
         .collect()

@@ -2,14 +2,15 @@
 //! its encoder, each joint of the Table 3 plant gives back its inertia within 2 %, its Coulomb
 //! friction within 10 % and its viscous coefficient within 20 %.
 
-use ddarm::config::Knobs;
-use ddarm::world::World;
+use ddarm::Knobs;
+use ddarm::World;
 
 #[test]
 fn recovers_table3_from_virtual_spring_releases() {
     let path = World::resolve("free-swing-friction").expect("world");
-    let runs = ddarm::identify::identify(&path, &[], &Knobs::default()).expect("identify");
-    print!("{}", ddarm::identify::report(&runs));
+    let runs =
+        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    print!("{}", ddarm::commands::identify::report(&runs));
     assert_eq!(runs.len(), 2);
     for r in &runs {
         let (f, t) = (&r.fit, &r.truth);
@@ -39,13 +40,14 @@ fn recovers_table3_from_virtual_spring_releases() {
 #[test]
 fn the_model_file_round_trips() {
     let path = World::resolve("free-swing-friction").expect("world");
-    let runs = ddarm::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let runs =
+        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
     let dir = std::env::temp_dir().join(format!("ddarm-id-{}", std::process::id()));
     let file = dir.join("model.toml");
-    ddarm::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
+    ddarm::commands::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
     let set = format!("model.file='{}'", file.display());
     let world = World::load(&World::resolve("link2-step").expect("world"), &[set]).expect("load");
-    let cfg = ddarm::config::RunConfig::from_world(&world, &Knobs::default()).expect("valid");
+    let cfg = world.config(&Knobs::default()).expect("valid");
     let m = cfg.controller.model.link2;
     assert_eq!(m.inertia_kgm2, runs[0].fit.inertia_kgm2);
     assert_eq!(m.viscous_nms_rad, runs[0].fit.viscous_nms_rad);

@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use ddarm::config::{Knobs, RunConfig};
-use ddarm::world::World;
+use ddarm::World;
+use ddarm::{Knobs, RunConfig};
 use std::process::Command;
 
 const DOCUMENTED: &[&str] = &[
@@ -119,7 +119,7 @@ fn bad_keys_and_values_name_file_and_key() {
     std::fs::create_dir_all(&dir).unwrap();
     let cases = [
         ("description = \"x\"\nduration_s = 1.0\n[plant]\nwith_link3 = true\nlink2 = { mass_kgg = 3.0 }\n", "mass_kgg"),
-        ("description = \"x\"\nduration_s = 1.0\n[rates]\nsubsteps = 3\n", "rates.substeps"),
+        ("description = \"x\"\nduration_s = 1.0\n[rates]\nsteps_per_control = 3\n", "rates.steps_per_control"),
         ("description = \"x\"\nduration_s = 1.0\n[plant.link2]\nmass_kg = -1.0\n", "plant.link2.mass_kg"),
         ("description = \"x\"\nduration_s = 1.0\n[rates]\ncontrol_period_s = 0.0000005\n", "rates.control_period_s"),
         ("description = \"x\"\nduration_s = 1.0\n[controller]\nlaw = \"cartesian\"\ntarget = { xi_pct = [20.0, 20.0], fn_hz = [1.0, 1.0], zeta = [0.1, 0.1] }\n[x0]\nstart = [0.5, -0.3]\n", "x0"),
@@ -144,17 +144,32 @@ fn bad_keys_and_values_name_file_and_key() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The keys renamed when "substep" got one meaning are refused with the name to use now, in a
+/// file and in `--set`.
+#[test]
+fn renamed_keys_name_the_new_key() {
+    let path = World::resolve("damped-oscillation").unwrap();
+    for (old, new) in [
+        ("rates.substeps", "rates.steps_per_control"),
+        ("rates.solver_iterations", "rates.solver_substeps"),
+        ("rates.contact_substeps", "rates.contact_pieces"),
+    ] {
+        let err = World::load(&path, &[format!("{old}=2")])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(old) && err.contains(new), "{err}");
+    }
+}
+
 #[test]
 fn set_overrides_are_validated_like_the_file() {
     let path = World::resolve("damped-oscillation").unwrap();
-    let w = World::load(&path, &["rates.substeps=4".into()]).unwrap();
-    let cfg = RunConfig::from_world(&w, &Knobs::default()).unwrap();
-    assert_eq!(cfg.substep_ns, 500_000);
-    let w = World::load(&path, &["rates.substeps=7".into()]).unwrap();
-    let err = RunConfig::from_world(&w, &Knobs::default())
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("rates.substeps"), "{err}");
+    let w = World::load(&path, &["rates.steps_per_control=4".into()]).unwrap();
+    let cfg = w.config(&Knobs::default()).unwrap();
+    assert_eq!(cfg.physics_step_ns, 500_000);
+    let w = World::load(&path, &["rates.steps_per_control=7".into()]).unwrap();
+    let err = w.config(&Knobs::default()).unwrap_err().to_string();
+    assert!(err.contains("rates.steps_per_control"), "{err}");
     let err = World::load(&path, &["rates.nope=1".into()])
         .unwrap_err()
         .to_string();

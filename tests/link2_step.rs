@@ -5,9 +5,9 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
-use ddarm::run::{step_report, StepReport};
-use ddarm::world::Sensing;
+use ddarm::analysis::report::{step_report, StepReport};
+use ddarm::Knobs;
+use ddarm::Sensing;
 
 fn step(knobs: &Knobs, sets: &[&str]) -> Vec<(String, StepReport)> {
     run_cases("link2-step", knobs, sets)
@@ -57,11 +57,12 @@ fn paper_chain_keeps_the_frequency_and_loses_damping() {
 
 #[test]
 fn identified_model_performs_like_the_true_one() {
-    let path = ddarm::world::World::resolve("free-swing-friction").expect("world");
-    let runs = ddarm::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let path = ddarm::World::resolve("free-swing-friction").expect("world");
+    let runs =
+        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
     let dir = std::env::temp_dir().join(format!("ddarm-l2-{}", std::process::id()));
     let file = dir.join("model.toml");
-    ddarm::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
+    ddarm::commands::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
     let set = format!("model.file='{}'", file.display());
     let truth = step(&Knobs::default(), &[]);
     let ident = step(&Knobs::default(), &[set.as_str()]);

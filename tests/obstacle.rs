@@ -6,8 +6,8 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
-use ddarm::run::contact_report;
+use ddarm::analysis::report::contact_report;
+use ddarm::Knobs;
 
 #[test]
 fn climbs_over_the_bump_without_replanning() {

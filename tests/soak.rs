@@ -6,10 +6,10 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
+use ddarm::Knobs;
 
 fn rss_kib() -> u64 {
-    ddarm::run::proc_status_kib("VmRSS").unwrap_or(0)
+    ddarm::commands::bench::proc_status_kib("VmRSS").unwrap_or(0)
 }
 
 #[test]
@@ -60,6 +60,6 @@ fn collision_for_an_hour() {
     );
 }
 
-fn ch_all_finite(out: &ddarm::sim::RunOutput, name: &str) -> bool {
+fn ch_all_finite(out: &ddarm::RunOutput, name: &str) -> bool {
     ch(out, name).iter().all(|v| v.is_finite())
 }

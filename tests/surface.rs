@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
+use ddarm::Knobs;
 
 #[test]
 fn mean_normal_force_is_kz_times_depth() {

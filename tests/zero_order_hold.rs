@@ -3,7 +3,7 @@
 
 mod common;
 use common::*;
-use ddarm::config::Knobs;
+use ddarm::Knobs;
 
 #[test]
 fn held_torque_changes_only_at_control_ticks() {

@@ -72,12 +72,12 @@ pub struct ControllerConfig {
 
 /// What the controller is fed at a tick.
 #[derive(Clone, Copy, Debug)]
-pub enum Sensing<'a> {
+pub enum Measurements<'a> {
     /// Encoder registers, one per joint (joint 3's reads θ3 − θ2).
     Encoders(&'a [EncoderSample]),
     /// A labelled reference for checking the law: absolute angles, velocities and
     /// accelerations supplied from outside (in the testbed, the plant's true state).
-    Reference(&'a [JointEstimate]),
+    TrueState(&'a [JointEstimate]),
 }
 
 /// Everything the tick computed.
@@ -185,13 +185,13 @@ impl Controller {
         Vector2::new(r2, r2 + r3)
     }
 
-    /// One control tick at counter-clock value `now_tick`.
-    pub fn tick(&mut self, now_tick: u64, sensing: Sensing<'_>) -> TickOutput {
-        let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
+    /// The state estimates at `now_tick` (absolute angles), from the encoders or given: the
+    /// observer's θ̈ if there is one, then predicted `lead_s` ahead.
+    fn estimate(&mut self, now_tick: u64, measured: Measurements<'_>) -> [JointEstimate; 2] {
         let n = self.joints();
         let mut est = [JointEstimate::default(); 2];
-        match sensing {
-            Sensing::Encoders(samples) => {
+        match measured {
+            Measurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
                     est[i] = e.update(now_tick, &samples[i]);
                 }
@@ -202,7 +202,7 @@ impl Controller {
                     est[1].qdd_rad_s2 += est[0].qdd_rad_s2;
                 }
             }
-            Sensing::Reference(states) => est[..n].copy_from_slice(&states[..n]),
+            Measurements::TrueState(states) => est[..n].copy_from_slice(&states[..n]),
         }
         if let Some(obs) = self.observers.as_mut() {
             let a_m = self
@@ -220,77 +220,112 @@ impl Controller {
                 e.qd_rad_s += e.qdd_rad_s2 * lead;
             }
         }
+        est
+    }
+
+    /// The 2-DOF arm: the law's motor torques, the model residual's force at the tip (None
+    /// where Jᵀ is singular), and for the Cartesian law the target with the tip's rates Ẋ, Ẍ.
+    #[allow(clippy::type_complexity)]
+    fn law_2dof(
+        &self,
+        est: &[JointEstimate; 2],
+        reference: &Reference,
+    ) -> (
+        [f64; 2],
+        Option<[f64; 2]>,
+        Option<(CartesianTarget, Vector2<f64>, Vector2<f64>)>,
+    ) {
+        let model = &self.cfg.model;
+        let mut tip_rates = None;
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+        let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
+        let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
+        let qd_c = self.coulomb_velocity(q, qd, reference);
+        let residual = model.inertia(q) * qdd
+            + model.viscous() * qd
+            + model.coriolis(q, qd)
+            + model.gravity(q)
+            + model.coulomb(qd_c)
+            - held_q;
+        let force = model.jacobian(q).transpose().lu().solve(&residual);
+        let q_gen = match self.cfg.law {
+            Law::Cartesian(t) => {
+                let j = model.jacobian(q);
+                tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
+                cartesian_law(
+                    model,
+                    &t,
+                    self.cfg.acceleration_term,
+                    q,
+                    qd,
+                    qdd,
+                    qd_c,
+                    reference,
+                )
+            }
+            Law::Identify(t) => ArmModel::generalized_force(Vector2::from(identify_law(
+                model,
+                &t,
+                q,
+                qd,
+                reference.x0[0],
+                reference.x0[1],
+            ))),
+            Law::Joint(_) | Law::None => Vector2::zeros(),
+        };
+        let tau = ArmModel::motor_torques(q_gen);
+        ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]), tip_rates)
+    }
+
+    /// Link 2 alone: the law's torque and the model residual's force at link 2's end, normal
+    /// to it.
+    fn law_1dof(&self, est: &JointEstimate, reference: &Reference) -> ([f64; 2], [f64; 2]) {
+        let model = &self.cfg.model;
+        let (q, qd, qdd) = (est.q_rad, est.qd_rad_s, est.qdd_rad_s2);
+        let a = model.link2;
+        let residual = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
+            - self.held_tau[0];
+        let f = residual / a.length_m;
+        let tau = match self.cfg.law {
+            Law::Joint(t) => joint_law(
+                model,
+                &t,
+                self.cfg.acceleration_term,
+                q,
+                qd,
+                qdd,
+                reference.x0[0],
+                reference.xd0[0],
+                reference.xdd0[0],
+            ),
+            Law::Identify(t) => identify_law(
+                model,
+                &t,
+                Vector2::new(q, 0.0),
+                Vector2::new(qd, 0.0),
+                reference.x0[0],
+                0.0,
+            )[0],
+            Law::Cartesian(_) | Law::None => 0.0,
+        };
+        ([tau, 0.0], [f * q.cos(), f * q.sin()])
+    }
+
+    /// One control tick at counter-clock value `now_tick`: estimate, evaluate the law, update
+    /// the force estimate and the recovered surface point, clamp and hold the torque.
+    pub fn tick(&mut self, now_tick: u64, measured: Measurements<'_>) -> TickOutput {
+        let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
+        let n = self.joints();
+        let est = self.estimate(now_tick, measured);
         let model = &self.cfg.model;
         let reference = self.cfg.path.at(t_s);
-        let mut tip_rates = None;
-        let (tau, residual_force) =
-            if n == 2 {
-                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-                let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-                let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
-                let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
-                let qd_c = self.coulomb_velocity(q, qd, &reference);
-                let residual = model.inertia(q) * qdd
-                    + model.viscous() * qd
-                    + model.coriolis(q, qd)
-                    + model.gravity(q)
-                    + model.coulomb(qd_c)
-                    - held_q;
-                let force = model.jacobian(q).transpose().lu().solve(&residual);
-                let q_gen =
-                    match self.cfg.law {
-                        Law::Cartesian(t) => {
-                            let j = model.jacobian(q);
-                            tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
-                            cartesian_law(
-                                model,
-                                &t,
-                                self.cfg.acceleration_term,
-                                q,
-                                qd,
-                                qdd,
-                                qd_c,
-                                &reference,
-                            )
-                        }
-                        Law::Identify(t) => ArmModel::generalized_force(Vector2::from(
-                            identify_law(model, &t, q, qd, reference.x0[0], reference.x0[1]),
-                        )),
-                        Law::Joint(_) | Law::None => Vector2::zeros(),
-                    };
-                let tau = ArmModel::motor_torques(q_gen);
-                ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]))
-            } else {
-                let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
-                let a = model.link2;
-                let residual =
-                    a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                        - self.held_tau[0];
-                let f = residual / a.length_m;
-                let tau = match self.cfg.law {
-                    Law::Joint(t) => joint_law(
-                        model,
-                        &t,
-                        self.cfg.acceleration_term,
-                        q,
-                        qd,
-                        qdd,
-                        reference.x0[0],
-                        reference.xd0[0],
-                        reference.xdd0[0],
-                    ),
-                    Law::Identify(t) => identify_law(
-                        model,
-                        &t,
-                        Vector2::new(q, 0.0),
-                        Vector2::new(qd, 0.0),
-                        reference.x0[0],
-                        0.0,
-                    )[0],
-                    Law::Cartesian(_) | Law::None => 0.0,
-                };
-                ([tau, 0.0], Some([f * q.cos(), f * q.sin()]))
-            };
+        let (tau, residual_force, tip_rates) = if n == 2 {
+            self.law_2dof(&est, &reference)
+        } else {
+            let (tau, f) = self.law_1dof(&est[0], &reference);
+            (tau, Some(f), None)
+        };
         if let Some(f) = residual_force.filter(|f| f.iter().all(|v| v.is_finite())) {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
         }

@@ -1,4 +1,4 @@
-//! State estimation from encoder registers (NOTES §5).
+//! State estimation from encoder registers (docs/paper.md §5).
 //!
 //! **Velocity** — the reciprocal of a pulse interval timed on the counter clock:
 //!

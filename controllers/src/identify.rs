@@ -11,7 +11,7 @@
 //! encoder, which also cancels joint 3's reaction and the arm's gravity: with θ2 still, link 3
 //! obeys (24) with I = J03, D = D3, Cf = Cf3.
 //!
-//! **Fit (A10), repaired (NOTES §6).** With X_k the successive double amplitudes (peak to peak)
+//! **Fit (A10), repaired (docs/paper.md §6).** With X_k the successive double amplitudes (peak to peak)
 //! and Δ = Cf/K the dead band,
 //!
 //!   X_k = X_{k+1} e^{πζ/√(1−ζ²)} + 2Δ (1 + e^{πζ/√(1−ζ²)}),

@@ -1,4 +1,4 @@
-//! Impedance laws and target assignment (NOTES §4).
+//! Impedance laws and target assignment (docs/paper.md §4).
 //!
 //! Cartesian law, moving X0 — (12)/(A17):
 //!

@@ -6,7 +6,7 @@
 //! what a real controller sees: [`sensor::EncoderSample`]s latched on a counter clock, and its
 //! output is a torque command per motor. Angles are radians, SI units throughout.
 //!
-//! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — NOTES §2, eqs. (1), (A5)–(A7).
+//! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — docs/paper.md §2, eqs. (1), (A5)–(A7).
 //! - [`sensor`]: the encoder interface (what the hardware latches).
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.

@@ -1,4 +1,4 @@
-//! The computer model of the arm (NOTES §2): eq. (1)
+//! The computer model of the arm (docs/paper.md §2): eq. (1)
 //!
 //!   I(θ) θ̈ + Dv θ̇ + C(θ, θ̇) = τ + Jᵀ Fe,
 //!
@@ -21,7 +21,7 @@
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
-/// One link's identified parameters (Tables 2–3; l2 derived, l3 assumed — NOTES §3).
+/// One link's identified parameters (Tables 2–3; l2 derived, l3 assumed — docs/paper.md §3).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkParams {
@@ -37,7 +37,7 @@ pub struct LinkParams {
     pub viscous_nms_rad: f64,
     /// Coulomb friction Cfi, N·m.
     pub coulomb_nm: f64,
-    /// Actuator peak torque, N·m (Table 1 read as N·m — NOTES §3).
+    /// Actuator peak torque, N·m (Table 1 read as N·m — docs/paper.md §3).
     pub torque_limit_nm: f64,
 }
 
@@ -92,7 +92,7 @@ pub fn soft_sign(v: f64, band: f64) -> f64 {
 }
 
 impl ArmModel {
-    /// The paper's 2-DOF arm (NOTES §3).
+    /// The paper's 2-DOF arm (docs/paper.md §3).
     pub fn paper() -> Self {
         Self {
             link2: LinkParams::paper_link2(),

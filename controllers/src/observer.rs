@@ -1,6 +1,6 @@
 //! A model-based acceleration observer: an option beyond the paper's four-point differential.
 //!
-//! NOTES §5: the four-point stencil and its low-pass delay θ̈ by several milliseconds, and the
+//! docs/paper.md §5: the four-point stencil and its low-pass delay θ̈ by several milliseconds, and the
 //! law feeds that lag back through (I − JᵀMJ) θ̈ — the smaller the target inertia, the more of
 //! the assigned damping it eats. The controller knows the torque it has been holding, so most of
 //! the acceleration need not be differentiated at all: the model predicts it.

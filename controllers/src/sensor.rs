@@ -1,4 +1,4 @@
-//! The encoder interface: what the counter hardware latches, and nothing more (NOTES §5).
+//! The encoder interface: what the counter hardware latches, and nothing more (docs/paper.md §5).
 //!
 //! An incremental encoder of `pulses_per_rev` pulses per revolution drives an up/down counter.
 //! A free-running counter clock (1 MHz in the paper) is latched at every pulse edge. At a

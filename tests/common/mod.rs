@@ -1,20 +1,24 @@
-//! Shared helpers for the regression tests: run a shipped world the way the CLI does.
+//! Shared helpers for the regression tests: run a shipped world the way the CLI does, through
+//! the one experiment path.
 #![allow(dead_code)]
 
-use ddarm::config::{Knobs, RunConfig};
-use ddarm::sim::RunOutput;
-use ddarm::world::World;
+use ddarm::{Experiment, Knobs, RunConfig, RunOutput, World};
 
+fn owned(sets: &[&str]) -> Vec<String> {
+    sets.iter().map(|s| s.to_string()).collect()
+}
+
+/// The world file `name` itself (its `[[case]]` tables not applied), with `sets`, checked.
 pub fn config(name: &str, knobs: &Knobs, sets: &[&str]) -> RunConfig {
     let path = World::resolve(name).expect("world exists");
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let world = World::load(&path, &sets).expect("world parses");
-    RunConfig::from_world(&world, knobs).expect("world is valid")
+    Experiment::base(&path, &owned(sets), knobs)
+        .expect("world is valid")
+        .cfg
 }
 
 pub fn run(name: &str, knobs: &Knobs, sets: &[&str]) -> (RunConfig, RunOutput) {
     let cfg = config(name, knobs, sets);
-    let out = ddarm::run::simulate(&cfg, |_| {}).expect("simulation builds");
+    let out = ddarm::experiment::simulate(&cfg, |_| {}).expect("simulation builds");
     (cfg, out)
 }
 
@@ -26,15 +30,13 @@ pub fn ch<'a>(out: &'a RunOutput, name: &str) -> &'a [f64] {
 
 /// Runs every case of a world with `[[case]]`s: (case name, config, output).
 pub fn run_cases(name: &str, knobs: &Knobs, sets: &[&str]) -> Vec<(String, RunConfig, RunOutput)> {
-    let path = World::resolve(name).expect("world exists");
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    World::load_cases(&path, &sets)
-        .expect("world parses")
+    Experiment::open(name, &owned(sets), knobs)
+        .expect("world is valid")
+        .cases
         .into_iter()
-        .map(|w| {
-            let cfg = RunConfig::from_world(&w, knobs).expect("world is valid");
-            let out = ddarm::run::simulate(&cfg, |_| {}).expect("simulation builds");
-            (w.case.map(|c| c.name).unwrap_or_default(), cfg, out)
+        .map(|c| {
+            let out = c.simulate().expect("simulation builds");
+            (c.name.unwrap_or_default(), c.cfg, out)
         })
         .collect()
 }

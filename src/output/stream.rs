@@ -14,10 +14,10 @@
 //! the writer has flushed and closed it; a stream dropped unfinished (an error on the way)
 //! removes it, so no half-written recording is ever left under the final name.
 
-use crate::config::Environment;
-use crate::record::{self, RecordError, RunRecording};
-use crate::sim::Simulation;
-use crate::trace::{SceneFrame, Trace};
+use super::rrd::{self as record, RunRecording};
+use super::{tmp_path, RecordError};
+use crate::channels::{self, SceneFrame, Trace};
+use crate::params::Environment;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
 use std::thread::JoinHandle;
@@ -95,7 +95,10 @@ fn write(sink: Sink, description: String, rx: mpsc::Receiver<Msg>) -> Result<(),
         Sink::File { builder, tmp } => builder.save(&tmp).map_err(|e| e.to_string())?,
     };
     let mut result = rec
-        .log_static("description", &rerun::TextDocument::new(description))
+        .log_static(
+            channels::DESCRIPTION,
+            &rerun::TextDocument::new(description),
+        )
         .map_err(|e| e.to_string());
     // The run the batches belong to: set by each `Setup`.
     let (mut prefix, mut env) = (String::new(), Environment::default());
@@ -166,7 +169,7 @@ impl Stream {
         description: &str,
         layout: &[RunRecording<'_>],
     ) -> Result<Self, RecordError> {
-        let tmp = record::tmp_path(path);
+        let tmp = tmp_path(path);
         std::fs::File::create(&tmp).map_err(|source| RecordError::Io {
             path: path.display().to_string(),
             source,
@@ -236,18 +239,26 @@ impl Stream {
         })
     }
 
-    /// Called as the run goes: once `every_ns` of simulated time has passed since the last
-    /// push, hands what `sim` recorded since to the writer (then, with `realtime`, waits for
-    /// the wall clock). The rows of the run's last period go with [`Stream::end_run`].
-    pub fn push(&mut self, sim: &Simulation) -> Result<(), RecordError> {
-        let t_ns = sim.t_ns();
-        if t_ns < self.next_push_ns || t_ns >= sim.end_ns() {
+    /// The push period of this stream, ns of simulated time.
+    pub fn every_ns(&self) -> u64 {
+        self.every_ns
+    }
+
+    /// Called as the run goes, at simulated time `t_ns` of a run ending at `end_ns`, with what
+    /// it has recorded so far: once `every_ns` has passed since the last push, hands the rows
+    /// and frames recorded since to the writer (then, with `realtime`, waits for the wall
+    /// clock). The rows of the run's last period go with [`Stream::end_run`].
+    pub fn push(
+        &mut self,
+        t_ns: u64,
+        end_ns: u64,
+        trace: &Trace,
+        scene: &[SceneFrame],
+    ) -> Result<(), RecordError> {
+        if t_ns < self.next_push_ns || t_ns >= end_ns {
             return Ok(());
         }
         self.next_push_ns = t_ns + self.every_ns;
-        let Some((trace, scene)) = sim.recorded() else {
-            return Ok(());
-        };
         let batch = Msg::Batch {
             trace: slice(trace, self.rows_sent..trace.len(), |_| true),
             frames: scene[self.frames_sent..].to_vec(),
@@ -284,9 +295,10 @@ impl Stream {
             frames: run.scene[self.frames_sent.min(run.scene.len())..].to_vec(),
         };
         self.send(rest)?;
-        if sent > 0 && tr.names.iter().any(|n| n.starts_with("theory/")) {
+        let theory = |n: &str| n.starts_with(channels::THEORY_PREFIX);
+        if sent > 0 && tr.names.iter().any(|n| theory(n)) {
             let theory = Msg::Batch {
-                trace: slice(tr, 0..sent, |n| n.starts_with("theory/")),
+                trace: slice(tr, 0..sent, theory),
                 frames: Vec::new(),
             };
             self.send(theory)?;
@@ -335,81 +347,31 @@ impl Drop for Stream {
     }
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    #[error(transparent)]
-    Sim(#[from] crate::sim::SimError),
-    #[error(transparent)]
-    Record(#[from] RecordError),
+/// Writes the recording of one or more finished runs (cases side by side): the same writer as a
+/// run streamed while it simulates ([`Stream`]), fed each run whole.
+pub fn write_rrd(
+    path: &Path,
+    app: &str,
+    description: &str,
+    runs: &[RunRecording<'_>],
+) -> Result<(), RecordError> {
+    start_rrd(path, app, description, runs)?.finish()
 }
 
-/// Runs `cfg` as one run's part (under `prefix`) of every stream in `streams`, pushing to them
-/// as it goes; `progress(t_ns)` is called on the way.
-pub fn simulate_streamed(
-    cfg: &crate::config::RunConfig,
-    prefix: &str,
-    streams: &mut [&mut Stream],
-    mut progress: impl FnMut(u64),
-) -> Result<crate::sim::RunOutput, RunError> {
-    let names = crate::run::channel_layout(cfg);
-    for s in streams.iter_mut() {
-        s.begin_run(prefix, &cfg.env, &names)?;
+/// [`write_rrd`] without the wait: the runs are handed to the writer thread, which writes and
+/// closes the file in the background; [`Stream::finish`] waits for it and
+/// renames the file into place.
+pub fn start_rrd(
+    path: &Path,
+    app: &str,
+    description: &str,
+    runs: &[RunRecording<'_>],
+) -> Result<Stream, RecordError> {
+    let mut file = Stream::to_file(path, app, description, runs)?;
+    for run in runs {
+        file.begin_run(&run.prefix, run.env, &run.trace.names)?;
+        file.end_run(run)?;
     }
-    let period = streams
-        .iter()
-        .map(|s| s.every_ns)
-        .min()
-        .unwrap_or(LIVE_EVERY_NS);
-    let every = (period / cfg.substep_ns).max(1);
-    let mut failed = None;
-    let out = crate::run::simulate_with(cfg, every, |sim| {
-        progress(sim.t_ns());
-        for s in streams.iter_mut() {
-            if failed.is_none() {
-                failed = s.push(sim).err();
-            }
-        }
-    })?;
-    if let Some(e) = failed {
-        return Err(e.into());
-    }
-    let run = RunRecording {
-        prefix: prefix.to_string(),
-        env: &cfg.env,
-        trace: &out.trace,
-        scene: &out.scene,
-        plots: Vec::new(),
-    };
-    for s in streams.iter_mut() {
-        s.end_run(&run)?;
-    }
-    Ok(out)
-}
-
-/// The channel names of runs not yet made (as [`crate::run::channel_layout`] gives them), as
-/// empty traces for [`layout`].
-pub fn layout_traces(cfgs: &[crate::config::RunConfig]) -> Vec<Trace> {
-    cfgs.iter()
-        .map(|c| Trace::new(crate::run::channel_layout(c)))
-        .collect()
-}
-
-/// The recording layout of runs not yet made: each run's environment and (empty) trace under
-/// its prefix, for a stream's blueprint.
-pub fn layout<'a>(
-    cfgs: &'a [crate::config::RunConfig],
-    traces: &'a [Trace],
-    prefixes: &[String],
-) -> Vec<RunRecording<'a>> {
-    cfgs.iter()
-        .zip(traces)
-        .zip(prefixes)
-        .map(|((cfg, trace), prefix)| RunRecording {
-            prefix: prefix.clone(),
-            env: &cfg.env,
-            trace,
-            scene: &[],
-            plots: Vec::new(),
-        })
-        .collect()
+    file.close();
+    Ok(file)
 }

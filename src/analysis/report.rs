@@ -1,84 +1,15 @@
-//! One run end to end: world → checked config → simulation → outputs and a one-screen summary.
+//! What a run is judged by: the step response's fit (Fig. 6), the per-axis fit of a released
+//! oscillation (Fig. 8), the impact model of the collision (Figs. 12–13), how a surface-following
+//! run kept contact and recovered the shape (Figs. 9–11); the one-screen summary of a run and
+//! the row of a sweep's table.
 
-use crate::analysis::{fit_second_order, SecondOrderFit};
-use crate::config::RunConfig;
-use crate::sim::{RunOutput, SimError, Simulation};
-use crate::trace::Trace;
+use super::fit::{fit_second_order, SecondOrderFit};
+use super::theory::traced_height;
+use crate::channels::{self, Trace};
+use crate::outcome::RunOutput;
+use crate::params::RunConfig;
 use controllers::Law;
 use std::fmt::Write;
-
-/// A `kB` field of /proc/self/status (`VmRSS`, `VmHWM`, …), KiB; None where there is none.
-pub fn proc_status_kib(field: &str) -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status
-        .lines()
-        .find(|l| l.strip_prefix(field).is_some_and(|r| r.starts_with(':')))?;
-    line.split_whitespace().nth(1)?.parse().ok()
-}
-
-/// Runs `cfg` to the end, calling `progress(t_ns)` now and then.
-pub fn simulate(cfg: &RunConfig, mut progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
-    let every = (cfg.duration_ns / cfg.substep_ns / 200).max(1);
-    simulate_with(cfg, every, |sim| progress(sim.t_ns()))
-}
-
-/// As [`simulate`], handing the running simulation to `progress` every `every` physics steps
-/// (the live stream reads what has been recorded so far).
-pub fn simulate_with(
-    cfg: &RunConfig,
-    every: u64,
-    progress: impl FnMut(&Simulation),
-) -> Result<RunOutput, SimError> {
-    let sim = Simulation::new(cfg)?;
-    let mut out = sim.run(every, progress);
-    add_theory(cfg, &mut out.trace);
-    Ok(out)
-}
-
-/// Every channel a run of `cfg` records, in order, before it runs (for a live stream's layout):
-/// the simulation's own and the theory added after the run.
-pub fn channel_layout(cfg: &RunConfig) -> Vec<String> {
-    let joints = if cfg.plant.link3.is_some() { 2 } else { 1 };
-    let mut names = crate::sim::channel_names(joints, cfg.env.pendulum.is_some());
-    if matches!(cfg.controller.law, Law::Joint(_)) {
-        names.push("theory/joint2/q_rad".into());
-    }
-    names
-}
-
-/// The ideal response beside the simulated one (Fig. 6): for the 1-DOF law (28), the target
-/// impedance with no external force, I_t (θ̈ − θ̈0) + B (θ̇ − θ̇0) + K (θ − θ0) = 0, from the
-/// plant's initial angle at rest, driven by the recorded θ0(t) (held over each record period),
-/// integrated by RK4 at the record period: `theory/joint2/q_rad`.
-pub fn add_theory(cfg: &RunConfig, trace: &mut Trace) {
-    let Law::Joint(t) = cfg.controller.law else {
-        return;
-    };
-    let (Some(q0), Some(q)) = (
-        trace.channel("control/x0_m:y").map(<[f64]>::to_vec),
-        trace.channel("plant/joint2/q_rad"),
-    ) else {
-        return;
-    };
-    let Some(&start) = q.first() else { return };
-    let h = cfg.record_ns as f64 * 1e-9;
-    let (m, b, k) = (t.inertia_kgm2, t.damping_nms_rad, t.stiffness_nm_rad);
-    let mut x = [start, 0.0];
-    let mut theory = Vec::with_capacity(q0.len());
-    for &target in &q0 {
-        theory.push(x[0]);
-        let f = |s: [f64; 2]| [s[1], (-b * s[1] - k * (s[0] - target)) / m];
-        let k1 = f(x);
-        let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
-        let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
-        let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
-        for i in 0..2 {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-    }
-    trace.names.push("theory/joint2/q_rad".into());
-    trace.data.push(theory);
-}
 
 /// The 1-DOF step response against its target: fitted (fn, ζ) of θ − θ0 after the last change
 /// of θ0, and the RMS difference from `theory/joint2/q_rad` over the same span.
@@ -93,9 +24,9 @@ pub fn step_report(cfg: &RunConfig, trace: &Trace) -> Option<StepReport> {
     let Law::Joint(_) = cfg.controller.law else {
         return None;
     };
-    let q = trace.channel("plant/joint2/q_rad")?;
-    let q0 = trace.channel("control/x0_m:y")?;
-    let th = trace.channel("theory/joint2/q_rad")?;
+    let q = trace.channel(channels::Q_RAD.at(0))?;
+    let q0 = trace.channel(channels::X0_M.y)?;
+    let th = trace.channel(channels::THEORY_Q2_RAD)?;
     let from = (1..q0.len())
         .rev()
         .find(|&k| q0[k] != q0[k - 1])
@@ -128,9 +59,8 @@ pub fn deviation(
     from_s: f64,
     decim_ns: i64,
 ) -> Option<(Vec<f64>, f64)> {
-    let c = if axis == 0 { ":y" } else { ":z" };
-    let tip = trace.channel(&format!("plant/tip/pos_m{c}"))?;
-    let x0 = trace.channel(&format!("control/x0_m{c}"))?;
+    let tip = trace.channel(channels::TIP_POS_M.axis(axis))?;
+    let x0 = trace.channel(channels::X0_M.axis(axis))?;
     let step = trace
         .time_ns
         .get(1)
@@ -156,8 +86,25 @@ pub fn fit_axes(trace: &Trace) -> [Option<SecondOrderFit>; 2] {
     })
 }
 
+/// The one-screen summary of a run: its rates, encoders, wall-time split, saturation and energy
+/// books, then what it is judged by.
 pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
     let mut s = String::new();
+    for part in [
+        run_lines,
+        axis_lines,
+        force_lines,
+        collision_lines,
+        step_lines,
+        contact_lines,
+    ] {
+        part(&mut s, cfg, out);
+    }
+    s
+}
+
+/// What ran, how fast, and its books.
+fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     let sim_s = cfg.duration_ns as f64 * 1e-9;
     let wall = out.wall.as_secs_f64();
     let _ = writeln!(s, "world      {} — {}", cfg.name, cfg.description);
@@ -168,11 +115,11 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
     );
     let _ = writeln!(
         s,
-        "rates      control {} ms ({} ticks), physics {} µs × {} solver iterations ({} steps), sensing {:?}",
+        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps), sensing {:?}",
         cfg.control_ns as f64 * 1e-6,
         out.control_ticks,
-        cfg.substep_ns as f64 * 1e-3,
-        cfg.solver_iterations,
+        cfg.physics_step_ns as f64 * 1e-3,
+        cfg.solver_substeps,
         out.physics_steps,
         cfg.sensing
     );
@@ -203,6 +150,10 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         "energy     largest unexplained gain {:.4} J over {:.3} J of work exchanged",
         out.max_energy_excess_j, out.work_exchanged_j
     );
+}
+
+/// A free Cartesian run: the released oscillation per axis against the target.
+fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     let free = cfg.external.is_empty() && cfg.env.surface.is_none() && cfg.env.pendulum.is_none();
     if let (Law::Cartesian(target), true) = (cfg.controller.law, free) {
         let f = target.natural_frequency_hz();
@@ -227,15 +178,16 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
             }
         }
     }
+}
+
+/// The external force: its peak and the sensorless estimate's RMS error.
+fn force_lines(s: &mut String, _cfg: &RunConfig, out: &RunOutput) {
     if let (Some(ty), Some(ey)) = (
-        out.trace.channel("plant/external/force_n:y"),
-        out.trace.channel("estimate/external/force_n:y"),
+        out.trace.channel(channels::FORCE_TRUE_N.y),
+        out.trace.channel(channels::FORCE_EST_N.y),
     ) {
-        let tz = out.trace.channel("plant/external/force_n:z").unwrap_or(&[]);
-        let ez = out
-            .trace
-            .channel("estimate/external/force_n:z")
-            .unwrap_or(&[]);
+        let tz = out.trace.channel(channels::FORCE_TRUE_N.z).unwrap_or(&[]);
+        let ez = out.trace.channel(channels::FORCE_EST_N.z).unwrap_or(&[]);
         let peak = ty
             .iter()
             .zip(tz)
@@ -252,9 +204,17 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
             );
         }
     }
+}
+
+/// A collision run: the impact model against what the pendulum received.
+fn collision_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     if let Some(c) = collision_report(cfg, out) {
         s.push_str(&collision_summary(&c));
     }
+}
+
+/// A 1-DOF run: the step response against the assigned fn and ζ.
+fn step_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     if let (Some(r), Law::Joint(t)) = (step_report(cfg, &out.trace), cfg.controller.law) {
         let f = (t.stiffness_nm_rad / t.inertia_kgm2).sqrt() / std::f64::consts::TAU;
         let z = t.damping_nms_rad / (2.0 * (t.stiffness_nm_rad * t.inertia_kgm2).sqrt());
@@ -275,6 +235,10 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
             }
         }
     }
+}
+
+/// A surface-following run: contact kept, shape recovered.
+fn contact_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     if let Some(c) = contact_report(cfg, out) {
         let _ = writeln!(
             s,
@@ -289,7 +253,6 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
             1e3 * c.recovered_vs_surface_rms_m
         );
     }
-    s
 }
 
 /// What one collision run did to the pendulum, and what the apparent-inertia impact model
@@ -327,10 +290,10 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let pd = cfg.env.pendulum?;
     let tr = &out.trace;
     let t = tr.time_s();
-    let normal = tr.channel("plant/contact/normal_force_n")?;
-    let angle = tr.channel("plant/pendulum/angle_rad")?;
-    let rate = tr.channel("plant/pendulum/rate_rad_s")?;
-    let tip_y = tr.channel("plant/tip/pos_m:y")?;
+    let normal = tr.channel(channels::CONTACT_NORMAL_N)?;
+    let angle = tr.channel(channels::PENDULUM_ANGLE_RAD)?;
+    let rate = tr.channel(channels::PENDULUM_RATE_RAD_S)?;
+    let tip_y = tr.channel(channels::TIP_POS_M.y)?;
     let first = normal.iter().position(|&f| f > 0.0)?;
     let sep = first + normal[first..].iter().position(|&f| f <= 0.0)?;
     let (m, r, l) = (pd.bob_mass_kg, pd.bob_radius_m, pd.rod_length_m);
@@ -351,8 +314,8 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
                 coulomb_band_rad_s: 0.0,
             };
             let q = nalgebra::Vector2::new(
-                tr.channel("plant/joint2/q_rad")?[first],
-                tr.channel("plant/joint3/q_rad")?[first],
+                tr.channel(channels::Q_RAD.at(0))?[first],
+                tr.channel(channels::Q_RAD.at(1))?[first],
             );
             let j = model.jacobian(q);
             let lambda_inv = j * model.inertia(q).try_inverse()? * j.transpose();
@@ -424,39 +387,14 @@ pub struct ContactReport {
     pub recovered_vs_surface_rms_m: f64,
 }
 
-/// Height of the tip centre resting on the surface (and bump) at `y`.
-pub fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
-    let s = cfg.env.surface?;
-    let r = cfg.env.contact?.tip_radius_m;
-    let flat = s.height_m + r;
-    Some(match cfg.env.obstacle {
-        Some(o) => {
-            let d = y - o.y_m;
-            let rr = o.radius_m + r;
-            if d.abs() < rr {
-                flat.max(s.height_m + (rr * rr - d * d).sqrt())
-            } else {
-                flat
-            }
-        }
-        None => flat,
-    })
-}
-
 pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport> {
     cfg.env.surface?;
     let tr = &out.trace;
     let t = tr.time_s();
-    let normal = tr.channel("plant/contact/normal_force_n")?;
-    let cp_y = tr.channel("plant/contact/point_m:y")?;
-    let (ty, tz) = (
-        tr.channel("plant/tip/pos_m:y")?,
-        tr.channel("plant/tip/pos_m:z")?,
-    );
-    let (ry, rz) = (
-        tr.channel("estimate/surface/path_m:y")?,
-        tr.channel("estimate/surface/path_m:z")?,
-    );
+    let normal = tr.channel(channels::CONTACT_NORMAL_N)?;
+    let cp_y = tr.channel(channels::CONTACT_POINT_M.y)?;
+    let (ty, tz) = tr.vec2(channels::TIP_POS_M)?;
+    let (ry, rz) = tr.vec2(channels::SURFACE_PATH_M)?;
     let path = &cfg.controller.path;
     let (from, to) = (
         path.move_start_s + 0.5,
@@ -502,49 +440,6 @@ pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport>
         recovered_vs_tip_rms_m: (se_tip / nn).sqrt(),
         recovered_vs_surface_rms_m: (se_surf / nn).sqrt(),
     })
-}
-
-/// The same world with bare physics only: the plant with the same Rapier settings stepped for
-/// the run's duration with no sensors, no control and no recording. So that it does the same
-/// physical work (the same contacts), it replays the torques the full run applied
-/// (`plant/joint*/tau_applied_nm`, held over each record period) and the world's loads, open
-/// loop. Its wall time.
-pub fn bare_physics(cfg: &RunConfig, full_run: &Trace) -> Result<std::time::Duration, SimError> {
-    let mut plant = crate::plant::Plant::new(
-        &cfg.plant,
-        &cfg.env,
-        cfg.q0_rad,
-        cfg.substep_ns as f64 * 1e-9,
-        cfg.solver_iterations,
-        cfg.contact_substeps,
-    )?;
-    let zeros = vec![0.0; full_run.len()];
-    let tau = [
-        full_run
-            .channel("plant/joint2/tau_applied_nm")
-            .unwrap_or(&zeros),
-        full_run
-            .channel("plant/joint3/tau_applied_nm")
-            .unwrap_or(&zeros),
-    ];
-    let rows = full_run.len();
-    let steps = cfg.duration_ns / cfg.substep_ns;
-    let per_row = (cfg.record_ns / cfg.substep_ns).max(1);
-    let mut loads = Vec::with_capacity(cfg.external.len());
-    let t0 = std::time::Instant::now();
-    for k in 0..steps {
-        let row = ((k / per_row) as usize).min(rows.saturating_sub(1));
-        let t_s = (k * cfg.substep_ns) as f64 * 1e-9;
-        crate::sim::loads_at(&cfg.external, t_s, &mut loads);
-        let cmd = if rows > 0 {
-            [tau[0][row], tau[1][row]]
-        } else {
-            [0.0; 2]
-        };
-        plant.actuate(cmd, &loads);
-        plant.step();
-    }
-    Ok(t0.elapsed())
 }
 
 /// One line of a sweep's summary table: the figures each kind of world is judged by (NaN where

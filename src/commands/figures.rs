@@ -11,23 +11,24 @@
 //! | 11 | `obstacle` | surface shape recovered by (29)–(31) | the same traced surface |
 //! | 13 | `collision` | pendulum angle, both cases | free swing after the impact model's momentum p = (1+e) m_red v |
 //!
-//! The theory of Fig. 13 is the momentum [`crate::run::collision_report`] predicts from the
+//! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
 //! apparent mass at the tip, handed over at mid-contact: θ(t) = θ̇₀/ω · sin ω(t − t_c),
 //! θ̇₀ = p L / I_pivot, ω = √(m g L / I_pivot).
 
-use crate::config::{Knobs, RunConfig};
-use crate::plot::{self, Panel, Series, Style};
-use crate::run;
-use crate::sim::RunOutput;
-use crate::trace::Trace;
-use crate::world::World;
+use super::plot::{self, Panel, Series, Style};
+use crate::analysis::report as run;
+use crate::analysis::theory::traced_height;
+use crate::channels::{self as chn, Trace};
+use crate::experiment::Experiment;
+use crate::outcome::RunOutput;
+use crate::params::{Knobs, RunConfig, Sensing};
 use controllers::Law;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
     #[error(transparent)]
-    World(#[from] crate::world::WorldError),
+    World(#[from] crate::input::WorldError),
     #[error(transparent)]
     Sim(#[from] crate::sim::SimError),
     #[error(transparent)]
@@ -62,14 +63,13 @@ fn run_world(name: &str) -> Result<Vec<Run>, FigureError> {
 }
 
 fn run_world_with(name: &str, knobs: &Knobs) -> Result<Vec<Run>, FigureError> {
-    let path = World::resolve(name)?;
+    let exp = Experiment::open(name, &[], knobs)?;
     let mut runs = Vec::new();
-    for w in World::load_cases(&path, &[])? {
-        let cfg = RunConfig::from_world(&w, knobs)?;
-        let out = run::simulate(&cfg, |_| {})?;
+    for case in exp.cases {
+        let out = case.simulate()?;
         runs.push(Run {
-            case: w.case.map(|c| c.name),
-            cfg,
+            case: case.name,
+            cfg: case.cfg,
             out,
         });
     }
@@ -111,6 +111,19 @@ fn rms(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n).sqrt()
 }
 
+/// `ddarm figures`: writes every figure into `dir` and prints how each compares with theory.
+pub fn run(dir: &Path) -> anyhow::Result<()> {
+    let t0 = std::time::Instant::now();
+    for f in write_all(dir)? {
+        println!("{:<28} {}", f.title, f.file.display());
+        for n in &f.notes {
+            println!("    {n}");
+        }
+    }
+    println!("figures written in {:.1} s", t0.elapsed().as_secs_f64());
+    Ok(())
+}
+
 /// Writes every figure into `dir`.
 pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     std::fs::create_dir_all(dir).map_err(|source| FigureError::Dir {
@@ -133,9 +146,9 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
     {
         let tr = &r.out.trace;
         let t = tr.time_s();
-        let q = ch(tr, "plant/joint2/q_rad", F)?;
-        let ideal = ch(tr, "theory/joint2/q_rad", F)?;
-        let q0 = ch(tr, "control/x0_m:y", F)?;
+        let q = ch(tr, chn::Q_RAD.at(0), F)?;
+        let ideal = ch(tr, chn::THEORY_Q2_RAD, F)?;
+        let q0 = ch(tr, chn::X0_M.y, F)?;
         let case = r.case.clone().unwrap_or_default();
         if let Some(rep) = run::step_report(&r.cfg, tr) {
             let fit = rep.fit.map_or("no fit".into(), |f| {
@@ -189,10 +202,10 @@ fn fig7(dir: &Path) -> Result<Figure, FigureError> {
     let mut panels = Vec::new();
     let mut notes = Vec::new();
     for (axis, c) in [(0usize, "y"), (1, "z")] {
-        let tip = ch(tr, &format!("plant/tip/pos_m:{c}"), F)?;
-        let x0 = ch(tr, &format!("control/x0_m:{c}"), F)?;
-        let f_true = ch(tr, &format!("plant/external/force_n:{c}"), F)?;
-        let f_est = ch(tr, &format!("estimate/external/force_n:{c}"), F)?;
+        let tip = ch(tr, chn::TIP_POS_M.axis(axis), F)?;
+        let x0 = ch(tr, chn::X0_M.axis(axis), F)?;
+        let f_true = ch(tr, chn::FORCE_TRUE_N.axis(axis), F)?;
+        let f_est = ch(tr, chn::FORCE_EST_N.axis(axis), F)?;
         let k = target.stiffness_n_m[axis];
         let every = 20;
         let dev: Vec<f64> = tip.iter().zip(x0).map(|(a, b)| a - b).collect();
@@ -289,7 +302,7 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         let check = run_world_with(
             world,
             &Knobs {
-                sensing: Some(crate::world::Sensing::Reference),
+                sensing: Some(Sensing::Reference),
                 control_period_s: Some(0.00025),
                 no_coulomb: true,
                 ..Knobs::default()
@@ -300,8 +313,8 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         let t = tr.time_s();
         let fits = run::fit_axes(tr);
         for (axis, c) in [(0usize, "y"), (1, "z")] {
-            let tip = ch(tr, &format!("plant/tip/pos_m:{c}"), F)?;
-            let x0 = ch(tr, &format!("control/x0_m:{c}"), F)?;
+            let tip = ch(tr, chn::TIP_POS_M.axis(axis), F)?;
+            let x0 = ch(tr, chn::X0_M.axis(axis), F)?;
             let dev: Vec<f64> = tip.iter().zip(x0).map(|(a, b)| a - b).collect();
             let a = dev.first().copied().unwrap_or(0.0);
             let (m, b, k) = (
@@ -311,8 +324,8 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
             );
             let theory: Vec<f64> = t.iter().map(|&s| released(m, b, k, a, s)).collect();
             let ct = rc.out.trace.time_s();
-            let c_tip = ch(&rc.out.trace, &format!("plant/tip/pos_m:{c}"), F)?;
-            let c_x0 = ch(&rc.out.trace, &format!("control/x0_m:{c}"), F)?;
+            let c_tip = ch(&rc.out.trace, chn::TIP_POS_M.axis(axis), F)?;
+            let c_x0 = ch(&rc.out.trace, chn::X0_M.axis(axis), F)?;
             let c_dev: Vec<f64> = c_tip.iter().zip(c_x0).map(|(a, b)| a - b).collect();
             let fn_hz = (k / m).sqrt() / std::f64::consts::TAU;
             let zeta = b / (2.0 * (k * m).sqrt());
@@ -377,8 +390,8 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     let t = tr.time_s();
     let h = r.cfg.record_ns as f64 * 1e-9;
     let fc = r.cfg.controller.force_cutoff_hz;
-    let x0y = ch(tr, "control/x0_m:y", F)?;
-    let x0z = ch(tr, "control/x0_m:z", F)?;
+    let x0y = ch(tr, chn::X0_M.y, F)?;
+    let x0z = ch(tr, chn::X0_M.z, F)?;
     let kz = target.stiffness_n_m[1];
     let z_contact = surface.height_m + tip_r;
     let fz_theory: Vec<f64> = x0z.iter().map(|z| kz * (z_contact - z).max(0.0)).collect();
@@ -405,12 +418,12 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     let after = |x: &[f64]| -> Vec<(f64, f64)> { xy(&t[from..], &x[from..]) };
     let mut panels = Vec::new();
     let mut notes = Vec::new();
-    for (c, theory, label) in [
-        ("z", &fz_theory, "theory F_z = K_z × depth"),
-        ("y", &fy_theory, "theory F_y = −μ F_z (sliding)"),
+    for (axis, c, theory, label) in [
+        (1, "z", &fz_theory, "theory F_z = K_z × depth"),
+        (0, "y", &fy_theory, "theory F_y = −μ F_z (sliding)"),
     ] {
-        let truth = ch(tr, &format!("plant/external/force_n:{c}"), F)?;
-        let est = ch(tr, &format!("estimate/external/force_n:{c}"), F)?;
+        let truth = ch(tr, chn::FORCE_TRUE_N.axis(axis), F)?;
+        let est = ch(tr, chn::FORCE_EST_N.axis(axis), F)?;
         let truth_lp = low_pass(truth, h, fc);
         let moving: Vec<usize> = (0..t.len())
             .filter(|&k| {
@@ -462,14 +475,11 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     let r = runs.first().ok_or_else(|| missing(F, "run"))?;
     let tr = &r.out.trace;
     let t = tr.time_s();
-    let (ty, tz) = (
-        ch(tr, "plant/tip/pos_m:y", F)?,
-        ch(tr, "plant/tip/pos_m:z", F)?,
-    );
-    let (xy0, xz0) = (ch(tr, "control/x0_m:y", F)?, ch(tr, "control/x0_m:z", F)?);
+    let (ty, tz) = (ch(tr, chn::TIP_POS_M.y, F)?, ch(tr, chn::TIP_POS_M.z, F)?);
+    let (xy0, xz0) = (ch(tr, chn::X0_M.y, F)?, ch(tr, chn::X0_M.z, F)?);
     let (ry, rz) = (
-        ch(tr, "estimate/surface/path_m:y", F)?,
-        ch(tr, "estimate/surface/path_m:z", F)?,
+        ch(tr, chn::SURFACE_PATH_M.y, F)?,
+        ch(tr, chn::SURFACE_PATH_M.z, F)?,
     );
     let (lo, hi) = ty
         .iter()
@@ -479,23 +489,16 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     let traced: Vec<(f64, f64)> = (0..=400)
         .filter_map(|i| {
             let y = lo + (hi - lo) * f64::from(i) / 400.0;
-            run::traced_height(&r.cfg, y).map(|z| (y, z))
+            traced_height(&r.cfg, y).map(|z| (y, z))
         })
         .collect();
-    let normal = ch(tr, "plant/contact/normal_force_n", F)?;
-    let est_y = ch(tr, "estimate/external/force_n:y", F)?;
-    let est_z = ch(tr, "estimate/external/force_n:z", F)?;
+    let normal = ch(tr, chn::CONTACT_NORMAL_N, F)?;
+    let est_y = ch(tr, chn::FORCE_EST_N.y, F)?;
+    let est_z = ch(tr, chn::FORCE_EST_N.z, F)?;
     let est_mag: Vec<f64> = est_y.iter().zip(est_z).map(|(a, b)| a.hypot(*b)).collect();
     let from = t.iter().position(|&s| s >= 0.5).unwrap_or(0);
     let rep = run::contact_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "contact"))?;
-    let every = 10;
-    let dec = |a: &[f64], b: &[f64]| -> Vec<(f64, f64)> {
-        a.iter()
-            .zip(b)
-            .step_by(every)
-            .map(|(x, y)| (*x, *y))
-            .collect()
-    };
+    let dec = |a: &[f64], b: &[f64]| decimate(a, b, 10);
     let mut path = Panel::new(
         "tip path over the bump (no re-planning: X0 is a straight line)",
         "y (m)",
@@ -539,31 +542,7 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
         2,
         &[path, forces],
     )?;
-    let mut shape = Panel::new(
-        "surface shape recovered from the force estimate (29)–(31)",
-        "y (m)",
-        "z (m)",
-        vec![
-            Series::new("true tip centre", Style::Sim(0), dec(ty, tz)),
-            Series::new(
-                "recovered (full impedance), in contact",
-                Style::Points(1),
-                ry.iter()
-                    .zip(rz)
-                    .step_by(5)
-                    .map(|(a, b)| (*a, *b))
-                    .collect(),
-            ),
-            Series::new("theory: the traced surface", Style::Theory, traced.clone()),
-        ],
-    );
-    let (zl, zh) = traced
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, z)| {
-            (a.min(*z), b.max(*z))
-        });
-    shape.range = Some(((lo - 0.01, hi + 0.01), (zl - 0.03, zh + 0.03)));
-    shape.equal_axes = true;
+    let shape = shape_panel(dec(ty, tz), decimate(ry, rz, 5), &traced, (lo, hi));
     let f11 = dir.join("fig11_shape.png");
     plot::write_png(
         &f11,
@@ -594,6 +573,47 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     ])
 }
 
+/// Every `every`-th (a, b) pair.
+fn decimate(a: &[f64], b: &[f64], every: usize) -> Vec<(f64, f64)> {
+    a.iter()
+        .zip(b)
+        .step_by(every)
+        .map(|(x, y)| (*x, *y))
+        .collect()
+}
+
+/// Fig. 11's panel: the true tip path, the recovered points and the traced surface, framed on
+/// the stroke `y_range`.
+fn shape_panel(
+    tip: Vec<(f64, f64)>,
+    recovered: Vec<(f64, f64)>,
+    traced: &[(f64, f64)],
+    (lo, hi): (f64, f64),
+) -> Panel {
+    let mut shape = Panel::new(
+        "surface shape recovered from the force estimate (29)–(31)",
+        "y (m)",
+        "z (m)",
+        vec![
+            Series::new("true tip centre", Style::Sim(0), tip),
+            Series::new(
+                "recovered (full impedance), in contact",
+                Style::Points(1),
+                recovered,
+            ),
+            Series::new("theory: the traced surface", Style::Theory, traced.to_vec()),
+        ],
+    );
+    let (zl, zh) = traced
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, z)| {
+            (a.min(*z), b.max(*z))
+        });
+    shape.range = Some(((lo - 0.01, hi + 0.01), (zl - 0.03, zh + 0.03)));
+    shape.equal_axes = true;
+    shape
+}
+
 fn fig13(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "Fig. 13";
     let runs = run_world("collision")?;
@@ -604,7 +624,7 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
         let rep = run::collision_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "collision"))?;
         let tr = &r.out.trace;
         let t = tr.time_s();
-        let angle = ch(tr, "plant/pendulum/angle_rad", F)?;
+        let angle = ch(tr, chn::PENDULUM_ANGLE_RAD, F)?;
         let (m, rad, l) = (pd.bob_mass_kg, pd.bob_radius_m, pd.rod_length_m);
         let i_pivot = m * l * l + 0.4 * m * rad * rad;
         let w = (m * r.cfg.plant.gravity_m_s2 * l / i_pivot).sqrt();

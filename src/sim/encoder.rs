@@ -11,7 +11,7 @@
 //! count becomes k, downward k − 1 (see `controllers::sensor`). A reversal inside one step is not
 //! seen — consistent with the integrator, which has none either.
 //!
-//! With Rapier's internal solver substeps (`rates.solver_iterations` > 1) one physics step is
+//! With Rapier's internal solver substeps (`rates.solver_substeps` > 1) one physics step is
 //! several integrator steps whose intermediate states are not handed out, so the angle inside
 //! the step is taken as the cubic Hermite curve through both ends' angles and rates,
 //!

@@ -8,26 +8,13 @@
 //! (`world/force/true`) and estimated (`world/force/estimated`) external force as arrows at the
 //! tip, 1 N drawn as [`ARROW_M_PER_N`] m.
 //!
-//! A recording is written to `PATH.tmp` and renamed to `PATH` only once complete, so a failed
-//! run never leaves a half-written recording under the final name.
+//! The default layout is in [`super::blueprint`]; the writer thread that calls these is
+//! [`super::stream`].
 
-use crate::config::Environment;
-use crate::trace::{SceneFrame, Trace};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use crate::channels::{self, scene, SceneFrame, Trace};
+use crate::params::Environment;
 
 pub const ARROW_M_PER_N: f64 = 0.02;
-
-#[derive(Debug, thiserror::Error)]
-pub enum RecordError {
-    #[error("{path}: cannot write")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}: rerun: {message}")]
-    Rerun { path: String, message: String },
-}
 
 /// The rerun application id of a world's recordings, `ddarm-WORLD`. The viewer keeps the layout
 /// a user arranged per application id, so each world gets its own: one world's layout never
@@ -35,33 +22,6 @@ pub enum RecordError {
 pub fn application_id(world: &str) -> rerun::ApplicationId {
     // `try_new` refuses only an empty id (other characters are mapped), never this one.
     rerun::ApplicationId::try_new(format!("ddarm-{world}")).unwrap_or_else(|_| "ddarm".into())
-}
-
-/// `PATH.tmp`: where a recording or CSV is written until it is complete.
-pub(crate) fn tmp_path(path: &Path) -> PathBuf {
-    let mut s = path.as_os_str().to_owned();
-    s.push(".tmp");
-    PathBuf::from(s)
-}
-
-/// Checks before a run that `path` can be written: creates its folder and a probe file.
-pub fn check_writable(path: &Path) -> Result<(), RecordError> {
-    let io = |source| RecordError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    if path.is_dir() {
-        return Err(io(std::io::Error::other(
-            "is a directory; give a file name such as out.rrd",
-        )));
-    }
-    let probe = tmp_path(path);
-    std::fs::File::create(&probe).map_err(io)?;
-    std::fs::remove_file(&probe).map_err(io)?;
-    Ok(())
 }
 
 /// Entity path and component names of the trace's channels, grouped.
@@ -77,7 +37,7 @@ fn groups(trace: &Trace) -> Vec<(String, Vec<usize>)> {
     out
 }
 
-fn v3(p: [f64; 2]) -> [f32; 3] {
+pub(super) fn v3(p: [f64; 2]) -> [f32; 3] {
     [0.0, p[0] as f32, p[1] as f32]
 }
 
@@ -105,167 +65,7 @@ pub struct Plot2D {
 pub fn builder(app: &str, layout: &[RunRecording<'_>]) -> rerun::RecordingStreamBuilder {
     rerun::RecordingStreamBuilder::new(application_id(app))
         .recording_name(app.to_string())
-        .with_default_blueprint(blueprint(layout))
-}
-
-/// Writes the recording of one or more finished runs (cases side by side): the same writer as a
-/// run streamed while it simulates ([`crate::stream::Stream`]), fed each run whole.
-pub fn write_rrd(
-    path: &Path,
-    app: &str,
-    description: &str,
-    runs: &[RunRecording<'_>],
-) -> Result<(), RecordError> {
-    start_rrd(path, app, description, runs)?.finish()
-}
-
-/// [`write_rrd`] without the wait: the runs are handed to the writer thread, which writes and
-/// closes the file in the background; [`crate::stream::Stream::finish`] waits for it and
-/// renames the file into place.
-pub fn start_rrd(
-    path: &Path,
-    app: &str,
-    description: &str,
-    runs: &[RunRecording<'_>],
-) -> Result<crate::stream::Stream, RecordError> {
-    let mut file = crate::stream::Stream::to_file(path, app, description, runs)?;
-    for run in runs {
-        file.begin_run(&run.prefix, run.env, &run.trace.names)?;
-        file.end_run(run)?;
-    }
-    file.close();
-    Ok(file)
-}
-
-/// Writes the scalar channels as one CSV, time first (`time_s`).
-pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), RecordError> {
-    let tmp = tmp_path(path);
-    let io = |source| RecordError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let file = std::fs::File::create(&tmp).map_err(io)?;
-    let mut w = std::io::BufWriter::new(file);
-    let write = |w: &mut std::io::BufWriter<std::fs::File>| -> std::io::Result<()> {
-        write!(w, "time_s")?;
-        for n in &trace.names {
-            write!(w, ",{n}")?;
-        }
-        writeln!(w)?;
-        for row in 0..trace.len() {
-            write!(w, "{:.9}", trace.time_ns[row] as f64 * 1e-9)?;
-            for col in &trace.data {
-                write!(w, ",{}", col[row])?;
-            }
-            writeln!(w)?;
-        }
-        w.flush()
-    };
-    if let Err(e) = write(&mut w) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
-    drop(w);
-    std::fs::rename(&tmp, path).map_err(io)
-}
-
-/// The layout a user sees on opening the recording, per run (side by side for cases): the 3D
-/// scene, and time series grouped as a controls engineer reads them — true vs estimated
-/// external force, commanded vs applied torque, tip vs X0, estimated vs true joint velocity and
-/// acceleration (and the pendulum, the ideal step response, where there are).
-fn blueprint(runs: &[RunRecording<'_>]) -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{
-        Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
-    };
-    let columns: Vec<ContainerLike> = runs
-        .iter()
-        .map(|run| {
-            let p = |s: &str| format!("/{}{s}", run.prefix);
-            let has = |c: &str| run.trace.names.iter().any(|n| n.starts_with(c));
-            let series = |title: &str, paths: &[String]| -> ContainerLike {
-                TimeSeriesView::new(title)
-                    .with_origin("/")
-                    .with_contents(paths.iter().map(|s| format!("+ {s}")))
-                    .into()
-            };
-            let joints: Vec<u32> = if has("plant/joint3") {
-                vec![2, 3]
-            } else {
-                vec![2]
-            };
-            let per_joint = |a: &str, b: &str| -> Vec<String> {
-                joints
-                    .iter()
-                    .flat_map(|j| {
-                        [
-                            p(&format!("{a}/joint{j}/{b}")),
-                            p(&format!("plant/joint{j}/{b}")),
-                        ]
-                    })
-                    .collect()
-            };
-            let mut views = vec![
-                series(
-                    "external force: true vs estimated (N)",
-                    &[p("plant/external/force_n"), p("estimate/external/force_n")],
-                ),
-                series(
-                    "torque: commanded vs applied (N·m)",
-                    &joints
-                        .iter()
-                        .flat_map(|j| {
-                            [
-                                p(&format!("control/joint{j}/tau_cmd_nm")),
-                                p(&format!("plant/joint{j}/tau_applied_nm")),
-                            ]
-                        })
-                        .collect::<Vec<_>>(),
-                ),
-                series("tip vs X0 (m)", &[p("plant/tip/pos_m"), p("control/x0_m")]),
-                series(
-                    "joint velocity: estimated vs true (rad/s)",
-                    &per_joint("estimate", "qd_rad_s"),
-                ),
-                series(
-                    "joint acceleration: estimated vs true (rad/s²)",
-                    &per_joint("estimate", "qdd_rad_s2"),
-                ),
-            ];
-            if has("plant/pendulum") {
-                views.push(series(
-                    "pendulum angle (rad)",
-                    &[p("plant/pendulum/angle_rad")],
-                ));
-            }
-            for plot in &run.plots {
-                views.push(
-                    rerun::blueprint::Spatial2DView::new(plot.entity.as_str())
-                        .with_origin(p(&plot.entity))
-                        .into(),
-                );
-            }
-            if has("theory/joint2") {
-                views.push(series(
-                    "joint 2: simulated vs ideal (rad)",
-                    &[p("plant/joint2/q_rad"), p("theory/joint2/q_rad")],
-                ));
-            }
-            let title = if run.prefix.is_empty() {
-                "arm".to_string()
-            } else {
-                run.prefix.trim_end_matches('/').to_string()
-            };
-            Vertical::new([
-                Spatial3DView::new(format!("{title}: 3D"))
-                    .with_origin(p("world"))
-                    .into(),
-                Grid::new(views).with_grid_columns(2).into(),
-            ])
-            .with_row_shares([0.45, 0.55])
-            .into()
-        })
-        .collect();
-    Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
+        .with_default_blueprint(super::blueprint::blueprint(layout))
 }
 
 /// What a run's part of the recording holds before any data: the view coordinates, the
@@ -277,10 +77,10 @@ pub fn log_setup(
     names: &[String],
 ) -> Result<(), rerun::RecordingStreamError> {
     let e = |path: &str| format!("{prefix}{path}");
-    rec.log_static(e("world"), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+    rec.log_static(e(scene::ROOT), &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
     if let Some(s) = env.surface {
         rec.log_static(
-            e("world/surface"),
+            e(scene::SURFACE),
             &rerun::Boxes3D::from_centers_and_half_sizes(
                 [[0.0, s.y_m as f32, (s.height_m - 0.025) as f32]],
                 [[0.1, (0.5 * s.length_m) as f32, 0.025]],
@@ -298,7 +98,7 @@ pub fn log_setup(
                 })
                 .collect();
             rec.log_static(
-                e("world/obstacle"),
+                e(scene::OBSTACLE),
                 &rerun::LineStrips3D::new([arc]).with_radii([0.004]),
             )?;
         }
@@ -356,20 +156,17 @@ pub fn finish_of(run: &RunRecording<'_>) -> Finish {
     let mut paths = Vec::new();
     for (entity, channel, color) in [
         (
-            "world/path/true_tip",
-            "plant/tip/pos_m",
+            scene::PATH_TRUE_TIP,
+            channels::TIP_POS_M,
             rerun::Color::from_rgb(230, 80, 60),
         ),
         (
-            "world/path/recovered",
-            "estimate/surface/path_m",
+            scene::PATH_RECOVERED,
+            channels::SURFACE_PATH_M,
             rerun::Color::from_rgb(70, 140, 240),
         ),
     ] {
-        if let (Some(y), Some(z)) = (
-            trace.channel(&format!("{channel}:y")),
-            trace.channel(&format!("{channel}:z")),
-        ) {
+        if let Some((y, z)) = trace.vec2(channel) {
             let strip: Vec<[f32; 3]> = y
                 .iter()
                 .zip(z)
@@ -425,25 +222,25 @@ fn log_static_styles(
 ) -> Result<(), rerun::RecordingStreamError> {
     let e = |path: &str| format!("{prefix}{path}");
     rec.log_static(
-        e("world/arm/links"),
+        e(scene::LINKS),
         &rerun::LineStrips3D::update_fields()
             .with_radii([0.006])
             .with_colors([rerun::Color::from_rgb(170, 170, 190)]),
     )?;
     rec.log_static(
-        e("world/arm/joints"),
+        e(scene::JOINTS),
         &rerun::Points3D::update_fields().with_radii([0.012]),
     )?;
     if let Some(c) = env.contact {
         rec.log_static(
-            e("world/arm/tip"),
+            e(scene::TIP),
             &rerun::Points3D::update_fields()
                 .with_radii([c.tip_radius_m as f32])
                 .with_colors([rerun::Color::from_unmultiplied_rgba(200, 200, 220, 160)]),
         )?;
     }
     rec.log_static(
-        e("world/x0"),
+        e(scene::X0),
         &rerun::Points3D::update_fields()
             .with_radii([0.008])
             .with_colors([rerun::Color::from_rgb(80, 200, 120)])
@@ -451,22 +248,19 @@ fn log_static_styles(
     )?;
     if let Some(pd) = env.pendulum {
         rec.log_static(
-            e("world/pendulum/rod"),
+            e(scene::ROD),
             &rerun::LineStrips3D::update_fields().with_radii([0.002]),
         )?;
         rec.log_static(
-            e("world/pendulum/bob"),
+            e(scene::BOB),
             &rerun::Points3D::update_fields()
                 .with_radii([pd.bob_radius_m as f32])
                 .with_colors([rerun::Color::from_rgb(200, 220, 60)]),
         )?;
     }
     for (name, color) in [
-        ("world/force/true", rerun::Color::from_rgb(230, 80, 60)),
-        (
-            "world/force/estimated",
-            rerun::Color::from_rgb(70, 140, 240),
-        ),
+        (scene::FORCE_TRUE, rerun::Color::from_rgb(230, 80, 60)),
+        (scene::FORCE_ESTIMATED, rerun::Color::from_rgb(70, 140, 240)),
     ] {
         rec.log_static(
             e(name),
@@ -495,22 +289,22 @@ pub fn log_scene(
         .map(|f| {
             let mut strip = Vec::with_capacity(f.links.len() + 1);
             if let Some(first) = f.links.first() {
-                strip.push(v3(first.0));
+                strip.push(v3(first.from_m));
             }
-            strip.extend(f.links.iter().map(|l| v3(l.1)));
+            strip.extend(f.links.iter().map(|l| v3(l.to_m)));
             strip
         })
         .collect();
     let lengths: Vec<usize> = strips.iter().map(Vec::len).collect();
     rec.send_columns(
-        e("world/arm/joints"),
+        e(scene::JOINTS),
         [time()],
         rerun::Points3D::update_fields()
             .with_positions(strips.iter().flatten().copied())
             .columns(lengths)?,
     )?;
     rec.send_columns(
-        e("world/arm/links"),
+        e(scene::LINKS),
         [time()],
         rerun::LineStrips3D::update_fields()
             .with_strips(strips)
@@ -527,9 +321,9 @@ pub fn log_scene(
         )
     };
     if env.contact.is_some() {
-        point_per_frame("world/arm/tip", |f| f.tip_m)?;
+        point_per_frame(scene::TIP, |f| f.tip_m)?;
     }
-    point_per_frame("world/x0", |f| f.x0_m)?;
+    point_per_frame(scene::X0, |f| f.x0_m)?;
     if let Some(pd) = env.pendulum {
         let with_bob: Vec<(&SceneFrame, [f64; 2])> = frames
             .iter()
@@ -542,14 +336,14 @@ pub fn log_scene(
             )
         };
         rec.send_columns(
-            e("world/pendulum/rod"),
+            e(scene::ROD),
             [bob_time()],
             rerun::LineStrips3D::update_fields()
                 .with_strips(with_bob.iter().map(|(_, b)| [v3(pd.pivot_m), v3(*b)]))
                 .columns_of_unit_batches()?,
         )?;
         rec.send_columns(
-            e("world/pendulum/bob"),
+            e(scene::BOB),
             [bob_time()],
             rerun::Points3D::update_fields()
                 .with_positions(with_bob.iter().map(|(_, b)| v3(*b)))
@@ -559,10 +353,10 @@ pub fn log_scene(
     let s = ARROW_M_PER_N;
     for (name, force) in [
         (
-            "world/force/true",
+            scene::FORCE_TRUE,
             (|f: &SceneFrame| f.force_true_n) as fn(&SceneFrame) -> [f64; 2],
         ),
-        ("world/force/estimated", |f: &SceneFrame| f.force_est_n),
+        (scene::FORCE_ESTIMATED, |f: &SceneFrame| f.force_est_n),
     ] {
         rec.send_columns(
             e(name),

@@ -11,7 +11,7 @@
 //! on one build the traces match bit for bit; the tolerances say how far a change may move a
 //! channel before it is a change in what the arm feels.
 
-use crate::trace::Trace;
+use crate::channels::{self, Trace};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -20,28 +20,28 @@ pub const BUCKET_NS: i64 = 10_000_000;
 
 /// The channels a contact experiment is judged by, where the world records them.
 pub const CHANNELS: &[&str] = &[
-    "plant/external/force_n:y",
-    "plant/external/force_n:z",
-    "estimate/external/force_n:y",
-    "estimate/external/force_n:z",
-    "control/joint2/tau_cmd_nm",
-    "control/joint3/tau_cmd_nm",
-    "plant/joint2/tau_applied_nm",
-    "plant/joint3/tau_applied_nm",
-    "plant/tip/pos_m:y",
-    "plant/tip/pos_m:z",
-    "control/x0_m:y",
-    "control/x0_m:z",
-    "plant/pendulum/angle_rad",
+    channels::FORCE_TRUE_N.y,
+    channels::FORCE_TRUE_N.z,
+    channels::FORCE_EST_N.y,
+    channels::FORCE_EST_N.z,
+    channels::TAU_CMD_NM.at(0),
+    channels::TAU_CMD_NM.at(1),
+    channels::TAU_APPLIED_NM.at(0),
+    channels::TAU_APPLIED_NM.at(1),
+    channels::TIP_POS_M.y,
+    channels::TIP_POS_M.z,
+    channels::X0_M.y,
+    channels::X0_M.z,
+    channels::PENDULUM_ANGLE_RAD,
 ];
 
 /// (absolute, relative) tolerance of a channel, and why.
 pub fn tolerance(channel: &str) -> (f64, f64) {
-    if channel.starts_with("plant/tip/pos_m") {
+    if channel.starts_with(channels::TIP_POS_M.entity) {
         // One encoder pulse (2π/8000 rad) at the full reach of 0.445 m is 0.35 mm: a change of
         // the tip path smaller than that is below what the controller itself can see.
         (3.5e-4, 0.0)
-    } else if channel.starts_with("control/x0_m") {
+    } else if channel.starts_with(channels::X0_M.entity) {
         // X0 is the plan, computed from integer time: any difference is a change of the plan.
         (1e-9, 0.0)
     } else if channel.contains("tau_") {

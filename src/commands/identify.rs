@@ -8,14 +8,21 @@
 //! model file (TOML, `[link2]` and `[link3]` tables of `inertia_kgm2`, `viscous_nms_rad`,
 //! `coulomb_nm`) that any world can name as its controller's model (`model.file`).
 
-use crate::config::{Knobs, RunConfig};
-use crate::run;
-use crate::sim::{RunOutput, SimError};
-use crate::world::{World, WorldError};
+use super::Common;
+use crate::channels;
+use crate::experiment::Experiment;
+use crate::input::{World, WorldError};
+use crate::outcome::RunOutput;
+use crate::output::check_writable;
+use crate::output::rrd::{Plot2D, RunRecording};
+use crate::output::stream::write_rrd;
+use crate::params::{Knobs, RunConfig};
+use crate::sim::SimError;
 use controllers::identify::{fit_decay, turning_points, IdentifiedJoint};
 use controllers::LinkParams;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
@@ -82,13 +89,14 @@ pub fn identify(
         .unwrap_or(base.spec.rates.control_period_s);
     let mut runs = Vec::new();
     for joint in [2u8, 3] {
-        let world = World::load(path, &overrides(&base, joint, 0.5 * period_s, user_sets))?;
-        let cfg = RunConfig::from_world(&world, knobs)?;
-        let out = run::simulate(&cfg, |_| {})?;
+        let sets = overrides(&base, joint, 0.5 * period_s, user_sets);
+        let case = Experiment::base(path, &sets, knobs)?;
+        let out = case.simulate()?;
+        let cfg = case.cfg;
         let pulse = std::f64::consts::TAU / f64::from(cfg.encoder.pulses_per_rev);
         let counts = out
             .trace
-            .channel(&format!("sensor/joint{joint}/count"))
+            .channel(channels::COUNT.at(usize::from(joint) - 2))
             .ok_or_else(|| IdentifyError::Fit {
                 joint,
                 problem: "no encoder channel".into(),
@@ -201,4 +209,69 @@ pub fn write_model(path: &Path, world: &str, runs: &[JointRun]) -> Result<(), Id
     tmp.push(".tmp");
     std::fs::write(&tmp, s).map_err(io)?;
     std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// `ddarm identify`: identifies the plant of `common.world` (default `free-swing-friction`),
+/// prints the fit against the truth, writes the model file and a recording of the releases.
+pub fn run(common: &Common, model_out: &Path) -> anyhow::Result<()> {
+    let name = common
+        .world
+        .clone()
+        .unwrap_or_else(|| "free-swing-friction".into());
+    let path = World::resolve(&name)?;
+    let world_name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let out_path = common
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("identify-{world_name}.rrd")));
+    check_writable(&out_path)?;
+    check_writable(model_out)?;
+    let t0 = Instant::now();
+    let runs = identify(&path, &common.sets, &common.knobs)?;
+    let sim_s: f64 = runs.iter().map(|r| r.cfg.duration_ns as f64 * 1e-9).sum();
+    println!(
+        "identify   plant of {} — {:.0} s simulated in {:.2} s wall",
+        path.display(),
+        sim_s,
+        t0.elapsed().as_secs_f64()
+    );
+    print!("{}", report(&runs));
+    let recs: Vec<RunRecording<'_>> = runs
+        .iter()
+        .map(|r| {
+            let f = &r.fit;
+            let xmax = f.pairs.iter().fold(0.0_f64, |a, p| a.max(p.0));
+            RunRecording {
+                prefix: format!("joint{}/", r.joint),
+                env: &r.cfg.env,
+                trace: &r.out.trace,
+                scene: &r.out.scene,
+                plots: vec![Plot2D {
+                    entity: "identify/double_amplitude".into(),
+                    points: f.pairs.iter().map(|p| [p.0 as f32, p.1 as f32]).collect(),
+                    line: [0.0, xmax]
+                        .iter()
+                        .map(|&x| [x as f32, (f.slope * x + f.intercept) as f32])
+                        .collect(),
+                }],
+            }
+        })
+        .collect();
+    write_rrd(
+        &out_path,
+        &format!("identify-{world_name}"),
+        "Identification: virtual-spring releases of joint 2 (link 2 alone) and joint 3 (joint 2 held); identify/double_amplitude plots X_k against X_{k+1} with the (A10) line",
+        &recs,
+    )?;
+    write_model(model_out, &world_name, &runs)?;
+    println!("model      {}", model_out.display());
+    println!(
+        "recording  {}; view with: rerun {}",
+        out_path.display(),
+        out_path.display()
+    );
+    Ok(())
 }

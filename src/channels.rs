@@ -1,0 +1,233 @@
+//! The channel vocabulary: the one place that names every entity path a run records, plus the
+//! in-memory columns ([`Trace`]) and 3D frames ([`SceneFrame`]) they are recorded into.
+//!
+//! Scalar channels are `SOURCE/THING/QUANTITY_UNIT` (`plant/joint2/q_rad`,
+//! `estimate/external/force_n`). A vector channel is one entity with two components, kept in a
+//! [`Trace`] as two columns `ENTITY:y` and `ENTITY:z` ([`Vec2`]). The prefix says whose number it
+//! is: `plant/` the simulator's ground truth, `sensor/` an encoder register, `estimate/` the
+//! controller's estimate, `control/` what the controller commands or plans, `theory/` what a
+//! closed-form model predicts. The recording, its blueprint, the CSV, the goldens and the tests
+//! all take their names from here; `tests/interface.rs` spells the list out as the documented
+//! contract, so a rename here fails there.
+
+/// A per-joint scalar channel: its path for joint 2 and for joint 3.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PerJoint(pub [&'static str; 2]);
+
+impl PerJoint {
+    /// The path for joint index `i` (0 = joint 2, 1 = joint 3).
+    pub const fn at(&self, i: usize) -> &'static str {
+        self.0[i]
+    }
+}
+
+/// A two-component channel (y, z): the entity and the trace's two column names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Vec2 {
+    pub entity: &'static str,
+    pub y: &'static str,
+    pub z: &'static str,
+}
+
+impl Vec2 {
+    /// The column of axis `axis` (0 = y, 1 = z).
+    pub const fn axis(&self, axis: usize) -> &'static str {
+        if axis == 0 {
+            self.y
+        } else {
+            self.z
+        }
+    }
+}
+
+macro_rules! per_joint {
+    ($name:ident, $source:literal, $leaf:literal) => {
+        pub const $name: PerJoint = PerJoint([
+            concat!($source, "/joint2/", $leaf),
+            concat!($source, "/joint3/", $leaf),
+        ]);
+    };
+}
+
+macro_rules! vec2 {
+    ($name:ident, $entity:literal) => {
+        pub const $name: Vec2 = Vec2 {
+            entity: $entity,
+            y: concat!($entity, ":y"),
+            z: concat!($entity, ":z"),
+        };
+    };
+}
+
+// Per joint: the plant's absolute angle, rate and last-step acceleration; the encoder count;
+// the controller's estimates; the commanded and the applied torque; whether it was clipped.
+per_joint!(Q_RAD, "plant", "q_rad");
+per_joint!(QD_RAD_S, "plant", "qd_rad_s");
+per_joint!(QDD_RAD_S2, "plant", "qdd_rad_s2");
+per_joint!(COUNT, "sensor", "count");
+per_joint!(EST_Q_RAD, "estimate", "q_rad");
+per_joint!(EST_QD_RAD_S, "estimate", "qd_rad_s");
+per_joint!(EST_QDD_RAD_S2, "estimate", "qdd_rad_s2");
+per_joint!(TAU_CMD_NM, "control", "tau_cmd_nm");
+per_joint!(TAU_APPLIED_NM, "plant", "tau_applied_nm");
+per_joint!(SATURATED, "plant", "saturated");
+
+/// The per-joint channels, in the order a run records them.
+pub const PER_JOINT: [PerJoint; 10] = [
+    Q_RAD,
+    QD_RAD_S,
+    QDD_RAD_S2,
+    COUNT,
+    EST_Q_RAD,
+    EST_QD_RAD_S,
+    EST_QDD_RAD_S2,
+    TAU_CMD_NM,
+    TAU_APPLIED_NM,
+    SATURATED,
+];
+
+vec2!(TIP_POS_M, "plant/tip/pos_m");
+vec2!(X0_M, "control/x0_m");
+vec2!(FORCE_TRUE_N, "plant/external/force_n");
+vec2!(FORCE_EST_N, "estimate/external/force_n");
+vec2!(CONTACT_POINT_M, "plant/contact/point_m");
+vec2!(SURFACE_PATH_M, "estimate/surface/path_m");
+
+/// Total normal force of every contact on the arm (ground truth).
+pub const CONTACT_NORMAL_N: &str = "plant/contact/normal_force_n";
+pub const PENDULUM_ANGLE_RAD: &str = "plant/pendulum/angle_rad";
+pub const PENDULUM_RATE_RAD_S: &str = "plant/pendulum/rate_rad_s";
+/// The 1-DOF law's ideal response (28) beside `plant/joint2/q_rad`.
+pub const THEORY_Q2_RAD: &str = "theory/joint2/q_rad";
+/// Channels computed after the run, from the whole trace.
+pub const THEORY_PREFIX: &str = "theory/";
+
+/// The 3D scene's entities (under the run's prefix).
+pub mod scene {
+    pub const ROOT: &str = "world";
+    pub const SURFACE: &str = "world/surface";
+    pub const OBSTACLE: &str = "world/obstacle";
+    pub const LINKS: &str = "world/arm/links";
+    pub const JOINTS: &str = "world/arm/joints";
+    pub const TIP: &str = "world/arm/tip";
+    pub const X0: &str = "world/x0";
+    pub const ROD: &str = "world/pendulum/rod";
+    pub const BOB: &str = "world/pendulum/bob";
+    pub const FORCE_TRUE: &str = "world/force/true";
+    pub const FORCE_ESTIMATED: &str = "world/force/estimated";
+    pub const PATH_TRUE_TIP: &str = "world/path/true_tip";
+    pub const PATH_RECOVERED: &str = "world/path/recovered";
+}
+
+/// The recording's static description document.
+pub const DESCRIPTION: &str = "description";
+
+/// Every scalar column a run of a plant with `joints` joints (and a pendulum) records, in the
+/// order of its rows.
+pub fn recorded(joints: usize, pendulum: bool) -> Vec<String> {
+    let mut names = Vec::new();
+    for c in PER_JOINT {
+        for i in 0..joints {
+            names.push(c.at(i).to_string());
+        }
+    }
+    for v in [TIP_POS_M, X0_M, FORCE_TRUE_N, FORCE_EST_N] {
+        names.push(v.y.into());
+        names.push(v.z.into());
+    }
+    names.push(CONTACT_NORMAL_N.into());
+    names.push(CONTACT_POINT_M.y.into());
+    names.push(CONTACT_POINT_M.z.into());
+    names.push(SURFACE_PATH_M.y.into());
+    names.push(SURFACE_PATH_M.z.into());
+    if pendulum {
+        names.push(PENDULUM_ANGLE_RAD.into());
+        names.push(PENDULUM_RATE_RAD_S.into());
+    }
+    names
+}
+
+/// Scalar channels at the record period, time in integer nanoseconds.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    pub names: Vec<String>,
+    pub time_ns: Vec<i64>,
+    pub data: Vec<Vec<f64>>,
+}
+
+impl Trace {
+    pub fn new(names: Vec<String>) -> Self {
+        let data = vec![Vec::new(); names.len()];
+        Self {
+            names,
+            time_ns: Vec::new(),
+            data,
+        }
+    }
+
+    /// Empty columns with room for `rows` rows each.
+    pub fn with_capacity(names: Vec<String>, rows: usize) -> Self {
+        let data = (0..names.len()).map(|_| Vec::with_capacity(rows)).collect();
+        Self {
+            names,
+            time_ns: Vec::with_capacity(rows),
+            data,
+        }
+    }
+
+    pub fn push(&mut self, t_ns: u64, row: &[f64]) {
+        self.time_ns.push(t_ns as i64);
+        for (col, v) in self.data.iter_mut().zip(row) {
+            col.push(*v);
+        }
+    }
+
+    /// The column named `name`, if recorded.
+    pub fn channel(&self, name: &str) -> Option<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    /// Both columns of a two-component channel, if recorded.
+    pub fn vec2(&self, v: Vec2) -> Option<(&[f64], &[f64])> {
+        Some((self.channel(v.y)?, self.channel(v.z)?))
+    }
+
+    /// Time of every row in seconds.
+    pub fn time_s(&self) -> Vec<f64> {
+        self.time_ns.iter().map(|&t| t as f64 * 1e-9).collect()
+    }
+
+    pub fn len(&self) -> usize {
+        self.time_ns.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.time_ns.is_empty()
+    }
+}
+
+/// One frame of the 3D scene.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SceneFrame {
+    pub t_ns: u64,
+    /// Each link's axis, joint to end.
+    pub links: Vec<Segment>,
+    pub x0_m: [f64; 2],
+    pub tip_m: [f64; 2],
+    pub force_true_n: [f64; 2],
+    pub force_est_n: [f64; 2],
+    /// Pendulum bob centre, when there is one.
+    pub bob_m: Option<[f64; 2]>,
+    /// The controller's reconstructed surface point (NaN out of contact).
+    pub surface_point_m: [f64; 2],
+}
+
+/// A link's axis in the arm's plane, (y, z): from its joint to its end.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Segment {
+    pub from_m: [f64; 2],
+    pub to_m: [f64; 2],
+}

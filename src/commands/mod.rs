@@ -1,0 +1,29 @@
+//! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
+//! ([`sweep`]), the identification ([`identify`]) and the paper's figures ([`figures`], drawn by
+//! [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
+
+pub mod bench;
+pub mod figures;
+pub mod identify;
+mod plot;
+pub mod run;
+pub mod sweep;
+
+use crate::params::Knobs;
+use std::path::PathBuf;
+
+/// What every command takes from the command line.
+#[derive(Clone, Debug, Default)]
+pub struct Common {
+    /// World name from `worlds/` or a path to a world file.
+    pub world: Option<String>,
+    /// Recording path.
+    pub out: Option<PathBuf>,
+    /// CSV of the scalar channels.
+    pub csv: Option<PathBuf>,
+    /// `--set KEY=VALUE` overrides, in order.
+    pub sets: Vec<String>,
+    pub knobs: Knobs,
+    /// No progress bar.
+    pub quiet: bool,
+}

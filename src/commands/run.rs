@@ -1,0 +1,207 @@
+//! `ddarm --world NAME`: every case of a world, side by side in one recording streamed to its
+//! file (and to a live viewer with `--spawn` / `--connect`) while it simulates, an optional CSV
+//! per case, and the one-screen summary.
+
+use super::Common;
+use crate::analysis::report::{collision_report, summary};
+use crate::experiment::{layout, layout_traces, simulate_streamed, Experiment};
+use crate::outcome::RunOutput;
+use crate::output::live::{self, Target};
+use crate::output::rrd::RunRecording;
+use crate::output::stream::Stream;
+use crate::output::{check_writable, csv::write_csv};
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Where a live stream goes, from `--spawn` / `--connect` / `--realtime`.
+#[derive(Clone, Debug, Default)]
+pub struct LiveArgs {
+    pub spawn: bool,
+    pub spawn_port: u16,
+    pub connect: Option<String>,
+    pub realtime: bool,
+}
+
+/// The CSV path of one case: `out.csv` → `out.CASE.csv`.
+fn case_csv(csv: &Path, case: Option<&str>) -> PathBuf {
+    match case {
+        None => csv.to_path_buf(),
+        Some(c) => {
+            let stem = csv
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let ext = csv
+                .extension()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "csv".into());
+            csv.with_file_name(format!("{stem}.{c}.{ext}"))
+        }
+    }
+}
+
+/// Runs the world `name` as the user asked.
+pub fn run(common: &Common, live: &LiveArgs, name: &str) -> Result<()> {
+    let exp = Experiment::open(name, &common.sets, &common.knobs)?;
+    let out_path = common
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("{}.rrd", exp.name)));
+    check_writable(&out_path)?;
+    if let Some(csv) = &common.csv {
+        for c in &exp.cases {
+            check_writable(&case_csv(csv, c.name.as_deref()))?;
+        }
+    }
+    let cfgs = exp.configs();
+    let prefixes = exp.prefixes();
+    let traces = layout_traces(&cfgs);
+    let layout = layout(&cfgs, &traces, &prefixes);
+    let mut live = open_live(live, &exp.name, &exp.description, &layout)?;
+    let mut file = Stream::to_file(&out_path, &exp.name, &exp.description, &layout)?;
+    let t_run = Instant::now();
+    let outs = simulate_cases(common, &exp, &mut file, live.as_mut())?;
+    if let Some(l) = live {
+        l.finish()?;
+    }
+    let t0 = Instant::now();
+    file.finish()?;
+    let wall_s = t_run.elapsed().as_secs_f64();
+    if let Some(csv) = &common.csv {
+        for (out, case) in outs.iter().zip(&exp.cases) {
+            write_csv(&case_csv(csv, case.name.as_deref()), &out.trace)?;
+        }
+    }
+    report(&exp, &outs);
+    println!(
+        "recording  {} (streamed while simulating; {:.3} s to finish after the last step, {:.3} s wall for everything); view with: rerun {}",
+        out_path.display(),
+        t0.elapsed().as_secs_f64(),
+        wall_s,
+        out_path.display()
+    );
+    if let Some(csv) = &common.csv {
+        for c in exp.cases.iter().take(outs.len()) {
+            println!("csv        {}", case_csv(csv, c.name.as_deref()).display());
+        }
+    }
+    if let Some((f, case)) = outs
+        .iter()
+        .zip(&exp.cases)
+        .find_map(|(o, c)| o.fault.as_ref().map(|f| (f, c)))
+    {
+        bail!(
+            "{}{}: {f}; the recording up to there is {}",
+            exp.name,
+            case.name
+                .as_ref()
+                .map(|c| format!("/{c}"))
+                .unwrap_or_default(),
+            out_path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Simulates the cases in turn into the file (and live) stream; stops after a case that
+/// faulted.
+fn simulate_cases(
+    common: &Common,
+    exp: &Experiment,
+    file: &mut Stream,
+    mut live: Option<&mut Stream>,
+) -> Result<Vec<RunOutput>> {
+    let mut outs = Vec::new();
+    for case in &exp.cases {
+        let bar = progress_bar(common.quiet, case.cfg.duration_ns, case.label())?;
+        let mut streams: Vec<&mut Stream> = vec![&mut *file];
+        if let Some(l) = live.as_deref_mut() {
+            streams.push(l);
+        }
+        let out = simulate_streamed(&case.cfg, &case.prefix(), &mut streams, |t| {
+            bar.set_position(t)
+        })?;
+        bar.finish_and_clear();
+        let stop = out.fault.is_some();
+        outs.push(out);
+        if stop {
+            break;
+        }
+    }
+    Ok(outs)
+}
+
+fn progress_bar(quiet: bool, duration_ns: u64, label: String) -> Result<ProgressBar> {
+    if quiet {
+        return Ok(ProgressBar::hidden());
+    }
+    let b = ProgressBar::new(duration_ns);
+    b.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% sim time, {elapsed} wall")
+            .context("progress template")?
+            .progress_chars("=> "),
+    );
+    b.set_message(label);
+    Ok(b)
+}
+
+/// Each case's summary, then (for two cases with a pendulum) the comparison.
+fn report(exp: &Experiment, outs: &[RunOutput]) {
+    for (case, out) in exp.cases.iter().zip(outs) {
+        if let Some(c) = &case.name {
+            println!("case       {} — {}", c, case.description);
+        }
+        print!("{}", summary(&case.cfg, out));
+    }
+    if exp.cases.len() > 1 {
+        let reports: Vec<_> = exp
+            .cases
+            .iter()
+            .zip(outs)
+            .map(|(case, out)| collision_report(&case.cfg, out))
+            .collect();
+        if let [Some(a), Some(b)] = reports.as_slice() {
+            let name = |i: usize| exp.cases[i].name.as_deref().unwrap_or("?");
+            println!(
+                "compare    peak swing {} {:.4} rad vs {} {:.4} rad (ratio {:.2}); momentum {:.4} vs {:.4} N·s",
+                name(0),
+                a.peak_swing_rad,
+                name(1),
+                b.peak_swing_rad,
+                a.peak_swing_rad / b.peak_swing_rad,
+                a.momentum_n_s,
+                b.momentum_n_s
+            );
+        }
+    }
+}
+
+/// The live stream `--spawn` / `--connect` ask for, opened with the recording's layout.
+fn open_live(
+    args: &LiveArgs,
+    app: &str,
+    description: &str,
+    layout: &[RunRecording<'_>],
+) -> Result<Option<Stream>> {
+    let target = match (&args.connect, args.spawn) {
+        (Some(url), _) => Target::Connect(url.clone()),
+        (None, true) => Target::Spawn {
+            port: args.spawn_port,
+        },
+        (None, false) => {
+            if args.realtime {
+                bail!("--realtime paces a live stream: use it with --spawn or --connect URL");
+            }
+            return Ok(None);
+        }
+    };
+    Ok(Some(live::open(
+        &target,
+        app,
+        description,
+        layout,
+        args.realtime,
+    )?))
+}

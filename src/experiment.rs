@@ -1,0 +1,264 @@
+//! The one path from a world (a name in `worlds/` or a file) plus overrides to its cases, their
+//! checked configurations, and simulated runs with their outputs. Every command and every test
+//! goes through here:
+//!
+//! ```text
+//! world file + --set + knobs ─▶ Experiment { cases: [Case { cfg, .. }] }   (input)
+//! Case.cfg ─▶ simulate / simulate_streamed ─▶ RunOutput (+ theory)         (sim, analysis)
+//!                              └──▶ Stream (.rrd file, live viewer)        (output)
+//! ```
+
+use crate::analysis::theory::add_theory;
+use crate::channels::{self, Trace};
+use crate::input::{World, WorldError};
+use crate::outcome::RunOutput;
+use crate::output::rrd::RunRecording;
+use crate::output::stream::{Stream, LIVE_EVERY_NS};
+use crate::output::RecordError;
+use crate::params::{Knobs, RunConfig};
+use crate::sim::{SimError, Simulation};
+use controllers::Law;
+use std::path::{Path, PathBuf};
+
+/// One run of a world: a case of it (or the world itself), checked.
+#[derive(Clone, Debug)]
+pub struct Case {
+    /// The case's name (`None` for a world without cases).
+    pub name: Option<String>,
+    /// One line: what the case shows.
+    pub description: String,
+    /// The world file as read, with the case's and the user's overrides applied.
+    pub world: World,
+    pub cfg: RunConfig,
+}
+
+impl Case {
+    fn new(world: World, knobs: &Knobs) -> Result<Self, WorldError> {
+        let cfg = world.config(knobs)?;
+        let (name, description) = match &world.case {
+            Some(c) => (Some(c.name.clone()), c.description.clone()),
+            None => (None, String::new()),
+        };
+        Ok(Case {
+            name,
+            description,
+            world,
+            cfg,
+        })
+    }
+
+    /// The prefix of its entity paths in a recording: `NAME/`, or nothing.
+    pub fn prefix(&self) -> String {
+        self.name
+            .as_ref()
+            .map(|c| format!("{c}/"))
+            .unwrap_or_default()
+    }
+
+    /// `world` or `world/case`, for messages.
+    pub fn label(&self) -> String {
+        match &self.name {
+            Some(c) => format!("{}/{c}", self.cfg.name),
+            None => self.cfg.name.clone(),
+        }
+    }
+
+    /// Simulates it (with the theory channels added).
+    pub fn simulate(&self) -> Result<RunOutput, SimError> {
+        simulate(&self.cfg, |_| {})
+    }
+}
+
+/// A world's runs, checked before any of them runs.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// The world's name (its file's stem).
+    pub name: String,
+    pub path: PathBuf,
+    /// The world's one-line description.
+    pub description: String,
+    pub cases: Vec<Case>,
+}
+
+impl Experiment {
+    /// Every case of the world `name_or_path` (a world with no `[[case]]` is one case), each
+    /// with its own overrides, then `sets`, then `knobs`.
+    pub fn open(name_or_path: &str, sets: &[String], knobs: &Knobs) -> Result<Self, WorldError> {
+        let path = World::resolve(name_or_path)?;
+        let cases = World::load_cases(&path, sets)?
+            .into_iter()
+            .map(|w| Case::new(w, knobs))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (name, description) = match cases.first() {
+            Some(c) => (c.world.name.clone(), c.world.spec.description.clone()),
+            None => (String::new(), String::new()),
+        };
+        Ok(Experiment {
+            name,
+            path,
+            description,
+            cases,
+        })
+    }
+
+    /// The first case only (what the benchmark and a sweep measure).
+    pub fn first(name_or_path: &str, sets: &[String], knobs: &Knobs) -> Result<Case, WorldError> {
+        let path = World::resolve(name_or_path)?;
+        let world = World::load_cases(&path, sets)?
+            .into_iter()
+            .next()
+            .ok_or_else(|| WorldError::Parse {
+                file: path.display().to_string(),
+                message: "the world has no runs".into(),
+            })?;
+        Case::new(world, knobs)
+    }
+
+    /// The world file at `path` itself, its `[[case]]` tables not applied (the identification
+    /// and the single-run tests rewrite it with their own overrides).
+    pub fn base(path: &Path, sets: &[String], knobs: &Knobs) -> Result<Case, WorldError> {
+        Case::new(World::load(path, sets)?, knobs)
+    }
+
+    /// The entity-path prefix of each case.
+    pub fn prefixes(&self) -> Vec<String> {
+        self.cases.iter().map(Case::prefix).collect()
+    }
+
+    /// The configurations of the cases.
+    pub fn configs(&self) -> Vec<RunConfig> {
+        self.cases.iter().map(|c| c.cfg.clone()).collect()
+    }
+
+    /// Simulates every case, no recording.
+    pub fn simulate(&self) -> Result<Vec<RunOutput>, SimError> {
+        self.cases.iter().map(Case::simulate).collect()
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// Runs `cfg` to the end, calling `progress(t_ns)` now and then (about 200 times).
+pub fn simulate(cfg: &RunConfig, mut progress: impl FnMut(u64)) -> Result<RunOutput, SimError> {
+    let every = (cfg.duration_ns / cfg.physics_step_ns / 200).max(1);
+    simulate_with(cfg, every, |sim| progress(sim.t_ns()))
+}
+
+/// As [`simulate`], handing the running simulation to `progress` every `every` physics steps
+/// (the live stream reads what has been recorded so far); the theory channels are added at
+/// the end.
+pub fn simulate_with(
+    cfg: &RunConfig,
+    every: u64,
+    progress: impl FnMut(&Simulation),
+) -> Result<RunOutput, SimError> {
+    let sim = Simulation::new(cfg)?;
+    let mut out = sim.run(every, progress);
+    add_theory(cfg, &mut out.trace);
+    Ok(out)
+}
+
+/// Runs `cfg` as one run's part (under `prefix`) of every stream in `streams`, pushing to them
+/// as it goes; `progress(t_ns)` is called on the way.
+pub fn simulate_streamed(
+    cfg: &RunConfig,
+    prefix: &str,
+    streams: &mut [&mut Stream],
+    mut progress: impl FnMut(u64),
+) -> Result<RunOutput, RunError> {
+    let names = channel_layout(cfg);
+    for s in streams.iter_mut() {
+        s.begin_run(prefix, &cfg.env, &names)?;
+    }
+    let period = streams
+        .iter()
+        .map(|s| s.every_ns())
+        .min()
+        .unwrap_or(LIVE_EVERY_NS);
+    let every = (period / cfg.physics_step_ns).max(1);
+    let mut failed = None;
+    let out = simulate_with(cfg, every, |sim| {
+        progress(sim.t_ns());
+        let Some((trace, scene)) = sim.recorded() else {
+            return;
+        };
+        for s in streams.iter_mut() {
+            if failed.is_none() {
+                failed = s.push(sim.t_ns(), sim.end_ns(), trace, scene).err();
+            }
+        }
+    })?;
+    if let Some(e) = failed {
+        return Err(e.into());
+    }
+    let run = RunRecording {
+        prefix: prefix.to_string(),
+        env: &cfg.env,
+        trace: &out.trace,
+        scene: &out.scene,
+        plots: Vec::new(),
+    };
+    for s in streams.iter_mut() {
+        s.end_run(&run)?;
+    }
+    Ok(out)
+}
+
+/// Every channel a run of `cfg` records, in order, before it runs (for a stream's layout):
+/// the simulation's own and the theory added after the run.
+pub fn channel_layout(cfg: &RunConfig) -> Vec<String> {
+    let mut names = channels::recorded(cfg.plant.joints(), cfg.env.pendulum.is_some());
+    if matches!(cfg.controller.law, Law::Joint(_)) {
+        names.push(channels::THEORY_Q2_RAD.into());
+    }
+    names
+}
+
+/// The channel names of runs not yet made, as empty traces for [`layout`].
+pub fn layout_traces(cfgs: &[RunConfig]) -> Vec<Trace> {
+    cfgs.iter().map(|c| Trace::new(channel_layout(c))).collect()
+}
+
+/// The recording layout of runs not yet made: each run's environment and (empty) trace under
+/// its prefix, for a stream's blueprint.
+pub fn layout<'a>(
+    cfgs: &'a [RunConfig],
+    traces: &'a [Trace],
+    prefixes: &[String],
+) -> Vec<RunRecording<'a>> {
+    cfgs.iter()
+        .zip(traces)
+        .zip(prefixes)
+        .map(|((cfg, trace), prefix)| RunRecording {
+            prefix: prefix.clone(),
+            env: &cfg.env,
+            trace,
+            scene: &[],
+            plots: Vec::new(),
+        })
+        .collect()
+}
+
+/// A run as a user's: its recording streamed to `rrd` (application `app`) while it
+/// simulates. Returns the output and the seconds spent finishing the file after the last step.
+pub fn recorded_run(cfg: &RunConfig, rrd: &Path, app: &str) -> Result<(RunOutput, f64), RunError> {
+    let cfgs = std::slice::from_ref(cfg);
+    let traces = layout_traces(cfgs);
+    let layout = layout(cfgs, &traces, &[String::new()]);
+    let mut file = Stream::to_file(rrd, app, &cfg.description, &layout)?;
+    let out = simulate_streamed(cfg, "", &mut [&mut file], |_| {})?;
+    let tw = std::time::Instant::now();
+    file.finish()?;
+    Ok((out, tw.elapsed().as_secs_f64()))
+}
+
+/// The bare-physics replay of a full run of `cfg` (see [`Simulation::replay`]): its wall time.
+pub fn bare_physics(cfg: &RunConfig, full_run: &Trace) -> Result<std::time::Duration, SimError> {
+    Ok(Simulation::replay(cfg, full_run)?.run_bare())
+}

@@ -1,0 +1,68 @@
+//! The actuator-limit check of the planned path (Appendix 5, its simplest form).
+
+use crate::input::{World, WorldError};
+use crate::params::PlantParams;
+use controllers::impedance::Path;
+use controllers::{ArmModel, Law};
+
+/// The simplest form of Appendix 5's impedance-controllable space: along the planned X0 path
+/// (every 10 ms), the torque the law needs to hold the target there — gravity, plus the target
+/// damper on the planned velocity — against each actuator's limit. The first offending time and
+/// joint is an error.
+pub fn check_actuators(
+    world: &World,
+    plant: &PlantParams,
+    model: &ArmModel,
+    law: &Law,
+    path: &Path,
+    q0: [f64; 2],
+    duration_ns: u64,
+) -> Result<(), WorldError> {
+    let limits = [
+        plant.link2.torque_limit_nm,
+        plant.link3.map_or(f64::INFINITY, |l| l.torque_limit_nm),
+    ];
+    let elbow = if q0[1] - q0[0] >= 0.0 { 1.0 } else { -1.0 };
+    let steps = duration_ns / 10_000_000;
+    for k in 0..=steps {
+        let t = k as f64 * 0.01;
+        let r = path.at(t);
+        let (tau, what) = match law {
+            Law::Cartesian(target) => {
+                let Some(q) = model.inverse_kinematics(r.x0, elbow) else {
+                    continue; // the reach check has its own message
+                };
+                let j = model.jacobian(q);
+                let f = target.damping_n_s_m.component_mul(&r.xd0);
+                let q_gen = model.gravity(q) + j.transpose() * f;
+                let tau = ArmModel::motor_torques(q_gen);
+                (
+                    [tau[0], tau[1]],
+                    format!("X0 = ({:.3}, {:.3}) m", r.x0[0], r.x0[1]),
+                )
+            }
+            Law::Joint(target) => {
+                let a = model.link2;
+                let tau = a.mass_kg * model.gravity_m_s2 * a.com_m * r.x0[0].sin()
+                    + target.damping_nms_rad * r.xd0[0];
+                ([tau, 0.0], format!("θ0 = {:.3} rad", r.x0[0]))
+            }
+            _ => return Ok(()),
+        };
+        for i in 0..2 {
+            if tau[i].abs() > limits[i] {
+                return Err(world.invalid(
+                    "x0",
+                    format!(
+                        "at t = {t:.2} s joint {} needs {:.3} N·m to hold {what}, over its {:.3} N·m limit (plant.link{}.torque_limit_nm); change the path or the limit, or pass --allow-saturation to run anyway",
+                        i + 2,
+                        tau[i].abs(),
+                        limits[i],
+                        i + 2
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

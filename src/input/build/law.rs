@@ -1,0 +1,126 @@
+//! `[estimator]` and `[controller]`: the state estimator's settings and the law with its target
+//! impedance, (28) for the joint law, (12)/(A17) for the Cartesian law, (23) for the
+//! identification; the target from (A13) or given directly.
+
+use crate::input::check::{check_nonneg, check_pos, finite_vec};
+use crate::input::file::{LawKind, TargetMode, TargetSpec};
+use crate::input::{World, WorldError};
+use crate::params::PlantParams;
+use controllers::identify::{IdJoint, IdentifyTarget};
+use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
+use nalgebra::Vector2;
+
+pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
+    let s = &world.spec;
+    let est = &s.estimator;
+    for (k, v) in [
+        ("estimator.velocity_timeout_s", est.velocity_timeout_s),
+        ("estimator.accel_cutoff_hz", est.accel_cutoff_hz + 1.0),
+        ("estimator.force_cutoff_hz", est.force_cutoff_hz + 1.0),
+        ("estimator.observer_hz", est.observer_hz),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(world.invalid(k, "must be finite: cut-offs ≥ 0 (0 = off), the timeout and the observer bandwidth > 0"));
+        }
+    }
+    Ok(EstimatorConfig {
+        velocity: est.velocity,
+        velocity_timeout_s: est.velocity_timeout_s,
+        accel_stencil: est.accel_stencil,
+        accel_cutoff_hz: est.accel_cutoff_hz,
+    })
+}
+
+pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, WorldError> {
+    let s = &world.spec;
+    let link3 = plant.link3;
+    let c = &s.controller;
+    let t = &c.target;
+    Ok(match c.law {
+        LawKind::None => Law::None,
+        LawKind::Joint => {
+            if link3.is_some() {
+                return Err(world.invalid("controller.law", "`joint` is the 1-DOF law (28): set plant.with_link3 = false, or use `cartesian`"));
+            }
+            let (m, b, k) = target_mbk(world, t, 1, model.link2.inertia_kgm2)?[0];
+            Law::Joint(JointTarget {
+                inertia_kgm2: m,
+                damping_nms_rad: b,
+                stiffness_nm_rad: k,
+            })
+        }
+        LawKind::Identify => {
+            let id = &s.identify;
+            let (joint, spec) = match (id.swing, link3.is_some()) {
+                (2, false) => (IdJoint::Two, id.joint2),
+                (3, true) => (IdJoint::Three, id.joint3),
+                (2, true) => return Err(world.invalid("identify.swing", "joint 2 is identified on link 2 alone (its Table 3 inertia is J02): set plant.with_link3 = false")),
+                (3, false) => return Err(world.invalid("identify.swing", "joint 3 needs link 3: set plant.with_link3 = true")),
+                (n, _) => return Err(world.invalid("identify.swing", format!("must be 2 or 3 (got {n})"))),
+            };
+            let key = if joint == IdJoint::Two {
+                "identify.joint2.spring_nm_rad"
+            } else {
+                "identify.joint3.spring_nm_rad"
+            };
+            Law::Identify(IdentifyTarget {
+                joint,
+                spring_nm_rad: check_pos(world, key, spec.spring_nm_rad)?,
+                hold_kp_nm_rad: check_nonneg(world, "identify.hold_kp_nm_rad", id.hold_kp_nm_rad)?,
+                hold_kd_nms_rad: check_nonneg(
+                    world,
+                    "identify.hold_kd_nms_rad",
+                    id.hold_kd_nms_rad,
+                )?,
+            })
+        }
+        LawKind::Cartesian => {
+            if link3.is_none() {
+                return Err(world.invalid(
+                    "controller.law",
+                    "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`",
+                ));
+            }
+            let axes = target_mbk(world, t, 2, 4.727)?;
+            let target = CartesianTarget {
+                mass_kg: Vector2::new(axes[0].0, axes[1].0),
+                damping_n_s_m: Vector2::new(axes[0].1, axes[1].1),
+                stiffness_n_m: Vector2::new(axes[0].2, axes[1].2),
+            };
+            Law::Cartesian(target)
+        }
+    })
+}
+
+/// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default
+/// `default_reference`), fn and ζ, or given directly.
+fn target_mbk(
+    world: &World,
+    t: &TargetSpec,
+    n: usize,
+    default_reference: f64,
+) -> Result<Vec<(f64, f64, f64)>, WorldError> {
+    match t.mode {
+        TargetMode::Ratio => {
+            let r = t.reference_mass_kg.unwrap_or(default_reference);
+            if !(r.is_finite() && r > 0.0) {
+                return Err(world.invalid(
+                    "controller.target.reference_mass_kg",
+                    format!("must be finite and > 0 (got {r})"),
+                ));
+            }
+            let xi = finite_vec(world, "controller.target.xi_pct", &t.xi_pct, n, true)?;
+            let f = finite_vec(world, "controller.target.fn_hz", &t.fn_hz, n, true)?;
+            let z = finite_vec(world, "controller.target.zeta", &t.zeta, n, false)?;
+            Ok((0..n)
+                .map(|i| controllers::impedance::assign(r, xi[i], f[i], z[i]))
+                .collect())
+        }
+        TargetMode::Direct => {
+            let m = finite_vec(world, "controller.target.mass", &t.mass, n, true)?;
+            let b = finite_vec(world, "controller.target.damping", &t.damping, n, false)?;
+            let k = finite_vec(world, "controller.target.stiffness", &t.stiffness, n, false)?;
+            Ok((0..n).map(|i| (m[i], b[i], k[i])).collect())
+        }
+    }
+}

@@ -1,0 +1,84 @@
+//! From a [`World`] plus command-line [`Knobs`] to a checked [`RunConfig`], one world section
+//! per file: every time converted to integer nanoseconds (1 µs, 0.25 ms and 2 ms stay exact),
+//! every number range-checked, the controller's model set apart from the plant. The sections
+//! are checked in the order below, so a file with several mistakes reports the first.
+
+mod actuators;
+mod environment;
+mod initial;
+mod law;
+mod loads;
+mod model;
+mod path;
+mod plant;
+mod rates;
+
+use super::file::AccelSource;
+use super::{World, WorldError};
+use crate::params::{Knobs, RunConfig};
+use controllers::ControllerConfig;
+
+impl World {
+    /// The checked configuration of a run of this world.
+    pub fn config(&self, knobs: &Knobs) -> Result<RunConfig, WorldError> {
+        let world = self;
+        let s = &world.spec;
+        let plant = plant::plant(world, knobs)?;
+        let model = model::model(world, knobs, &plant)?;
+        let r = rates::rates(world, knobs)?;
+        let estimator = law::estimator(world)?;
+        let law = law::law(world, &plant, &model)?;
+        path::check_x0(world)?;
+        let env = environment::environment(world)?;
+        let piece_s = r.physics_step_ns as f64 * 1e-9 / f64::from(s.rates.contact_pieces.max(1));
+        environment::check_soft_contact(world, &env, piece_s)?;
+        let path = path::path(world, &env, &law, &plant, r.duration_s)?;
+        let q0_abs_rad = initial::initial(world, &plant, &path)?;
+        if !knobs.allow_saturation {
+            actuators::check_actuators(
+                world,
+                &plant,
+                &model,
+                &law,
+                &path,
+                q0_abs_rad,
+                r.duration_ns,
+            )?;
+        }
+        let external = loads::loads(world, &plant)?;
+        let est = &s.estimator;
+        let c = &s.controller;
+        let controller = ControllerConfig {
+            model,
+            law,
+            acceleration_term: c.acceleration_term,
+            encoder: r.encoder,
+            estimator,
+            period_s: r.control_ns as f64 * 1e-9,
+            force_cutoff_hz: est.force_cutoff_hz,
+            path,
+            shape: est.shape,
+            coulomb_sign: est.coulomb_sign,
+            observer_hz: (est.acceleration == AccelSource::Observer).then_some(est.observer_hz),
+            lead_s: est.lead_s,
+        };
+        Ok(RunConfig {
+            name: world.name.clone(),
+            description: s.description.clone(),
+            plant,
+            controller,
+            sensing: knobs.sensing.unwrap_or(c.sensing),
+            encoder: r.encoder,
+            control_ns: r.control_ns,
+            physics_step_ns: r.physics_step_ns,
+            record_ns: r.record_ns,
+            scene_ns: r.scene_ns,
+            duration_ns: r.duration_ns,
+            solver_substeps: s.rates.solver_substeps as usize,
+            contact_pieces: s.rates.contact_pieces as usize,
+            q0_abs_rad,
+            external,
+            env,
+        })
+    }
+}

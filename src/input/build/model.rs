@@ -1,0 +1,62 @@
+//! `[model]`: the controller's model of the arm — the plant's numbers, under a model file
+//! (`model.file`, as `ddarm identify` writes one), under the section's own link values, then
+//! the mismatch scale factors.
+
+use crate::input::check::checked_links;
+use crate::input::{World, WorldError};
+use crate::params::{Knobs, PlantParams};
+use controllers::{ArmModel, LinkParams};
+
+pub fn model(world: &World, knobs: &Knobs, plant: &PlantParams) -> Result<ArmModel, WorldError> {
+    let s = &world.spec;
+    let (m2, m3) = match &s.model {
+        None => (plant.link2, plant.link3),
+        Some(m) => {
+            for (k, v) in [
+                ("model.inertia_scale", m.inertia_scale),
+                ("model.friction_scale", m.friction_scale),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(world.invalid(k, format!("must be finite and > 0 (got {v})")));
+                }
+            }
+            let file = world.model_file()?.unwrap_or_default();
+            let a = scale_model(
+                m.link2.over(&file.link2.over(&plant.link2)),
+                m.inertia_scale,
+                m.friction_scale,
+            );
+            let b = plant.link3.map(|l| {
+                scale_model(
+                    m.link3.over(&file.link3.over(&l)),
+                    m.inertia_scale,
+                    m.friction_scale,
+                )
+            });
+            (a, b)
+        }
+    };
+    let (m2, m3) = checked_links(world, "model", m2, m3, knobs.no_coulomb)?;
+    let band = s.estimator.coulomb_band_rad_s;
+    if !(band.is_finite() && band >= 0.0) {
+        return Err(world.invalid(
+            "estimator.coulomb_band_rad_s",
+            format!("must be finite and ≥ 0 (got {band})"),
+        ));
+    }
+    Ok(ArmModel {
+        link2: m2,
+        link3: m3,
+        gravity_m_s2: plant.gravity_m_s2,
+        coulomb_band_rad_s: band,
+    })
+}
+
+fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
+    LinkParams {
+        inertia_kgm2: l.inertia_kgm2 * inertia,
+        viscous_nms_rad: l.viscous_nms_rad * friction,
+        coulomb_nm: l.coulomb_nm * friction,
+        ..l
+    }
+}

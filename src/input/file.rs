@@ -1,0 +1,441 @@
+//! The world file format (`worlds/*.toml`), read with serde: the true plant, the controller's
+//! model of it, sensors, rates, the estimator, the controller and its target, the planned X0,
+//! the initial state, applied external forces, what the arm can touch, cases, and the
+//! identification's settings. Unknown keys are rejected.
+//!
+//! Each section has its defaults in one place: `#[serde(default)]` on the section and one
+//! `impl Default`. They are the paper's (docs/paper.md §3): Table 2/3 links with the derived
+//! l2 = 0.1063 m and the assumed l3 = L3/2, Table 1 peak torques read as N·m, 8000 p/r
+//! encoders on a 1 MHz clock, a 2 ms control period.
+
+use crate::params::{Contact, Obstacle, Pendulum, Sensing, Surface};
+use controllers::controller::CoulombSign;
+use controllers::shape::ShapeMethod;
+use controllers::{AccelStencil, EstimatorConfig, LinkParams, VelocityMethod};
+use serde::Deserialize;
+
+/// Keys that were renamed, and the name to use now: an old key is refused with its new name.
+pub const RENAMED: &[(&str, &str)] = &[
+    ("rates.substeps", "rates.steps_per_control"),
+    ("rates.solver_iterations", "rates.solver_substeps"),
+    ("rates.contact_substeps", "rates.contact_pieces"),
+];
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldFile {
+    /// One line: what the world demonstrates.
+    pub description: String,
+    pub duration_s: f64,
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// The controller's model; absent = the same numbers as the plant.
+    #[serde(default)]
+    pub model: Option<ModelSpec>,
+    #[serde(default)]
+    pub sensors: SensorSpec,
+    #[serde(default)]
+    pub rates: RateSpec,
+    #[serde(default)]
+    pub estimator: EstimatorSpec,
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    #[serde(default)]
+    pub x0: PathSpec,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub external_force: Vec<ExternalForceSpec>,
+    /// Colliders on the arm (absent: the arm touches nothing).
+    pub contact: Option<Contact>,
+    /// A flat surface: a fixed cuboid whose top face is at `height_m`.
+    pub surface: Option<Surface>,
+    /// A semicircular bump on the surface.
+    pub obstacle: Option<Obstacle>,
+    /// A free pendulum with a padded bob.
+    pub pendulum: Option<Pendulum>,
+    /// Several runs of this world side by side in one recording (see [`CaseSpec`]).
+    #[serde(default)]
+    pub case: Vec<CaseSpec>,
+    /// Settings of the identification (`ddarm identify`, law `identify`).
+    #[serde(default)]
+    pub identify: IdentifySpec,
+}
+
+/// One joint's release in the identification.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct IdentifyJointSpec {
+    /// The virtual spring K of (23).
+    pub spring_nm_rad: f64,
+    /// Step of the spring's equilibrium at 0.5 s (the release amplitude).
+    pub step_rad: f64,
+    pub duration_s: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct IdentifySpec {
+    /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held).
+    pub swing: u8,
+    pub joint2: IdentifyJointSpec,
+    pub joint3: IdentifyJointSpec,
+    /// PD gains of joint 2's hold while joint 3 swings.
+    pub hold_kp_nm_rad: f64,
+    pub hold_kd_nms_rad: f64,
+}
+
+impl Default for IdentifySpec {
+    fn default() -> Self {
+        Self {
+            swing: 2,
+            // Joint 2: K = 60 N·m/rad (2.8 Hz on J02 = 0.187), dead band Cf/K ≈ 8 mrad, 0.2 rad
+            // release (12.9 N·m peak with gravity, inside the 15.2 N·m limit).
+            joint2: IdentifyJointSpec {
+                spring_nm_rad: 60.0,
+                step_rad: 0.2,
+                duration_s: 8.0,
+            },
+            // Joint 3: K = 1 N·m/rad (0.85 Hz on J03 = 0.035), dead band Cf/K ≈ 3 mrad (4
+            // pulses), a 0.5 rad release and 40 s: ζ ≈ 0.003, so the viscous part shows only
+            // over many swings.
+            joint3: IdentifyJointSpec {
+                spring_nm_rad: 1.0,
+                step_rad: 0.5,
+                duration_s: 40.0,
+            },
+            hold_kp_nm_rad: 200.0,
+            hold_kd_nms_rad: 5.0,
+        }
+    }
+}
+
+/// One run of a world with cases: the world file with `set` applied (the `--set KEY=VALUE`
+/// syntax), then the user's own `--set`. Its entity paths in the recording start with `NAME/`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CaseSpec {
+    /// Letters, digits, `_` and `-` (it becomes an entity-path prefix).
+    pub name: String,
+    /// One line: what this case shows.
+    #[serde(default)]
+    pub description: String,
+    #[serde(default)]
+    pub set: Vec<String>,
+}
+
+/// Link values a file gives; the ones it leaves out come from elsewhere (the paper's, the
+/// plant's). A given value is checked like any other — `nan` is an error, not "unset".
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    pub mass_kg: Option<f64>,
+    pub length_m: Option<f64>,
+    pub com_m: Option<f64>,
+    pub inertia_kgm2: Option<f64>,
+    pub viscous_nms_rad: Option<f64>,
+    pub coulomb_nm: Option<f64>,
+    pub torque_limit_nm: Option<f64>,
+}
+
+impl LinkSpec {
+    /// True when the file gave none of the keys.
+    pub fn is_empty(&self) -> bool {
+        *self == LinkSpec::default()
+    }
+    /// Fills keys the file left out from `base`.
+    pub fn over(&self, base: &LinkParams) -> LinkParams {
+        LinkParams {
+            mass_kg: self.mass_kg.unwrap_or(base.mass_kg),
+            length_m: self.length_m.unwrap_or(base.length_m),
+            com_m: self.com_m.unwrap_or(base.com_m),
+            inertia_kgm2: self.inertia_kgm2.unwrap_or(base.inertia_kgm2),
+            viscous_nms_rad: self.viscous_nms_rad.unwrap_or(base.viscous_nms_rad),
+            coulomb_nm: self.coulomb_nm.unwrap_or(base.coulomb_nm),
+            torque_limit_nm: self.torque_limit_nm.unwrap_or(base.torque_limit_nm),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSpec {
+    pub gravity_m_s2: f64,
+    /// false: link 3 removed, link 2 alone (docs/paper.md §7: free swing, 1-DOF step).
+    pub with_link3: bool,
+    pub link2: LinkSpec,
+    pub link3: LinkSpec,
+    /// Each joint's range, as its encoder reads it (θ2, θ3 − θ2): |angle| beyond it stops the run.
+    pub joint_range_rad: [f64; 2],
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        Self {
+            gravity_m_s2: 9.81,
+            with_link3: true,
+            link2: LinkSpec::default(),
+            link3: LinkSpec::default(),
+            joint_range_rad: [std::f64::consts::PI, std::f64::consts::PI],
+        }
+    }
+}
+
+/// The controller's model: explicit link values over the plant's, then scale factors.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelSpec {
+    /// A model file (as `ddarm identify` writes: `[link2]`, `[link3]` tables of link values) over
+    /// the plant's numbers, under the values below. A relative path is taken from the current
+    /// directory, else from the world file's folder.
+    pub file: Option<String>,
+    pub link2: LinkSpec,
+    pub link3: LinkSpec,
+    /// Multiplies both links' inertia (mismatch studies).
+    pub inertia_scale: f64,
+    /// Multiplies both links' viscous and Coulomb friction.
+    pub friction_scale: f64,
+}
+
+impl Default for ModelSpec {
+    fn default() -> Self {
+        Self {
+            file: None,
+            link2: LinkSpec::default(),
+            link3: LinkSpec::default(),
+            inertia_scale: 1.0,
+            friction_scale: 1.0,
+        }
+    }
+}
+
+/// A model file's contents.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    #[serde(default)]
+    pub link2: LinkSpec,
+    #[serde(default)]
+    pub link3: LinkSpec,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    pub pulses_per_rev: u32,
+    pub clock_hz: u64,
+}
+
+impl Default for SensorSpec {
+    fn default() -> Self {
+        Self {
+            pulses_per_rev: 8000,
+            clock_hz: 1_000_000,
+        }
+    }
+}
+
+/// The rates. One word, one meaning: a *physics step* is one Rapier `step`
+/// (`steps_per_control` of them per control period); Rapier's own *solver substeps* divide a
+/// physics step inside Rapier; a step near soft contact is split into *contact pieces*.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RateSpec {
+    pub control_period_s: f64,
+    /// Physics steps per control period.
+    pub steps_per_control: u32,
+    /// Rapier's internal solver substeps per physics step.
+    pub solver_substeps: u32,
+    /// The most pieces a physics step is split into while the padding or a compliant surface
+    /// is within reach (their forces are explicit, held per piece).
+    pub contact_pieces: u32,
+    /// Scalar channels are recorded at this period (a whole number of physics steps).
+    pub record_period_s: f64,
+    /// The 3D scene is recorded at this period (a whole number of physics steps).
+    pub scene_period_s: f64,
+}
+
+impl Default for RateSpec {
+    fn default() -> Self {
+        Self {
+            control_period_s: 0.002,
+            steps_per_control: 8,
+            solver_substeps: 1,
+            contact_pieces: 1,
+            record_period_s: 0.001,
+            scene_period_s: 0.02,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorSpec {
+    pub velocity: VelocityMethod,
+    pub velocity_timeout_s: f64,
+    pub accel_stencil: AccelStencil,
+    pub accel_cutoff_hz: f64,
+    pub force_cutoff_hz: f64,
+    /// The model's Coulomb term uses a ramp of this half-width instead of sgn(θ̇).
+    pub coulomb_band_rad_s: f64,
+    /// Surface recovery: `full-impedance` (default) or `printed` ((31) as printed).
+    pub shape: ShapeMethod,
+    /// Coulomb compensation follows the `estimate`d velocity (default) or, inside the band,
+    /// the `planned` motion.
+    pub coulomb_sign: CoulombSign,
+    /// θ̈ from the `stencil` (the paper's four-point differential + low-pass, default) or the
+    /// model-based `observer` (controllers::observer) of bandwidth `observer_hz`.
+    pub acceleration: AccelSource,
+    pub observer_hz: f64,
+    /// Delay compensation: evaluate the law on the state predicted this far ahead (s).
+    pub lead_s: f64,
+}
+
+impl Default for EstimatorSpec {
+    fn default() -> Self {
+        // The estimator's own defaults (controllers::EstimatorConfig), then the rest.
+        let e = EstimatorConfig::default();
+        Self {
+            velocity: e.velocity,
+            velocity_timeout_s: e.velocity_timeout_s,
+            accel_stencil: e.accel_stencil,
+            accel_cutoff_hz: e.accel_cutoff_hz,
+            force_cutoff_hz: 20.0,
+            coulomb_band_rad_s: 0.02,
+            shape: ShapeMethod::default(),
+            coulomb_sign: CoulombSign::default(),
+            acceleration: AccelSource::default(),
+            observer_hz: 20.0,
+            lead_s: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AccelSource {
+    #[default]
+    Stencil,
+    Observer,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawKind {
+    #[default]
+    None,
+    Joint,
+    Cartesian,
+    /// The identification pendulum (23) on the joint `identify.swing` names.
+    Identify,
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    pub law: LawKind,
+    pub acceleration_term: bool,
+    pub sensing: Sensing,
+    pub target: TargetSpec,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            law: LawKind::None,
+            acceleration_term: true,
+            sensing: Sensing::Paper,
+            target: TargetSpec::default(),
+        }
+    }
+}
+
+/// Target impedance, per axis (y, z) for the Cartesian law, one value for the joint law.
+/// Either `mode = "ratio"` with `xi_pct`, `fn_hz`, `zeta` (A13), or `mode = "direct"` with
+/// `mass`, `damping`, `stiffness` (kg, N·s/m, N/m — or kg·m², N·m·s/rad, N·m/rad for the joint law).
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct TargetSpec {
+    pub mode: TargetMode,
+    /// Reference inertia for ξ: 4.727 kg for the Cartesian law; the model's J02 for the joint law.
+    pub reference_mass_kg: Option<f64>,
+    pub xi_pct: Vec<f64>,
+    pub fn_hz: Vec<f64>,
+    pub zeta: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub damping: Vec<f64>,
+    pub stiffness: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TargetMode {
+    #[default]
+    Ratio,
+    Direct,
+}
+
+/// The planned virtual equilibrium: X0 = (y0, z0) in metres for the Cartesian law, θ0 in
+/// `start[0]` radians for the joint law. `start + step·H(t − step_at_s) +
+/// velocity·clamp(t − move_start_s, 0, move_duration_s)`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PathSpec {
+    pub start: [f64; 2],
+    pub step: [f64; 2],
+    pub step_at_s: f64,
+    pub velocity: [f64; 2],
+    pub move_start_s: f64,
+    pub move_duration_s: f64,
+    /// When given, z0 of `start` is replaced by the contact height of the surface
+    /// (`surface.height_m` + `contact.tip_radius_m`) minus this depth.
+    pub below_surface_m: Option<f64>,
+}
+
+impl Default for PathSpec {
+    fn default() -> Self {
+        Self {
+            start: [0.125, -0.36],
+            step: [0.0; 2],
+            step_at_s: 0.0,
+            velocity: [0.0; 2],
+            move_start_s: 0.0,
+            move_duration_s: 0.0,
+            below_surface_m: None,
+        }
+    }
+}
+
+/// Initial state, at rest: either absolute joint angles `q_rad` (θ2, θ3), or the tip at
+/// X0(0) + `tip_offset_m` with the elbow branch chosen by the sign of θ3 − θ2.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialSpec {
+    pub q_rad: Option<Vec<f64>>,
+    pub tip_offset_m: Option<[f64; 2]>,
+    pub elbow: Elbow,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Elbow {
+    #[default]
+    Positive,
+    Negative,
+}
+
+/// A known force applied to a body point: ramps up over `ramp_s` from `start_s`, is held for
+/// `hold_s`, then released at once.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExternalForceSpec {
+    /// `link2` or `link3`; the point is on the link's axis, `at_m` from its joint (default: its end).
+    pub body: String,
+    pub at_m: Option<f64>,
+    pub start_s: f64,
+    #[serde(default)]
+    pub ramp_s: f64,
+    pub hold_s: f64,
+    /// (Fy, Fz) in world axes.
+    pub force_n: [f64; 2],
+}

@@ -1,0 +1,78 @@
+//! What a run produced ([`RunOutput`]): its recorded channels and scene, its counters, the
+//! wall time each stage took, and why it stopped early if it did ([`Fault`]).
+
+use crate::channels::{SceneFrame, Trace};
+use std::time::Duration;
+
+/// Wall time spent per stage of the schedule (see `sim::timing` for how it is sampled).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StageTimes {
+    pub physics: Duration,
+    pub sensors: Duration,
+    pub control: Duration,
+    pub recording: Duration,
+}
+
+/// Why a run stopped before its end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FaultKind {
+    NonFinite,
+    JointRange {
+        joint: u8,
+        angle_rad: f64,
+        limit_rad: f64,
+    },
+    /// The arm and pendulum gained more energy than the motors and loads put in.
+    EnergyGrowth {
+        gain_j: f64,
+        input_j: f64,
+    },
+    Interrupted,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fault {
+    pub t_s: f64,
+    pub kind: FaultKind,
+    /// The plant's state when it stopped, in words.
+    pub state: String,
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let what = match &self.kind {
+            FaultKind::NonFinite => "the plant's state is not finite".to_string(),
+            FaultKind::JointRange { joint, angle_rad, limit_rad } => format!(
+                "joint {joint} left its range: {angle_rad:.4} rad beyond ±{limit_rad:.4} rad (plant.joint_range_rad)"
+            ),
+            FaultKind::EnergyGrowth { gain_j, input_j } => format!(
+                "energy grew by {gain_j:.4} J more than the {input_j:.4} J the motors and loads put in"
+            ),
+            FaultKind::Interrupted => "interrupted (Ctrl-C)".to_string(),
+        };
+        write!(
+            f,
+            "stopped at t = {:.4} s: {what}; state: {}",
+            self.t_s, self.state
+        )
+    }
+}
+
+/// Everything a run produced.
+pub struct RunOutput {
+    pub trace: Trace,
+    pub scene: Vec<SceneFrame>,
+    pub timing: StageTimes,
+    pub wall: Duration,
+    pub control_ticks: u64,
+    pub physics_steps: u64,
+    pub encoder_edges: Vec<u64>,
+    pub saturated_steps: [u64; 2],
+    pub joints: usize,
+    /// Why the run stopped early, if it did (the trace ends there).
+    pub fault: Option<Fault>,
+    /// The energy books: the largest excess of (energy − start − work put in) over the run, and
+    /// the total |work| exchanged, J.
+    pub max_energy_excess_j: f64,
+    pub work_exchanged_j: f64,
+}

@@ -1,0 +1,208 @@
+//! The checked parameters of one run ([`RunConfig`]): what `input` builds from a world file and
+//! what the simulation, the outputs and the analysis read. Every time is integer nanoseconds,
+//! every number has passed its range check, and the controller's model ([`ControllerConfig`])
+//! is kept apart from the true plant ([`PlantParams`], [`Environment`]).
+//!
+//! The environment's sections ([`Contact`], [`Surface`], [`Obstacle`], [`Pendulum`]) are read
+//! from the world file as they are (serde), then checked; the plant builds its colliders from
+//! them. The controller never sees them.
+
+use controllers::{ControllerConfig, EncoderSpec, LinkParams};
+use serde::Deserialize;
+
+/// Where the controller's state comes from.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Sensing {
+    /// Encoder counts and pulse times only (the paper's chain).
+    Paper,
+    /// The plant's true angle and velocity and the last physics step's acceleration: a labelled
+    /// reference for checking the law, never the default.
+    Reference,
+}
+
+/// Knobs the command line may turn, validated like the file.
+#[derive(Clone, Debug, Default)]
+pub struct Knobs {
+    pub duration_s: Option<f64>,
+    pub sensing: Option<Sensing>,
+    pub control_period_s: Option<f64>,
+    pub no_coulomb: bool,
+    /// Run even if the planned X0 path needs more torque than an actuator has.
+    pub allow_saturation: bool,
+}
+
+/// The true plant, as Rapier will build it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParams {
+    pub link2: LinkParams,
+    pub link3: Option<LinkParams>,
+    pub gravity_m_s2: f64,
+    /// |joint coordinate| allowed, per joint, as the encoders read them (θ2, θ3 − θ2).
+    pub joint_range_rad: [f64; 2],
+}
+
+impl PlantParams {
+    /// Joints of the arm: 2 with link 3, 1 for link 2 alone.
+    pub fn joints(&self) -> usize {
+        if self.link3.is_some() {
+            2
+        } else {
+            1
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Body {
+    Link2,
+    Link3,
+}
+
+impl Body {
+    /// The link's index in the arm (0 = link 2).
+    pub fn index(self) -> usize {
+        match self {
+            Body::Link2 => 0,
+            Body::Link3 => 1,
+        }
+    }
+}
+
+/// A known external force (the world's, not a contact).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExternalForce {
+    pub body: Body,
+    /// Distance along the link's axis from its joint.
+    pub at_m: f64,
+    pub start_s: f64,
+    pub ramp_s: f64,
+    pub hold_s: f64,
+    pub force_n: [f64; 2],
+}
+
+impl ExternalForce {
+    /// Force at time t: linear ramp, hold, released at once.
+    pub fn at(&self, t_s: f64) -> [f64; 2] {
+        let s = if t_s < self.start_s || t_s >= self.start_s + self.ramp_s + self.hold_s {
+            0.0
+        } else if self.ramp_s > 0.0 && t_s < self.start_s + self.ramp_s {
+            (t_s - self.start_s) / self.ramp_s
+        } else {
+            1.0
+        };
+        [self.force_n[0] * s, self.force_n[1] * s]
+    }
+}
+
+/// Sum of the world's applied forces at `t_s`, (Fy, Fz).
+pub fn total_external(loads: &[ExternalForce], t_s: f64) -> [f64; 2] {
+    loads.iter().fold([0.0; 2], |acc, l| {
+        let f = l.at(t_s);
+        [acc[0] + f[0], acc[1] + f[1]]
+    })
+}
+
+/// Colliders on the arm.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// The end effector: a sphere centred on the tip of the last link.
+    pub tip_radius_m: f64,
+    /// Every link is a capsule of this radius along its axis.
+    pub link_radius_m: f64,
+}
+
+/// A flat surface: a fixed cuboid whose top face is at `height_m`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Surface {
+    /// z of the top face.
+    pub height_m: f64,
+    /// Coulomb friction coefficient between the arm and the surface (and the obstacle).
+    pub friction: f64,
+    /// y extent of the surface, centred on `y_m`.
+    #[serde(default = "Surface::default_length_m")]
+    pub length_m: f64,
+    #[serde(default)]
+    pub y_m: f64,
+    /// A compliant surface (and obstacle): a Kelvin–Voigt contact of this stiffness and damping
+    /// instead of Rapier's rigid contact. Give both or neither.
+    pub stiffness_n_m: Option<f64>,
+    pub damping_n_s_m: Option<f64>,
+    /// Compliant surface only: below this sliding speed the Coulomb friction force grows
+    /// linearly with speed (regularised stick).
+    #[serde(default = "Surface::default_slip_speed_m_s")]
+    pub slip_speed_m_s: f64,
+}
+
+impl Surface {
+    fn default_length_m() -> f64 {
+        0.6
+    }
+    fn default_slip_speed_m_s() -> f64 {
+        0.002
+    }
+}
+
+/// A semicircular bump on the surface.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Radius of the half-cylinder (axis along x, normal to the arm's plane).
+    pub radius_m: f64,
+    /// y of its axis; the axis lies in the surface's top face.
+    pub y_m: f64,
+}
+
+/// A free pendulum with a padded bob.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Pendulum {
+    /// (y, z) of the pivot.
+    pub pivot_m: [f64; 2],
+    /// Pivot to bob centre (massless rod).
+    pub rod_length_m: f64,
+    pub bob_mass_kg: f64,
+    pub bob_radius_m: f64,
+    /// The padding (tennis balls): a Kelvin–Voigt shell, F = k δ + c δ̇ while compressed.
+    pub pad_stiffness_n_m: f64,
+    pub pad_damping_n_s_m: f64,
+    /// Initial angle from the hanging position.
+    #[serde(default)]
+    pub angle_rad: f64,
+}
+
+/// What the arm can touch: the plant side only (the controller knows none of it).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Environment {
+    pub contact: Option<Contact>,
+    pub surface: Option<Surface>,
+    pub obstacle: Option<Obstacle>,
+    pub pendulum: Option<Pendulum>,
+}
+
+/// One run, checked.
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub name: String,
+    pub description: String,
+    pub plant: PlantParams,
+    pub controller: ControllerConfig,
+    pub sensing: Sensing,
+    pub encoder: EncoderSpec,
+    pub control_ns: u64,
+    /// One physics step (one Rapier `step`).
+    pub physics_step_ns: u64,
+    pub record_ns: u64,
+    pub scene_ns: u64,
+    pub duration_ns: u64,
+    /// Rapier's internal solver substeps per physics step.
+    pub solver_substeps: usize,
+    /// The most pieces a physics step near soft contact is split into (1 = never split).
+    pub contact_pieces: usize,
+    /// Initial absolute angles (θ2, θ3), at rest.
+    pub q0_abs_rad: [f64; 2],
+    pub external: Vec<ExternalForce>,
+    pub env: Environment,
+}

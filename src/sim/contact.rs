@@ -1,0 +1,430 @@
+//! Contact (when the world has `[contact]`): each link is a capsule along its axis and the end
+//! effector a sphere on the last link's tip, all massless (density 0: the link's mass properties
+//! stay the world's), in collision group ARM, which meets only the environment group ENV.
+//! Self-contacts of the multibody are off. The flat surface is a fixed cuboid; the semicircular
+//! obstacle is a cylinder with its axis along x lying in the surface's top face, so only its
+//! upper half stands out. Friction between the arm and both is the surface's coefficient.
+//!
+//! Rapier's contact recycling (reuse of a pair's points until it has moved 5 cm) and contact
+//! clustering are off: a tip sliding over a curved bump needs fresh contact geometry each step.
+//!
+//! **Ground-truth contact force** on the arm: after each step, for every contact point between
+//! an arm collider and the environment, Rapier's normal impulse along the manifold normal plus
+//! its friction impulse (both totals over Rapier's internal substeps; the friction's world
+//! direction is the one the solver keeps for warm-starting), divided by the step:
+//! F = Σ (λn n + λt) / h, in world (y, z).
+//!
+//! **A compliant surface** (world `surface.stiffness_n_m` and `damping_n_s_m`): the surface
+//! and the bump are not Rapier colliders but parry shapes with the same Kelvin–Voigt law as the
+//! padding below, F_n = max(0, k δ + c δ̇), plus Coulomb friction against the sliding velocity
+//! v_t, μ F_n · v_t / max(|v_t|, v_slip) (regularised below `slip_speed_m_s`). Its force is the
+//! ground truth for those contacts.
+//!
+//! **The pendulum's padding** (tennis balls) is a Kelvin–Voigt shell rather than a Rapier
+//! contact: Rapier's contact softness is a natural frequency scaled by the bodies' effective
+//! mass, not a stiffness, so it cannot be given in N/m. Before each step parry's contact query
+//! gives the penetration δ of every arm collider into the padded bob and its rate δ̇; the shell
+//! pushes them apart with F = max(0, k δ + c δ̇) at the contact point, equal and opposite. The
+//! force is held over the physics step, so it is evaluated at the step's midpoint, with the depth
+//! predicted there, δ + δ̇ h/2: the impulse F·h is then right to second order in h (a force taken
+//! at the step's start is first-order and, at a 2 ms step, hands over 2 % more momentum). Its
+//! restitution on a fixed wall is e = exp(−πζ/√(1−ζ²)) with ζ = c / (2√(k m)). A step that
+//! begins with the pad (or a compliant surface) within reach is split into as many pieces (up
+//! to `rates.contact_pieces`) as keep the force's change per piece, k |δ̇| h / n, under 0.1 N,
+//! each with the force evaluated afresh. The bob is a
+//! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
+use super::plant::{Link, PlantError};
+use crate::params::{Environment, Pendulum as PendulumParams};
+use rapier3d_f64::parry::query;
+use rapier3d_f64::parry::shape::Ball;
+use rapier3d_f64::prelude::*;
+
+/// Contacts of the padding and the compliant environment are looked for this far out, so a
+/// contact that begins inside the coming step is seen at its start (see `apply_pad`).
+pub const PREDICT_M: f64 = 0.01;
+
+/// A soft contact's force may change by this much within one piece of a split step
+/// (`rates.contact_pieces` is the most pieces a step is split into).
+const CONTACT_FORCE_STEP_N: f64 = 0.05;
+
+const ARM: Group = Group::GROUP_1;
+const ENV: Group = Group::GROUP_2;
+
+/// A compliant piece of the environment (fixed): shape, pose and its contact law.
+struct SoftShape {
+    pose: Pose,
+    shape: SharedShape,
+    stiffness_n_m: f64,
+    damping_n_s_m: f64,
+    friction: f64,
+    slip_speed_m_s: f64,
+}
+
+struct Pendulum {
+    body: RigidBodyHandle,
+    joint: MultibodyJointHandle,
+    p: PendulumParams,
+    ball: Ball,
+}
+
+/// Accumulates contact forces: total, normal sum, force-weighted point.
+#[derive(Clone, Copy, Default)]
+pub struct ContactSum {
+    pub force: [f64; 2],
+    pub normal: f64,
+    pub weighted_point: [f64; 2],
+}
+
+impl ContactSum {
+    /// Adds `w` times `other` (the mean over the pieces of a split step).
+    pub fn accumulate(&mut self, other: &ContactSum, w: f64) {
+        for i in 0..2 {
+            self.force[i] += w * other.force[i];
+            self.weighted_point[i] += w * other.weighted_point[i];
+        }
+        self.normal += w * other.normal;
+    }
+
+    fn add(&mut self, f: Vector, normal_part: f64, point: Vector) {
+        self.force[0] += f.y;
+        self.force[1] += f.z;
+        let w = normal_part.abs();
+        self.normal += w;
+        self.weighted_point[0] += w * point.y;
+        self.weighted_point[1] += w * point.z;
+    }
+}
+
+/// Everything the arm can touch, and the arm's own colliders.
+#[derive(Default)]
+pub struct Contacts {
+    arm_colliders: Vec<ColliderHandle>,
+    pendulum: Option<Pendulum>,
+    soft_env: Vec<SoftShape>,
+}
+
+impl Contacts {
+    /// Builds the arm's colliders on `links` and the environment `env` in `world`.
+    pub fn build(
+        world: &mut PhysicsWorld,
+        links: &[Link],
+        env: &Environment,
+    ) -> Result<Self, PlantError> {
+        let mut c = Contacts::default();
+        let friction = env.surface.map_or(0.0, |s| s.friction);
+        c.build_arm(world, links, env);
+        c.build_surface(world, env, friction);
+        if let Some(pp) = env.pendulum {
+            c.pendulum = Some(build_pendulum(world, pp)?);
+        }
+        Ok(c)
+    }
+
+    fn build_arm(&mut self, world: &mut PhysicsWorld, links: &[Link], env: &Environment) {
+        let arm_groups = InteractionGroups::new(ARM, ENV, InteractionTestMode::And);
+        if let Some(c) = env.contact {
+            if let Some((mb, _)) = world.multibody_joints.get_mut(links[0].joint) {
+                mb.set_self_contacts_enabled(false);
+            }
+            // Massless (the link keeps the world's mass properties); friction is the
+            // environment's (the lower coefficient wins).
+            let arm_part = |shape: ColliderBuilder, down_m: f64| {
+                shape
+                    .translation(Vector::new(0.0, 0.0, -down_m))
+                    .density(0.0)
+                    .friction(1.0)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .collision_groups(arm_groups)
+                    .solver_groups(arm_groups)
+            };
+            let n = links.len();
+            for i in 0..n {
+                let Link {
+                    body, params: lp, ..
+                } = links[i];
+                let capsule = ColliderBuilder::capsule_z(0.5 * lp.length_m, c.link_radius_m);
+                let h = world.insert_collider(arm_part(capsule, 0.5 * lp.length_m), Some(body));
+                self.arm_colliders.push(h);
+                if i + 1 == n {
+                    let tip = arm_part(ColliderBuilder::ball(c.tip_radius_m), lp.length_m);
+                    let h = world.insert_collider(tip, Some(body));
+                    self.arm_colliders.push(h);
+                }
+            }
+        }
+    }
+
+    fn build_surface(&mut self, world: &mut PhysicsWorld, env: &Environment, friction: f64) {
+        let env_groups = InteractionGroups::new(ENV, ARM, InteractionTestMode::And);
+        if let Some(sf) = env.surface {
+            let ground = world.insert_body(RigidBodyBuilder::fixed());
+            let thickness = 0.05;
+            let env_part = |shape: ColliderBuilder, y_m: f64, z_m: f64| {
+                shape
+                    .translation(Vector::new(0.0, y_m, z_m))
+                    .friction(friction)
+                    .friction_combine_rule(CoefficientCombineRule::Min)
+                    .collision_groups(env_groups)
+                    .solver_groups(env_groups)
+            };
+            // Parry's cylinder stands along y: turned about z it lies along x.
+            let turn = Vector::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+            let mut parts = vec![(
+                SharedShape::cuboid(0.1, 0.5 * sf.length_m, 0.5 * thickness),
+                Vector::new(0.0, sf.y_m, sf.height_m - 0.5 * thickness),
+                Vector::ZERO,
+            )];
+            if let Some(ob) = env.obstacle {
+                parts.push((
+                    SharedShape::cylinder(0.1, ob.radius_m),
+                    Vector::new(0.0, ob.y_m, sf.height_m),
+                    turn,
+                ));
+            }
+            for (shape, at, rot) in parts {
+                match (sf.stiffness_n_m, sf.damping_n_s_m) {
+                    (Some(k), Some(c)) => self.soft_env.push(SoftShape {
+                        pose: Pose::new(at, rot),
+                        shape,
+                        stiffness_n_m: k,
+                        damping_n_s_m: c,
+                        friction,
+                        slip_speed_m_s: sf.slip_speed_m_s,
+                    }),
+                    _ => {
+                        let part = env_part(ColliderBuilder::new(shape), at.y, at.z).rotation(rot);
+                        world.insert_collider(part, Some(ground));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The padding's Kelvin–Voigt force between the bob and every arm collider, applied to both
+    /// bodies for the coming step; returns its sum on the arm.
+    pub fn apply_pad(&self, world: &mut PhysicsWorld) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let Some(pd) = &self.pendulum else {
+            return sum;
+        };
+        let (bob, k, c_damp) = (pd.body, pd.p.pad_stiffness_n_m, pd.p.pad_damping_n_s_m);
+        // The coming (piece of the) step.
+        let h = world.integration_parameters.dt;
+        let ball = pd.ball;
+        world.bodies[bob].reset_forces(false);
+        let bob_pose = *world.bodies[bob].position();
+        let mut pushes = Vec::new();
+        for &ch in &self.arm_colliders {
+            let col = &world.colliders[ch];
+            let Some(parent) = col.parent() else { continue };
+            let Ok(Some(c)) =
+                query::contact(&bob_pose, &ball, col.position(), col.shape(), PREDICT_M)
+            else {
+                continue;
+            };
+            let v_arm = world.bodies[parent].velocity_at_point(c.point2);
+            let v_bob = world.bodies[bob].velocity_at_point(c.point1);
+            let rate = -(v_arm - v_bob).dot(c.normal1);
+            let depth = -c.dist + 0.5 * h * rate;
+            if depth <= 0.0 {
+                continue;
+            }
+            let f = (k * depth + c_damp * rate).max(0.0);
+            if f > 0.0 {
+                pushes.push((parent, c.normal1 * f, c.point1, c.point2, f));
+            }
+        }
+        for (parent, f, p_bob, p_arm, mag) in pushes {
+            world.bodies[parent].add_force_at_point(f, p_arm, false);
+            world.bodies[bob].add_force_at_point(-f, p_bob, false);
+            sum.add(f, mag, p_arm);
+        }
+        sum
+    }
+
+    /// The compliant environment's Kelvin–Voigt force on every arm collider, applied for the
+    /// coming step; returns its sum. Normal F_n = max(0, k δ + c δ̇); friction opposes the
+    /// sliding velocity v_t with μ F_n · v_t / max(|v_t|, v_slip).
+    pub fn apply_soft_env(&self, world: &mut PhysicsWorld) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let mut pushes = Vec::new();
+        for s in &self.soft_env {
+            for &ch in &self.arm_colliders {
+                let col = &world.colliders[ch];
+                let Some(parent) = col.parent() else { continue };
+                let Ok(Some(c)) = query::contact(
+                    &s.pose,
+                    s.shape.as_ref(),
+                    col.position(),
+                    col.shape(),
+                    PREDICT_M,
+                ) else {
+                    continue;
+                };
+                let n = c.normal1;
+                let v = world.bodies[parent].velocity_at_point(c.point2);
+                let depth = -c.dist - 0.5 * world.integration_parameters.dt * v.dot(n);
+                if depth <= 0.0 {
+                    continue;
+                }
+                let f_n = (s.stiffness_n_m * depth - s.damping_n_s_m * v.dot(n)).max(0.0);
+                if f_n <= 0.0 {
+                    continue;
+                }
+                let v_t = v - n * v.dot(n);
+                let f_t = v_t * (-s.friction * f_n / v_t.length().max(s.slip_speed_m_s));
+                pushes.push((parent, n * f_n + f_t, c.point2, f_n));
+            }
+        }
+        for (parent, f, point, f_n) in pushes {
+            world.bodies[parent].add_force_at_point(f, point, false);
+            sum.add(f, f_n, point);
+        }
+        sum
+    }
+
+    /// Rapier's contact impulses on the arm over the last step, as forces.
+    pub fn measure(&self, world: &PhysicsWorld) -> ContactSum {
+        let mut sum = ContactSum::default();
+        let h = world.integration_parameters.dt;
+        for &ch in &self.arm_colliders {
+            for pair in world.narrow_phase.contact_pairs_with(ch) {
+                if !pair.has_any_active_contact() {
+                    continue;
+                }
+                // The stored impulses act on collider 1's body; collider 2's gets the opposite.
+                let sign = if pair.collider1 == ch { 1.0 } else { -1.0 };
+                let Some(c1) = world.colliders.get(pair.collider1) else {
+                    continue;
+                };
+                for m in pair.manifolds() {
+                    for pt in &m.points {
+                        // `impulse` and `tangent_impulse` are totals over Rapier's internal
+                        // substeps; the world-space tangent is the last substep's, so it gives
+                        // the direction and `tangent_impulse` the size (equal with one substep).
+                        let last = pt.data.warmstart_tangent_world;
+                        let total_t = pt.data.tangent_impulse.norm();
+                        let tangent = if last.length() > 0.0 {
+                            last * (total_t / last.length())
+                        } else {
+                            Vector::ZERO
+                        };
+                        let impulse = m.data.normal * (-pt.data.impulse) + tangent;
+                        let f = impulse * (sign / h);
+                        let point = c1.position().transform_point(pt.local_p1);
+                        sum.add(f, pt.data.impulse / h, point);
+                    }
+                }
+            }
+        }
+        sum
+    }
+
+    /// How many pieces the coming step needs so that no soft contact's force changes by more
+    /// than [`CONTACT_FORCE_STEP_N`] within one: ⌈k |δ̇| h / ΔF⌉ for every arm collider within
+    /// [`PREDICT_M`] of the padded bob or a compliant shape (δ̇ its closing speed), at most
+    /// `most`. 1 when nothing is near.
+    pub fn pieces_needed(&self, world: &PhysicsWorld, h: f64, most: usize) -> usize {
+        let mut worst = 0.0_f64;
+        let mut check =
+            |pose: &Pose, shape: &dyn Shape, k: f64, other_v: &dyn Fn(Vector) -> Vector| {
+                for &ch in &self.arm_colliders {
+                    let col = &world.colliders[ch];
+                    let Some(parent) = col.parent() else { continue };
+                    if let Ok(Some(c)) =
+                        query::contact(pose, shape, col.position(), col.shape(), PREDICT_M)
+                    {
+                        let v =
+                            world.bodies[parent].velocity_at_point(c.point2) - other_v(c.point1);
+                        worst = worst.max(k * v.dot(c.normal1).abs() * h);
+                    }
+                }
+            };
+        if let Some(p) = &self.pendulum {
+            let bob = &world.bodies[p.body];
+            check(bob.position(), &p.ball, p.p.pad_stiffness_n_m, &|at| {
+                bob.velocity_at_point(at)
+            });
+        }
+        for s in &self.soft_env {
+            check(&s.pose, s.shape.as_ref(), s.stiffness_n_m, &|_| {
+                Vector::ZERO
+            });
+        }
+        ((worst / CONTACT_FORCE_STEP_N).ceil() as usize).clamp(1, most)
+    }
+
+    /// The pendulum's body, for the energy books.
+    pub fn bob_body(&self) -> Option<RigidBodyHandle> {
+        self.pendulum.as_ref().map(|p| p.body)
+    }
+
+    /// Pendulum angle from hanging and its rate (0 without a pendulum).
+    pub fn pendulum_state(&self, world: &PhysicsWorld) -> (f64, f64) {
+        if let Some(p) = &self.pendulum {
+            if let Some((mb, id)) = world.multibody_joints.get(p.joint) {
+                if let Some(link) = mb.link(id) {
+                    return (
+                        link.joint().coords()[3],
+                        mb.generalized_velocity()[link.assembly_id()],
+                    );
+                }
+            }
+        }
+        (0.0, 0.0)
+    }
+
+    /// Pendulum bob centre, (y, z), when there is one.
+    pub fn bob_m(&self, world: &PhysicsWorld) -> Option<[f64; 2]> {
+        self.pendulum.as_ref().map(|p| {
+            let t = world.bodies[p.body].translation();
+            [t.y, t.z]
+        })
+    }
+}
+
+/// The padded bob on an undamped revolute joint about a fixed pivot.
+fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendulum, PlantError> {
+    let pivot = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
+        0.0,
+        pp.pivot_m[0],
+        pp.pivot_m[1],
+    )));
+    let inertia = 0.4 * pp.bob_mass_kg * pp.bob_radius_m * pp.bob_radius_m;
+    let bob = world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(
+                0.0,
+                pp.pivot_m[0],
+                pp.pivot_m[1] - pp.rod_length_m,
+            ))
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                pp.bob_mass_kg,
+                Vector::new(inertia, inertia, inertia),
+            ))
+            .can_sleep(false),
+    );
+    let joint = RevoluteJointBuilder::new(Vector::X)
+        .local_anchor1(Vector::ZERO)
+        .local_anchor2(Vector::new(0.0, 0.0, pp.rod_length_m));
+    let jh = world
+        .insert_multibody_joint(pivot, bob, joint)
+        .ok_or(PlantError::Joint("pendulum"))?;
+    if let Some((mb, _)) = world.multibody_joints.get_mut(jh) {
+        let mut disp = vec![0.0; mb.ndofs()];
+        if let Some(id) = mb.link(1).map(|l| l.assembly_id()) {
+            mb.damping_mut()[id] = 0.0;
+            disp[id] = pp.angle_rad;
+        }
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(&world.bodies, true);
+        mb.update_rigid_bodies(&mut world.bodies, false);
+    }
+    Ok(Pendulum {
+        body: bob,
+        joint: jh,
+        p: pp,
+        ball: Ball::new(pp.bob_radius_m),
+    })
+}

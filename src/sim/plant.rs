@@ -1,0 +1,442 @@
+//! The true plant: a `rapier3d-f64` multibody of the DD arm. **This is where torque is applied.**
+//!
+//! Geometry: joint axes along world x, the arm moves in the vertical y–z plane, gravity −z.
+//! A revolute joint about +x rotates the downward vertical (0, 0, −1) to (0, sin θ, −cos θ), which
+//! is the paper's convention: absolute angles from the hanging-down position (docs/paper.md §2).
+//!
+//! - Joint 2 joins the fixed base (at the origin) to link 2; its coordinate is θ2.
+//! - Joint 3 joins link 2's end (0, 0, −L2 in link 2's frame) to link 3; its coordinate is the
+//!   relative angle θ3 − θ2 — what joint 3's encoder reads, since its motor sits on link 2.
+//! - Each link's mass properties: mass Mi, centre of mass li down its axis, and a centroidal
+//!   inertia about x of J0i − Mi li², so its inertia about its joint is the world's J0i.
+//! - Rapier's per-DoF `damping` is the viscous Di and its per-DoF `frictions` (MuJoCo's
+//!   frictionloss, a velocity-level constraint bounded by Cfi·dt) the Coulomb Cfi, each on that
+//!   joint's own relative velocity — exactly the dissipation of docs/paper.md §2.
+//! - A motor torque τ is +τ on the child link and −τ on the parent: link 2 gets τa2 − τa3 and
+//!   link 3 gets τa3, after saturation at each joint's torque limit.
+//! - Bodies never sleep. Ground truth is read back from Rapier, never from a model.
+//!
+//!
+//! What the arm touches — its colliders, the surface, the obstacle, the padded pendulum and
+//! the ground-truth contact force — is built and evaluated in [`super::contact`].
+
+use super::contact::{ContactSum, Contacts};
+use crate::channels::Segment;
+use crate::params::{Body, Environment, ExternalForce, PlantParams};
+use controllers::LinkParams;
+use rapier3d_f64::prelude::*;
+
+/// A known load on the arm: the body, its point's distance along the link from the joint, and
+/// the force (Fy, Fz) in N.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Load {
+    pub body: Body,
+    pub at_m: f64,
+    pub force_n: [f64; 2],
+}
+
+/// The world's applied forces at `t_s`, as the plant takes them. Written into `out` (cleared
+/// first), so the step loop allocates nothing.
+pub fn loads_at(forces: &[ExternalForce], t_s: f64, out: &mut Vec<Load>) {
+    out.clear();
+    out.extend(forces.iter().map(|l| Load {
+        body: l.body,
+        at_m: l.at_m,
+        force_n: l.at(t_s),
+    }));
+}
+
+/// One link of the arm: its body, the joint that carries it, and its parameters.
+#[derive(Clone, Copy, Debug)]
+pub struct Link {
+    pub body: RigidBodyHandle,
+    pub joint: MultibodyJointHandle,
+    pub params: LinkParams,
+}
+
+/// The end of one piece of a physics step (a step split near soft contact has several): where
+/// it ends as a fraction of the step, and the relative joint angles and rates there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    pub end_frac: f64,
+    pub q_rel_rad: [f64; 2],
+    pub qd_rel_rad_s: [f64; 2],
+}
+
+/// The plant's state as Rapier has it after a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantState {
+    /// Relative joint coordinates, as the encoders read them: (θ2, θ3 − θ2), and their rates.
+    pub q_rel_rad: [f64; 2],
+    pub qd_rel_rad_s: [f64; 2],
+    /// Absolute angles (θ2, θ3) and their rates, accelerations over the last step.
+    pub q_abs_rad: [f64; 2],
+    pub qd_abs_rad_s: [f64; 2],
+    pub qdd_abs_rad_s2: [f64; 2],
+    /// Tip of the last link, (y, z), from the body pose.
+    pub tip_m: [f64; 2],
+    /// Total contact force on the arm over the last step (Rapier contacts + the pendulum's
+    /// padding), (Fy, Fz).
+    pub contact_force_n: [f64; 2],
+    /// Sum of the normal components of those forces.
+    pub contact_normal_n: f64,
+    /// Force-weighted mean contact point, (y, z); NaN when not in contact.
+    pub contact_point_m: [f64; 2],
+    /// Pendulum angle from hanging, and its rate (0 without a pendulum).
+    pub pendulum_angle_rad: f64,
+    pub pendulum_rate_rad_s: f64,
+}
+
+pub struct Plant {
+    world: PhysicsWorld,
+    links: Vec<Link>,
+    torque_limit_nm: [f64; 2],
+    state: PlantState,
+    dt_s: f64,
+    contacts: Contacts,
+    /// Forces from the padding and the compliant environment over the last step.
+    pad: ContactSum,
+    /// Rapier's contact forces over the last step.
+    rigid: ContactSum,
+    /// The held actuation (applied torques, known loads), re-applied to each piece of a split
+    /// step.
+    torque_nm: [f64; 2],
+    loads: Vec<Load>,
+    /// The most pieces a step in soft contact is split into (1 = never).
+    contact_pieces: usize,
+    /// The end of each piece of the last step (one for an unsplit step).
+    pieces: Vec<Piece>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    #[error("Rapier refused the multibody joint for {0}")]
+    Joint(&'static str),
+}
+
+fn link_body(p: &LinkParams, translation: Vector) -> RigidBodyBuilder {
+    let centroidal = p.inertia_kgm2 - p.mass_kg * p.com_m * p.com_m;
+    // Planar motion about x: only the x inertia matters; the others are set equal (positive).
+    let mprops = MassProperties::new(
+        Vector::new(0.0, 0.0, -p.com_m),
+        p.mass_kg,
+        Vector::new(centroidal, centroidal, centroidal),
+    );
+    RigidBodyBuilder::dynamic()
+        .translation(translation)
+        .additional_mass_properties(mprops)
+        .linear_damping(0.0)
+        .angular_damping(0.0)
+        .can_sleep(false)
+}
+
+impl Plant {
+    /// Builds the arm at absolute angles `q0_abs_rad` (θ2, θ3), at rest, stepping `dt_s` per
+    /// physics step in `solver_substeps` Rapier substeps, a step near soft contact split into
+    /// at most `contact_pieces`.
+    pub fn new(
+        p: &PlantParams,
+        env: &Environment,
+        q0_abs_rad: [f64; 2],
+        dt_s: f64,
+        solver_substeps: usize,
+        contact_pieces: usize,
+    ) -> Result<Self, PlantError> {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -p.gravity_m_s2);
+        world.integration_parameters.dt = dt_s;
+        world.integration_parameters.num_solver_iterations = solver_substeps;
+        // Rapier recycles a pair's contact points until it has moved 5 cm, and merges
+        // manifolds into clusters: both leave stale normals and points on a sliding tip.
+        world.integration_parameters.contact_recycling = false;
+        world.integration_parameters.contact_clustering = false;
+        let base = world.insert_body(RigidBodyBuilder::fixed());
+        let l2 = world.insert_body(link_body(&p.link2, Vector::ZERO));
+        let j2 = RevoluteJointBuilder::new(Vector::X)
+            .local_anchor1(Vector::ZERO)
+            .local_anchor2(Vector::ZERO);
+        let h2 = world
+            .insert_multibody_joint(base, l2, j2)
+            .ok_or(PlantError::Joint("joint 2"))?;
+        let mut links = vec![Link {
+            body: l2,
+            joint: h2,
+            params: p.link2,
+        }];
+        if let Some(p3) = p.link3 {
+            let elbow = Vector::new(0.0, 0.0, -p.link2.length_m);
+            let l3 = world.insert_body(link_body(&p3, elbow));
+            let j3 = RevoluteJointBuilder::new(Vector::X)
+                .local_anchor1(elbow)
+                .local_anchor2(Vector::ZERO);
+            let h3 = world
+                .insert_multibody_joint(l2, l3, j3)
+                .ok_or(PlantError::Joint("joint 3"))?;
+            links.push(Link {
+                body: l3,
+                joint: h3,
+                params: p3,
+            });
+        }
+        let torque_limit_nm = [
+            p.link2.torque_limit_nm,
+            p.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ];
+        let mut plant = Plant {
+            world,
+            links,
+            torque_limit_nm,
+            state: PlantState::default(),
+            dt_s,
+            contacts: Contacts::default(),
+            pad: ContactSum::default(),
+            rigid: ContactSum::default(),
+            torque_nm: [0.0; 2],
+            loads: Vec::new(),
+            contact_pieces: contact_pieces.max(1),
+            pieces: Vec::new(),
+        };
+        plant.set_up_joints(q0_abs_rad);
+        plant.contacts = Contacts::build(&mut plant.world, &plant.links, env)?;
+        plant.state = plant.read_state(None);
+        Ok(plant)
+    }
+
+    /// Friction per DoF, and the initial displacement to the relative coordinates of `q0`.
+    fn set_up_joints(&mut self, q0_abs_rad: [f64; 2]) {
+        let rel = [q0_abs_rad[0], q0_abs_rad[1] - q0_abs_rad[0]];
+        let h2 = self.links[0].joint;
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(h2) else {
+            return;
+        };
+        let mut disp = vec![0.0; mb.ndofs()];
+        let ids: Vec<usize> = (0..self.links.len())
+            .filter_map(|i| mb.link(i + 1).map(|l| l.assembly_id()))
+            .collect();
+        for (i, &id) in ids.iter().enumerate() {
+            mb.damping_mut()[id] = self.links[i].params.viscous_nms_rad;
+            mb.frictions_mut()[id] = self.links[i].params.coulomb_nm;
+            disp[id] = rel[i];
+        }
+        mb.apply_displacements(&disp);
+        mb.forward_kinematics(&self.world.bodies, true);
+        mb.update_rigid_bodies(&mut self.world.bodies, false);
+    }
+
+    fn read_state(&self, prev: Option<&PlantState>) -> PlantState {
+        let mut s = PlantState::default();
+        (s.q_rel_rad, s.qd_rel_rad_s) = self.joint_coords();
+        s.q_abs_rad = [s.q_rel_rad[0], s.q_rel_rad[0] + s.q_rel_rad[1]];
+        s.qd_abs_rad_s = [s.qd_rel_rad_s[0], s.qd_rel_rad_s[0] + s.qd_rel_rad_s[1]];
+        if let Some(p) = prev {
+            for i in 0..2 {
+                s.qdd_abs_rad_s2[i] = (s.qd_abs_rad_s[i] - p.qd_abs_rad_s[i]) / self.dt_s;
+            }
+        }
+        let last = self.links[self.links.len() - 1];
+        let tip = self.world.bodies[last.body]
+            .position()
+            .transform_point(Vector::new(0.0, 0.0, -last.params.length_m));
+        s.tip_m = [tip.y, tip.z];
+        if prev.is_some() {
+            let rapier = &self.rigid;
+            let total = [
+                rapier.force[0] + self.pad.force[0],
+                rapier.force[1] + self.pad.force[1],
+            ];
+            let w = rapier.normal + self.pad.normal;
+            s.contact_force_n = total;
+            s.contact_normal_n = w;
+            s.contact_point_m = if w > 0.0 {
+                [
+                    (rapier.weighted_point[0] + self.pad.weighted_point[0]) / w,
+                    (rapier.weighted_point[1] + self.pad.weighted_point[1]) / w,
+                ]
+            } else {
+                [f64::NAN, f64::NAN]
+            };
+        } else {
+            s.contact_point_m = [f64::NAN, f64::NAN];
+        }
+        (s.pendulum_angle_rad, s.pendulum_rate_rad_s) = self.contacts.pendulum_state(&self.world);
+        if self.links.len() == 1 {
+            s.q_abs_rad[1] = 0.0;
+            s.qd_abs_rad_s[1] = 0.0;
+            s.qdd_abs_rad_s2[1] = 0.0;
+        }
+        s
+    }
+
+    pub fn state(&self) -> &PlantState {
+        &self.state
+    }
+
+    pub fn joints(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Kinetic plus gravitational energy of the arm's links and the pendulum's bob, from
+    /// Rapier's bodies (J).
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let g = self.world.gravity;
+        let bodies = self
+            .links
+            .iter()
+            .map(|l| l.body)
+            .chain(self.contacts.bob_body());
+        bodies
+            .map(|h| {
+                let rb = &self.world.bodies[h];
+                let com = rb.mass_properties().world_com;
+                rb.kinetic_energy() - rb.mass() * g.dot(com)
+            })
+            .sum()
+    }
+
+    /// Power the motors (applied torques on the joints' own velocities) and the world's known
+    /// loads put into the arm now (W).
+    pub fn input_power_w(&self, tau_applied_nm: [f64; 2], ext: &[Load]) -> f64 {
+        let s = &self.state;
+        let mut p: f64 = (0..self.links.len())
+            .map(|i| tau_applied_nm[i] * s.qd_rel_rad_s[i])
+            .sum();
+        for load in ext {
+            if let Some(link) = self.links.get(load.body.index()) {
+                let rb = &self.world.bodies[link.body];
+                let point = rb
+                    .position()
+                    .transform_point(Vector::new(0.0, 0.0, -load.at_m));
+                let f = load.force_n;
+                let v = rb.velocity_at_point(point);
+                p += f[0] * v.y + f[1] * v.z;
+            }
+        }
+        p
+    }
+
+    /// The torque each actuator delivers for command `tau_cmd_nm`: clipped at its peak torque.
+    /// The schedule calls this once per control tick (the command is held until the next).
+    pub fn saturate(&self, tau_cmd_nm: [f64; 2]) -> [f64; 2] {
+        let mut tau = [0.0; 2];
+        for i in 0..self.links.len() {
+            tau[i] = tau_cmd_nm[i].clamp(-self.torque_limit_nm[i], self.torque_limit_nm[i]);
+        }
+        tau
+    }
+
+    /// **Applies the torque**: `tau_applied_nm` (already saturated, [`Plant::saturate`]) as
+    /// joint torques, with the known loads `ext`. Both persist until the next call.
+    pub fn actuate(&mut self, tau_applied_nm: [f64; 2], ext: &[Load]) {
+        self.torque_nm = tau_applied_nm;
+        self.loads.clear();
+        self.loads.extend_from_slice(ext);
+        self.apply_actuation();
+    }
+
+    /// Sets the links' torques and forces to the held actuation (clearing the padding's).
+    fn apply_actuation(&mut self) {
+        let n = self.links.len();
+        let tau = self.torque_nm;
+        for i in 0..n {
+            let child = tau[i];
+            let reaction = if i + 1 < n { tau[i + 1] } else { 0.0 };
+            let rb = &mut self.world.bodies[self.links[i].body];
+            rb.reset_torques(false);
+            rb.reset_forces(false);
+            rb.add_torque(Vector::new(child - reaction, 0.0, 0.0), false);
+        }
+        for load in &self.loads {
+            if let Some(link) = self.links.get(load.body.index()) {
+                let rb = &mut self.world.bodies[link.body];
+                let point = rb
+                    .position()
+                    .transform_point(Vector::new(0.0, 0.0, -load.at_m));
+                let f = load.force_n;
+                rb.add_force_at_point(Vector::new(0.0, f[0], f[1]), point, false);
+            }
+        }
+    }
+
+    fn joint_coords(&self) -> ([f64; 2], [f64; 2]) {
+        let (mut q, mut v) = ([0.0; 2], [0.0; 2]);
+        if let Some((mb, _)) = self.world.multibody_joints.get(self.links[0].joint) {
+            let vel = mb.generalized_velocity();
+            for i in 0..self.links.len() {
+                if let Some(link) = mb.link(i + 1) {
+                    q[i] = link.joint().coords()[3];
+                    v[i] = vel[link.assembly_id()];
+                }
+            }
+        }
+        (q, v)
+    }
+
+    /// The end of each piece of the last step: one for an ordinary step, up to
+    /// `rates.contact_pieces` for a step split near soft contact. The encoders' edges are found
+    /// piece by piece.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// One physics step of `dt_s` (the padding's force is set at its start). A step that starts
+    /// with the padding or a compliant surface within reach is split into up to
+    /// `contact_pieces` equal pieces (as many as keep each piece's soft-contact force change
+    /// under 0.05 N, see [`Contacts::pieces_needed`]), each with the soft forces evaluated afresh and the actuation
+    /// held; the contact forces are then the means over the pieces.
+    pub fn step(&mut self) {
+        let prev = self.state;
+        let n = if self.contact_pieces > 1 {
+            self.contacts
+                .pieces_needed(&self.world, self.dt_s, self.contact_pieces)
+        } else {
+            1
+        };
+        let h = self.dt_s;
+        let w = 1.0 / n as f64;
+        self.world.integration_parameters.dt = h * w;
+        let (mut soft_sum, mut rigid_sum) = (ContactSum::default(), ContactSum::default());
+        self.pieces.clear();
+        for k in 0..n {
+            if k > 0 {
+                self.apply_actuation();
+            }
+            let pad = self.contacts.apply_pad(&mut self.world);
+            let soft = self.contacts.apply_soft_env(&mut self.world);
+            soft_sum.accumulate(&pad, w);
+            soft_sum.accumulate(&soft, w);
+            self.world.step();
+            rigid_sum.accumulate(&self.contacts.measure(&self.world), w);
+            let (q, v) = self.joint_coords();
+            self.pieces.push(Piece {
+                end_frac: (k + 1) as f64 * w,
+                q_rel_rad: q,
+                qd_rel_rad_s: v,
+            });
+        }
+        self.world.integration_parameters.dt = h;
+        self.pad = soft_sum;
+        self.rigid = rigid_sum;
+        self.state = self.read_state(Some(&prev));
+    }
+
+    /// Pendulum bob centre, (y, z), when there is one.
+    pub fn bob_m(&self) -> Option<[f64; 2]> {
+        self.contacts.bob_m(&self.world)
+    }
+
+    /// Each link's axis in the world, joint to end, for drawing.
+    pub fn link_segments(&self) -> Vec<Segment> {
+        self.links
+            .iter()
+            .map(|l| {
+                let pose = self.world.bodies[l.body].position();
+                let a = pose.transform_point(Vector::ZERO);
+                let b = pose.transform_point(Vector::new(0.0, 0.0, -l.params.length_m));
+                Segment {
+                    from_m: [a.y, a.z],
+                    to_m: [b.y, b.z],
+                }
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,322 @@
+//! The schedule of one pass (bevy_ecs), in four named phases run in this order:
+//!
+//! 1. [`Phase::Control`] — `control_tick`, only when t is a control tick: sample the encoder
+//!    registers as they stand at t (every edge up to t is latched), estimate, evaluate the law,
+//!    and set the **held** command: the torque is held (zero-order hold) until the next tick.
+//!    The actuators' saturation of it is computed here, once per tick ([`Held`]). **This is
+//!    where the torque is computed** (in `controllers`; here it is only called).
+//! 2. [`Phase::Record`] — `record`, on its own grids: the plant state at t, the latest
+//!    estimates and the torque held from t on (a scalar row every `record_ns`, a scene frame
+//!    every `scene_ns`).
+//! 3. [`Phase::Physics`] — `physics_step`: apply the held torque with the world's loads at t
+//!    (`plant.rs`, **where the torque is applied**); one Rapier step, t → t + h; then the
+//!    watchdog checks the state reached (finite, joint range, energy books).
+//! 4. [`Phase::Sensors`] — `sensor_emulation`: find the encoder edges crossed during the step
+//!    (`encoder.rs`, **where encoder edges are made**).
+//!
+//! The driver ([`super::Simulation`]) then advances the clock, t += h. Phases 3–4 do nothing at
+//! the final time, so a run ends with a sample at exactly t_end. Each system checks its own
+//! grid from the clock (no run conditions: with physics at a few µs a step, every system the
+//! executor visits per pass is measurable, ~45 ns each).
+//!
+//! The bare-physics replay (the benchmark's baseline) is the same schedule with the control,
+//! record and sensor phases left out and `replay_hold` in the control phase: it holds the
+//! torques a full run applied, row by row, open loop.
+
+use super::encoder::Encoder;
+use super::plant::{loads_at, Load, Plant};
+use super::recorder::{ContactMean, Recorder, RowInputs};
+use super::timing::Timing;
+use super::watchdog::Watch;
+use crate::params::{total_external, RunConfig, Sensing};
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
+use controllers::controller::Measurements;
+use controllers::sensor::EncoderSample;
+use controllers::{Controller, JointEstimate, TickOutput};
+use std::time::Instant;
+
+/// One pass of the simulation at time t: control, record, physics step, sensors.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Pass;
+
+/// The phases of a pass, in order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Phase {
+    Control,
+    Record,
+    Physics,
+    Sensors,
+}
+
+/// The run's checked configuration: read-only for every system.
+#[derive(Resource)]
+pub struct Config(pub RunConfig);
+
+#[derive(Resource, Debug, Clone)]
+pub struct Clock {
+    pub t_ns: u64,
+    /// When the run ends (earlier than planned once the watchdog has stopped it).
+    pub end_ns: u64,
+    /// Set by the driver before each pass: t < t_end, so this pass steps the physics (else it
+    /// is the final sample at t_end).
+    pub stepping: bool,
+    pub finished: bool,
+}
+
+impl Clock {
+    fn on(&self, period_ns: u64) -> bool {
+        self.t_ns.is_multiple_of(period_ns)
+    }
+}
+
+#[derive(Resource)]
+pub struct PlantRes(pub Plant);
+
+#[derive(Resource)]
+pub struct Encoders(pub Vec<Encoder>);
+
+#[derive(Resource)]
+pub struct Ctrl {
+    pub controller: Controller,
+    pub last: TickOutput,
+    pub ticks: u64,
+}
+
+/// The zero-order hold: the command of the last control tick and the torque the actuators
+/// deliver for it (clipped at their limits), both held until the next tick.
+#[derive(Resource, Default)]
+pub struct Held {
+    pub cmd_nm: [f64; 2],
+    pub applied_nm: [f64; 2],
+}
+
+/// Physics steps in which each joint's command was clipped at its torque limit.
+#[derive(Resource, Default)]
+pub struct Saturation {
+    pub steps: [u64; 2],
+}
+
+/// A buffer for the world's loads at one instant (the step loop allocates nothing).
+#[derive(Resource, Default)]
+pub struct Loads(pub Vec<Load>);
+
+/// Joint angles and rates at the start of the step.
+#[derive(Resource, Default)]
+pub struct PrevJoints {
+    q_rel_rad: [f64; 2],
+    qd_rel_rad_s: [f64; 2],
+}
+
+/// The torques a full run applied, replayed by the bare-physics schedule: one per record row.
+#[derive(Resource)]
+pub struct Replay {
+    pub tau_nm: [Vec<f64>; 2],
+}
+
+/// The schedule of a full run, or (`replay`) of the bare-physics replay.
+pub fn build(replay: bool) -> Schedule {
+    let mut schedule = Schedule::new(Pass);
+    schedule.set_executor(SingleThreadedExecutor::new());
+    schedule.configure_sets(
+        (
+            Phase::Control,
+            Phase::Record,
+            Phase::Physics,
+            Phase::Sensors,
+        )
+            .chain(),
+    );
+    if replay {
+        schedule.add_systems((
+            replay_hold.in_set(Phase::Control),
+            physics_step.in_set(Phase::Physics),
+        ));
+    } else {
+        schedule.add_systems((
+            control_tick.in_set(Phase::Control),
+            record.in_set(Phase::Record),
+            physics_step.in_set(Phase::Physics),
+            sensor_emulation.in_set(Phase::Sensors),
+        ));
+    }
+    schedule
+}
+
+fn control_tick(
+    clock: Res<Clock>,
+    cfg: Res<Config>,
+    plant: Res<PlantRes>,
+    enc: Res<Encoders>,
+    mut ctrl: ResMut<Ctrl>,
+    mut held: ResMut<Held>,
+    mut timing: ResMut<Timing>,
+) {
+    let cfg = &cfg.0;
+    if !clock.on(cfg.control_ns) {
+        return;
+    }
+    let t0 = timing.start();
+    let now_tick = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
+    let out = match cfg.sensing {
+        Sensing::Paper => {
+            let mut samples = [EncoderSample::default(); 2];
+            for (s, e) in samples.iter_mut().zip(&enc.0) {
+                *s = e.sample();
+            }
+            ctrl.controller
+                .tick(now_tick, Measurements::Encoders(&samples[..enc.0.len()]))
+        }
+        Sensing::Reference => {
+            let s = plant.0.state();
+            let states: Vec<JointEstimate> = (0..2)
+                .map(|i| JointEstimate {
+                    q_rad: s.q_abs_rad[i],
+                    qd_rad_s: s.qd_abs_rad_s[i],
+                    qdd_rad_s2: s.qdd_abs_rad_s2[i],
+                })
+                .collect();
+            ctrl.controller
+                .tick(now_tick, Measurements::TrueState(&states))
+        }
+    };
+    held.cmd_nm = out.tau_cmd_nm;
+    held.applied_nm = plant.0.saturate(out.tau_cmd_nm);
+    ctrl.last = out;
+    ctrl.ticks += 1;
+    Timing::add(&mut timing.times.control, t0);
+}
+
+/// The replay's control phase: the torque the full run applied at this row, held.
+fn replay_hold(clock: Res<Clock>, cfg: Res<Config>, replay: Res<Replay>, mut held: ResMut<Held>) {
+    let cfg = &cfg.0;
+    let rows = replay.tau_nm[0].len();
+    let per_row = (cfg.record_ns / cfg.physics_step_ns).max(1);
+    let row = ((clock.t_ns / cfg.physics_step_ns / per_row) as usize).min(rows.saturating_sub(1));
+    let tau = if rows > 0 {
+        [replay.tau_nm[0][row], replay.tau_nm[1][row]]
+    } else {
+        [0.0; 2]
+    };
+    held.cmd_nm = tau;
+    held.applied_nm = tau;
+}
+
+#[allow(clippy::too_many_arguments)]
+fn record(
+    clock: Res<Clock>,
+    cfg: Res<Config>,
+    plant: Res<PlantRes>,
+    enc: Res<Encoders>,
+    ctrl: Res<Ctrl>,
+    held: Res<Held>,
+    mut contact: ResMut<ContactMean>,
+    mut rec: ResMut<Recorder>,
+    mut timing: ResMut<Timing>,
+) {
+    let cfg = &cfg.0;
+    let (row, scene) = (clock.on(cfg.record_ns), clock.on(cfg.scene_ns));
+    if !(row || scene) {
+        return;
+    }
+    let t0 = timing.start();
+    let ext = total_external(&cfg.external, clock.t_ns as f64 * 1e-9);
+    if row {
+        let inputs = RowInputs {
+            plant: &plant.0,
+            encoders: &enc.0,
+            tick: &ctrl.last,
+            tau_cmd_nm: held.cmd_nm,
+            tau_applied_nm: held.applied_nm,
+            external_n: ext,
+        };
+        rec.record_row(clock.t_ns, &inputs, &mut contact);
+    }
+    if scene {
+        rec.record_scene(clock.t_ns, &plant.0, &ctrl.last, ext);
+    }
+    Timing::add(&mut timing.times.recording, t0);
+}
+
+/// Apply the held torque with the world's loads at t (the plant applies them: `plant.rs`); one
+/// Rapier step, t → t + h; then the watchdog's check of the state reached.
+#[allow(clippy::too_many_arguments)]
+fn physics_step(
+    mut clock: ResMut<Clock>,
+    cfg: Res<Config>,
+    mut plant: ResMut<PlantRes>,
+    held: Res<Held>,
+    mut loads: ResMut<Loads>,
+    mut saturation: ResMut<Saturation>,
+    mut prev: ResMut<PrevJoints>,
+    mut contact: ResMut<ContactMean>,
+    mut timing: ResMut<Timing>,
+    watch: Option<ResMut<Watch>>,
+) {
+    if !clock.stepping {
+        return;
+    }
+    let cfg = &cfg.0;
+    let t0 = Instant::now();
+    loads_at(&cfg.external, clock.t_ns as f64 * 1e-9, &mut loads.0);
+    plant.0.actuate(held.applied_nm, &loads.0);
+    for i in 0..2 {
+        if held.applied_nm[i] != held.cmd_nm[i] {
+            saturation.steps[i] += 1;
+        }
+    }
+    let s0 = plant.0.state();
+    prev.q_rel_rad = s0.q_rel_rad;
+    prev.qd_rel_rad_s = s0.qd_rel_rad_s;
+    plant.0.step();
+    contact.add(plant.0.state());
+    timing.times.physics += t0.elapsed();
+    if let Some(mut watch) = watch {
+        let (t, h) = (clock.t_ns, cfg.physics_step_ns);
+        let range = cfg.plant.joint_range_rad;
+        if let Some(end_ns) = watch.check(
+            t,
+            h,
+            &plant.0,
+            held.applied_nm,
+            range,
+            &cfg.external,
+            &mut loads.0,
+        ) {
+            clock.end_ns = end_ns;
+        }
+    }
+}
+
+fn sensor_emulation(
+    clock: Res<Clock>,
+    cfg: Res<Config>,
+    plant: Res<PlantRes>,
+    prev: Res<PrevJoints>,
+    mut enc: ResMut<Encoders>,
+    mut timing: ResMut<Timing>,
+) {
+    if !clock.stepping {
+        return;
+    }
+    let cfg = &cfg.0;
+    let t0 = timing.start();
+    // With Rapier's solver substeps the inside of a step is a curve, else a line.
+    let cubic = cfg.solver_substeps > 1;
+    // Piece by piece (one piece unless the step was split near soft contact).
+    let h = cfg.physics_step_ns as f64;
+    let (mut ta, mut qa, mut va) = (clock.t_ns, prev.q_rel_rad, prev.qd_rel_rad_s);
+    for piece in plant.0.pieces() {
+        let tb = clock.t_ns + (piece.end_frac * h).round() as u64;
+        let (qb, vb) = (piece.q_rel_rad, piece.qd_rel_rad_s);
+        for (i, e) in enc.0.iter_mut().enumerate() {
+            if cubic {
+                e.advance_cubic(ta, qa[i], va[i], tb, qb[i], vb[i]);
+            } else {
+                e.advance(ta, qa[i], tb, qb[i]);
+            }
+        }
+        (ta, qa, va) = (tb, qb, vb);
+    }
+    Timing::add(&mut timing.times.sensors, t0);
+}
