@@ -116,13 +116,11 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    real_main().map_or_else(
-        |e| {
-            eprintln!("error: {e:#}");
-            std::process::ExitCode::from(2)
-        },
-        |()| std::process::ExitCode::SUCCESS,
-    )
+    if let Err(e) = real_main() {
+        eprintln!("error: {e:#}");
+        return std::process::ExitCode::from(2);
+    }
+    std::process::ExitCode::SUCCESS
 }
 
 fn real_main() -> Result<()> {
@@ -163,14 +161,7 @@ fn real_main() -> Result<()> {
             duration,
             scaling,
             repeat,
-        }) => {
-            commands::bench::bench(&common, &worlds, duration, repeat)?;
-            if scaling {
-                let w = worlds.first().map_or("collision", String::as_str);
-                commands::bench::bench_scaling(&common, w)?;
-            }
-            Ok(())
-        }
+        }) => commands::bench::run(&common, &worlds, duration, repeat, scaling),
         Some(Command::Figures { out_dir }) => commands::figures::run(&out_dir),
         Some(Command::Sweep {
             grid,
@@ -178,11 +169,12 @@ fn real_main() -> Result<()> {
             jobs,
             no_recordings,
         }) => {
+            let recordings = !no_recordings;
             let args = SweepArgs {
                 grid,
                 out_dir,
                 jobs,
-                recordings: !no_recordings,
+                recordings,
             };
             commands::sweep::sweep(&common, &args)
         }

@@ -2,6 +2,7 @@
 //! the Coulomb friction band |J⁻ᵀ Cf|, and the sensorless estimate equals it within 5 % plus
 //! the same band.
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::Knobs;
@@ -36,14 +37,11 @@ fn holds_match_applied_force_within_friction_band() {
     let l3 = p.link3.expect("two links");
     let t = out.trace.time_s();
     let c = |n: &str| ch(&out, n);
-    let (ty, tz) = (c("plant/tip/pos_m:y"), c("plant/tip/pos_m:z"));
-    let (x0y, x0z) = (c("control/x0_m:y"), c("control/x0_m:z"));
-    let (fy, fz) = (c("plant/external/force_n:y"), c("plant/external/force_n:z"));
-    let (ey, ez) = (
-        c("estimate/external/force_n:y"),
-        c("estimate/external/force_n:z"),
-    );
-    let (q2, q3) = (c("plant/joint2/q_rad"), c("plant/joint3/q_rad"));
+    let (ty, tz) = (c(chn::TIP_POS_M.y), c(chn::TIP_POS_M.z));
+    let (x0y, x0z) = (c(chn::X0_M.y), c(chn::X0_M.z));
+    let (fy, fz) = (c(chn::FORCE_TRUE_N.y), c(chn::FORCE_TRUE_N.z));
+    let (ey, ez) = (c(chn::FORCE_EST_N.y), c(chn::FORCE_EST_N.z));
+    let (q2, q3) = (c(chn::Q_RAD.at(0)), c(chn::Q_RAD.at(1)));
     let mut holds = 0;
     for f in &cfg.external {
         // The last second of each hold, after the transient (ζ ≈ 0.7, fn ≈ 1 Hz).

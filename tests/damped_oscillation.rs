@@ -2,6 +2,7 @@
 //! fitted fn and ζ per axis are within 2 % and 5 %; with the paper's sensing chain it stays
 //! stable and fn is within 10 %.
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::analysis::report::fit_axes;
@@ -59,14 +60,14 @@ fn paper_run_is_stable_and_keeps_the_frequency() {
     // Stable: every channel finite, and the swing about X0 in the last second is well below
     // the swing in the first (it may settle anywhere inside the Coulomb friction band).
     for (name, col) in out.trace.names.iter().zip(&out.trace.data) {
-        if name.starts_with("plant/contact/point_m") {
+        if name.starts_with(chn::CONTACT_POINT_M.entity) {
             continue; // NaN by design while nothing touches the arm
         }
         assert!(col.iter().all(|v| v.is_finite()), "{name} went non-finite");
     }
-    for (axis, c) in [(0, ":y"), (1, ":z")] {
-        let tip = ch(&out, &format!("plant/tip/pos_m{c}"));
-        let x0 = ch(&out, &format!("control/x0_m{c}"));
+    for axis in [0, 1] {
+        let tip = ch(&out, chn::TIP_POS_M.axis(axis));
+        let x0 = ch(&out, chn::X0_M.axis(axis));
         let n = tip.len();
         let swing = |r: std::ops::Range<usize>| {
             let e: Vec<f64> = r.map(|k| tip[k] - x0[k]).collect();

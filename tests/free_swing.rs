@@ -1,6 +1,7 @@
 //! Link 2 alone swings at 0.781 Hz (section 4.1), and with Table 3 friction its peaks follow an
 //! independent integration of the pendulum equation (22).
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::analysis::fit::{extrema, zero_crossing_frequency};
@@ -10,7 +11,7 @@ use ddarm::Knobs;
 fn free_swing_period_is_0_781_hz() {
     let (_, out) = run("free-swing", &Knobs::default(), &[]);
     let t = out.trace.time_s();
-    let q = ch(&out, "plant/joint2/q_rad");
+    let q = ch(&out, chn::Q_RAD.at(0));
     let f = zero_crossing_frequency(&t, q, 0.0).expect("it oscillates");
     println!("free swing: {f:.5} Hz (paper 0.781 Hz)");
     // Viscous damping ζ ≈ 0.03 shifts the damped frequency by √(1−ζ²) − 1 ≈ −0.05 %: the 1 %
@@ -62,7 +63,7 @@ fn free_swing_with_friction_follows_equation_22() {
         1.0,
         12.0,
     );
-    let q = ch(&out, "plant/joint2/q_rad");
+    let q = ch(&out, chn::Q_RAD.at(0));
     let t = out.trace.time_s();
     // The testbed's turning points, start excluded.
     let mut sim: Vec<(f64, f64)> = extrema(q)

@@ -4,6 +4,7 @@
 //! Goldens are (re)written only by `BLESS=1 cargo test --test golden`.
 
 use ddarm::analysis::golden::{compare, describe, downsample, Golden};
+use ddarm::channels as chn;
 use ddarm::input::list_worlds;
 use ddarm::World;
 use ddarm::{Knobs, RunConfig};
@@ -90,11 +91,11 @@ fn a_real_change_fails_on_the_channels_it_moves() {
     for (change, must_move) in [
         (
             "model.inertia_scale=1.1",
-            &["control/joint2/tau_cmd_nm", "plant/joint2/tau_applied_nm"][..],
+            &[chn::TAU_CMD_NM.at(0), chn::TAU_APPLIED_NM.at(0)][..],
         ),
         (
             "sensors.pulses_per_rev=4000",
-            &["control/joint2/tau_cmd_nm", "estimate/external/force_n:y"][..],
+            &[chn::TAU_CMD_NM.at(0), chn::FORCE_EST_N.y][..],
         ),
     ] {
         let changed = runs("collision", &[change.to_string()]);
@@ -111,7 +112,7 @@ fn a_real_change_fails_on_the_channels_it_moves() {
         }
         // X0 is the plan: no change of model or sensor may move it.
         assert!(
-            !m.iter().any(|x| x.channel.starts_with("control/x0_m")),
+            !m.iter().any(|x| x.channel.starts_with(chn::X0_M.entity)),
             "{text}"
         );
     }

@@ -4,6 +4,7 @@
 //!
 //! `cargo test --release --test soak -- --ignored --nocapture`
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::Knobs;
@@ -28,10 +29,10 @@ fn collision_for_an_hour() {
         let end = *out.trace.time_ns.last().unwrap() as f64 * 1e-9;
         assert!((end - 3600.0).abs() < 1e-9, "{name} ended at {end}");
         for ch in [
-            "plant/joint2/q_rad",
-            "plant/joint3/q_rad",
-            "plant/tip/pos_m:y",
-            "plant/pendulum/angle_rad",
+            chn::Q_RAD.at(0),
+            chn::Q_RAD.at(1),
+            chn::TIP_POS_M.y,
+            chn::PENDULUM_ANGLE_RAD,
         ] {
             assert!(ch_all_finite(&out, ch), "{name}: {ch} not finite");
         }

@@ -2,6 +2,7 @@
 //! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %,
 //! and the sensorless estimate follows the true contact force to within 20 % of it (RMS).
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::Knobs;
@@ -20,8 +21,8 @@ fn mean_normal_force_is_kz_times_depth() {
     let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
     assert!((depth - 0.02).abs() < 1e-12);
     let t = out.trace.time_s();
-    let fz = ch(&out, "plant/external/force_n:z");
-    let fy = ch(&out, "plant/external/force_n:y");
+    let fz = ch(&out, chn::FORCE_TRUE_N.z);
+    let fy = ch(&out, chn::FORCE_TRUE_N.y);
     // After the start transient (X0 starts at 2 s), while X0 slides.
     let window: Vec<usize> = (0..t.len())
         .filter(|&k| t[k] >= 3.0 && t[k] <= 12.0)
@@ -56,17 +57,17 @@ fn sensorless_estimate_follows_the_contact_force() {
     let mut sq_raw = 0.0;
     let mut n = 0usize;
     let mut mean_normal = 0.0;
-    let normal = ch(&out, "plant/contact/normal_force_n");
-    for axis in ["y", "z"] {
-        let truth = ch(&out, &format!("plant/external/force_n:{axis}"));
-        let est = ch(&out, &format!("estimate/external/force_n:{axis}"));
+    let normal = ch(&out, chn::CONTACT_NORMAL_N);
+    for axis in [0, 1] {
+        let truth = ch(&out, chn::FORCE_TRUE_N.axis(axis));
+        let est = ch(&out, chn::FORCE_EST_N.axis(axis));
         let mut lp = controllers::estimator::LowPass::new(cutoff, h);
         for k in 0..t.len() {
             let f = lp.update(truth[k]);
             if t[k] >= 3.0 && t[k] <= 12.0 {
                 sq += (f - est[k]).powi(2);
                 sq_raw += (truth[k] - est[k]).powi(2);
-                if axis == "y" {
+                if axis == 0 {
                     mean_normal += normal[k];
                     n += 1;
                 }

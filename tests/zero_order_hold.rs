@@ -1,6 +1,7 @@
 //! The torque command is sampled at control ticks and held: it changes only at ticks, also when
 //! the recording period (0.75 ms) is not a multiple of the control period (2 ms).
 
+use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::Knobs;
@@ -18,7 +19,7 @@ fn held_torque_changes_only_at_control_ticks() {
     assert_eq!(cfg.record_ns, 750_000);
     assert_eq!(cfg.control_ns, 2_000_000);
     let t = &out.trace.time_ns;
-    for name in ["control/joint2/tau_cmd_nm", "control/joint3/tau_cmd_nm"] {
+    for name in [chn::TAU_CMD_NM.at(0), chn::TAU_CMD_NM.at(1)] {
         let tau = ch(&out, name);
         let mut changes = 0;
         for k in 1..t.len() {
@@ -39,7 +40,7 @@ fn held_torque_changes_only_at_control_ticks() {
         assert!(changes > 600, "{name}: only {changes} changes");
     }
     // Off-grid: every record inside one control period shows one value.
-    let tau = ch(&out, "control/joint2/tau_cmd_nm");
+    let tau = ch(&out, chn::TAU_CMD_NM.at(0));
     for k in 0..t.len() {
         let tick = t[k].div_euclid(2_000_000);
         if let Some(j) = (0..t.len()).find(|&j| t[j].div_euclid(2_000_000) == tick) {

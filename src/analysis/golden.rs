@@ -274,8 +274,8 @@ mod tests {
     fn csv_round_trips_exactly() {
         let g = Golden {
             names: vec![
-                "plant/tip/pos_m:y".into(),
-                "plant/pendulum/angle_rad".into(),
+                channels::TIP_POS_M.y.into(),
+                channels::PENDULUM_ANGLE_RAD.into(),
             ],
             time_s: vec![0.0, 0.01],
             data: vec![vec![0.1 + 0.2, -1e-17], vec![f64::NAN, 3.0]],
@@ -292,7 +292,7 @@ mod tests {
     #[test]
     fn a_change_beyond_tolerance_is_named() {
         let g = Golden {
-            names: vec!["plant/external/force_n:z".into()],
+            names: vec![channels::FORCE_TRUE_N.z.into()],
             time_s: vec![0.0, 0.01, 0.02],
             data: vec![vec![0.2, 0.2, 0.2]],
         };
@@ -302,7 +302,7 @@ mod tests {
         a.data[0][2] = 0.4;
         let m = compare(&g, &a);
         assert_eq!(m.len(), 1);
-        assert_eq!(m[0].channel, "plant/external/force_n:z");
+        assert_eq!(m[0].channel, channels::FORCE_TRUE_N.z);
         assert_eq!((m[0].time_s, m[0].count), (0.02, 1));
     }
 }

@@ -18,6 +18,22 @@ struct Measured {
     bare_s: f64,
 }
 
+/// `ddarm bench`: [`bench`], then with `scaling` [`bench_scaling`] on the first world named
+/// (default `collision`).
+pub fn run(
+    common: &Common,
+    worlds: &[String],
+    duration: Option<f64>,
+    repeat: u32,
+    scaling: bool,
+) -> Result<()> {
+    bench(common, worlds, duration, repeat)?;
+    if scaling {
+        bench_scaling(common, worlds.first().map_or("collision", String::as_str))?;
+    }
+    Ok(())
+}
+
 /// The benchmark: every world (or the named ones) `repeat` times, with the measurement of the
 /// median overhead shown.
 pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: u32) -> Result<()> {

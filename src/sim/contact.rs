@@ -33,7 +33,6 @@
 //! to `rates.contact_pieces`) as keep the force's change per piece, k |δ̇| h / n, under 0.1 N,
 //! each with the force evaluated afresh. The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
-use super::plant::{Link, PlantError};
 use crate::params::{Environment, Pendulum as PendulumParams};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::Ball;
@@ -65,6 +64,19 @@ struct Pendulum {
     joint: MultibodyJointHandle,
     p: PendulumParams,
     ball: Ball,
+}
+
+/// What the contact model needs of one of the arm's links: its body and its length.
+#[derive(Clone, Copy, Debug)]
+pub struct ArmLink {
+    pub body: RigidBodyHandle,
+    pub length_m: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    #[error("Rapier refused the multibody joint for {0}")]
+    Joint(&'static str),
 }
 
 /// Accumulates contact forces: total, normal sum, force-weighted point.
@@ -104,15 +116,17 @@ pub struct Contacts {
 }
 
 impl Contacts {
-    /// Builds the arm's colliders on `links` and the environment `env` in `world`.
+    /// Builds the arm's colliders on `links` (the multibody `arm`: its self-contacts are
+    /// switched off) and the environment `env` in `world`.
     pub fn build(
         world: &mut PhysicsWorld,
-        links: &[Link],
+        arm: MultibodyJointHandle,
+        links: &[ArmLink],
         env: &Environment,
-    ) -> Result<Self, PlantError> {
+    ) -> Result<Self, ContactError> {
         let mut c = Contacts::default();
         let friction = env.surface.map_or(0.0, |s| s.friction);
-        c.build_arm(world, links, env);
+        c.build_arm(world, arm, links, env);
         c.build_surface(world, env, friction);
         if let Some(pp) = env.pendulum {
             c.pendulum = Some(build_pendulum(world, pp)?);
@@ -120,10 +134,16 @@ impl Contacts {
         Ok(c)
     }
 
-    fn build_arm(&mut self, world: &mut PhysicsWorld, links: &[Link], env: &Environment) {
+    fn build_arm(
+        &mut self,
+        world: &mut PhysicsWorld,
+        arm: MultibodyJointHandle,
+        links: &[ArmLink],
+        env: &Environment,
+    ) {
         let arm_groups = InteractionGroups::new(ARM, ENV, InteractionTestMode::And);
         if let Some(c) = env.contact {
-            if let Some((mb, _)) = world.multibody_joints.get_mut(links[0].joint) {
+            if let Some((mb, _)) = world.multibody_joints.get_mut(arm) {
                 mb.set_self_contacts_enabled(false);
             }
             // Massless (the link keeps the world's mass properties); friction is the
@@ -139,14 +159,12 @@ impl Contacts {
             };
             let n = links.len();
             for i in 0..n {
-                let Link {
-                    body, params: lp, ..
-                } = links[i];
-                let capsule = ColliderBuilder::capsule_z(0.5 * lp.length_m, c.link_radius_m);
-                let h = world.insert_collider(arm_part(capsule, 0.5 * lp.length_m), Some(body));
+                let ArmLink { body, length_m } = links[i];
+                let capsule = ColliderBuilder::capsule_z(0.5 * length_m, c.link_radius_m);
+                let h = world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body));
                 self.arm_colliders.push(h);
                 if i + 1 == n {
-                    let tip = arm_part(ColliderBuilder::ball(c.tip_radius_m), lp.length_m);
+                    let tip = arm_part(ColliderBuilder::ball(c.tip_radius_m), length_m);
                     let h = world.insert_collider(tip, Some(body));
                     self.arm_colliders.push(h);
                 }
@@ -384,7 +402,7 @@ impl Contacts {
 }
 
 /// The padded bob on an undamped revolute joint about a fixed pivot.
-fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendulum, PlantError> {
+fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendulum, ContactError> {
     let pivot = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
         0.0,
         pp.pivot_m[0],
@@ -410,7 +428,7 @@ fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendul
         .local_anchor2(Vector::new(0.0, 0.0, pp.rod_length_m));
     let jh = world
         .insert_multibody_joint(pivot, bob, joint)
-        .ok_or(PlantError::Joint("pendulum"))?;
+        .ok_or(ContactError::Joint("pendulum"))?;
     if let Some((mb, _)) = world.multibody_joints.get_mut(jh) {
         let mut disp = vec![0.0; mb.ndofs()];
         if let Some(id) = mb.link(1).map(|l| l.assembly_id()) {

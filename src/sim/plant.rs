@@ -20,7 +20,7 @@
 //! What the arm touches — its colliders, the surface, the obstacle, the padded pendulum and
 //! the ground-truth contact force — is built and evaluated in [`super::contact`].
 
-use super::contact::{ContactSum, Contacts};
+use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
 use crate::channels::Segment;
 use crate::params::{Body, Environment, ExternalForce, PlantParams};
 use controllers::LinkParams;
@@ -112,6 +112,8 @@ pub struct Plant {
 pub enum PlantError {
     #[error("Rapier refused the multibody joint for {0}")]
     Joint(&'static str),
+    #[error(transparent)]
+    Contact(#[from] ContactError),
 }
 
 fn link_body(p: &LinkParams, translation: Vector) -> RigidBodyBuilder {
@@ -197,7 +199,15 @@ impl Plant {
             pieces: Vec::new(),
         };
         plant.set_up_joints(q0_abs_rad);
-        plant.contacts = Contacts::build(&mut plant.world, &plant.links, env)?;
+        let arm: Vec<ArmLink> = plant
+            .links
+            .iter()
+            .map(|l| ArmLink {
+                body: l.body,
+                length_m: l.params.length_m,
+            })
+            .collect();
+        plant.contacts = Contacts::build(&mut plant.world, plant.links[0].joint, &arm, env)?;
         plant.state = plant.read_state(None);
         Ok(plant)
     }

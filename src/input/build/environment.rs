@@ -102,33 +102,25 @@ pub fn environment(world: &World) -> Result<Environment, WorldError> {
 /// and c < 0.1 kg / h. The soft contacts are stepped at the physics step split into
 /// `rates.contact_pieces`: `h_s` is that piece.
 pub fn check_soft_contact(world: &World, env: &Environment, h: f64) -> Result<(), WorldError> {
-    for (key, value, limit) in [
+    let surface = env.surface.map(|s| (s.stiffness_n_m, s.damping_n_s_m));
+    let pad = env
+        .pendulum
+        .map(|p| (Some(p.pad_stiffness_n_m), Some(p.pad_damping_n_s_m)));
+    for (keys, law) in [
+        (["surface.stiffness_n_m", "surface.damping_n_s_m"], surface),
         (
-            "surface.stiffness_n_m",
-            env.surface.and_then(|s| s.stiffness_n_m),
-            0.1 / (h * h),
-        ),
-        (
-            "surface.damping_n_s_m",
-            env.surface.and_then(|s| s.damping_n_s_m),
-            0.1 / h,
-        ),
-        (
-            "pendulum.pad_stiffness_n_m",
-            env.pendulum.map(|p| p.pad_stiffness_n_m),
-            0.1 / (h * h),
-        ),
-        (
-            "pendulum.pad_damping_n_s_m",
-            env.pendulum.map(|p| p.pad_damping_n_s_m),
-            0.1 / h,
+            ["pendulum.pad_stiffness_n_m", "pendulum.pad_damping_n_s_m"],
+            pad,
         ),
     ] {
-        if let Some(v) = value.filter(|&v| v > limit) {
-            return Err(world.invalid(
-                key,
-                format!("{v} is too stiff for the contact step of {} µs (the explicit contact diverges above {limit:.3e}); lower it or raise rates.steps_per_control or rates.contact_pieces", h * 1e6),
-            ));
+        let (k, c) = law.unwrap_or((None, None));
+        for (key, value, limit) in [(keys[0], k, 0.1 / (h * h)), (keys[1], c, 0.1 / h)] {
+            if let Some(v) = value.filter(|&v| v > limit) {
+                return Err(world.invalid(
+                    key,
+                    format!("{v} is too stiff for the contact step of {} µs (the explicit contact diverges above {limit:.3e}); lower it or raise rates.steps_per_control or rates.contact_pieces", h * 1e6),
+                ));
+            }
         }
     }
     Ok(())
