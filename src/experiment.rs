@@ -9,13 +9,13 @@
 //! ```
 
 use crate::analysis::theory::add_theory;
-use crate::channels::{self, Trace};
+use crate::channels::{self, SceneFrame, Trace};
 use crate::input::{World, WorldError};
 use crate::outcome::RunOutput;
-use crate::output::rrd::RunRecording;
 use crate::output::stream::{Stream, LIVE_EVERY_NS};
 use crate::output::RecordError;
-use crate::params::{Knobs, RunConfig};
+use crate::output::RunRecording;
+use crate::params::{Knobs, RunConfig, Sensing};
 use crate::sim::{SimError, Simulation};
 use controllers::Law;
 use std::path::{Path, PathBuf};
@@ -172,9 +172,10 @@ pub fn simulate_streamed(
     streams: &mut [&mut Stream],
     mut progress: impl FnMut(u64),
 ) -> Result<RunOutput, RunError> {
-    let names = channel_layout(cfg);
+    let names = Trace::new(channel_layout(cfg));
+    let set_up = recording(cfg, prefix, &names, &[]);
     for s in streams.iter_mut() {
-        s.begin_run(prefix, &cfg.env, &names)?;
+        s.begin_run(&set_up)?;
     }
     let period = streams
         .iter()
@@ -197,13 +198,7 @@ pub fn simulate_streamed(
     if let Some(e) = failed {
         return Err(e.into());
     }
-    let run = RunRecording {
-        prefix: prefix.to_string(),
-        env: &cfg.env,
-        trace: &out.trace,
-        scene: &out.scene,
-        plots: Vec::new(),
-    };
+    let run = recording(cfg, prefix, &out.trace, &out.scene);
     for s in streams.iter_mut() {
         s.end_run(&run)?;
     }
@@ -235,14 +230,28 @@ pub fn layout<'a>(
     cfgs.iter()
         .zip(traces)
         .zip(prefixes)
-        .map(|((cfg, trace), prefix)| RunRecording {
-            prefix: prefix.clone(),
-            env: &cfg.env,
-            trace,
-            scene: &[],
-            plots: Vec::new(),
-        })
+        .map(|((cfg, trace), prefix)| recording(cfg, prefix, trace, &[]))
         .collect()
+}
+
+/// One run's part of a recording: under `prefix`, with its provenance as the run's
+/// recording property, and its views labelled when it is a reference run.
+pub fn recording<'a>(
+    cfg: &'a RunConfig,
+    prefix: &str,
+    trace: &'a Trace,
+    scene: &'a [SceneFrame],
+) -> RunRecording<'a> {
+    RunRecording {
+        prefix: prefix.to_string(),
+        env: &cfg.env,
+        trace,
+        scene,
+        plots: Vec::new(),
+        properties: cfg.provenance_fields(),
+        label: (cfg.sensing == Sensing::Reference)
+            .then(|| "REFERENCE sensing: the plant's true state, not the encoders".to_string()),
+    }
 }
 
 /// A run as a user's: its recording streamed to `rrd` (application `app`) while it

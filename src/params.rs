@@ -182,6 +182,22 @@ pub struct Environment {
     pub pendulum: Option<Pendulum>,
 }
 
+/// Where a run's parameters came from, for the recording's properties and the summary.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Provenance {
+    /// The world file, as given.
+    pub world_file: String,
+    /// The case, for a world with cases.
+    pub case: Option<String>,
+    /// The `KEY=VALUE` overrides applied to the file (the case's, then the user's).
+    pub overrides: Vec<String>,
+    /// The controller's model file (`model.file`), if it names one.
+    pub model_file: Option<String>,
+    /// True when the controller's model is the plant's own numbers, unchanged: no `[model]`
+    /// section (a perfect-model run).
+    pub perfect_model: bool,
+}
+
 /// One run, checked.
 #[derive(Clone, Debug)]
 pub struct RunConfig {
@@ -205,4 +221,49 @@ pub struct RunConfig {
     pub q0_abs_rad: [f64; 2],
     pub external: Vec<ExternalForce>,
     pub env: Environment,
+    pub provenance: Provenance,
+}
+
+/// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).
+pub const BUILD_COMMIT: &str = env!("DDARM_BUILD_COMMIT");
+
+impl RunConfig {
+    /// Where this run came from, as (field, value) pairs: the recording's properties and the
+    /// summary's first lines.
+    pub fn provenance_fields(&self) -> Vec<(&'static str, String)> {
+        let p = &self.provenance;
+        let sensing = match self.sensing {
+            Sensing::Paper => "paper: encoder counts and pulse times only".to_string(),
+            Sensing::Reference => {
+                "REFERENCE: the plant's true state, a check of the law, not the sensorless result"
+                    .to_string()
+            }
+        };
+        let model = match (&p.model_file, p.perfect_model) {
+            (_, true) => "the plant's own numbers (a perfect model)".to_string(),
+            (Some(f), false) => format!("model file {f}, over the plant's numbers"),
+            (None, false) => "the plant's numbers under the world's [model] values".to_string(),
+        };
+        let m = &self.controller.model;
+        let link = |l: &LinkParams| {
+            format!(
+                "I {} kg·m², D {} N·m·s/rad, Cf {} N·m",
+                l.inertia_kgm2, l.viscous_nms_rad, l.coulomb_nm
+            )
+        };
+        let mut numbers = format!("link2: {}", link(&m.link2));
+        if let Some(l3) = &m.link3 {
+            numbers.push_str(&format!("; link3: {}", link(l3)));
+        }
+        vec![
+            ("world", self.name.clone()),
+            ("world_file", p.world_file.clone()),
+            ("case", p.case.clone().unwrap_or_else(|| "(none)".into())),
+            ("sensing", sensing),
+            ("model", model),
+            ("model_numbers", numbers),
+            ("overrides", p.overrides.join(" ")),
+            ("build_commit", BUILD_COMMIT.to_string()),
+        ]
+    }
 }

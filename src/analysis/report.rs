@@ -108,6 +108,11 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     let sim_s = cfg.duration_ns as f64 * 1e-9;
     let wall = out.wall.as_secs_f64();
     let _ = writeln!(s, "world      {} — {}", cfg.name, cfg.description);
+    for (field, value) in cfg.provenance_fields() {
+        if !matches!(field, "world" | "case") && !value.is_empty() {
+            let _ = writeln!(s, "           {field}: {value}");
+        }
+    }
     let _ = writeln!(
         s,
         "run        {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}× real time",

@@ -10,12 +10,12 @@
 
 use super::Common;
 use crate::channels;
-use crate::experiment::Experiment;
+use crate::experiment::{recording, Experiment};
 use crate::input::{World, WorldError};
 use crate::outcome::RunOutput;
 use crate::output::check_writable;
-use crate::output::rrd::{Plot2D, RunRecording};
 use crate::output::stream::write_rrd;
+use crate::output::{Plot2D, RunRecording};
 use crate::params::{Knobs, RunConfig};
 use crate::sim::SimError;
 use controllers::identify::{fit_decay, turning_points, IdentifiedJoint};
@@ -244,20 +244,17 @@ pub fn run(common: &Common, model_out: &Path) -> anyhow::Result<()> {
         .map(|r| {
             let f = &r.fit;
             let xmax = f.pairs.iter().fold(0.0_f64, |a, p| a.max(p.0));
-            RunRecording {
-                prefix: format!("joint{}/", r.joint),
-                env: &r.cfg.env,
-                trace: &r.out.trace,
-                scene: &r.out.scene,
-                plots: vec![Plot2D {
-                    entity: "identify/double_amplitude".into(),
-                    points: f.pairs.iter().map(|p| [p.0 as f32, p.1 as f32]).collect(),
-                    line: [0.0, xmax]
-                        .iter()
-                        .map(|&x| [x as f32, (f.slope * x + f.intercept) as f32])
-                        .collect(),
-                }],
-            }
+            let prefix = format!("joint{}/", r.joint);
+            let mut rec = recording(&r.cfg, &prefix, &r.out.trace, &r.out.scene);
+            rec.plots = vec![Plot2D {
+                entity: "identify/double_amplitude".into(),
+                points: f.pairs.iter().map(|p| [p.0 as f32, p.1 as f32]).collect(),
+                line: [0.0, xmax]
+                    .iter()
+                    .map(|&x| [x as f32, (f.slope * x + f.intercept) as f32])
+                    .collect(),
+            }];
+            rec
         })
         .collect();
     write_rrd(

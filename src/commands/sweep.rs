@@ -4,8 +4,7 @@
 
 use super::Common;
 use crate::analysis::report::summary_fields;
-use crate::experiment::{simulate, Experiment};
-use crate::output::rrd::RunRecording;
+use crate::experiment::{recording, simulate, Experiment};
 use crate::output::stream::{start_rrd, Stream};
 use crate::output::{check_writable, tmp_path};
 use crate::params::RunConfig;
@@ -124,13 +123,7 @@ fn run_points(
         .map(|(i, (_, cfg))| -> Result<Row> {
             let out = simulate(cfg, |_| {})?;
             let file = if recordings {
-                let run = RunRecording {
-                    prefix: String::new(),
-                    env: &cfg.env,
-                    trace: &out.trace,
-                    scene: &out.scene,
-                    plots: Vec::new(),
-                };
+                let run = recording(cfg, "", &out.trace, &out.scene);
                 Some(start_rrd(
                     &out_dir.join(format!("{name}-{i:03}.rrd")),
                     &format!("{name}-{i:03}"),

@@ -40,6 +40,8 @@ pub struct World {
     pub spec: WorldFile,
     /// The case this is, for a world with `[[case]]`s.
     pub case: Option<CaseSpec>,
+    /// The `KEY=VALUE` overrides applied to the file, in order (the case's, then the user's).
+    pub overrides: Vec<String>,
 }
 
 /// The folder that holds the shipped worlds.
@@ -185,6 +187,7 @@ impl World {
             path: path.to_path_buf(),
             spec,
             case: None,
+            overrides: overrides.to_vec(),
         })
     }
 

@@ -4,7 +4,7 @@
 //! velocity and acceleration (and the pendulum, the plots, the ideal step response where there
 //! are).
 
-use super::rrd::RunRecording;
+use super::RunRecording;
 use crate::channels::{self, scene, PerJoint};
 use rerun::blueprint::{
     Blueprint, ContainerLike, Grid, Horizontal, Spatial2DView, Spatial3DView, TimeSeriesView,
@@ -81,6 +81,10 @@ fn run_column(run: &RunRecording<'_>) -> ContainerLike {
         "arm".to_string()
     } else {
         run.prefix.trim_end_matches('/').to_string()
+    };
+    let title = match &run.label {
+        Some(label) => format!("{title} — {label}"),
+        None => title,
     };
     Vertical::new([
         Spatial3DView::new(format!("{title}: 3D"))

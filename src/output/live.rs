@@ -8,8 +8,9 @@
 //! wall time has caught up with simulated time, so the viewer shows the run at 1× speed. The
 //! recording file is written as without a stream.
 
-use super::rrd::{self as record, RunRecording};
+use super::rrd as record;
 use super::stream::{self, Stream};
+use super::RunRecording;
 use std::time::Duration;
 
 /// Where the live stream goes.

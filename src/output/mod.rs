@@ -8,9 +8,11 @@
 mod blueprint;
 pub mod csv;
 pub mod live;
-pub mod rrd;
+mod rrd;
 pub mod stream;
 
+use crate::channels::{SceneFrame, Trace};
+use crate::params::Environment;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -49,4 +51,28 @@ pub fn check_writable(path: &Path) -> Result<(), RecordError> {
     std::fs::File::create(&probe).map_err(io)?;
     std::fs::remove_file(&probe).map_err(io)?;
     Ok(())
+}
+
+/// One run's part of a recording: its entity paths start with `prefix` (empty, or a case
+/// name and `/`).
+pub struct RunRecording<'a> {
+    pub prefix: String,
+    pub env: &'a Environment,
+    pub trace: &'a Trace,
+    pub scene: &'a [SceneFrame],
+    /// Static 2D plots (a fit's data points and its line), logged under the prefix.
+    pub plots: Vec<Plot2D>,
+    /// Where the run came from, (field, value): logged as the recording property named after
+    /// the run (`/__properties/run` or `/__properties/CASE`).
+    pub properties: Vec<(&'static str, String)>,
+    /// Shown after the run's view titles (e.g. that it used reference sensing).
+    pub label: Option<String>,
+}
+
+/// Points and a line on one 2D entity (e.g. `identify/fit`).
+#[derive(Clone)]
+pub struct Plot2D {
+    pub entity: String,
+    pub points: Vec<[f32; 2]>,
+    pub line: Vec<[f32; 2]>,
 }

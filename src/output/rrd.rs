@@ -11,6 +11,7 @@
 //! The default layout is in [`super::blueprint`]; the writer thread that calls these is
 //! [`super::stream`].
 
+use super::{Plot2D, RunRecording};
 use crate::channels::{self, scene, SceneFrame, Trace};
 use crate::params::Environment;
 
@@ -39,25 +40,6 @@ fn groups(trace: &Trace) -> Vec<(String, Vec<usize>)> {
 
 pub(super) fn v3(p: [f64; 2]) -> [f32; 3] {
     [0.0, p[0] as f32, p[1] as f32]
-}
-
-/// One run's part of a recording: its entity paths start with `prefix` (empty, or a case
-/// name and `/`).
-pub struct RunRecording<'a> {
-    pub prefix: String,
-    pub env: &'a Environment,
-    pub trace: &'a Trace,
-    pub scene: &'a [SceneFrame],
-    /// Static 2D plots (a fit's data points and its line), logged under the prefix.
-    pub plots: Vec<Plot2D>,
-}
-
-/// Points and a line on one 2D entity (e.g. `identify/fit`).
-#[derive(Clone)]
-pub struct Plot2D {
-    pub entity: String,
-    pub points: Vec<[f32; 2]>,
-    pub line: Vec<[f32; 2]>,
 }
 
 /// The recording stream's builder for world (or command) `app`: its application id, its name
@@ -107,6 +89,28 @@ pub fn log_setup(
         rec.log_static(e(entity), &rerun::SeriesLines::new().with_names(["y", "z"]))?;
     }
     log_static_styles(rec, prefix, env)
+}
+
+/// A run's properties as the recording property named after the run: `run` for a recording
+/// of one run, else the case (the prefix without its `/`).
+pub fn log_properties(
+    rec: &rerun::RecordingStream,
+    prefix: &str,
+    properties: &[(&'static str, String)],
+) -> Result<(), rerun::RecordingStreamError> {
+    if properties.is_empty() {
+        return Ok(());
+    }
+    let name = match prefix.trim_end_matches('/') {
+        "" => "run",
+        case => case,
+    };
+    let values = properties
+        .iter()
+        .fold(rerun::AnyValues::default(), |v, (k, text)| {
+            v.with_component::<rerun::components::Text>(*k, [text.as_str()])
+        });
+    rec.send_property(name, &values)
 }
 
 /// Rows `rows` of the scalar channels for which `keep(name)` holds, batched: one

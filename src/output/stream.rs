@@ -14,7 +14,8 @@
 //! the writer has flushed and closed it; a stream dropped unfinished (an error on the way)
 //! removes it, so no half-written recording is ever left under the final name.
 
-use super::rrd::{self as record, RunRecording};
+use super::rrd as record;
+use super::RunRecording;
 use super::{tmp_path, RecordError};
 use crate::channels::{self, SceneFrame, Trace};
 use crate::params::Environment;
@@ -35,6 +36,7 @@ enum Msg {
         prefix: String,
         env: Environment,
         names: Vec<String>,
+        properties: Vec<(&'static str, String)>,
     },
     /// Rows and frames copied from the simulation.
     Batch {
@@ -111,9 +113,11 @@ fn write(sink: Sink, description: String, rx: mpsc::Receiver<Msg>) -> Result<(),
                 prefix: p,
                 env: e,
                 names,
+                properties,
             } => {
                 (prefix, env) = (p, e);
                 record::log_setup(&rec, &prefix, &env, &names)
+                    .and_then(|()| record::log_properties(&rec, &prefix, &properties))
             }
             Msg::Batch { trace, frames } => {
                 record::log_scalars(&rec, &prefix, &trace, 0..trace.len(), |_| true)
@@ -221,21 +225,18 @@ impl Stream {
         Err(self.err(why))
     }
 
-    /// Starts one run's part (one case) under `prefix`, with its static set-up.
-    pub fn begin_run(
-        &mut self,
-        prefix: &str,
-        env: &Environment,
-        names: &[String],
-    ) -> Result<(), RecordError> {
+    /// Starts one run's part (one case) under its prefix, with its static set-up and its
+    /// properties (its data may still be empty).
+    pub fn begin_run(&mut self, run: &RunRecording<'_>) -> Result<(), RecordError> {
         self.rows_sent = 0;
         self.frames_sent = 0;
         self.next_push_ns = self.every_ns;
         self.run_start = Instant::now();
         self.send(Msg::Setup {
-            prefix: prefix.to_string(),
-            env: *env,
-            names: names.to_vec(),
+            prefix: run.prefix.clone(),
+            env: *run.env,
+            names: run.trace.names.clone(),
+            properties: run.properties.clone(),
         })
     }
 
@@ -369,7 +370,7 @@ pub fn start_rrd(
 ) -> Result<Stream, RecordError> {
     let mut file = Stream::to_file(path, app, description, runs)?;
     for run in runs {
-        file.begin_run(&run.prefix, run.env, &run.trace.names)?;
+        file.begin_run(run)?;
         file.end_run(run)?;
     }
     file.close();

@@ -15,7 +15,7 @@ mod rates;
 
 use super::file::AccelSource;
 use super::{World, WorldError};
-use crate::params::{Knobs, RunConfig};
+use crate::params::{Knobs, Provenance, RunConfig};
 use controllers::ControllerConfig;
 
 impl World {
@@ -79,6 +79,13 @@ impl World {
             q0_abs_rad,
             external,
             env,
+            provenance: Provenance {
+                world_file: world.path.display().to_string(),
+                case: world.case.as_ref().map(|c| c.name.clone()),
+                overrides: world.overrides.clone(),
+                model_file: s.model.as_ref().and_then(|m| m.file.clone()),
+                perfect_model: s.model.is_none(),
+            },
         })
     }
 }
