@@ -1,9 +1,11 @@
 //! Regression on force traces: every world — every case of it — reproduces its golden trace
-//! (`tests/golden/WORLD[.CASE].csv`) within the per-channel tolerances of `src/golden.rs`, and
+//! (`tests/golden/WORLD[.CASE].csv`) within the per-channel tolerances of `src/analysis/golden.rs`, and
 //! a real change to the controller's model or the encoders is caught on the channels it moves.
-//! Goldens are (re)written only by `BLESS=1 cargo test --test golden`.
+//! Goldens are (re)written only for the worlds named, `BLESS=WORLD,WORLD cargo test --test golden`
+//! (`.ci/bless WORLD,WORLD` runs every other test first and refuses to bless while one fails);
+//! each re-bless prints the largest change per channel.
 
-use ddarm::analysis::golden::{compare, describe, downsample, Golden};
+use ddarm::analysis::golden::{compare, describe, downsample, largest_changes, Golden};
 use ddarm::channels as chn;
 use ddarm::input::list_worlds;
 use ddarm::World;
@@ -40,9 +42,28 @@ fn full_runs(world: &str, sets: &[String]) -> Vec<(String, ddarm::Trace)> {
         .collect()
 }
 
+/// The worlds `BLESS` names (`BLESS=collision,surface`); `BLESS=1` or `BLESS=all` is refused:
+/// a re-bless names its worlds, and `.ci/bless` runs the physics tests first.
+fn blessed() -> Vec<String> {
+    match std::env::var("BLESS") {
+        Err(_) => Vec::new(),
+        Ok(v) if v == "1" || v.eq_ignore_ascii_case("all") || v.trim().is_empty() => panic!(
+            "BLESS={v}: name the worlds to re-bless, e.g. BLESS=collision,surface (run `.ci/bless WORLD,...`, which runs the physics tests first)"
+        ),
+        Ok(v) => {
+            let names: Vec<String> = v.split(',').map(|s| s.trim().to_string()).collect();
+            let known: Vec<String> = list_worlds().into_iter().map(|(n, _)| n).collect();
+            for n in &names {
+                assert!(known.contains(n), "BLESS names `{n}`, which is not a world");
+            }
+            names
+        }
+    }
+}
+
 #[test]
 fn every_world_matches_its_golden() {
-    let bless = std::env::var("BLESS").is_ok_and(|v| v == "1");
+    let bless = blessed();
     let dir = golden_dir();
     let mut failures = String::new();
     let mut checked = 0;
@@ -50,7 +71,15 @@ fn every_world_matches_its_golden() {
         for (name, actual) in runs(&world, &[]) {
             let golden = dir.join(format!("{name}.csv"));
             let actual_path = dir.join(format!("{name}.actual.csv"));
-            if bless {
+            if bless.contains(&world) {
+                match Golden::read(&golden) {
+                    Ok(old) => {
+                        for (ch, d, t) in largest_changes(&old, &actual) {
+                            println!("bless {name}: `{ch}` largest change {d:.6} at t = {t:.3} s");
+                        }
+                    }
+                    Err(e) => println!("bless {name}: new golden ({e})"),
+                }
                 std::fs::write(&golden, actual.to_csv()).expect("write golden");
                 let _ = std::fs::remove_file(&actual_path);
                 println!("blessed {}", golden.display());
@@ -60,7 +89,7 @@ fn every_world_matches_its_golden() {
                 Ok(g) => g,
                 Err(e) => {
                     failures.push_str(&format!(
-                        "{name}: no golden ({e}); if this world is new, check its trace and run `BLESS=1 cargo test --test golden`\n"
+                        "{name}: no golden ({e}); if this world is new, check its trace and run `.ci/bless {world}`\n"
                     ));
                     continue;
                 }

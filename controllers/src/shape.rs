@@ -1,12 +1,16 @@
 //! Shape recovery — (29)–(31): the tip path reconstructed from the sensorless force estimate and
 //! the known target impedance, with no position sensor at the tip.
 //!
-//! As printed, (31): with X0 moving at constant speed, F = K δ, δ = X0 − X, so
+//! **The paper's, (31)** (the default): with X0 moving at constant speed, F = K δ, δ = X0 − X, so
 //!   y = y0 − Fy/Ky,   z = z0 − Fz/Kz,
 //! where F is the force the arm exerts. In this crate F̂e is the force *on* the arm (F = −F̂e), so
-//! X = X0 + K⁻¹ F̂e. (31) neglects the inertia and damping terms of (11); the full impedance
-//! keeps them:
+//! X = X0 + K⁻¹ F̂e. It neglects the inertia and damping terms of (11): that is its error.
+//!
+//! **Kinematics** (a baseline, not a force-based recovery): the full impedance (11) solved for X,
 //!   X = X0 + K⁻¹ (F̂e − M(Ẍ − Ẍ0) − B(Ẋ − Ẋ0)),   Ẋ = J θ̂̇,  Ẍ = J θ̂̈ + J̇ θ̂̇.
+//! Because F̂e is the residual of the same law on the same model and estimates, this is
+//! algebraically L(θ̂), the forward kinematics of the encoder angles, to within one pulse and the
+//! force filter: it restates the encoders, and says nothing of how good the force estimate is.
 
 use crate::impedance::{CartesianTarget, Reference};
 use nalgebra::Vector2;
@@ -15,11 +19,12 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShapeMethod {
-    /// (31) as printed: X = X0 + K⁻¹ F̂e.
-    Printed,
-    /// The full target impedance (11) solved for X.
+    /// (31), the paper's: X = X0 + K⁻¹ F̂e.
     #[default]
-    FullImpedance,
+    Paper,
+    /// The full target impedance (11) solved for X: the forward kinematics of the encoder
+    /// angles, restated (a baseline).
+    Kinematics,
 }
 
 /// The reconstructed tip position.
@@ -32,7 +37,7 @@ pub fn recover(
     xdd: Vector2<f64>,
 ) -> Vector2<f64> {
     let mut f = force_est;
-    if method == ShapeMethod::FullImpedance {
+    if method == ShapeMethod::Kinematics {
         f -= target.mass_kg.component_mul(&(xdd - r.xdd0))
             + target.damping_n_s_m.component_mul(&(xd - r.xd0));
     }
@@ -61,9 +66,13 @@ mod tests {
         let fe = t.mass_kg.component_mul(&(xdd - r.xdd0))
             + t.damping_n_s_m.component_mul(&(xd - r.xd0))
             + t.stiffness_n_m.component_mul(&(x - r.x0));
-        let full = recover(ShapeMethod::FullImpedance, &t, &r, fe, xd, xdd);
-        assert!((full - x).norm() < 1e-12);
-        let printed = recover(ShapeMethod::Printed, &t, &r, fe, xd, xdd);
-        assert!((printed - x).norm() > 1e-3, "(31) ignores M and B");
+        let kinematics = recover(ShapeMethod::Kinematics, &t, &r, fe, xd, xdd);
+        assert!((kinematics - x).norm() < 1e-12);
+        let paper = recover(ShapeMethod::Paper, &t, &r, fe, xd, xdd);
+        // (31) misses exactly the M and B terms.
+        let missed = (t.mass_kg.component_mul(&(xdd - r.xdd0))
+            + t.damping_n_s_m.component_mul(&(xd - r.xd0)))
+        .component_div(&t.stiffness_n_m);
+        assert!((paper - (x + missed)).norm() < 1e-12, "(31) ignores M and B");
     }
 }

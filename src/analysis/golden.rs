@@ -245,6 +245,40 @@ pub fn compare(expected: &Golden, actual: &Golden) -> Vec<Mismatch> {
     out
 }
 
+/// The largest change of each channel between `old` and `new`: (channel, |Δ| at its largest,
+/// the time there), channels of either side; a channel on one side only is NaN. What a
+/// re-bless prints, so that its commit message can name it.
+pub fn largest_changes(old: &Golden, new: &Golden) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    for (j, name) in new.names.iter().enumerate() {
+        let Some(i) = old.names.iter().position(|n| n == name) else {
+            out.push((name.clone(), f64::NAN, f64::NAN));
+            continue;
+        };
+        let (a, b) = (&old.data[i], &new.data[j]);
+        let mut worst = (0.0_f64, f64::NAN);
+        for r in 0..a.len().max(b.len()) {
+            let (x, y) = (a.get(r).copied(), b.get(r).copied());
+            let d = match (x, y) {
+                (Some(x), Some(y)) if x.is_nan() && y.is_nan() => 0.0,
+                (Some(x), Some(y)) => (x - y).abs(),
+                _ => f64::INFINITY,
+            };
+            if d > worst.0 || (d.is_nan() && !worst.0.is_nan()) {
+                let t = new.time_s.get(r).or(old.time_s.get(r)).copied();
+                worst = (d, t.unwrap_or(f64::NAN));
+            }
+        }
+        out.push((name.clone(), worst.0, worst.1));
+    }
+    for name in &old.names {
+        if !new.names.contains(name) {
+            out.push((name.clone(), f64::NAN, f64::NAN));
+        }
+    }
+    out
+}
+
 /// One line per mismatching channel, naming the run.
 pub fn describe(run: &str, mismatches: &[Mismatch]) -> String {
     let mut s = String::new();
@@ -304,5 +338,21 @@ mod tests {
         assert_eq!(m.len(), 1);
         assert_eq!(m[0].channel, channels::FORCE_TRUE_N.z);
         assert_eq!((m[0].time_s, m[0].count), (0.02, 1));
+    }
+
+    #[test]
+    fn a_rebless_reports_the_largest_change_per_channel() {
+        let old = Golden {
+            names: vec![channels::FORCE_TRUE_N.z.into(), channels::X0_M.y.into()],
+            time_s: vec![0.0, 0.01, 0.02],
+            data: vec![vec![1.0, 2.0, 3.0], vec![0.1, 0.1, 0.1]],
+        };
+        let mut new = old.clone();
+        new.data[0][1] = 2.5;
+        new.data[0][2] = 3.1;
+        let c = largest_changes(&old, &new);
+        assert_eq!(c[0].0, channels::FORCE_TRUE_N.z);
+        assert!((c[0].1 - 0.5).abs() < 1e-12 && c[0].2 == 0.01, "{c:?}");
+        assert_eq!(c[1].1, 0.0);
     }
 }

@@ -278,7 +278,8 @@ pub struct EstimatorSpec {
     pub force_cutoff_hz: f64,
     /// The model's Coulomb term uses a ramp of this half-width instead of sgn(θ̇).
     pub coulomb_band_rad_s: f64,
-    /// Surface recovery: `full-impedance` (default) or `printed` ((31) as printed).
+    /// Surface recovery: `paper` ((31), X0 + K⁻¹F̂, default) or `kinematics` (the full
+    /// impedance solved for X, which restates the encoders' forward kinematics: a baseline).
     pub shape: ShapeMethod,
     /// Coulomb compensation follows the `estimate`d velocity (default) or, inside the band,
     /// the `planned` motion.
