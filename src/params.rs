@@ -40,6 +40,10 @@ pub struct PlantParams {
     pub gravity_m_s2: f64,
     /// |joint coordinate| allowed, per joint, as the encoders read them (θ2, θ3 − θ2).
     pub joint_range_rad: [f64; 2],
+    /// Stiction, per joint: the torque at which a joint at rest breaks away, above its sliding
+    /// Coulomb friction (None: it breaks away at the sliding value). The controller's model
+    /// knows only the sliding value.
+    pub breakaway_nm: [Option<f64>; 2],
 }
 
 impl PlantParams {

@@ -135,6 +135,9 @@ pub struct LinkSpec {
     pub inertia_kgm2: Option<f64>,
     pub viscous_nms_rad: Option<f64>,
     pub coulomb_nm: Option<f64>,
+    /// The plant only: the break-away torque of the joint's dry friction, above the sliding
+    /// `coulomb_nm` (stiction). Absent: it breaks away at the sliding value.
+    pub static_coulomb_nm: Option<f64>,
     pub torque_limit_nm: Option<f64>,
 }
 

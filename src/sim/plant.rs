@@ -46,6 +46,11 @@ pub fn loads_at(forces: &[ExternalForce], t_s: f64, out: &mut Vec<Load>) {
     }));
 }
 
+/// Below this relative rate a joint with stiction counts as at rest (held by its break-away
+/// torque): a thousandth of one encoder pulse (7.85e-4 rad) per millisecond, far below any
+/// motion the controller can see.
+const STICK_RAD_S: f64 = 7.85e-4;
+
 /// One link of the arm: its body, the joint that carries it, and its parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct Link {
@@ -106,6 +111,8 @@ pub struct Plant {
     contact_pieces: usize,
     /// The end of each piece of the last step (one for an unsplit step).
     pieces: Vec<Piece>,
+    /// Stiction per joint: the break-away torque, where it is above the sliding friction.
+    breakaway_nm: [Option<f64>; 2],
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -197,6 +204,7 @@ impl Plant {
             loads: Vec::new(),
             contact_pieces: contact_pieces.max(1),
             pieces: Vec::new(),
+            breakaway_nm: p.breakaway_nm,
         };
         plant.set_up_joints(q0_abs_rad);
         let arm: Vec<ArmLink> = plant
@@ -410,6 +418,7 @@ impl Plant {
             if k > 0 {
                 self.apply_actuation();
             }
+            self.set_dry_friction();
             let pad = self.contacts.apply_pad(&mut self.world);
             let soft = self.contacts.apply_soft_env(&mut self.world);
             soft_sum.accumulate(&pad, w);
@@ -427,6 +436,34 @@ impl Plant {
         self.pad = soft_sum;
         self.rigid = rigid_sum;
         self.state = self.read_state(Some(&prev));
+    }
+
+    /// Stiction: a joint at rest (|relative rate| under [`STICK_RAD_S`]) is held by its
+    /// break-away torque, a moving one by its sliding Coulomb friction. Rapier's per-DoF dry
+    /// friction is a velocity-level constraint bounded by friction × step, so the bound set here
+    /// is the largest torque the joint's friction can hold during the coming step. Does
+    /// nothing for joints without a break-away value (the friction stays the sliding one).
+    fn set_dry_friction(&mut self) {
+        if self.breakaway_nm.iter().all(Option::is_none) {
+            return;
+        }
+        let (_, rate) = self.joint_coords();
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(self.links[0].joint) else {
+            return;
+        };
+        for (i, link) in self.links.iter().enumerate() {
+            let (Some(breakaway), Some(id)) = (
+                self.breakaway_nm[i],
+                mb.link(i + 1).map(|l| l.assembly_id()),
+            ) else {
+                continue;
+            };
+            mb.frictions_mut()[id] = if rate[i].abs() < STICK_RAD_S {
+                breakaway
+            } else {
+                link.params.coulomb_nm
+            };
+        }
     }
 
     /// Pendulum bob centre, (y, z), when there is one.

@@ -21,6 +21,16 @@ pub fn model(world: &World, knobs: &Knobs, plant: &PlantParams) -> Result<ArmMod
                 }
             }
             let file = world.model_file()?.unwrap_or_default();
+            for (key, link) in [
+                ("model.link2.static_coulomb_nm", &m.link2),
+                ("model.link3.static_coulomb_nm", &m.link3),
+                ("model.file: link2.static_coulomb_nm", &file.link2),
+                ("model.file: link3.static_coulomb_nm", &file.link3),
+            ] {
+                if link.static_coulomb_nm.is_some() {
+                    return Err(world.invalid(key, "stiction is the plant's: the controller's model knows only the sliding coulomb_nm (give it as plant.linkN.static_coulomb_nm)"));
+                }
+            }
             let a = scale_model(
                 m.link2.over(&file.link2.over(&plant.link2)),
                 m.inertia_scale,

@@ -27,10 +27,33 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
     for r in s.plant.joint_range_rad {
         check_pos(world, "plant.joint_range_rad", r)?;
     }
+    let breakaway = |key: &str, spec: Option<f64>, sliding: Option<f64>| {
+        match (spec, sliding) {
+        (None, _) | (_, None) => Ok(None),
+        (Some(b), Some(c)) if b.is_finite() && b >= c => Ok(Some(b)),
+        (Some(b), Some(c)) => Err(world.invalid(
+            key,
+            format!("must be finite and ≥ the sliding coulomb_nm {c} N·m (got {b}): a joint breaks away at or above the torque it slides at"),
+        )),
+    }
+    };
+    let breakaway_nm = [
+        breakaway(
+            "plant.link2.static_coulomb_nm",
+            s.plant.link2.static_coulomb_nm,
+            Some(link2.coulomb_nm),
+        )?,
+        breakaway(
+            "plant.link3.static_coulomb_nm",
+            s.plant.link3.static_coulomb_nm,
+            link3.map(|l| l.coulomb_nm),
+        )?,
+    ];
     Ok(PlantParams {
         link2,
         link3,
         gravity_m_s2: g,
         joint_range_rad: s.plant.joint_range_rad,
+        breakaway_nm,
     })
 }
