@@ -95,3 +95,80 @@ fn holds_match_applied_force_within_friction_band() {
     }
     assert_eq!(holds, 4);
 }
+
+/// With no Coulomb friction to hide behind (plant and model: `--no-coulomb`), every hold's
+/// K·(X − X0) equals the applied force to within what one encoder pulse per joint moves the
+/// tip, through K; the sensorless estimate equals it to within the same, plus what one pulse
+/// changes the model's gravity torque by (mapped to the tip by J⁻ᵀ), plus the 5 % of the
+/// applied force the friction test above allows it (its velocity and acceleration estimates
+/// dither across a pulse at rest). A 20 % error in the compliance cannot pass.
+#[test]
+fn without_friction_holds_match_applied_force_to_two_pulses() {
+    let knobs = Knobs {
+        no_coulomb: true,
+        ..Knobs::default()
+    };
+    let (cfg, out) = run("compliance", &knobs, &[]);
+    let k = match cfg.controller.law {
+        controllers::Law::Cartesian(t) => t.stiffness_n_m,
+        _ => panic!("cartesian"),
+    };
+    let model = cfg.controller.model;
+    let pulse = cfg.encoder.pulse_rad();
+    let t = out.trace.time_s();
+    let c = |n: &str| ch(&out, n);
+    let (ty, tz) = (c(chn::TIP_POS_M.y), c(chn::TIP_POS_M.z));
+    let (x0y, x0z) = (c(chn::X0_M.y), c(chn::X0_M.z));
+    let (fy, fz) = (c(chn::FORCE_TRUE_N.y), c(chn::FORCE_TRUE_N.z));
+    let (ey, ez) = (c(chn::FORCE_EST_N.y), c(chn::FORCE_EST_N.z));
+    let (q2, q3) = (c(chn::Q_RAD.at(0)), c(chn::Q_RAD.at(1)));
+    let mut holds = 0;
+    for f in &cfg.external {
+        let end = f.start_s + f.ramp_s + f.hold_s;
+        for at in [end - 1.0, end - 0.01] {
+            let kk = t.iter().position(|&x| x >= at).expect("hold in the run");
+            let q = Vector2::new(q2[kk], q3[kk]);
+            let j = model.jacobian(q);
+            // Two pulses on each joint: the tip moves by at most 2 |J| Δ per axis.
+            let tip_pulse = [
+                2.0 * (j[(0, 0)].abs() + j[(0, 1)].abs()) * pulse,
+                2.0 * (j[(1, 0)].abs() + j[(1, 1)].abs()) * pulse,
+            ];
+            // …and the model's gravity torque by ∂G/∂θ Δ, which the estimate maps by J⁻ᵀ.
+            let dg = |i: usize| {
+                let mut dq = Vector2::zeros();
+                dq[i] = pulse;
+                model.gravity(q + dq) - model.gravity(q)
+            };
+            let jit = j.transpose().try_inverse().expect("not singular");
+            let g_err = jit.abs() * (dg(0).abs() + dg(1).abs());
+            let spring = [k[0] * (ty[kk] - x0y[kk]), k[1] * (tz[kk] - x0z[kk])];
+            let (applied, est) = ([fy[kk], fz[kk]], [ey[kk], ez[kk]]);
+            let magnitude = applied[0].hypot(applied[1]);
+            for axis in 0..2 {
+                let tol = k[axis] * tip_pulse[axis];
+                let tol_est = tol + g_err[axis] + 0.05 * magnitude;
+                println!(
+                    "t = {:.2} s axis {axis}: applied {:+.4} N, K·(X−X0) {:+.4} N (±{tol:.4}), estimate {:+.4} N (±{tol_est:.4})",
+                    t[kk], applied[axis], spring[axis], est[axis]
+                );
+                assert!(
+                    (spring[axis] - applied[axis]).abs() <= tol,
+                    "t = {}: K·(X − X0) {} vs applied {} (±{tol})",
+                    t[kk],
+                    spring[axis],
+                    applied[axis]
+                );
+                assert!(
+                    (est[axis] - applied[axis]).abs() <= tol_est,
+                    "t = {}: estimate {} vs applied {} (±{tol_est})",
+                    t[kk],
+                    est[axis],
+                    applied[axis]
+                );
+            }
+            holds += 1;
+        }
+    }
+    assert_eq!(holds, 4);
+}

@@ -94,3 +94,41 @@ fn paper_run_is_stable_and_keeps_the_frequency() {
         );
     }
 }
+
+/// The paper chain's fitted fn and ζ per axis on the damped oscillation (a), as measured (see
+/// docs/results.md), pinned. The tolerance is three times how far the fit moves when the
+/// release point is moved by 1 nm (it shifts every encoder edge and every stick and slip),
+/// and no less than the last digit pinned.
+#[test]
+fn paper_chain_is_pinned_to_its_measured_response() {
+    let (_, out) = run("damped-oscillation", &Knobs::default(), &[]);
+    let (_, nudged) = run(
+        "damped-oscillation",
+        &Knobs::default(),
+        &["initial.tip_offset_m=[-0.029999999,0.03]"],
+    );
+    let (fits, fits_d) = (fit_axes(&out.trace), fit_axes(&nudged.trace));
+    for axis in 0..2 {
+        let (f, fd) = (fits[axis].expect("a fit"), fits_d[axis].expect("a fit"));
+        let (fn_pin, zeta_pin) = PINNED[axis];
+        let tol_f = (3.0 * (f.fn_hz - fd.fn_hz).abs()).max(5e-4);
+        let tol_z = (3.0 * (f.zeta - fd.zeta).abs()).max(5e-4);
+        println!(
+            "paper axis {axis}: fn {:.5} Hz (pinned {fn_pin}, ±{tol_f:.5}), ζ {:.5} (pinned {zeta_pin}, ±{tol_z:.5}); nudged fn {:.5}, ζ {:.5}",
+            f.fn_hz, f.zeta, fd.fn_hz, fd.zeta
+        );
+        assert!(
+            (f.fn_hz - fn_pin).abs() <= tol_f,
+            "axis {axis}: fn {} vs {fn_pin}",
+            f.fn_hz
+        );
+        assert!(
+            (f.zeta - zeta_pin).abs() <= tol_z,
+            "axis {axis}: ζ {} vs {zeta_pin}",
+            f.zeta
+        );
+    }
+}
+
+/// (fn Hz, ζ) per axis (y, z) of the paper chain, measured.
+const PINNED: [(f64, f64); 2] = [(1.0506, 0.0478), (1.0433, 0.1061)];

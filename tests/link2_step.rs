@@ -75,3 +75,40 @@ fn identified_model_performs_like_the_true_one() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The paper chain's fn and ζ, as measured (see docs/results.md), pinned: a change that alters
+/// the chain's damping or frequency fails here even where it keeps the direction of the loss.
+/// The tolerance is how far the fit moves when the run is disturbed below anything a platform
+/// could change — the start angle moved by 1e-9 rad, which shifts every encoder edge and so
+/// every stick and slip of the friction — three times over, and no less than the last digit
+/// pinned.
+#[test]
+fn paper_chain_is_pinned_to_its_measured_response() {
+    const PINNED: [(&str, f64, f64); 2] = [
+        ("xi70", PIN_XI70.0, PIN_XI70.1),
+        ("xi50", PIN_XI50.0, PIN_XI50.1),
+    ];
+    let r = step(&Knobs::default(), &[]);
+    let nudged = step(&Knobs::default(), &["initial.q_rad=[1e-9]"]);
+    for (case, fn_pin, zeta_pin) in PINNED {
+        let (f, z, _) = fit(&r, case);
+        let (fd, zd, _) = fit(&nudged, case);
+        let tol_f = (3.0 * (f - fd).abs()).max(5e-4);
+        let tol_z = (3.0 * (z - zd).abs()).max(5e-4);
+        println!(
+            "paper {case}: fn {f:.5} Hz (pinned {fn_pin}, ±{tol_f:.5}), ζ {z:.5} (pinned {zeta_pin}, ±{tol_z:.5}); nudged fn {fd:.5}, ζ {zd:.5}"
+        );
+        assert!(
+            (f - fn_pin).abs() <= tol_f,
+            "{case}: fn {f} vs pinned {fn_pin} ± {tol_f}"
+        );
+        assert!(
+            (z - zeta_pin).abs() <= tol_z,
+            "{case}: ζ {z} vs pinned {zeta_pin} ± {tol_z}"
+        );
+    }
+}
+
+/// (fn Hz, ζ) of the paper chain at 3 ms, measured.
+const PIN_XI70: (f64, f64) = (1.9171, 0.0649);
+const PIN_XI50: (f64, f64) = (1.9250, 0.0360);

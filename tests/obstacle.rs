@@ -7,11 +7,11 @@
 
 mod common;
 use common::*;
+use controllers::shape::ShapeMethod;
+use controllers::Law;
 use ddarm::analysis::report::contact_report;
 use ddarm::channels as chn;
 use ddarm::Knobs;
-use controllers::shape::ShapeMethod;
-use controllers::Law;
 
 #[test]
 fn climbs_over_the_bump_without_replanning() {
@@ -38,8 +38,42 @@ fn climbs_over_the_bump_without_replanning() {
         c.max_tip_rise_m
     );
     assert!(c.final_tip_y_m > ob.y_m + ob.radius_m + tip_r);
-    // The bump pushed back while the tip climbed it.
-    assert!(c.peak_bump_force_n > 0.0);
+    // Fig. 10: the y force builds while the tip is pressed against the near side of the bump
+    // (its normal points back, −y, against the motion) and reverses on the far side (+y): in
+    // the true force and in the sensorless estimate. On the flat, sliding friction alone gives
+    // F_y = −μN, so the near side must push back harder than that.
+    let (fy, ey) = (ch(&out, chn::FORCE_TRUE_N.y), ch(&out, chn::FORCE_EST_N.y));
+    let (cp, normal) = (
+        ch(&out, chn::CONTACT_POINT_M.y),
+        ch(&out, chn::CONTACT_NORMAL_N),
+    );
+    let mu = cfg.env.surface.expect("surface").friction;
+    let mean = |x: &[f64], side: f64| {
+        let picked: Vec<f64> = (0..x.len())
+            .filter(|&k| normal[k] > 0.0 && side * (cp[k] - ob.y_m) > 0.0)
+            .filter(|&k| (cp[k] - ob.y_m).abs() < ob.radius_m)
+            .map(|k| x[k])
+            .collect();
+        picked.iter().sum::<f64>() / picked.len().max(1) as f64
+    };
+    let flat_normal = {
+        let v: Vec<f64> = (0..normal.len())
+            .filter(|&k| normal[k] > 0.0 && (cp[k] - ob.y_m).abs() > ob.radius_m + tip_r)
+            .map(|k| normal[k])
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let (near, far) = (mean(fy, -1.0), mean(fy, 1.0));
+    let (near_est, far_est) = (mean(ey, -1.0), mean(ey, 1.0));
+    println!(
+        "F_y on the near side {near:+.3} N (estimate {near_est:+.3}), on the far side {far:+.3} N (estimate {far_est:+.3}); sliding friction on the flat −μN = {:+.3} N",
+        -mu * flat_normal
+    );
+    assert!(
+        near < -mu * flat_normal && near_est < -mu * flat_normal,
+        "near side {near} / {near_est}"
+    );
+    assert!(far > 0.0 && far_est > 0.0, "far side {far} / {far_est}");
     assert!(
         c.longest_gap_s <= 0.050,
         "gap {} s from {} s",
@@ -59,7 +93,11 @@ fn climbs_over_the_bump_without_replanning() {
         c.recovered_vs_tip_rms_m,
         missed
     );
-    let (kcfg, kout) = run("obstacle", &Knobs::default(), &["estimator.shape='kinematics'"]);
+    let (kcfg, kout) = run(
+        "obstacle",
+        &Knobs::default(),
+        &["estimator.shape='kinematics'"],
+    );
     let k = contact_report(&kcfg, &kout).expect("a surface world");
     println!(
         "kinematics baseline: RMS {:.2} mm from the tip path",

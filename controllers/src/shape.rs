@@ -73,6 +73,9 @@ mod tests {
         let missed = (t.mass_kg.component_mul(&(xdd - r.xdd0))
             + t.damping_n_s_m.component_mul(&(xd - r.xd0)))
         .component_div(&t.stiffness_n_m);
-        assert!((paper - (x + missed)).norm() < 1e-12, "(31) ignores M and B");
+        assert!(
+            (paper - (x + missed)).norm() < 1e-12,
+            "(31) ignores M and B"
+        );
     }
 }
