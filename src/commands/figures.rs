@@ -597,7 +597,7 @@ fn shape_panel(
         vec![
             Series::new("true tip centre", Style::Sim(0), tip),
             Series::new(
-                "recovered by the paper's (31), X0 + K⁻¹F̂, in contact",
+                "recovered by the paper's (31), X0 + F/K, in contact",
                 Style::Points(1),
                 recovered,
             ),
