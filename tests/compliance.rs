@@ -26,74 +26,84 @@ fn friction_band(l2: f64, l3: f64, cf2: f64, cf3: f64, q: [f64; 2]) -> [f64; 2] 
     ]
 }
 
-#[test]
-fn holds_match_applied_force_within_friction_band() {
-    let (cfg, out) = run("compliance", &Knobs::default(), &[]);
+/// One sample of a hold: the tip spring K·(X − X0), the applied and estimated force, the angles.
+struct Hold {
+    t_s: f64,
+    spring: [f64; 2],
+    applied: [f64; 2],
+    est: [f64; 2],
+    q: [f64; 2],
+}
+
+/// Each known force's hold sampled 1 s and 10 ms before its release (after the transient: ζ ≈
+/// 0.7, fn ≈ 1 Hz).
+fn holds(cfg: &ddarm::RunConfig, out: &ddarm::RunOutput) -> Vec<Hold> {
     let k = match cfg.controller.law {
         controllers::Law::Cartesian(t) => t.stiffness_n_m,
         _ => panic!("cartesian"),
     };
-    let p = cfg.plant;
-    let l3 = p.link3.expect("two links");
     let t = out.trace.time_s();
-    let c = |n: &str| ch(&out, n);
+    let c = |n: &str| ch(out, n);
     let (ty, tz) = (c(chn::TIP_POS_M.y), c(chn::TIP_POS_M.z));
     let (x0y, x0z) = (c(chn::X0_M.y), c(chn::X0_M.z));
     let (fy, fz) = (c(chn::FORCE_TRUE_N.y), c(chn::FORCE_TRUE_N.z));
     let (ey, ez) = (c(chn::FORCE_EST_N.y), c(chn::FORCE_EST_N.z));
     let (q2, q3) = (c(chn::Q_RAD.at(0)), c(chn::Q_RAD.at(1)));
-    let mut holds = 0;
+    let mut out = Vec::new();
     for f in &cfg.external {
-        // The last second of each hold, after the transient (ζ ≈ 0.7, fn ≈ 1 Hz).
         let end = f.start_s + f.ramp_s + f.hold_s;
-        let k_end = t
-            .iter()
-            .position(|&x| x >= end - 0.01)
-            .expect("hold in the run");
-        let k_start = t
-            .iter()
-            .position(|&x| x >= end - 1.0)
-            .expect("hold in the run");
-        for kk in [k_start, k_end] {
-            let spring = [k[0] * (ty[kk] - x0y[kk]), k[1] * (tz[kk] - x0z[kk])];
-            let applied = [fy[kk], fz[kk]];
-            let est = [ey[kk], ez[kk]];
-            let band = friction_band(
-                p.link2.length_m,
-                l3.length_m,
-                p.link2.coulomb_nm,
-                l3.coulomb_nm,
-                [q2[kk], q3[kk]],
-            );
-            for axis in 0..2 {
-                let err = (spring[axis] - applied[axis]).abs();
-                let err_est = (est[axis] - applied[axis]).abs();
-                let tol = 0.02 * applied[axis].abs() + band[axis];
-                let tol_est = 0.05 * applied[axis].abs() + band[axis];
-                println!(
-                    "t = {:.2} s axis {axis}: applied {:+.3} N, K·(X−X0) {:+.3} N, estimate {:+.3} N, friction band {:.3} N (used {:.0} %)",
-                    t[kk], applied[axis], spring[axis], est[axis], band[axis],
-                    100.0 * (err - 0.02 * applied[axis].abs()).max(0.0) / band[axis]
-                );
-                assert!(
-                    err <= tol,
-                    "t = {}: K·(X − X0) {} vs applied {} (tolerance {tol})",
-                    t[kk],
-                    spring[axis],
-                    applied[axis]
-                );
-                assert!(
-                    err_est <= tol_est,
-                    "t = {}: estimate {} vs applied {} (tolerance {tol_est})",
-                    t[kk],
-                    est[axis],
-                    applied[axis]
-                );
-            }
-            holds += 1;
+        for at in [end - 1.0, end - 0.01] {
+            let kk = t.iter().position(|&x| x >= at).expect("hold in the run");
+            out.push(Hold {
+                t_s: t[kk],
+                spring: [k[0] * (ty[kk] - x0y[kk]), k[1] * (tz[kk] - x0z[kk])],
+                applied: [fy[kk], fz[kk]],
+                est: [ey[kk], ez[kk]],
+                q: [q2[kk], q3[kk]],
+            });
         }
     }
-    assert_eq!(holds, 4);
+    out
+}
+
+#[test]
+fn holds_match_applied_force_within_friction_band() {
+    let (cfg, out) = run("compliance", &Knobs::default(), &[]);
+    let p = cfg.plant;
+    let l3 = p.link3.expect("two links");
+    let samples = holds(&cfg, &out);
+    for h in &samples {
+        let band = friction_band(
+            p.link2.length_m,
+            l3.length_m,
+            p.link2.coulomb_nm,
+            l3.coulomb_nm,
+            h.q,
+        );
+        for axis in 0..2 {
+            let (spring, applied, est) = (h.spring[axis], h.applied[axis], h.est[axis]);
+            let err = (spring - applied).abs();
+            let err_est = (est - applied).abs();
+            let tol = 0.02 * applied.abs() + band[axis];
+            let tol_est = 0.05 * applied.abs() + band[axis];
+            println!(
+                "t = {:.2} s axis {axis}: applied {applied:+.3} N, K·(X−X0) {spring:+.3} N, estimate {est:+.3} N, friction band {:.3} N (used {:.0} %)",
+                h.t_s, band[axis],
+                100.0 * (err - 0.02 * applied.abs()).max(0.0) / band[axis]
+            );
+            assert!(
+                err <= tol,
+                "t = {}: K·(X − X0) {spring} vs applied {applied} (tolerance {tol})",
+                h.t_s
+            );
+            assert!(
+                err_est <= tol_est,
+                "t = {}: estimate {est} vs applied {applied} (tolerance {tol_est})",
+                h.t_s
+            );
+        }
+    }
+    assert_eq!(samples.len(), 4);
 }
 
 /// With no Coulomb friction to hide behind (plant and model: `--no-coulomb`), every hold's
@@ -115,60 +125,43 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
     };
     let model = cfg.controller.model;
     let pulse = cfg.encoder.pulse_rad();
-    let t = out.trace.time_s();
-    let c = |n: &str| ch(&out, n);
-    let (ty, tz) = (c(chn::TIP_POS_M.y), c(chn::TIP_POS_M.z));
-    let (x0y, x0z) = (c(chn::X0_M.y), c(chn::X0_M.z));
-    let (fy, fz) = (c(chn::FORCE_TRUE_N.y), c(chn::FORCE_TRUE_N.z));
-    let (ey, ez) = (c(chn::FORCE_EST_N.y), c(chn::FORCE_EST_N.z));
-    let (q2, q3) = (c(chn::Q_RAD.at(0)), c(chn::Q_RAD.at(1)));
-    let mut holds = 0;
-    for f in &cfg.external {
-        let end = f.start_s + f.ramp_s + f.hold_s;
-        for at in [end - 1.0, end - 0.01] {
-            let kk = t.iter().position(|&x| x >= at).expect("hold in the run");
-            let q = Vector2::new(q2[kk], q3[kk]);
-            let j = model.jacobian(q);
-            // Two pulses on each joint: the tip moves by at most 2 |J| Δ per axis.
-            let tip_pulse = [
-                2.0 * (j[(0, 0)].abs() + j[(0, 1)].abs()) * pulse,
-                2.0 * (j[(1, 0)].abs() + j[(1, 1)].abs()) * pulse,
-            ];
-            // …and the model's gravity torque by ∂G/∂θ Δ, which the estimate maps by J⁻ᵀ.
-            let dg = |i: usize| {
-                let mut dq = Vector2::zeros();
-                dq[i] = pulse;
-                model.gravity(q + dq) - model.gravity(q)
-            };
-            let jit = j.transpose().try_inverse().expect("not singular");
-            let g_err = jit.abs() * (dg(0).abs() + dg(1).abs());
-            let spring = [k[0] * (ty[kk] - x0y[kk]), k[1] * (tz[kk] - x0z[kk])];
-            let (applied, est) = ([fy[kk], fz[kk]], [ey[kk], ez[kk]]);
-            let magnitude = applied[0].hypot(applied[1]);
-            for axis in 0..2 {
-                let tol = k[axis] * tip_pulse[axis];
-                let tol_est = tol + g_err[axis] + 0.05 * magnitude;
-                println!(
-                    "t = {:.2} s axis {axis}: applied {:+.4} N, K·(X−X0) {:+.4} N (±{tol:.4}), estimate {:+.4} N (±{tol_est:.4})",
-                    t[kk], applied[axis], spring[axis], est[axis]
-                );
-                assert!(
-                    (spring[axis] - applied[axis]).abs() <= tol,
-                    "t = {}: K·(X − X0) {} vs applied {} (±{tol})",
-                    t[kk],
-                    spring[axis],
-                    applied[axis]
-                );
-                assert!(
-                    (est[axis] - applied[axis]).abs() <= tol_est,
-                    "t = {}: estimate {} vs applied {} (±{tol_est})",
-                    t[kk],
-                    est[axis],
-                    applied[axis]
-                );
-            }
-            holds += 1;
+    let samples = holds(&cfg, &out);
+    for h in &samples {
+        let q = Vector2::new(h.q[0], h.q[1]);
+        let j = model.jacobian(q);
+        // Two pulses on each joint: the tip moves by at most 2 |J| Δ per axis.
+        let tip_pulse = [
+            2.0 * (j[(0, 0)].abs() + j[(0, 1)].abs()) * pulse,
+            2.0 * (j[(1, 0)].abs() + j[(1, 1)].abs()) * pulse,
+        ];
+        // …and the model's gravity torque by ∂G/∂θ Δ, which the estimate maps by J⁻ᵀ.
+        let dg = |i: usize| {
+            let mut dq = Vector2::zeros();
+            dq[i] = pulse;
+            model.gravity(q + dq) - model.gravity(q)
+        };
+        let jit = j.transpose().try_inverse().expect("not singular");
+        let g_err = jit.abs() * (dg(0).abs() + dg(1).abs());
+        let magnitude = h.applied[0].hypot(h.applied[1]);
+        for axis in 0..2 {
+            let (spring, applied, est) = (h.spring[axis], h.applied[axis], h.est[axis]);
+            let tol = k[axis] * tip_pulse[axis];
+            let tol_est = tol + g_err[axis] + 0.05 * magnitude;
+            println!(
+                "t = {:.2} s axis {axis}: applied {applied:+.4} N, K·(X−X0) {spring:+.4} N (±{tol:.4}), estimate {est:+.4} N (±{tol_est:.4})",
+                h.t_s
+            );
+            assert!(
+                (spring - applied).abs() <= tol,
+                "t = {}: K·(X − X0) {spring} vs applied {applied} (±{tol})",
+                h.t_s
+            );
+            assert!(
+                (est - applied).abs() <= tol_est,
+                "t = {}: estimate {est} vs applied {applied} (±{tol_est})",
+                h.t_s
+            );
         }
     }
-    assert_eq!(holds, 4);
+    assert_eq!(samples.len(), 4);
 }
