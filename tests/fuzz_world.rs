@@ -7,7 +7,7 @@
 
 use ddarm::input::{list_worlds, worlds_dir};
 use ddarm::World;
-use ddarm::{Knobs, RunConfig};
+use ddarm::Knobs;
 use proptest::prelude::*;
 
 #[derive(Clone, Debug)]

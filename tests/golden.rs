@@ -9,7 +9,7 @@ use ddarm::analysis::golden::{compare, describe, downsample, largest_changes, Go
 use ddarm::channels as chn;
 use ddarm::input::list_worlds;
 use ddarm::World;
-use ddarm::{Knobs, RunConfig};
+use ddarm::Knobs;
 use std::path::PathBuf;
 
 fn golden_dir() -> PathBuf {

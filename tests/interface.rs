@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 use ddarm::World;
-use ddarm::{Knobs, RunConfig};
+use ddarm::Knobs;
 use std::process::Command;
 
 const DOCUMENTED: &[&str] = &[
