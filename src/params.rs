@@ -186,6 +186,25 @@ pub struct Environment {
     pub pendulum: Option<Pendulum>,
 }
 
+/// The output chain from the controller's command to the torque a joint gets (plant side;
+/// see `sim::actuation`). Each stage is off at 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Actuation {
+    /// From sampling to the torque's output.
+    pub compute_delay_ns: u64,
+    /// D/A resolution over each joint's torque range (0 = ideal).
+    pub dac_bits: u32,
+    /// The current amplifier's first-order bandwidth (0 = ideal).
+    pub amplifier_bandwidth_hz: f64,
+}
+
+impl Actuation {
+    /// True when any stage is on.
+    pub fn active(&self) -> bool {
+        self.compute_delay_ns > 0 || self.dac_bits > 0 || self.amplifier_bandwidth_hz > 0.0
+    }
+}
+
 /// Where a run's parameters came from, for the recording's properties and the summary.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Provenance {
@@ -225,6 +244,8 @@ pub struct RunConfig {
     pub q0_abs_rad: [f64; 2],
     pub external: Vec<ExternalForce>,
     pub env: Environment,
+    /// The output chain, command to applied torque.
+    pub actuation: Actuation,
     pub provenance: Provenance,
 }
 

@@ -6,8 +6,8 @@
 //! the long one is `FUZZ_CASES=20000 cargo test --release --test fuzz_world -- --nocapture`.
 
 use ddarm::input::{list_worlds, worlds_dir};
-use ddarm::World;
 use ddarm::Knobs;
+use ddarm::World;
 use proptest::prelude::*;
 
 #[derive(Clone, Debug)]

@@ -8,8 +8,8 @@
 use ddarm::analysis::golden::{compare, describe, downsample, largest_changes, Golden};
 use ddarm::channels as chn;
 use ddarm::input::list_worlds;
-use ddarm::World;
 use ddarm::Knobs;
+use ddarm::World;
 use std::path::PathBuf;
 
 fn golden_dir() -> PathBuf {

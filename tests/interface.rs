@@ -3,8 +3,8 @@
 
 mod common;
 use common::*;
-use ddarm::World;
 use ddarm::Knobs;
+use ddarm::World;
 use std::process::Command;
 
 const DOCUMENTED: &[&str] = &[

@@ -36,6 +36,9 @@ pub struct WorldFile {
     pub sensors: SensorSpec,
     #[serde(default)]
     pub rates: RateSpec,
+    /// The output chain from the command to the applied torque (plant side).
+    #[serde(default)]
+    pub actuation: ActuationSpec,
     #[serde(default)]
     pub estimator: EstimatorSpec,
     #[serde(default)]
@@ -269,6 +272,19 @@ impl Default for RateSpec {
             scene_period_s: 0.02,
         }
     }
+}
+
+/// `[actuation]`: what stands between the controller's command and the joint's torque. Each
+/// stage is off at 0, which is the default for now (docs/paper.md §5).
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActuationSpec {
+    /// From sampling to the torque's output, s.
+    pub compute_delay_s: f64,
+    /// D/A resolution over each joint's torque range ±τ_max.
+    pub dac_bits: u32,
+    /// The current amplifier's first-order bandwidth, Hz.
+    pub amplifier_bandwidth_hz: f64,
 }
 
 #[derive(Clone, Debug, Deserialize)]

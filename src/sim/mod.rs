@@ -8,6 +8,7 @@
 //! controller steps in at its marked seam — the control phase of a pass, between the sample
 //! of the sensors and the physics step.
 
+mod actuation;
 mod contact;
 mod encoder;
 mod plant;
@@ -25,12 +26,13 @@ pub use watchdog::{energy_grew, INTERRUPT};
 use crate::channels::{SceneFrame, Trace};
 use crate::outcome::RunOutput;
 use crate::params::RunConfig;
+use actuation::OutputChain;
 use bevy_ecs::prelude::*;
 use controllers::{Controller, ControllerError, TickOutput};
 use plant::Plant;
 use recorder::{ContactMean, Recorder};
 use schedule::{
-    Clock, Config, Ctrl, Encoders, Held, Loads, PlantRes, PrevJoints, Replay, Saturation,
+    Chain, Clock, Config, Ctrl, Encoders, Held, Loads, PlantRes, PrevJoints, Replay, Saturation,
 };
 use std::time::{Duration, Instant};
 use timing::Timing;
@@ -117,6 +119,13 @@ impl Simulation {
         world.insert_resource(Config(cfg.clone()));
         world.insert_resource(PlantRes(plant));
         world.insert_resource(Held::default());
+        let range = [
+            cfg.plant.link2.torque_limit_nm,
+            cfg.plant.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ];
+        world.insert_resource(Chain(
+            (cfg.actuation.active() && !replay).then(|| OutputChain::new(cfg.actuation, range)),
+        ));
         world.insert_resource(Saturation::default());
         world.insert_resource(Loads(Vec::with_capacity(cfg.external.len())));
         world.insert_resource(Timing::default());

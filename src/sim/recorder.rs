@@ -92,6 +92,8 @@ pub struct RowInputs<'a> {
     /// The torque held from `t_ns` on, as commanded and as the actuators deliver it.
     pub tau_cmd_nm: [f64; 2],
     pub tau_applied_nm: [f64; 2],
+    /// Whether the actuators clipped it.
+    pub clipped: [bool; 2],
     /// Sum of the world's known loads at `t_ns`.
     pub external_n: [f64; 2],
 }
@@ -101,7 +103,7 @@ impl Recorder {
     pub fn record_row(&mut self, t_ns: u64, r: &RowInputs<'_>, contact: &mut ContactMean) {
         let s = r.plant.state();
         let (o, enc, ext) = (r.tick, r.encoders, r.external_n);
-        let (cmd, applied) = (r.tau_cmd_nm, r.tau_applied_nm);
+        let (cmd, applied, clipped) = (r.tau_cmd_nm, r.tau_applied_nm, r.clipped);
         let n = self.joints;
         let mut row = std::mem::take(&mut self.row);
         row.clear();
@@ -115,7 +117,7 @@ impl Recorder {
             &|i| o.estimate[i].qdd_rad_s2,
             &|i| cmd[i],
             &|i| applied[i],
-            &|i| f64::from(u8::from(applied[i] != cmd[i])),
+            &|i| f64::from(u8::from(clipped[i])),
         ];
         for f in per_joint {
             for i in 0..n {

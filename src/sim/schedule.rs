@@ -23,6 +23,7 @@
 //! record and sensor phases left out and `replay_hold` in the control phase: it holds the
 //! torques a full run applied, row by row, open loop.
 
+use super::actuation::OutputChain;
 use super::encoder::Encoder;
 use super::plant::{loads_at, Load, Plant};
 use super::recorder::{ContactMean, Recorder, RowInputs};
@@ -83,13 +84,20 @@ pub struct Ctrl {
     pub ticks: u64,
 }
 
-/// The zero-order hold: the command of the last control tick and the torque the actuators
-/// deliver for it (clipped at their limits), both held until the next tick.
+/// The zero-order hold: the command of the last control tick, held until the next, and the
+/// torque the actuators deliver over the coming physics step — with an ideal output chain the
+/// command clipped at the joints' limits (computed once per tick), else the chain's output
+/// (`actuation.rs`) clipped — and whether it was clipped.
 #[derive(Resource, Default)]
 pub struct Held {
     pub cmd_nm: [f64; 2],
     pub applied_nm: [f64; 2],
+    pub clipped: [bool; 2],
 }
+
+/// The output chain (computation delay, D/A, amplifier), when the world has one.
+#[derive(Resource, Default)]
+pub struct Chain(pub Option<OutputChain>);
 
 /// Physics steps in which each joint's command was clipped at its torque limit.
 #[derive(Resource, Default)]
@@ -143,6 +151,7 @@ pub fn build(replay: bool) -> Schedule {
     schedule
 }
 
+#[allow(clippy::too_many_arguments)]
 fn control_tick(
     clock: Res<Clock>,
     cfg: Res<Config>,
@@ -150,25 +159,51 @@ fn control_tick(
     enc: Res<Encoders>,
     mut ctrl: ResMut<Ctrl>,
     mut held: ResMut<Held>,
+    mut chain: ResMut<Chain>,
     mut timing: ResMut<Timing>,
 ) {
     let cfg = &cfg.0;
-    if !clock.on(cfg.control_ns) {
-        return;
+    if clock.on(cfg.control_ns) {
+        let t0 = timing.start();
+        let out = tick(&clock, cfg, &plant.0, &enc.0, &mut ctrl.controller);
+        held.cmd_nm = out.tau_cmd_nm;
+        match chain.0.as_mut() {
+            Some(c) => c.write(clock.t_ns, out.tau_cmd_nm),
+            None => {
+                held.applied_nm = plant.0.saturate(out.tau_cmd_nm);
+                held.clipped = [0, 1].map(|i| held.applied_nm[i] != held.cmd_nm[i]);
+            }
+        }
+        ctrl.last = out;
+        ctrl.ticks += 1;
+        Timing::add(&mut timing.times.control, t0);
     }
-    let t0 = timing.start();
+    if let (Some(c), true) = (chain.0.as_mut(), clock.stepping) {
+        let out = c.step(clock.t_ns, cfg.physics_step_ns);
+        held.applied_nm = plant.0.saturate(out);
+        held.clipped = [0, 1].map(|i| held.applied_nm[i] != out[i]);
+    }
+}
+
+/// One call of the controller at the clock's time, fed what the world's sensing gives it.
+fn tick(
+    clock: &Clock,
+    cfg: &RunConfig,
+    plant: &Plant,
+    enc: &[Encoder],
+    controller: &mut Controller,
+) -> TickOutput {
     let now_tick = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
-    let out = match cfg.sensing {
+    match cfg.sensing {
         Sensing::Paper => {
             let mut samples = [EncoderSample::default(); 2];
-            for (s, e) in samples.iter_mut().zip(&enc.0) {
+            for (s, e) in samples.iter_mut().zip(enc) {
                 *s = e.sample();
             }
-            ctrl.controller
-                .tick(now_tick, Measurements::Encoders(&samples[..enc.0.len()]))
+            controller.tick(now_tick, Measurements::Encoders(&samples[..enc.len()]))
         }
         Sensing::Reference => {
-            let s = plant.0.state();
+            let s = plant.state();
             let states: Vec<JointEstimate> = (0..2)
                 .map(|i| JointEstimate {
                     q_rad: s.q_abs_rad[i],
@@ -176,15 +211,9 @@ fn control_tick(
                     qdd_rad_s2: s.qdd_abs_rad_s2[i],
                 })
                 .collect();
-            ctrl.controller
-                .tick(now_tick, Measurements::TrueState(&states))
+            controller.tick(now_tick, Measurements::TrueState(&states))
         }
-    };
-    held.cmd_nm = out.tau_cmd_nm;
-    held.applied_nm = plant.0.saturate(out.tau_cmd_nm);
-    ctrl.last = out;
-    ctrl.ticks += 1;
-    Timing::add(&mut timing.times.control, t0);
+    }
 }
 
 /// The replay's control phase: the torque the full run applied at this row, held.
@@ -200,6 +229,7 @@ fn replay_hold(clock: Res<Clock>, cfg: Res<Config>, replay: Res<Replay>, mut hel
     };
     held.cmd_nm = tau;
     held.applied_nm = tau;
+    held.clipped = [false; 2];
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -228,6 +258,7 @@ fn record(
             tick: &ctrl.last,
             tau_cmd_nm: held.cmd_nm,
             tau_applied_nm: held.applied_nm,
+            clipped: held.clipped,
             external_n: ext,
         };
         rec.record_row(clock.t_ns, &inputs, &mut contact);
@@ -261,7 +292,7 @@ fn physics_step(
     loads_at(&cfg.external, clock.t_ns as f64 * 1e-9, &mut loads.0);
     plant.0.actuate(held.applied_nm, &loads.0);
     for i in 0..2 {
-        if held.applied_nm[i] != held.cmd_nm[i] {
+        if held.clipped[i] {
             saturation.steps[i] += 1;
         }
     }

@@ -3,6 +3,7 @@
 //! every number range-checked, the controller's model set apart from the plant. The sections
 //! are checked in the order below, so a file with several mistakes reports the first.
 
+mod actuation;
 mod actuators;
 mod environment;
 mod initial;
@@ -46,6 +47,7 @@ impl World {
             )?;
         }
         let external = loads::loads(world, &plant)?;
+        let actuation = actuation::actuation(world)?;
         let est = &s.estimator;
         let c = &s.controller;
         let controller = ControllerConfig {
@@ -79,6 +81,7 @@ impl World {
             q0_abs_rad,
             external,
             env,
+            actuation,
             provenance: Provenance {
                 world_file: world.path.display().to_string(),
                 case: world.case.as_ref().map(|c| c.name.clone()),

@@ -1,0 +1,100 @@
+//! The output chain (`[actuation]`, plant side): the applied torque lags the command by exactly
+//! `compute_delay_s`; the D/A's output is a whole number of its steps, 2 τ_max / 2^bits; and a
+//! pure output delay τ takes from the 1-DOF law's damping what a delayed second-order loop
+//! predicts, Δζ = τ (I ω² − ∂G/∂θ) / (2 M ω).
+
+mod common;
+use common::*;
+use ddarm::analysis::report::step_report;
+use ddarm::channels as chn;
+use ddarm::{Knobs, Sensing};
+
+#[test]
+fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
+    // link2-step steps physics at 0.25 ms and records every 1 ms: a 1 ms delay is one row.
+    let (cfg, out) = run(
+        "link2-step",
+        &Knobs::default(),
+        &["actuation.compute_delay_s=0.001"],
+    );
+    assert_eq!(cfg.record_ns, 1_000_000);
+    let (cmd, applied) = (
+        ch(&out, chn::TAU_CMD_NM.at(0)),
+        ch(&out, chn::TAU_APPLIED_NM.at(0)),
+    );
+    let limit = cfg.plant.link2.torque_limit_nm;
+    let mut moved = 0;
+    for k in 1..cmd.len() - 1 {
+        assert_eq!(applied[k], cmd[k - 1].clamp(-limit, limit), "row {k}");
+        moved += usize::from(cmd[k] != cmd[k - 1]);
+    }
+    assert!(moved > 100, "the command changed {moved} times");
+}
+
+#[test]
+fn dac_output_is_a_whole_number_of_steps() {
+    let (cfg, out) = run("link2-step", &Knobs::default(), &["actuation.dac_bits=10"]);
+    let lsb = 2.0 * cfg.plant.link2.torque_limit_nm / 1024.0;
+    let (cmd, applied) = (
+        ch(&out, chn::TAU_CMD_NM.at(0)),
+        ch(&out, chn::TAU_APPLIED_NM.at(0)),
+    );
+    for k in 1..applied.len() {
+        let codes = applied[k] / lsb;
+        assert!(
+            (codes - codes.round()).abs() < 1e-9,
+            "row {k}: {} N·m is not whole steps of {lsb}",
+            applied[k]
+        );
+        assert!((applied[k] - cmd[k]).abs() <= 0.5 * lsb + 1e-12, "row {k}");
+    }
+}
+
+#[test]
+fn an_output_delay_takes_the_damping_a_delayed_loop_predicts() {
+    // The law itself, fed the true state at a fine period with no Coulomb friction, so that the
+    // delay is the only thing that differs between the two runs.
+    let knobs = Knobs {
+        sensing: Some(Sensing::Reference),
+        control_period_s: Some(0.00025),
+        no_coulomb: true,
+        ..Knobs::default()
+    };
+    let tau = 0.002;
+    let base = run_cases("link2-step", &knobs, &[]);
+    let delayed = run_cases(
+        "link2-step",
+        &knobs,
+        &[&format!("actuation.compute_delay_s={tau}")],
+    );
+    for ((case, cfg, out), (_, _, out_d)) in base.iter().zip(&delayed) {
+        let controllers::Law::Joint(t) = cfg.controller.law else {
+            continue;
+        };
+        let z0 = step_report(cfg, &out.trace)
+            .and_then(|r| r.fit)
+            .expect("fit")
+            .zeta;
+        let zd = step_report(cfg, &out_d.trace)
+            .and_then(|r| r.fit)
+            .expect("fit")
+            .zeta;
+        // Linearised about the step's end, θ0 = 0.2 rad: e^{−sτ} ≈ 1 − sτ moves the roots of
+        // M s² + B s + K by −τ (I ω² − G′) / (2M) in their real part.
+        let model = cfg.controller.model;
+        let a = model.link2;
+        let g_prime = a.mass_kg * model.gravity_m_s2 * a.com_m * 0.2_f64.cos();
+        let (m, k, i) = (t.inertia_kgm2, t.stiffness_nm_rad, a.inertia_kgm2);
+        let w = (k / m).sqrt();
+        let predicted = tau * (i * w * w - g_prime) / (2.0 * m * w);
+        // The terms dropped are of relative order ω τ I / (2M) (2.5 % at ξ = 50 %), the swing
+        // moves G′ by 2 %, and the fit resolves ζ to about 0.001.
+        let tol = 0.05 * predicted + 0.001;
+        println!("{case}: ζ {z0:.4} → {zd:.4} with a {tau} s delay: Δζ {:.4}, predicted {predicted:.4} ± {tol:.4}", z0 - zd);
+        assert!(
+            ((z0 - zd) - predicted).abs() <= tol,
+            "{case}: Δζ {} vs {predicted}",
+            z0 - zd
+        );
+    }
+}
