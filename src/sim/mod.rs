@@ -17,10 +17,8 @@ mod schedule;
 mod timing;
 mod watchdog;
 
-pub use encoder::Encoder;
-pub use plant::{PlantError, PlantState};
+pub use plant::PlantError;
 pub use schedule::Phase;
-pub use timing::TIMING_SAMPLE;
 pub use watchdog::{energy_grew, INTERRUPT};
 
 use crate::channels::{SceneFrame, Trace};
@@ -29,6 +27,7 @@ use crate::params::RunConfig;
 use actuation::OutputChain;
 use bevy_ecs::prelude::*;
 use controllers::{Controller, ControllerError, TickOutput};
+use encoder::Encoder;
 use plant::Plant;
 use recorder::{ContactMean, Recorder};
 use schedule::{
