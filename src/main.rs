@@ -39,6 +39,9 @@ struct Cli {
     /// Coulomb friction off in plant and model.
     #[arg(long, global = true)]
     no_coulomb: bool,
+    /// The controller's model is the plant's own numbers (labelled a perfect-model run).
+    #[arg(long, global = true)]
+    perfect_model: bool,
     /// Override any world key, e.g. --set rates.steps_per_control=4 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
     set: Vec<String>,
@@ -151,6 +154,7 @@ fn real_main() -> Result<()> {
             sensing: cli.sensing,
             control_period_s: cli.control_period,
             no_coulomb: cli.no_coulomb,
+            perfect_model: cli.perfect_model,
             allow_saturation: cli.allow_saturation,
         },
         quiet: cli.quiet,
@@ -180,20 +184,13 @@ fn real_main() -> Result<()> {
         }
         Some(Command::Identify { model_out }) => commands::identify::run(&common, &model_out),
         None => {
-            let Some(name) = cli.world.clone() else {
-                let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();
-                bail!(
-                    "no world given: use --world NAME (one of: {}) or --list",
-                    names.join(", ")
-                );
-            };
             let live = LiveArgs {
                 spawn: cli.spawn,
                 spawn_port: cli.spawn_port,
                 connect: cli.connect.clone(),
                 realtime: cli.realtime,
             };
-            commands::run::run(&common, &live, &name)
+            commands::run::run(&common, &live)
         }
     }
 }

@@ -28,6 +28,9 @@ pub struct Knobs {
     pub sensing: Option<Sensing>,
     pub control_period_s: Option<f64>,
     pub no_coulomb: bool,
+    /// The controller's model is the plant's own numbers, whatever the world's `[model]` says:
+    /// a perfect-model run, labelled as such in the recording and the summary.
+    pub perfect_model: bool,
     /// Run even if the planned X0 path needs more torque than an actuator has.
     pub allow_saturation: bool,
 }
@@ -265,6 +268,9 @@ impl RunConfig {
             }
         };
         let model = match (&p.model_file, p.perfect_model) {
+            (Some(f), true) => format!(
+                "the plant's own numbers (a perfect model: --perfect-model, instead of {f})"
+            ),
             (_, true) => "the plant's own numbers (a perfect model)".to_string(),
             (Some(f), false) => format!("model file {f}, over the plant's numbers"),
             (None, false) => "the plant's numbers under the world's [model] values".to_string(),

@@ -54,5 +54,24 @@ fn the_model_file_round_trips() {
     assert_eq!(m.coulomb_nm, runs[0].fit.coulomb_nm);
     // What the file does not give stays the plant's.
     assert_eq!(m.mass_kg, cfg.plant.link2.mass_kg);
+    assert!(!cfg.provenance.perfect_model);
+    // --perfect-model sets the file aside, and says so.
+    let perfect = world
+        .config(&Knobs {
+            perfect_model: true,
+            ..Knobs::default()
+        })
+        .expect("valid");
+    assert_eq!(perfect.controller.model.link2, perfect.plant.link2);
+    assert!(perfect.provenance.perfect_model);
+    let model = perfect.provenance_fields();
+    let (_, said) = model
+        .iter()
+        .find(|(k, _)| *k == "model")
+        .expect("model field");
+    assert!(
+        said.contains("perfect model") && said.contains("--perfect-model"),
+        "{said}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

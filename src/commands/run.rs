@@ -5,6 +5,7 @@
 use super::Common;
 use crate::analysis::report::{collision_report, summary};
 use crate::experiment::{layout, layout_traces, simulate_streamed, Experiment};
+use crate::input::list_worlds;
 use crate::outcome::RunOutput;
 use crate::output::live::{self, Target};
 use crate::output::stream::Stream;
@@ -42,8 +43,15 @@ fn case_csv(csv: &Path, case: Option<&str>) -> PathBuf {
     }
 }
 
-/// Runs the world `name` as the user asked.
-pub fn run(common: &Common, live: &LiveArgs, name: &str) -> Result<()> {
+/// Runs the world `common.world` as the user asked.
+pub fn run(common: &Common, live: &LiveArgs) -> Result<()> {
+    let Some(name) = &common.world else {
+        let names: Vec<_> = list_worlds().into_iter().map(|(n, _)| n).collect();
+        bail!(
+            "no world given: use --world NAME (one of: {}) or --list",
+            names.join(", ")
+        );
+    };
     let exp = Experiment::open(name, &common.sets, &common.knobs)?;
     let out_path = common
         .out

@@ -87,7 +87,7 @@ impl World {
                 case: world.case.as_ref().map(|c| c.name.clone()),
                 overrides: world.overrides.clone(),
                 model_file: s.model.as_ref().and_then(|m| m.file.clone()),
-                perfect_model: s.model.is_none(),
+                perfect_model: s.model.is_none() || knobs.perfect_model,
             },
         })
     }

@@ -9,7 +9,12 @@ use controllers::{ArmModel, LinkParams};
 
 pub fn model(world: &World, knobs: &Knobs, plant: &PlantParams) -> Result<ArmModel, WorldError> {
     let s = &world.spec;
-    let (m2, m3) = match &s.model {
+    let model = if knobs.perfect_model {
+        None
+    } else {
+        s.model.as_ref()
+    };
+    let (m2, m3) = match model {
         None => (plant.link2, plant.link3),
         Some(m) => {
             for (k, v) in [
