@@ -130,5 +130,5 @@ fn paper_chain_is_pinned_to_its_measured_response() {
     }
 }
 
-/// (fn Hz, ζ) per axis (y, z) of the paper chain, measured.
-const PINNED: [(f64, f64); 2] = [(1.0506, 0.0478), (1.0433, 0.1061)];
+/// (fn Hz, ζ) per axis (y, z) of the paper chain on the identified model, measured.
+const PINNED: [(f64, f64); 2] = [(1.0507, 0.0478), (1.0434, 0.1059)];

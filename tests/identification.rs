@@ -75,3 +75,67 @@ fn the_model_file_round_trips() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every world with a controller runs on the committed identified model (`models/
+/// identified.toml`), the plant it names is the plant that model was identified from, and
+/// identifying that plant again gives the committed numbers within the identification's own
+/// accuracy (I 2 %, Cf 10 %, D 20 %, as above).
+#[test]
+fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
+    let source = World::resolve("free-swing-friction").expect("world");
+    let runs =
+        ddarm::commands::identify::identify(&source, &[], &Knobs::default()).expect("identify");
+    let committed = ddarm::Experiment::first("damped-oscillation", &[], &Knobs::default())
+        .expect("world")
+        .cfg
+        .controller
+        .model;
+    for (world, _) in ddarm::input::list_worlds() {
+        for case in ddarm::Experiment::open(&world, &[], &Knobs::default())
+            .expect("world")
+            .cases
+        {
+            let cfg = &case.cfg;
+            if matches!(cfg.controller.law, controllers::Law::None) {
+                continue;
+            }
+            let file = cfg.provenance.model_file.clone().unwrap_or_default();
+            assert!(
+                file.ends_with("models/identified.toml") && !cfg.provenance.perfect_model,
+                "{}: controls with `{file}`",
+                case.label()
+            );
+            // Its plant is the identified one: the Table 3 links identify ran on.
+            let (p, m) = (cfg.plant, cfg.controller.model);
+            assert_eq!(p.link2, runs[0].truth, "{}: link 2", case.label());
+            if let Some(l3) = p.link3 {
+                assert_eq!(l3, runs[1].truth, "{}: link 3", case.label());
+            }
+            // …and its model is the committed file's, which a fresh identification reproduces.
+            let links = [(m.link2, committed.link2, 0)];
+            for (got, file_link, j) in links
+                .into_iter()
+                .chain(m.link3.zip(committed.link3).map(|(a, b)| (a, b, 1)))
+            {
+                assert_eq!(got, file_link, "{}: joint {}", case.label(), j + 2);
+                let fresh = &runs[j].fit;
+                let err = |a: f64, b: f64| (a / b - 1.0).abs();
+                assert!(
+                    err(got.inertia_kgm2, fresh.inertia_kgm2) < 0.02,
+                    "{}",
+                    case.label()
+                );
+                assert!(
+                    err(got.coulomb_nm, fresh.coulomb_nm) < 0.10,
+                    "{}",
+                    case.label()
+                );
+                assert!(
+                    err(got.viscous_nms_rad, fresh.viscous_nms_rad) < 0.20,
+                    "{}",
+                    case.label()
+                );
+            }
+        }
+    }
+}

@@ -109,6 +109,6 @@ fn paper_chain_is_pinned_to_its_measured_response() {
     }
 }
 
-/// (fn Hz, ζ) of the paper chain at 3 ms, measured.
-const PIN_XI70: (f64, f64) = (1.9171, 0.0649);
-const PIN_XI50: (f64, f64) = (1.9250, 0.0360);
+/// (fn Hz, ζ) of the paper chain at 3 ms on the identified model, measured.
+const PIN_XI70: (f64, f64) = (1.9273, 0.0669);
+const PIN_XI50: (f64, f64) = (1.9366, 0.0329);

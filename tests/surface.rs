@@ -1,15 +1,24 @@
 //! Surface following (Fig. 9): sliding along a flat surface with X0 2 cm below its contact
-//! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %,
-//! and the sensorless estimate follows the true contact force to within 20 % of it (RMS).
+//! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %
+//! on a perfect model, and on the identified model Kz × depth plus what the model's error in
+//! Coulomb friction pushes with; the sensorless estimate follows the true contact force to within
+//! 20 % of it (RMS) on a perfect model.
 
 use ddarm::channels as chn;
 mod common;
 use common::*;
 use ddarm::Knobs;
 
+fn perfect() -> Knobs {
+    Knobs {
+        perfect_model: true,
+        ..Knobs::default()
+    }
+}
+
 #[test]
 fn mean_normal_force_is_kz_times_depth() {
-    let (cfg, out) = run("surface", &Knobs::default(), &[]);
+    let (cfg, out) = run("surface", &perfect(), &[]);
     let kz = match cfg.controller.law {
         controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
         _ => panic!("cartesian"),
@@ -49,7 +58,7 @@ fn mean_normal_force_is_kz_times_depth() {
 /// measure the contact solver, not the estimate.
 #[test]
 fn sensorless_estimate_follows_the_contact_force() {
-    let (cfg, out) = run("surface", &Knobs::default(), &[]);
+    let (cfg, out) = run("surface", &perfect(), &[]);
     let t = out.trace.time_s();
     let h = cfg.record_ns as f64 * 1e-9;
     let cutoff = 20.0;
@@ -84,5 +93,60 @@ fn sensorless_estimate_follows_the_contact_force() {
     assert!(
         rms < 0.2 * mean_normal,
         "RMS {rms} vs mean normal {mean_normal}"
+    );
+}
+
+/// On the identified model the controller compensates Coulomb friction by its identified
+/// values, the plant has the true ones: the difference ΔCf, in the direction each joint moves,
+/// is an extra torque ΔQ = (ΔCf2 s2 − ΔCf3 s3, ΔCf3 s3) (s the sign of each joint's own rate)
+/// that the surface has to take up as well, F = −J⁻ᵀ ΔQ. The mean normal force is Kz × depth
+/// plus the mean of that, within the same 5 %.
+#[test]
+fn the_identified_models_friction_error_adds_to_the_normal_force() {
+    let (cfg, out) = run("surface", &Knobs::default(), &[]);
+    assert!(!cfg.provenance.perfect_model);
+    let kz = match cfg.controller.law {
+        controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
+        _ => panic!("cartesian"),
+    };
+    let (surface, contact) = (
+        cfg.env.surface.expect("surface"),
+        cfg.env.contact.expect("contact"),
+    );
+    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    let (m, p) = (cfg.controller.model, cfg.plant);
+    let d2 = m.link2.coulomb_nm - p.link2.coulomb_nm;
+    let d3 = m.link3.expect("link 3").coulomb_nm - p.link3.expect("link 3").coulomb_nm;
+    let t = out.trace.time_s();
+    let fz = ch(&out, chn::FORCE_TRUE_N.z);
+    let (q2, q3) = (ch(&out, chn::Q_RAD.at(0)), ch(&out, chn::Q_RAD.at(1)));
+    let (w2, w3) = (ch(&out, chn::QD_RAD_S.at(0)), ch(&out, chn::QD_RAD_S.at(1)));
+    let window: Vec<usize> = (0..t.len())
+        .filter(|&k| t[k] >= 3.0 && t[k] <= 12.0)
+        .collect();
+    let (mut mean_z, mut extra) = (0.0, 0.0);
+    for &k in &window {
+        let q = nalgebra::Vector2::new(q2[k], q3[k]);
+        let (s2, s3) = (w2[k].signum(), (w3[k] - w2[k]).signum());
+        let dq = nalgebra::Vector2::new(d2 * s2 - d3 * s3, d3 * s3);
+        let f = m
+            .jacobian(q)
+            .transpose()
+            .try_inverse()
+            .expect("not singular")
+            * dq;
+        mean_z += fz[k];
+        extra -= f[1];
+    }
+    let n = window.len() as f64;
+    let (mean_z, extra) = (mean_z / n, extra / n);
+    let expect = kz * depth + extra;
+    println!(
+        "identified model: mean normal force {mean_z:.4} N; Kz × depth {:.4} N + the model's friction error {extra:+.4} N = {expect:.4} N (ΔCf2 {d2:+.4}, ΔCf3 {d3:+.4} N·m)",
+        kz * depth
+    );
+    assert!(
+        (mean_z / expect - 1.0).abs() < 0.05,
+        "normal force {mean_z} vs {expect}"
     );
 }
