@@ -15,7 +15,11 @@ fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
     let (cfg, out) = run(
         "link2-step",
         &Knobs::default(),
-        &["actuation.compute_delay_s=0.001"],
+        &[
+            IDEAL_OUTPUT[1],
+            IDEAL_OUTPUT[2],
+            "actuation.compute_delay_s=0.001",
+        ],
     );
     assert_eq!(cfg.record_ns, 1_000_000);
     let (cmd, applied) = (
@@ -33,7 +37,11 @@ fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
 
 #[test]
 fn dac_output_is_a_whole_number_of_steps() {
-    let (cfg, out) = run("link2-step", &Knobs::default(), &["actuation.dac_bits=10"]);
+    let (cfg, out) = run(
+        "link2-step",
+        &Knobs::default(),
+        &[IDEAL_OUTPUT[0], IDEAL_OUTPUT[2], "actuation.dac_bits=10"],
+    );
     let lsb = 2.0 * cfg.plant.link2.torque_limit_nm / 1024.0;
     let (cmd, applied) = (
         ch(&out, chn::TAU_CMD_NM.at(0)),
@@ -61,11 +69,12 @@ fn an_output_delay_takes_the_damping_a_delayed_loop_predicts() {
         ..Knobs::default()
     };
     let tau = 0.002;
-    let base = run_cases("link2-step", &knobs, &[]);
+    let base = run_cases("link2-step", &knobs, &IDEAL_OUTPUT);
+    let delay = format!("actuation.compute_delay_s={tau}");
     let delayed = run_cases(
         "link2-step",
         &knobs,
-        &[&format!("actuation.compute_delay_s={tau}")],
+        &[IDEAL_OUTPUT[1], IDEAL_OUTPUT[2], delay.as_str()],
     );
     for ((case, cfg, out), (_, _, out_d)) in base.iter().zip(&delayed) {
         let controllers::Law::Joint(t) = cfg.controller.law else {

@@ -9,8 +9,8 @@ use ddarm::analysis::report::{collision_report, CollisionReport};
 use ddarm::Knobs;
 use ddarm::Sensing;
 
-fn reports(knobs: &Knobs) -> (CollisionReport, CollisionReport) {
-    let runs = run_cases("collision", knobs, &[]);
+fn reports(knobs: &Knobs, sets: &[&str]) -> (CollisionReport, CollisionReport) {
+    let runs = run_cases("collision", knobs, sets);
     assert_eq!(runs.len(), 2);
     let get = |name: &str| {
         let (_, cfg, out) = runs.iter().find(|(n, _, _)| n == name).expect("case");
@@ -21,7 +21,7 @@ fn reports(knobs: &Knobs) -> (CollisionReport, CollisionReport) {
 
 #[test]
 fn low_impedance_swings_the_pendulum_less() {
-    let (low, high) = reports(&Knobs::default());
+    let (low, high) = reports(&Knobs::default(), &[]);
     for (name, c) in [("low", &low), ("high", &high)] {
         println!(
             "{name}: approach {:.3} m/s, contact {:.0} ms, peak swing {:.4} rad, momentum {:.4} N·s, predicted {:.4} (m_a {:.3} kg), ratio {:.2}, implied mass {:.3} kg",
@@ -61,7 +61,7 @@ fn with_the_true_state_the_target_mass_is_what_the_pendulum_feels() {
         control_period_s: Some(0.00025),
         ..Knobs::default()
     };
-    let (low, _) = reports(&knobs);
+    let (low, _) = reports(&knobs, &IDEAL_OUTPUT);
     let r = low.momentum_n_s / low.predicted_n_s;
     println!(
         "reference low impedance: momentum {:.4} N·s, predicted {:.4}, ratio {r:.3}, implied mass {:.3} kg (target {:.3})",

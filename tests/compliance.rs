@@ -142,10 +142,23 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
         };
         let jit = j.transpose().try_inverse().expect("not singular");
         let g_err = jit.abs() * (dg(0).abs() + dg(1).abs());
+        // …and the D/A holds each torque to within half a step, 2 τ_max / 2^bits: at most
+        // lsb2/2 + lsb3/2 on either generalized force, mapped by J⁻ᵀ.
+        let bits = cfg.actuation.dac_bits;
+        let lsb = |limit: f64| {
+            if bits == 0 {
+                0.0
+            } else {
+                2.0 * limit / f64::from(1u32 << bits)
+            }
+        };
+        let l3 = cfg.plant.link3.expect("two links");
+        let dq = 0.5 * (lsb(cfg.plant.link2.torque_limit_nm) + lsb(l3.torque_limit_nm));
+        let dac_err = jit.abs() * Vector2::new(dq, dq);
         let magnitude = h.applied[0].hypot(h.applied[1]);
         for axis in 0..2 {
             let (spring, applied, est) = (h.spring[axis], h.applied[axis], h.est[axis]);
-            let tol = k[axis] * tip_pulse[axis];
+            let tol = k[axis] * tip_pulse[axis] + dac_err[axis];
             let tol_est = tol + g_err[axis] + 0.05 * magnitude;
             println!(
                 "t = {:.2} s axis {axis}: applied {applied:+.4} N, K·(X−X0) {spring:+.4} N (±{tol:.4}), estimate {est:+.4} N (±{tol_est:.4})",

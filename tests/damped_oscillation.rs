@@ -29,7 +29,7 @@ fn reference_run_realises_assigned_impedance() {
         ..Default::default()
     };
     for world in ["damped-oscillation", "damped-oscillation-2hz"] {
-        let (cfg, out) = run(world, &knobs, &[]);
+        let (cfg, out) = run(world, &knobs, &IDEAL_OUTPUT);
         let (f, z) = assigned(&cfg);
         let fits = fit_axes(&out.trace);
         for axis in 0..2 {
@@ -130,5 +130,5 @@ fn paper_chain_is_pinned_to_its_measured_response() {
     }
 }
 
-/// (fn Hz, ζ) per axis (y, z) of the paper chain on the identified model, measured.
-const PINNED: [(f64, f64); 2] = [(1.0507, 0.0478), (1.0434, 0.1059)];
+/// (fn Hz, ζ) per axis (y, z) of the paper chain on the identified model and the output chain, measured.
+const PINNED: [(f64, f64); 2] = [(1.0522, 0.0466), (1.0451, 0.1034)];

@@ -30,7 +30,7 @@ fn reference_run_realises_the_target() {
         no_coulomb: true,
         ..Knobs::default()
     };
-    let r = step(&knobs, &[]);
+    let r = step(&knobs, &IDEAL_OUTPUT);
     let (f, z, rms) = fit(&r, "xi50");
     println!("reference ξ = 50 %: fn {f:.4} Hz, ζ {z:.4}, RMS from ideal {rms:.5} rad");
     assert!((f / 2.0 - 1.0).abs() < 0.02, "fn {f}");
@@ -109,6 +109,6 @@ fn paper_chain_is_pinned_to_its_measured_response() {
     }
 }
 
-/// (fn Hz, ζ) of the paper chain at 3 ms on the identified model, measured.
-const PIN_XI70: (f64, f64) = (1.9273, 0.0669);
-const PIN_XI50: (f64, f64) = (1.9366, 0.0329);
+/// (fn Hz, ζ) of the paper chain at 3 ms on the identified model and the output chain, measured.
+const PIN_XI70: (f64, f64) = (1.9319, 0.0556);
+const PIN_XI50: (f64, f64) = (1.9452, 0.0207);

@@ -274,9 +274,9 @@ impl Default for RateSpec {
     }
 }
 
-/// `[actuation]`: what stands between the controller's command and the joint's torque. Each
-/// stage is off at 0, which is the default for now (docs/paper.md §5).
-#[derive(Clone, Debug, Deserialize, Default)]
+/// `[actuation]`: what stands between the controller's command and the joint's torque. The
+/// defaults are an arm of the paper's time (docs/paper.md §5); 0 switches a stage off.
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActuationSpec {
     /// From sampling to the torque's output, s.
@@ -285,6 +285,19 @@ pub struct ActuationSpec {
     pub dac_bits: u32,
     /// The current amplifier's first-order bandwidth, Hz.
     pub amplifier_bandwidth_hz: f64,
+}
+
+impl Default for ActuationSpec {
+    fn default() -> Self {
+        Self {
+            // (A19)–(A22), the estimator and the residual on an 80386 + 80387 at 16 MHz.
+            compute_delay_s: 0.001,
+            // A D/A board of the period.
+            dac_bits: 12,
+            // The current loop of a DD motor's servo amplifier.
+            amplifier_bandwidth_hz: 500.0,
+        }
+    }
 }
 
 #[derive(Clone, Debug, Deserialize)]

@@ -4,6 +4,14 @@
 
 use ddarm::{Experiment, Knobs, RunConfig, RunOutput, World};
 
+/// The output chain switched off: the law's own check (true state, ideal D/A and amplifier,
+/// no computation delay).
+pub const IDEAL_OUTPUT: [&str; 3] = [
+    "actuation.compute_delay_s=0.0",
+    "actuation.dac_bits=0",
+    "actuation.amplifier_bandwidth_hz=0.0",
+];
+
 fn owned(sets: &[&str]) -> Vec<String> {
     sets.iter().map(|s| s.to_string()).collect()
 }
