@@ -286,6 +286,17 @@ impl RunConfig {
         if let Some(l3) = &m.link3 {
             numbers.push_str(&format!("; link3: {}", link(l3)));
         }
+        let a = &self.actuation;
+        let actuation = if a.active() {
+            format!(
+                "computation delay {} ms, D/A {} bits, amplifier {} Hz (0 = ideal)",
+                a.compute_delay_ns as f64 * 1e-6,
+                a.dac_bits,
+                a.amplifier_bandwidth_hz
+            )
+        } else {
+            "ideal: no computation delay, D/A or amplifier lag".to_string()
+        };
         vec![
             ("world", self.name.clone()),
             ("world_file", p.world_file.clone()),
@@ -293,6 +304,7 @@ impl RunConfig {
             ("sensing", sensing),
             ("model", model),
             ("model_numbers", numbers),
+            ("actuation", actuation),
             ("overrides", p.overrides.join(" ")),
             ("build_commit", BUILD_COMMIT.to_string()),
         ]
