@@ -104,8 +104,11 @@ enum Command {
     /// summary table (CSV).
     Sweep {
         /// KEY=V1,V2,… (a world key and its values, as for --set); repeat for a grid.
-        #[arg(long = "grid", value_name = "KEY=V1,V2,...", required = true)]
+        #[arg(long = "grid", value_name = "KEY=V1,V2,...")]
         grid: Vec<String>,
+        /// "NAME: KEY=VALUE KEY=VALUE" — a named set of overrides; each runs the whole grid.
+        #[arg(long = "variant", value_name = "NAME: KEY=VALUE ...")]
+        variant: Vec<String>,
         /// Where the recordings and summary.csv go.
         #[arg(long, default_value = "recordings/sweep")]
         out_dir: PathBuf,
@@ -169,19 +172,20 @@ fn real_main() -> Result<()> {
         Some(Command::Figures { out_dir }) => commands::figures::run(&out_dir),
         Some(Command::Sweep {
             grid,
+            variant: variants,
             out_dir,
             jobs,
             no_recordings,
-        }) => {
-            let recordings = !no_recordings;
-            let args = SweepArgs {
+        }) => commands::sweep::sweep(
+            &common,
+            &SweepArgs {
                 grid,
+                variants,
                 out_dir,
                 jobs,
-                recordings,
-            };
-            commands::sweep::sweep(&common, &args)
-        }
+                recordings: !no_recordings,
+            },
+        ),
         Some(Command::Identify { model_out }) => commands::identify::run(&common, &model_out),
         None => {
             let live = LiveArgs {

@@ -489,10 +489,39 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     ));
     let col = collision_report(cfg, out);
     v.push(("peak_swing_rad", col.map_or(f64::NAN, |c| c.peak_swing_rad)));
+    v.push((
+        "implied_mass_kg",
+        col.map_or(f64::NAN, |c| c.measured_mass_kg),
+    ));
+    let f = force_vs_period_truth(cfg, &out.trace);
+    v.push(("normal_force_mean_n", f.map_or(f64::NAN, |f| f.0)));
+    v.push(("force_est_err_period_rms_n", f.map_or(f64::NAN, |f| f.1)));
     v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
     v.push((
         "momentum_ratio",
         col.map_or(f64::NAN, |c| c.momentum_n_s / c.predicted_n_s),
     ));
     v
+}
+
+/// In contact (normal force > 0, from 1 s on): the mean normal force, and the RMS of the
+/// sensorless estimate against the true external force averaged over the control period that
+/// ends at each sample (what a 2 ms controller could at best have seen), both axes.
+pub fn force_vs_period_truth(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
+    let normal = trace.channel(channels::CONTACT_NORMAL_N)?;
+    let (ty, tz) = trace.vec2(channels::FORCE_TRUE_N)?;
+    let (ey, ez) = trace.vec2(channels::FORCE_EST_N)?;
+    let per = (cfg.control_ns / cfg.record_ns).max(1) as usize;
+    let t = trace.time_s();
+    let (mut sum_n, mut se, mut n) = (0.0, 0.0, 0usize);
+    for k in per..t.len() {
+        if t[k] < 1.0 || normal[k] <= 0.0 {
+            continue;
+        }
+        let mean = |x: &[f64]| x[k + 1 - per..=k].iter().sum::<f64>() / per as f64;
+        se += (ey[k] - mean(ty)).powi(2) + (ez[k] - mean(tz)).powi(2);
+        sum_n += normal[k];
+        n += 1;
+    }
+    (n > 0).then(|| (sum_n / n as f64, (se / n as f64).sqrt()))
 }

@@ -17,6 +17,9 @@ use std::time::Instant;
 pub struct SweepArgs {
     /// `KEY=V1,V2,…` per grid axis.
     pub grid: Vec<String>,
+    /// `NAME: KEY=VALUE KEY=VALUE …`: named sets of overrides, each run over the whole grid
+    /// (variants × grid points), so that effects that span sections can be compared.
+    pub variants: Vec<String>,
     pub out_dir: std::path::PathBuf,
     /// Parallel runs (None: every core).
     pub jobs: Option<usize>,
@@ -67,19 +70,53 @@ pub fn grid_points(grid: &[String]) -> Result<Vec<Vec<String>>> {
     Ok(points)
 }
 
+/// One variant: its name and its overrides.
+fn parse_variant(v: &str) -> Result<(String, Vec<String>)> {
+    let (name, sets) = v
+        .split_once(':')
+        .with_context(|| format!("--variant `{v}`: expected NAME: KEY=VALUE KEY=VALUE ..."))?;
+    let name = name.trim();
+    if name.is_empty() || name.contains(',') {
+        bail!("--variant `{v}`: the name before `:` must be non-empty, without commas");
+    }
+    let sets: Vec<String> = sets.split_whitespace().map(str::to_string).collect();
+    if sets.iter().any(|s| !s.contains('=')) {
+        bail!("--variant `{v}`: every override is KEY=VALUE (no spaces inside one)");
+    }
+    Ok((name.to_string(), sets))
+}
+
+/// A grid point: its variant (if any), and its grid overrides.
+struct Point {
+    variant: Option<String>,
+    grid: Vec<String>,
+}
+
 /// Runs the sweep.
 pub fn sweep(common: &Common, args: &SweepArgs) -> Result<()> {
     let name = common.world.clone().context("sweep needs --world NAME")?;
     let points = grid_points(&args.grid)?;
+    let variants = if args.variants.is_empty() {
+        vec![None]
+    } else {
+        args.variants
+            .iter()
+            .map(|v| parse_variant(v).map(Some))
+            .collect::<Result<Vec<_>>>()?
+    };
     // Check every point before running any.
     let mut cfgs = Vec::new();
-    for p in &points {
-        let mut sets = common.sets.clone();
-        sets.extend(p.iter().cloned());
-        cfgs.push((
-            p.clone(),
-            Experiment::first(&name, &sets, &common.knobs)?.cfg,
-        ));
+    for variant in &variants {
+        for p in &points {
+            let mut sets = common.sets.clone();
+            sets.extend(variant.iter().flat_map(|(_, s)| s.iter().cloned()));
+            sets.extend(p.iter().cloned());
+            let point = Point {
+                variant: variant.as_ref().map(|(n, _)| n.clone()),
+                grid: p.clone(),
+            };
+            cfgs.push((point, Experiment::first(&name, &sets, &common.knobs)?.cfg));
+        }
     }
     let out_dir = &args.out_dir;
     std::fs::create_dir_all(out_dir)
@@ -112,7 +149,7 @@ pub fn sweep(common: &Common, args: &SweepArgs) -> Result<()> {
 /// counts), and written in the background while the next run simulates. Waits for the writers.
 fn run_points(
     name: &str,
-    cfgs: &[(Vec<String>, RunConfig)],
+    cfgs: &[(Point, RunConfig)],
     out_dir: &Path,
     recordings: bool,
 ) -> Vec<Result<Row>> {
@@ -150,7 +187,7 @@ fn run_points(
 fn write_table(
     table: &Path,
     grid: &[String],
-    cfgs: &[(Vec<String>, RunConfig)],
+    cfgs: &[(Point, RunConfig)],
     results: &[Result<Row>],
 ) -> Result<f64> {
     let keys: Vec<&str> = grid
@@ -161,24 +198,33 @@ fn write_table(
     let mut w =
         csv::Writer::from_path(&tmp).with_context(|| format!("{}: cannot write", tmp.display()))?;
     let mut busy = 0.0;
+    let with_variants = cfgs.iter().any(|(p, _)| p.variant.is_some());
     for (i, ((p, _), r)) in cfgs.iter().zip(results).enumerate() {
         let (fields, wall, _) = match r {
             Ok(row) => row,
             Err(e) => {
                 drop(w);
                 let _ = std::fs::remove_file(&tmp);
-                bail!("run {i} ({}): {e:#}", p.join(" "));
+                let variant = p.variant.as_deref().unwrap_or("");
+                bail!("run {i} ({variant} {}): {e:#}", p.grid.join(" "));
             }
         };
         busy += wall;
         if i == 0 {
-            let header = ["run"].into_iter().chain(keys.iter().copied());
+            let variant = with_variants.then_some("variant");
+            let header = ["run"]
+                .into_iter()
+                .chain(variant)
+                .chain(keys.iter().copied());
             w.write_record(header.chain(fields.iter().map(|(k, _)| *k)))?;
         }
         let values = p
+            .grid
             .iter()
             .map(|s| s.split_once('=').map_or("", |(_, v)| v).to_string());
+        let variant = with_variants.then(|| p.variant.clone().unwrap_or_default());
         let row = std::iter::once(i.to_string())
+            .chain(variant)
             .chain(values)
             .chain(fields.iter().map(|(_, v)| v.to_string()));
         w.write_record(row)?;
