@@ -1,5 +1,6 @@
 //! `figures` runs the experiments and writes the seven PNGs (Figs. 6–11, 13), each a complete
-//! image of the drawn size, and reports each against its theory.
+//! image of the drawn size, reports each against its theory, and every comparison a figure
+//! claims holds (Figs. 9–11) is within its tolerance.
 
 #[test]
 fn every_figure_is_written_as_a_png() {
@@ -33,7 +34,29 @@ fn every_figure_is_written_as_a_png() {
             "{}: no comparison with theory",
             f.title
         );
+        for c in &f.checks {
+            assert!(
+                c.holds(),
+                "{}: {} is {} against theory {} ± {} ({})",
+                f.title,
+                c.what,
+                c.simulated,
+                c.theory,
+                c.tolerance,
+                c.why
+            );
+        }
     }
+    // Figs. 9, 10 and 11 claim agreement with their theory: each is checked.
+    let checked: Vec<&str> = figs
+        .iter()
+        .filter(|f| !f.checks.is_empty())
+        .map(|f| f.file.file_name().unwrap().to_str().unwrap())
+        .collect();
+    assert_eq!(
+        checked,
+        ["fig09_surface.png", "fig10_obstacle.png", "fig11_shape.png"]
+    );
     // No partial files left behind.
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

@@ -8,8 +8,8 @@
 mod common;
 use common::*;
 use controllers::shape::ShapeMethod;
-use controllers::Law;
 use ddarm::analysis::report::contact_report;
+use ddarm::analysis::theory::impedance_terms_rms_m;
 use ddarm::channels as chn;
 use ddarm::Knobs;
 
@@ -81,7 +81,7 @@ fn climbs_over_the_bump_without_replanning() {
         c.gap_start_s
     );
     assert_eq!(cfg.controller.shape, ShapeMethod::Paper);
-    let missed = neglected_rms_m(&cfg, &out);
+    let missed = impedance_terms_rms_m(&cfg, &out.trace).expect("the Cartesian law in contact");
     println!(
         "(31): RMS {:.2} mm from the tip path; the M and B terms it leaves out, on the true motion: {:.2} mm RMS",
         1e3 * c.recovered_vs_tip_rms_m,
@@ -108,36 +108,4 @@ fn climbs_over_the_bump_without_replanning() {
         "RMS {}",
         k.recovered_vs_tip_rms_m
     );
-}
-
-/// RMS over the samples in contact of K⁻¹(M(Ẍ − Ẍ0) + B(Ẋ − Ẋ0)) on the plant's true tip motion
-/// (central differences over ±10 ms): what (31) leaves out of (11).
-fn neglected_rms_m(cfg: &ddarm::RunConfig, out: &ddarm::RunOutput) -> f64 {
-    let Law::Cartesian(t) = cfg.controller.law else {
-        panic!("the Cartesian law")
-    };
-    let tr = &out.trace;
-    let time = tr.time_s();
-    let normal = ch(out, chn::CONTACT_NORMAL_N);
-    let (recovered, _) = tr.vec2(chn::SURFACE_PATH_M).expect("recovered path");
-    let d = 10;
-    let (mut se, mut n) = (0.0, 0usize);
-    for axis in 0..2 {
-        let x = ch(out, chn::TIP_POS_M.axis(axis));
-        let x0 = ch(out, chn::X0_M.axis(axis));
-        for k in d..x.len() - d {
-            if normal[k] <= 0.0 || !recovered[k].is_finite() {
-                continue;
-            }
-            let h = time[k + d] - time[k];
-            let e = |j: usize| x[j] - x0[j];
-            let v = (e(k + d) - e(k - d)) / (2.0 * h);
-            let a = (e(k + d) - 2.0 * e(k) + e(k - d)) / (h * h);
-            let m = (t.mass_kg[axis] * a + t.damping_n_s_m[axis] * v) / t.stiffness_n_m[axis];
-            se += m * m;
-            n += 1;
-        }
-    }
-    // Per sample in contact, both axes: the same normalisation as the report's RMS.
-    (se / (n as f64 / 2.0)).sqrt()
 }

@@ -7,6 +7,7 @@
 use ddarm::channels as chn;
 mod common;
 use common::*;
+use ddarm::analysis::theory::friction_error_force;
 use ddarm::Knobs;
 
 fn perfect() -> Knobs {
@@ -119,24 +120,14 @@ fn the_identified_models_friction_error_adds_to_the_normal_force() {
     let d3 = m.link3.expect("link 3").coulomb_nm - p.link3.expect("link 3").coulomb_nm;
     let t = out.trace.time_s();
     let fz = ch(&out, chn::FORCE_TRUE_N.z);
-    let (q2, q3) = (ch(&out, chn::Q_RAD.at(0)), ch(&out, chn::Q_RAD.at(1)));
-    let (w2, w3) = (ch(&out, chn::QD_RAD_S.at(0)), ch(&out, chn::QD_RAD_S.at(1)));
+    let pushed = friction_error_force(&cfg, &out.trace).expect("two links");
     let window: Vec<usize> = (0..t.len())
         .filter(|&k| t[k] >= 3.0 && t[k] <= 12.0)
         .collect();
     let (mut mean_z, mut extra) = (0.0, 0.0);
     for &k in &window {
-        let q = nalgebra::Vector2::new(q2[k], q3[k]);
-        let (s2, s3) = (w2[k].signum(), (w3[k] - w2[k]).signum());
-        let dq = nalgebra::Vector2::new(d2 * s2 - d3 * s3, d3 * s3);
-        let f = m
-            .jacobian(q)
-            .transpose()
-            .try_inverse()
-            .expect("not singular")
-            * dq;
         mean_z += fz[k];
-        extra -= f[1];
+        extra += pushed[k][1];
     }
     let n = window.len() as f64;
     let (mean_z, extra) = (mean_z / n, extra / n);

@@ -4,6 +4,7 @@
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
 use controllers::Law;
+use nalgebra::Vector2;
 
 /// The ideal response beside the simulated one (Fig. 6): for the 1-DOF law (28), the target
 /// impedance with no external force, I_t (θ̈ − θ̈0) + B (θ̇ − θ̇0) + K (θ − θ0) = 0, from the
@@ -56,4 +57,67 @@ pub fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
         }
         None => flat,
     })
+}
+
+/// The force the controller's error in Coulomb friction makes the arm push its environment
+/// with, per sample: the model compensates its identified Cf, the plant has the true one, and the
+/// difference ΔCf, in the direction each joint moves, is an extra torque ΔQ = (ΔCf2 s2 − ΔCf3 s3,
+/// ΔCf3 s3) (s the sign of each joint's own rate) that the environment takes up, F = −J⁻ᵀ ΔQ.
+/// Zero on a perfect model. (Fy, Fz) per row, for the 2-DOF arm.
+pub fn friction_error_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
+    let (m, p) = (cfg.controller.model, cfg.plant);
+    let d2 = m.link2.coulomb_nm - p.link2.coulomb_nm;
+    let d3 = m.link3?.coulomb_nm - p.link3?.coulomb_nm;
+    let (q2, q3) = (
+        trace.channel(channels::Q_RAD.at(0))?,
+        trace.channel(channels::Q_RAD.at(1))?,
+    );
+    let (w2, w3) = (
+        trace.channel(channels::QD_RAD_S.at(0))?,
+        trace.channel(channels::QD_RAD_S.at(1))?,
+    );
+    let mut out = Vec::with_capacity(q2.len());
+    for k in 0..q2.len() {
+        let q = Vector2::new(q2[k], q3[k]);
+        let (s2, s3) = (w2[k].signum(), (w3[k] - w2[k]).signum());
+        let dq = Vector2::new(d2 * s2 - d3 * s3, d3 * s3);
+        let f = m
+            .jacobian(q)
+            .transpose()
+            .try_inverse()
+            .map_or(Vector2::zeros(), |jit| jit * dq);
+        out.push([-f[0], -f[1]]);
+    }
+    Some(out)
+}
+
+/// What (31) leaves out of (11) on the plant's true motion: the RMS, over the samples in
+/// contact where a path was recovered, of K⁻¹(M(Ẍ − Ẍ0) + B(Ẋ − Ẋ0)) (central differences over
+/// ±10 rows), per sample, both axes.
+pub fn impedance_terms_rms_m(cfg: &RunConfig, trace: &Trace) -> Option<f64> {
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return None;
+    };
+    let time = trace.time_s();
+    let normal = trace.channel(channels::CONTACT_NORMAL_N)?;
+    let (recovered, _) = trace.vec2(channels::SURFACE_PATH_M)?;
+    let d = 10;
+    let (mut se, mut n) = (0.0, 0usize);
+    for axis in 0..2 {
+        let x = trace.channel(channels::TIP_POS_M.axis(axis))?;
+        let x0 = trace.channel(channels::X0_M.axis(axis))?;
+        for k in d..x.len().saturating_sub(d) {
+            if normal[k] <= 0.0 || !recovered[k].is_finite() {
+                continue;
+            }
+            let h = time[k + d] - time[k];
+            let e = |j: usize| x[j] - x0[j];
+            let v = (e(k + d) - e(k - d)) / (2.0 * h);
+            let a = (e(k + d) - 2.0 * e(k) + e(k - d)) / (h * h);
+            let m = (t.mass_kg[axis] * a + t.damping_n_s_m[axis] * v) / t.stiffness_n_m[axis];
+            se += m * m;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| (se / (n as f64 / 2.0)).sqrt())
 }

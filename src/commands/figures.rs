@@ -17,7 +17,7 @@
 
 use super::plot::{self, Panel, Series, Style};
 use crate::analysis::report as run;
-use crate::analysis::theory::traced_height;
+use crate::analysis::theory::{friction_error_force, impedance_terms_rms_m, traced_height};
 use crate::channels::{self as chn, Trace};
 use crate::experiment::Experiment;
 use crate::outcome::RunOutput;
@@ -50,6 +50,27 @@ pub struct Figure {
     pub file: PathBuf,
     pub title: String,
     pub notes: Vec<String>,
+    /// The figure's comparisons with its theory that must hold, each with its tolerance.
+    /// (Figs. 6, 8 and 13 show the paper chain's known departures from theory instead; those
+    /// are pinned by tests/link2_step.rs, tests/damped_oscillation.rs and tests/collision.rs.)
+    pub checks: Vec<Check>,
+}
+
+/// A figure's number against its theory: it holds when |simulated − theory| ≤ tolerance.
+#[derive(Clone, Debug)]
+pub struct Check {
+    pub what: String,
+    pub simulated: f64,
+    pub theory: f64,
+    pub tolerance: f64,
+    /// What sets the tolerance.
+    pub why: &'static str,
+}
+
+impl Check {
+    pub fn holds(&self) -> bool {
+        (self.simulated - self.theory).abs() <= self.tolerance
+    }
 }
 
 struct Run {
@@ -118,6 +139,17 @@ pub fn run(dir: &Path) -> anyhow::Result<()> {
         println!("{:<28} {}", f.title, f.file.display());
         for n in &f.notes {
             println!("    {n}");
+        }
+        for c in &f.checks {
+            println!(
+                "    check {}: {:.4} against theory {:.4} ± {:.4} ({}): {}",
+                c.what,
+                c.simulated,
+                c.theory,
+                c.tolerance,
+                c.why,
+                if c.holds() { "holds" } else { "OUTSIDE" }
+            );
         }
     }
     println!("figures written in {:.1} s", t0.elapsed().as_secs_f64());
@@ -189,6 +221,7 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
         &panels,
     )?;
     Ok(Figure {
+        checks: Vec::new(),
         file,
         title: "Fig. 6: 1-DOF step response".into(),
         notes,
@@ -269,6 +302,7 @@ fn fig7(dir: &Path) -> Result<Figure, FigureError> {
         &panels,
     )?;
     Ok(Figure {
+        checks: Vec::new(),
         file,
         title: "Fig. 7: compliance".into(),
         notes,
@@ -368,6 +402,7 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         &panels,
     )?;
     Ok(Figure {
+        checks: Vec::new(),
         file,
         title: "Fig. 8: damped oscillation".into(),
         notes,
@@ -394,7 +429,14 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     let x0z = ch(tr, chn::X0_M.z, F)?;
     let kz = target.stiffness_n_m[1];
     let z_contact = surface.height_m + tip_r;
-    let fz_theory: Vec<f64> = x0z.iter().map(|z| kz * (z_contact - z).max(0.0)).collect();
+    // Kz × depth, plus what the controller's friction-model error pushes with (zero on a
+    // perfect model): analysis::theory::friction_error_force.
+    let pushed = friction_error_force(&r.cfg, tr).ok_or_else(|| missing(F, "two links"))?;
+    let fz_theory: Vec<f64> = x0z
+        .iter()
+        .zip(&pushed)
+        .map(|(z, e)| kz * (z_contact - z).max(0.0) + e[1])
+        .collect();
     let fy_theory: Vec<f64> = (0..t.len())
         .map(|k| {
             let v = if k + 1 < t.len() {
@@ -418,8 +460,14 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     let after = |x: &[f64]| -> Vec<(f64, f64)> { xy(&t[from..], &x[from..]) };
     let mut panels = Vec::new();
     let mut notes = Vec::new();
+    let mut checks = Vec::new();
     for (axis, c, theory, label) in [
-        (1, "z", &fz_theory, "theory F_z = K_z × depth"),
+        (
+            1,
+            "z",
+            &fz_theory,
+            "theory F_z = K_z × depth + the model's friction error",
+        ),
         (0, "y", &fy_theory, "theory F_y = −μ F_z (sliding)"),
     ] {
         let truth = ch(tr, chn::FORCE_TRUE_N.axis(axis), F)?;
@@ -440,6 +488,15 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
             mean(est),
             mean(theory)
         ));
+        if axis == 1 {
+            checks.push(Check {
+                what: "mean normal force while sliding (N)".into(),
+                simulated: mean(truth),
+                theory: mean(theory),
+                tolerance: 0.05 * mean(theory).abs(),
+                why: "5 %: Kz × depth holds within it on a perfect model (tests/surface.rs)",
+            });
+        }
         panels.push(Panel::new(
             &format!("contact force {c}"),
             "t (s)",
@@ -463,6 +520,7 @@ fn fig9(dir: &Path) -> Result<Figure, FigureError> {
         &panels,
     )?;
     Ok(Figure {
+        checks,
         file,
         title: "Fig. 9: flat surface".into(),
         notes,
@@ -552,6 +610,13 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     )?;
     Ok(vec![
         Figure {
+            checks: vec![Check {
+                what: "tip rise over the bump (m)".into(),
+                simulated: rep.max_tip_rise_m,
+                theory: r.cfg.env.obstacle.map_or(f64::NAN, |o| o.radius_m),
+                tolerance: 1e-3,
+                why: "contact penetration and Rapier's allowed error: under 1 mm",
+            }],
             file: f10,
             title: "Fig. 10: obstacle".into(),
             notes: vec![format!(
@@ -562,6 +627,13 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
             )],
         },
         Figure {
+            checks: vec![Check {
+                what: "(31)'s RMS from the tip path, against what it leaves out of (11) (m)".into(),
+                simulated: rep.recovered_vs_tip_rms_m,
+                theory: impedance_terms_rms_m(&r.cfg, tr).unwrap_or(f64::NAN),
+                tolerance: 3e-3,
+                why: "the encoders' forward kinematics alone are within 3 mm (tests/obstacle.rs)",
+            }],
             file: f11,
             title: "Fig. 11: recovered shape".into(),
             notes: vec![format!(
@@ -673,6 +745,7 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
         &[panel],
     )?;
     Ok(Figure {
+        checks: Vec::new(),
         file,
         title: "Fig. 13: collision".into(),
         notes,
