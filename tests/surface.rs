@@ -10,6 +10,20 @@ use common::*;
 use ddarm::analysis::theory::friction_error_force;
 use ddarm::Knobs;
 
+/// The target's Kz, X0's depth under the surface's contact height, and the surface.
+fn kz_depth(cfg: &ddarm::RunConfig) -> (f64, f64, ddarm::params::Surface) {
+    let kz = match cfg.controller.law {
+        controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
+        _ => panic!("cartesian"),
+    };
+    let (surface, contact) = (
+        cfg.env.surface.expect("surface"),
+        cfg.env.contact.expect("contact"),
+    );
+    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    (kz, depth, surface)
+}
+
 fn perfect() -> Knobs {
     Knobs {
         perfect_model: true,
@@ -20,15 +34,7 @@ fn perfect() -> Knobs {
 #[test]
 fn mean_normal_force_is_kz_times_depth() {
     let (cfg, out) = run("surface", &perfect(), &[]);
-    let kz = match cfg.controller.law {
-        controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
-        _ => panic!("cartesian"),
-    };
-    let (surface, contact) = (
-        cfg.env.surface.expect("surface"),
-        cfg.env.contact.expect("contact"),
-    );
-    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    let (kz, depth, surface) = kz_depth(&cfg);
     assert!((depth - 0.02).abs() < 1e-12);
     let t = out.trace.time_s();
     let fz = ch(&out, chn::FORCE_TRUE_N.z);
@@ -106,15 +112,7 @@ fn sensorless_estimate_follows_the_contact_force() {
 fn the_identified_models_friction_error_adds_to_the_normal_force() {
     let (cfg, out) = run("surface", &Knobs::default(), &[]);
     assert!(!cfg.provenance.perfect_model);
-    let kz = match cfg.controller.law {
-        controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
-        _ => panic!("cartesian"),
-    };
-    let (surface, contact) = (
-        cfg.env.surface.expect("surface"),
-        cfg.env.contact.expect("contact"),
-    );
-    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    let (kz, depth, _) = kz_depth(&cfg);
     let (m, p) = (cfg.controller.model, cfg.plant);
     let d2 = m.link2.coulomb_nm - p.link2.coulomb_nm;
     let d3 = m.link3.expect("link 3").coulomb_nm - p.link3.expect("link 3").coulomb_nm;
