@@ -7,14 +7,100 @@
 use super::RunRecording;
 use crate::channels::{self, scene, PerJoint};
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Grid, Horizontal, Spatial2DView, Spatial3DView, TimeSeriesView,
-    Vertical,
+    Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView, Spatial3DView,
+    TimeSeriesView, Vertical,
 };
+use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
+use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLegend};
 
-/// The layout a user sees on opening the recording of `runs`.
-pub fn blueprint(runs: &[RunRecording<'_>]) -> Blueprint {
-    let columns: Vec<ContainerLike> = runs.iter().map(run_column).collect();
-    Blueprint::new(Horizontal::new(columns)).with_auto_views(false)
+/// A view setting the SDK's blueprint builder has no setter for, and the view it belongs to.
+enum ViewProperty {
+    /// The 3D view's camera: 0.9 m out on +x, looking at (0, 0, −0.1) m across the arm's plane, +z up: the reach (0.445 m) fills the view.
+    Camera(String),
+    /// A time series' legend: hidden, so that it covers no curve (hover names each series).
+    NoLegend(String),
+}
+
+/// The views' settings, collected while the layout is built.
+#[derive(Default)]
+struct Settings(Vec<ViewProperty>);
+
+impl Settings {
+    /// Notes `view`'s path under `property` and hands the view back.
+    fn note(&mut self, view: ContainerLike, property: fn(String) -> ViewProperty) -> ContainerLike {
+        if let ContainerLike::View(v) = &view {
+            self.0.push(property(v.blueprint_path().to_string()));
+        }
+        view
+    }
+}
+
+/// The layout a user sees on opening the recording of `runs`, as the messages that make it the
+/// recording's default blueprint: the SDK's blueprint, plus the view settings it cannot set
+/// (each 3D view's camera, the time series' legends), logged into the same blueprint store.
+pub fn layout_msgs(
+    app: &rerun::ApplicationId,
+    runs: &[RunRecording<'_>],
+) -> Result<(Vec<LogMsg>, BlueprintActivationCommand), String> {
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let mut settings = Settings::default();
+    let columns: Vec<ContainerLike> = runs.iter().map(|r| run_column(r, &mut settings)).collect();
+    let bp = Blueprint::new(Horizontal::new(columns)).with_auto_views(false);
+    // The SDK's own messages for it, caught in memory.
+    let (mem, storage) = rerun::RecordingStreamBuilder::new(app.clone())
+        .memory()
+        .map_err(|x| e(&x))?;
+    bp.send(
+        &mem,
+        BlueprintActivation {
+            make_active: false,
+            make_default: true,
+        },
+    )
+    .map_err(|x| e(&x))?;
+    mem.flush_blocking().map_err(|x| e(&x))?;
+    let mut msgs = Vec::new();
+    let mut activation = None;
+    for m in storage.take() {
+        match m {
+            LogMsg::BlueprintActivationCommand(c) => activation = Some(c),
+            m if m.store_id().is_blueprint() => msgs.push(m),
+            _ => {}
+        }
+    }
+    let activation = activation.ok_or("the blueprint sent no activation")?;
+    // The settings, in the same blueprint store.
+    let id = activation.blueprint_id.clone();
+    let (props, storage) = rerun::RecordingStreamBuilder::new(app.clone())
+        .recording_id(id.recording_id().clone())
+        .blueprint()
+        .memory()
+        .map_err(|x| e(&x))?;
+    props.set_time_sequence("blueprint", 0);
+    for s in &settings.0 {
+        match s {
+            ViewProperty::Camera(view) => props.log(
+                format!("{view}/EyeControls3D"),
+                &EyeControls3D::new()
+                    .with_position([0.9, 0.0, -0.1])
+                    .with_look_target([0.0, 0.0, -0.1])
+                    .with_eye_up([0.0, 0.0, 1.0]),
+            ),
+            ViewProperty::NoLegend(view) => props.log(
+                format!("{view}/PlotLegend"),
+                &PlotLegend::new().with_visible(false),
+            ),
+        }
+        .map_err(|x| e(&x))?;
+    }
+    props.flush_blocking().map_err(|x| e(&x))?;
+    msgs.extend(
+        storage
+            .take()
+            .into_iter()
+            .filter(|m| m.store_id() == &id && !matches!(m, LogMsg::SetStoreInfo(_))),
+    );
+    Ok((msgs, activation))
 }
 
 fn series(title: &str, paths: &[String]) -> ContainerLike {
@@ -25,7 +111,7 @@ fn series(title: &str, paths: &[String]) -> ContainerLike {
 }
 
 /// One run's column: its 3D view over its grid of time series.
-fn run_column(run: &RunRecording<'_>) -> ContainerLike {
+fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike {
     let p = |s: &str| format!("/{}{s}", run.prefix);
     let has = |c: &str| run.trace.names.iter().any(|n| n.starts_with(c));
     let joints = if has(channels::Q_RAD.at(1)) { 2 } else { 1 };
@@ -64,6 +150,10 @@ fn run_column(run: &RunRecording<'_>) -> ContainerLike {
             &[p(channels::PENDULUM_ANGLE_RAD)],
         ));
     }
+    let mut views: Vec<ContainerLike> = views
+        .into_iter()
+        .map(|v| settings.note(v, ViewProperty::NoLegend))
+        .collect();
     for plot in &run.plots {
         views.push(
             Spatial2DView::new(plot.entity.as_str())
@@ -72,10 +162,11 @@ fn run_column(run: &RunRecording<'_>) -> ContainerLike {
         );
     }
     if has(channels::THEORY_Q2_RAD) {
-        views.push(series(
+        let ideal = series(
             "joint 2: simulated vs ideal (rad)",
             &[p(channels::Q_RAD.at(0)), p(channels::THEORY_Q2_RAD)],
-        ));
+        );
+        views.push(settings.note(ideal, ViewProperty::NoLegend));
     }
     let title = if run.prefix.is_empty() {
         "arm".to_string()
@@ -86,10 +177,11 @@ fn run_column(run: &RunRecording<'_>) -> ContainerLike {
         Some(label) => format!("{title} — {label}"),
         None => title,
     };
+    let view3d = Spatial3DView::new(format!("{title}: 3D"))
+        .with_origin(p(scene::ROOT))
+        .into();
     Vertical::new([
-        Spatial3DView::new(format!("{title}: 3D"))
-            .with_origin(p(scene::ROOT))
-            .into(),
+        settings.note(view3d, ViewProperty::Camera),
         Grid::new(views).with_grid_columns(2).into(),
     ])
     .with_row_shares([0.45, 0.55])

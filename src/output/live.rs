@@ -101,7 +101,8 @@ pub fn open(
     layout: &[RunRecording<'_>],
     realtime: bool,
 ) -> Result<Stream, LiveError> {
-    let builder = record::builder(app, layout);
+    let builder = record::builder(app);
+    let blueprint = record::layout(app, layout).map_err(|e| LiveError::Stream(e.to_string()))?;
     let (rec, label) = match target {
         Target::Spawn { port } => {
             let opts = rerun::SpawnOptions {
@@ -130,6 +131,7 @@ pub fn open(
             (rec, url.clone())
         }
     };
+    blueprint.send(&rec);
     Stream::new(
         stream::Sink::Open(rec),
         label,

@@ -11,7 +11,7 @@
 //! The default layout is in [`super::blueprint`]; the writer thread that calls these is
 //! [`super::stream`].
 
-use super::{Plot2D, RunRecording};
+use super::{Plot2D, RecordError, RunRecording};
 use crate::channels::{self, scene, SceneFrame, Trace};
 use crate::params::Environment;
 
@@ -42,12 +42,33 @@ pub(super) fn v3(p: [f64; 2]) -> [f32; 3] {
     [0.0, p[0] as f32, p[1] as f32]
 }
 
-/// The recording stream's builder for world (or command) `app`: its application id, its name
-/// and the default blueprint for the runs of `layout` (whose data may still be empty).
-pub fn builder(app: &str, layout: &[RunRecording<'_>]) -> rerun::RecordingStreamBuilder {
-    rerun::RecordingStreamBuilder::new(application_id(app))
-        .recording_name(app.to_string())
-        .with_default_blueprint(super::blueprint::blueprint(layout))
+/// The recording stream's builder for world (or command) `app`: its application id and name.
+pub fn builder(app: &str) -> rerun::RecordingStreamBuilder {
+    rerun::RecordingStreamBuilder::new(application_id(app)).recording_name(app.to_string())
+}
+
+/// The default layout for the runs of `layout` (whose data may still be empty), as the
+/// messages a stream sends once it is open ([`super::blueprint::layout_msgs`]).
+pub fn layout(app: &str, layout: &[RunRecording<'_>]) -> Result<Layout, RecordError> {
+    super::blueprint::layout_msgs(&application_id(app), layout)
+        .map(|(msgs, activation)| Layout { msgs, activation })
+        .map_err(|e| RecordError::Rerun {
+            path: app.to_string(),
+            message: format!("the layout: {e}"),
+        })
+}
+
+/// A default blueprint, ready to send.
+pub struct Layout {
+    msgs: Vec<rerun::external::re_log_types::LogMsg>,
+    activation: rerun::external::re_log_types::BlueprintActivationCommand,
+}
+
+impl Layout {
+    /// Sends it through `rec`: it becomes the recording's default blueprint.
+    pub fn send(self, rec: &rerun::RecordingStream) {
+        rec.send_blueprint(self.msgs, self.activation);
+    }
 }
 
 /// What a run's part of the recording holds before any data: the view coordinates, the

@@ -54,6 +54,8 @@ pub enum Sink {
     File {
         builder: Box<rerun::RecordingStreamBuilder>,
         tmp: PathBuf,
+        /// The default blueprint, sent as soon as the file is open.
+        layout: Box<record::Layout>,
     },
 }
 
@@ -94,7 +96,15 @@ fn slice(trace: &Trace, rows: std::ops::Range<usize>, keep: impl Fn(&str) -> boo
 fn write(sink: Sink, description: String, rx: mpsc::Receiver<Msg>) -> Result<(), String> {
     let rec = match sink {
         Sink::Open(rec) => rec,
-        Sink::File { builder, tmp } => builder.save(&tmp).map_err(|e| e.to_string())?,
+        Sink::File {
+            builder,
+            tmp,
+            layout,
+        } => {
+            let rec = builder.save(&tmp).map_err(|e| e.to_string())?;
+            layout.send(&rec);
+            rec
+        }
     };
     let mut result = rec
         .log_static(
@@ -179,8 +189,9 @@ impl Stream {
             source,
         })?;
         let sink = Sink::File {
-            builder: Box::new(record::builder(app, layout)),
+            builder: Box::new(record::builder(app)),
             tmp: tmp.clone(),
+            layout: Box::new(record::layout(app, layout)?),
         };
         let mut s = match Self::new(
             sink,
