@@ -50,6 +50,14 @@ pub struct PlantParams {
 }
 
 impl PlantParams {
+    /// Each actuator's peak torque (0 for a joint the arm does not have).
+    pub fn torque_limits_nm(&self) -> [f64; 2] {
+        [
+            self.link2.torque_limit_nm,
+            self.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ]
+    }
+
     /// Joints of the arm: 2 with link 3, 1 for link 2 alone.
     pub fn joints(&self) -> usize {
         if self.link3.is_some() {

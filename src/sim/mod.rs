@@ -49,6 +49,8 @@ pub enum SimError {
 pub struct Simulation {
     world: World,
     schedule: Schedule,
+    /// One physics step, what the driver advances the clock by.
+    step_ns: u64,
 }
 
 impl Simulation {
@@ -118,10 +120,7 @@ impl Simulation {
         world.insert_resource(Config(cfg.clone()));
         world.insert_resource(PlantRes(plant));
         world.insert_resource(Held::default());
-        let range = [
-            cfg.plant.link2.torque_limit_nm,
-            cfg.plant.link3.map_or(0.0, |l| l.torque_limit_nm),
-        ];
+        let range = cfg.plant.torque_limits_nm();
         world.insert_resource(Chain(
             (cfg.actuation.active() && !replay).then(|| OutputChain::new(cfg.actuation, range)),
         ));
@@ -133,6 +132,7 @@ impl Simulation {
         Ok(Self {
             world,
             schedule: schedule::build(replay),
+            step_ns: cfg.physics_step_ns,
         })
     }
 
@@ -156,10 +156,9 @@ impl Simulation {
         clock.stepping = clock.t_ns < clock.end_ns;
         self.world.resource_mut::<Timing>().next_pass();
         self.schedule.run(&mut self.world);
-        let step_ns = self.world.resource::<Config>().0.physics_step_ns;
         let mut clock = self.world.resource_mut::<Clock>();
         if clock.stepping {
-            clock.t_ns += step_ns;
+            clock.t_ns += self.step_ns;
         } else {
             clock.finished = true;
         }

@@ -187,10 +187,7 @@ impl Plant {
                 params: p3,
             });
         }
-        let torque_limit_nm = [
-            p.link2.torque_limit_nm,
-            p.link3.map_or(0.0, |l| l.torque_limit_nm),
-        ];
+        let torque_limit_nm = p.torque_limits_nm();
         let mut plant = Plant {
             world,
             links,

@@ -95,6 +95,15 @@ pub struct Held {
     pub clipped: [bool; 2],
 }
 
+impl Held {
+    /// The actuators deliver `torque_nm` (the command, or the output chain's): clipped at
+    /// their limits, and which joints were clipped.
+    fn deliver(&mut self, plant: &Plant, torque_nm: [f64; 2]) {
+        self.applied_nm = plant.saturate(torque_nm);
+        self.clipped = [0, 1].map(|i| self.applied_nm[i] != torque_nm[i]);
+    }
+}
+
 /// The output chain (computation delay, D/A, amplifier), when the world has one.
 #[derive(Resource, Default)]
 pub struct Chain(pub Option<OutputChain>);
@@ -169,10 +178,7 @@ fn control_tick(
         held.cmd_nm = out.tau_cmd_nm;
         match chain.0.as_mut() {
             Some(c) => c.write(clock.t_ns, out.tau_cmd_nm),
-            None => {
-                held.applied_nm = plant.0.saturate(out.tau_cmd_nm);
-                held.clipped = [0, 1].map(|i| held.applied_nm[i] != held.cmd_nm[i]);
-            }
+            None => held.deliver(&plant.0, out.tau_cmd_nm),
         }
         ctrl.last = out;
         ctrl.ticks += 1;
@@ -180,8 +186,7 @@ fn control_tick(
     }
     if let (Some(c), true) = (chain.0.as_mut(), clock.stepping) {
         let out = c.step(clock.t_ns, cfg.physics_step_ns);
-        held.applied_nm = plant.0.saturate(out);
-        held.clipped = [0, 1].map(|i| held.applied_nm[i] != out[i]);
+        held.deliver(&plant.0, out);
     }
 }
 
