@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
-use ddarm::commands::{self, run::LiveArgs, sweep::SweepArgs, Common};
+use ddarm::commands::{self, run::LiveArgs, Common};
 use ddarm::input::list_worlds;
 use ddarm::{Knobs, Sensing};
 use std::path::PathBuf;
@@ -101,29 +101,16 @@ enum Command {
         out_dir: PathBuf,
     },
     /// Run a world over a grid of parameters in parallel: one recording per run and one
-    /// summary table (CSV).
-    Sweep {
-        /// KEY=V1,V2,… (a world key and its values, as for --set); repeat for a grid.
-        #[arg(long = "grid", value_name = "KEY=V1,V2,...")]
-        grid: Vec<String>,
-        /// "NAME: KEY=VALUE KEY=VALUE" — a named set of overrides; each runs the whole grid.
-        #[arg(long = "variant", value_name = "NAME: KEY=VALUE ...")]
-        variant: Vec<String>,
-        /// Where the recordings and summary.csv go.
-        #[arg(long, default_value = "recordings/sweep")]
-        out_dir: PathBuf,
-        /// Parallel runs (default: every core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// No recordings, only the table.
-        #[arg(long)]
-        no_recordings: bool,
-    },
+    /// summary table (CSV); or write the grid as a Slurm job array (--slurm DIR).
+    Sweep(Box<commands::sweep::SweepCli>),
 }
 
 fn main() -> std::process::ExitCode {
     if let Err(e) = real_main() {
         eprintln!("error: {e:#}");
+        if e.is::<commands::slurm::Incomplete>() {
+            return std::process::ExitCode::from(1);
+        }
         return std::process::ExitCode::from(2);
     }
     std::process::ExitCode::SUCCESS
@@ -170,22 +157,7 @@ fn real_main() -> Result<()> {
             repeat,
         }) => commands::bench::run(&common, &worlds, duration, repeat, scaling),
         Some(Command::Figures { out_dir }) => commands::figures::run(&out_dir),
-        Some(Command::Sweep {
-            grid,
-            variant: variants,
-            out_dir,
-            jobs,
-            no_recordings,
-        }) => commands::sweep::sweep(
-            &common,
-            &SweepArgs {
-                grid,
-                variants,
-                out_dir,
-                jobs,
-                recordings: !no_recordings,
-            },
-        ),
+        Some(Command::Sweep(sweep)) => commands::sweep::main(&common, &sweep),
         Some(Command::Identify { model_out }) => commands::identify::run(&common, &model_out),
         None => {
             let live = LiveArgs {

@@ -1,12 +1,13 @@
 //! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
-//! ([`sweep`]), the identification ([`identify`]) and the paper's figures ([`figures`], drawn by
-//! [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
+//! ([`sweep`], here or as a Slurm job array: [`slurm`]), the identification ([`identify`])
+//! and the paper's figures ([`figures`], drawn by [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
 
 pub mod bench;
 pub mod figures;
 pub mod identify;
 mod plot;
 pub mod run;
+pub mod slurm;
 pub mod sweep;
 
 use crate::params::Knobs;

@@ -1,29 +1,68 @@
 //! `ddarm sweep`: one world over a grid of overrides, run in parallel with rayon: one recording
 //! per run (written in the background while the next run simulates) and one summary table,
 //! `summary.csv`, a row per grid point with the figures each kind of world is judged by.
+//!
+//! The same grid can instead be written as a Slurm job array (`--slurm DIR`, see [`super::slurm`]):
+//! each array task runs its points (`sweep --manifest DIR/manifest.csv --task I`) and
+//! `sweep collect DIR` merges their rows into the same table.
 
-use super::Common;
+use super::{slurm, Common};
 use crate::analysis::report::summary_fields;
 use crate::experiment::{recording, simulate, Experiment};
+use crate::output::check_writable;
 use crate::output::stream::{start_rrd, Stream};
-use crate::output::{check_writable, tmp_path};
+use crate::output::table::{write_table, TableRow};
 use crate::params::RunConfig;
 use anyhow::{bail, Context, Result};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// What a sweep is asked for.
-#[derive(Clone, Debug)]
-pub struct SweepArgs {
-    /// `KEY=V1,V2,…` per grid axis.
+/// `ddarm sweep …`: the command line.
+#[derive(clap::Args, Clone, Debug)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepCli {
+    #[command(subcommand)]
+    pub action: Option<SweepAction>,
+    /// KEY=V1,V2,… (a world key and its values, as for --set); repeat for a grid.
+    #[arg(long = "grid", value_name = "KEY=V1,V2,...")]
     pub grid: Vec<String>,
-    /// `NAME: KEY=VALUE KEY=VALUE …`: named sets of overrides, each run over the whole grid
-    /// (variants × grid points), so that effects that span sections can be compared.
-    pub variants: Vec<String>,
-    pub out_dir: std::path::PathBuf,
-    /// Parallel runs (None: every core).
+    /// "NAME: KEY=VALUE KEY=VALUE" — a named set of overrides; each runs the whole grid.
+    #[arg(long = "variant", value_name = "NAME: KEY=VALUE ...")]
+    pub variant: Vec<String>,
+    /// Where the recordings and summary.csv go.
+    #[arg(long, default_value = "recordings/sweep")]
+    pub out_dir: PathBuf,
+    /// Parallel runs (default: every core).
+    #[arg(long)]
     pub jobs: Option<usize>,
-    pub recordings: bool,
+    /// No recordings, only the table.
+    #[arg(long)]
+    pub no_recordings: bool,
+    /// Write the grid as a Slurm job array into DIR (manifest.csv, job.sbatch) instead of
+    /// running it here.
+    #[arg(long, value_name = "DIR")]
+    pub slurm: Option<PathBuf>,
+    /// With --slurm: submit the array with `sbatch` and print its job id.
+    #[arg(long, requires = "slurm")]
+    pub submit: bool,
+    #[command(flatten)]
+    pub slurm_options: slurm::SlurmOptions,
+    /// Run one array task of a manifest written by --slurm (what job.sbatch calls).
+    #[arg(long, value_name = "FILE", requires = "task")]
+    pub manifest: Option<PathBuf>,
+    /// The array task to run (SLURM_ARRAY_TASK_ID).
+    #[arg(long, requires = "manifest")]
+    pub task: Option<usize>,
+}
+
+#[derive(clap::Subcommand, Clone, Debug)]
+pub enum SweepAction {
+    /// Merge a job array's rows into DIR/summary.csv in grid order; list the missing and
+    /// failed points and the `sbatch` line that reruns exactly those.
+    Collect {
+        /// The folder given to `sweep --slurm`.
+        dir: PathBuf,
+    },
 }
 
 /// One finished grid point: its summary fields, its simulation's wall time, and its recording
@@ -86,51 +125,109 @@ fn parse_variant(v: &str) -> Result<(String, Vec<String>)> {
     Ok((name.to_string(), sets))
 }
 
-/// A grid point: its variant (if any), and its grid overrides.
-struct Point {
-    variant: Option<String>,
-    grid: Vec<String>,
+/// A grid point: its variant (if any), its grid overrides, and every override it runs with
+/// (the command line's, the variant's, the grid's, in that order).
+#[derive(Clone, Debug)]
+pub struct Point {
+    pub variant: Option<String>,
+    pub grid: Vec<String>,
+    pub sets: Vec<String>,
 }
 
-/// Runs the sweep.
-pub fn sweep(common: &Common, args: &SweepArgs) -> Result<()> {
+/// `ddarm sweep`: runs the grid here, writes it as a job array, runs one array task, or
+/// collects an array's rows.
+pub fn main(common: &Common, cli: &SweepCli) -> Result<()> {
+    if let Some(SweepAction::Collect { dir }) = &cli.action {
+        return slurm::collect(dir);
+    }
+    if let (Some(manifest), Some(task)) = (&cli.manifest, cli.task) {
+        if common.world.is_some() || !common.sets.is_empty() || !cli.grid.is_empty() {
+            bail!("sweep --manifest {}: the manifest carries the world, the grid and the overrides; run it without --world, --set or --grid", manifest.display());
+        }
+        return slurm::run_task(manifest, task);
+    }
     let name = common.world.clone().context("sweep needs --world NAME")?;
-    let points = grid_points(&args.grid)?;
-    let variants = if args.variants.is_empty() {
+    let planned = plan(common, &name, &cli.grid, &cli.variant)?;
+    if let Some(dir) = &cli.slurm {
+        let array = slurm::Array {
+            dir,
+            world: &name,
+            knobs: &common.knobs,
+            recordings: !cli.no_recordings,
+        };
+        return slurm::write_array(&array, &planned, &cli.slurm_options, cli.submit);
+    }
+    sweep(&name, &planned, &cli.out_dir, cli.jobs, !cli.no_recordings)
+}
+
+/// Every point of the grid (variants × grid points, variants outermost), each checked and
+/// configured before any runs.
+pub fn plan(
+    common: &Common,
+    name: &str,
+    grid: &[String],
+    variants: &[String],
+) -> Result<Vec<(Point, RunConfig)>> {
+    let points = grid_points(grid)?;
+    let variants = if variants.is_empty() {
         vec![None]
     } else {
-        args.variants
+        variants
             .iter()
             .map(|v| parse_variant(v).map(Some))
             .collect::<Result<Vec<_>>>()?
     };
-    // Check every point before running any.
-    let mut cfgs = Vec::new();
+    let mut planned = Vec::new();
     for variant in &variants {
         for p in &points {
             let mut sets = common.sets.clone();
             sets.extend(variant.iter().flat_map(|(_, s)| s.iter().cloned()));
             sets.extend(p.iter().cloned());
+            let cfg = Experiment::first(name, &sets, &common.knobs)?.cfg;
             let point = Point {
                 variant: variant.as_ref().map(|(n, _)| n.clone()),
                 grid: p.clone(),
+                sets,
             };
-            cfgs.push((point, Experiment::first(&name, &sets, &common.knobs)?.cfg));
+            planned.push((point, cfg));
         }
     }
-    let out_dir = &args.out_dir;
+    Ok(planned)
+}
+
+/// Runs the planned points here, `jobs` at a time (None: every core).
+fn sweep(
+    name: &str,
+    cfgs: &[(Point, RunConfig)],
+    out_dir: &Path,
+    jobs: Option<usize>,
+    recordings: bool,
+) -> Result<()> {
     std::fs::create_dir_all(out_dir)
         .with_context(|| format!("{}: cannot create", out_dir.display()))?;
     let table = out_dir.join("summary.csv");
     check_writable(&table)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
+        .num_threads(jobs.unwrap_or(0))
         .build()
         .context("thread pool")?;
     let t0 = Instant::now();
-    let results = pool.install(|| run_points(&name, &cfgs, out_dir, args.recordings));
+    let results = pool.install(|| run_points(name, cfgs, out_dir, recordings));
     let elapsed = t0.elapsed().as_secs_f64();
-    let busy = write_table(&table, &args.grid, &cfgs, &results)?;
+    let mut rows = Vec::with_capacity(cfgs.len());
+    let mut busy = 0.0;
+    for (i, ((p, _), r)) in cfgs.iter().zip(&results).enumerate() {
+        let (fields, wall, _) = match r {
+            Ok(row) => row,
+            Err(e) => {
+                let variant = p.variant.as_deref().unwrap_or("");
+                bail!("run {i} ({variant} {}): {e:#}", p.grid.join(" "));
+            }
+        };
+        busy += wall;
+        rows.push(table_row(i, p, fields));
+    }
+    write_table(&table, &rows)?;
     println!(
         "sweep      {} runs of {name} in {elapsed:.2} s wall on {} threads; the simulations alone took {busy:.2} s between them ({:.2}× the wall time)",
         cfgs.len(),
@@ -138,10 +235,23 @@ pub fn sweep(common: &Common, args: &SweepArgs) -> Result<()> {
         busy / elapsed
     );
     println!("table      {}", table.display());
-    if args.recordings {
+    if recordings {
         println!("recordings {}/{name}-NNN.rrd", out_dir.display());
     }
     Ok(())
+}
+
+/// A point's row of the summary table.
+pub fn table_row(run: usize, p: &Point, fields: &[(&'static str, f64)]) -> TableRow {
+    TableRow {
+        run,
+        variant: p.variant.clone(),
+        grid: p.grid.clone(),
+        fields: fields
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+    }
 }
 
 /// Simulates every point in parallel; each recording is handed to its writer whole once the run
@@ -180,58 +290,4 @@ fn run_points(
         }
     }
     results
-}
-
-/// Writes `summary.csv` (through `PATH.tmp`): `run`, the grid's keys, then the summary fields.
-/// Returns the simulations' total wall time; the first failed point is the error.
-fn write_table(
-    table: &Path,
-    grid: &[String],
-    cfgs: &[(Point, RunConfig)],
-    results: &[Result<Row>],
-) -> Result<f64> {
-    let keys: Vec<&str> = grid
-        .iter()
-        .filter_map(|g| g.split_once('=').map(|(k, _)| k))
-        .collect();
-    let tmp = tmp_path(table);
-    let mut w =
-        csv::Writer::from_path(&tmp).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    let mut busy = 0.0;
-    let with_variants = cfgs.iter().any(|(p, _)| p.variant.is_some());
-    for (i, ((p, _), r)) in cfgs.iter().zip(results).enumerate() {
-        let (fields, wall, _) = match r {
-            Ok(row) => row,
-            Err(e) => {
-                drop(w);
-                let _ = std::fs::remove_file(&tmp);
-                let variant = p.variant.as_deref().unwrap_or("");
-                bail!("run {i} ({variant} {}): {e:#}", p.grid.join(" "));
-            }
-        };
-        busy += wall;
-        if i == 0 {
-            let variant = with_variants.then_some("variant");
-            let header = ["run"]
-                .into_iter()
-                .chain(variant)
-                .chain(keys.iter().copied());
-            w.write_record(header.chain(fields.iter().map(|(k, _)| *k)))?;
-        }
-        let values = p
-            .grid
-            .iter()
-            .map(|s| s.split_once('=').map_or("", |(_, v)| v).to_string());
-        let variant = with_variants.then(|| p.variant.clone().unwrap_or_default());
-        let row = std::iter::once(i.to_string())
-            .chain(variant)
-            .chain(values)
-            .chain(fields.iter().map(|(_, v)| v.to_string()));
-        w.write_record(row)?;
-    }
-    w.flush()
-        .with_context(|| format!("{}: cannot write", tmp.display()))?;
-    drop(w);
-    std::fs::rename(&tmp, table).with_context(|| format!("{}: cannot write", table.display()))?;
-    Ok(busy)
 }

@@ -1,6 +1,6 @@
 //! Output: the rerun recording of a run ([`rrd`] logs it, with the layout of [`blueprint`];
 //! [`stream`] writes it from a thread of its own while the run simulates, to its `.rrd` file
-//! and to a live viewer, [`live`]) and the CSV of the scalar channels ([`csv`]).
+//! and to a live viewer, [`live`]) the CSV of the scalar channels ([`csv`]) and a sweep's summary table ([`table`]).
 //!
 //! A recording or CSV is written to `PATH.tmp` and renamed to `PATH` only once complete, so a
 //! failed run never leaves a half-written file under the final name.
@@ -10,6 +10,7 @@ pub mod csv;
 pub mod live;
 mod rrd;
 pub mod stream;
+pub mod table;
 
 use crate::channels::{SceneFrame, Trace};
 use crate::params::Environment;
