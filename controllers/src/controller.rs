@@ -15,8 +15,13 @@
 
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::identify::{identify_law, IdentifyTarget};
-use crate::impedance::{cartesian_law, joint_law, CartesianTarget, JointTarget, Path, Reference};
+use crate::impedance::{
+    cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
+    Path, Reference,
+};
+use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::model::ArmModel;
+use crate::momentum::MomentumObserver;
 use crate::observer::AccelObserver;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::ControllerError;
@@ -68,6 +73,34 @@ pub struct ControllerConfig {
     /// θ + θ̇ τ + ½ θ̈ τ², θ̇ + θ̈ τ (0 = off). Half the control period offsets the zero-order
     /// hold's mean delay.
     pub lead_s: f64,
+    /// `Some`: θ, θ̇ from the Kalman filter on the edges of [`crate::kalman`], θ̈ = a_m + d̂
+    /// (replaces the stencil and the observer).
+    pub kalman: Option<KalmanConfig>,
+    /// The time from a tick to the moment its torque starts to act (computation, D/A, the
+    /// amplifier's lag), as the controller knows it. The Kalman filter's and the momentum
+    /// observer's torque input and the mid-hold prediction use it.
+    pub output_delay_s: f64,
+    /// Evaluate the law on the state predicted to the middle of the coming hold interval,
+    /// t + delay + T/2, under the model — with the torque being computed solved for, since it
+    /// drives the last T/2 of the prediction (and θ̈ there). Replaces `lead_s`.
+    pub mid_hold: bool,
+    pub feedback: Feedback,
+    /// `Some(f_O)`: the external force from the momentum observer of [`crate::momentum`] of
+    /// bandwidth f_O instead of the model residual.
+    pub momentum_hz: Option<f64>,
+}
+
+/// How the law realises the target inertia.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Feedback {
+    /// The paper's: the estimated acceleration fed back through (I − JᵀMJ), (12)/(28).
+    #[default]
+    Acceleration,
+    /// Inertia shaping by the estimated external force F̂: the tip is commanded
+    /// Ẍ = M⁻¹(F̂ − B(Ẋ − Ẋ0) − K(X − X0)) + Ẍ0 and the model turns that into torques,
+    /// Q = I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − JᵀF̂ with θ̈_cmd = J⁻¹(Ẍ − J̇θ̇).
+    Force,
 }
 
 /// What the controller is fed at a tick.
@@ -99,10 +132,17 @@ pub struct TickOutput {
 pub struct Controller {
     cfg: ControllerConfig,
     estimators: Vec<JointEstimator>,
+    /// The torque commanded at the previous tick (acting from then + the output delay).
     held_tau: [f64; 2],
+    /// The one before it (acting until the previous tick + the output delay).
+    prev_tau: [f64; 2],
     force_lp: [LowPass; 2],
     last_force: [f64; 2],
     observers: Option<[AccelObserver; 2]>,
+    kalmans: Option<Vec<EdgeKalman>>,
+    momentum: Option<MomentumObserver>,
+    /// The previous tick's clock value and state estimate (before any prediction).
+    last: Option<(u64, [JointEstimate; 2])>,
 }
 
 impl Controller {
@@ -140,13 +180,39 @@ impl Controller {
             }
             None => None,
         };
+        if !(cfg.output_delay_s.is_finite()
+            && cfg.output_delay_s >= 0.0
+            && cfg.output_delay_s < cfg.period_s)
+        {
+            return Err(ControllerError::Invalid {
+                field: "estimator.output_delay_s",
+                requirement: "≥ 0 and shorter than the control period",
+                value: cfg.output_delay_s,
+            });
+        }
+        let kalmans = match cfg.kalman {
+            Some(k) => Some(
+                (0..n)
+                    .map(|_| EdgeKalman::new(cfg.encoder, k))
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+            None => None,
+        };
+        let momentum = match cfg.momentum_hz {
+            Some(f) => Some(MomentumObserver::new(f, cfg.period_s)?),
+            None => None,
+        };
         Ok(Self {
             cfg,
             estimators,
             held_tau: [0.0; 2],
+            prev_tau: [0.0; 2],
             force_lp: [lp, lp],
             last_force: [0.0; 2],
             observers,
+            kalmans,
+            momentum,
+            last: None,
         })
     }
 
@@ -185,12 +251,69 @@ impl Controller {
         Vector2::new(r2, r2 + r3)
     }
 
+    /// The clock value at which the torque commanded at the previous tick started to act.
+    fn switch_tick(&self, now_tick: u64) -> u64 {
+        let delay = (self.cfg.output_delay_s * self.cfg.encoder.clock_hz as f64).round() as u64;
+        self.last
+            .map_or(now_tick, |(t, _)| (t + delay).min(now_tick))
+    }
+
+    /// The Kalman filters' update: per encoder coordinate, the model's acceleration under the
+    /// torques that acted since the previous tick (the one before the last command until the
+    /// switch, the last command after), evaluated at the previous estimate.
+    fn kalman_estimate(&mut self, now_tick: u64, samples: &[EncoderSample]) -> [JointEstimate; 2] {
+        let n = self.joints();
+        let model = &self.cfg.model;
+        let switch = self.switch_tick(now_tick);
+        let (a_old, a_new) = match self.last {
+            Some((_, prev)) => (
+                model.predicted_acceleration(&prev, self.prev_tau, n),
+                model.predicted_acceleration(&prev, self.held_tau, n),
+            ),
+            None => ([0.0; 2], [0.0; 2]),
+        };
+        // Joint 3's encoder reads θ3 − θ2.
+        let coord = |a: [f64; 2], i: usize| if i == 0 { a[0] } else { a[1] - a[0] };
+        let mut x = [[0.0; 3]; 2];
+        if let Some(kf) = self.kalmans.as_mut() {
+            for (i, k) in kf.iter_mut().enumerate() {
+                let segments = [
+                    AccelSegment {
+                        until_tick: switch,
+                        accel_rad_s2: coord(a_old, i),
+                    },
+                    AccelSegment {
+                        until_tick: u64::MAX,
+                        accel_rad_s2: coord(a_new, i),
+                    },
+                ];
+                x[i] = k.update(now_tick, &samples[i], &segments);
+            }
+        }
+        let mut est = [JointEstimate::default(); 2];
+        for i in 0..n {
+            let base = if i == 0 { [0.0; 3] } else { x[0] };
+            est[i].q_rad = x[i][0] + base[0];
+            est[i].qd_rad_s = x[i][1] + base[1];
+        }
+        // θ̈ = a_m + d̂ under the torque acting now.
+        let a_now = model.predicted_acceleration(&est, self.held_tau, n);
+        for i in 0..n {
+            let d = if i == 0 { x[0][2] } else { x[1][2] + x[0][2] };
+            est[i].qdd_rad_s2 = a_now[i] + d;
+        }
+        est
+    }
+
     /// The state estimates at `now_tick` (absolute angles), from the encoders or given: the
-    /// observer's θ̈ if there is one, then predicted `lead_s` ahead.
+    /// Kalman filter's or the observer's θ̈ if there is one.
     fn estimate(&mut self, now_tick: u64, measured: Measurements<'_>) -> [JointEstimate; 2] {
         let n = self.joints();
         let mut est = [JointEstimate::default(); 2];
         match measured {
+            Measurements::Encoders(samples) if self.kalmans.is_some() => {
+                est = self.kalman_estimate(now_tick, samples);
+            }
             Measurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
                     est[i] = e.update(now_tick, &samples[i]);
@@ -213,9 +336,14 @@ impl Controller {
                 est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
             }
         }
+        est
+    }
+
+    /// `est` predicted `lead_s` ahead with its own θ̈ (the simple delay compensation).
+    fn lead(&self, mut est: [JointEstimate; 2]) -> [JointEstimate; 2] {
         let lead = self.cfg.lead_s;
         if lead > 0.0 {
-            for e in est.iter_mut().take(n) {
+            for e in est.iter_mut().take(self.joints()) {
                 e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
                 e.qd_rad_s += e.qdd_rad_s2 * lead;
             }
@@ -223,46 +351,136 @@ impl Controller {
         est
     }
 
-    /// The 2-DOF arm: the law's motor torques, the model residual's force at the tip (None
-    /// where Jᵀ is singular), and for the Cartesian law the target with the tip's rates Ẋ, Ẍ.
-    #[allow(clippy::type_complexity)]
-    fn law_2dof(
-        &self,
-        est: &[JointEstimate; 2],
-        reference: &Reference,
-    ) -> (
-        [f64; 2],
-        Option<[f64; 2]>,
-        Option<(CartesianTarget, Vector2<f64>, Vector2<f64>)>,
-    ) {
+    /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
+    /// carried over the output delay with its θ̈ (the torque acting now), then T/2 under the
+    /// model's acceleration for `tau` plus the disturbance d̂ = θ̈ − a_m(acting) the estimate
+    /// implies; θ̈ there is that acceleration.
+    fn predicted(&self, est: &[JointEstimate; 2], tau: [f64; 2]) -> [JointEstimate; 2] {
+        let n = self.joints();
         let model = &self.cfg.model;
-        let mut tip_rates = None;
+        let a_acting = model.predicted_acceleration(est, self.held_tau, n);
+        let mut x = *est;
+        let d = self.cfg.output_delay_s;
+        for e in x.iter_mut().take(n) {
+            e.q_rad += e.qd_rad_s * d + 0.5 * e.qdd_rad_s2 * d * d;
+            e.qd_rad_s += e.qdd_rad_s2 * d;
+        }
+        let a_tau = model.predicted_acceleration(&x, tau, n);
+        let h = 0.5 * self.cfg.period_s;
+        for i in 0..n {
+            let a = a_tau[i] + (est[i].qdd_rad_s2 - a_acting[i]);
+            x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
+            x[i].qd_rad_s += a * h;
+            x[i].qdd_rad_s2 = a;
+        }
+        x
+    }
+
+    /// The model residual on the estimate: the generalized external force
+    /// Q_ext = I θ̈ + Dv θ̇ + C(θ, θ̇) − Q_held (for link 2 alone, its first component).
+    fn residual(&self, est: &[JointEstimate; 2], reference: &Reference) -> Vector2<f64> {
+        let model = &self.cfg.model;
+        if self.joints() == 1 {
+            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
+            let a = model.link2;
+            let r = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
+                - self.held_tau[0];
+            return Vector2::new(r, 0.0);
+        }
         let q = Vector2::new(est[0].q_rad, est[1].q_rad);
         let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
         let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
-        let held_q = ArmModel::generalized_force(Vector2::from(self.held_tau));
         let qd_c = self.coulomb_velocity(q, qd, reference);
-        let residual = model.inertia(q) * qdd
+        model.inertia(q) * qdd
             + model.viscous() * qd
             + model.coriolis(q, qd)
             + model.gravity(q)
             + model.coulomb(qd_c)
-            - held_q;
-        let force = model.jacobian(q).transpose().lu().solve(&residual);
-        let q_gen = match self.cfg.law {
-            Law::Cartesian(t) => {
-                let j = model.jacobian(q);
-                tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
-                cartesian_law(
+            - ArmModel::generalized_force(Vector2::from(self.held_tau))
+    }
+
+    /// The external force at the tip from a generalized force (None where Jᵀ is singular);
+    /// for link 2 alone, the force at link 2's end normal to it.
+    fn tip_force(&self, est: &[JointEstimate; 2], q_ext: Vector2<f64>) -> Option<[f64; 2]> {
+        let model = &self.cfg.model;
+        if self.joints() == 1 {
+            let q = est[0].q_rad;
+            let f = q_ext[0] / model.link2.length_m;
+            return Some([f * q.cos(), f * q.sin()]);
+        }
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let f = model.jacobian(q).transpose().lu().solve(&q_ext)?;
+        Some([f[0], f[1]])
+    }
+
+    /// The law's motor torques on the state `est`, the generalized external force `q_ext`
+    /// (used by [`Feedback::Force`]), and for the Cartesian law the target with the tip's rates
+    /// Ẋ, Ẍ.
+    fn law(
+        &self,
+        est: &[JointEstimate; 2],
+        reference: &Reference,
+        q_ext: Vector2<f64>,
+    ) -> (
+        [f64; 2],
+        Option<(CartesianTarget, Vector2<f64>, Vector2<f64>)>,
+    ) {
+        let model = &self.cfg.model;
+        // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
+        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
+        if self.joints() == 1 {
+            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
+            let (q0, qd0, qdd0) = (reference.x0[0], reference.xd0[0], reference.xdd0[0]);
+            let tau = match self.cfg.law {
+                Law::Joint(t) if force => {
+                    joint_force_law(model, &t, q, qd, q_ext[0], q0, qd0, qdd0)
+                }
+                Law::Joint(t) => joint_law(
                     model,
                     &t,
                     self.cfg.acceleration_term,
                     q,
                     qd,
                     qdd,
-                    qd_c,
-                    reference,
-                )
+                    q0,
+                    qd0,
+                    qdd0,
+                ),
+                Law::Identify(t) => identify_law(
+                    model,
+                    &t,
+                    Vector2::new(q, 0.0),
+                    Vector2::new(qd, 0.0),
+                    q0,
+                    0.0,
+                )[0],
+                Law::Cartesian(_) | Law::None => 0.0,
+            };
+            return ([tau, 0.0], None);
+        }
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+        let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
+        let qd_c = self.coulomb_velocity(q, qd, reference);
+        let mut tip_rates = None;
+        let q_gen = match self.cfg.law {
+            Law::Cartesian(t) => {
+                let j = model.jacobian(q);
+                tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
+                if force {
+                    cartesian_force_law(model, &t, q, qd, qd_c, q_ext, reference)
+                } else {
+                    cartesian_law(
+                        model,
+                        &t,
+                        self.cfg.acceleration_term,
+                        q,
+                        qd,
+                        qdd,
+                        qd_c,
+                        reference,
+                    )
+                }
             }
             Law::Identify(t) => ArmModel::generalized_force(Vector2::from(identify_law(
                 model,
@@ -275,41 +493,49 @@ impl Controller {
             Law::Joint(_) | Law::None => Vector2::zeros(),
         };
         let tau = ArmModel::motor_torques(q_gen);
-        ([tau[0], tau[1]], force.map(|f| [f[0], f[1]]), tip_rates)
+        ([tau[0], tau[1]], tip_rates)
     }
 
-    /// Link 2 alone: the law's torque and the model residual's force at link 2's end, normal
-    /// to it.
-    fn law_1dof(&self, est: &JointEstimate, reference: &Reference) -> ([f64; 2], [f64; 2]) {
-        let model = &self.cfg.model;
-        let (q, qd, qdd) = (est.q_rad, est.qd_rad_s, est.qdd_rad_s2);
-        let a = model.link2;
-        let residual = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-            - self.held_tau[0];
-        let f = residual / a.length_m;
-        let tau = match self.cfg.law {
-            Law::Joint(t) => joint_law(
-                model,
-                &t,
-                self.cfg.acceleration_term,
-                q,
-                qd,
-                qdd,
-                reference.x0[0],
-                reference.xd0[0],
-                reference.xdd0[0],
-            ),
-            Law::Identify(t) => identify_law(
-                model,
-                &t,
-                Vector2::new(q, 0.0),
-                Vector2::new(qd, 0.0),
-                reference.x0[0],
-                0.0,
-            )[0],
-            Law::Cartesian(_) | Law::None => 0.0,
+    /// The law's torque on the state predicted to mid-hold, solved for the torque that drives
+    /// the prediction: τ = law(x̂(τ)) by Newton's method on τ − law(x̂(τ)) = 0, the Jacobian by
+    /// differences (the map is affine in τ up to the state-dependence of C and J, so two steps
+    /// reach round-off).
+    fn law_mid_hold(
+        &self,
+        est: &[JointEstimate; 2],
+        reference: &Reference,
+        q_ext: Vector2<f64>,
+    ) -> [f64; 2] {
+        let n = self.joints();
+        let g = |tau: [f64; 2]| -> Vector2<f64> {
+            let out = self.law(&self.predicted(est, tau), reference, q_ext).0;
+            Vector2::new(tau[0] - out[0], tau[1] - out[1])
         };
-        ([tau, 0.0], [f * q.cos(), f * q.sin()])
+        let mut tau = self.held_tau;
+        for _ in 0..2 {
+            let g0 = g(tau);
+            let eps = 1e-3;
+            let mut jac = nalgebra::Matrix2::identity();
+            for j in 0..n {
+                let mut t = tau;
+                t[j] += eps;
+                let col = (g(t) - g0) / eps;
+                jac.set_column(j, &col);
+            }
+            let step = if n == 1 {
+                Vector2::new(g0[0] / jac[(0, 0)], 0.0)
+            } else {
+                match jac.lu().solve(&g0) {
+                    Some(s) => s,
+                    None => break,
+                }
+            };
+            tau = [tau[0] - step[0], tau[1] - step[1]];
+            if !(tau[0].is_finite() && tau[1].is_finite()) {
+                return self.held_tau;
+            }
+        }
+        tau
     }
 
     /// One control tick at counter-clock value `now_tick`: estimate, evaluate the law, update
@@ -318,15 +544,50 @@ impl Controller {
         let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
         let n = self.joints();
         let est = self.estimate(now_tick, measured);
-        let model = &self.cfg.model;
-        let reference = self.cfg.path.at(t_s);
-        let (tau, residual_force, tip_rates) = if n == 2 {
-            self.law_2dof(&est, &reference)
+        // Without the mid-hold prediction, everything runs on the estimate led by `lead_s`.
+        let est = if self.cfg.mid_hold {
+            est
         } else {
-            let (tau, f) = self.law_1dof(&est[0], &reference);
-            (tau, Some(f), None)
+            self.lead(est)
         };
-        if let Some(f) = residual_force.filter(|f| f.iter().all(|v| v.is_finite())) {
+        let reference = self.cfg.path.at(t_s);
+        // The external force: the model residual, or the momentum observer's.
+        let residual = self.residual(&est, &reference);
+        let q_ext = match self.momentum {
+            Some(mut m) => {
+                // The torque that acted over the period just ended, by its share of it.
+                let frac = if let Some((t_prev, _)) = self.last {
+                    let span = now_tick.saturating_sub(t_prev).max(1) as f64;
+                    (self.switch_tick(now_tick).saturating_sub(t_prev)) as f64 / span
+                } else {
+                    0.0
+                };
+                let acted: Vector2<f64> = (1.0 - frac) * Vector2::from(self.held_tau)
+                    + frac * Vector2::from(self.prev_tau);
+                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+                let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+                let gen = if n == 1 {
+                    acted
+                } else {
+                    ArmModel::generalized_force(acted)
+                };
+                let r = m.update(&self.cfg.model, q, qd, gen, n);
+                self.momentum = Some(m);
+                r
+            }
+            None => residual,
+        };
+        let (tau, tip_rates) = if self.cfg.mid_hold {
+            // The recorded estimate and the tip rates stay the current ones.
+            let rates = self.law(&est, &reference, q_ext).1;
+            (self.law_mid_hold(&est, &reference, q_ext), rates)
+        } else {
+            self.law(&est, &reference, q_ext)
+        };
+        if let Some(f) = self
+            .tip_force(&est, q_ext)
+            .filter(|f| f.iter().all(|v| v.is_finite()))
+        {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
         }
         let surface_point_m = match tip_rates {
@@ -337,6 +598,7 @@ impl Controller {
             }
             None => [f64::NAN; 2],
         };
+        let model = &self.cfg.model;
         let limits = [
             model.link2.torque_limit_nm,
             model.link3.map_or(0.0, |l| l.torque_limit_nm),
@@ -345,7 +607,9 @@ impl Controller {
         for i in 0..n {
             tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
         }
+        self.prev_tau = self.held_tau;
         self.held_tau = tau_cmd;
+        self.last = Some((now_tick, est));
         TickOutput {
             tau_cmd_nm: tau_cmd,
             estimate: est,

@@ -14,6 +14,16 @@
 //!   τ = (I − M) θ̈ + (Dv − B) θ̇ + M θ̈0 + B θ̇0 + K (θ0 − θ) + C(θ, θ̇).
 //!
 //! Target assignment (A13): M = I ξ/100, K = (2π fn)² M, B = 2ζ√(KM), per axis.
+//!
+//! **Inertia shaping by the estimated force** (beyond the paper, docs/paper.md §9): the law
+//! commands the target's own acceleration, given the external force estimate F̂ (Jᵀ F̂ = Q̂_ext),
+//!
+//!   Ẍ_cmd = M⁻¹ (F̂ − B (Ẋ − Ẋ0) − K (X − X0)) + Ẍ0,   θ̈_cmd = J⁻¹ (Ẍ_cmd − J̇ θ̇),
+//!   Q = I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − Jᵀ F̂,
+//!
+//! and for link 2 alone τ = I ((τ̂ − B(θ̇ − θ̇0) − K(θ − θ0)) / M + θ̈0) + Dv θ̇ + C(θ, θ̇) − τ̂.
+//! With F̂ exact the closed loop is (11); no acceleration is fed back, so its estimate's lag
+//! does not enter — F̂'s own does.
 
 use crate::model::ArmModel;
 use nalgebra::{Matrix2, Vector2};
@@ -135,6 +145,62 @@ pub fn joint_law(
         tau += (model.link2.inertia_kgm2 - target.inertia_kgm2) * qdd + target.inertia_kgm2 * qdd0;
     }
     tau
+}
+
+/// Inertia shaping by the estimated external torque `tau_ext` for link 2 alone.
+#[allow(clippy::too_many_arguments)]
+pub fn joint_force_law(
+    model: &ArmModel,
+    target: &JointTarget,
+    q: f64,
+    qd: f64,
+    tau_ext: f64,
+    q0: f64,
+    qd0: f64,
+    qdd0: f64,
+) -> f64 {
+    let a = model.link2;
+    let acc = (tau_ext - target.damping_nms_rad * (qd - qd0) - target.stiffness_nm_rad * (q - q0))
+        / target.inertia_kgm2
+        + qdd0;
+    a.inertia_kgm2 * acc + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd) - tau_ext
+}
+
+/// Inertia shaping by the estimated external force for the arm: generalized force Q, given
+/// Q̂_ext = Jᵀ F̂ (absolute coordinates). Where J is singular the commanded joint acceleration
+/// is zero.
+pub fn cartesian_force_law(
+    model: &ArmModel,
+    target: &CartesianTarget,
+    q: Vector2<f64>,
+    qd: Vector2<f64>,
+    qd_coulomb: Vector2<f64>,
+    q_ext: Vector2<f64>,
+    r: &Reference,
+) -> Vector2<f64> {
+    let j = model.jacobian(q);
+    let f_hat = j
+        .transpose()
+        .lu()
+        .solve(&q_ext)
+        .unwrap_or_else(Vector2::zeros);
+    let xd = j * qd;
+    let x = model.tip(q);
+    let acc = (f_hat
+        - target.damping_n_s_m.component_mul(&(xd - r.xd0))
+        - target.stiffness_n_m.component_mul(&(x - r.x0)))
+    .component_div(&target.mass_kg)
+        + r.xdd0;
+    let qdd_cmd = j
+        .lu()
+        .solve(&(acc - model.jacobian_dot(q, qd) * qd))
+        .unwrap_or_else(Vector2::zeros);
+    model.inertia(q) * qdd_cmd
+        + model.viscous() * qd
+        + model.coriolis(q, qd)
+        + model.gravity(q)
+        + model.coulomb(qd_coulomb)
+        - q_ext
 }
 
 #[cfg(test)]

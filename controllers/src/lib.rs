@@ -12,6 +12,9 @@
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
 //! - [`identify`]: the virtual-spring identification law (23) and the (A10)/(A11) fit.
 //! - [`observer`]: a model-based acceleration observer (an option beyond the paper).
+//! - [`kalman`]: a Kalman filter on the time-stamped edges with a disturbance state (beyond
+//!   the paper).
+//! - [`momentum`]: the generalized-momentum observer of the external force (beyond the paper).
 //! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
@@ -20,7 +23,9 @@ pub mod controller;
 pub mod estimator;
 pub mod identify;
 pub mod impedance;
+pub mod kalman;
 pub mod model;
+pub mod momentum;
 pub mod observer;
 pub mod sensor;
 pub mod shape;

@@ -9,7 +9,8 @@
 //! encoders on a 1 MHz clock, a 2 ms control period.
 
 use crate::params::{Contact, Obstacle, Pendulum, Sensing, Surface};
-use controllers::controller::CoulombSign;
+use controllers::controller::{CoulombSign, Feedback};
+use controllers::kalman::KalmanConfig;
 use controllers::shape::ShapeMethod;
 use controllers::{AccelStencil, EstimatorConfig, LinkParams, VelocityMethod};
 use serde::Deserialize;
@@ -322,6 +323,35 @@ pub struct EstimatorSpec {
     pub observer_hz: f64,
     /// Delay compensation: evaluate the law on the state predicted this far ahead (s).
     pub lead_s: f64,
+    /// `kalman` (θ̈ = a_m + d̂ from the edge Kalman filter, controllers::kalman): its tuning.
+    pub kalman_disturbance_psd: f64,
+    pub kalman_accel_psd: f64,
+    pub kalman_edge_sigma_rad: f64,
+    /// The controller's own knowledge of the time from a tick to its torque acting (s).
+    pub output_delay_s: f64,
+    /// `none` (default; `lead_s` applies) or `mid-hold`: the law on the state predicted to
+    /// t + output_delay_s + T/2, the torque being computed solved for.
+    pub predict: Predict,
+    /// The external force: the model `residual` (default) or the `momentum` observer of
+    /// bandwidth `momentum_hz`.
+    pub force: ForceSource,
+    pub momentum_hz: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Predict {
+    #[default]
+    None,
+    MidHold,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForceSource {
+    #[default]
+    Residual,
+    Momentum,
 }
 
 impl Default for EstimatorSpec {
@@ -340,6 +370,13 @@ impl Default for EstimatorSpec {
             acceleration: AccelSource::default(),
             observer_hz: 20.0,
             lead_s: 0.0,
+            kalman_disturbance_psd: KalmanConfig::default().disturbance_psd,
+            kalman_accel_psd: KalmanConfig::default().accel_psd,
+            kalman_edge_sigma_rad: KalmanConfig::default().edge_sigma_rad,
+            output_delay_s: 0.0,
+            predict: Predict::None,
+            force: ForceSource::Residual,
+            momentum_hz: 30.0,
         }
     }
 }
@@ -350,6 +387,7 @@ pub enum AccelSource {
     #[default]
     Stencil,
     Observer,
+    Kalman,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
@@ -367,6 +405,8 @@ pub enum LawKind {
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSpec {
     pub law: LawKind,
+    /// `acceleration` (the paper's (12)/(28), default) or `force` (inertia shaping by F̂).
+    pub feedback: Feedback,
     pub acceleration_term: bool,
     pub sensing: Sensing,
     pub target: TargetSpec,
@@ -376,6 +416,7 @@ impl Default for ControllerSpec {
     fn default() -> Self {
         Self {
             law: LawKind::None,
+            feedback: Feedback::Acceleration,
             acceleration_term: true,
             sensing: Sensing::Paper,
             target: TargetSpec::default(),

@@ -23,6 +23,27 @@ pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
             return Err(world.invalid(k, "must be finite: cut-offs ≥ 0 (0 = off), the timeout and the observer bandwidth > 0"));
         }
     }
+    for (k, v) in [
+        (
+            "estimator.kalman_disturbance_psd",
+            est.kalman_disturbance_psd,
+        ),
+        ("estimator.kalman_edge_sigma_rad", est.kalman_edge_sigma_rad),
+        ("estimator.momentum_hz", est.momentum_hz),
+        ("estimator.kalman_accel_psd", est.kalman_accel_psd + 1.0),
+        ("estimator.output_delay_s", est.output_delay_s + 1.0),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(world.invalid(k, "must be finite: the Kalman PSD of the disturbance, its edge accuracy and the momentum bandwidth > 0; the acceleration PSD and the output delay ≥ 0"));
+        }
+    }
+    let period_s = s.rates.control_period_s;
+    if est.output_delay_s >= period_s {
+        return Err(world.invalid(
+            "estimator.output_delay_s",
+            "must be shorter than the control period (rates.control_period_s)",
+        ));
+    }
     Ok(EstimatorConfig {
         velocity: est.velocity,
         velocity_timeout_s: est.velocity_timeout_s,

@@ -14,9 +14,10 @@ mod path;
 mod plant;
 mod rates;
 
-use super::file::AccelSource;
+use super::file::{AccelSource, ForceSource, Predict};
 use super::{World, WorldError};
 use crate::params::{Knobs, Provenance, RunConfig};
+use controllers::kalman::KalmanConfig;
 use controllers::ControllerConfig;
 
 impl World {
@@ -63,6 +64,15 @@ impl World {
             coulomb_sign: est.coulomb_sign,
             observer_hz: (est.acceleration == AccelSource::Observer).then_some(est.observer_hz),
             lead_s: est.lead_s,
+            kalman: (est.acceleration == AccelSource::Kalman).then_some(KalmanConfig {
+                disturbance_psd: est.kalman_disturbance_psd,
+                accel_psd: est.kalman_accel_psd,
+                edge_sigma_rad: est.kalman_edge_sigma_rad,
+            }),
+            output_delay_s: est.output_delay_s,
+            mid_hold: est.predict == Predict::MidHold,
+            feedback: c.feedback,
+            momentum_hz: (est.force == ForceSource::Momentum).then_some(est.momentum_hz),
         };
         Ok(RunConfig {
             name: world.name.clone(),

@@ -1,0 +1,342 @@
+//! A Kalman filter on the time-stamped encoder edges, with a disturbance state: an estimator
+//! beyond the paper's (docs/paper.md §5 has the paper's; §9 says why this one).
+//!
+//! Per encoder coordinate (joint 2: θ2; joint 3: θ3 − θ2), the state is x = (θ, ω, d): angle,
+//! rate, and the acceleration the model does not predict (external force, model and friction
+//! error). Between two instants h apart, under the model's acceleration a_m for the torque
+//! actually held (the controller's input, piecewise constant),
+//!
+//! ```text
+//!   x⁺ = F x + G a_m,   F = [1 h h²/2; 0 1 h; 0 0 1],   G = (h²/2, h, 0)
+//!   P⁺ = F P Fᵀ + q_d Q_d(h) + q_w Q_w(h)
+//!   Q_d = [h⁵/20 h⁴/8 h³/6; h⁴/8 h³/3 h²/2; h³/6 h²/2 h]   (d a random walk, PSD q_d)
+//!   Q_w = [h³/3 h²/2 0; h²/2 h 0; 0 0 0]                    (white acceleration, PSD q_w)
+//! ```
+//!
+//! **Measurements.** An edge is an exact angle at a time known to one clock tick: at the edge's
+//! latched time t_e the filter is predicted to t_e and updated with z = θ_edge, H = (1, 0, 0),
+//! R = σ_e² + (ω̂ t_clk)²/12 (σ_e: the encoder's own edge accuracy; the clock's quantization).
+//! Edges are processed in time order: the latest two edges the registers hold, whichever are
+//! new since the last tick.
+//!
+//! **No edge.** At a tick with no new edge the filter is predicted to the tick. The count says
+//! the angle is still in its pulse cell [kΔ, (k+1)Δ]; if the prediction has left it, the filter
+//! is updated with the nearest cell boundary as a measurement (R = σ_e² + (Δ/10)²). This is how
+//! "no edge arrived" bounds the speed: a rate that would have crossed the cell's boundary is
+//! pulled back by the angle it implies.
+//!
+//! The estimate handed on is (θ̂, ω̂, a_m + d̂) at the tick; d̂ times the inertia is the
+//! disturbance torque, which the controller's residual force estimate then reads.
+
+use crate::sensor::{EncoderSample, EncoderSpec};
+use crate::ControllerError;
+use nalgebra::{Matrix3, Vector3};
+
+/// The filter's tuning (world file `[estimator]`, `kalman_*`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KalmanConfig {
+    /// PSD of the disturbance's random walk, (rad/s³)²·s: how fast d may change.
+    pub disturbance_psd: f64,
+    /// PSD of white acceleration noise, (rad/s²)²·s: model error that is not a slow drift.
+    pub accel_psd: f64,
+    /// The encoder's own edge accuracy, rad (1σ).
+    pub edge_sigma_rad: f64,
+}
+
+impl Default for KalmanConfig {
+    fn default() -> Self {
+        Self {
+            disturbance_psd: 1.0e3,
+            accel_psd: 1.0e-2,
+            edge_sigma_rad: 2.0e-5,
+        }
+    }
+}
+
+/// One segment of the acceleration the model predicts: `accel_rad_s2` from the segment before
+/// up to clock value `until_tick`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccelSegment {
+    pub until_tick: u64,
+    pub accel_rad_s2: f64,
+}
+
+/// The filter for one encoder.
+#[derive(Clone, Debug)]
+pub struct EdgeKalman {
+    spec: EncoderSpec,
+    cfg: KalmanConfig,
+    x: Vector3<f64>,
+    p: Matrix3<f64>,
+    /// Clock value the state refers to (None before the first reading).
+    t_tick: Option<u64>,
+    /// The latest edge processed.
+    last_edge: Option<u64>,
+}
+
+impl EdgeKalman {
+    pub fn new(spec: EncoderSpec, cfg: KalmanConfig) -> Result<Self, ControllerError> {
+        crate::require_positive("estimator.kalman_disturbance_psd", cfg.disturbance_psd)?;
+        crate::require_positive("estimator.kalman_edge_sigma_rad", cfg.edge_sigma_rad)?;
+        if !(cfg.accel_psd.is_finite() && cfg.accel_psd >= 0.0) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.kalman_accel_psd",
+                requirement: "a finite number ≥ 0",
+                value: cfg.accel_psd,
+            });
+        }
+        Ok(Self {
+            spec,
+            cfg,
+            x: Vector3::zeros(),
+            p: Matrix3::zeros(),
+            t_tick: None,
+            last_edge: None,
+        })
+    }
+
+    /// (θ̂, ω̂, d̂) at the last update.
+    pub fn state(&self) -> [f64; 3] {
+        [self.x[0], self.x[1], self.x[2]]
+    }
+
+    /// Predicts from the state's time to `to_tick` under the piecewise-constant `accel`.
+    fn predict(&mut self, to_tick: u64, accel: &[AccelSegment]) {
+        let Some(mut t) = self.t_tick else { return };
+        let tick_s = self.spec.tick_s();
+        while t < to_tick {
+            let seg = accel.iter().find(|s| s.until_tick > t);
+            let (end, a) = match seg {
+                Some(s) => (s.until_tick.min(to_tick), s.accel_rad_s2),
+                None => (to_tick, accel.last().map_or(0.0, |s| s.accel_rad_s2)),
+            };
+            let h = (end - t) as f64 * tick_s;
+            let f = Matrix3::new(1.0, h, 0.5 * h * h, 0.0, 1.0, h, 0.0, 0.0, 1.0);
+            let (h2, h3) = (h * h, h * h * h);
+            let (h4, h5) = (h3 * h, h3 * h2);
+            let qd = Matrix3::new(
+                h5 / 20.0,
+                h4 / 8.0,
+                h3 / 6.0,
+                h4 / 8.0,
+                h3 / 3.0,
+                h2 / 2.0,
+                h3 / 6.0,
+                h2 / 2.0,
+                h,
+            );
+            let qw = Matrix3::new(h3 / 3.0, h2 / 2.0, 0.0, h2 / 2.0, h, 0.0, 0.0, 0.0, 0.0);
+            self.x = f * self.x + Vector3::new(0.5 * h2, h, 0.0) * a;
+            self.p = f * self.p * f.transpose()
+                + qd * self.cfg.disturbance_psd
+                + qw * self.cfg.accel_psd;
+            t = end;
+        }
+        self.t_tick = Some(t.max(to_tick));
+    }
+
+    /// Updates with an angle measurement `z` of variance `r`.
+    fn correct(&mut self, z: f64, r: f64) {
+        let s = self.p[(0, 0)] + r;
+        if s <= 0.0 {
+            return;
+        }
+        let k = self.p.column(0) / s;
+        let innovation = z - self.x[0];
+        self.x += k * innovation;
+        self.p -= k * self.p.row(0);
+        // Keep P symmetric against round-off.
+        self.p = 0.5 * (self.p + self.p.transpose());
+    }
+
+    /// Updates with a rate measurement `z` of variance `r`.
+    fn correct_rate(&mut self, z: f64, r: f64) {
+        let s = self.p[(1, 1)] + r;
+        if s <= 0.0 {
+            return;
+        }
+        let k = self.p.column(1) / s;
+        let innovation = z - self.x[1];
+        self.x += k * innovation;
+        self.p -= k * self.p.row(1);
+        self.p = 0.5 * (self.p + self.p.transpose());
+    }
+
+    /// One control tick at clock value `now_tick`: the registers, and the model's acceleration
+    /// for the torque that acted since the previous tick. Returns (θ̂, ω̂, d̂) at `now_tick`.
+    pub fn update(&mut self, now_tick: u64, s: &EncoderSample, accel: &[AccelSegment]) -> [f64; 3] {
+        let pulse = self.spec.pulse_rad();
+        let tick_s = self.spec.tick_s();
+        let cell_lo = s.count as f64 * pulse;
+        let sigma2 = self.cfg.edge_sigma_rad * self.cfg.edge_sigma_rad;
+        if self.t_tick.is_none() {
+            // Start at the cell's centre, at rest, with the cell's spread.
+            self.x = Vector3::new(cell_lo + 0.5 * pulse, 0.0, 0.0);
+            self.p = Matrix3::from_diagonal(&Vector3::new(pulse * pulse / 12.0, 1e-2, 1.0));
+            self.t_tick = Some(now_tick);
+            self.last_edge = s.last_edge_tick;
+            return self.state();
+        }
+        // The new edges, oldest first: the one before the latest, then the latest.
+        let mut edges: Vec<(u64, f64)> = Vec::with_capacity(2);
+        if let (Some(t_last), Some(a_last)) = (s.last_edge_tick, s.angle_at_last_edge(&self.spec)) {
+            let seen = |t: u64| self.last_edge.is_some_and(|l| t <= l);
+            if let Some(t_prev) = s.prev_edge_tick {
+                if !seen(t_prev) && t_prev < t_last {
+                    let a_prev = if s.prev_edge_dir == s.last_edge_dir {
+                        a_last - f64::from(s.last_edge_dir) * pulse
+                    } else {
+                        a_last
+                    };
+                    edges.push((t_prev, a_prev));
+                }
+            }
+            if !seen(t_last) {
+                edges.push((t_last, a_last));
+            }
+        }
+        let t_state = self.t_tick.unwrap_or(now_tick);
+        for (t_e, angle) in &edges {
+            if *t_e < t_state {
+                // An edge older than the state (it came in the last tick's clock tick): taken
+                // as measured now, with the angle it implies having moved since.
+                continue;
+            }
+            self.predict(*t_e, accel);
+            let r = sigma2 + (self.x[1] * tick_s).powi(2) / 12.0;
+            self.correct(*angle, r);
+            self.last_edge = Some(*t_e);
+        }
+        self.predict(now_tick, accel);
+        // After the last edge the angle is still in the count's cell.
+        let hi = cell_lo + pulse;
+        if self.x[0] < cell_lo || self.x[0] > hi {
+            let z = self.x[0].clamp(cell_lo, hi);
+            self.correct(z, sigma2 + (0.1 * pulse).powi(2));
+        }
+        // And since no edge came for `since`, the rate is at most Δ/since (unless it turned).
+        if edges.is_empty() {
+            if let Some(t_last) = s.last_edge_tick.or(self.last_edge) {
+                let since = now_tick.saturating_sub(t_last) as f64 * tick_s;
+                let bound = pulse / since.max(tick_s);
+                if self.x[1].abs() > bound {
+                    self.correct_rate(self.x[1].signum() * bound, bound * bound);
+                }
+            }
+        }
+        self.state()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: EncoderSpec = EncoderSpec {
+        pulses_per_rev: 8000,
+        clock_hz: 1_000_000,
+    };
+
+    /// Runs the filter on an encoder following θ(t), edges made exactly: the counter is
+    /// walked one clock tick at a time and read every `period` ticks.
+    fn run(theta: &dyn Fn(f64) -> f64, accel_model: f64, ticks: u64, period: u64) -> Vec<[f64; 4]> {
+        let mut k = EdgeKalman::new(SPEC, KalmanConfig::default()).unwrap();
+        let mut out = Vec::new();
+        let pulse = SPEC.pulse_rad();
+        // Incremental registers: simulate the counter once, reading it at each tick.
+        let mut s = EncoderSample {
+            count: (theta(0.0) / pulse).floor() as i64,
+            ..Default::default()
+        };
+        for n in 0..ticks {
+            let now = n * period;
+            if n > 0 {
+                for t in (now - period + 1)..=now {
+                    let c = (theta(t as f64 * 1e-6) / pulse).floor() as i64;
+                    if c != s.count {
+                        s.prev_edge_tick = s.last_edge_tick;
+                        s.prev_edge_dir = s.last_edge_dir;
+                        s.last_edge_tick = Some(t);
+                        s.last_edge_dir = if c > s.count { 1 } else { -1 };
+                        s.count = c;
+                    }
+                }
+            }
+            let seg = [AccelSegment {
+                until_tick: now,
+                accel_rad_s2: accel_model,
+            }];
+            let x = k.update(now, &s, &seg);
+            out.push([now as f64 * 1e-6, x[0], x[1], x[2]]);
+        }
+        out
+    }
+
+    /// A constant rate: θ̂ within a small fraction of a pulse, ω̂ to 0.1 %, after 0.2 s.
+    #[test]
+    fn constant_rate_is_tracked_between_edges() {
+        let th = |t: f64| 0.5 * t + 1e-4;
+        let out = run(&th, 0.0, 400, 2000);
+        for r in &out[100..] {
+            assert!((r[1] - th(r[0])).abs() < 0.05 * SPEC.pulse_rad(), "θ {r:?}");
+            assert!((r[2] - 0.5).abs() < 5e-4, "ω {r:?}");
+        }
+    }
+
+    /// A slow rate, an edge every 7.9 periods: ω̂ to 1 %.
+    #[test]
+    fn slow_rate_is_tracked_with_few_edges() {
+        let th = |t: f64| 0.05 * t + 1e-4;
+        let out = run(&th, 0.0, 1000, 2000);
+        for r in &out[500..] {
+            assert!((r[2] - 0.05).abs() < 5e-4, "ω {r:?}");
+            assert!((r[1] - th(r[0])).abs() < 0.2 * SPEC.pulse_rad(), "θ {r:?}");
+        }
+    }
+
+    /// A sinusoid the model does not know (a_m = 0): the disturbance state takes the whole
+    /// acceleration, −A ω² sin ωt, with a small lag; the rate stays within 1 % of the peak.
+    #[test]
+    fn unknown_acceleration_goes_to_the_disturbance() {
+        let (amp, w) = (0.2, std::f64::consts::TAU * 2.0);
+        let th = |t: f64| amp * (w * t).sin();
+        let out = run(&th, 0.0, 1000, 2000);
+        let peak_acc = amp * w * w;
+        let mut worst_d: f64 = 0.0;
+        let mut worst_w: f64 = 0.0;
+        for r in &out[250..] {
+            let t = r[0];
+            worst_w = worst_w.max((r[2] - amp * w * (w * t).cos()).abs());
+            worst_d = worst_d.max((r[3] + amp * w * w * (w * t).sin()).abs());
+        }
+        assert!(worst_w < 0.01 * amp * w, "rate error {worst_w}");
+        assert!(
+            worst_d < 0.1 * peak_acc,
+            "disturbance error {worst_d} of {peak_acc}"
+        );
+    }
+
+    /// When the model predicts the acceleration exactly, d̂ stays near zero.
+    #[test]
+    fn a_known_acceleration_leaves_no_disturbance() {
+        let th = |t: f64| 0.5 * 3.0 * t * t;
+        let out = run(&th, 3.0, 500, 2000);
+        for r in &out[100..] {
+            assert!(r[3].abs() < 0.05 * 3.0, "d {r:?}");
+            assert!((r[2] - 3.0 * r[0]).abs() < 2e-3, "ω {r:?}");
+        }
+    }
+
+    /// At rest after a motion, no edges come: the cell bound pulls the rate to zero, and the
+    /// angle stays in its pulse cell.
+    #[test]
+    fn no_edges_bound_the_rate() {
+        // Moves at 0.5 rad/s for 0.1 s, then stops dead (the model is told nothing).
+        let th = |t: f64| 0.5 * t.min(0.1) + 1e-4;
+        let out = run(&th, 0.0, 300, 2000);
+        let pulse = SPEC.pulse_rad();
+        let last = out.last().unwrap();
+        assert!(last[2].abs() < 0.02, "ω at rest {last:?}");
+        assert!((last[1] - th(last[0])).abs() <= pulse, "θ at rest {last:?}");
+    }
+}
