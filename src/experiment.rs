@@ -249,8 +249,15 @@ pub fn recording<'a>(
         scene,
         plots: Vec::new(),
         properties: cfg.provenance_fields(),
-        label: (cfg.sensing == Sensing::Reference)
-            .then(|| "REFERENCE sensing: the plant's true state, not the encoders".to_string()),
+        label: match cfg.sensing {
+            Sensing::Paper => None,
+            Sensing::Reference => {
+                Some("REFERENCE sensing: the plant's true state, not the encoders".to_string())
+            }
+            Sensing::ForceSensor => {
+                Some("FORCE SENSOR: the true tip force as F̂ (a bound)".to_string())
+            }
+        },
     }
 }
 

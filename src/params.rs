@@ -19,6 +19,10 @@ pub enum Sensing {
     /// The plant's true angle and velocity and the last physics step's acceleration: a labelled
     /// reference for checking the law, never the default.
     Reference,
+    /// Encoder counts and pulse times for the state, and the true contact force at the tip as a
+    /// force sensor would read it, fed to the force law as F̂: a labelled bound on what a
+    /// sensorless F̂ could reach, not the sensorless result.
+    ForceSensor,
 }
 
 /// Knobs the command line may turn, validated like the file.
@@ -274,6 +278,7 @@ impl RunConfig {
                 "REFERENCE: the plant's true state, a check of the law, not the sensorless result"
                     .to_string()
             }
+            Sensing::ForceSensor => "FORCE SENSOR: encoders for the state plus the true tip force as F̂, a bound, not the sensorless result".to_string(),
         };
         let model = match (&p.model_file, p.perfect_model) {
             (Some(f), true) => format!(

@@ -64,7 +64,7 @@ fn energy_rule_and_balanced_books() {
     assert!(!energy_grew(0.5, 10.0));
     assert!(energy_grew(0.56, 10.0));
     for w in ["collision", "surface", "free-swing-friction"] {
-        for (_, _, out) in run_cases(w, &Knobs::default(), &[]) {
+        for (_, _, out) in run_cases_where(w, &Knobs::default(), &[], |_| true) {
             assert!(out.fault.is_none(), "{w}: {:?}", out.fault);
             println!(
                 "{w}: largest excess {:.2e} J over {:.3} J exchanged",

@@ -541,6 +541,18 @@ impl Controller {
     /// One control tick at counter-clock value `now_tick`: estimate, evaluate the law, update
     /// the force estimate and the recovered surface point, clamp and hold the torque.
     pub fn tick(&mut self, now_tick: u64, measured: Measurements<'_>) -> TickOutput {
+        self.tick_sensed(now_tick, measured, None)
+    }
+
+    /// [`Controller::tick`] with a force sensor's reading at the tip, (Fy, Fz) on the arm, as
+    /// the law's F̂ instead of the estimate (a bound on what a sensorless F̂ could reach; the
+    /// recorded force estimate stays the sensorless one).
+    pub fn tick_sensed(
+        &mut self,
+        now_tick: u64,
+        measured: Measurements<'_>,
+        force_sensor_n: Option<[f64; 2]>,
+    ) -> TickOutput {
         let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
         let n = self.joints();
         let est = self.estimate(now_tick, measured);
@@ -577,6 +589,19 @@ impl Controller {
             }
             None => residual,
         };
+        let sensorless = q_ext;
+        let q_ext = match force_sensor_n {
+            Some(f) if n == 1 => {
+                let q = est[0].q_rad;
+                let l = self.cfg.model.link2.length_m;
+                Vector2::new(l * (f[0] * q.cos() + f[1] * q.sin()), 0.0)
+            }
+            Some(f) => {
+                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+                self.cfg.model.jacobian(q).transpose() * Vector2::from(f)
+            }
+            None => q_ext,
+        };
         let (tau, tip_rates) = if self.cfg.mid_hold {
             // The recorded estimate and the tip rates stay the current ones.
             let rates = self.law(&est, &reference, q_ext).1;
@@ -585,7 +610,7 @@ impl Controller {
             self.law(&est, &reference, q_ext)
         };
         if let Some(f) = self
-            .tip_force(&est, q_ext)
+            .tip_force(&est, sensorless)
             .filter(|f| f.iter().all(|v| v.is_finite()))
         {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];

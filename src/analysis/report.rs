@@ -186,7 +186,7 @@ fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
 }
 
 /// The external force: its peak and the sensorless estimate's RMS error.
-fn force_lines(s: &mut String, _cfg: &RunConfig, out: &RunOutput) {
+fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     if let (Some(ty), Some(ey)) = (
         out.trace.channel(channels::FORCE_TRUE_N.y),
         out.trace.channel(channels::FORCE_EST_N.y),
@@ -206,6 +206,16 @@ fn force_lines(s: &mut String, _cfg: &RunConfig, out: &RunOutput) {
                 s,
                 "force      peak true external {peak:.3} N; sensorless estimate RMS error {:.3} N",
                 rms.sqrt()
+            );
+        }
+        if let (Some(p), Some(w)) = (
+            force_vs_period_truth(cfg, &out.trace),
+            force_vs_window_truth(cfg, &out.trace, 20_000_000),
+        ) {
+            let _ = writeln!(
+                s,
+                "           in contact: mean normal {:.3} N; the estimate's RMS error against the truth averaged per control period {:.3} N ({:.0} %), over 20 ms {:.3} N ({:.0} %)",
+                p.0, p.1, 100.0 * p.1 / p.0, w.1, 100.0 * w.1 / w.0
             );
         }
     }
@@ -496,6 +506,8 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     let f = force_vs_period_truth(cfg, &out.trace);
     v.push(("normal_force_mean_n", f.map_or(f64::NAN, |f| f.0)));
     v.push(("force_est_err_period_rms_n", f.map_or(f64::NAN, |f| f.1)));
+    let f20 = force_vs_window_truth(cfg, &out.trace, 20_000_000);
+    v.push(("force_est_err_20ms_rms_n", f20.map_or(f64::NAN, |f| f.1)));
     v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
     v.push((
         "momentum_ratio",
@@ -508,10 +520,17 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
 /// sensorless estimate against the true external force averaged over the control period that
 /// ends at each sample (what a 2 ms controller could at best have seen), both axes.
 pub fn force_vs_period_truth(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
+    force_vs_window_truth(cfg, trace, cfg.control_ns)
+}
+
+/// As [`force_vs_period_truth`], against the true force averaged over the `window_ns` that end
+/// at each sample (the 20 ms moving window: the estimate is not asked for what a
+/// filter of that length would smooth away).
+pub fn force_vs_window_truth(cfg: &RunConfig, trace: &Trace, window_ns: u64) -> Option<(f64, f64)> {
     let normal = trace.channel(channels::CONTACT_NORMAL_N)?;
     let (ty, tz) = trace.vec2(channels::FORCE_TRUE_N)?;
     let (ey, ez) = trace.vec2(channels::FORCE_EST_N)?;
-    let per = (cfg.control_ns / cfg.record_ns).max(1) as usize;
+    let per = (window_ns / cfg.record_ns).max(1) as usize;
     let t = trace.time_s();
     let (mut sum_n, mut se, mut n) = (0.0, 0.0, 0usize);
     for k in per..t.len() {

@@ -200,12 +200,19 @@ fn tick(
 ) -> TickOutput {
     let now_tick = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
     match cfg.sensing {
-        Sensing::Paper => {
+        Sensing::Paper | Sensing::ForceSensor => {
             let mut samples = [EncoderSample::default(); 2];
             for (s, e) in samples.iter_mut().zip(enc) {
                 *s = e.sample();
             }
-            controller.tick(now_tick, Measurements::Encoders(&samples[..enc.len()]))
+            // A force sensor at the tip reads the contact force and the applied loads.
+            let force = (cfg.sensing == Sensing::ForceSensor).then(|| {
+                let c = plant.state().contact_force_n;
+                let ext = total_external(&cfg.external, clock.t_ns as f64 * 1e-9);
+                [c[0] + ext[0], c[1] + ext[1]]
+            });
+            let measured = Measurements::Encoders(&samples[..enc.len()]);
+            controller.tick_sensed(now_tick, measured, force)
         }
         Sensing::Reference => {
             let s = plant.state();

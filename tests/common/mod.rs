@@ -37,11 +37,28 @@ pub fn ch<'a>(out: &'a RunOutput, name: &str) -> &'a [f64] {
 }
 
 /// Runs every case of a world with `[[case]]`s: (case name, config, output).
+/// The paper-chain cases of `name` (each `[[case]]`), with `sets`: the `*-improved` and
+/// `*-force-sensor` cases (the chain beyond the paper, docs/paper.md §9) are left out — they
+/// have their own claims in tests/improved.rs, and overrides meant for the paper's chain (a
+/// finer period, the true state) do not all apply to them.
 pub fn run_cases(name: &str, knobs: &Knobs, sets: &[&str]) -> Vec<(String, RunConfig, RunOutput)> {
+    run_cases_where(name, knobs, sets, |c| {
+        !(c.ends_with("-improved") || c.ends_with("-force-sensor"))
+    })
+}
+
+/// Every case of `name` whose name `keep` accepts, with `sets`.
+pub fn run_cases_where(
+    name: &str,
+    knobs: &Knobs,
+    sets: &[&str],
+    keep: impl Fn(&str) -> bool,
+) -> Vec<(String, RunConfig, RunOutput)> {
     Experiment::open(name, &owned(sets), knobs)
         .expect("world is valid")
         .cases
         .into_iter()
+        .filter(|c| keep(c.name.as_deref().unwrap_or("")))
         .map(|c| {
             let out = c.simulate().expect("simulation builds");
             (c.name.unwrap_or_default(), c.cfg, out)

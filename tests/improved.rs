@@ -1,0 +1,64 @@
+//! The improved chain (edge Kalman filter, mid-hold prediction, inertia shaping by the momentum
+//! observer's F̂) realises the impedance the paper's chain loses, on the realistic defaults
+//! (identified model, output chain, 8000 p/r encoders, Table 3 friction): Fig. 6 at 3 ms within
+//! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the collision's momentum implies at
+//! most 0.71 kg for the 0.47 kg target, near the force-sensor bound, with a smaller swing than the
+//! paper chain's.
+
+mod common;
+use common::*;
+use ddarm::analysis::report::{collision_report, step_report};
+use ddarm::Knobs;
+
+#[test]
+fn fig6_improved_realises_the_assigned_fn_and_zeta_at_3ms() {
+    let runs = run_cases_where("link2-step", &Knobs::default(), &[], |c| {
+        c.ends_with("-improved")
+    });
+    for case in ["xi70-improved", "xi50-improved"] {
+        let (_, cfg, out) = runs.iter().find(|(n, _, _)| n == case).expect("case");
+        let fit = step_report(cfg, &out.trace)
+            .and_then(|s| s.fit)
+            .expect("a fit");
+        println!("{case}: fn {:.4} Hz, ζ {:.4}", fit.fn_hz, fit.zeta);
+        // The goal: ζ within 10 % of the assigned 0.1, fn within 2 % of 2.0 Hz.
+        assert!(
+            (fit.zeta / 0.1 - 1.0).abs() < 0.10,
+            "{case}: ζ {}",
+            fit.zeta
+        );
+        assert!(
+            (fit.fn_hz / 2.0 - 1.0).abs() < 0.02,
+            "{case}: fn {}",
+            fit.fn_hz
+        );
+        assert_eq!(out.saturated_steps, [0, 0], "{case} clips");
+    }
+}
+
+#[test]
+fn collision_improved_comes_within_half_of_the_target_mass() {
+    let runs = run_cases_where("collision", &Knobs::default(), &[], |c| {
+        c.starts_with("low_impedance")
+    });
+    let report = |case: &str| {
+        let (_, cfg, out) = runs.iter().find(|(n, _, _)| n == case).expect("case");
+        collision_report(cfg, out).expect("a collision")
+    };
+    let (paper, improved, sensor) = (
+        report("low_impedance"),
+        report("low_impedance-improved"),
+        report("low_impedance-force-sensor"),
+    );
+    println!(
+        "implied mass: paper {:.3} kg, improved {:.3} kg, force sensor {:.3} kg (target {:.3}); swing {:.4} / {:.4} / {:.4} rad",
+        paper.measured_mass_kg, improved.measured_mass_kg, sensor.measured_mass_kg,
+        improved.apparent_mass_kg, paper.peak_swing_rad, improved.peak_swing_rad, sensor.peak_swing_rad
+    );
+    // Within 50 % of the target: at most 1.5 × 0.473 kg.
+    assert!(improved.measured_mass_kg <= 1.5 * improved.apparent_mass_kg);
+    assert!(improved.peak_swing_rad < paper.peak_swing_rad);
+    // The bound, a force sensor's F̂, is no better than 50 % either: the period and the
+    // pad's contact time (≈ 35 ms, 17 periods) bound it, not the estimate.
+    assert!(sensor.measured_mass_kg <= 1.5 * sensor.apparent_mass_kg);
+}
