@@ -1,6 +1,6 @@
-//! `figures` runs the experiments and writes the seven PNGs (Figs. 6–11, 13), each a complete
+//! `figures` runs the experiments and writes the eight PNGs (Figs. 6–11, 13 and the 1-DOF step's limit), each a complete
 //! image of the drawn size, reports each against its theory, and every comparison a figure
-//! claims holds (Figs. 9–11) is within its tolerance.
+//! claims holds (Figs. 9–11; the limit figure's improved chain within 10 % of ζ = 0.1 at every ξ and T) is within its tolerance.
 
 #[test]
 fn every_figure_is_written_as_a_png() {
@@ -19,7 +19,8 @@ fn every_figure_is_written_as_a_png() {
             "fig09_surface.png",
             "fig10_obstacle.png",
             "fig11_shape.png",
-            "fig13_collision.png"
+            "fig13_collision.png",
+            "limit_step.png"
         ]
     );
     for f in &figs {
@@ -47,7 +48,8 @@ fn every_figure_is_written_as_a_png() {
             );
         }
     }
-    // Figs. 9, 10 and 11 claim agreement with their theory: each is checked.
+    // Figs. 9, 10 and 11 claim agreement with their theory, the limit figure the improved
+    // chain's ζ: each is checked.
     let checked: Vec<&str> = figs
         .iter()
         .filter(|f| !f.checks.is_empty())
@@ -55,7 +57,12 @@ fn every_figure_is_written_as_a_png() {
         .collect();
     assert_eq!(
         checked,
-        ["fig09_surface.png", "fig10_obstacle.png", "fig11_shape.png"]
+        [
+            "fig09_surface.png",
+            "fig10_obstacle.png",
+            "fig11_shape.png",
+            "limit_step.png"
+        ]
     );
     // No partial files left behind.
     let leftovers: Vec<_> = std::fs::read_dir(&dir)

@@ -16,8 +16,10 @@
 //!
 //! so that ṙ = K_O (Q_ext − r): r is Q_ext = Jᵀ F̂ passed through a first-order lag of
 //! bandwidth K_O (rad/s; the world file gives f_O = K_O / 2π). Discretized at the control
-//! period T — r_k = r_{k−1} + K_O T (Q̄_ext − r_{k−1}), a pole at 1 − K_O T — with the integral
-//! of the state-dependent terms by the trapezoid, Q being the torque that acted over the period
+//! period T — r_k = r_{k−1} + g (Q̄_ext − r_{k−1}) — with the gain g = 1 − e^{−K_O T} in place of
+//! K_O T, so that the pole is e^{−K_O T} at any period (K_O T itself would put it at 1 − K_O T,
+//! past −1 — unstable — once K_O T > 2, e.g. 80 Hz at 5 ms); the integral of the
+//! state-dependent terms by the trapezoid, Q being the torque that acted over the period
 //! (known to the controller: its commands and its output delay), the velocity the estimator's,
 //! and İθ̇ by a forward difference of I along θ̇.
 
@@ -40,8 +42,9 @@ impl MomentumObserver {
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.momentum_hz", bandwidth_hz)?;
         crate::require_positive("control period_s", period_s)?;
+        let pole = (-std::f64::consts::TAU * bandwidth_hz * period_s).exp();
         Ok(Self {
-            gain_per_s: std::f64::consts::TAU * bandwidth_hz,
+            gain_per_s: (1.0 - pole) / period_s,
             period_s,
             p0: None,
             integral: Vector2::zeros(),
@@ -95,7 +98,7 @@ mod tests {
     use super::*;
 
     /// Link 2 alone driven by a known torque plus an unknown constant 0.3 N·m: integrated
-    /// finely, the observer's output rises to 0.3 N·m as 1 − (1 − K_O T)^k.
+    /// finely, the observer's output rises to 0.3 N·m as 1 − e^{−K_O T k}.
     #[test]
     fn a_step_of_external_torque_is_seen_as_a_first_order_lag() {
         // Coulomb friction off: a chattering sign would need a finer plant than this one.
@@ -122,7 +125,7 @@ mod tests {
             r = obs.update(&model, qv, qdv, Vector2::new(tau, 0.0), 1)[0];
             tau = 0.5 * (k as f64 * 0.01).sin();
             let t = k as f64 * t_ctrl;
-            let pole = 1.0 - std::f64::consts::TAU * 10.0 * t_ctrl;
+            let pole = (-std::f64::consts::TAU * 10.0 * t_ctrl).exp();
             let expected = tau_ext * (1.0 - pole.powi(k));
             if k > 5 {
                 assert!(

@@ -9,7 +9,8 @@
 //! | 9 | `surface` | contact force (true, estimated), y and z | F_z = K_z (z_c − z0), F_y = −μ F_z sgn(ẏ0) |
 //! | 10 | `obstacle` | tip path; normal force | the path of a tip centre resting on the surface and bump |
 //! | 11 | `obstacle` | surface shape recovered by (29)–(31) | the same traced surface |
-//! | 13 | `collision` | pendulum angle, both cases | free swing after the impact model's momentum p = (1+e) m_red v |
+//! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
+//! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
 //!
 //! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
 //! apparent mass at the tip, handed over at mid-contact: θ(t) = θ̇₀/ω · sin ω(t − t_c),
@@ -165,6 +166,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     let mut figs = vec![fig6(dir)?, fig7(dir)?, fig8(dir)?, fig9(dir)?];
     figs.extend(fig10_11(dir)?);
     figs.push(fig13(dir)?);
+    figs.push(limit_step(dir)?);
     Ok(figs)
 }
 
@@ -202,7 +204,11 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
             vec![
                 Series::new("θ0 (commanded step)", Style::Guide, xy(&t, q0)),
                 Series::new(
-                    "simulated θ2 (paper's sensing chain)",
+                    if case.ends_with("-improved") {
+                        "simulated θ2 (the improved chain, docs/paper.md §9)"
+                    } else {
+                        "simulated θ2 (paper's sensing chain)"
+                    },
                     Style::Sim(0),
                     xy(&t, q),
                 ),
@@ -210,7 +216,13 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
             ],
         ));
     }
-    for (p, r) in panels.iter_mut().zip(["ξ = 70 %", "ξ = 50 %"]) {
+    let titles = [
+        "ξ = 70 %, the paper's chain",
+        "ξ = 50 %, the paper's chain",
+        "ξ = 70 %, the improved chain",
+        "ξ = 50 %, the improved chain",
+    ];
+    for (p, r) in panels.iter_mut().zip(titles) {
         p.title = format!("{} — link 2, 3 ms, fn 2 Hz, ζ 0.1", r);
     }
     let file = dir.join("fig06_step.png");
@@ -732,7 +744,7 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
         ));
     }
     let panel = Panel::new(
-        "pendulum angle after the impact: low vs high apparent inertia (theory: the first swing)",
+        "pendulum angle after the impact: the paper's chain, the improved chain, the force-sensor bound, the arm's own inertia (theory: the first swing)",
         "t (s)",
         "pendulum angle (rad)",
         series,
@@ -748,6 +760,185 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
         checks: Vec::new(),
         file,
         title: "Fig. 13: collision".into(),
+        notes,
+    })
+}
+
+/// The paper chain's effective lag of the fed-back θ̈ at period T: the four-point stencil's
+/// centre 1.5 T, its first-order low-pass 1/(2π f_c), the hold's mean T/2, and the output delay
+/// (computation + the amplifier's 1/(2π f_a)). docs/results.md, "Where the limit lies".
+pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
+    let fc = cfg.controller.estimator.accel_cutoff_hz;
+    let lp = if fc > 0.0 {
+        1.0 / (std::f64::consts::TAU * fc)
+    } else {
+        0.0
+    };
+    let a = &cfg.actuation;
+    let amp = if a.amplifier_bandwidth_hz > 0.0 {
+        1.0 / (std::f64::consts::TAU * a.amplifier_bandwidth_hz)
+    } else {
+        0.0
+    };
+    1.5 * period_s + lp + 0.5 * period_s + a.compute_delay_ns as f64 * 1e-9 + amp
+}
+
+/// ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ: the damping a lag τ of θ̈ in the (I − M) θ̈ term leaves.
+pub fn zeta_with_lag(zeta: f64, xi: f64, fn_hz: f64, lag_s: f64) -> f64 {
+    zeta - (1.0 - xi) / (2.0 * xi) * std::f64::consts::TAU * fn_hz * lag_s
+}
+
+/// Where the limit lies for the 1-DOF step: the realised ζ over ξ × control period, for the
+/// paper's chain and the improved one, with ζ_eff of the paper chain's lag drawn over it.
+fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
+    use rayon::prelude::*;
+    const F: &str = "limit: 1-DOF step";
+    let xis = [30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0];
+    // Periods with a whole number of 250 µs physics steps; the improved chain needs T > its
+    // 1.318 ms output delay.
+    let periods = [(0.002, 8), (0.003, 12), (0.005, 20)];
+    let improved = [
+        "estimator.acceleration='kalman'",
+        "estimator.predict='mid-hold'",
+        "estimator.output_delay_s=0.001318",
+        "controller.feedback='force'",
+        "estimator.force='momentum'",
+        "estimator.momentum_hz=80.0",
+    ];
+    let mut jobs = Vec::new();
+    for (pi, &(t, steps)) in periods.iter().enumerate() {
+        for &xi in &xis {
+            for chain in [0usize, 1] {
+                let mut sets = vec![
+                    format!("rates.control_period_s={t}"),
+                    format!("rates.steps_per_control={steps}"),
+                    format!("controller.target={{mode='ratio',xi_pct=[{xi:.1}],fn_hz=[2.0],zeta=[0.1]}}"),
+                ];
+                if chain == 1 {
+                    sets.extend(improved.iter().map(|s| s.to_string()));
+                }
+                jobs.push((pi, xi, chain, sets));
+            }
+        }
+    }
+    let results: Vec<Result<(usize, f64, usize, f64, RunConfig), FigureError>> = jobs
+        .par_iter()
+        .map(|(pi, xi, chain, sets)| {
+            let case = Experiment::base(
+                &crate::input::World::resolve("link2-step")?,
+                sets,
+                &Knobs::default(),
+            )?;
+            let out = case.simulate()?;
+            let zeta = run::step_report(&case.cfg, &out.trace)
+                .and_then(|r| r.fit)
+                .map_or(f64::NAN, |f| f.zeta);
+            Ok((*pi, *xi, *chain, zeta, case.cfg))
+        })
+        .collect();
+    let mut series = Vec::new();
+    let mut notes = Vec::new();
+    let mut rows = Vec::new();
+    for r in results {
+        rows.push(r?);
+    }
+    for (pi, &(t, _)) in periods.iter().enumerate() {
+        let ms = t * 1e3;
+        let pick = |chain: usize| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(|r| r.0 == pi && r.2 == chain)
+                .map(|r| (r.1, r.3))
+                .collect()
+        };
+        let cfg = &rows
+            .iter()
+            .find(|r| r.0 == pi)
+            .ok_or_else(|| missing(F, "run"))?
+            .4;
+        let lag = paper_chain_lag_s(t, cfg);
+        let predicted: Vec<(f64, f64)> = (25..=95)
+            .map(|x| x as f64)
+            .map(|x| (x, zeta_with_lag(0.1, x / 100.0, 2.0, lag)))
+            .collect();
+        let (paper, better) = (pick(0), pick(1));
+        notes.push(format!(
+            "{ms:.0} ms: paper chain ζ {} (lag τ = {:.1} ms: ζ_eff {}); improved ζ {}",
+            paper
+                .iter()
+                .map(|p| format!("{:.3}", p.1))
+                .collect::<Vec<_>>()
+                .join(" "),
+            lag * 1e3,
+            predicted
+                .iter()
+                .filter(|p| xis.contains(&p.0))
+                .map(|p| format!("{:.3}", p.1))
+                .collect::<Vec<_>>()
+                .join(" "),
+            better
+                .iter()
+                .map(|p| format!("{:.3}", p.1))
+                .collect::<Vec<_>>()
+                .join(" "),
+        ));
+        series.push(Series::new(
+            &format!("paper chain, {ms:.0} ms"),
+            Style::Sim(pi),
+            paper,
+        ));
+        series.push(Series::new(
+            &format!("ζ − (1 − ξ)/(2ξ)·ωτ, τ = {:.1} ms", lag * 1e3),
+            Style::TheoryOf(pi),
+            predicted,
+        ));
+        series.push(Series::new(
+            &format!("improved chain, {ms:.0} ms"),
+            Style::Points(pi),
+            better,
+        ));
+    }
+    series.push(Series::new(
+        "assigned ζ = 0.1",
+        Style::Guide,
+        vec![(25.0, 0.1), (95.0, 0.1)],
+    ));
+    let mut panel = Panel::new(
+        "link 2, fn 2 Hz, ζ 0.1 assigned: realised ζ against ξ (= M / I) and the control period",
+        "ξ (%)",
+        "realised ζ (fit of the step response)",
+        series,
+    );
+    panel.range = Some(((25.0, 95.0), (-0.15, 0.15)));
+    panel.legend_lower_right = true;
+    let file = dir.join("limit_step.png");
+    plot::write_png(
+        &file,
+        "Where the limit lies: the 1-DOF step's realised ζ against ξ and T",
+        1,
+        &[panel],
+    )?;
+    // The improved chain's worst point against the assigned ζ (the goal's 10 %).
+    let worst = rows
+        .iter()
+        .filter(|r| r.2 == 1)
+        .map(|r| r.3)
+        .fold(0.1, |w: f64, z| {
+            if (z - 0.1).abs() > (w - 0.1).abs() || z.is_nan() {
+                z
+            } else {
+                w
+            }
+        });
+    Ok(Figure {
+        checks: vec![Check {
+            what: "the improved chain's realised ζ farthest from 0.1 over every ξ and T".into(),
+            simulated: worst,
+            theory: 0.1,
+            tolerance: 0.01,
+            why: "the issue's goal: within 10 % of the assigned ζ",
+        }],
+        file,
+        title: "limit: 1-DOF step ζ over ξ × T".into(),
         notes,
     })
 }

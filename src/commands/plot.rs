@@ -58,6 +58,8 @@ pub struct Panel {
     pub equal_axes: bool,
     /// Fixed axis ranges (x, y) instead of the data's; points outside are not drawn.
     pub range: Option<((f64, f64), (f64, f64))>,
+    /// The legend in the lower right corner instead of the upper right.
+    pub legend_lower_right: bool,
 }
 
 impl Panel {
@@ -69,6 +71,7 @@ impl Panel {
             series,
             equal_axes: false,
             range: None,
+            legend_lower_right: false,
         }
     }
 }
@@ -251,7 +254,11 @@ fn draw_panel(
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(200, 200, 200))
         .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(if panel.legend_lower_right {
+            SeriesLabelPosition::LowerRight
+        } else {
+            SeriesLabelPosition::UpperRight
+        })
         .draw()?;
     Ok(())
 }
