@@ -134,8 +134,11 @@ pub struct Controller {
     estimators: Vec<JointEstimator>,
     /// The torque commanded at the previous tick (acting from then + the output delay).
     held_tau: [f64; 2],
-    /// The one before it (acting until the previous tick + the output delay).
-    prev_tau: [f64; 2],
+    /// The commands still acting or about to act, (clock value issued, torque), oldest first:
+    /// the command issued at t_j acts from t_j + output delay to the next one's start.
+    history: std::collections::VecDeque<(u64, [f64; 2])>,
+    /// The clock value of the tick being computed.
+    now_tick: u64,
     force_lp: [LowPass; 2],
     last_force: [f64; 2],
     observers: Option<[AccelObserver; 2]>,
@@ -180,13 +183,10 @@ impl Controller {
             }
             None => None,
         };
-        if !(cfg.output_delay_s.is_finite()
-            && cfg.output_delay_s >= 0.0
-            && cfg.output_delay_s < cfg.period_s)
-        {
+        if !(cfg.output_delay_s.is_finite() && (0.0..1.0).contains(&cfg.output_delay_s)) {
             return Err(ControllerError::Invalid {
                 field: "estimator.output_delay_s",
-                requirement: "≥ 0 and shorter than the control period",
+                requirement: "≥ 0 and under 1 s",
                 value: cfg.output_delay_s,
             });
         }
@@ -206,7 +206,8 @@ impl Controller {
             cfg,
             estimators,
             held_tau: [0.0; 2],
-            prev_tau: [0.0; 2],
+            history: std::collections::VecDeque::new(),
+            now_tick: 0,
             force_lp: [lp, lp],
             last_force: [0.0; 2],
             observers,
@@ -251,11 +252,42 @@ impl Controller {
         Vector2::new(r2, r2 + r3)
     }
 
-    /// The clock value at which the torque commanded at the previous tick started to act.
-    fn switch_tick(&self, now_tick: u64) -> u64 {
-        let delay = (self.cfg.output_delay_s * self.cfg.encoder.clock_hz as f64).round() as u64;
-        self.last
-            .map_or(now_tick, |(t, _)| (t + delay).min(now_tick))
+    /// The output delay in counter-clock ticks.
+    fn delay_ticks(&self) -> u64 {
+        (self.cfg.output_delay_s * self.cfg.encoder.clock_hz as f64).round() as u64
+    }
+
+    /// The motor torque acting at clock value `t`: the newest command issued at or before
+    /// t − delay (zero before the first).
+    fn acting_at(&self, t: u64) -> [f64; 2] {
+        let d = self.delay_ticks();
+        self.history
+            .iter()
+            .rev()
+            .find(|(ti, _)| ti + d <= t)
+            .map_or([0.0; 2], |(_, tau)| *tau)
+    }
+
+    /// [from, to) cut where the acting torque changes: (end of the piece, torque over it).
+    fn acting_pieces(&self, from: u64, to: u64) -> Vec<(u64, [f64; 2])> {
+        let d = self.delay_ticks();
+        let mut cuts: Vec<u64> = self
+            .history
+            .iter()
+            .map(|(ti, _)| ti + d)
+            .filter(|&c| c > from && c < to)
+            .collect();
+        cuts.sort_unstable();
+        cuts.dedup();
+        cuts.push(to);
+        let mut start = from;
+        cuts.into_iter()
+            .map(|c| {
+                let piece = (c, self.acting_at(start));
+                start = c;
+                piece
+            })
+            .collect()
     }
 
     /// The Kalman filters' update: per encoder coordinate, the model's acceleration under the
@@ -264,29 +296,29 @@ impl Controller {
     fn kalman_estimate(&mut self, now_tick: u64, samples: &[EncoderSample]) -> [JointEstimate; 2] {
         let n = self.joints();
         let model = &self.cfg.model;
-        let switch = self.switch_tick(now_tick);
-        let (a_old, a_new) = match self.last {
-            Some((_, prev)) => (
-                model.predicted_acceleration(&prev, self.prev_tau, n),
-                model.predicted_acceleration(&prev, self.held_tau, n),
-            ),
-            None => ([0.0; 2], [0.0; 2]),
+        // The model's acceleration, at the previous estimate, under each torque that acted.
+        let pieces: Vec<(u64, [f64; 2])> = match self.last {
+            Some((t_prev, prev)) => self
+                .acting_pieces(t_prev, now_tick)
+                .into_iter()
+                .map(|(until, tau)| (until, model.predicted_acceleration(&prev, tau, n)))
+                .collect(),
+            None => vec![(now_tick, [0.0; 2])],
         };
         // Joint 3's encoder reads θ3 − θ2.
         let coord = |a: [f64; 2], i: usize| if i == 0 { a[0] } else { a[1] - a[0] };
         let mut x = [[0.0; 3]; 2];
         if let Some(kf) = self.kalmans.as_mut() {
             for (i, k) in kf.iter_mut().enumerate() {
-                let segments = [
-                    AccelSegment {
-                        until_tick: switch,
-                        accel_rad_s2: coord(a_old, i),
-                    },
-                    AccelSegment {
-                        until_tick: u64::MAX,
-                        accel_rad_s2: coord(a_new, i),
-                    },
-                ];
+                let last = pieces.len() - 1;
+                let segments: Vec<AccelSegment> = pieces
+                    .iter()
+                    .enumerate()
+                    .map(|(j, (until, a))| AccelSegment {
+                        until_tick: if j == last { u64::MAX } else { *until },
+                        accel_rad_s2: coord(*a, i),
+                    })
+                    .collect();
                 x[i] = k.update(now_tick, &samples[i], &segments);
             }
         }
@@ -297,7 +329,7 @@ impl Controller {
             est[i].qd_rad_s = x[i][1] + base[1];
         }
         // θ̈ = a_m + d̂ under the torque acting now.
-        let a_now = model.predicted_acceleration(&est, self.held_tau, n);
+        let a_now = model.predicted_acceleration(&est, self.acting_at(now_tick), n);
         for i in 0..n {
             let d = if i == 0 { x[0][2] } else { x[1][2] + x[0][2] };
             est[i].qdd_rad_s2 = a_now[i] + d;
@@ -352,27 +384,31 @@ impl Controller {
     }
 
     /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
-    /// carried over the output delay with its θ̈ (the torque acting now), then T/2 under the
-    /// model's acceleration for `tau` plus the disturbance d̂ = θ̈ − a_m(acting) the estimate
-    /// implies; θ̈ there is that acceleration.
+    /// carried over the output delay under the commands already issued that act then, then
+    /// T/2 under `tau` — each by the model's acceleration plus the disturbance
+    /// d̂ = θ̈ − a_m(acting now) the estimate implies; θ̈ there is the last acceleration.
     fn predicted(&self, est: &[JointEstimate; 2], tau: [f64; 2]) -> [JointEstimate; 2] {
         let n = self.joints();
         let model = &self.cfg.model;
-        let a_acting = model.predicted_acceleration(est, self.held_tau, n);
+        let now = self.now_tick;
+        let a_acting = model.predicted_acceleration(est, self.acting_at(now), n);
+        let tick_s = self.cfg.encoder.tick_s();
         let mut x = *est;
-        let d = self.cfg.output_delay_s;
-        for e in x.iter_mut().take(n) {
-            e.q_rad += e.qd_rad_s * d + 0.5 * e.qdd_rad_s2 * d * d;
-            e.qd_rad_s += e.qdd_rad_s2 * d;
+        let advance = |x: &mut [JointEstimate; 2], torque: [f64; 2], h: f64| {
+            let a_m = model.predicted_acceleration(x, torque, n);
+            for i in 0..n {
+                let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
+                x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
+                x[i].qd_rad_s += a * h;
+                x[i].qdd_rad_s2 = a;
+            }
+        };
+        let mut start = now;
+        for (until, torque) in self.acting_pieces(now, now + self.delay_ticks()) {
+            advance(&mut x, torque, (until - start) as f64 * tick_s);
+            start = until;
         }
-        let a_tau = model.predicted_acceleration(&x, tau, n);
-        let h = 0.5 * self.cfg.period_s;
-        for i in 0..n {
-            let a = a_tau[i] + (est[i].qdd_rad_s2 - a_acting[i]);
-            x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
-            x[i].qd_rad_s += a * h;
-            x[i].qdd_rad_s2 = a;
-        }
+        advance(&mut x, tau, 0.5 * self.cfg.period_s);
         x
     }
 
@@ -384,7 +420,7 @@ impl Controller {
             let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
             let a = model.link2;
             let r = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                - self.held_tau[0];
+                - self.acting_at(self.now_tick)[0];
             return Vector2::new(r, 0.0);
         }
         let q = Vector2::new(est[0].q_rad, est[1].q_rad);
@@ -396,7 +432,7 @@ impl Controller {
             + model.coriolis(q, qd)
             + model.gravity(q)
             + model.coulomb(qd_c)
-            - ArmModel::generalized_force(Vector2::from(self.held_tau))
+            - ArmModel::generalized_force(Vector2::from(self.acting_at(self.now_tick)))
     }
 
     /// The external force at the tip from a generalized force (None where Jᵀ is singular);
@@ -555,6 +591,7 @@ impl Controller {
     ) -> TickOutput {
         let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
         let n = self.joints();
+        self.now_tick = now_tick;
         let est = self.estimate(now_tick, measured);
         // Without the mid-hold prediction, everything runs on the estimate led by `lead_s`.
         let est = if self.cfg.mid_hold {
@@ -567,15 +604,20 @@ impl Controller {
         let residual = self.residual(&est, &reference);
         let q_ext = match self.momentum {
             Some(mut m) => {
-                // The torque that acted over the period just ended, by its share of it.
-                let frac = if let Some((t_prev, _)) = self.last {
-                    let span = now_tick.saturating_sub(t_prev).max(1) as f64;
-                    (self.switch_tick(now_tick).saturating_sub(t_prev)) as f64 / span
-                } else {
-                    0.0
+                // The torque that acted over the period just ended, each by its share of it.
+                let acted: Vector2<f64> = match self.last {
+                    Some((t_prev, _)) => {
+                        let span = now_tick.saturating_sub(t_prev).max(1) as f64;
+                        let mut start = t_prev;
+                        let mut sum = Vector2::zeros();
+                        for (until, tau) in self.acting_pieces(t_prev, now_tick) {
+                            sum += Vector2::from(tau) * ((until - start) as f64 / span);
+                            start = until;
+                        }
+                        sum
+                    }
+                    None => Vector2::from(self.acting_at(now_tick)),
                 };
-                let acted: Vector2<f64> = (1.0 - frac) * Vector2::from(self.held_tau)
-                    + frac * Vector2::from(self.prev_tau);
                 let q = Vector2::new(est[0].q_rad, est[1].q_rad);
                 let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
                 let gen = if n == 1 {
@@ -583,7 +625,12 @@ impl Controller {
                 } else {
                     ArmModel::generalized_force(acted)
                 };
-                let r = m.update(&self.cfg.model, q, qd, gen, n);
+                let qd_c = if n == 1 {
+                    qd
+                } else {
+                    self.coulomb_velocity(q, qd, &reference)
+                };
+                let r = m.update(&self.cfg.model, q, qd, qd_c, gen, n);
                 self.momentum = Some(m);
                 r
             }
@@ -632,8 +679,14 @@ impl Controller {
         for i in 0..n {
             tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
         }
-        self.prev_tau = self.held_tau;
         self.held_tau = tau_cmd;
+        self.history.push_back((now_tick, tau_cmd));
+        // Keep the commands that act over the coming period and the one before it.
+        let period_ticks = (self.cfg.period_s * self.cfg.encoder.clock_hz as f64) as u64;
+        let keep = (self.delay_ticks() / period_ticks.max(1)) as usize + 3;
+        while self.history.len() > keep {
+            self.history.pop_front();
+        }
         self.last = Some((now_tick, est));
         TickOutput {
             tau_cmd_nm: tau_cmd,

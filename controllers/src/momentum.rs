@@ -53,13 +53,16 @@ impl MomentumObserver {
         })
     }
 
-    /// One tick with the state (θ, θ̇) now and the generalized force `q_acted` that acted over
-    /// the period that just ended; `joints` = 1 for link 2 alone. Returns r ≈ Q_ext.
+    /// One tick with the state (θ, θ̇) now, the velocity whose sign the model's Coulomb term
+    /// follows (the controller's choice, as in its residual), and the generalized force
+    /// `q_acted` that acted over the period that just ended; `joints` = 1 for link 2 alone.
+    /// Returns r ≈ Q_ext.
     pub fn update(
         &mut self,
         model: &ArmModel,
         q: Vector2<f64>,
         qd: Vector2<f64>,
+        qd_coulomb: Vector2<f64>,
         q_acted: Vector2<f64>,
         joints: usize,
     ) -> Vector2<f64> {
@@ -76,7 +79,7 @@ impl MomentumObserver {
                 - model.viscous() * qd
                 - model.coriolis(q, qd)
                 - model.gravity(q)
-                - model.coulomb(qd);
+                - model.coulomb(qd_coulomb);
             (inertia * qd, m)
         };
         let prev_model = std::mem::replace(&mut self.prev_model, model_part);
@@ -122,7 +125,7 @@ mod tests {
                 }
             }
             let (qv, qdv) = (Vector2::new(q, 0.0), Vector2::new(qd, 0.0));
-            r = obs.update(&model, qv, qdv, Vector2::new(tau, 0.0), 1)[0];
+            r = obs.update(&model, qv, qdv, qdv, Vector2::new(tau, 0.0), 1)[0];
             tau = 0.5 * (k as f64 * 0.01).sin();
             let t = k as f64 * t_ctrl;
             let pole = (-std::f64::consts::TAU * 10.0 * t_ctrl).exp();

@@ -794,9 +794,9 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     const F: &str = "limit: 1-DOF step";
     let xis = [30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0];
-    // Periods with a whole number of 250 µs physics steps; the improved chain needs T > its
-    // 1.318 ms output delay.
-    let periods = [(0.002, 8), (0.003, 12), (0.005, 20)];
+    // Periods with a whole number of 250 µs physics steps (at 1 ms the improved chain's
+    // 1.318 ms output delay spans more than one period).
+    let periods = [(0.001, 4), (0.002, 8), (0.003, 12), (0.005, 20)];
     let improved = [
         "estimator.acceleration='kalman'",
         "estimator.predict='mid-hold'",

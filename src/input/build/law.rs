@@ -37,11 +37,10 @@ pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
             return Err(world.invalid(k, "must be finite: the Kalman PSD of the disturbance, its edge accuracy and the momentum bandwidth > 0; the acceleration PSD and the output delay ≥ 0"));
         }
     }
-    let period_s = s.rates.control_period_s;
-    if est.output_delay_s >= period_s {
+    if est.output_delay_s >= 1.0 {
         return Err(world.invalid(
             "estimator.output_delay_s",
-            "must be shorter than the control period (rates.control_period_s)",
+            "must be under 1 s (the time from a tick to its torque acting)",
         ));
     }
     Ok(EstimatorConfig {
