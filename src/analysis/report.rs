@@ -508,6 +508,10 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     v.push(("force_est_err_period_rms_n", f.map_or(f64::NAN, |f| f.1)));
     let f20 = force_vs_window_truth(cfg, &out.trace, 20_000_000);
     v.push(("force_est_err_20ms_rms_n", f20.map_or(f64::NAN, |f| f.1)));
+    v.push((
+        "force_est_lag_s",
+        force_est_lag_s(cfg, &out.trace).unwrap_or(f64::NAN),
+    ));
     v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
     v.push((
         "momentum_ratio",
@@ -521,6 +525,35 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
 /// ends at each sample (what a 2 ms controller could at best have seen), both axes.
 pub fn force_vs_period_truth(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
     force_vs_window_truth(cfg, trace, cfg.control_ns)
+}
+
+/// The lag of the sensorless force estimate behind the true external force (the recorded
+/// rows, each the mean over its record period), by cross-correlation: the shift s (whole rows,
+/// 0–100 ms) that maximises Σ ê(t)·f(t − s) over both axes, means removed. None when the true
+/// force never moves.
+pub fn force_est_lag_s(cfg: &RunConfig, trace: &Trace) -> Option<f64> {
+    let (ty, tz) = trace.vec2(channels::FORCE_TRUE_N)?;
+    let (ey, ez) = trace.vec2(channels::FORCE_EST_N)?;
+    let n = ty.len();
+    let row_s = cfg.record_ns as f64 * 1e-9;
+    let max_shift = ((0.1 / row_s) as usize).min(n / 4);
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len().max(1) as f64;
+    let centred = |x: &[f64]| -> Vec<f64> {
+        let m = mean(x);
+        x.iter().map(|v| v - m).collect()
+    };
+    let (ty, tz, ey, ez) = (centred(ty), centred(tz), centred(ey), centred(ez));
+    if ty.iter().chain(&tz).all(|v| v.abs() < 1e-12) {
+        return None;
+    }
+    let score = |s: usize| -> f64 {
+        (s..n)
+            .map(|k| ey[k] * ty[k - s] + ez[k] * tz[k - s])
+            .sum::<f64>()
+            / (n - s) as f64
+    };
+    let best = (0..=max_shift).max_by(|a, b| score(*a).total_cmp(&score(*b)))?;
+    Some(best as f64 * row_s)
 }
 
 /// As [`force_vs_period_truth`], against the true force averaged over the `window_ns` that end
