@@ -33,6 +33,11 @@ pub struct Case {
 }
 
 impl Case {
+    /// The world file says this case is expected to fault (`expect_fault = true`).
+    pub fn expects_fault(&self) -> bool {
+        self.world.case.as_ref().is_some_and(|c| c.expect_fault)
+    }
+
     fn new(world: World, knobs: &Knobs) -> Result<Self, WorldError> {
         let cfg = world.config(knobs)?;
         let (name, description) = match &world.case {

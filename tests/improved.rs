@@ -62,3 +62,30 @@ fn collision_improved_comes_within_half_of_the_target_mass() {
     // pad's contact time (≈ 35 ms, 17 periods) bound it, not the estimate.
     assert!(sensor.measured_mass_kg <= 1.5 * sensor.apparent_mass_kg);
 }
+
+/// The obstacle with the paper's own numbers: the paper's chain loses the surface and throws
+/// joint 3 out of its range (the case expects that fault); the improved chain with the same
+/// numbers keeps the arm in range and carries the tip over the bump to the end of the stroke —
+/// but not in unbroken contact: its longest gap is over the 50 ms (docs/results.md).
+#[test]
+fn obstacle_with_the_papers_numbers() {
+    use ddarm::analysis::report::contact_report;
+    let runs = run_cases_where("obstacle", &Knobs::default(), &[], |c| c != "tuned");
+    let (_, _, paper) = runs
+        .iter()
+        .find(|(n, _, _)| n == "paper-numbers")
+        .expect("case");
+    assert!(
+        paper.fault.is_some(),
+        "the paper's chain was expected to fault"
+    );
+    let (_, cfg, improved) = runs.iter().find(|(n, _, _)| n == "improved").expect("case");
+    assert!(improved.fault.is_none(), "{:?}", improved.fault);
+    let c = contact_report(cfg, improved).expect("contact");
+    println!(
+        "improved: longest gap {:.3} s, ends at y {:.3} m",
+        c.longest_gap_s, c.final_tip_y_m
+    );
+    // Past the bump (at y = 0, radius 3 cm) by the end of the 0.3 m stroke from −0.15 m.
+    assert!(c.final_tip_y_m > 0.1, "ends at {}", c.final_tip_y_m);
+}

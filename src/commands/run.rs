@@ -95,9 +95,19 @@ pub fn run(common: &Common, live: &LiveArgs) -> Result<()> {
             println!("csv        {}", case_csv(csv, c.name.as_deref()).display());
         }
     }
+    for (o, c) in outs.iter().zip(&exp.cases) {
+        if let (Some(f), true) = (&o.fault, c.expects_fault()) {
+            println!(
+                "fault      {}/{}: {f} — expected: the case is a failure shown on purpose (expect_fault)",
+                exp.name,
+                c.name.as_deref().unwrap_or("")
+            );
+        }
+    }
     if let Some((f, case)) = outs
         .iter()
         .zip(&exp.cases)
+        .filter(|(_, c)| !c.expects_fault())
         .find_map(|(o, c)| o.fault.as_ref().map(|f| (f, c)))
     {
         bail!(
@@ -132,7 +142,7 @@ fn simulate_cases(
             bar.set_position(t)
         })?;
         bar.finish_and_clear();
-        let stop = out.fault.is_some();
+        let stop = out.fault.is_some() && !case.expects_fault();
         outs.push(out);
         if stop {
             break;

@@ -126,6 +126,10 @@ pub struct CaseSpec {
     pub description: String,
     #[serde(default)]
     pub set: Vec<String>,
+    /// The case is expected to end in a fault (a failure shown on purpose, e.g. the paper's own
+    /// numbers where they do not hold): the run records it, says so, and goes on.
+    #[serde(default)]
+    pub expect_fault: bool,
 }
 
 /// Link values a file gives; the ones it leaves out come from elsewhere (the paper's, the
