@@ -1,4 +1,4 @@
-//! `figures` runs the experiments and writes the eight PNGs (Figs. 6–11, 13 and the 1-DOF step's limit), each a complete
+//! `figures` runs the experiments and writes the nine PNGs (Figs. 6–11, 13 and the two limit figures), each a complete
 //! image of the drawn size, reports each against its theory, and every comparison a figure
 //! claims holds (Figs. 9–11; the limit figure's improved chain within 10 % of ζ = 0.1 at every ξ and T) is within its tolerance.
 
@@ -20,7 +20,8 @@ fn every_figure_is_written_as_a_png() {
             "fig10_obstacle.png",
             "fig11_shape.png",
             "fig13_collision.png",
-            "limit_step.png"
+            "limit_step.png",
+            "limit_contact.png"
         ]
     );
     for f in &figs {

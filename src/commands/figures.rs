@@ -11,6 +11,7 @@
 //! | 11 | `obstacle` | surface shape recovered by (29)–(31) | the same traced surface |
 //! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
 //! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
+//! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains | longest gap in contact | contact kept: no gap over 50 ms |
 //!
 //! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
 //! apparent mass at the tip, handed over at mid-contact: θ(t) = θ̇₀/ω · sin ω(t − t_c),
@@ -167,6 +168,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     figs.extend(fig10_11(dir)?);
     figs.push(fig13(dir)?);
     figs.push(limit_step(dir)?);
+    figs.push(limit_contact(dir)?);
     Ok(figs)
 }
 
@@ -939,6 +941,111 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
         }],
         file,
         title: "limit: 1-DOF step ζ over ξ × T".into(),
+        notes,
+    })
+}
+
+/// Where the limit lies in contact: the obstacle world on the paper's numbers (its
+/// `paper-numbers` and `improved` cases), the longest gap in contact against the surface's
+/// stiffness (compliant, 5 N·s/m; and rigid) and ξ (both axes), for both chains.
+fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
+    use rayon::prelude::*;
+    const F: &str = "limit: contact";
+    let path = crate::input::World::resolve("obstacle")?;
+    let cases = crate::input::World::load_cases(&path, &[])?;
+    let sets_of = |name: &str| -> Result<Vec<String>, FigureError> {
+        cases
+            .iter()
+            .find_map(|w| {
+                w.case
+                    .as_ref()
+                    .filter(|c| c.name == name)
+                    .map(|c| c.set.clone())
+            })
+            .ok_or_else(|| missing(F, name))
+    };
+    let chains = [sets_of("paper-numbers")?, sets_of("improved")?];
+    let xis = [5.0, 10.0, 20.0, 40.0];
+    // log10 of the stiffness; 5.0 stands for the rigid surface.
+    let stiffness: [Option<f64>; 4] = [Some(500.0), Some(2000.0), Some(10000.0), None];
+    let mut jobs = Vec::new();
+    for (ci, chain) in chains.iter().enumerate() {
+        for (xi_i, xi) in xis.iter().enumerate() {
+            for k in stiffness {
+                let mut sets = chain.clone();
+                sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+                if let Some(k) = k {
+                    sets.push(format!("surface.stiffness_n_m={k:.1}"));
+                    sets.push("surface.damping_n_s_m=5.0".into());
+                }
+                jobs.push((ci, xi_i, k.map_or(5.0, f64::log10), sets));
+            }
+        }
+    }
+    let rows: Vec<(usize, usize, f64, f64)> = jobs
+        .par_iter()
+        .map(|(ci, xi_i, x, sets)| {
+            let case = Experiment::base(&path, sets, &Knobs::default())?;
+            let out = case.simulate()?;
+            // A run that faults has lost the arm: drawn at the top of the scale.
+            let gap = match (&out.fault, run::contact_report(&case.cfg, &out)) {
+                (None, Some(c)) => c.longest_gap_s,
+                _ => f64::INFINITY,
+            };
+            Ok((*ci, *xi_i, *x, gap))
+        })
+        .collect::<Result<Vec<_>, FigureError>>()?;
+    let mut series = Vec::new();
+    let mut notes = Vec::new();
+    for (xi_i, xi) in xis.iter().enumerate() {
+        for (ci, label) in ["paper chain", "improved chain"].iter().enumerate() {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.0 == ci && r.1 == xi_i)
+                .map(|r| (r.2, r.3.min(5.0)))
+                .collect();
+            notes.push(format!(
+                "ξ {xi:.0} %, {label}: longest gap {} s at 500, 2000, 10000 N/m, rigid",
+                pts.iter()
+                    .map(|p| if p.1 >= 5.0 {
+                        "fault".into()
+                    } else {
+                        format!("{:.3}", p.1)
+                    })
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            ));
+            let style = if ci == 0 {
+                Style::Sim(xi_i)
+            } else {
+                Style::Points(xi_i)
+            };
+            series.push(Series::new(&format!("{label}, ξ {xi:.0} %"), style, pts));
+        }
+    }
+    series.push(Series::new(
+        "50 ms: contact kept",
+        Style::Guide,
+        vec![(2.6, 0.05), (5.1, 0.05)],
+    ));
+    let mut panel = Panel::new(
+        "obstacle, the paper's numbers (2 cm tip, ζ 0.5, fn 1 Hz): longest gap against the surface's stiffness (x = 5: rigid)",
+        "log10 surface stiffness (N/m); 5 = rigid",
+        "longest gap in contact (s; 5 = the arm faulted)",
+        series,
+    );
+    panel.range = Some(((2.6, 5.1), (0.0, 5.2)));
+    let file = dir.join("limit_contact.png");
+    plot::write_png(
+        &file,
+        "Where the limit lies in contact: the obstacle against stiffness and ξ",
+        1,
+        &[panel],
+    )?;
+    Ok(Figure {
+        checks: Vec::new(),
+        file,
+        title: "limit: contact over stiffness × ξ".into(),
         notes,
     })
 }
