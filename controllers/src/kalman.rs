@@ -135,30 +135,18 @@ impl EdgeKalman {
         self.t_tick = Some(t.max(to_tick));
     }
 
-    /// Updates with an angle measurement `z` of variance `r`.
-    fn correct(&mut self, z: f64, r: f64) {
-        let s = self.p[(0, 0)] + r;
+    /// Updates with a measurement `z` of state component `i` (0: the angle, 1: the rate) of
+    /// variance `r`.
+    fn correct(&mut self, i: usize, z: f64, r: f64) {
+        let s = self.p[(i, i)] + r;
         if s <= 0.0 {
             return;
         }
-        let k = self.p.column(0) / s;
-        let innovation = z - self.x[0];
+        let k = self.p.column(i) / s;
+        let innovation = z - self.x[i];
         self.x += k * innovation;
-        self.p -= k * self.p.row(0);
+        self.p -= k * self.p.row(i);
         // Keep P symmetric against round-off.
-        self.p = 0.5 * (self.p + self.p.transpose());
-    }
-
-    /// Updates with a rate measurement `z` of variance `r`.
-    fn correct_rate(&mut self, z: f64, r: f64) {
-        let s = self.p[(1, 1)] + r;
-        if s <= 0.0 {
-            return;
-        }
-        let k = self.p.column(1) / s;
-        let innovation = z - self.x[1];
-        self.x += k * innovation;
-        self.p -= k * self.p.row(1);
         self.p = 0.5 * (self.p + self.p.transpose());
     }
 
@@ -204,7 +192,7 @@ impl EdgeKalman {
             }
             self.predict(*t_e, accel);
             let r = sigma2 + (self.x[1] * tick_s).powi(2) / 12.0;
-            self.correct(*angle, r);
+            self.correct(0, *angle, r);
             self.last_edge = Some(*t_e);
         }
         self.predict(now_tick, accel);
@@ -212,7 +200,7 @@ impl EdgeKalman {
         let hi = cell_lo + pulse;
         if self.x[0] < cell_lo || self.x[0] > hi {
             let z = self.x[0].clamp(cell_lo, hi);
-            self.correct(z, sigma2 + (0.1 * pulse).powi(2));
+            self.correct(0, z, sigma2 + (0.1 * pulse).powi(2));
         }
         // And since no edge came for `since`, the rate is at most Δ/since (unless it turned).
         if edges.is_empty() {
@@ -220,7 +208,7 @@ impl EdgeKalman {
                 let since = now_tick.saturating_sub(t_last) as f64 * tick_s;
                 let bound = pulse / since.max(tick_s);
                 if self.x[1].abs() > bound {
-                    self.correct_rate(self.x[1].signum() * bound, bound * bound);
+                    self.correct(1, self.x[1].signum() * bound, bound * bound);
                 }
             }
         }
