@@ -344,7 +344,18 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         ("damped-oscillation", "(a) fy = fz = 1 Hz"),
         ("damped-oscillation-2hz", "(b) fy = 1 Hz, fz = 2 Hz"),
     ] {
-        let (r, target) = cartesian_run(world, F)?;
+        let runs = run_world(world)?;
+        let r = runs.first().ok_or_else(|| missing(F, "run"))?;
+        let Law::Cartesian(target) = r.cfg.controller.law else {
+            return Err(missing(F, "Cartesian law"));
+        };
+        // The improved chain's case beside the paper's (docs/paper.md §9).
+        let improved = runs
+            .iter()
+            .find(|x| x.case.as_deref() == Some("improved"))
+            .ok_or_else(|| missing(F, "the improved case"))?;
+        let it = improved.out.trace.time_s();
+        let ifits = run::fit_axes(&improved.out.trace);
         // The labelled check beside it: the law fed the plant's true state at 0.25 ms, with
         // the joints' Coulomb friction off in plant and model.
         let check = run_world_with(
@@ -377,12 +388,19 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
             let c_dev: Vec<f64> = c_tip.iter().zip(c_x0).map(|(a, b)| a - b).collect();
             let fn_hz = (k / m).sqrt() / std::f64::consts::TAU;
             let zeta = b / (2.0 * (k * m).sqrt());
-            let fit = fits[axis].map_or("no fit".into(), |f| {
-                format!("fn {:.3} Hz, ζ {:.3}", f.fn_hz, f.zeta)
-            });
+            let show = |f: Option<crate::analysis::fit::SecondOrderFit>| {
+                f.map_or("no fit".into(), |f| {
+                    format!("fn {:.3} Hz, ζ {:.3}", f.fn_hz, f.zeta)
+                })
+            };
+            let (fit, ifit) = (show(fits[axis]), show(ifits[axis]));
+            let i_tip = ch(&improved.out.trace, chn::TIP_POS_M.axis(axis), F)?;
+            let i_x0 = ch(&improved.out.trace, chn::X0_M.axis(axis), F)?;
+            let i_dev: Vec<f64> = i_tip.iter().zip(i_x0).map(|(a, b)| a - b).collect();
             notes.push(format!(
-                "{label} {c}: simulated {fit}, assigned fn {fn_hz:.3} Hz, ζ {zeta:.3}; RMS from theory {:.2} mm",
-                1e3 * rms(&dev, &theory)
+                "{label} {c}: paper chain {fit}, improved chain {ifit}; assigned fn {fn_hz:.3} Hz, ζ {zeta:.3}; RMS from theory {:.2} mm / {:.2} mm",
+                1e3 * rms(&dev, &theory),
+                1e3 * rms(&i_dev, &theory)
             ));
             panels.push(Panel::new(
                 &format!("{label}: {c} (ξ{c} {:.0} %)", 100.0 * m / 4.727),
@@ -393,6 +411,11 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
                         "simulated (paper's sensing chain)",
                         Style::Sim(axis),
                         xy(&t, &dev),
+                    ),
+                    Series::new(
+                        "simulated (the improved chain)",
+                        Style::Sim(3),
+                        xy(&it, &i_dev),
                     ),
                     Series::new(
                         "check: true state at 0.25 ms, no Coulomb friction",
