@@ -813,6 +813,15 @@ pub fn zeta_with_lag(zeta: f64, xi: f64, fn_hz: f64, lag_s: f64) -> f64 {
     zeta - (1.0 - xi) / (2.0 * xi) * std::f64::consts::TAU * fn_hz * lag_s
 }
 
+/// The overrides the case `name` of the world file at `path` runs with: the limit figures take
+/// each chain from the world's own cases, so that they draw what the worlds run.
+fn case_sets(path: &Path, name: &str, figure: &'static str) -> Result<Vec<String>, FigureError> {
+    crate::input::World::load_cases(path, &[])?
+        .into_iter()
+        .find_map(|w| w.case.filter(|c| c.name == name).map(|c| c.set))
+        .ok_or_else(|| missing(figure, name))
+}
+
 /// Where the limit lies for the 1-DOF step: the realised ζ over ξ × control period, for the
 /// paper's chain and the improved one, with ζ_eff of the paper chain's lag drawn over it.
 fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
@@ -822,14 +831,9 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
     // Periods with a whole number of 250 µs physics steps (at 1 ms the improved chain's
     // 1.318 ms output delay spans more than one period).
     let periods = [(0.001, 4), (0.002, 8), (0.003, 12), (0.005, 20)];
-    let improved = [
-        "estimator.acceleration='kalman'",
-        "estimator.predict='mid-hold'",
-        "estimator.output_delay_s=0.001318",
-        "controller.feedback='force'",
-        "estimator.force='momentum'",
-        "estimator.momentum_hz=80.0",
-    ];
+    let path = crate::input::World::resolve("link2-step")?;
+    // The improved chain as the world's `xi70-improved` case sets it (its target is the file's).
+    let improved = case_sets(&path, "xi70-improved", F)?;
     let mut jobs = Vec::new();
     for (pi, &(t, steps)) in periods.iter().enumerate() {
         for &xi in &xis {
@@ -840,7 +844,7 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
                     format!("controller.target={{mode='ratio',xi_pct=[{xi:.1}],fn_hz=[2.0],zeta=[0.1]}}"),
                 ];
                 if chain == 1 {
-                    sets.extend(improved.iter().map(|s| s.to_string()));
+                    sets.extend(improved.iter().cloned());
                 }
                 jobs.push((pi, xi, chain, sets));
             }
@@ -849,11 +853,7 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
     let results: Vec<Result<(usize, f64, usize, f64, RunConfig), FigureError>> = jobs
         .par_iter()
         .map(|(pi, xi, chain, sets)| {
-            let case = Experiment::base(
-                &crate::input::World::resolve("link2-step")?,
-                sets,
-                &Knobs::default(),
-            )?;
+            let case = Experiment::base(&path, sets, &Knobs::default())?;
             let out = case.simulate()?;
             let zeta = run::step_report(&case.cfg, &out.trace)
                 .and_then(|r| r.fit)
@@ -975,19 +975,10 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     const F: &str = "limit: contact";
     let path = crate::input::World::resolve("obstacle")?;
-    let cases = crate::input::World::load_cases(&path, &[])?;
-    let sets_of = |name: &str| -> Result<Vec<String>, FigureError> {
-        cases
-            .iter()
-            .find_map(|w| {
-                w.case
-                    .as_ref()
-                    .filter(|c| c.name == name)
-                    .map(|c| c.set.clone())
-            })
-            .ok_or_else(|| missing(F, name))
-    };
-    let chains = [sets_of("paper-numbers")?, sets_of("improved")?];
+    let chains = [
+        case_sets(&path, "paper-numbers", F)?,
+        case_sets(&path, "improved", F)?,
+    ];
     let xis = [5.0, 10.0, 20.0, 40.0];
     // log10 of the stiffness; 5.0 stands for the rigid surface.
     let stiffness: [Option<f64>; 4] = [Some(500.0), Some(2000.0), Some(10000.0), None];
