@@ -132,8 +132,6 @@ pub struct TickOutput {
 pub struct Controller {
     cfg: ControllerConfig,
     estimators: Vec<JointEstimator>,
-    /// The torque commanded at the previous tick (acting from then + the output delay).
-    held_tau: [f64; 2],
     /// The commands still acting or about to act, (clock value issued, torque), oldest first:
     /// the command issued at t_j acts from t_j + output delay to the next one's start.
     history: std::collections::VecDeque<(u64, [f64; 2])>,
@@ -205,7 +203,6 @@ impl Controller {
         Ok(Self {
             cfg,
             estimators,
-            held_tau: [0.0; 2],
             history: std::collections::VecDeque::new(),
             now_tick: 0,
             force_lp: [lp, lp],
@@ -250,6 +247,11 @@ impl Controller {
         };
         let (r2, r3) = (pick(0), pick(1));
         Vector2::new(r2, r2 + r3)
+    }
+
+    /// The torque commanded at the previous tick (acting from then + the output delay).
+    fn held_tau(&self) -> [f64; 2] {
+        self.history.back().map_or([0.0; 2], |(_, tau)| *tau)
     }
 
     /// The output delay in counter-clock ticks.
@@ -359,11 +361,9 @@ impl Controller {
             }
             Measurements::TrueState(states) => est[..n].copy_from_slice(&states[..n]),
         }
+        let held = self.held_tau();
         if let Some(obs) = self.observers.as_mut() {
-            let a_m = self
-                .cfg
-                .model
-                .predicted_acceleration(&est, self.held_tau, n);
+            let a_m = self.cfg.model.predicted_acceleration(&est, held, n);
             for i in 0..n {
                 est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
             }
@@ -547,7 +547,7 @@ impl Controller {
             let out = self.law(&self.predicted(est, tau), reference, q_ext).0;
             Vector2::new(tau[0] - out[0], tau[1] - out[1])
         };
-        let mut tau = self.held_tau;
+        let mut tau = self.held_tau();
         for _ in 0..2 {
             let g0 = g(tau);
             let eps = 1e-3;
@@ -568,7 +568,7 @@ impl Controller {
             };
             tau = [tau[0] - step[0], tau[1] - step[1]];
             if !(tau[0].is_finite() && tau[1].is_finite()) {
-                return self.held_tau;
+                return self.held_tau();
             }
         }
         tau
@@ -679,7 +679,6 @@ impl Controller {
         for i in 0..n {
             tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
         }
-        self.held_tau = tau_cmd;
         self.history.push_back((now_tick, tau_cmd));
         // Keep the commands that act over the coming period and the one before it.
         let period_ticks = (self.cfg.period_s * self.cfg.encoder.clock_hz as f64) as u64;
