@@ -4,6 +4,7 @@
 
 pub mod bench;
 pub mod figures;
+pub mod grid;
 pub mod identify;
 mod plot;
 pub mod run;

@@ -6,12 +6,11 @@
 //! each array task runs its points (`sweep --manifest DIR/manifest.csv --task I`) and
 //! `sweep collect DIR` merges their rows into the same table.
 
+use super::grid::{plan, simulate_point, table_row, Point, Row};
 use super::{slurm, Common};
-use crate::analysis::report::summary_fields;
-use crate::experiment::{recording, simulate, Experiment};
 use crate::output::check_writable;
-use crate::output::stream::{start_rrd, Stream};
-use crate::output::table::{write_table, TableRow};
+use crate::output::stream::Stream;
+use crate::output::table::write_table;
 use crate::params::RunConfig;
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -65,75 +64,6 @@ pub enum SweepAction {
     },
 }
 
-/// One finished grid point: its summary fields, its simulation's wall time, and its recording
-/// while the writer finishes it.
-type Row = (Vec<(&'static str, f64)>, f64, Option<Stream>);
-
-/// The cartesian product of the grid's values, as --set lists.
-pub fn grid_points(grid: &[String]) -> Result<Vec<Vec<String>>> {
-    let mut points: Vec<Vec<String>> = vec![Vec::new()];
-    for g in grid {
-        let (key, values) = g
-            .split_once('=')
-            .with_context(|| format!("--grid `{g}`: expected KEY=V1,V2,..."))?;
-        // Split on commas outside brackets so array values like [1.0,2.0] survive.
-        let mut vals = Vec::new();
-        let (mut depth, mut cur) = (0i32, String::new());
-        for c in values.chars() {
-            match c {
-                '[' | '{' => depth += 1,
-                ']' | '}' => depth -= 1,
-                ',' if depth == 0 => {
-                    vals.push(std::mem::take(&mut cur));
-                    continue;
-                }
-                _ => {}
-            }
-            cur.push(c);
-        }
-        vals.push(cur);
-        if vals.iter().any(String::is_empty) {
-            bail!("--grid `{g}`: an empty value");
-        }
-        points = points
-            .into_iter()
-            .flat_map(|p| {
-                vals.iter().map(move |v| {
-                    let mut q = p.clone();
-                    q.push(format!("{key}={v}"));
-                    q
-                })
-            })
-            .collect();
-    }
-    Ok(points)
-}
-
-/// One variant: its name and its overrides.
-fn parse_variant(v: &str) -> Result<(String, Vec<String>)> {
-    let (name, sets) = v
-        .split_once(':')
-        .with_context(|| format!("--variant `{v}`: expected NAME: KEY=VALUE KEY=VALUE ..."))?;
-    let name = name.trim();
-    if name.is_empty() || name.contains(',') {
-        bail!("--variant `{v}`: the name before `:` must be non-empty, without commas");
-    }
-    let sets: Vec<String> = sets.split_whitespace().map(str::to_string).collect();
-    if sets.iter().any(|s| !s.contains('=')) {
-        bail!("--variant `{v}`: every override is KEY=VALUE (no spaces inside one)");
-    }
-    Ok((name.to_string(), sets))
-}
-
-/// A grid point: its variant (if any), its grid overrides, and every override it runs with
-/// (the command line's, the variant's, the grid's, in that order).
-#[derive(Clone, Debug)]
-pub struct Point {
-    pub variant: Option<String>,
-    pub grid: Vec<String>,
-    pub sets: Vec<String>,
-}
-
 /// `ddarm sweep`: runs the grid here, writes it as a job array, runs one array task, or
 /// collects an array's rows.
 pub fn main(common: &Common, cli: &SweepCli) -> Result<()> {
@@ -158,41 +88,6 @@ pub fn main(common: &Common, cli: &SweepCli) -> Result<()> {
         return slurm::write_array(&array, &planned, &cli.slurm_options, cli.submit);
     }
     sweep(&name, &planned, &cli.out_dir, cli.jobs, !cli.no_recordings)
-}
-
-/// Every point of the grid (variants × grid points, variants outermost), each checked and
-/// configured before any runs.
-pub fn plan(
-    common: &Common,
-    name: &str,
-    grid: &[String],
-    variants: &[String],
-) -> Result<Vec<(Point, RunConfig)>> {
-    let points = grid_points(grid)?;
-    let variants = if variants.is_empty() {
-        vec![None]
-    } else {
-        variants
-            .iter()
-            .map(|v| parse_variant(v).map(Some))
-            .collect::<Result<Vec<_>>>()?
-    };
-    let mut planned = Vec::new();
-    for variant in &variants {
-        for p in &points {
-            let mut sets = common.sets.clone();
-            sets.extend(variant.iter().flat_map(|(_, s)| s.iter().cloned()));
-            sets.extend(p.iter().cloned());
-            let cfg = Experiment::first(name, &sets, &common.knobs)?.cfg;
-            let point = Point {
-                variant: variant.as_ref().map(|(n, _)| n.clone()),
-                grid: p.clone(),
-                sets,
-            };
-            planned.push((point, cfg));
-        }
-    }
-    Ok(planned)
 }
 
 /// Runs the planned points here, `jobs` at a time (None: every core).
@@ -241,19 +136,6 @@ fn sweep(
     Ok(())
 }
 
-/// A point's row of the summary table.
-pub fn table_row(run: usize, p: &Point, fields: &[(&'static str, f64)]) -> TableRow {
-    TableRow {
-        run,
-        variant: p.variant.clone(),
-        grid: p.grid.clone(),
-        fields: fields
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect(),
-    }
-}
-
 /// Simulates every point in parallel; each recording is handed to its writer whole once the run
 /// is over (one chunk per entity: in a sweep both cores simulate, so the writers' total work
 /// counts), and written in the background while the next run simulates. Waits for the writers.
@@ -267,20 +149,10 @@ fn run_points(
     let mut results: Vec<Result<Row>> = cfgs
         .par_iter()
         .enumerate()
-        .map(|(i, (_, cfg))| -> Result<Row> {
-            let out = simulate(cfg, |_| {})?;
-            let file = if recordings {
-                let run = recording(cfg, "", &out.trace, &out.scene);
-                Some(start_rrd(
-                    &out_dir.join(format!("{name}-{i:03}.rrd")),
-                    &format!("{name}-{i:03}"),
-                    &cfg.description,
-                    std::slice::from_ref(&run),
-                )?)
-            } else {
-                None
-            };
-            Ok((summary_fields(cfg, &out), out.wall.as_secs_f64(), file))
+        .map(|(i, (_, cfg))| {
+            let id = format!("{name}-{i:03}");
+            let rrd = recordings.then(|| (out_dir.join(format!("{id}.rrd")), id));
+            simulate_point(cfg, rrd.as_ref().map(|(p, id)| (p.as_path(), id.as_str())))
         })
         .collect();
     for r in &mut results {

@@ -12,7 +12,7 @@
 //! job id printed.
 
 use super::manifest::{join_sets, sensing_name, world_sha256, Manifest, ManifestRow};
-use crate::commands::sweep::Point;
+use crate::commands::grid::Point;
 use crate::params::{Knobs, RunConfig, BUILD_COMMIT};
 use anyhow::{bail, Context, Result};
 use std::path::Path;

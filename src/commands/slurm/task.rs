@@ -1,15 +1,14 @@
 //! One array task: `sweep --manifest DIR/manifest.csv --task I` runs the manifest's points of
-//! task I, one after the other, each exactly as the local sweep runs it (the same
-//! `Experiment::first` → `simulate` → `summary_fields`). Each finished point's fields go to
+//! task I, one after the other, each exactly as the local sweep runs it
+//! (`Experiment::first`, then the same `grid::simulate_point`). Each finished point's fields go to
 //! `DIR/rows/NNNN.csv` (written to `.tmp`, renamed when whole) after its recording is complete,
 //! so a row file's presence means the point is done: a rerun of the task skips it. A failed
 //! point leaves `DIR/rows/NNNN.err` with its error and the task goes on to the next.
 
 use super::manifest::Manifest;
 use super::{err_path, row_path};
-use crate::analysis::report::summary_fields;
-use crate::experiment::{recording, simulate, Experiment};
-use crate::output::stream::start_rrd;
+use crate::commands::grid::simulate_point;
+use crate::experiment::Experiment;
 use crate::output::tmp_path;
 use anyhow::{bail, Context, Result};
 use std::path::Path;
@@ -70,17 +69,16 @@ pub fn run_task(path: &Path, task: usize) -> Result<()> {
 fn run_point(dir: &Path, path: &Path, row: &super::ManifestRow) -> Result<()> {
     let knobs = row.knobs(path)?;
     let cfg = Experiment::first(&row.world, &row.sets(), &knobs)?.cfg;
-    let out = simulate(&cfg, |_| {})?;
-    if row.recordings {
-        let name = Path::new(&row.world)
-            .file_stem()
-            .map_or_else(|| row.world.clone(), |s| s.to_string_lossy().into_owned());
-        let id = format!("{name}-{:03}", row.point);
-        let run = recording(&cfg, "", &out.trace, &out.scene);
-        let file = dir.join("recordings").join(format!("{id}.rrd"));
-        start_rrd(&file, &id, &cfg.description, std::slice::from_ref(&run))?.finish()?;
+    let name = Path::new(&row.world)
+        .file_stem()
+        .map_or_else(|| row.world.clone(), |s| s.to_string_lossy().into_owned());
+    let id = format!("{name}-{:03}", row.point);
+    let file = dir.join("recordings").join(format!("{id}.rrd"));
+    let rrd = row.recordings.then_some((file.as_path(), id.as_str()));
+    let (fields, _, stream) = simulate_point(&cfg, rrd)?;
+    if let Some(s) = stream {
+        s.finish()?;
     }
-    let fields = summary_fields(&cfg, &out);
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(fields.iter().map(|(k, _)| *k))?;
     w.write_record(fields.iter().map(|(_, v)| v.to_string()))?;
