@@ -97,10 +97,14 @@ pub struct Held {
 
 impl Held {
     /// The actuators deliver `torque_nm` (the command, or the output chain's): clipped at
-    /// their limits, and which joints were clipped.
+    /// their limits, and which joints were clipped — the delivered torque, or the held command
+    /// itself (the D/A's full scale is the actuator's range, so with an output chain a command
+    /// beyond it is clamped there, before the amplifier).
     fn deliver(&mut self, plant: &Plant, torque_nm: [f64; 2]) {
         self.applied_nm = plant.saturate(torque_nm);
-        self.clipped = [0, 1].map(|i| self.applied_nm[i] != torque_nm[i]);
+        let cmd_in_range = plant.saturate(self.cmd_nm);
+        self.clipped = [0, 1]
+            .map(|i| self.applied_nm[i] != torque_nm[i] || cmd_in_range[i] != self.cmd_nm[i]);
     }
 }
 
