@@ -6,7 +6,8 @@
 //! [`Trace`] as two columns `ENTITY:y` and `ENTITY:z` ([`Vec2`]). The prefix says whose number it
 //! is: `plant/` the simulator's ground truth, `sensor/` an encoder register, `estimate/` the
 //! controller's estimate, `control/` what the controller commands or plans, `theory/` what a
-//! closed-form model predicts. The recording, its blueprint, the CSV, the goldens and the tests
+//! closed-form model predicts, `analysis/` what is computed after the run from the plant's
+//! channels. The recording, its blueprint, the CSV, the goldens and the tests
 //! all take their names from here; `tests/interface.rs` spells the list out as the documented
 //! contract, so a rename here fails there.
 
@@ -99,8 +100,15 @@ pub const PENDULUM_ANGLE_RAD: &str = "plant/pendulum/angle_rad";
 pub const PENDULUM_RATE_RAD_S: &str = "plant/pendulum/rate_rad_s";
 /// The 1-DOF law's ideal response (28) beside `plant/joint2/q_rad`.
 pub const THEORY_Q2_RAD: &str = "theory/joint2/q_rad";
-/// Channels computed after the run, from the whole trace.
+vec2!(THEORY_TIP_POS_M, "theory/tip/pos_m");
+/// The actuators' energy ∫Σ|τᵢθ̇ᵢ| dt so far: the model's prediction along the plan, and what
+/// the plant's channels give (computed after the run).
+pub const THEORY_ENERGY_J: &str = "theory/actuators/energy_j";
+pub const MEASURED_ENERGY_J: &str = "analysis/actuators/energy_j";
+/// Channels computed after the run, from the whole trace: a closed-form model's, and the
+/// analysis of the plant's own channels.
 pub const THEORY_PREFIX: &str = "theory/";
+pub const ANALYSIS_PREFIX: &str = "analysis/";
 
 /// The 3D scene's entities (under the run's prefix).
 pub mod scene {

@@ -103,6 +103,12 @@ enum Command {
     /// Run a world over a grid of parameters in parallel: one recording per run and one
     /// summary table (CSV); or write the grid as a Slurm job array (--slurm DIR).
     Sweep(Box<commands::sweep::SweepCli>),
+    /// Appendix 5's impedance-controllable space of a world: the torque ratio over the
+    /// workspace (CSV, PNG heat map, recording) and where the world's path leaves it.
+    ControllableSpace(commands::space::SpaceCli),
+    /// Appendix 5 (2): the path between a world's two points, in its time, that needs the least
+    /// actuator energy (Nelder–Mead on a sine series); --write puts it in the world file.
+    LeastEnergy(commands::energy::EnergyCli),
 }
 
 fn main() -> std::process::ExitCode {
@@ -158,6 +164,8 @@ fn real_main() -> Result<()> {
         }) => commands::bench::run(&common, &worlds, duration, repeat, scaling),
         Some(Command::Figures { out_dir }) => commands::figures::run(&out_dir),
         Some(Command::Sweep(sweep)) => commands::sweep::main(&common, &sweep),
+        Some(Command::ControllableSpace(space)) => commands::space::run(&common, &space),
+        Some(Command::LeastEnergy(e)) => commands::energy::run(&common, &e),
         Some(Command::Identify { model_out }) => commands::identify::run(&common, &model_out),
         None => {
             let live = LiveArgs {

@@ -1,6 +1,9 @@
-//! `figures` runs the experiments and writes the nine PNGs (Figs. 6–11, 13 and the two limit figures), each a complete
-//! image of the drawn size, reports each against its theory, and every comparison a figure
-//! claims holds (Figs. 9–11; the limit figure's improved chain within 10 % of ζ = 0.1 at every ξ and T) is within its tolerance.
+//! `figures` runs the experiments and writes the twelve PNGs (Figs. 6–11, 13, the two limit
+//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path),
+//! each a complete image of the drawn size, reports each against its theory, and every
+//! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
+//! of ζ = 0.1 at every ξ and T; the tracking within 10 % of its offset; the straight line's
+//! energy within 5 % of the model) is within its tolerance.
 
 #[test]
 fn every_figure_is_written_as_a_png() {
@@ -21,7 +24,10 @@ fn every_figure_is_written_as_a_png() {
             "fig11_shape.png",
             "fig13_collision.png",
             "limit_step.png",
-            "limit_contact.png"
+            "limit_contact.png",
+            "trajectory.png",
+            "controllable_space.png",
+            "least_energy.png"
         ]
     );
     for f in &figs {
@@ -62,7 +68,9 @@ fn every_figure_is_written_as_a_png() {
             "fig09_surface.png",
             "fig10_obstacle.png",
             "fig11_shape.png",
-            "limit_step.png"
+            "limit_step.png",
+            "trajectory.png",
+            "least_energy.png"
         ]
     );
     // No partial files left behind.

@@ -17,8 +17,9 @@ use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::identify::{identify_law, IdentifyTarget};
 use crate::impedance::{
     cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
-    Path, Reference,
+    Reference,
 };
+use crate::path::Path;
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::model::ArmModel;
 use crate::momentum::MomentumObserver;
@@ -58,6 +59,8 @@ pub struct ControllerConfig {
     pub law: Law,
     /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
     pub acceleration_term: bool,
+    /// Feed the planned Ẍ0 forward (JᵀMẌ0 of (12)); off, the law is given Ẍ0 = 0.
+    pub feed_forward: bool,
     pub encoder: EncoderSpec,
     pub estimator: EstimatorConfig,
     pub period_s: f64,
@@ -574,6 +577,15 @@ impl Controller {
         tau
     }
 
+    /// The planned reference at `t_s`, Ẍ0 dropped when it is not fed forward.
+    fn reference_at(&self, t_s: f64) -> Reference {
+        let mut r = self.cfg.path.at(t_s);
+        if !self.cfg.feed_forward {
+            r.xdd0 = Vector2::zeros();
+        }
+        r
+    }
+
     /// One control tick at counter-clock value `now_tick`: estimate, evaluate the law, update
     /// the force estimate and the recovered surface point, clamp and hold the torque.
     pub fn tick(&mut self, now_tick: u64, measured: Measurements<'_>) -> TickOutput {
@@ -599,7 +611,7 @@ impl Controller {
         } else {
             self.lead(est)
         };
-        let reference = self.cfg.path.at(t_s);
+        let reference = self.reference_at(t_s);
         // The external force: the model residual, or the momentum observer's.
         let residual = self.residual(&est, &reference);
         let q_ext = match self.momentum {
@@ -651,8 +663,10 @@ impl Controller {
         };
         let (tau, tip_rates) = if self.cfg.mid_hold {
             // The recorded estimate and the tip rates stay the current ones.
+            // The state is predicted to t + δ + T/2: so is the reference it is compared with.
             let rates = self.law(&est, &reference, q_ext).1;
-            (self.law_mid_hold(&est, &reference, q_ext), rates)
+            let ahead = self.reference_at(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
+            (self.law_mid_hold(&est, &ahead, q_ext), rates)
         } else {
             self.law(&est, &reference, q_ext)
         };

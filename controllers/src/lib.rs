@@ -16,7 +16,10 @@
 //!   the paper).
 //! - [`momentum`]: the generalized-momentum observer of the external force (beyond the paper).
 //! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
+//! - [`path`]: the planned X0(t) with exact Ẋ0, Ẍ0 (the ramp; waypoints, circle, figure-eight
+//!   under quintic or trapezoidal time laws).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
+//! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod controller;
@@ -27,13 +30,16 @@ pub mod kalman;
 pub mod model;
 pub mod momentum;
 pub mod observer;
+pub mod path;
 pub mod sensor;
 pub mod shape;
+pub mod space;
 
 pub use controller::{Controller, ControllerConfig, Law, TickOutput};
 pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};
 pub use impedance::{CartesianTarget, JointTarget, Reference};
 pub use model::{ArmModel, LinkParams};
+pub use path::{Geometry, Path, Plan, TimeLaw};
 pub use sensor::{EncoderSample, EncoderSpec};
 
 /// Errors from building a controller with impossible parameters.

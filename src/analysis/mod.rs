@@ -1,8 +1,11 @@
 //! Analysis of what a run produced: fits ([`fit`]), the theory beside the simulation
-//! ([`theory`]), the reports a run is judged by and its summary ([`report`]), and the golden
-//! force traces of the regression tests ([`golden`]).
+//! ([`theory`]), the reports a run is judged by and its summary ([`report`]), free-space
+//! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), and the golden force traces of the regression
+//! tests ([`golden`]).
 
+pub mod energy;
 pub mod fit;
 pub mod golden;
 pub mod report;
 pub mod theory;
+pub mod tracking;

@@ -5,6 +5,8 @@
 
 use super::fit::{fit_second_order, SecondOrderFit};
 use super::theory::traced_height;
+use super::energy;
+use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
 use crate::outcome::RunOutput;
 use crate::params::RunConfig;
@@ -97,6 +99,7 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
         collision_lines,
         step_lines,
         contact_lines,
+        tracking_lines,
     ] {
         part(&mut s, cfg, out);
     }
@@ -159,7 +162,11 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
 
 /// A free Cartesian run: the released oscillation per axis against the target.
 fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
-    let free = cfg.external.is_empty() && cfg.env.surface.is_none() && cfg.env.pendulum.is_none();
+    // A released oscillation about a fixed X0 (a planned motion is judged by `tracking_lines`).
+    let free = cfg.external.is_empty()
+        && cfg.env.surface.is_none()
+        && cfg.env.pendulum.is_none()
+        && cfg.controller.path.plan.is_none();
     if let (Law::Cartesian(target), true) = (cfg.controller.law, free) {
         let f = target.natural_frequency_hz();
         let z = target.damping_ratio();
@@ -182,6 +189,33 @@ fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
                 }
             }
         }
+    }
+}
+
+/// Free-space tracking against (13)–(21), and the actuators' energy.
+fn tracking_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
+    if let Some(t) = tracking_report(cfg, &out.trace) {
+        let _ = writeln!(
+            s,
+            "tracking   tip − theory (13)–(21): RMS {:.2} mm = {:.1} % of the {:.1} mm initial offset; overshoot of the decay {:.2} mm (one pulse at the tip {:.2} mm); |X − X0| while X0 moves: RMS {:.2} mm",
+            1e3 * t.rms_from_theory_m,
+            100.0 * t.rms_from_theory_m / t.offset0_m.max(1e-12),
+            1e3 * t.offset0_m,
+            1e3 * t.overshoot_m,
+            1e3 * t.quantization_m,
+            1e3 * t.moving_rms_m
+        );
+    }
+    if let Some(e) = energy::measured_j(cfg, &out.trace).and_then(|v| v.last().copied()) {
+        let pred = energy::predicted_j(cfg, &out.trace).and_then(|v| v.last().copied());
+        let _ = match pred {
+            Some(p) => writeln!(
+                s,
+                "actuators  ∫Σ|τᵢθ̇ᵢ| dt = {e:.3} J measured (applied torque, true rates); the model along the plan {p:.3} J ({:+.1} %)",
+                100.0 * (p / e - 1.0)
+            ),
+            None => writeln!(s, "actuators  ∫Σ|τᵢθ̇ᵢ| dt = {e:.3} J measured (applied torque, true rates)"),
+        };
     }
 }
 
@@ -512,6 +546,17 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
         "force_est_lag_s",
         force_est_lag_s(cfg, &out.trace).unwrap_or(f64::NAN),
     ));
+    let tr = tracking_report(cfg, &out.trace);
+    v.push(("track_rms_m", tr.map_or(f64::NAN, |t| t.rms_from_theory_m)));
+    v.push((
+        "track_rms_ratio",
+        tr.map_or(f64::NAN, |t| t.rms_from_theory_m / t.offset0_m),
+    ));
+    v.push(("track_overshoot_m", tr.map_or(f64::NAN, |t| t.overshoot_m)));
+    v.push(("track_moving_rms_m", tr.map_or(f64::NAN, |t| t.moving_rms_m)));
+    let last = |v: Option<Vec<f64>>| v.and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
+    v.push(("energy_j", last(energy::measured_j(cfg, &out.trace))));
+    v.push(("energy_model_j", last(energy::predicted_j(cfg, &out.trace))));
     v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
     v.push((
         "momentum_ratio",

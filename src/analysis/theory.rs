@@ -1,16 +1,22 @@
 //! What closed-form models predict beside what was simulated: the 1-DOF law's ideal response
-//! (28) for `theory/joint2/q_rad`, and the path a tip centre resting on the surface traces.
+//! (28) for `theory/joint2/q_rad`, the Cartesian law's free-space response (13)–(21) for
+//! `theory/tip/pos_m`, and the path a tip centre resting on the surface traces.
 
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
 use controllers::Law;
 use nalgebra::Vector2;
 
+/// The channels computed after the run: the tip's free-space theory, the actuators' energy
+/// ([`super::energy`]), and for the 1-DOF law its ideal step response.
+///
 /// The ideal response beside the simulated one (Fig. 6): for the 1-DOF law (28), the target
 /// impedance with no external force, I_t (θ̈ − θ̈0) + B (θ̇ − θ̇0) + K (θ − θ0) = 0, from the
 /// plant's initial angle at rest, driven by the recorded θ0(t) (held over each record period),
 /// integrated by RK4 at the record period: `theory/joint2/q_rad`.
 pub fn add_theory(cfg: &RunConfig, trace: &mut Trace) {
+    add_tip_theory(cfg, trace);
+    super::energy::add_energy(cfg, trace);
     let Law::Joint(t) = cfg.controller.law else {
         return;
     };
@@ -38,6 +44,83 @@ pub fn add_theory(cfg: &RunConfig, trace: &mut Trace) {
     }
     trace.names.push(channels::THEORY_Q2_RAD.into());
     trace.data.push(theory);
+}
+
+/// Whether nothing but the law acts on the tip: the Cartesian law with no surface, obstacle,
+/// pendulum or applied load, so that Fe = 0 in (15).
+pub fn free_space(cfg: &RunConfig) -> bool {
+    let e = &cfg.env;
+    matches!(cfg.controller.law, Law::Cartesian(_))
+        && e.surface.is_none()
+        && e.obstacle.is_none()
+        && e.pendulum.is_none()
+        && cfg.external.is_empty()
+}
+
+/// The free-space response of the Cartesian law beside the simulated tip, (13)–(21): with
+/// Fe = 0, (15) leaves the error e = X − X0 to the target alone, per axis,
+///
+///   ë + M⁻¹B ė + M⁻¹K e = −Ẍ0 (when the law does not feed Ẍ0 forward; 0 when it does),
+///
+/// from the plant's initial tip at rest (e(0) = X(0) − X0(0), ė(0) = −Ẋ0(0)), with Ẍ0 the plan's
+/// exact value, integrated by RK4 over each record interval: `theory/tip/pos_m` = X0 + e. With
+/// critical damping, (20), the feed-forward response is e = (e0 + (ė0 + ω e0) t) e^{−ωt}: no
+/// overshoot.
+fn add_tip_theory(cfg: &RunConfig, trace: &mut Trace) {
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return;
+    };
+    if !free_space(cfg) {
+        return;
+    }
+    let (Some(y), Some(z)) = (
+        trace.channel(channels::TIP_POS_M.y),
+        trace.channel(channels::TIP_POS_M.z),
+    ) else {
+        return;
+    };
+    let (Some(&y0), Some(&z0)) = (y.first(), z.first()) else {
+        return;
+    };
+    let path = &cfg.controller.path;
+    let ff = cfg.controller.feed_forward;
+    let time = trace.time_s();
+    let r0 = path.at(time[0]);
+    let mut cols = [Vec::with_capacity(y.len()), Vec::with_capacity(y.len())];
+    for axis in 0..2 {
+        let (m, b, k) = (
+            t.mass_kg[axis],
+            t.damping_n_s_m[axis],
+            t.stiffness_n_m[axis],
+        );
+        let tip0 = if axis == 0 { y0 } else { z0 };
+        let mut x = [tip0 - r0.x0[axis], -r0.xd0[axis]];
+        let drive = |ts: f64| {
+            if ff {
+                0.0
+            } else {
+                -path.at(ts).xdd0[axis]
+            }
+        };
+        for (i, &ts) in time.iter().enumerate() {
+            cols[axis].push(path.at(ts).x0[axis] + x[0]);
+            let Some(&next) = time.get(i + 1) else { break };
+            let h = next - ts;
+            let f = |s: [f64; 2], tt: f64| [s[1], (-b * s[1] - k * s[0]) / m + drive(tt)];
+            let k1 = f(x, ts);
+            let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]], ts + 0.5 * h);
+            let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]], ts + 0.5 * h);
+            let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]], ts + h);
+            for j in 0..2 {
+                x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+    }
+    let [cy, cz] = cols;
+    trace.names.push(channels::THEORY_TIP_POS_M.y.into());
+    trace.data.push(cy);
+    trace.names.push(channels::THEORY_TIP_POS_M.z.into());
+    trace.data.push(cz);
 }
 
 /// Height of the tip centre resting on the surface (and bump) at `y`.
@@ -120,4 +203,23 @@ pub fn impedance_terms_rms_m(cfg: &RunConfig, trace: &Trace) -> Option<f64> {
         }
     }
     (n > 0).then(|| (se / (n as f64 / 2.0)).sqrt())
+}
+
+/// The paper chain's effective lag of the fed-back θ̈ at period T: the four-point stencil's
+/// centre 1.5 T, its first-order low-pass 1/(2π f_c), the hold's mean T/2, and the output delay
+/// (computation + the amplifier's 1/(2π f_a)). docs/results.md, "Where the limit lies".
+pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
+    let fc = cfg.controller.estimator.accel_cutoff_hz;
+    let lp = if fc > 0.0 {
+        1.0 / (std::f64::consts::TAU * fc)
+    } else {
+        0.0
+    };
+    let a = &cfg.actuation;
+    let amp = if a.amplifier_bandwidth_hz > 0.0 {
+        1.0 / (std::f64::consts::TAU * a.amplifier_bandwidth_hz)
+    } else {
+        0.0
+    };
+    1.5 * period_s + lp + 0.5 * period_s + a.compute_delay_ns as f64 * 1e-9 + amp
 }

@@ -19,7 +19,10 @@
 
 use super::plot::{self, Panel, Series, Style};
 use crate::analysis::report as run;
-use crate::analysis::theory::{friction_error_force, impedance_terms_rms_m, traced_height};
+use crate::analysis::theory::{
+    friction_error_force, impedance_terms_rms_m, paper_chain_lag_s, traced_height,
+};
+use controllers::space::zeta_with_lag;
 use crate::channels::{self as chn, Trace};
 use crate::experiment::Experiment;
 use crate::outcome::RunOutput;
@@ -75,13 +78,13 @@ impl Check {
     }
 }
 
-struct Run {
-    case: Option<String>,
-    cfg: RunConfig,
-    out: RunOutput,
+pub(super) struct Run {
+    pub(super) case: Option<String>,
+    pub(super) cfg: RunConfig,
+    pub(super) out: RunOutput,
 }
 
-fn run_world(name: &str) -> Result<Vec<Run>, FigureError> {
+pub(super) fn run_world(name: &str) -> Result<Vec<Run>, FigureError> {
     run_world_with(name, &Knobs::default())
 }
 
@@ -114,18 +117,18 @@ fn cartesian_run(
     Ok((r, target))
 }
 
-fn missing(figure: &'static str, what: &str) -> FigureError {
+pub(super) fn missing(figure: &'static str, what: &str) -> FigureError {
     FigureError::Data {
         figure,
         problem: format!("the run recorded no {what}"),
     }
 }
 
-fn ch<'a>(tr: &'a Trace, name: &str, figure: &'static str) -> Result<&'a [f64], FigureError> {
+pub(super) fn ch<'a>(tr: &'a Trace, name: &str, figure: &'static str) -> Result<&'a [f64], FigureError> {
     tr.channel(name).ok_or_else(|| missing(figure, name))
 }
 
-fn xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+pub(super) fn xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
     x.iter().copied().zip(y.iter().copied()).collect()
 }
 
@@ -169,6 +172,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     figs.push(fig13(dir)?);
     figs.push(limit_step(dir)?);
     figs.push(limit_contact(dir)?);
+    figs.extend(super::figures_app5::write(dir)?);
     Ok(figs)
 }
 
@@ -787,30 +791,6 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
         title: "Fig. 13: collision".into(),
         notes,
     })
-}
-
-/// The paper chain's effective lag of the fed-back θ̈ at period T: the four-point stencil's
-/// centre 1.5 T, its first-order low-pass 1/(2π f_c), the hold's mean T/2, and the output delay
-/// (computation + the amplifier's 1/(2π f_a)). docs/results.md, "Where the limit lies".
-pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
-    let fc = cfg.controller.estimator.accel_cutoff_hz;
-    let lp = if fc > 0.0 {
-        1.0 / (std::f64::consts::TAU * fc)
-    } else {
-        0.0
-    };
-    let a = &cfg.actuation;
-    let amp = if a.amplifier_bandwidth_hz > 0.0 {
-        1.0 / (std::f64::consts::TAU * a.amplifier_bandwidth_hz)
-    } else {
-        0.0
-    };
-    1.5 * period_s + lp + 0.5 * period_s + a.compute_delay_ns as f64 * 1e-9 + amp
-}
-
-/// ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ: the damping a lag τ of θ̈ in the (I − M) θ̈ term leaves.
-pub fn zeta_with_lag(zeta: f64, xi: f64, fn_hz: f64, lag_s: f64) -> f64 {
-    zeta - (1.0 - xi) / (2.0 * xi) * std::f64::consts::TAU * fn_hz * lag_s
 }
 
 /// The overrides the case `name` of the world file at `path` runs with: the limit figures take

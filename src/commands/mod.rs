@@ -1,14 +1,18 @@
 //! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
 //! ([`sweep`], here or as a Slurm job array: [`slurm`]), the identification ([`identify`])
-//! and the paper's figures ([`figures`], drawn by [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
+//! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]) and the paper's figures ([`figures`], drawn by
+//! [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
 
 pub mod bench;
+pub mod energy;
 pub mod figures;
+mod figures_app5;
 pub mod grid;
 pub mod identify;
 mod plot;
 pub mod run;
 pub mod slurm;
+pub mod space;
 pub mod sweep;
 
 use crate::params::Knobs;

@@ -262,3 +262,113 @@ fn draw_panel(
         .draw()?;
     Ok(())
 }
+
+/// The controllable-space heat map: one square per grid point coloured by its band
+/// (`space_map::BANDS`), the boundary ratio = 1 as black dots, the stability layer's rejected
+/// points as grey crosses, the path in blue and where it leaves Ω in magenta; (y, z) to scale.
+pub fn write_map(
+    path: &Path,
+    title: &str,
+    m: &crate::output::space_map::MapData,
+) -> Result<(), PlotError> {
+    use crate::output::space_map::{band, boundary, BANDS};
+    register_font();
+    let err = |msg: String| PlotError {
+        path: path.display().to_string(),
+        message: msg,
+    };
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let partial: PathBuf = path.with_file_name(format!("{stem}.partial.png"));
+    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let (mut y0, mut y1, mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for c in &m.cells {
+            y0 = y0.min(c.y_m);
+            y1 = y1.max(c.y_m);
+            z0 = z0.min(c.z_m);
+            z1 = z1.max(c.z_m);
+        }
+        if !y0.is_finite() {
+            (y0, y1, z0, z1) = (-0.5, 0.5, -0.5, 0.5);
+        }
+        let pad = m.cell_m;
+        let (y0, y1, z0, z1) = (y0 - pad, y1 + pad, z0 - pad, z1 + pad);
+        let w = 900u32;
+        let h = ((f64::from(w) - 100.0) * (z1 - z0) / (y1 - y0) + 150.0).clamp(300.0, 1400.0) as u32;
+        let root = BitMapBackend::new(&partial, (w, h)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(y0..y1, z0..z1)?;
+        chart
+            .configure_mesh()
+            .x_desc("y (m)")
+            .y_desc("z (m)")
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 16))
+            .disable_mesh()
+            .draw()?;
+        let half = 0.5 * m.cell_m;
+        for (b, (label, rgb)) in BANDS.iter().enumerate() {
+            let c = RGBColor(rgb[0], rgb[1], rgb[2]);
+            chart
+                .draw_series(m.cells.iter().filter(|x| band(x.ratio) == b).map(|x| {
+                    Rectangle::new(
+                        [(x.y_m - half, x.z_m - half), (x.y_m + half, x.z_m + half)],
+                        c.filled(),
+                    )
+                }))?
+                .label(*label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+        }
+        let grey = RGBColor(110, 110, 110);
+        chart
+            .draw_series(m.cells.iter().filter(|x| !x.stable).map(|x| {
+                Cross::new((x.y_m, x.z_m), 3, grey.stroke_width(1))
+            }))?
+            .label("unstable: ζ_eff ≤ 0")
+            .legend(move |(x, y)| Cross::new((x + 6, y), 4, grey.stroke_width(1)));
+        chart
+            .draw_series(boundary(m).into_iter().map(|p| Circle::new((p[0], p[1]), 2, BLACK.filled())))?
+            .label("boundary ratio = 1")
+            .legend(|(x, y)| Circle::new((x + 6, y), 3, BLACK.filled()));
+        if m.path.len() > 1 {
+            let blue = RGBColor(40, 90, 220);
+            chart
+                .draw_series(LineSeries::new(
+                    m.path.iter().map(|p| (p[0], p[1])),
+                    blue.stroke_width(2),
+                ))?
+                .label("the world's path X0")
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], blue.stroke_width(2)));
+        }
+        if let Some(p) = m.leaves {
+            let mag = RGBColor(220, 0, 200);
+            chart
+                .draw_series([Circle::new((p[0], p[1]), 7, mag.stroke_width(3))])?
+                .label("the path leaves Ω")
+                .legend(move |(x, y)| Circle::new((x + 6, y), 5, mag.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    })();
+    match result {
+        Ok(()) => std::fs::rename(&partial, path).map_err(|e| err(e.to_string())),
+        Err(e) => {
+            let _ = std::fs::remove_file(&partial);
+            Err(err(e.to_string()))
+        }
+    }
+}

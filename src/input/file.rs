@@ -412,6 +412,9 @@ pub struct ControllerSpec {
     /// `acceleration` (the paper's (12)/(28), default) or `force` (inertia shaping by F̂).
     pub feedback: Feedback,
     pub acceleration_term: bool,
+    /// Feed the planned Ẍ0 forward through JᵀMẌ0 of (12)/(A17) (default true, the paper's law);
+    /// false drops the term, to show what it does.
+    pub feed_forward: bool,
     pub sensing: Sensing,
     pub target: TargetSpec,
 }
@@ -422,6 +425,7 @@ impl Default for ControllerSpec {
             law: LawKind::None,
             feedback: Feedback::Acceleration,
             acceleration_term: true,
+            feed_forward: true,
             sensing: Sensing::Paper,
             target: TargetSpec::default(),
         }
@@ -468,6 +472,65 @@ pub struct PathSpec {
     /// When given, z0 of `start` is replaced by the contact height of the surface
     /// (`surface.height_m` + `contact.tip_radius_m`) minus this depth.
     pub below_surface_m: Option<f64>,
+    /// A planned motion from `start` under a time law (controllers::path), instead of the ramp
+    /// of `step`, `velocity` and `move_*` (which must then stay zero).
+    pub path: Option<PlanSpec>,
+}
+
+/// `[x0.path]`: one geometry — `waypoints_m` with `segment_s`, or `shape = "circle"` with
+/// `center_m`, or `shape = "figure-eight"` with `half_size_m` (both with `cycles` and
+/// `duration_s`), or `shape = "sine-series"` with `end_m`, `coeffs_m` and `duration_s` — under `law = "quintic"` or `"trapezoid"` (with `accel_fraction`), from
+/// `start_s`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlanSpec {
+    pub law: TimeLawKind,
+    pub accel_fraction: f64,
+    pub start_s: f64,
+    pub shape: ShapeKind,
+    pub waypoints_m: Vec<[f64; 2]>,
+    pub segment_s: f64,
+    pub center_m: Option<[f64; 2]>,
+    pub half_size_m: Option<[f64; 2]>,
+    pub end_m: Option<[f64; 2]>,
+    pub coeffs_m: Vec<[f64; 2]>,
+    pub cycles: f64,
+    pub duration_s: f64,
+}
+
+impl Default for PlanSpec {
+    fn default() -> Self {
+        Self {
+            law: TimeLawKind::Quintic,
+            accel_fraction: 0.25,
+            start_s: 0.0,
+            shape: ShapeKind::Waypoints,
+            waypoints_m: Vec::new(),
+            segment_s: 1.0,
+            center_m: None,
+            half_size_m: None,
+            end_m: None,
+            coeffs_m: Vec::new(),
+            cycles: 1.0,
+            duration_s: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum TimeLawKind {
+    Quintic,
+    Trapezoid,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ShapeKind {
+    Waypoints,
+    Circle,
+    FigureEight,
+    SineSeries,
 }
 
 impl Default for PathSpec {
@@ -480,6 +543,7 @@ impl Default for PathSpec {
             move_start_s: 0.0,
             move_duration_s: 0.0,
             below_surface_m: None,
+            path: None,
         }
     }
 }

@@ -168,6 +168,26 @@ fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike 
         );
         views.push(settings.note(ideal, ViewProperty::NoLegend));
     }
+    if has(channels::THEORY_TIP_POS_M.y) {
+        let ideal = series(
+            "tip: simulated vs (13)–(21) (m)",
+            &[
+                p(channels::TIP_POS_M.entity),
+                p(channels::THEORY_TIP_POS_M.entity),
+            ],
+        );
+        views.push(settings.note(ideal, ViewProperty::NoLegend));
+    }
+    if has(channels::THEORY_ENERGY_J) {
+        let energy = series(
+            "actuator energy ∫Σ|τᵢθ̇ᵢ| dt: measured vs model (J)",
+            &[
+                p(channels::MEASURED_ENERGY_J),
+                p(channels::THEORY_ENERGY_J),
+            ],
+        );
+        views.push(settings.note(energy, ViewProperty::NoLegend));
+    }
     let title = if run.prefix.is_empty() {
         "arm".to_string()
     } else {

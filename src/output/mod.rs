@@ -1,6 +1,6 @@
 //! Output: the rerun recording of a run ([`rrd`] logs it, with the layout of [`blueprint`];
 //! [`stream`] writes it from a thread of its own while the run simulates, to its `.rrd` file
-//! and to a live viewer, [`live`]) the CSV of the scalar channels ([`csv`]) and a sweep's summary table ([`table`]).
+//! and to a live viewer, [`live`]) the CSV of the scalar channels ([`csv`]) a sweep's summary table ([`table`]) and the controllable-space map ([`space_map`]).
 //!
 //! A recording or CSV is written to `PATH.tmp` and renamed to `PATH` only once complete, so a
 //! failed run never leaves a half-written file under the final name.
@@ -9,6 +9,7 @@ mod blueprint;
 pub mod csv;
 pub mod live;
 mod rrd;
+pub mod space_map;
 pub mod stream;
 pub mod table;
 

@@ -296,7 +296,7 @@ impl Stream {
     }
 
     /// Ends a run's part: the rows after the last push, the channels computed after the run
-    /// (`theory/…`) for the rows already sent, then the whole paths and plots.
+    /// (`theory/…`, `analysis/…`) for the rows already sent, then the whole paths and plots.
     pub fn end_run(&mut self, run: &RunRecording<'_>) -> Result<(), RecordError> {
         let tr = run.trace;
         // The run's last period, paced like the pushes before it.
@@ -307,7 +307,9 @@ impl Stream {
             frames: run.scene[self.frames_sent.min(run.scene.len())..].to_vec(),
         };
         self.send(rest)?;
-        let theory = |n: &str| n.starts_with(channels::THEORY_PREFIX);
+        let theory = |n: &str| {
+            n.starts_with(channels::THEORY_PREFIX) || n.starts_with(channels::ANALYSIS_PREFIX)
+        };
         if sent > 0 && tr.names.iter().any(|n| theory(n)) {
             let theory = Msg::Batch {
                 trace: slice(tr, 0..sent, theory),

@@ -1,19 +1,24 @@
-//! The actuator-limit check of the planned path (Appendix 5, its simplest form).
+//! The actuator-limit check of the planned path: Appendix 5's impedance-controllable space Ω
+//! (`controllers::space`) along the plan.
 
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
-use controllers::impedance::Path;
+use controllers::space::Space;
+use controllers::Path;
 use controllers::{ArmModel, Law};
+use nalgebra::Vector2;
 
-/// The simplest form of Appendix 5's impedance-controllable space: along the planned X0 path
-/// (every 10 ms), the torque the law needs to hold the target there — gravity, plus the target
-/// damper on the planned velocity — against each actuator's limit. The first offending time and
-/// joint is an error.
+/// Along the planned X0 path (every 10 ms), the torque the law needs with the tip on the plan
+/// (its X0, Ẋ0, Ẍ0, no contact force: Ω's torque layer, `controllers::space`) against each
+/// actuator's limit; for the 1-DOF law, gravity plus the target damper on the planned
+/// velocity. The first offending time and joint is an error. `cargo run -- controllable-space`
+/// maps the same computation over the workspace.
 pub fn check_actuators(
     world: &World,
     plant: &PlantParams,
     model: &ArmModel,
     law: &Law,
+    acceleration_term: bool,
     path: &Path,
     q0: [f64; 2],
     duration_ns: u64,
@@ -32,10 +37,13 @@ pub fn check_actuators(
                 let Some(q) = model.inverse_kinematics(r.x0, elbow) else {
                     continue; // the reach check has its own message
                 };
-                let j = model.jacobian(q);
-                let f = target.damping_n_s_m.component_mul(&r.xd0);
-                let q_gen = model.gravity(q) + j.transpose() * f;
-                let tau = ArmModel::motor_torques(q_gen);
+                let space = Space {
+                    limits_nm: Vector2::from(limits),
+                    ..Space::new(model, target, acceleration_term)
+                };
+                let Some(tau) = space.torque(q, r.xd0, r.xdd0, Vector2::zeros()) else {
+                    continue; // singular: the reach check has its own message
+                };
                 (
                     [tau[0], tau[1]],
                     format!("X0 = ({:.3}, {:.3}) m", r.x0[0], r.x0[1]),
@@ -54,7 +62,7 @@ pub fn check_actuators(
                 return Err(world.invalid(
                     "x0",
                     format!(
-                        "at t = {t:.2} s joint {} needs {:.3} N·m to hold {what}, over its {:.3} N·m limit (plant.link{}.torque_limit_nm); change the path or the limit, or pass --allow-saturation to run anyway",
+                        "at t = {t:.2} s joint {} needs {:.3} N·m to follow {what}, over its {:.3} N·m limit (plant.link{}.torque_limit_nm); change the path or the limit, or pass --allow-saturation to run anyway",
                         i + 2,
                         tau[i].abs(),
                         limits[i],

@@ -5,7 +5,7 @@ use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
-use controllers::impedance::Path;
+use controllers::Path;
 use controllers::ArmModel;
 use nalgebra::Vector2;
 

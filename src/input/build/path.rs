@@ -3,8 +3,8 @@
 use crate::input::check::check_finite;
 use crate::input::{World, WorldError};
 use crate::params::{Environment, PlantParams};
-use controllers::impedance::Path;
-use controllers::Law;
+use crate::input::file::{PlanSpec, ShapeKind, TimeLawKind};
+use controllers::{Geometry, Law, Path, Plan, TimeLaw};
 use nalgebra::Vector2;
 
 /// Every number of `[x0]` finite, the move's duration ≥ 0.
@@ -50,6 +50,14 @@ pub fn path(
         start[1] =
             surf.height_m + c.tip_radius_m - check_finite(world, "x0.below_surface_m", depth)?;
     }
+    let plan = p.path.as_ref().map(|spec| plan(world, spec)).transpose()?;
+    if plan.is_some() && (p.step != [0.0; 2] || p.velocity != [0.0; 2] || p.move_duration_s != 0.0)
+    {
+        return Err(world.invalid(
+            "x0.path",
+            "replaces the ramp: leave x0.step, x0.velocity and x0.move_duration_s at 0 (a waypoint is a step or a move)",
+        ));
+    }
     let path = Path {
         start: Vector2::from(start),
         step: Vector2::from(p.step),
@@ -57,6 +65,7 @@ pub fn path(
         velocity: Vector2::from(p.velocity),
         move_start_s: p.move_start_s,
         move_duration_s: p.move_duration_s,
+        plan,
     };
     if matches!(law, Law::Cartesian(_)) {
         // Every planned X0 must be inside the arm's reach.
@@ -79,4 +88,114 @@ pub fn path(
         }
     }
     Ok(path)
+}
+
+/// `[x0.path]` checked: the time law's fraction in (0, 0.5], times finite and ≥ 0, the geometry's
+/// own keys present (and only those).
+fn plan(world: &World, p: &PlanSpec) -> Result<Plan, WorldError> {
+    let law = match p.law {
+        TimeLawKind::Quintic => TimeLaw::Quintic,
+        TimeLawKind::Trapezoid => {
+            let a = p.accel_fraction;
+            if !(a.is_finite() && a > 0.0 && a <= 0.5) {
+                return Err(world.invalid(
+                    "x0.path.accel_fraction",
+                    format!("must be in (0, 0.5]: the share of the time spent accelerating, as much again decelerating (got {a})"),
+                ));
+            }
+            TimeLaw::Trapezoid { accel_fraction: a }
+        }
+    };
+    let start_s = check_finite(world, "x0.path.start_s", p.start_s)?;
+    if start_s < 0.0 {
+        return Err(world.invalid("x0.path.start_s", format!("must be ≥ 0 (got {start_s})")));
+    }
+    let timed = |key: &str, v: f64| -> Result<f64, WorldError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(world.invalid(key, format!("must be a time > 0 s (got {v})")))
+        }
+    };
+    let vec = |key: &str, v: [f64; 2]| -> Result<Vector2<f64>, WorldError> {
+        for x in v {
+            check_finite(world, key, x)?;
+        }
+        Ok(Vector2::from(v))
+    };
+    let cycles = |world: &World| -> Result<f64, WorldError> {
+        let c = check_finite(world, "x0.path.cycles", p.cycles)?;
+        if c == 0.0 {
+            return Err(world.invalid("x0.path.cycles", "must not be 0 (negative turns clockwise)"));
+        }
+        Ok(c)
+    };
+    let geometry = match p.shape {
+        ShapeKind::Waypoints => {
+            if p.waypoints_m.is_empty() {
+                return Err(world.invalid(
+                    "x0.path.waypoints_m",
+                    "needs at least one point [y, z] after x0.start (or set shape = \"circle\" / \"figure-eight\")",
+                ));
+            }
+            let points = p
+                .waypoints_m
+                .iter()
+                .map(|&w| vec("x0.path.waypoints_m", w))
+                .collect::<Result<Vec<_>, _>>()?;
+            Geometry::Waypoints {
+                points,
+                segment_s: timed("x0.path.segment_s", p.segment_s)?,
+            }
+        }
+        ShapeKind::Circle => {
+            let Some(c) = p.center_m else {
+                return Err(world.invalid(
+                    "x0.path.center_m",
+                    "a circle needs its centre [y, z]; it passes through x0.start",
+                ));
+            };
+            Geometry::Circle {
+                center: vec("x0.path.center_m", c)?,
+                cycles: cycles(world)?,
+                duration_s: timed("x0.path.duration_s", p.duration_s)?,
+            }
+        }
+        ShapeKind::SineSeries => {
+            let Some(end) = p.end_m else {
+                return Err(world.invalid(
+                    "x0.path.end_m",
+                    "a sine-series path needs its end point [y, z] (it starts at x0.start)",
+                ));
+            };
+            let coeffs = p
+                .coeffs_m
+                .iter()
+                .map(|&c| vec("x0.path.coeffs_m", c))
+                .collect::<Result<Vec<_>, _>>()?;
+            Geometry::SineSeries {
+                end: vec("x0.path.end_m", end)?,
+                coeffs,
+                duration_s: timed("x0.path.duration_s", p.duration_s)?,
+            }
+        }
+        ShapeKind::FigureEight => {
+            let Some(h) = p.half_size_m else {
+                return Err(world.invalid(
+                    "x0.path.half_size_m",
+                    "a figure-eight needs its half-widths [a_y, a_z] about x0.start",
+                ));
+            };
+            Geometry::FigureEight {
+                half_size: vec("x0.path.half_size_m", h)?,
+                cycles: cycles(world)?,
+                duration_s: timed("x0.path.duration_s", p.duration_s)?,
+            }
+        }
+    };
+    Ok(Plan {
+        geometry,
+        law,
+        start_s,
+    })
 }

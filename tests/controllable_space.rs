@@ -1,0 +1,130 @@
+//! Appendix 5's impedance-controllable space predicts the plant's saturation: grid points the
+//! map gives a torque ratio under 0.8 hold their worst steady contact force with no clipped
+//! torque, and points over 1.2 clip — each checked by running the arm there.
+
+use ddarm::commands::space::{map, Cell, SpaceCli};
+use ddarm::{Experiment, Knobs};
+use std::path::{Path, PathBuf};
+
+/// A hold at `x0_m` against a load `force_n` ramped in over 1 s on the tip, with actuators of
+/// 6 and 2.5 N·m. The controller's own clamp is set far above them (`model.link*`), so that
+/// every excess reaches the actuators and `plant/joint*/saturated` sees it. A stiff spring
+/// (3 Hz, 1680 N/m: the 8 N load moves the tip 5 mm) without the acceleration term, so that the
+/// hold is quiet: with a 4.7 kg target mass fed back through (I − JᵀMJ)θ̈ the encoder chain's
+/// θ̈ noise makes motor 3 chatter by ±2.5 N·m, which no steady-state map predicts.
+fn hold_world(dir: &Path, name: &str, x0_m: [f64; 2], force_n: [f64; 2]) -> PathBuf {
+    let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/identified.toml");
+    let text = format!(
+        r#"description = "hold against a steady tip load"
+duration_s = 2.5
+[plant.link2]
+torque_limit_nm = 6.0
+[plant.link3]
+torque_limit_nm = 2.5
+[model]
+file = "{}"
+[model.link2]
+torque_limit_nm = 100.0
+[model.link3]
+torque_limit_nm = 100.0
+[controller]
+law = "cartesian"
+acceleration_term = false
+target = {{ mode = "ratio", reference_mass_kg = 4.727, xi_pct = [100.0, 100.0], fn_hz = [3.0, 3.0], zeta = [1.0, 1.0] }}
+[x0]
+start = [{}, {}]
+[initial]
+tip_offset_m = [0.0, 0.0]
+[[external_force]]
+body = "link3"
+start_s = 0.3
+ramp_s = 1.0
+hold_s = 2.0
+force_n = [{}, {}]
+"#,
+        model.display(),
+        x0_m[0],
+        x0_m[1],
+        force_n[0],
+        force_n[1]
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).expect("write world");
+    path
+}
+
+#[test]
+fn the_map_predicts_which_points_clip() {
+    let dir = std::env::temp_dir().join(format!("ddarm-space-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let knobs = Knobs {
+        allow_saturation: true,
+        ..Knobs::default()
+    };
+    let base = hold_world(&dir, "base", [0.125, -0.36], [0.0, 0.0]);
+    let exp = Experiment::open(base.to_str().unwrap(), &[], &knobs).expect("world");
+    let cli = SpaceCli {
+        force_n: 8.0,
+        grid_m: 0.02,
+        ..SpaceCli::default()
+    };
+    let m = map(&exp.cases[0], &cli).expect("map");
+    // Points well inside the workspace (J far from singular), three below 0.8 and three over
+    // 1.2, spread over the ratio's range.
+    let mut inner: Vec<_> = m
+        .cells
+        .iter()
+        .filter(|c| (0.25..0.41).contains(&c.y_m.hypot(c.z_m)))
+        .collect();
+    inner.sort_by(|a, b| a.worst.ratio.total_cmp(&b.worst.ratio));
+    let low: Vec<Cell> = inner.iter().filter(|c| c.worst.ratio < 0.8).map(|c| **c).collect();
+    let high: Vec<Cell> = inner.iter().filter(|c| c.worst.ratio > 1.2).map(|c| **c).collect();
+    assert!(low.len() >= 3 && high.len() >= 3, "{} low, {} high", low.len(), high.len());
+    let pick = |v: &[Cell]| vec![v[0], v[v.len() / 2], v[v.len() - 1]];
+    let mut failures = Vec::new();
+    for (i, c) in pick(&low).into_iter().chain(pick(&high)).enumerate() {
+        let f = c.worst.force_n;
+        let w = hold_world(&dir, &format!("p{i}"), [c.y_m, c.z_m], [f[0], f[1]]);
+        let case = Experiment::open(w.to_str().unwrap(), &[], &knobs).expect("world");
+        let out = case.cases[0].simulate().expect("runs");
+        let clipped = out.saturated_steps[0] + out.saturated_steps[1];
+        println!(
+            "({:.2}, {:.2}) m, F = ({:.1}, {:.1}) N: ratio {:.3} (motor {}), clipped steps {clipped}",
+            c.y_m,
+            c.z_m,
+            f[0],
+            f[1],
+            c.worst.ratio,
+            c.worst.joint + 2
+        );
+        let wrong = if c.worst.ratio < 0.8 { clipped > 0 } else { clipped == 0 };
+        if wrong {
+            failures.push(format!("({:.2}, {:.2}) ratio {:.3}: {clipped} clipped steps", c.y_m, c.z_m, c.worst.ratio));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_command_writes_the_csv_the_png_and_the_recording() {
+    let dir = std::env::temp_dir().join(format!("ddarm-space-cmd-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ddarm"))
+        .args(["controllable-space", "--world", "trajectory", "--grid-m", "0.02", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("binary runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    println!("{stdout}");
+    let csv = std::fs::read_to_string(dir.join("space.csv")).expect("space.csv");
+    assert!(csv.starts_with("y_m,z_m,ratio,joint,"), "{}", csv.lines().next().unwrap_or(""));
+    assert!(csv.lines().count() > 100, "{} rows", csv.lines().count());
+    for f in ["space.png", "space.rrd"] {
+        let len = std::fs::metadata(dir.join(f)).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 1000, "{f}: {len} bytes");
+    }
+    // The trajectory world's circle is planned inside Ω.
+    assert!(stdout.contains("path stays within the torque limits"), "{stdout}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
