@@ -217,6 +217,14 @@ pub fn channel_layout(cfg: &RunConfig) -> Vec<String> {
     if matches!(cfg.controller.law, Law::Joint(_)) {
         names.push(channels::THEORY_Q2_RAD.into());
     }
+    if crate::analysis::theory::free_space(cfg) {
+        names.push(channels::THEORY_TIP_POS_M.y.into());
+        names.push(channels::THEORY_TIP_POS_M.z.into());
+    }
+    if crate::analysis::energy::applies(cfg) {
+        names.push(channels::THEORY_ENERGY_J.into());
+        names.push(channels::MEASURED_ENERGY_J.into());
+    }
     names
 }
 

@@ -45,14 +45,21 @@ pub fn measured_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
     Some(out)
 }
 
-/// The model's energy along the plan up to each row, J: for the Cartesian law on the 2-DOF arm
-/// with a planned path (`[x0.path]`).
+/// Whether a run gets the energy channels: the Cartesian law on the 2-DOF arm with a planned path
+/// (`[x0.path]`).
+pub fn applies(cfg: &RunConfig) -> bool {
+    matches!(cfg.controller.law, Law::Cartesian(_))
+        && cfg.plant.link3.is_some()
+        && cfg.controller.path.plan.is_some()
+}
+
+/// The model's energy along the plan up to each row, J, where [`applies`].
 pub fn predicted_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
-    let Law::Cartesian(target) = cfg.controller.law else {
+    let (Law::Cartesian(target), Some(link3), true) =
+        (cfg.controller.law, cfg.plant.link3, applies(cfg))
+    else {
         return None;
     };
-    let link3 = cfg.plant.link3?;
-    cfg.controller.path.plan.as_ref()?;
     let space = Space {
         limits_nm: Vector2::new(cfg.plant.link2.torque_limit_nm, link3.torque_limit_nm),
         ..Space::new(

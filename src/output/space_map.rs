@@ -150,7 +150,7 @@ pub fn write(path: &Path, world: &str, title: &str, m: &MapData) -> Result<(), R
             rec.log_static(
                 "space/path",
                 &rerun::LineStrips2D::new([m.path.iter().copied().map(p2).collect::<Vec<_>>()])
-                    .with_radii([(0.1 * m.cell_m) as f32])
+                    .with_radii([(0.3 * m.cell_m) as f32])
                     .with_colors([rerun::Color::from_rgb(40, 90, 220)]),
             )
             .map_err(|e| err(&e))?;
