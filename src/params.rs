@@ -265,6 +265,31 @@ pub struct RunConfig {
 }
 
 /// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).
+impl RunConfig {
+    /// The elbow branch the run starts on, as `ArmModel::inverse_kinematics` takes it: the sign
+    /// of θ3 − θ2 (+1 at 0).
+    pub fn elbow_sign(&self) -> f64 {
+        if self.q0_abs_rad[1] - self.q0_abs_rad[0] >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+
+    /// Appendix 5's Ω (`controllers::space`) for `target` on the controller's model, with the
+    /// world's actuator ratings as the limits.
+    pub fn space<'a>(&'a self, target: &'a controllers::CartesianTarget) -> controllers::space::Space<'a> {
+        controllers::space::Space {
+            limits_nm: nalgebra::Vector2::from(self.plant.torque_limits_nm()),
+            ..controllers::space::Space::new(
+                &self.controller.model,
+                target,
+                self.controller.acceleration_term,
+            )
+        }
+    }
+}
+
 pub const BUILD_COMMIT: &str = env!("DDARM_BUILD_COMMIT");
 
 impl RunConfig {

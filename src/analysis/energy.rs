@@ -12,9 +12,7 @@
 
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
-use controllers::space::Space;
 use controllers::Law;
-use nalgebra::Vector2;
 
 /// The measured energy up to each row, J.
 pub fn measured_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
@@ -55,24 +53,11 @@ pub fn applies(cfg: &RunConfig) -> bool {
 
 /// The model's energy along the plan up to each row, J, where [`applies`].
 pub fn predicted_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
-    let (Law::Cartesian(target), Some(link3), true) =
-        (cfg.controller.law, cfg.plant.link3, applies(cfg))
-    else {
+    let (Law::Cartesian(target), true) = (cfg.controller.law, applies(cfg)) else {
         return None;
     };
-    let space = Space {
-        limits_nm: Vector2::new(cfg.plant.link2.torque_limit_nm, link3.torque_limit_nm),
-        ..Space::new(
-            &cfg.controller.model,
-            &target,
-            cfg.controller.acceleration_term,
-        )
-    };
-    let elbow = if cfg.q0_abs_rad[1] - cfg.q0_abs_rad[0] >= 0.0 {
-        1.0
-    } else {
-        -1.0
-    };
+    let space = cfg.space(&target);
+    let elbow = cfg.elbow_sign();
     let time = trace.time_s();
     let mut e = 0.0;
     let mut out = Vec::with_capacity(time.len());

@@ -21,7 +21,7 @@ use anyhow::{bail, Context, Result};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use controllers::space::Space;
-use controllers::{Geometry, Law, Path};
+use controllers::{Geometry, Path};
 use nalgebra::Vector2;
 
 /// The mark on the world file's line that `--write` replaces.
@@ -61,23 +61,13 @@ impl<'a> Task<'a> {
         if !matches!(plan.geometry, Geometry::SineSeries { .. }) {
             bail!("{file}: least-energy needs x0.path.shape = \"sine-series\"");
         }
-        let link3 = cfg
-            .plant
-            .link3
-            .with_context(|| format!("{file}: least-energy needs link 3"))?;
-        let space = Space {
-            limits_nm: Vector2::new(cfg.plant.link2.torque_limit_nm, link3.torque_limit_nm),
-            ..Space::new(&cfg.controller.model, target, cfg.controller.acceleration_term)
-        };
-        let elbow = if cfg.q0_abs_rad[1] - cfg.q0_abs_rad[0] >= 0.0 {
-            1.0
-        } else {
-            -1.0
-        };
+        if cfg.plant.link3.is_none() {
+            bail!("{file}: least-energy needs link 3 (plant.with_link3 = true)");
+        }
         Ok(Self {
             case,
-            space,
-            elbow,
+            space: cfg.space(target),
+            elbow: cfg.elbow_sign(),
             t0_s: plan.start_s,
             t1_s: plan.end_s(),
         })
@@ -164,23 +154,13 @@ pub fn set_line(c: &[f64]) -> String {
     format!("set = [\"x0.path.coeffs_m=[{}]\"]  {MARK}", pairs.join(", "))
 }
 
-fn target_of(case: &Case) -> Result<controllers::CartesianTarget> {
-    match case.cfg.controller.law {
-        Law::Cartesian(t) => Ok(t),
-        _ => bail!(
-            "{}: least-energy needs the Cartesian law",
-            case.world.path.display()
-        ),
-    }
-}
-
 pub fn run(common: &Common, cli: &EnergyCli) -> Result<()> {
     let Some(name) = &common.world else {
         bail!("least-energy needs --world NAME (e.g. least-energy)");
     };
     let exp = Experiment::open(name, &common.sets, &common.knobs)?;
     let case = exp.cases.first().context("the world has no runs")?;
-    let target = target_of(case)?;
+    let target = super::space::target_of(case, "least-energy")?;
     let task = Task::new(case, &target)?;
     let f = optimise(&task, cli.modes as usize, cli.max_iters)?;
     println!(

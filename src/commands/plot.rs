@@ -116,8 +116,15 @@ fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (pad(x), pad(y))
 }
 
-/// Writes `panels` on a grid of `cols` columns under `title` to `path` (PNG).
-pub fn write_png(path: &Path, title: &str, cols: usize, panels: &[Panel]) -> Result<(), PlotError> {
+/// Draws into `NAME.partial.png` beside `path` with `draw` and renames it to `path` once
+/// complete; on any error the partial file is removed.
+fn write_bitmap(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(
+        DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<(), PlotError> {
     register_font();
     let err = |m: String| PlotError {
         path: path.display().to_string(),
@@ -128,20 +135,10 @@ pub fn write_png(path: &Path, title: &str, cols: usize, panels: &[Panel]) -> Res
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     let partial: PathBuf = path.with_file_name(format!("{stem}.partial.png"));
-    let cols = cols.max(1);
-    let rows = panels.len().div_ceil(cols).max(1);
-    let width = if cols == 1 { 1100 } else { 700 * cols as u32 };
-    let size = (width, 60 + 420 * rows as u32);
     let result = (|| -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::new(&partial, size).into_drawing_area();
         root.fill(&WHITE)?;
-        let root = root.titled(title, ("sans-serif", 30))?;
-        let areas = root.split_evenly((rows, cols));
-        for (panel, area) in panels.iter().zip(areas.iter()) {
-            draw_panel(panel, area)?;
-        }
-        root.present()?;
-        Ok(())
+        draw(root)
     })();
     match result {
         Ok(()) => std::fs::rename(&partial, path).map_err(|e| err(e.to_string())),
@@ -150,6 +147,23 @@ pub fn write_png(path: &Path, title: &str, cols: usize, panels: &[Panel]) -> Res
             Err(err(e.to_string()))
         }
     }
+}
+
+/// Writes `panels` on a grid of `cols` columns under `title` to `path` (PNG).
+pub fn write_png(path: &Path, title: &str, cols: usize, panels: &[Panel]) -> Result<(), PlotError> {
+    let cols = cols.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let width = if cols == 1 { 1100 } else { 700 * cols as u32 };
+    let size = (width, 60 + 420 * rows as u32);
+    write_bitmap(path, size, |root| {
+        let root = root.titled(title, ("sans-serif", 30))?;
+        let areas = root.split_evenly((rows, cols));
+        for (panel, area) in panels.iter().zip(areas.iter()) {
+            draw_panel(panel, area)?;
+        }
+        root.present()?;
+        Ok(())
+    })
 }
 
 fn draw_panel(
@@ -272,18 +286,7 @@ pub fn write_map(
     m: &crate::output::space_map::MapData,
 ) -> Result<(), PlotError> {
     use crate::output::space_map::{band, boundary, BANDS};
-    register_font();
-    let err = |msg: String| PlotError {
-        path: path.display().to_string(),
-        message: msg,
-    };
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let partial: PathBuf = path.with_file_name(format!("{stem}.partial.png"));
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-        let (mut y0, mut y1, mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let (mut y0, mut y1, mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
         for c in &m.cells {
             y0 = y0.min(c.y_m);
             y1 = y1.max(c.y_m);
@@ -297,8 +300,7 @@ pub fn write_map(
         let (y0, y1, z0, z1) = (y0 - pad, y1 + pad, z0 - pad, z1 + pad);
         let w = 900u32;
         let h = ((f64::from(w) - 100.0) * (z1 - z0) / (y1 - y0) + 150.0).clamp(300.0, 1400.0) as u32;
-        let root = BitMapBackend::new(&partial, (w, h)).into_drawing_area();
-        root.fill(&WHITE)?;
+    write_bitmap(path, (w, h), |root| {
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
@@ -363,12 +365,5 @@ pub fn write_map(
             .draw()?;
         root.present()?;
         Ok(())
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&partial, path).map_err(|e| err(e.to_string())),
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(err(e.to_string()))
-        }
-    }
+    })
 }

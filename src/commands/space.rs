@@ -92,11 +92,12 @@ pub struct SpaceMap {
     pub check: Option<PathCheck>,
 }
 
-fn target_of(case: &Case) -> Result<controllers::CartesianTarget> {
+/// The case's Cartesian target, or an error naming the file for a `command` that needs one.
+pub fn target_of(case: &Case, command: &str) -> Result<controllers::CartesianTarget> {
     match case.cfg.controller.law {
         Law::Cartesian(t) => Ok(t),
         _ => bail!(
-            "{}: controllable-space needs the Cartesian law (controller.law = \"cartesian\"): Ω is a set of tip positions",
+            "{}: {command} needs the Cartesian law (controller.law = \"cartesian\"): its points are tip positions",
             case.world.path.display()
         ),
     }
@@ -106,12 +107,13 @@ fn target_of(case: &Case) -> Result<controllers::CartesianTarget> {
 pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
     let file = case.world.path.display().to_string();
     let cfg = &case.cfg;
-    let target = target_of(case)?;
+    let target = target_of(case, "controllable-space")?;
     let model = &cfg.controller.model;
     let plant = &cfg.plant;
     let Some(link3) = plant.link3 else {
         bail!("{file}: controllable-space needs link 3 (plant.with_link3 = true)");
     };
+    let space = cfg.space(&target);
     for (key, v) in [
         ("--speed-m-s", cli.speed_m_s.unwrap_or(0.0)),
         ("--accel-m-s2", cli.accel_m_s2.unwrap_or(0.0)),
@@ -128,10 +130,6 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
             cli.grid_m
         );
     }
-    let space = Space {
-        limits_nm: Vector2::new(plant.link2.torque_limit_nm, link3.torque_limit_nm),
-        ..Space::new(model, &target, cfg.controller.acceleration_term)
-    };
     // The plan, every 10 ms, and its peak speed and acceleration.
     let path = &cfg.controller.path;
     let n = (cfg.duration_ns / 10_000_000) as usize;
@@ -154,11 +152,7 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
             paper_chain_lag_s(cfg.controller.period_s, cfg)
         }
     });
-    let elbow = if cfg.q0_abs_rad[1] - cfg.q0_abs_rad[0] >= 0.0 {
-        1.0
-    } else {
-        -1.0
-    };
+    let elbow = cfg.elbow_sign();
     let ik = |x: Vector2<f64>| -> Option<Vector2<f64>> {
         let q = model.inverse_kinematics(x, elbow)?;
         let rel = [q[0], q[1] - q[0]];
