@@ -16,6 +16,8 @@ cd "$(dirname "$0")/.."
 out=${1:-recordings/bakeoff}
 mid="estimator.predict='mid-hold' estimator.output_delay_s=0.001318"
 kal="estimator.acceleration='kalman'"
+# The whole improved chain: the six overrides a world's case gets from `chain = "improved"`
+# (IMPROVED_CHAIN in src/input/file.rs); a sweep variant takes overrides, so they are spelled out.
 imp="$kal $mid controller.feedback='force' estimator.force='momentum' estimator.momentum_hz=80.0"
 variants=(
   --variant "paper: estimator.lead_s=0.0"

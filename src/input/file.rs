@@ -126,10 +126,43 @@ pub struct CaseSpec {
     pub description: String,
     #[serde(default)]
     pub set: Vec<String>,
+    /// A named estimator-and-law chain whose overrides follow `set` (`chain = "improved"`:
+    /// [`IMPROVED_CHAIN`]), so that the worlds name the chain instead of repeating its keys.
+    #[serde(default)]
+    pub chain: Option<ChainPreset>,
     /// The case is expected to end in a fault (a failure shown on purpose, e.g. the paper's own
     /// numbers where they do not hold): the run records it, says so, and goes on.
     #[serde(default)]
     pub expect_fault: bool,
+}
+
+/// The chains a case can name.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChainPreset {
+    /// docs/paper.md §9: [`IMPROVED_CHAIN`].
+    Improved,
+}
+
+/// The improved chain (docs/paper.md §9): the edge Kalman filter, the state predicted to the
+/// middle of the coming hold interval past the known output delay (1 ms of computation +
+/// 1/(2π·500 Hz) of amplifier), inertia shaping by the momentum observer's F̂ at 80 Hz.
+pub const IMPROVED_CHAIN: [&str; 6] = [
+    "estimator.acceleration='kalman'",
+    "estimator.predict='mid-hold'",
+    "estimator.output_delay_s=0.001318",
+    "controller.feedback='force'",
+    "estimator.force='momentum'",
+    "estimator.momentum_hz=80.0",
+];
+
+impl ChainPreset {
+    /// The overrides the chain stands for.
+    pub fn sets(self) -> &'static [&'static str] {
+        match self {
+            ChainPreset::Improved => &IMPROVED_CHAIN,
+        }
+    }
 }
 
 /// Link values a file gives; the ones it leaves out come from elsewhere (the paper's, the

@@ -221,9 +221,14 @@ impl World {
             {
                 return Err(base.invalid(&key, format!("`{}` names two cases", case.name)));
             }
+            // The case's own overrides, then its chain's, then the user's.
+            let mut case = case.clone();
+            if let Some(chain) = case.chain {
+                case.set.extend(chain.sets().iter().map(|s| s.to_string()));
+            }
             let sets: Vec<String> = case.set.iter().chain(overrides).cloned().collect();
             let mut w = World::load(path, &sets)?;
-            w.case = Some(case.clone());
+            w.case = Some(case);
             out.push(w);
         }
         Ok(out)
