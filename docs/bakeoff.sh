@@ -71,4 +71,53 @@ for name, cols in [
 text = open(md).read().split("<!-- table -->")[0] if __import__("os").path.exists(md) else ""
 open(md, "w").write(text + "<!-- table -->\n" + "\n".join(rows) + "\n")
 print(f"table      {md}")
+
+# The figure: one panel per experiment, a bar per variant, the assigned (ideal) value as a
+# dashed line; plain SVG (no plotting library needed).
+def num(v):
+    try:
+        x = float(v)
+        return x if x == x else None
+    except ValueError:
+        return None
+def series(name, key, pick=lambda r: True):
+    return [(r["variant"], num(r[key])) for r in csv.DictReader(open(f"{out}/{name}/summary.csv")) if pick(r)]
+panels = [
+    ("link2-step, ξ 70 %: realised ζ", series("link2-step", "step_zeta", lambda r: "70" in r["controller.target.xi_pct"]), 0.1),
+    ("link2-step, ξ 50 %: realised ζ", series("link2-step", "step_zeta", lambda r: "50" in r["controller.target.xi_pct"]), 0.1),
+    ("damped (a), y: realised ζ", series("damped-a", "fit_zeta_y"), 0.1),
+    ("collision: implied mass (kg)", series("collision", "implied_mass_kg"), 0.473),
+    ("surface: F̂ error vs 20 ms truth (N)", series("surface", "force_est_err_20ms_rms_n"), 0.0),
+    ("obstacle: longest gap (s)", series("obstacle", "contact_gap_s"), 0.0),
+]
+W, H, cols = 460, 300, 3
+svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W*cols}" height="{H*2+40}" font-family="sans-serif" font-size="11">',
+       '<rect width="100%" height="100%" fill="white"/>',
+       f'<text x="{W*cols/2}" y="24" font-size="16" text-anchor="middle">The bake-off (docs/bakeoff.md): red the paper chain, blue beyond it, grey the bounds (force sensor, true state); dashed: the assigned value</text>']
+for i, (title, data, ideal) in enumerate(panels):
+    ox, oy = (i % cols) * W, 40 + (i // cols) * H
+    vals = [v for _, v in data if v is not None] + [ideal]
+    top = max(vals) * 1.15 or 1.0
+    bot = min(0.0, min(vals) * 1.15)
+    x0, y0, pw, ph = ox + 50, oy + 30, W - 70, H - 110
+    y = lambda v: y0 + ph * (top - v) / (top - bot)
+    svg.append(f'<text x="{ox + W/2}" y="{oy + 18}" font-size="13" text-anchor="middle">{title}</text>')
+    svg.append(f'<line x1="{x0}" y1="{y(0)}" x2="{x0+pw}" y2="{y(0)}" stroke="#888"/>')
+    for t in [bot, (bot + top) / 2, top]:
+        svg.append(f'<text x="{x0-4}" y="{y(t)+4}" text-anchor="end">{t:.3g}</text>')
+    bw = pw / max(len(data), 1)
+    for j, (name, v) in enumerate(data):
+        bx = x0 + j * bw
+        bound = name in ("force-sensor", "reference")
+        color = "#999" if bound else ("#dc3c28" if name.startswith("paper") else "#2870dc")
+        if v is None:
+            svg.append(f'<text x="{bx+bw/2}" y="{y(0)-4}" text-anchor="middle">fault</text>')
+        else:
+            svg.append(f'<rect x="{bx+3}" y="{min(y(v), y(0))}" width="{bw-6}" height="{abs(y(0)-y(v))}" fill="{color}"/>')
+            svg.append(f'<text x="{bx+bw/2}" y="{min(y(v), y(0))-3}" text-anchor="middle">{v:.3g}</text>')
+        svg.append(f'<text transform="translate({bx+bw/2},{y0+ph+8}) rotate(40)" font-size="10">{name}</text>')
+    svg.append(f'<line x1="{x0}" y1="{y(ideal)}" x2="{x0+pw}" y2="{y(ideal)}" stroke="black" stroke-dasharray="6,4"/>')
+svg.append("</svg>")
+open("docs/figures/bakeoff.svg", "w").write("\n".join(svg) + "\n")
+print("figure     docs/figures/bakeoff.svg")
 PY
