@@ -3,7 +3,7 @@
 //! torque, and points over 1.2 clip — each checked by running the arm there.
 
 use ddarm::commands::space::{map, Cell, SpaceCli};
-use ddarm::{Experiment, Knobs};
+use ddarm::{Experiment, Knobs, Sensing};
 use std::path::{Path, PathBuf};
 
 /// A hold at `x0_m` against a load `force_n` ramped in over 1 s on the tip, with actuators of
@@ -127,4 +127,68 @@ fn the_command_writes_the_csv_the_png_and_the_recording() {
     // The trajectory world's circle is planned inside Ω.
     assert!(stdout.contains("path stays within the torque limits"), "{stdout}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Along a motion: the trajectory world's circle (the tip started on X0, so that only the plan
+/// is asked of the actuators), with both actuators' ratings scaled so that the path check puts
+/// the circle's peak ratio at 0.7, then at 1.3. Fed the true state (a labelled reference: the
+/// law as Ω assumes it), the first runs without a clipped torque and the second clips. On the
+/// paper's encoder chain the first clips too, briefly, once per turn: at joint 2's reversal the
+/// pulse-interval velocity lags (−0.05 rad/s while the joint already turns at +0.08), the Coulomb
+/// compensation has the wrong sign for ~30 ms (2 Cf ≈ 1 N·m) and θ̈ spikes — printed, and
+/// pinned as more than the reference's clipping. (The controller's own clamp is set far above
+/// the ratings, as in the hold test.)
+#[test]
+fn the_path_check_predicts_clipping_along_the_circle() {
+    let base = [
+        "initial.tip_offset_m=[0.0,0.0]",
+        "model.link2.torque_limit_nm=100.0",
+        "model.link3.torque_limit_nm=100.0",
+    ];
+    let open = |extra: &[String], sensing: Option<Sensing>| {
+        let knobs = Knobs {
+            allow_saturation: true,
+            sensing,
+            ..Knobs::default()
+        };
+        let sets: Vec<String> = base
+            .iter()
+            .map(|s| s.to_string())
+            .chain(extra.iter().cloned())
+            .collect();
+        let exp = Experiment::open("trajectory", &sets, &knobs).expect("world");
+        exp.cases
+            .into_iter()
+            .find(|c| c.name.as_deref() == Some("paper"))
+            .expect("paper case")
+    };
+    let cli = SpaceCli {
+        grid_m: 0.05,
+        ..SpaceCli::default()
+    };
+    let case = open(&[], None);
+    let peak = map(&case, &cli).expect("map").check.expect("a moving path").peak.ratio;
+    let limits = case.cfg.plant.torque_limits_nm();
+    for want in [0.7, 1.3] {
+        let f = peak / want;
+        let sets = vec![
+            format!("plant.link2.torque_limit_nm={}", limits[0] * f),
+            format!("plant.link3.torque_limit_nm={}", limits[1] * f),
+        ];
+        let clipped = |sensing| {
+            let case = open(&sets, sensing);
+            let check = map(&case, &cli).expect("map").check.expect("a moving path");
+            assert!((check.peak.ratio - want).abs() < 1e-6, "{}", check.peak.ratio);
+            let out = case.simulate().expect("runs");
+            out.saturated_steps[0] + out.saturated_steps[1]
+        };
+        let (reference, paper) = (clipped(Some(Sensing::Reference)), clipped(None));
+        println!("peak ratio {want}: clipped steps {reference} with the true state, {paper} on the paper's chain");
+        if want < 1.0 {
+            assert_eq!(reference, 0, "ratio {want}: the reference run clipped");
+            assert!(paper > reference, "the paper chain's reversal transient is gone: {paper}");
+        } else {
+            assert!(reference > 0 && paper > 0, "ratio {want}: a run never clipped");
+        }
+    }
 }
