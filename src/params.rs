@@ -278,7 +278,10 @@ impl RunConfig {
 
     /// Appendix 5's Ω (`controllers::space`) for `target` on the controller's model, with the
     /// world's actuator ratings as the limits.
-    pub fn space<'a>(&'a self, target: &'a controllers::CartesianTarget) -> controllers::space::Space<'a> {
+    pub fn space<'a>(
+        &'a self,
+        target: &'a controllers::CartesianTarget,
+    ) -> controllers::space::Space<'a> {
         controllers::space::Space {
             limits_nm: nalgebra::Vector2::from(self.plant.torque_limits_nm()),
             ..controllers::space::Space::new(

@@ -77,9 +77,22 @@ fn the_map_predicts_which_points_clip() {
         .filter(|c| (0.25..0.41).contains(&c.y_m.hypot(c.z_m)))
         .collect();
     inner.sort_by(|a, b| a.worst.ratio.total_cmp(&b.worst.ratio));
-    let low: Vec<Cell> = inner.iter().filter(|c| c.worst.ratio < 0.8).map(|c| **c).collect();
-    let high: Vec<Cell> = inner.iter().filter(|c| c.worst.ratio > 1.2).map(|c| **c).collect();
-    assert!(low.len() >= 3 && high.len() >= 3, "{} low, {} high", low.len(), high.len());
+    let low: Vec<Cell> = inner
+        .iter()
+        .filter(|c| c.worst.ratio < 0.8)
+        .map(|c| **c)
+        .collect();
+    let high: Vec<Cell> = inner
+        .iter()
+        .filter(|c| c.worst.ratio > 1.2)
+        .map(|c| **c)
+        .collect();
+    assert!(
+        low.len() >= 3 && high.len() >= 3,
+        "{} low, {} high",
+        low.len(),
+        high.len()
+    );
     let pick = |v: &[Cell]| vec![v[0], v[v.len() / 2], v[v.len() - 1]];
     let mut failures = Vec::new();
     for (i, c) in pick(&low).into_iter().chain(pick(&high)).enumerate() {
@@ -97,9 +110,16 @@ fn the_map_predicts_which_points_clip() {
             c.worst.ratio,
             c.worst.joint + 2
         );
-        let wrong = if c.worst.ratio < 0.8 { clipped > 0 } else { clipped == 0 };
+        let wrong = if c.worst.ratio < 0.8 {
+            clipped > 0
+        } else {
+            clipped == 0
+        };
         if wrong {
-            failures.push(format!("({:.2}, {:.2}) ratio {:.3}: {clipped} clipped steps", c.y_m, c.z_m, c.worst.ratio));
+            failures.push(format!(
+                "({:.2}, {:.2}) ratio {:.3}: {clipped} clipped steps",
+                c.y_m, c.z_m, c.worst.ratio
+            ));
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -110,22 +130,40 @@ fn the_map_predicts_which_points_clip() {
 fn the_command_writes_the_csv_the_png_and_the_recording() {
     let dir = std::env::temp_dir().join(format!("ddarm-space-cmd-{}", std::process::id()));
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ddarm"))
-        .args(["controllable-space", "--world", "trajectory", "--grid-m", "0.02", "--out"])
+        .args([
+            "controllable-space",
+            "--world",
+            "trajectory",
+            "--grid-m",
+            "0.02",
+            "--out",
+        ])
         .arg(&dir)
         .output()
         .expect("binary runs");
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     println!("{stdout}");
     let csv = std::fs::read_to_string(dir.join("space.csv")).expect("space.csv");
-    assert!(csv.starts_with("y_m,z_m,ratio,joint,"), "{}", csv.lines().next().unwrap_or(""));
+    assert!(
+        csv.starts_with("y_m,z_m,ratio,joint,"),
+        "{}",
+        csv.lines().next().unwrap_or("")
+    );
     assert!(csv.lines().count() > 100, "{} rows", csv.lines().count());
     for f in ["space.png", "space.rrd"] {
         let len = std::fs::metadata(dir.join(f)).map(|m| m.len()).unwrap_or(0);
         assert!(len > 1000, "{f}: {len} bytes");
     }
     // The trajectory world's circle is planned inside Ω.
-    assert!(stdout.contains("path stays within the torque limits"), "{stdout}");
+    assert!(
+        stdout.contains("path stays within the torque limits"),
+        "{stdout}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -167,7 +205,12 @@ fn the_path_check_predicts_clipping_along_the_circle() {
         ..SpaceCli::default()
     };
     let case = open(&[], None);
-    let peak = map(&case, &cli).expect("map").check.expect("a moving path").peak.ratio;
+    let peak = map(&case, &cli)
+        .expect("map")
+        .check
+        .expect("a moving path")
+        .peak
+        .ratio;
     let limits = case.cfg.plant.torque_limits_nm();
     for want in [0.7, 1.3] {
         let f = peak / want;
@@ -178,7 +221,11 @@ fn the_path_check_predicts_clipping_along_the_circle() {
         let clipped = |sensing| {
             let case = open(&sets, sensing);
             let check = map(&case, &cli).expect("map").check.expect("a moving path");
-            assert!((check.peak.ratio - want).abs() < 1e-6, "{}", check.peak.ratio);
+            assert!(
+                (check.peak.ratio - want).abs() < 1e-6,
+                "{}",
+                check.peak.ratio
+            );
             let out = case.simulate().expect("runs");
             out.saturated_steps[0] + out.saturated_steps[1]
         };
@@ -186,9 +233,15 @@ fn the_path_check_predicts_clipping_along_the_circle() {
         println!("peak ratio {want}: clipped steps {reference} with the true state, {paper} on the paper's chain");
         if want < 1.0 {
             assert_eq!(reference, 0, "ratio {want}: the reference run clipped");
-            assert!(paper > reference, "the paper chain's reversal transient is gone: {paper}");
+            assert!(
+                paper > reference,
+                "the paper chain's reversal transient is gone: {paper}"
+            );
         } else {
-            assert!(reference > 0 && paper > 0, "ratio {want}: a run never clipped");
+            assert!(
+                reference > 0 && paper > 0,
+                "ratio {want}: a run never clipped"
+            );
         }
     }
 }

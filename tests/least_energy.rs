@@ -40,7 +40,10 @@ fn the_least_energy_path_saves_energy_and_the_model_predicts_it() {
         straight.0
     );
     // The straight line's energy on the paper's chain, as the model predicts it.
-    assert!((straight.1 / straight.0 - 1.0).abs() < 0.05, "straight: {straight:?}");
+    assert!(
+        (straight.1 / straight.0 - 1.0).abs() < 0.05,
+        "straight: {straight:?}"
+    );
     // With the controller's state exact (a labelled reference), the model predicts both: what
     // is left is the identified model's error and the output chain. (On the paper's chain the
     // least-energy path measures ~5 % above the model: the encoder estimates' noise in the
@@ -81,7 +84,12 @@ fn the_world_carries_the_planners_path() {
     for (i, c) in shipped.iter().enumerate() {
         for a in 0..2 {
             let d = (c[a] - found.coeffs[2 * i + a]).abs();
-            assert!(d < 1e-4, "coefficient {i}/{a}: world {} vs planner {}", c[a], found.coeffs[2 * i + a]);
+            assert!(
+                d < 1e-4,
+                "coefficient {i}/{a}: world {} vs planner {}",
+                c[a],
+                found.coeffs[2 * i + a]
+            );
         }
     }
 }

@@ -11,7 +11,9 @@ use ddarm::Knobs;
 
 #[test]
 fn the_tip_follows_13_to_21_and_the_feed_forward_matters() {
-    let runs = run_cases_where("trajectory", &Knobs::default(), &[], |c| c.starts_with("paper"));
+    let runs = run_cases_where("trajectory", &Knobs::default(), &[], |c| {
+        c.starts_with("paper")
+    });
     let report = |name: &str| {
         let (_, cfg, out) = runs
             .iter()
@@ -25,7 +27,11 @@ fn the_tip_follows_13_to_21_and_the_feed_forward_matters() {
     let no_ff = report("paper-no-feed-forward");
     println!("with Ẍ0 fed forward: {ff:?}\nwithout: {no_ff:?}");
     // The world's own numbers: a 2.8 cm offset.
-    assert!((ff.offset0_m - 0.02 * 2f64.sqrt()).abs() < 1e-3, "{}", ff.offset0_m);
+    assert!(
+        (ff.offset0_m - 0.02 * 2f64.sqrt()).abs() < 1e-3,
+        "{}",
+        ff.offset0_m
+    );
     // (13)–(21) within 10 % of the offset, RMS over the run.
     assert!(
         ff.rms_from_theory_m < 0.1 * ff.offset0_m,

@@ -19,11 +19,11 @@ use crate::impedance::{
     cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
     Reference,
 };
-use crate::path::Path;
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::model::ArmModel;
 use crate::momentum::MomentumObserver;
 use crate::observer::AccelObserver;
+use crate::path::Path;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::ControllerError;
 use nalgebra::Vector2;

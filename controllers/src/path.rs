@@ -304,15 +304,28 @@ mod tests {
             let a = (p.xd0 - m.xd0) / (2.0 * h);
             let scale_v = 1.0 + c.xd0.norm();
             let scale_a = 1.0 + c.xdd0.norm();
-            assert!((v - c.xd0).norm() < 1e-6 * scale_v, "Ẋ0 at {t}: {v} vs {}", c.xd0);
-            assert!((a - c.xdd0).norm() < 1e-4 * scale_a, "Ẍ0 at {t}: {a} vs {}", c.xdd0);
+            assert!(
+                (v - c.xd0).norm() < 1e-6 * scale_v,
+                "Ẋ0 at {t}: {v} vs {}",
+                c.xd0
+            );
+            assert!(
+                (a - c.xdd0).norm() < 1e-4 * scale_a,
+                "Ẍ0 at {t}: {a} vs {}",
+                c.xdd0
+            );
             t += 0.0371;
         }
     }
 
     #[test]
     fn time_laws_run_rest_to_rest_with_their_peaks() {
-        for law in [TimeLaw::Quintic, TimeLaw::Trapezoid { accel_fraction: 0.25 }] {
+        for law in [
+            TimeLaw::Quintic,
+            TimeLaw::Trapezoid {
+                accel_fraction: 0.25,
+            },
+        ] {
             assert_eq!(law.eval(0.0), (0.0, 0.0, 0.0));
             assert_eq!(law.eval(1.0), (1.0, 0.0, 0.0));
             let (mut vmax, mut amax) = (0.0f64, 0.0f64);
@@ -324,14 +337,22 @@ mod tests {
                 amax = amax.max(a.abs());
             }
             let (pv, pa) = law.peaks();
-            assert!((vmax - pv).abs() < 1e-6 && (amax - pa).abs() < 1e-3, "{law:?}");
+            assert!(
+                (vmax - pv).abs() < 1e-6 && (amax - pa).abs() < 1e-3,
+                "{law:?}"
+            );
         }
     }
 
     #[test]
     fn every_plan_has_exact_derivatives() {
         let start = Vector2::new(0.15, -0.3);
-        for law in [TimeLaw::Quintic, TimeLaw::Trapezoid { accel_fraction: 0.2 }] {
+        for law in [
+            TimeLaw::Quintic,
+            TimeLaw::Trapezoid {
+                accel_fraction: 0.2,
+            },
+        ] {
             for geometry in [
                 Geometry::Waypoints {
                     points: vec![Vector2::new(0.2, -0.25), Vector2::new(0.1, -0.35)],

@@ -3,9 +3,9 @@
 //! run kept contact and recovered the shape (Figs. 9–11); the one-screen summary of a run and
 //! the row of a sweep's table.
 
+use super::energy;
 use super::fit::{fit_second_order, SecondOrderFit};
 use super::theory::traced_height;
-use super::energy;
 use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
 use crate::outcome::RunOutput;
@@ -553,7 +553,10 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
         tr.map_or(f64::NAN, |t| t.rms_from_theory_m / t.offset0_m),
     ));
     v.push(("track_overshoot_m", tr.map_or(f64::NAN, |t| t.overshoot_m)));
-    v.push(("track_moving_rms_m", tr.map_or(f64::NAN, |t| t.moving_rms_m)));
+    v.push((
+        "track_moving_rms_m",
+        tr.map_or(f64::NAN, |t| t.moving_rms_m),
+    ));
     let last = |v: Option<Vec<f64>>| v.and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
     v.push(("energy_j", last(energy::measured_j(cfg, &out.trace))));
     v.push(("energy_model_j", last(energy::predicted_j(cfg, &out.trace))));

@@ -108,8 +108,14 @@ fn add_tip_theory(cfg: &RunConfig, trace: &mut Trace) {
             let h = next - ts;
             let f = |s: [f64; 2], tt: f64| [s[1], (-b * s[1] - k * s[0]) / m + drive(tt)];
             let k1 = f(x, ts);
-            let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]], ts + 0.5 * h);
-            let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]], ts + 0.5 * h);
+            let k2 = f(
+                [x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]],
+                ts + 0.5 * h,
+            );
+            let k3 = f(
+                [x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]],
+                ts + 0.5 * h,
+            );
             let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]], ts + h);
             for j in 0..2 {
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);

@@ -48,11 +48,7 @@ pub fn tracking_report(cfg: &RunConfig, trace: &Trace) -> Option<TrackingReport>
         Some(p) => (p.start_s, p.end_s()),
         None => (f64::INFINITY, f64::INFINITY),
     };
-    let dir = if offset0_m > 0.0 {
-        e0 / offset0_m
-    } else {
-        e0
-    };
+    let dir = if offset0_m > 0.0 { e0 / offset0_m } else { e0 };
     let overshoot_m = (0..y.len())
         .take_while(|&k| time[k] < start_s)
         .map(|k| -e(k).dot(&dir))

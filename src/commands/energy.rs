@@ -25,7 +25,8 @@ use controllers::{Geometry, Path};
 use nalgebra::Vector2;
 
 /// The mark on the world file's line that `--write` replaces.
-pub const MARK: &str = "# least-energy: written by `cargo run -- least-energy --world least-energy --write`";
+pub const MARK: &str =
+    "# least-energy: written by `cargo run -- least-energy --world least-energy --write`";
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct EnergyCli {
@@ -151,7 +152,10 @@ pub fn set_line(c: &[f64]) -> String {
         .chunks(2)
         .map(|k| format!("[{:.5}, {:.5}]", k[0], k[1]))
         .collect();
-    format!("set = [\"x0.path.coeffs_m=[{}]\"]  {MARK}", pairs.join(", "))
+    format!(
+        "set = [\"x0.path.coeffs_m=[{}]\"]  {MARK}",
+        pairs.join(", ")
+    )
 }
 
 pub fn run(common: &Common, cli: &EnergyCli) -> Result<()> {

@@ -22,11 +22,11 @@ use crate::analysis::report as run;
 use crate::analysis::theory::{
     friction_error_force, impedance_terms_rms_m, paper_chain_lag_s, traced_height,
 };
-use controllers::space::zeta_with_lag;
 use crate::channels::{self as chn, Trace};
 use crate::experiment::Experiment;
 use crate::outcome::RunOutput;
 use crate::params::{Knobs, RunConfig, Sensing};
+use controllers::space::zeta_with_lag;
 use controllers::Law;
 use std::path::{Path, PathBuf};
 
@@ -124,7 +124,11 @@ pub(super) fn missing(figure: &'static str, what: &str) -> FigureError {
     }
 }
 
-pub(super) fn ch<'a>(tr: &'a Trace, name: &str, figure: &'static str) -> Result<&'a [f64], FigureError> {
+pub(super) fn ch<'a>(
+    tr: &'a Trace,
+    name: &str,
+    figure: &'static str,
+) -> Result<&'a [f64], FigureError> {
     tr.channel(name).ok_or_else(|| missing(figure, name))
 }
 

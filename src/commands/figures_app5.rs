@@ -15,7 +15,11 @@ use crate::params::Knobs;
 use std::path::Path;
 
 pub(super) fn write(dir: &Path) -> Result<Vec<Figure>, FigureError> {
-    Ok(vec![trajectory(dir)?, controllable_space(dir)?, least_energy(dir)?])
+    Ok(vec![
+        trajectory(dir)?,
+        controllable_space(dir)?,
+        least_energy(dir)?,
+    ])
 }
 
 fn case<'a>(runs: &'a [Run], name: &str, figure: &'static str) -> Result<&'a Run, FigureError> {
@@ -31,7 +35,10 @@ fn trajectory(dir: &Path) -> Result<Figure, FigureError> {
     let mut notes = Vec::new();
     let mut checks = Vec::new();
     let mut errors = Vec::new();
-    for (i, name) in ["paper", "paper-no-feed-forward", "improved"].iter().enumerate() {
+    for (i, name) in ["paper", "paper-no-feed-forward", "improved"]
+        .iter()
+        .enumerate()
+    {
         let r = case(&runs, name, F)?;
         let tr = &r.out.trace;
         let t = tr.time_s();
@@ -80,8 +87,16 @@ fn trajectory(dir: &Path) -> Result<Figure, FigureError> {
         let eth: Vec<f64> = (0..t.len())
             .map(|k| (hy[k] - x0y[k]).hypot(hz[k] - x0z[k]))
             .collect();
-        errors.push(Series::new(&format!("{name}: |X − X0|"), Style::Sim(i), xy(&t, &e)));
-        errors.push(Series::new(&format!("{name}: (13)–(21)"), Style::TheoryOf(i), xy(&t, &eth)));
+        errors.push(Series::new(
+            &format!("{name}: |X − X0|"),
+            Style::Sim(i),
+            xy(&t, &e),
+        ));
+        errors.push(Series::new(
+            &format!("{name}: (13)–(21)"),
+            Style::TheoryOf(i),
+            xy(&t, &eth),
+        ));
     }
     panels.push(Panel::new(
         "tracking error |X − X0|: simulated (solid) and (13)–(21) (dashed)",
@@ -149,7 +164,10 @@ fn least_energy(dir: &Path) -> Result<Figure, FigureError> {
         let t = tr.time_s();
         let meas = measured_j(&r.cfg, tr).ok_or_else(|| missing(F, "energy"))?;
         let pred = predicted_j(&r.cfg, tr).ok_or_else(|| missing(F, "model energy"))?;
-        let (m_end, p_end) = (meas.last().copied().unwrap_or(0.0), pred.last().copied().unwrap_or(0.0));
+        let (m_end, p_end) = (
+            meas.last().copied().unwrap_or(0.0),
+            pred.last().copied().unwrap_or(0.0),
+        );
         notes.push(format!(
             "{name}: measured {m_end:.3} J, the model along the plan {p_end:.3} J ({:+.1} %)",
             100.0 * (p_end / m_end - 1.0)
@@ -167,12 +185,33 @@ fn least_energy(dir: &Path) -> Result<Figure, FigureError> {
         }
         let (x0y, x0z) = (ch(tr, chn::X0_M.y, F)?, ch(tr, chn::X0_M.z, F)?);
         let (ty, tz) = (ch(tr, chn::TIP_POS_M.y, F)?, ch(tr, chn::TIP_POS_M.z, F)?);
-        plane.push(Series::new(&format!("{name}: X0"), Style::TheoryOf(i), xy(x0y, x0z)));
-        plane.push(Series::new(&format!("{name}: tip"), Style::Sim(i), xy(ty, tz)));
-        energy.push(Series::new(&format!("{name}: measured"), Style::Sim(i), xy(&t, &meas)));
-        energy.push(Series::new(&format!("{name}: model"), Style::TheoryOf(i), xy(&t, &pred)));
+        plane.push(Series::new(
+            &format!("{name}: X0"),
+            Style::TheoryOf(i),
+            xy(x0y, x0z),
+        ));
+        plane.push(Series::new(
+            &format!("{name}: tip"),
+            Style::Sim(i),
+            xy(ty, tz),
+        ));
+        energy.push(Series::new(
+            &format!("{name}: measured"),
+            Style::Sim(i),
+            xy(&t, &meas),
+        ));
+        energy.push(Series::new(
+            &format!("{name}: model"),
+            Style::TheoryOf(i),
+            xy(&t, &pred),
+        ));
     }
-    let mut p = Panel::new("the two paths from A to B (1.2 s, quintic)", "y (m)", "z (m)", plane);
+    let mut p = Panel::new(
+        "the two paths from A to B (1.2 s, quintic)",
+        "y (m)",
+        "z (m)",
+        plane,
+    );
     p.equal_axes = true;
     let mut e = Panel::new(
         "energy Σ∫|τ_i ω_i| dt: plant (solid), model (dashed)",

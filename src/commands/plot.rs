@@ -286,20 +286,25 @@ pub fn write_map(
     m: &crate::output::space_map::MapData,
 ) -> Result<(), PlotError> {
     use crate::output::space_map::{band, boundary, BANDS};
-    let (mut y0, mut y1, mut z0, mut z1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-        for c in &m.cells {
-            y0 = y0.min(c.y_m);
-            y1 = y1.max(c.y_m);
-            z0 = z0.min(c.z_m);
-            z1 = z1.max(c.z_m);
-        }
-        if !y0.is_finite() {
-            (y0, y1, z0, z1) = (-0.5, 0.5, -0.5, 0.5);
-        }
-        let pad = m.cell_m;
-        let (y0, y1, z0, z1) = (y0 - pad, y1 + pad, z0 - pad, z1 + pad);
-        let w = 900u32;
-        let h = ((f64::from(w) - 100.0) * (z1 - z0) / (y1 - y0) + 150.0).clamp(300.0, 1400.0) as u32;
+    let (mut y0, mut y1, mut z0, mut z1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for c in &m.cells {
+        y0 = y0.min(c.y_m);
+        y1 = y1.max(c.y_m);
+        z0 = z0.min(c.z_m);
+        z1 = z1.max(c.z_m);
+    }
+    if !y0.is_finite() {
+        (y0, y1, z0, z1) = (-0.5, 0.5, -0.5, 0.5);
+    }
+    let pad = m.cell_m;
+    let (y0, y1, z0, z1) = (y0 - pad, y1 + pad, z0 - pad, z1 + pad);
+    let w = 900u32;
+    let h = ((f64::from(w) - 100.0) * (z1 - z0) / (y1 - y0) + 150.0).clamp(300.0, 1400.0) as u32;
     write_bitmap(path, (w, h), |root| {
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
@@ -330,13 +335,20 @@ pub fn write_map(
         }
         let grey = RGBColor(110, 110, 110);
         chart
-            .draw_series(m.cells.iter().filter(|x| !x.stable).map(|x| {
-                Cross::new((x.y_m, x.z_m), 3, grey.stroke_width(1))
-            }))?
+            .draw_series(
+                m.cells
+                    .iter()
+                    .filter(|x| !x.stable)
+                    .map(|x| Cross::new((x.y_m, x.z_m), 3, grey.stroke_width(1))),
+            )?
             .label("unstable: ζ_eff ≤ 0")
             .legend(move |(x, y)| Cross::new((x + 6, y), 4, grey.stroke_width(1)));
         chart
-            .draw_series(boundary(m).into_iter().map(|p| Circle::new((p[0], p[1]), 2, BLACK.filled())))?
+            .draw_series(
+                boundary(m)
+                    .into_iter()
+                    .map(|p| Circle::new((p[0], p[1]), 2, BLACK.filled())),
+            )?
             .label("boundary ratio = 1")
             .legend(|(x, y)| Circle::new((x + 6, y), 3, BLACK.filled()));
         if m.path.len() > 1 {
@@ -347,7 +359,9 @@ pub fn write_map(
                     blue.stroke_width(2),
                 ))?
                 .label("the world's path X0")
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], blue.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], blue.stroke_width(2))
+                });
         }
         if let Some(p) = m.leaves {
             let mag = RGBColor(220, 0, 200);

@@ -139,7 +139,9 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
             (t, path.at(t))
         })
         .collect();
-    let peak = |f: fn(&controllers::Reference) -> f64| states.iter().map(|(_, r)| f(r)).fold(0.0, f64::max);
+    let peak = |f: fn(&controllers::Reference) -> f64| {
+        states.iter().map(|(_, r)| f(r)).fold(0.0, f64::max)
+    };
     let demand = Demand {
         speed_m_s: cli.speed_m_s.unwrap_or_else(|| peak(|r| r.xd0.norm())),
         accel_m_s2: cli.accel_m_s2.unwrap_or_else(|| peak(|r| r.xdd0.norm())),
@@ -356,7 +358,9 @@ fn write_csv(path: &Path, m: &SpaceMap) -> Result<()> {
         Ok(())
     })();
     match result {
-        Ok(()) => std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display())),
+        Ok(()) => {
+            std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))
+        }
         Err(e) => {
             let _ = std::fs::remove_file(&tmp);
             Err(e.context(format!("{}: cannot write", path.display())))
@@ -382,15 +386,22 @@ pub fn run(common: &Common, cli: &SpaceCli) -> Result<()> {
             .find(|k| k.name.as_deref() == Some(c.as_str()))
             .with_context(|| {
                 let names: Vec<_> = exp.cases.iter().filter_map(|k| k.name.clone()).collect();
-                format!("{}: no case `{c}` (it has: {})", exp.path.display(), names.join(", "))
+                format!(
+                    "{}: no case `{c}` (it has: {})",
+                    exp.path.display(),
+                    names.join(", ")
+                )
             })?,
         None => exp.cases.first().context("the world has no runs")?,
     };
-    let dir = common
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("controllable-space-{}", exp.name)));
-    let (csv, png, rrd) = (dir.join("space.csv"), dir.join("space.png"), dir.join("space.rrd"));
+    let dir = common.out.clone().unwrap_or_else(|| {
+        PathBuf::from("recordings").join(format!("controllable-space-{}", exp.name))
+    });
+    let (csv, png, rrd) = (
+        dir.join("space.csv"),
+        dir.join("space.png"),
+        dir.join("space.rrd"),
+    );
     for p in [&csv, &png, &rrd] {
         check_writable(p)?;
     }
@@ -399,7 +410,12 @@ pub fn run(common: &Common, cli: &SpaceCli) -> Result<()> {
     plot::write_map(&png, &map_title(&m), &map_of(&m))?;
     space_map::write(&rrd, &exp.name, &map_title(&m), &map_of(&m))?;
     print!("{}", report(&m));
-    println!("wrote      {}, {}, {}", csv.display(), png.display(), rrd.display());
+    println!(
+        "wrote      {}, {}, {}",
+        csv.display(),
+        png.display(),
+        rrd.display()
+    );
     Ok(())
 }
 

@@ -181,10 +181,7 @@ fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike 
     if has(channels::THEORY_ENERGY_J) {
         let energy = series(
             "actuator energy ∫Σ|τᵢθ̇ᵢ| dt: measured vs model (J)",
-            &[
-                p(channels::MEASURED_ENERGY_J),
-                p(channels::THEORY_ENERGY_J),
-            ],
+            &[p(channels::MEASURED_ENERGY_J), p(channels::THEORY_ENERGY_J)],
         );
         views.push(settings.note(energy, ViewProperty::NoLegend));
     }

@@ -103,8 +103,8 @@ impl Held {
     fn deliver(&mut self, plant: &Plant, torque_nm: [f64; 2]) {
         self.applied_nm = plant.saturate(torque_nm);
         let cmd_in_range = plant.saturate(self.cmd_nm);
-        self.clipped = [0, 1]
-            .map(|i| self.applied_nm[i] != torque_nm[i] || cmd_in_range[i] != self.cmd_nm[i]);
+        self.clipped =
+            [0, 1].map(|i| self.applied_nm[i] != torque_nm[i] || cmd_in_range[i] != self.cmd_nm[i]);
     }
 }
 

@@ -5,8 +5,8 @@ use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
-use controllers::Path;
 use controllers::ArmModel;
+use controllers::Path;
 use nalgebra::Vector2;
 
 pub fn initial(world: &World, plant: &PlantParams, path: &Path) -> Result<[f64; 2], WorldError> {

@@ -1,9 +1,9 @@
 //! `[x0]`: the planned virtual equilibrium, checked finite and inside the arm's reach.
 
 use crate::input::check::check_finite;
+use crate::input::file::{PlanSpec, ShapeKind, TimeLawKind};
 use crate::input::{World, WorldError};
 use crate::params::{Environment, PlantParams};
-use crate::input::file::{PlanSpec, ShapeKind, TimeLawKind};
 use controllers::{Geometry, Law, Path, Plan, TimeLaw};
 use nalgebra::Vector2;
 
