@@ -265,6 +265,8 @@ pub struct RunConfig {
 }
 
 /// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).
+pub const BUILD_COMMIT: &str = env!("DDARM_BUILD_COMMIT");
+
 impl RunConfig {
     /// The elbow branch the run starts on, as `ArmModel::inverse_kinematics` takes it: the sign
     /// of θ3 − θ2 (+1 at 0).
@@ -291,11 +293,7 @@ impl RunConfig {
             )
         }
     }
-}
 
-pub const BUILD_COMMIT: &str = env!("DDARM_BUILD_COMMIT");
-
-impl RunConfig {
     /// Where this run came from, as (field, value) pairs: the recording's properties and the
     /// summary's first lines.
     pub fn provenance_fields(&self) -> Vec<(&'static str, String)> {

@@ -129,29 +129,32 @@ impl<'a> Space<'a> {
     /// The worst ratio over every demand of `d` at `q`, each direction tried every 2π/`dirs`.
     /// `None` at a singular point.
     pub fn worst(&self, q: Vector2<f64>, d: &Demand, dirs: usize) -> Option<TorqueRatio> {
-        let dirs = dirs.max(1);
-        let circle = |mag: f64| -> Vec<Vector2<f64>> {
-            if mag == 0.0 {
-                return vec![Vector2::zeros()];
-            }
-            (0..dirs)
-                .map(|i| {
-                    let a = TAU * i as f64 / dirs as f64;
-                    Vector2::new(a.cos(), a.sin()) * mag
-                })
-                .collect()
-        };
         let mut speeds = vec![Vector2::zeros()];
         if d.speed_m_s > 0.0 {
-            speeds.extend(circle(0.5 * d.speed_m_s));
-            speeds.extend(circle(d.speed_m_s));
+            speeds.extend(circle(0.5 * d.speed_m_s, dirs));
+            speeds.extend(circle(d.speed_m_s, dirs));
         }
-        let accels = circle(d.accel_m_s2);
-        let forces = circle(d.force_n);
+        self.worst_of(
+            q,
+            &speeds,
+            &circle(d.accel_m_s2, dirs),
+            &circle(d.force_n, dirs),
+        )
+    }
+
+    /// The worst ratio at `q` over every combination of the tip velocities, plan accelerations
+    /// and contact forces given. `None` at a singular point (or with an empty set).
+    pub fn worst_of(
+        &self,
+        q: Vector2<f64>,
+        speeds: &[Vector2<f64>],
+        accels: &[Vector2<f64>],
+        forces: &[Vector2<f64>],
+    ) -> Option<TorqueRatio> {
         let mut worst: Option<TorqueRatio> = None;
-        for xd in &speeds {
-            for a in &accels {
-                for f in &forces {
+        for xd in speeds {
+            for a in accels {
+                for f in forces {
                     let r = self.ratio(q, *xd, *a, *f)?;
                     worst = Some(match worst {
                         Some(w) => w.worse(r),
@@ -183,10 +186,10 @@ impl<'a> Space<'a> {
         for k in 0..n {
             let r = path.at(t0_s + (k as f64 + 0.5) * h);
             let q = self.model.inverse_kinematics(r.x0, elbow)?;
-            let tau = self.torque(q, r.xd0, r.xdd0, Vector2::zeros())?;
-            let qd = self.model.jacobian(q).try_inverse()? * r.xd0;
+            let worst = self.ratio(q, r.xd0, r.xdd0, Vector2::zeros())?;
+            let (tau, qd) = (worst.tau_nm, self.model.jacobian(q).try_inverse()? * r.xd0);
             e += ((tau[0] * qd[0]).abs() + (tau[1] * (qd[1] - qd[0])).abs()) * h;
-            peak = peak.max(tau.abs().component_div(&self.limits_nm).max());
+            peak = peak.max(worst.ratio);
         }
         Some((e, peak))
     }
@@ -214,6 +217,21 @@ impl<'a> Space<'a> {
             }
         }))
     }
+}
+
+/// `dirs` vectors of length `mag` spread evenly over the circle (the zero vector alone for
+/// `mag` = 0).
+pub fn circle(mag: f64, dirs: usize) -> Vec<Vector2<f64>> {
+    if mag == 0.0 {
+        return vec![Vector2::zeros()];
+    }
+    let dirs = dirs.max(1);
+    (0..dirs)
+        .map(|i| {
+            let a = TAU * i as f64 / dirs as f64;
+            Vector2::new(a.cos(), a.sin()) * mag
+        })
+        .collect()
 }
 
 /// ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ: the damping a lag τ of θ̈ in the (I − JᵀMJ)θ̈ term leaves a

@@ -5,7 +5,7 @@
 
 use super::energy;
 use super::fit::{fit_second_order, SecondOrderFit};
-use super::theory::traced_height;
+use super::theory::{free_space, traced_height};
 use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
 use crate::outcome::RunOutput;
@@ -163,10 +163,7 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
 /// A free Cartesian run: the released oscillation per axis against the target.
 fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     // A released oscillation about a fixed X0 (a planned motion is judged by `tracking_lines`).
-    let free = cfg.external.is_empty()
-        && cfg.env.surface.is_none()
-        && cfg.env.pendulum.is_none()
-        && cfg.controller.path.plan.is_none();
+    let free = free_space(cfg) && cfg.controller.path.plan.is_none();
     if let (Law::Cartesian(target), true) = (cfg.controller.law, free) {
         let f = target.natural_frequency_hz();
         let z = target.damping_ratio();
@@ -207,7 +204,11 @@ fn tracking_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
         );
     }
     if let Some(e) = energy::measured_j(cfg, &out.trace).and_then(|v| v.last().copied()) {
-        let pred = energy::predicted_j(cfg, &out.trace).and_then(|v| v.last().copied());
+        // The model's prediction is already a channel of the trace (`analysis::energy`).
+        let pred = out
+            .trace
+            .channel(channels::THEORY_ENERGY_J)
+            .and_then(|v| v.last().copied());
         let _ = match pred {
             Some(p) => writeln!(
                 s,
@@ -559,7 +560,11 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     ));
     let last = |v: Option<Vec<f64>>| v.and_then(|v| v.last().copied()).unwrap_or(f64::NAN);
     v.push(("energy_j", last(energy::measured_j(cfg, &out.trace))));
-    v.push(("energy_model_j", last(energy::predicted_j(cfg, &out.trace))));
+    let model = out.trace.channel(channels::THEORY_ENERGY_J);
+    v.push((
+        "energy_model_j",
+        model.and_then(|v| v.last().copied()).unwrap_or(f64::NAN),
+    ));
     v.push(("momentum_n_s", col.map_or(f64::NAN, |c| c.momentum_n_s)));
     v.push((
         "momentum_ratio",

@@ -20,7 +20,7 @@ use crate::output::space_map::{self, MapCell, MapData};
 use crate::output::{check_writable, tmp_path};
 use crate::params::Knobs;
 use anyhow::{bail, Context, Result};
-use controllers::space::{Demand, Space, TorqueRatio};
+use controllers::space::{circle, Demand, Space, TorqueRatio};
 use controllers::Law;
 use nalgebra::Vector2;
 use std::fmt::Write as _;
@@ -168,6 +168,10 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
     for iz in -steps..=steps {
         for iy in -steps..=steps {
             let x = Vector2::new(iy as f64 * cli.grid_m, iz as f64 * cli.grid_m);
+            // Within a few mm of the reach's edge J is near-singular: not a point to plan on.
+            if (reach - x.norm()) < 0.5 * cli.grid_m {
+                continue;
+            }
             let Some(q) = ik(x) else { continue };
             let (Some(worst), Some(lambda), Some(zeta_eff)) = (
                 space.worst(q, &demand, 12),
@@ -176,10 +180,6 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
             ) else {
                 continue;
             };
-            // Within a few mm of the reach's edge J is near-singular: not a point to plan on.
-            if (reach - x.norm()) < 0.5 * cli.grid_m {
-                continue;
-            }
             cells.push(Cell {
                 y_m: x[0],
                 z_m: x[1],
@@ -238,20 +238,7 @@ fn worst_on_path(
     r: &controllers::Reference,
     force_n: f64,
 ) -> Option<TorqueRatio> {
-    let forces: Vec<Vector2<f64>> = if force_n > 0.0 {
-        (0..12)
-            .map(|i| {
-                let a = std::f64::consts::TAU * i as f64 / 12.0;
-                Vector2::new(a.cos(), a.sin()) * force_n
-            })
-            .collect()
-    } else {
-        vec![Vector2::zeros()]
-    };
-    forces
-        .iter()
-        .filter_map(|f| space.ratio(q, r.xd0, r.xdd0, *f))
-        .reduce(|a, b| if b.ratio > a.ratio { b } else { a })
+    space.worst_of(q, &[r.xd0], &[r.xdd0], &circle(force_n, 12))
 }
 
 /// What the command prints.
