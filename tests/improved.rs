@@ -1,7 +1,8 @@
 //! The improved chain (edge Kalman filter, mid-hold prediction, inertia shaping by the momentum
 //! observer's F̂) realises the impedance the paper's chain loses, on the realistic defaults
 //! (identified model, output chain, 8000 p/r encoders, Table 3 friction): Fig. 6 at 3 ms within
-//! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the collision's momentum implies at
+//! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the damped oscillation (a) at 2 ms,
+//! Coulomb off, within 10 % of ζ = 0.1 on each axis; the collision's momentum implies at
 //! most 0.71 kg for the 0.47 kg target, near the force-sensor bound, with a smaller swing than the
 //! paper chain's.
 
@@ -34,6 +35,28 @@ fn fig6_improved_realises_the_assigned_fn_and_zeta_at_3ms() {
         );
         assert_eq!(out.saturated_steps, [0, 0], "{case} clips");
     }
+}
+
+#[test]
+fn damped_oscillation_a_improved_realises_zeta_on_each_axis() {
+    let knobs = Knobs {
+        no_coulomb: true,
+        ..Default::default()
+    };
+    let runs = run_cases_where("damped-oscillation", &knobs, &[], |c| c == "improved");
+    let (_, _, out) = runs.first().expect("the improved case");
+    let fits = ddarm::analysis::report::fit_axes(&out.trace);
+    for (axis, fit) in fits.iter().enumerate() {
+        let fit = fit.expect("an oscillation to fit");
+        println!("axis {axis}: fn {:.4} Hz, ζ {:.4}", fit.fn_hz, fit.zeta);
+        // The goal: ζ within 10 % of the assigned 0.1 on each axis.
+        assert!(
+            (fit.zeta / 0.1 - 1.0).abs() < 0.10,
+            "axis {axis}: ζ {}",
+            fit.zeta
+        );
+    }
+    assert_eq!(out.saturated_steps, [0, 0], "the improved case clips");
 }
 
 #[test]

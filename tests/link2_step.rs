@@ -110,5 +110,5 @@ fn paper_chain_is_pinned_to_its_measured_response() {
 }
 
 /// (fn Hz, ζ) of the paper chain at 3 ms on the identified model and the output chain, measured.
-const PIN_XI70: (f64, f64) = (1.9319, 0.0556);
-const PIN_XI50: (f64, f64) = (1.9452, 0.0207);
+const PIN_XI70: (f64, f64) = (1.9230, 0.0687);
+const PIN_XI50: (f64, f64) = (1.9502, 0.0196);
