@@ -10,6 +10,10 @@
 #   improved         kalman + mid-hold + inertia shaping by the momentum observer's F̂ (80 Hz)
 #   force-sensor     the improved law fed the true tip force: the bound, not sensorless
 #   reference        the plant's true state fed to the paper's law: the law's own limit
+#   paper/plant-model      the paper's chain on the plant's own numbers as the model: what the
+#                          identified model's error costs (a bound, not sensorless-realistic)
+#   reference/plant-model  the true state and the plant's numbers: only the law, the period and
+#                          the output chain are left (the floor of any estimator on this arm)
 # Usage: docs/bakeoff.sh [OUT_DIR]   (about 5 minutes on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +23,8 @@ kal="estimator.acceleration='kalman'"
 # The whole improved chain: the six overrides a world's case gets from `chain = "improved"`
 # (IMPROVED_CHAIN in src/input/file.rs); a sweep variant takes overrides, so they are spelled out.
 imp="$kal $mid controller.feedback='force' estimator.force='momentum' estimator.momentum_hz=80.0"
+# The plant's own numbers (Table 3) as the controller's model, as docs/effects-sweep.sh gives them.
+plant="model.link2={inertia_kgm2=0.1871,viscous_nms_rad=0.057,coulomb_nm=0.4998} model.link3={inertia_kgm2=0.0351,viscous_nms_rad=0.001,coulomb_nm=0.0031}"
 variants=(
   --variant "paper: estimator.lead_s=0.0"
   --variant "paper+midhold: $mid"
@@ -28,6 +34,8 @@ variants=(
   --variant "improved: $imp"
   --variant "force-sensor: $imp controller.sensing='force-sensor'"
   --variant "reference: controller.sensing='reference'"
+  --variant "paper/plant-model: estimator.lead_s=0.0 $plant"
+  --variant "reference/plant-model: controller.sensing='reference' $plant"
 )
 run() { # NAME WORLD [ARGS...]
   local name=$1 world=$2; shift 2
@@ -56,10 +64,15 @@ for name, cols in [
     ("damped-a", [("fn y", "fit_fn_y_hz"), ("ζ y", "fit_zeta_y"), ("fn z", "fit_fn_z_hz"), ("ζ z", "fit_zeta_z")]),
     ("damped-b", [("fn y", "fit_fn_y_hz"), ("ζ y", "fit_zeta_y"), ("fn z", "fit_fn_z_hz"), ("ζ z", "fit_zeta_z")]),
     ("collision", [("implied kg", "implied_mass_kg"), ("swing rad", "peak_swing_rad"), ("F̂ lag s", "force_est_lag_s")]),
-    ("surface", [("normal N", "normal_force_mean_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n"), ("F̂ lag s", "force_est_lag_s"), ("gap s", "contact_gap_s")]),
+    ("surface", [("normal N", "normal_force_mean_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n"), ("F̂ err %", "err_pct"), ("F̂ err period N", "force_est_err_period_rms_n"), ("F̂ lag s", "force_est_lag_s"), ("gap s", "contact_gap_s")]),
     ("obstacle", [("gap s", "contact_gap_s"), ("normal N", "normal_force_mean_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n")]),
 ]:
     table = list(csv.DictReader(open(f"{out}/{name}/summary.csv")))
+    for r in table:  # the force estimate's error as a share of the mean normal force
+        try:
+            r["err_pct"] = str(100.0 * float(r["force_est_err_20ms_rms_n"]) / float(r["normal_force_mean_n"]))
+        except (KeyError, ValueError, ZeroDivisionError):
+            r["err_pct"] = "nan"
     rows.append(f"\n### {name}\n")
     head = ["variant"] + [c for c, _ in cols] + ["clipped steps", "fault"]
     rows.append("| " + " | ".join(head) + " |")
@@ -81,23 +94,35 @@ def num(v):
     except ValueError:
         return None
 def series(name, key, pick=lambda r: True):
-    return [(r["variant"], num(r[key])) for r in csv.DictReader(open(f"{out}/{name}/summary.csv")) if pick(r)]
+    return [(r["variant"], num(r[key]), "fault") for r in csv.DictReader(open(f"{out}/{name}/summary.csv")) if pick(r)]
+def err_pct(r):
+    # A variant that presses with many times Kz × depth (0.19 N) is not holding the surface: its
+    # estimate's error as a share of that force says nothing; it is marked, not drawn.
+    e, n = num(r["force_est_err_20ms_rms_n"]), num(r["normal_force_mean_n"])
+    if e is None or not n:
+        return (r["variant"], None, "fault")
+    if n > 1.0:
+        return (r["variant"], None, f"unstable: {n:.0f} N")
+    return (r["variant"], 100.0 * e / n, None)
+surface_pct = [err_pct(r) for r in csv.DictReader(open(f"{out}/surface/summary.csv"))]
 panels = [
     ("link2-step, ξ 70 %: realised ζ", series("link2-step", "step_zeta", lambda r: "70" in r["controller.target.xi_pct"]), 0.1),
     ("link2-step, ξ 50 %: realised ζ", series("link2-step", "step_zeta", lambda r: "50" in r["controller.target.xi_pct"]), 0.1),
     ("damped (a), y: realised ζ", series("damped-a", "fit_zeta_y"), 0.1),
     ("collision: implied mass (kg)", series("collision", "implied_mass_kg"), 0.473),
-    ("surface: F̂ error vs 20 ms truth (N)", series("surface", "force_est_err_20ms_rms_n"), 0.0),
+    ("surface: F̂ error vs 20 ms truth, % of the normal force", surface_pct, 10.0),
     ("obstacle: longest gap (s)", series("obstacle", "contact_gap_s"), 0.0),
 ]
 W, H, cols = 460, 300, 3
-svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W*cols}" height="{H*2+40}" font-family="sans-serif" font-size="11">',
+svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W*cols+60}" height="{H*2+40}" font-family="sans-serif" font-size="11">',
        '<rect width="100%" height="100%" fill="white"/>',
-       f'<text x="{W*cols/2}" y="24" font-size="16" text-anchor="middle">The bake-off (docs/bakeoff.md): red the paper chain, blue beyond it, grey the bounds (force sensor, true state); dashed: the assigned value</text>']
+       f'<text x="{W*cols/2}" y="24" font-size="16" text-anchor="middle">The bake-off (docs/bakeoff.md): red the paper chain, blue beyond it, grey the bounds (force sensor, true state, the plant’s own model); dashed: the assigned value</text>']
 for i, (title, data, ideal) in enumerate(panels):
     ox, oy = (i % cols) * W, 40 + (i // cols) * H
-    vals = [v for _, v in data if v is not None] + [ideal]
+    vals = [v for _, v, _ in data if v is not None] + [ideal]
     top = max(vals) * 1.15 or 1.0
+    cap = 5.0 * max(ideal, sorted(vals)[len(vals) // 2])  # bars above this are drawn cut, value written
+    top = min(top, cap * 1.15)
     bot = min(0.0, min(vals) * 1.15)
     x0, y0, pw, ph = ox + 50, oy + 30, W - 70, H - 110
     y = lambda v: y0 + ph * (top - v) / (top - bot)
@@ -106,15 +131,17 @@ for i, (title, data, ideal) in enumerate(panels):
     for t in [bot, (bot + top) / 2, top]:
         svg.append(f'<text x="{x0-4}" y="{y(t)+4}" text-anchor="end">{t:.3g}</text>')
     bw = pw / max(len(data), 1)
-    for j, (name, v) in enumerate(data):
+    for j, (name, v, note) in enumerate(data):
         bx = x0 + j * bw
-        bound = name in ("force-sensor", "reference")
+        bound = name in ("force-sensor", "reference") or name.endswith("/plant-model")
         color = "#999" if bound else ("#dc3c28" if name.startswith("paper") else "#2870dc")
         if v is None:
-            svg.append(f'<text x="{bx+bw/2}" y="{y(0)-4}" text-anchor="middle">fault</text>')
+            svg.append(f'<text transform="translate({bx+bw/2+4},{y(0)-6}) rotate(-90)" font-size="10">{note}</text>')
         else:
-            svg.append(f'<rect x="{bx+3}" y="{min(y(v), y(0))}" width="{bw-6}" height="{abs(y(0)-y(v))}" fill="{color}"/>')
-            svg.append(f'<text x="{bx+bw/2}" y="{min(y(v), y(0))-3}" text-anchor="middle">{v:.3g}</text>')
+            vv = min(v, top)
+            svg.append(f'<rect x="{bx+3}" y="{min(y(vv), y(0))}" width="{bw-6}" height="{abs(y(0)-y(vv))}" fill="{color}"/>')
+            label = f"{v:.3g}" + (" ↑" if v > top else "")
+            svg.append(f'<text x="{bx+bw/2}" y="{max(min(y(vv), y(0))-3, oy+28)}" text-anchor="middle">{label}</text>')
         svg.append(f'<text transform="translate({bx+bw/2},{y0+ph+8}) rotate(40)" font-size="10">{name}</text>')
     svg.append(f'<line x1="{x0}" y1="{y(ideal)}" x2="{x0+pw}" y2="{y(ideal)}" stroke="black" stroke-dasharray="6,4"/>')
 svg.append("</svg>")

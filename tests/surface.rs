@@ -2,7 +2,8 @@
 //! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %
 //! on a perfect model, and on the identified model Kz × depth plus what the model's error in
 //! Coulomb friction pushes with; the sensorless estimate follows the true contact force to within
-//! 20 % of it (RMS) on a perfect model.
+//! 20 % of it (RMS) on a perfect model; with the true state, the identified model's Coulomb
+//! friction alone keeps the estimate's error above 10 % of the normal force (issue 16's bound).
 
 use ddarm::channels as chn;
 mod common;
@@ -138,4 +139,41 @@ fn the_identified_models_friction_error_adds_to_the_normal_force() {
         (mean_z / expect - 1.0).abs() < 0.05,
         "normal force {mean_z} vs {expect}"
     );
+}
+
+/// The bound on the sensorless force estimate (issue 16's surface goal, < 10 % of the normal
+/// force against the 20 ms truth): with the plant's *true* state, the residual's error is set
+/// by the model. On the identified model it stays above 10 % — the identified Cf2 (+1.8 %) puts
+/// a steady ≈ 0.02 N into F̂ while joint 2 slides, and a constant friction error is the same
+/// joint torque as a constant contact force — and with only Cf2 replaced by the plant's value
+/// it falls below 10 %. So no estimator on this identified model can meet the goal.
+#[test]
+fn the_identified_coulomb_friction_bounds_the_force_estimate() {
+    use ddarm::analysis::report::force_vs_window_truth;
+    let knobs = Knobs {
+        sensing: Some(ddarm::Sensing::Reference),
+        ..Knobs::default()
+    };
+    let share = |sets: &[&str]| {
+        let (cfg, out) = run("surface", &knobs, sets);
+        let (normal, err) =
+            force_vs_window_truth(&cfg, &out.trace, 20_000_000).expect("in contact");
+        err / normal
+    };
+    let identified = share(&[]);
+    // The identified link 2 with only its Coulomb friction set to the plant's.
+    let base = config("surface", &knobs, &[]);
+    let (m2, p2) = (base.controller.model.link2, base.plant.link2);
+    let cf2 = format!(
+        "model.link2={{inertia_kgm2={},viscous_nms_rad={},coulomb_nm={}}}",
+        m2.inertia_kgm2, m2.viscous_nms_rad, p2.coulomb_nm
+    );
+    let cf2_true = share(&[cf2.as_str()]);
+    println!(
+        "true state: F̂ error vs 20 ms truth {:.1} % of the normal force on the identified model, {:.1} % with Cf2 := the plant's",
+        100.0 * identified,
+        100.0 * cf2_true
+    );
+    assert!(identified > 0.10, "identified model: {identified}");
+    assert!(cf2_true < 0.10, "Cf2 := plant: {cf2_true}");
 }

@@ -247,9 +247,11 @@ fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             force_vs_period_truth(cfg, &out.trace),
             force_vs_window_truth(cfg, &out.trace, 20_000_000),
         ) {
+            let (from_s, to_s) = judged_span_s(&out.trace);
             let _ = writeln!(
                 s,
-                "           in contact: mean normal {:.3} N; the estimate's RMS error against the truth averaged per control period {:.3} N ({:.0} %), over 20 ms {:.3} N ({:.0} %)",
+                "           in contact from {from_s:.1} s to {}: mean normal {:.3} N; the estimate's RMS error against the truth averaged per control period {:.3} N ({:.0} %), over 20 ms {:.3} N ({:.0} %)",
+                if to_s.is_finite() { format!("{to_s:.1} s") } else { "the end".into() },
                 p.0, p.1, 100.0 * p.1 / p.0, w.1, 100.0 * w.1 / w.0
             );
         }
@@ -573,9 +575,10 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     v
 }
 
-/// In contact (normal force > 0, from 1 s on): the mean normal force, and the RMS of the
-/// sensorless estimate against the true external force averaged over the control period that
-/// ends at each sample (what a 2 ms controller could at best have seen), both axes.
+/// In contact (normal force > 0) over the judged span ([`judged_span_s`]): the mean normal
+/// force, and the RMS of the sensorless estimate against the true external force averaged over
+/// the control period that ends at each sample (what a 2 ms controller could at best have
+/// seen), both axes.
 pub fn force_vs_period_truth(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
     force_vs_window_truth(cfg, trace, cfg.control_ns)
 }
@@ -609,6 +612,23 @@ pub fn force_est_lag_s(cfg: &RunConfig, trace: &Trace) -> Option<f64> {
     Some(best as f64 * row_s)
 }
 
+/// The span a contact's force estimate is judged over: while X0 slides, from 1 s after it
+/// starts to move (the first touch and its settling are over) to when it stops; from 1 s on
+/// when X0 never moves. For `surface` and `obstacle`: 3–12 s.
+pub fn judged_span_s(trace: &Trace) -> (f64, f64) {
+    let t = trace.time_s();
+    let moving = trace.vec2(channels::X0_M).map(|(y, z)| {
+        let changed = |k: usize| y[k] != y[k - 1] || z[k] != z[k - 1];
+        let first = (1..y.len()).find(|&k| changed(k));
+        let last = (1..y.len()).rev().find(|&k| changed(k));
+        (first, last)
+    });
+    match moving {
+        Some((Some(a), Some(b))) if b > a => (t[a - 1] + 1.0, t[b]),
+        _ => (1.0, f64::INFINITY),
+    }
+}
+
 /// As [`force_vs_period_truth`], against the true force averaged over the `window_ns` that end
 /// at each sample (the 20 ms moving window: the estimate is not asked for what a
 /// filter of that length would smooth away).
@@ -618,9 +638,10 @@ pub fn force_vs_window_truth(cfg: &RunConfig, trace: &Trace, window_ns: u64) -> 
     let (ey, ez) = trace.vec2(channels::FORCE_EST_N)?;
     let per = (window_ns / cfg.record_ns).max(1) as usize;
     let t = trace.time_s();
+    let (from_s, to_s) = judged_span_s(trace);
     let (mut sum_n, mut se, mut n) = (0.0, 0.0, 0usize);
     for k in per..t.len() {
-        if t[k] < 1.0 || normal[k] <= 0.0 {
+        if t[k] < from_s || t[k] > to_s || normal[k] <= 0.0 {
             continue;
         }
         let mean = |x: &[f64]| x[k + 1 - per..=k].iter().sum::<f64>() / per as f64;
