@@ -1,8 +1,8 @@
-//! `figures` runs the experiments and writes the twelve PNGs (Figs. 6–11, 13, the two limit
+//! `figures` runs the experiments and writes the thirteen PNGs (Figs. 6–11, 13, the three limit
 //! figures, the free-space tracking and Appendix 5's controllable space and least-energy path),
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
-//! of ζ = 0.1 at every ξ and T; the tracking within 10 % of its offset; the straight line's
+//! of ζ = 0.1 at every ξ and T; the rigid surface held with a force sensor above ξ_crit; the tracking within 10 % of its offset; the straight line's
 //! energy within 5 % of the model) is within its tolerance.
 
 #[test]
@@ -25,6 +25,7 @@ fn every_figure_is_written_as_a_png() {
             "fig13_collision.png",
             "limit_step.png",
             "limit_contact.png",
+            "limit_rigid.png",
             "trajectory.png",
             "controllable_space.png",
             "least_energy.png"
@@ -69,6 +70,7 @@ fn every_figure_is_written_as_a_png() {
             "fig10_obstacle.png",
             "fig11_shape.png",
             "limit_step.png",
+            "limit_rigid.png",
             "trajectory.png",
             "least_energy.png"
         ]

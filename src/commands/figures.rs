@@ -12,6 +12,7 @@
 //! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
 //! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
 //! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains | longest gap in contact | contact kept: no gap over 50 ms |
+//! | limit, rigid | `surface` over ξ: paper chain, improved chain, improved law with a force sensor | mean normal force / Kz × depth | M > Λ/2 ([`super::figures_contact`]) |
 //!
 //! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
 //! apparent mass at the tip, handed over at mid-contact: θ(t) = θ̇₀/ω · sin ω(t − t_c),
@@ -29,6 +30,8 @@ use crate::params::{Knobs, RunConfig, Sensing};
 use controllers::space::zeta_with_lag;
 use controllers::Law;
 use std::path::{Path, PathBuf};
+
+pub use super::figures_contact::xi_crit_range;
 
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
@@ -176,6 +179,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     figs.push(fig13(dir)?);
     figs.push(limit_step(dir)?);
     figs.push(limit_contact(dir)?);
+    figs.push(super::figures_contact::limit_rigid(dir)?);
     figs.extend(super::figures_app5::write(dir)?);
     Ok(figs)
 }
@@ -799,7 +803,11 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
 
 /// The overrides the case `name` of the world file at `path` runs with: the limit figures take
 /// each chain from the world's own cases, so that they draw what the worlds run.
-fn case_sets(path: &Path, name: &str, figure: &'static str) -> Result<Vec<String>, FigureError> {
+pub(super) fn case_sets(
+    path: &Path,
+    name: &str,
+    figure: &'static str,
+) -> Result<Vec<String>, FigureError> {
     crate::input::World::load_cases(path, &[])?
         .into_iter()
         .find_map(|w| w.case.filter(|c| c.name == name).map(|c| c.set))

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod energy;
 pub mod figures;
 mod figures_app5;
+mod figures_contact;
 pub mod grid;
 pub mod identify;
 mod plot;

@@ -1,0 +1,193 @@
+//! `limit_rigid.png`, written by `figures`: where inertia shaping can hold a rigid surface.
+//!
+//! Theory. Pressed on a rigid surface, the tip does not move along the normal n, so the surface
+//! takes whatever the motors push with: F_k = −u_k (n-components; Λ_n the arm's own tip inertia
+//! along n, Λ = J⁻ᵀ I J⁻¹). Inertia shaping by a measured force, read a whole number d ≥ 1 of
+//! periods late, commands u_k = (Λ_n/M_n) (F_{k−d} − K e − B ė) − F_{k−d}, so
+//!
+//!   F_k = −(Λ_n/M_n − 1) F_{k−d} + (Λ_n/M_n) K e,
+//!
+//! whose fixed point is F = K e (the target's press) and whose roots z^d = −(Λ_n/M_n − 1) lie
+//! inside the unit circle only while Λ_n/M_n − 1 < 1:
+//!
+//!   M_n > Λ_n / 2,   i.e. ξ > Λ_n / (2 · m_ref) for a target given as a ratio ξ of m_ref,
+//!
+//! whatever the period and the delay, and with a perfect force sensor too. Below it the force
+//! grows from period to period until the tip leaves the surface: chatter and bounces. The
+//! threshold moves with the pose; along the `surface` world's stroke Λ_z is 3.1–5.4 kg, so
+//! ξ_crit is 33–57 % of 4.727 kg — the paper's ξz = 5 % is an order of magnitude below it.
+//!
+//! The figure: the `surface` world over ξ (both axes), the improved chain sensorless and fed a
+//! force sensor, and the paper's acceleration feedback, each as its mean normal force over the
+//! target's press Kz × depth (1 = the assigned contact; a run that faults is drawn at the top),
+//! with ξ_crit's range along the stroke.
+
+use super::figures::{case_sets, missing, Check, Figure, FigureError};
+use super::plot::{self, Panel, Series, Style};
+use crate::analysis::report as run;
+use crate::experiment::Experiment;
+use crate::params::{Knobs, RunConfig};
+use controllers::Law;
+use nalgebra::Vector2;
+use std::path::Path;
+
+const F: &str = "limit: rigid contact";
+
+/// One run: chain index, ξ %, press ratio (None: faulted), ξ_crit range along the stroke.
+type Row = (usize, f64, Option<f64>, Option<(f64, f64)>);
+
+/// The range of ξ_crit = Λ_z / (2 m_ref) along the world's X0 stroke, the tip resting on the
+/// surface, on the controller's model.
+pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f64)> {
+    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
+    let model = cfg.controller.model;
+    let z = surface.height_m + contact.tip_radius_m;
+    let path = &cfg.controller.path;
+    let (y0, y1) = (
+        path.at(0.0).x0[0],
+        path.at(path.move_start_s + path.move_duration_s).x0[0],
+    );
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for i in 0..=50 {
+        let y = y0 + (y1 - y0) * i as f64 / 50.0;
+        let q = model.inverse_kinematics(Vector2::new(y, z), cfg.elbow_sign())?;
+        let j_inv = model.jacobian(q).try_inverse()?;
+        let lambda = j_inv.transpose() * model.inertia(q) * j_inv;
+        let xi = lambda[(1, 1)] / (2.0 * reference_mass_kg);
+        lo = lo.min(xi);
+        hi = hi.max(xi);
+    }
+    lo.is_finite().then_some((lo, hi))
+}
+
+/// Mean normal force over the sliding span against the target's press Kz × depth; None when
+/// the run faulted or never touched.
+fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f64> {
+    if out.fault.is_some() {
+        return None;
+    }
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return None;
+    };
+    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
+    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    let (normal, _) = run::force_vs_period_truth(cfg, &out.trace)?;
+    Some(normal / (t.stiffness_n_m[1] * depth))
+}
+
+pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
+    use rayon::prelude::*;
+    let path = crate::input::World::resolve("surface")?;
+    let improved = case_sets(&path, "improved", F)?;
+    let mut sensor = improved.clone();
+    sensor.push("controller.sensing='force-sensor'".into());
+    let chains = [
+        ("paper chain", case_sets(&path, "paper", F)?),
+        ("improved chain", improved),
+        ("improved law, force sensor (bound)", sensor),
+    ];
+    let xis = [10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 70.0, 80.0];
+    let mut jobs = Vec::new();
+    for (ci, (_, sets)) in chains.iter().enumerate() {
+        for xi in xis {
+            let mut sets = sets.clone();
+            sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+            jobs.push((ci, xi, sets));
+        }
+    }
+    let rows: Vec<Row> = jobs
+        .par_iter()
+        .map(|(ci, xi, sets)| {
+            let case = Experiment::base(&path, sets, &Knobs::default())?;
+            let out = case.simulate()?;
+            let crit = xi_crit_range(&case.cfg, 4.727);
+            Ok((*ci, *xi, press_ratio(&case.cfg, &out), crit))
+        })
+        .collect::<Result<Vec<_>, FigureError>>()?;
+    let (lo, hi) = rows
+        .iter()
+        .find_map(|r| r.3)
+        .ok_or_else(|| missing(F, "the surface's stroke"))?;
+    const TOP: f64 = 3.0; // log10 of the ratio; a fault is drawn here
+    let mut series = Vec::new();
+    let mut notes = vec![format!(
+        "ξ_crit = Λz / (2 · 4.727 kg) along the stroke: {:.0}–{:.0} % (inertia shaping holds a rigid surface only above it)",
+        100.0 * lo,
+        100.0 * hi
+    )];
+    let mut checks = Vec::new();
+    for (ci, (label, _)) in chains.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.0 == ci)
+            .map(|r| (r.1, r.2.map_or(TOP, |v| v.max(1e-3).log10().min(TOP))))
+            .collect();
+        notes.push(format!(
+            "{label}: mean normal / Kz × depth {} at ξ {} %",
+            rows.iter()
+                .filter(|r| r.0 == ci)
+                .map(|r| r.2.map_or("fault".into(), |v| format!("{v:.2}")))
+                .collect::<Vec<_>>()
+                .join(" "),
+            xis.map(|x| format!("{x:.0}")).join(" ")
+        ));
+        if ci == 2 {
+            // The bound's two sides: well below ξ_crit the press runs away, well above it holds.
+            let at = |xi: f64| {
+                rows.iter()
+                    .find(|r| r.0 == ci && r.1 == xi)
+                    .and_then(|r| r.2)
+            };
+            let below = at(20.0).unwrap_or(f64::INFINITY);
+            let above = at(70.0).unwrap_or(f64::INFINITY);
+            checks.push(Check {
+                what: "force sensor, ξ 70 % (above ξ_crit): mean normal / Kz × depth".into(),
+                simulated: above,
+                theory: 1.0,
+                tolerance: 0.25,
+                why: "Kz × depth plus the identified friction's push and the sliding's share (tests/surface.rs: ≈ 10 %), doubled",
+            });
+            notes.push(format!(
+                "force sensor at ξ 20 % (below ξ_crit): mean normal {below:.1} × the target's press"
+            ));
+        }
+        let style = if ci == 0 {
+            Style::Sim(ci)
+        } else {
+            Style::Points(ci)
+        };
+        series.push(Series::new(label, style, pts));
+    }
+    for (x, name) in [(lo, "ξ_crit along the stroke, lowest"), (hi, "highest")] {
+        series.push(Series::new(
+            name,
+            Style::Guide,
+            vec![(100.0 * x, -1.0), (100.0 * x, TOP)],
+        ));
+    }
+    series.push(Series::new(
+        "the target's press (ratio 1)",
+        Style::Theory,
+        vec![(5.0, 0.0), (85.0, 0.0)],
+    ));
+    let mut panel = Panel::new(
+        "surface (rigid): mean normal force over Kz × depth against ξ (both axes; top = fault)",
+        "ξ, % of 4.727 kg",
+        "log10 (mean normal force / Kz × depth)",
+        series,
+    );
+    panel.range = Some(((5.0, 85.0), (-1.0, TOP + 0.1)));
+    let file = dir.join("limit_rigid.png");
+    plot::write_png(
+        &file,
+        "Where the limit lies on a rigid surface: inertia shaping needs M > Λ/2",
+        1,
+        &[panel],
+    )?;
+    Ok(Figure {
+        checks,
+        file,
+        title: F.into(),
+        notes,
+    })
+}
