@@ -11,7 +11,7 @@
 //! | 11 | `obstacle` | surface shape recovered by (29)–(31) | the same traced surface |
 //! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
 //! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
-//! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains | longest gap in contact | contact kept: no gap over 50 ms |
+//! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains and the force-sensor bound | longest gap in contact | contact kept: no gap over 50 ms |
 //! | limit, rigid | `surface` over ξ: paper chain, improved chain, improved law with a force sensor | mean normal force / Kz × depth | M > Λ/2 ([`super::figures_contact`]) |
 //!
 //! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
@@ -961,16 +961,19 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
 }
 
 /// Where the limit lies in contact: the obstacle world on the paper's numbers (its
-/// `paper-numbers` and `improved` cases), the longest gap in contact against the surface's
-/// stiffness (compliant, 5 N·s/m; and rigid) and ξ (both axes), for both chains.
+/// `paper-numbers` and `improved` cases, and the improved law fed a force sensor as the
+/// bound), the longest gap in contact against the surface's stiffness (compliant, and rigid)
+/// and ξ (both axes). The compliant surface's damping is 40 N·s/m, a rubber pad's: against the
+/// target's 0.24–1.9 kg at 500–10 000 N/m a contact damping ratio of 0.2–1.8. (At 5 N·s/m,
+/// an almost elastic pad, even the force sensor's run bounces off it for 0.17–0.32 s.)
 fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     const F: &str = "limit: contact";
     let path = crate::input::World::resolve("obstacle")?;
-    let chains = [
-        case_sets(&path, "paper-numbers", F)?,
-        case_sets(&path, "improved", F)?,
-    ];
+    let improved = case_sets(&path, "improved", F)?;
+    let mut sensor = improved.clone();
+    sensor.push("controller.sensing='force-sensor'".into());
+    let chains = [case_sets(&path, "paper-numbers", F)?, improved, sensor];
     let xis = [5.0, 10.0, 20.0, 40.0];
     // log10 of the stiffness; 5.0 stands for the rigid surface.
     let stiffness: [Option<f64>; 4] = [Some(500.0), Some(2000.0), Some(10000.0), None];
@@ -982,7 +985,7 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
                 sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
                 if let Some(k) = k {
                     sets.push(format!("surface.stiffness_n_m={k:.1}"));
-                    sets.push("surface.damping_n_s_m=5.0".into());
+                    sets.push("surface.damping_n_s_m=40.0".into());
                 }
                 jobs.push((ci, xi_i, k.map_or(5.0, f64::log10), sets));
             }
@@ -1004,7 +1007,14 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     let mut series = Vec::new();
     let mut notes = Vec::new();
     for (xi_i, xi) in xis.iter().enumerate() {
-        for (ci, label) in ["paper chain", "improved chain"].iter().enumerate() {
+        for (ci, label) in [
+            "paper chain",
+            "improved chain",
+            "improved law, force sensor (bound)",
+        ]
+        .iter()
+        .enumerate()
+        {
             let pts: Vec<(f64, f64)> = rows
                 .iter()
                 .filter(|r| r.0 == ci && r.1 == xi_i)
@@ -1021,10 +1031,10 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
                     .collect::<Vec<_>>()
                     .join(" ")
             ));
-            let style = if ci == 0 {
-                Style::Sim(xi_i)
-            } else {
-                Style::Points(xi_i)
+            let style = match ci {
+                0 => Style::Sim(xi_i),
+                1 => Style::Points(xi_i),
+                _ => Style::TheoryOf(xi_i),
             };
             series.push(Series::new(&format!("{label}, ξ {xi:.0} %"), style, pts));
         }
