@@ -963,7 +963,7 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
 /// Where the limit lies in contact: the obstacle world on the paper's numbers (its
 /// `paper-numbers` and `improved` cases, and the improved law fed a force sensor as the
 /// bound), the longest gap in contact against the surface's stiffness (compliant, and rigid)
-/// and ξ (both axes). The compliant surface's damping is 40 N·s/m, a rubber pad's: against the
+/// and ξ (equal on both axes, and the paper's 10 % / 5 %). The compliant surface's damping is 40 N·s/m, a rubber pad's: against the
 /// target's 0.24–1.9 kg at 500–10 000 N/m a contact damping ratio of 0.2–1.8. (At 5 N·s/m,
 /// an almost elastic pad, even the force sensor's run bounces off it for 0.17–0.32 s.)
 fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
@@ -974,7 +974,21 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     let mut sensor = improved.clone();
     sensor.push("controller.sensing='force-sensor'".into());
     let chains = [case_sets(&path, "paper-numbers", F)?, improved, sensor];
-    let xis = [5.0, 10.0, 20.0, 40.0];
+    // (ξy, ξz) in %: equal on both axes, and the paper's own pair last.
+    let xis = [
+        (5.0, 5.0),
+        (10.0, 10.0),
+        (20.0, 20.0),
+        (40.0, 40.0),
+        (10.0, 5.0),
+    ];
+    let xi_name = |(y, z): (f64, f64)| {
+        if y == z {
+            format!("{y:.0} %")
+        } else {
+            format!("{y:.0} / {z:.0} % (the paper's)")
+        }
+    };
     // log10 of the stiffness; 5.0 stands for the rigid surface.
     let stiffness: [Option<f64>; 4] = [Some(500.0), Some(2000.0), Some(10000.0), None];
     let mut jobs = Vec::new();
@@ -982,7 +996,8 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
         for (xi_i, xi) in xis.iter().enumerate() {
             for k in stiffness {
                 let mut sets = chain.clone();
-                sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+                let (xy, xz) = xi;
+                sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xy:.1},{xz:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
                 if let Some(k) = k {
                     sets.push(format!("surface.stiffness_n_m={k:.1}"));
                     sets.push("surface.damping_n_s_m=40.0".into());
@@ -1021,7 +1036,8 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
                 .map(|r| (r.2, r.3.min(5.0)))
                 .collect();
             notes.push(format!(
-                "ξ {xi:.0} %, {label}: longest gap {} s at 500, 2000, 10000 N/m, rigid",
+                "ξ {}, {label}: longest gap {} s at 500, 2000, 10000 N/m, rigid",
+                xi_name(*xi),
                 pts.iter()
                     .map(|p| if p.1 >= 5.0 {
                         "fault".into()
@@ -1036,7 +1052,11 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
                 1 => Style::Points(xi_i),
                 _ => Style::TheoryOf(xi_i),
             };
-            series.push(Series::new(&format!("{label}, ξ {xi:.0} %"), style, pts));
+            series.push(Series::new(
+                &format!("{label}, ξ {}", xi_name(*xi)),
+                style,
+                pts,
+            ));
         }
     }
     series.push(Series::new(
