@@ -60,24 +60,28 @@ pub fn fit_second_order(x: &[f64], h_s: f64) -> Option<SecondOrderFit> {
     })
 }
 
+/// The least-squares c of Σ (y − row·c)² over `rows` (row, y), by its normal equations.
+fn least_squares3(rows: impl Iterator<Item = ([f64; 3], f64)>) -> Option<[f64; 3]> {
+    let mut ata = [[0.0; 3]; 3];
+    let mut atb = [0.0; 3];
+    for (row, y) in rows {
+        for i in 0..3 {
+            for j in 0..3 {
+                ata[i][j] += row[i] * row[j];
+            }
+            atb[i] += row[i] * y;
+        }
+    }
+    solve3(ata, atb)
+}
+
 /// Prony's two poles (σ, ωd) of x_{k+2} = a1 x_{k+1} + a2 x_k + b; None unless underdamped.
 fn prony(x: &[f64], h_s: f64) -> Option<(f64, f64)> {
     if x.len() < 8 {
         return None;
     }
-    // Normal equations for x_{k+2} = a1 x_{k+1} + a2 x_k + b.
-    let mut ata = [[0.0; 3]; 3];
-    let mut atb = [0.0; 3];
-    for k in 0..x.len() - 2 {
-        let row = [x[k + 1], x[k], 1.0];
-        for i in 0..3 {
-            for j in 0..3 {
-                ata[i][j] += row[i] * row[j];
-            }
-            atb[i] += row[i] * x[k + 2];
-        }
-    }
-    let [a1, a2, _] = solve3(ata, atb)?;
+    // x_{k+2} = a1 x_{k+1} + a2 x_k + b.
+    let [a1, a2, _] = least_squares3((0..x.len() - 2).map(|k| ([x[k + 1], x[k], 1.0], x[k + 2])))?;
     // z² − a1 z − a2 = 0: complex pair when a1² + 4 a2 < 0; |z|² = −a2, arg z = acos(a1 / (2|z|)).
     let disc = a1 * a1 + 4.0 * a2;
     if disc >= 0.0 || a2 >= 0.0 {
@@ -95,18 +99,7 @@ fn projected_residual(x: &[f64], h_s: f64, sigma: f64, wd: f64) -> Option<(Vec<f
         let e = (-sigma * t).exp();
         [e * (wd * t).cos(), e * (wd * t).sin(), 1.0]
     };
-    let mut ata = [[0.0; 3]; 3];
-    let mut atb = [0.0; 3];
-    for (k, &xk) in x.iter().enumerate() {
-        let row = basis(k);
-        for i in 0..3 {
-            for j in 0..3 {
-                ata[i][j] += row[i] * row[j];
-            }
-            atb[i] += row[i] * xk;
-        }
-    }
-    let c = solve3(ata, atb)?;
+    let c = least_squares3(x.iter().enumerate().map(|(k, &xk)| (basis(k), xk)))?;
     let r: Vec<f64> = x
         .iter()
         .enumerate()
