@@ -5,7 +5,6 @@
 
 mod common;
 use common::*;
-use ddarm::analysis::report::force_vs_period_truth;
 use ddarm::Knobs;
 
 fn press_ratio(xi_pct: f64) -> (f64, (f64, f64)) {
@@ -18,15 +17,9 @@ fn press_ratio(xi_pct: f64) -> (f64, (f64, f64)) {
     );
     let (_, cfg, out) = runs.first().expect("the improved case");
     assert!(out.fault.is_none(), "ξ {xi_pct} %: {:?}", out.fault);
-    let kz = match cfg.controller.law {
-        controllers::Law::Cartesian(t) => t.stiffness_n_m[1],
-        _ => panic!("cartesian"),
-    };
-    let (surface, contact) = (cfg.env.surface.unwrap(), cfg.env.contact.unwrap());
-    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
-    let (normal, _) = force_vs_period_truth(cfg, &out.trace).expect("in contact");
+    let ratio = ddarm::commands::figures::press_ratio(cfg, out).expect("in contact");
     let crit = ddarm::commands::figures::xi_crit_range(cfg, 4.727).expect("a stroke");
-    (normal / (kz * depth), crit)
+    (ratio, crit)
 }
 
 #[test]

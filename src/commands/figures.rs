@@ -31,7 +31,7 @@ use controllers::space::zeta_with_lag;
 use controllers::Law;
 use std::path::{Path, PathBuf};
 
-pub use super::figures_contact::xi_crit_range;
+pub use super::figures_contact::{press_ratio, xi_crit_range};
 
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
@@ -814,6 +814,13 @@ pub(super) fn case_sets(
         .ok_or_else(|| missing(figure, name))
 }
 
+/// A chain's overrides with the true tip force fed to its force law: the limit figures' bound.
+pub(super) fn with_force_sensor(sets: &[String]) -> Vec<String> {
+    let mut out = sets.to_vec();
+    out.push("controller.sensing='force-sensor'".into());
+    out
+}
+
 /// Where the limit lies for the 1-DOF step: the realised ζ over ξ × control period, for the
 /// paper's chain and the improved one, with ζ_eff of the paper chain's lag drawn over it.
 fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
@@ -963,16 +970,16 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
 /// Where the limit lies in contact: the obstacle world on the paper's numbers (its
 /// `paper-numbers` and `improved` cases, and the improved law fed a force sensor as the
 /// bound), the longest gap in contact against the surface's stiffness (compliant, and rigid)
-/// and ξ (equal on both axes, and the paper's 10 % / 5 %). The compliant surface's damping is 40 N·s/m, a rubber pad's: against the
-/// target's 0.24–1.9 kg at 500–10 000 N/m a contact damping ratio of 0.2–1.8. (At 5 N·s/m,
-/// an almost elastic pad, even the force sensor's run bounces off it for 0.17–0.32 s.)
+/// and ξ (equal on both axes, and the paper's 10 % / 5 %). The compliant surface's damping is
+/// 40 N·s/m, a rubber pad's: against the target's 0.24–1.9 kg at 500–10 000 N/m a contact
+/// damping ratio of 0.2–1.8. (At 5 N·s/m, an almost elastic pad, even the force sensor's run
+/// bounces off it for 0.17–0.32 s.)
 fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     const F: &str = "limit: contact";
     let path = crate::input::World::resolve("obstacle")?;
     let improved = case_sets(&path, "improved", F)?;
-    let mut sensor = improved.clone();
-    sensor.push("controller.sensing='force-sensor'".into());
+    let sensor = with_force_sensor(&improved);
     let chains = [case_sets(&path, "paper-numbers", F)?, improved, sensor];
     // (ξy, ξz) in %: equal on both axes, and the paper's own pair last.
     let xis = [

@@ -22,7 +22,7 @@
 //! target's press Kz × depth (1 = the assigned contact; a run that faults is drawn at the top),
 //! with ξ_crit's range along the stroke.
 
-use super::figures::{case_sets, missing, Check, Figure, FigureError};
+use super::figures::{case_sets, missing, with_force_sensor, Check, Figure, FigureError};
 use super::plot::{self, Panel, Series, Style};
 use crate::analysis::report as run;
 use crate::experiment::Experiment;
@@ -33,8 +33,8 @@ use std::path::Path;
 
 const F: &str = "limit: rigid contact";
 
-/// One run: chain index, ξ %, press ratio (None: faulted), ξ_crit range along the stroke.
-type Row = (usize, f64, Option<f64>, Option<(f64, f64)>);
+/// One run: chain index, ξ %, press ratio (None: faulted).
+type Row = (usize, f64, Option<f64>);
 
 /// The range of ξ_crit = Λ_z / (2 m_ref) along the world's X0 stroke, the tip resting on the
 /// surface, on the controller's model.
@@ -62,7 +62,7 @@ pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f6
 
 /// Mean normal force over the sliding span against the target's press Kz × depth; None when
 /// the run faulted or never touched.
-fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f64> {
+pub fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f64> {
     if out.fault.is_some() {
         return None;
     }
@@ -79,13 +79,15 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     let path = crate::input::World::resolve("surface")?;
     let improved = case_sets(&path, "improved", F)?;
-    let mut sensor = improved.clone();
-    sensor.push("controller.sensing='force-sensor'".into());
+    let sensor = with_force_sensor(&improved);
     let chains = [
         ("paper chain", case_sets(&path, "paper", F)?),
         ("improved chain", improved),
         ("improved law, force sensor (bound)", sensor),
     ];
+    // Λ is the controller's model's along the world's stroke: no target enters it.
+    let (lo, hi) = xi_crit_range(&Experiment::base(&path, &[], &Knobs::default())?.cfg, 4.727)
+        .ok_or_else(|| missing(F, "the surface's stroke"))?;
     let xis = [10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 70.0, 80.0];
     let mut jobs = Vec::new();
     for (ci, (_, sets)) in chains.iter().enumerate() {
@@ -100,14 +102,9 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
         .map(|(ci, xi, sets)| {
             let case = Experiment::base(&path, sets, &Knobs::default())?;
             let out = case.simulate()?;
-            let crit = xi_crit_range(&case.cfg, 4.727);
-            Ok((*ci, *xi, press_ratio(&case.cfg, &out), crit))
+            Ok((*ci, *xi, press_ratio(&case.cfg, &out)))
         })
         .collect::<Result<Vec<_>, FigureError>>()?;
-    let (lo, hi) = rows
-        .iter()
-        .find_map(|r| r.3)
-        .ok_or_else(|| missing(F, "the surface's stroke"))?;
     const TOP: f64 = 3.0; // log10 of the ratio; a fault is drawn here
     let mut series = Vec::new();
     let mut notes = vec![format!(
