@@ -61,7 +61,9 @@ macro_rules! vec2 {
 }
 
 // Per joint: the plant's absolute angle, rate and last-step acceleration; the encoder count;
-// the controller's estimates; the commanded and the applied torque; whether it was clipped.
+// the controller's estimates; the commanded and the applied torque; whether the actuators
+// clipped it; whether the controller's own clamp (its model's torque limits) cut the law's
+// torque down to the command.
 per_joint!(Q_RAD, "plant", "q_rad");
 per_joint!(QD_RAD_S, "plant", "qd_rad_s");
 per_joint!(QDD_RAD_S2, "plant", "qdd_rad_s2");
@@ -72,9 +74,10 @@ per_joint!(EST_QDD_RAD_S2, "estimate", "qdd_rad_s2");
 per_joint!(TAU_CMD_NM, "control", "tau_cmd_nm");
 per_joint!(TAU_APPLIED_NM, "plant", "tau_applied_nm");
 per_joint!(SATURATED, "plant", "saturated");
+per_joint!(CLAMPED, "control", "clamped");
 
 /// The per-joint channels, in the order a run records them.
-pub const PER_JOINT: [PerJoint; 10] = [
+pub const PER_JOINT: [PerJoint; 11] = [
     Q_RAD,
     QD_RAD_S,
     QDD_RAD_S2,
@@ -85,6 +88,7 @@ pub const PER_JOINT: [PerJoint; 10] = [
     TAU_CMD_NM,
     TAU_APPLIED_NM,
     SATURATED,
+    CLAMPED,
 ];
 
 vec2!(TIP_POS_M, "plant/tip/pos_m");

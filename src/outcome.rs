@@ -58,6 +58,14 @@ impl std::fmt::Display for Fault {
     }
 }
 
+/// What the controller commanded at one control tick: the torque it held, and whether its own
+/// clamp (the model's torque limits) cut the law's torque down to it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CommandTick {
+    pub tau_nm: [f64; 2],
+    pub clamped: [bool; 2],
+}
+
 /// Everything a run produced.
 pub struct RunOutput {
     pub trace: Trace,
@@ -68,6 +76,9 @@ pub struct RunOutput {
     pub physics_steps: u64,
     pub encoder_edges: Vec<u64>,
     pub saturated_steps: [u64; 2],
+    /// Every control tick's command, in order (the torque-quality figures are computed from
+    /// these: `analysis::torque`).
+    pub commands: Vec<CommandTick>,
     pub joints: usize,
     /// Why the run stopped early, if it did (the trace ends there).
     pub fault: Option<Fault>,
@@ -75,4 +86,19 @@ pub struct RunOutput {
     /// the total |work| exchanged, J.
     pub max_energy_excess_j: f64,
     pub work_exchanged_j: f64,
+}
+
+impl RunOutput {
+    /// Control ticks at which the controller's own clamp (its model's torque limits) cut the
+    /// law's torque, per motor.
+    pub fn clamped_ticks(&self) -> [u64; 2] {
+        [0, 1].map(|j| self.commands.iter().filter(|t| t.clamped[j]).count() as u64)
+    }
+
+    /// Every clip of the run: physics steps the actuators saturated plus ticks the controller
+    /// clamped, both motors. Zero means the law's torque reached the joints as computed.
+    pub fn clipped(&self) -> u64 {
+        let c = self.clamped_ticks();
+        self.saturated_steps[0] + self.saturated_steps[1] + c[0] + c[1]
+    }
 }

@@ -7,8 +7,10 @@ use ddarm::{Experiment, Knobs, Sensing};
 use std::path::{Path, PathBuf};
 
 /// A hold at `x0_m` against a load `force_n` ramped in over 1 s on the tip, with actuators of
-/// 6 and 2.5 N·m. The controller's own clamp is set far above them (`model.link*`), so that
-/// every excess reaches the actuators and `plant/joint*/saturated` sees it. A stiff spring
+/// 6 and 2.5 N·m. The controller's model takes its torque limits from the plant's (the model
+/// file gives none), so an excess is cut by the controller's own clamp before it reaches the
+/// actuators: a clip is a clamped tick (`control/joint*/clamped`) or a saturated physics step
+/// (`plant/joint*/saturated`), and the test counts both. A stiff spring
 /// (3 Hz, 1680 N/m: the 8 N load moves the tip 5 mm) without the acceleration term, so that the
 /// hold is quiet: with a 4.7 kg target mass fed back through (I − JᵀMJ)θ̈ the encoder chain's
 /// θ̈ noise makes motor 3 chatter by ±2.5 N·m, which no steady-state map predicts.
@@ -23,10 +25,6 @@ torque_limit_nm = 6.0
 torque_limit_nm = 2.5
 [model]
 file = "{}"
-[model.link2]
-torque_limit_nm = 100.0
-[model.link3]
-torque_limit_nm = 100.0
 [controller]
 law = "cartesian"
 acceleration_term = false
@@ -100,15 +98,17 @@ fn the_map_predicts_which_points_clip() {
         let w = hold_world(&dir, &format!("p{i}"), [c.y_m, c.z_m], [f[0], f[1]]);
         let case = Experiment::open(w.to_str().unwrap(), &[], &knobs).expect("world");
         let out = case.cases[0].simulate().expect("runs");
-        let clipped = out.saturated_steps[0] + out.saturated_steps[1];
+        let clipped = out.clipped();
         println!(
-            "({:.2}, {:.2}) m, F = ({:.1}, {:.1}) N: ratio {:.3} (motor {}), clipped steps {clipped}",
+            "({:.2}, {:.2}) m, F = ({:.1}, {:.1}) N: ratio {:.3} (motor {}), clipped {clipped} (actuator steps {:?}, controller ticks {:?})",
             c.y_m,
             c.z_m,
             f[0],
             f[1],
             c.worst.ratio,
-            c.worst.joint + 2
+            c.worst.joint + 2,
+            out.saturated_steps,
+            out.clamped_ticks()
         );
         let wrong = if c.worst.ratio < 0.8 {
             clipped > 0
@@ -174,15 +174,12 @@ fn the_command_writes_the_csv_the_png_and_the_recording() {
 /// paper's encoder chain the first clips too, briefly, once per turn: at joint 2's reversal the
 /// pulse-interval velocity lags (−0.05 rad/s while the joint already turns at +0.08), the Coulomb
 /// compensation has the wrong sign for ~30 ms (2 Cf ≈ 1 N·m) and θ̈ spikes — printed, and
-/// pinned as more than the reference's clipping. (The controller's own clamp is set far above
-/// the ratings, as in the hold test.)
+/// pinned as more than the reference's clipping. A clip is either a tick the controller's own
+/// clamp cut (the model takes its ratings from the plant's, so they scale together) or a
+/// saturated physics step.
 #[test]
 fn the_path_check_predicts_clipping_along_the_circle() {
-    let base = [
-        "initial.tip_offset_m=[0.0,0.0]",
-        "model.link2.torque_limit_nm=100.0",
-        "model.link3.torque_limit_nm=100.0",
-    ];
+    let base = ["initial.tip_offset_m=[0.0,0.0]"];
     let open = |extra: &[String], sensing: Option<Sensing>| {
         let knobs = Knobs {
             allow_saturation: true,
@@ -227,7 +224,7 @@ fn the_path_check_predicts_clipping_along_the_circle() {
                 check.peak.ratio
             );
             let out = case.simulate().expect("runs");
-            out.saturated_steps[0] + out.saturated_steps[1]
+            out.clipped()
         };
         let (reference, paper) = (clipped(Some(Sensing::Reference)), clipped(None));
         println!("peak ratio {want}: clipped steps {reference} with the true state, {paper} on the paper's chain");

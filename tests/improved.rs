@@ -33,7 +33,13 @@ fn fig6_improved_realises_the_assigned_fn_and_zeta_at_3ms() {
             "{case}: fn {}",
             fit.fn_hz
         );
-        assert_eq!(out.saturated_steps, [0, 0], "{case} clips");
+        assert_eq!(
+            out.clipped(),
+            0,
+            "{case} clips (actuators {:?}, controller {:?})",
+            out.saturated_steps,
+            out.clamped_ticks()
+        );
     }
 }
 
@@ -56,7 +62,13 @@ fn damped_oscillation_a_improved_realises_zeta_on_each_axis() {
             fit.zeta
         );
     }
-    assert_eq!(out.saturated_steps, [0, 0], "the improved case clips");
+    assert_eq!(
+        out.clipped(),
+        0,
+        "the improved case clips (actuators {:?}, controller {:?})",
+        out.saturated_steps,
+        out.clamped_ticks()
+    );
 }
 
 #[test]

@@ -16,7 +16,13 @@ fn energies(knobs: &Knobs) -> HashMap<String, (f64, f64)> {
     let mut e = HashMap::new();
     for (name, cfg, out) in run_cases_where("least-energy", knobs, &[], |_| true) {
         assert!(out.fault.is_none(), "{name}: {:?}", out.fault);
-        assert_eq!(out.saturated_steps, [0, 0], "{name} clipped a torque");
+        assert_eq!(
+            out.clipped(),
+            0,
+            "{name} clipped a torque (actuators {:?}, controller {:?})",
+            out.saturated_steps,
+            out.clamped_ticks()
+        );
         let measured = *measured_j(&cfg, &out.trace).unwrap().last().unwrap();
         let model = *predicted_j(&cfg, &out.trace).unwrap().last().unwrap();
         println!(

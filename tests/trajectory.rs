@@ -20,7 +20,13 @@ fn the_tip_follows_13_to_21_and_the_feed_forward_matters() {
             .find(|(n, _, _)| n == name)
             .unwrap_or_else(|| panic!("case {name}"));
         assert!(out.fault.is_none(), "{name}: {:?}", out.fault);
-        assert_eq!(out.saturated_steps, [0, 0], "{name} clipped a torque");
+        assert_eq!(
+            out.clipped(),
+            0,
+            "{name} clipped a torque (actuators {:?}, controller {:?})",
+            out.saturated_steps,
+            out.clamped_ticks()
+        );
         tracking_report(cfg, &out.trace).expect("a free-space run with its theory")
     };
     let ff = report("paper");

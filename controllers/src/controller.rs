@@ -121,6 +121,9 @@ pub enum Measurements<'a> {
 pub struct TickOutput {
     /// Motor torques to hold until the next tick (τa2, τa3), after the controller's clamp.
     pub tau_cmd_nm: [f64; 2],
+    /// Whether the law asked for more than the model's torque limit on each motor, so that the
+    /// command is the clamp's, not the law's.
+    pub clamped: [bool; 2],
     /// Absolute-angle estimates (θ2, θ3), their rates and accelerations.
     pub estimate: [JointEstimate; 2],
     /// Sensorless external force on the arm at the tip, (Fy, Fz).
@@ -690,8 +693,10 @@ impl Controller {
             model.link3.map_or(0.0, |l| l.torque_limit_nm),
         ];
         let mut tau_cmd = [0.0; 2];
+        let mut clamped = [false; 2];
         for i in 0..n {
             tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
+            clamped[i] = tau_cmd[i] != tau[i];
         }
         self.history.push_back((now_tick, tau_cmd));
         // Keep the commands that act over the coming period and the one before it.
@@ -703,6 +708,7 @@ impl Controller {
         self.last = Some((now_tick, est));
         TickOutput {
             tau_cmd_nm: tau_cmd,
+            clamped,
             estimate: est,
             force_est_n: self.last_force,
             reference,

@@ -1,11 +1,13 @@
 //! Analysis of what a run produced: fits ([`fit`]), the theory beside the simulation
 //! ([`theory`]), the reports a run is judged by and its summary ([`report`]), free-space
-//! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), and the golden force traces of the regression
-//! tests ([`golden`]).
+//! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), the quality
+//! of the commanded torque ([`torque`]), and the golden force traces of the regression tests
+//! ([`golden`]).
 
 pub mod energy;
 pub mod fit;
 pub mod golden;
 pub mod report;
 pub mod theory;
+pub mod torque;
 pub mod tracking;

@@ -6,6 +6,7 @@
 use super::energy;
 use super::fit::{fit_second_order, SecondOrderFit};
 use super::theory::{free_space, traced_height};
+use super::torque::{torque_quality, JointTorque, HF_CUTOFF_HZ};
 use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
 use crate::outcome::RunOutput;
@@ -147,9 +148,25 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     );
     let _ = writeln!(
         s,
-        "saturation physics steps with a clipped torque: joint2 {}, joint3 {}",
-        out.saturated_steps[0], out.saturated_steps[1]
+        "saturation physics steps with a clipped torque: joint2 {}, joint3 {}; ticks the controller clamped to its model's limits: joint2 {}, joint3 {}",
+        out.saturated_steps[0],
+        out.saturated_steps[1],
+        out.clamped_ticks()[0],
+        out.clamped_ticks()[1]
     );
+    for (i, q) in torques(cfg, out).iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "torque     joint{}: peak |τ| {:.2} N·m, tick RMS {:.3} N·m, at the clamp {} of {} ticks ({:.1} %), above {HF_CUTOFF_HZ:.0} Hz {:.1} % of the power",
+            i + 2,
+            q.peak_nm,
+            q.tick_rms_nm,
+            q.clamped_ticks,
+            q.ticks,
+            100.0 * q.clamped_share,
+            100.0 * q.hf_share
+        );
+    }
     if let Some(f) = &out.fault {
         let _ = writeln!(s, "FAULT      {f}");
     }
@@ -158,6 +175,11 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
         "energy     largest unexplained gain {:.4} J over {:.3} J of work exchanged",
         out.max_energy_excess_j, out.work_exchanged_j
     );
+}
+
+/// The torque-quality figures of each motor the run drove (`analysis::torque`).
+pub fn torques(cfg: &RunConfig, out: &RunOutput) -> Vec<JointTorque> {
+    torque_quality(&out.commands, out.joints, cfg.control_ns as f64 * 1e-9)
 }
 
 /// A free Cartesian run: the released oscillation per axis against the target.
@@ -505,8 +527,34 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
             "saturated_steps",
             (out.saturated_steps[0] + out.saturated_steps[1]) as f64,
         ),
+        (
+            "clamped_ticks",
+            (out.clamped_ticks()[0] + out.clamped_ticks()[1]) as f64,
+        ),
         ("energy_excess_j", out.max_energy_excess_j),
     ];
+    let tq = torques(cfg, out);
+    let keys = [
+        (
+            "tau_peak_j2_nm",
+            "tau_tick_rms_j2_nm",
+            "tau_clamped_share_j2",
+            "tau_hf_share_j2",
+        ),
+        (
+            "tau_peak_j3_nm",
+            "tau_tick_rms_j3_nm",
+            "tau_clamped_share_j3",
+            "tau_hf_share_j3",
+        ),
+    ];
+    for (i, k) in keys.iter().enumerate() {
+        let q = tq.get(i);
+        v.push((k.0, q.map_or(f64::NAN, |q| q.peak_nm)));
+        v.push((k.1, q.map_or(f64::NAN, |q| q.tick_rms_nm)));
+        v.push((k.2, q.map_or(f64::NAN, |q| q.clamped_share)));
+        v.push((k.3, q.map_or(f64::NAN, |q| q.hf_share)));
+    }
     let fits = fit_axes(&out.trace);
     for (i, k) in [("fit_fn_y_hz", "fit_zeta_y"), ("fit_fn_z_hz", "fit_zeta_z")]
         .iter()

@@ -132,6 +132,10 @@ fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike 
             &pairs(channels::TAU_CMD_NM, channels::TAU_APPLIED_NM),
         ),
         series(
+            "clipping: the controller's clamp vs the actuator's saturation (1 = on)",
+            &pairs(channels::CLAMPED, channels::SATURATED),
+        ),
+        series(
             "tip vs X0 (m)",
             &[p(channels::TIP_POS_M.entity), p(channels::X0_M.entity)],
         ),

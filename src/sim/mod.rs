@@ -69,6 +69,7 @@ impl Simulation {
             controller: Controller::new(cfg.controller.clone())?,
             last: TickOutput::default(),
             ticks: 0,
+            commands: Vec::with_capacity((cfg.duration_ns / cfg.control_ns + 1) as usize),
         });
         w.insert_resource(Recorder::new(
             joints,
@@ -196,7 +197,10 @@ impl Simulation {
     fn finish(mut self, physics_steps: u64, wall: Duration) -> RunOutput {
         let rec = self.world.remove_resource::<Recorder>();
         let timing = self.world.resource::<Timing>().times;
-        let control_ticks = self.world.get_resource::<Ctrl>().map_or(0, |c| c.ticks);
+        let (control_ticks, commands) = self
+            .world
+            .remove_resource::<Ctrl>()
+            .map_or((0, Vec::new()), |c| (c.ticks, c.commands));
         let encoder_edges = self
             .world
             .get_resource::<Encoders>()
@@ -217,6 +221,7 @@ impl Simulation {
             physics_steps,
             encoder_edges,
             saturated_steps,
+            commands,
             joints,
             fault: watch.fault,
             max_energy_excess_j: watch.max_excess_j,

@@ -107,7 +107,7 @@ impl Recorder {
         let n = self.joints;
         let mut row = std::mem::take(&mut self.row);
         row.clear();
-        let per_joint: [&dyn Fn(usize) -> f64; 10] = [
+        let per_joint: [&dyn Fn(usize) -> f64; 11] = [
             &|i| s.q_abs_rad[i],
             &|i| s.qd_abs_rad_s[i],
             &|i| s.qdd_abs_rad_s2[i],
@@ -118,6 +118,7 @@ impl Recorder {
             &|i| cmd[i],
             &|i| applied[i],
             &|i| f64::from(u8::from(clipped[i])),
+            &|i| f64::from(u8::from(o.clamped[i])),
         ];
         for f in per_joint {
             for i in 0..n {

@@ -29,6 +29,7 @@ use super::plant::{loads_at, Load, Plant};
 use super::recorder::{ContactMean, Recorder, RowInputs};
 use super::timing::Timing;
 use super::watchdog::Watch;
+use crate::outcome::CommandTick;
 use crate::params::{total_external, RunConfig, Sensing};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
@@ -82,6 +83,8 @@ pub struct Ctrl {
     pub controller: Controller,
     pub last: TickOutput,
     pub ticks: u64,
+    /// Every tick's command and the controller's clamp of it.
+    pub commands: Vec<CommandTick>,
 }
 
 /// The zero-order hold: the command of the last control tick, held until the next, and the
@@ -184,6 +187,10 @@ fn control_tick(
             Some(c) => c.write(clock.t_ns, out.tau_cmd_nm),
             None => held.deliver(&plant.0, out.tau_cmd_nm),
         }
+        ctrl.commands.push(CommandTick {
+            tau_nm: out.tau_cmd_nm,
+            clamped: out.clamped,
+        });
         ctrl.last = out;
         ctrl.ticks += 1;
         Timing::add(&mut timing.times.control, t0);
