@@ -18,7 +18,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-recordings/bakeoff}
-mid="estimator.predict='mid-hold' estimator.output_delay_s=0.001318"
+mid="estimator.predict='mid-hold'"
 kal="estimator.acceleration='kalman'"
 # The whole improved chain: the six overrides a world's case gets from `chain = "improved"`
 # (IMPROVED_CHAIN in src/input/file.rs); a sweep variant takes overrides, so they are spelled out.

@@ -89,16 +89,10 @@ pub fn identify(
         .unwrap_or(base.spec.rates.control_period_s);
     let mut runs = Vec::new();
     for joint in [2u8, 3] {
-        // The hold's T/2, and the output chain's own delay: the computation time and the
-        // amplifier's lag 1/(2π f_a), which the experimenter knows from the controller and the
-        // amplifier's data sheet.
-        let a = &base.spec.actuation;
-        let amp_lag_s = if a.amplifier_bandwidth_hz > 0.0 {
-            1.0 / (std::f64::consts::TAU * a.amplifier_bandwidth_hz)
-        } else {
-            0.0
-        };
-        let lead_s = 0.5 * period_s + a.compute_delay_s + amp_lag_s;
+        // The hold's T/2, and the output delay the controller itself believes in: its
+        // computation time and its amplifier's data-sheet lag, from its own `[controller.drive]`
+        // (or `[estimator] output_delay_s`) — never the plant's `[actuation]`.
+        let lead_s = 0.5 * period_s + base.output_delay_s()?;
         let sets = overrides(&base, joint, lead_s, user_sets);
         let case = Experiment::base(path, &sets, knobs)?;
         let out = case.simulate()?;

@@ -145,12 +145,11 @@ pub enum ChainPreset {
 }
 
 /// The improved chain (docs/paper.md §9): the edge Kalman filter, the state predicted to the
-/// middle of the coming hold interval past the known output delay (1 ms of computation +
-/// 1/(2π·500 Hz) of amplifier), inertia shaping by the momentum observer's F̂ at 80 Hz.
-pub const IMPROVED_CHAIN: [&str; 6] = [
+/// middle of the coming hold interval past the output delay the controller's own
+/// `[controller.drive]` implies, inertia shaping by the momentum observer's F̂ at 80 Hz.
+pub const IMPROVED_CHAIN: [&str; 5] = [
     "estimator.acceleration='kalman'",
     "estimator.predict='mid-hold'",
-    "estimator.output_delay_s=0.001318",
     "controller.feedback='force'",
     "estimator.force='momentum'",
     "estimator.momentum_hz=80.0",
@@ -364,8 +363,9 @@ pub struct EstimatorSpec {
     pub kalman_disturbance_psd: f64,
     pub kalman_accel_psd: f64,
     pub kalman_edge_sigma_rad: f64,
-    /// The controller's own knowledge of the time from a tick to its torque acting (s).
-    pub output_delay_s: f64,
+    /// The controller's belief of the time from a tick to its torque acting (s); absent, the
+    /// delay its `[controller.drive]` implies.
+    pub output_delay_s: Option<f64>,
     /// `none` (default; `lead_s` applies) or `mid-hold`: the law on the state predicted to
     /// t + output_delay_s + T/2, the torque being computed solved for.
     pub predict: Predict,
@@ -410,7 +410,7 @@ impl Default for EstimatorSpec {
             kalman_disturbance_psd: KalmanConfig::default().disturbance_psd,
             kalman_accel_psd: KalmanConfig::default().accel_psd,
             kalman_edge_sigma_rad: KalmanConfig::default().edge_sigma_rad,
-            output_delay_s: 0.0,
+            output_delay_s: None,
             predict: Predict::None,
             force: ForceSource::Residual,
             momentum_hz: 30.0,
@@ -450,6 +450,8 @@ pub struct ControllerSpec {
     pub feed_forward: bool,
     pub sensing: Sensing,
     pub target: TargetSpec,
+    /// What the controller knows of its own output hardware.
+    pub drive: DriveSpec,
 }
 
 impl Default for ControllerSpec {
@@ -461,7 +463,45 @@ impl Default for ControllerSpec {
             feed_forward: true,
             sensing: Sensing::Paper,
             target: TargetSpec::default(),
+            drive: DriveSpec::default(),
         }
+    }
+}
+
+/// `[controller.drive]`: the controller's own knowledge of the hardware between its command and
+/// the joint — its computation time (it can time its own loop) and its current amplifier's
+/// data-sheet bandwidth. From these it takes the delay from a tick to its torque acting,
+/// δ = compute_delay_s + 1/(2π amplifier_bandwidth_hz), unless `[estimator] output_delay_s`
+/// states δ directly. The plant's `[actuation]` is what the hardware really does; the two are
+/// set apart on purpose, and agree by default because they describe the same controller of
+/// the paper's time (docs/paper.md §5).
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DriveSpec {
+    pub compute_delay_s: f64,
+    /// 0 = an amplifier the controller takes as ideal (no lag).
+    pub amplifier_bandwidth_hz: f64,
+}
+
+impl Default for DriveSpec {
+    fn default() -> Self {
+        Self {
+            compute_delay_s: 0.001,
+            amplifier_bandwidth_hz: 500.0,
+        }
+    }
+}
+
+impl DriveSpec {
+    /// δ = compute_delay_s + 1/(2π f_a): the computation, then the amplifier's first-order lag
+    /// taken as its mean delay.
+    pub fn delay_s(&self) -> f64 {
+        let lag = if self.amplifier_bandwidth_hz > 0.0 {
+            1.0 / (std::f64::consts::TAU * self.amplifier_bandwidth_hz)
+        } else {
+            0.0
+        };
+        self.compute_delay_s + lag
     }
 }
 

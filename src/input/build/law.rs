@@ -31,24 +31,48 @@ pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
         ("estimator.kalman_edge_sigma_rad", est.kalman_edge_sigma_rad),
         ("estimator.momentum_hz", est.momentum_hz),
         ("estimator.kalman_accel_psd", est.kalman_accel_psd + 1.0),
-        ("estimator.output_delay_s", est.output_delay_s + 1.0),
     ] {
         if !(v.is_finite() && v > 0.0) {
-            return Err(world.invalid(k, "must be finite: the Kalman PSD of the disturbance, its edge accuracy and the momentum bandwidth > 0; the acceleration PSD and the output delay ≥ 0"));
+            return Err(world.invalid(k, "must be finite: the Kalman PSD of the disturbance, its edge accuracy and the momentum bandwidth > 0; the acceleration PSD ≥ 0"));
         }
     }
-    if est.output_delay_s >= 1.0 {
-        return Err(world.invalid(
-            "estimator.output_delay_s",
-            "must be under 1 s (the time from a tick to its torque acting)",
-        ));
-    }
+    output_delay_s(world)?;
     Ok(EstimatorConfig {
         velocity: est.velocity,
         velocity_timeout_s: est.velocity_timeout_s,
         accel_stencil: est.accel_stencil,
         accel_cutoff_hz: est.accel_cutoff_hz,
     })
+}
+
+/// The controller's belief of its output delay: `[estimator] output_delay_s` if the world
+/// states it, else the delay `[controller.drive]` implies (computation + 1/(2π f_amplifier)).
+/// It never reads the plant's `[actuation]`.
+pub fn output_delay_s(world: &World) -> Result<f64, WorldError> {
+    let s = &world.spec;
+    let d = &s.controller.drive;
+    for (k, v) in [
+        ("controller.drive.compute_delay_s", d.compute_delay_s),
+        (
+            "controller.drive.amplifier_bandwidth_hz",
+            d.amplifier_bandwidth_hz,
+        ),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(world.invalid(k, format!("must be finite and ≥ 0, 0 = ideal (got {v})")));
+        }
+    }
+    let (key, delay) = match s.estimator.output_delay_s {
+        Some(v) => ("estimator.output_delay_s", v),
+        None => ("controller.drive", d.delay_s()),
+    };
+    if !(delay.is_finite() && (0.0..1.0).contains(&delay)) {
+        return Err(world.invalid(
+            key,
+            format!("the time from a tick to its torque acting must be ≥ 0 and under 1 s (got {delay} s)"),
+        ));
+    }
+    Ok(delay)
 }
 
 pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, WorldError> {

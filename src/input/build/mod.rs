@@ -21,6 +21,13 @@ use controllers::kalman::KalmanConfig;
 use controllers::ControllerConfig;
 
 impl World {
+    /// The controller's belief of the delay from a tick to its torque acting: `[estimator]
+    /// output_delay_s`, else what its own `[controller.drive]` implies (never the plant's
+    /// `[actuation]`).
+    pub fn output_delay_s(&self) -> Result<f64, WorldError> {
+        law::output_delay_s(self)
+    }
+
     /// The checked configuration of a run of this world.
     pub fn config(&self, knobs: &Knobs) -> Result<RunConfig, WorldError> {
         let world = self;
@@ -71,7 +78,7 @@ impl World {
                 accel_psd: est.kalman_accel_psd,
                 edge_sigma_rad: est.kalman_edge_sigma_rad,
             }),
-            output_delay_s: est.output_delay_s,
+            output_delay_s: law::output_delay_s(world)?,
             mid_hold: est.predict == Predict::MidHold,
             feedback: c.feedback,
             momentum_hz: (est.force == ForceSource::Momentum).then_some(est.momentum_hz),
