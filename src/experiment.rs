@@ -89,9 +89,22 @@ impl Experiment {
     /// Every case of the world `name_or_path` (a world with no `[[case]]` is one case), each
     /// with its own overrides, then `sets`, then `knobs`.
     pub fn open(name_or_path: &str, sets: &[String], knobs: &Knobs) -> Result<Self, WorldError> {
+        Self::open_where(name_or_path, sets, knobs, |_| true)
+    }
+
+    /// The cases of the world whose names `keep` accepts (a world without cases is kept), each
+    /// checked; the others are neither checked nor run, so overrides meant for some cases need
+    /// not fit the rest.
+    pub fn open_where(
+        name_or_path: &str,
+        sets: &[String],
+        knobs: &Knobs,
+        keep: impl Fn(&str) -> bool,
+    ) -> Result<Self, WorldError> {
         let path = World::resolve(name_or_path)?;
         let cases = World::load_cases(&path, sets)?
             .into_iter()
+            .filter(|w| w.case.as_ref().is_none_or(|c| keep(&c.name)))
             .map(|w| Case::new(w, knobs))
             .collect::<Result<Vec<_>, _>>()?;
         let (name, description) = match cases.first() {

@@ -1,5 +1,5 @@
-//! The improved chain (edge Kalman filter, mid-hold prediction, inertia shaping by the momentum
-//! observer's F̂) realises the impedance the paper's chain loses, on the realistic defaults
+//! The improved chain (edge Kalman filter, mid-hold prediction, inertia shaping by F̂ at the edge
+//! rate, the paper's law in a held contact) realises the impedance the paper's chain loses, on the realistic defaults
 //! (identified model, output chain, 8000 p/r encoders, Table 3 friction): Fig. 6 at 3 ms within
 //! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the damped oscillation (a) at 2 ms,
 //! Coulomb off, within 10 % of ζ = 0.1 on each axis; the collision's momentum implies at
@@ -99,9 +99,11 @@ fn collision_improved_comes_within_half_of_the_target_mass() {
 }
 
 /// The obstacle with the paper's own numbers: the paper's chain loses the surface and throws
-/// joint 3 out of its range (the case expects that fault); the improved chain with the same
-/// numbers keeps the arm in range and carries the tip over the bump to the end of the stroke —
-/// but not in unbroken contact: its longest gap is over the 50 ms (docs/results.md).
+/// joint 3 out of its range (the case expects that fault). The improved chain finds the contact
+/// holding the arm and presses with the paper's law: no fault, no gap over 50 ms — and it stops
+/// at the foot of the bump, where the paper's law stops too when it is fed the true state with
+/// the same friction compensation: the target's springs (18.7 / 9.3 N/m at ξ 10 % / 5 %) do not
+/// drag the tip over the bump against the joints' dry friction (docs/results.md).
 #[test]
 fn obstacle_with_the_papers_numbers() {
     use ddarm::analysis::report::contact_report;
@@ -117,10 +119,29 @@ fn obstacle_with_the_papers_numbers() {
     let (_, cfg, improved) = runs.iter().find(|(n, _, _)| n == "improved").expect("case");
     assert!(improved.fault.is_none(), "{:?}", improved.fault);
     let c = contact_report(cfg, improved).expect("contact");
-    println!(
-        "improved: longest gap {:.3} s, ends at y {:.3} m",
-        c.longest_gap_s, c.final_tip_y_m
+    // The paper's law, the true state, the improved chain's Coulomb sign (the planned one).
+    let reference = run_cases_where(
+        "obstacle",
+        &Knobs {
+            sensing: Some(ddarm::Sensing::Reference),
+            ..Knobs::default()
+        },
+        &["estimator.coulomb_sign='planned'"],
+        |n| n == "paper-numbers",
     );
-    // Past the bump (at y = 0, radius 3 cm) by the end of the 0.3 m stroke from −0.15 m.
-    assert!(c.final_tip_y_m > 0.1, "ends at {}", c.final_tip_y_m);
+    let (_, rcfg, rout) = reference.first().expect("case");
+    let r = contact_report(rcfg, rout).expect("contact");
+    println!(
+        "improved: longest gap {:.3} s, ends at y {:.3} m; the paper's law on the true state ends at y {:.3} m (gap {:.3} s)",
+        c.longest_gap_s, c.final_tip_y_m, r.final_tip_y_m, r.longest_gap_s
+    );
+    assert!(c.longest_gap_s < 0.05, "gap {}", c.longest_gap_s);
+    // Short of the bump's top (y = 0), where the paper's law stops: within one tip radius.
+    assert!(c.final_tip_y_m < 0.0, "ends at {}", c.final_tip_y_m);
+    assert!(
+        (c.final_tip_y_m - r.final_tip_y_m).abs() < 0.02,
+        "{} vs {}",
+        c.final_tip_y_m,
+        r.final_tip_y_m
+    );
 }

@@ -13,7 +13,9 @@
 //! Filtering: θ̂̈ is already low-passed by the acceleration filter; the residual force is passed
 //! through one more first-order low-pass at `force_cutoff_hz` (0 = none).
 
+use crate::edge_rate::{EdgeRateBandwidth, EdgeRateFilter};
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::identify::{identify_law, IdentifyTarget};
 use crate::impedance::{
     cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
@@ -26,7 +28,7 @@ use crate::observer::AccelObserver;
 use crate::path::Path;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::ControllerError;
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 
 /// Which velocity's sign the Coulomb compensation follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -91,6 +93,12 @@ pub struct ControllerConfig {
     /// `Some(f_O)`: the external force from the momentum observer of [`crate::momentum`] of
     /// bandwidth f_O instead of the model residual.
     pub momentum_hz: Option<f64>,
+    /// `Some`: the force estimate low-passed per joint at a share of its edge rate
+    /// ([`crate::edge_rate`]).
+    pub force_bandwidth: Option<EdgeRateBandwidth>,
+    /// `Some` (with [`Feedback::Force`] and the Kalman filter): fall back to the paper's law
+    /// while a contact holds the arm ([`crate::fallback`]).
+    pub fallback: Option<ContactFallback>,
 }
 
 /// How the law realises the target inertia.
@@ -148,6 +156,12 @@ pub struct Controller {
     observers: Option<[AccelObserver; 2]>,
     kalmans: Option<Vec<EdgeKalman>>,
     momentum: Option<MomentumObserver>,
+    edge_filter: Option<EdgeRateFilter>,
+    detector: Option<ContactDetector>,
+    /// The stencil's θ̈ (absolute) beside the Kalman filter, for the fallback's paper law.
+    stencil_qdd: [f64; 2],
+    /// The force law's weight in the blend with the paper's law (1 without the fallback).
+    weight: f64,
     /// The previous tick's clock value and state estimate (before any prediction).
     last: Option<(u64, [JointEstimate; 2])>,
 }
@@ -202,6 +216,27 @@ impl Controller {
             ),
             None => None,
         };
+        let edge_filter = match cfg.force_bandwidth {
+            Some(b) => Some(EdgeRateFilter::new(
+                b,
+                cfg.period_s,
+                cfg.encoder.pulse_rad(),
+            )?),
+            None => None,
+        };
+        let detector = match cfg.fallback {
+            Some(f) => {
+                if cfg.kalman.is_none() || cfg.feedback != Feedback::Force {
+                    return Err(ControllerError::Invalid {
+                        field: "controller.fallback.enabled",
+                        requirement: "used with controller.feedback = 'force' and estimator.acceleration = 'kalman' (it blends the force law with the paper's, on the filter's held joints)",
+                        value: 1.0,
+                    });
+                }
+                Some(ContactDetector::new(f, cfg.period_s, n)?)
+            }
+            None => None,
+        };
         let momentum = match cfg.momentum_hz {
             Some(f) => Some(MomentumObserver::new(f, cfg.period_s)?),
             None => None,
@@ -216,6 +251,10 @@ impl Controller {
             observers,
             kalmans,
             momentum,
+            edge_filter,
+            detector,
+            stencil_qdd: [0.0; 2],
+            weight: 1.0,
             last: None,
         })
     }
@@ -353,6 +392,18 @@ impl Controller {
         match measured {
             Measurements::Encoders(samples) if self.kalmans.is_some() => {
                 est = self.kalman_estimate(now_tick, samples);
+                if self.detector.is_some() {
+                    // The paper's stencil beside the filter: the fallback's θ̈, measured, so
+                    // zero where a rigid contact holds the arm.
+                    let mut p = [JointEstimate::default(); 2];
+                    for (i, e) in self.estimators.iter_mut().enumerate() {
+                        p[i] = e.update(now_tick, &samples[i]);
+                    }
+                    if n == 2 {
+                        p[1].qdd_rad_s2 += p[0].qdd_rad_s2;
+                    }
+                    self.stencil_qdd = [p[0].qdd_rad_s2, p[1].qdd_rad_s2];
+                }
             }
             Measurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
@@ -441,6 +492,59 @@ impl Controller {
             - ArmModel::generalized_force(Vector2::from(self.acting_at(self.now_tick)))
     }
 
+    /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
+    /// torque holding them, the force estimate and the target's spring at the tip (for link 2
+    /// alone, at its end). Returns the force law's weight.
+    fn update_detector(
+        &mut self,
+        est: &[JointEstimate; 2],
+        q_ext: Vector2<f64>,
+        r: &Reference,
+    ) -> f64 {
+        let n = self.joints();
+        let model = &self.cfg.model;
+        let mut x = ContactInputs {
+            coulomb_nm: [
+                model.link2.coulomb_nm,
+                model.link3.map_or(0.0, |l| l.coulomb_nm),
+            ],
+            ..Default::default()
+        };
+        let mut push = Vector2::zeros();
+        if let Some(kf) = self.kalmans.as_ref() {
+            for (i, k) in kf.iter().enumerate() {
+                x.held[i] = k.held();
+                push[i] = k.push_rad_s2();
+            }
+        }
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+        match (n, self.cfg.law) {
+            (1, Law::Joint(t)) => {
+                let l = model.link2.length_m;
+                x.hold_torque_nm[0] = (model.link2.inertia_kgm2 * push[0]).abs();
+                x.force_n = [q_ext[0] / l, 0.0];
+                let spring =
+                    t.stiffness_nm_rad * (q[0] - r.x0[0]) + t.damping_nms_rad * (qd[0] - r.xd0[0]);
+                x.spring_n = [spring / l, 0.0];
+            }
+            (2, Law::Cartesian(t)) => {
+                let a = Matrix2::new(1.0, 0.0, 1.0, 1.0);
+                let hold = a.transpose() * model.inertia(q) * a * push;
+                x.hold_torque_nm = [hold[0].abs(), hold[1].abs()];
+                if let Some(f) = self.tip_force(est, q_ext) {
+                    x.force_n = f;
+                }
+                let j = model.jacobian(q);
+                let spring = t.stiffness_n_m.component_mul(&(model.tip(q) - r.x0))
+                    + t.damping_n_s_m.component_mul(&(j * qd - r.xd0));
+                x.spring_n = [spring[0], spring[1]];
+            }
+            _ => return 1.0,
+        }
+        self.detector.as_mut().map_or(1.0, |d| d.update(&x))
+    }
+
     /// The external force at the tip from a generalized force (None where Jᵀ is singular);
     /// for link 2 alone, the force at link 2's end normal to it.
     fn tip_force(&self, est: &[JointEstimate; 2], q_ext: Vector2<f64>) -> Option<[f64; 2]> {
@@ -475,7 +579,15 @@ impl Controller {
             let (q0, qd0, qdd0) = (reference.x0[0], reference.xd0[0], reference.xdd0[0]);
             let tau = match self.cfg.law {
                 Law::Joint(t) if force => {
-                    joint_force_law(model, &t, q, qd, q_ext[0], q0, qd0, qdd0)
+                    let tf = joint_force_law(model, &t, q, qd, q_ext[0], q0, qd0, qdd0);
+                    if self.weight < 1.0 {
+                        // The fallback: the paper's law on the stencil's θ̈.
+                        let qdd_p = self.stencil_qdd[0];
+                        let tp = joint_law(model, &t, true, q, qd, qdd_p, q0, qd0, qdd0);
+                        self.weight * tf + (1.0 - self.weight) * tp
+                    } else {
+                        tf
+                    }
                 }
                 Law::Joint(t) => joint_law(
                     model,
@@ -509,7 +621,13 @@ impl Controller {
             Law::Cartesian(t) => {
                 let j = model.jacobian(q);
                 tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
-                if force {
+                if force && self.weight < 1.0 {
+                    // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
+                    let qf = cartesian_force_law(model, &t, q, qd, qd_c, q_ext, reference);
+                    let qdd_p = Vector2::from(self.stencil_qdd);
+                    let qp = cartesian_law(model, &t, true, q, qd, qdd_p, qd_c, reference);
+                    self.weight * qf + (1.0 - self.weight) * qp
+                } else if force {
                     cartesian_force_law(model, &t, q, qd, qd_c, q_ext, reference)
                 } else {
                     cartesian_law(
@@ -651,6 +769,14 @@ impl Controller {
             }
             None => residual,
         };
+        // Low-passed at what the edges carry (the improved chain's force path).
+        let q_ext = match self.edge_filter.as_mut() {
+            Some(f) => {
+                let rates = [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s];
+                f.update(q_ext, rates, n)
+            }
+            None => q_ext,
+        };
         let sensorless = q_ext;
         let q_ext = match force_sensor_n {
             Some(f) if n == 1 => {
@@ -697,6 +823,10 @@ impl Controller {
         for i in 0..n {
             tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
             clamped[i] = tau_cmd[i] != tau[i];
+        }
+        if self.detector.is_some() {
+            // The weight for the next tick, from what this one saw.
+            self.weight = self.update_detector(&est, q_ext, &reference);
         }
         self.history.push_back((now_tick, tau_cmd));
         // Keep the commands that act over the coming period and the one before it.

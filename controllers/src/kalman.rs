@@ -20,10 +20,23 @@
 //! new since the last tick.
 //!
 //! **No edge.** At a tick with no new edge the filter is predicted to the tick. The count says
-//! the angle is still in its pulse cell [kΔ, (k+1)Δ]; if the prediction has left it, the filter
-//! is updated with the nearest cell boundary as a measurement (R = σ_e² + (Δ/10)²). This is how
-//! "no edge arrived" bounds the speed: a rate that would have crossed the cell's boundary is
-//! pulled back by the angle it implies.
+//! the angle is still in its pulse cell [kΔ, (k+1)Δ], and the time since the last edge says
+//! the rate is at most Δ/(t − t_edge) (unless it turned inside the cell). The filter uses this
+//! one of two ways ([`NoEdge`]):
+//!
+//! - [`NoEdge::Measure`] (the first version): if the prediction has left the cell, the nearest
+//!   cell boundary is a measurement (R = σ_e² + (Δ/10)²), and a rate over the bound is one too
+//!   (R = bound²). The information is used fully — and through the covariance it moves ω̂ and d̂
+//!   at once, by as much as a wall would: a force estimate read from d̂ (or from the change of ω̂)
+//!   then sees a force each time, which inertia shaping returns ×(Λ/M − 1). At rest the cell's
+//!   boundary acts on the estimate like a rigid contact (docs/results.md, issue 24).
+//! - [`NoEdge::Project`]: the angle is clamped into the cell (a projection, ω̂ and d̂ untouched),
+//!   and a rate over the bound relaxes toward it with the time constant `rate_relax_s`. No
+//!   estimate jumps for want of an edge; edges alone teach d̂.
+//!
+//! Either way the filter reports whether the joint is **held**: no edge came and the
+//! prediction, under the model and d̂, was pushing the angle out of its cell — something the
+//! model does not know holds the joint (friction at rest, a contact).
 //!
 //! The estimate handed on is (θ̂, ω̂, a_m + d̂) at the tick; d̂ times the inertia is the
 //! disturbance torque, which the controller's residual force estimate then reads.
@@ -41,6 +54,22 @@ pub struct KalmanConfig {
     pub accel_psd: f64,
     /// The encoder's own edge accuracy, rad (1σ).
     pub edge_sigma_rad: f64,
+    /// How a tick without an edge is used.
+    pub no_edge: NoEdge,
+    /// [`NoEdge::Project`]: the time constant over which a rate above the no-edge bound
+    /// relaxes to it, s.
+    pub rate_relax_s: f64,
+}
+
+/// What the filter does with a tick that brings no edge (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoEdge {
+    /// The cell boundary and the rate bound as measurements.
+    #[default]
+    Measure,
+    /// The angle clamped into the cell, the rate relaxed toward its bound; d̂ untouched.
+    Project,
 }
 
 impl Default for KalmanConfig {
@@ -49,6 +78,8 @@ impl Default for KalmanConfig {
             disturbance_psd: 1.0e3,
             accel_psd: 1.0e-2,
             edge_sigma_rad: 2.0e-5,
+            no_edge: NoEdge::Measure,
+            rate_relax_s: 0.04,
         }
     }
 }
@@ -72,12 +103,19 @@ pub struct EdgeKalman {
     t_tick: Option<u64>,
     /// The latest edge processed.
     last_edge: Option<u64>,
+    /// The first reading's clock value (the "last edge" before any edge came).
+    t_start: u64,
+    /// At the last update no edge came and the prediction pushed the angle out of its cell.
+    held: bool,
+    /// The acceleration a_m + d̂ the prediction ended the last update with, rad/s².
+    push_rad_s2: f64,
 }
 
 impl EdgeKalman {
     pub fn new(spec: EncoderSpec, cfg: KalmanConfig) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.kalman_disturbance_psd", cfg.disturbance_psd)?;
         crate::require_positive("estimator.kalman_edge_sigma_rad", cfg.edge_sigma_rad)?;
+        crate::require_positive("estimator.kalman_rate_relax_s", cfg.rate_relax_s)?;
         if !(cfg.accel_psd.is_finite() && cfg.accel_psd >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "estimator.kalman_accel_psd",
@@ -92,12 +130,27 @@ impl EdgeKalman {
             p: Matrix3::zeros(),
             t_tick: None,
             last_edge: None,
+            t_start: 0,
+            held: false,
+            push_rad_s2: 0.0,
         })
     }
 
     /// (θ̂, ω̂, d̂) at the last update.
     pub fn state(&self) -> [f64; 3] {
         [self.x[0], self.x[1], self.x[2]]
+    }
+
+    /// Whether the joint was held at the last update: no edge came, and the model and the
+    /// disturbance were pushing the predicted angle out of the count's cell.
+    pub fn held(&self) -> bool {
+        self.held
+    }
+
+    /// The acceleration a_m + d̂ the last update's prediction ended with (what holds the joint
+    /// must resist it), rad/s².
+    pub fn push_rad_s2(&self) -> f64 {
+        self.push_rad_s2
     }
 
     /// Predicts from the state's time to `to_tick` under the piecewise-constant `accel`.
@@ -162,6 +215,7 @@ impl EdgeKalman {
             self.x = Vector3::new(cell_lo + 0.5 * pulse, 0.0, 0.0);
             self.p = Matrix3::from_diagonal(&Vector3::new(pulse * pulse / 12.0, 1e-2, 1.0));
             self.t_tick = Some(now_tick);
+            self.t_start = now_tick;
             self.last_edge = s.last_edge_tick;
             return self.state();
         }
@@ -198,17 +252,30 @@ impl EdgeKalman {
         self.predict(now_tick, accel);
         // After the last edge the angle is still in the count's cell.
         let hi = cell_lo + pulse;
-        if self.x[0] < cell_lo || self.x[0] > hi {
-            let z = self.x[0].clamp(cell_lo, hi);
-            self.correct(0, z, sigma2 + (0.1 * pulse).powi(2));
-        }
+        let outside = self.x[0] - self.x[0].clamp(cell_lo, hi);
+        self.push_rad_s2 = accel.last().map_or(0.0, |a| a.accel_rad_s2) + self.x[2];
+        self.held = edges.is_empty() && outside != 0.0 && outside * self.push_rad_s2 > 0.0;
         // And since no edge came for `since`, the rate is at most Δ/since (unless it turned).
-        if edges.is_empty() {
-            if let Some(t_last) = s.last_edge_tick.or(self.last_edge) {
-                let since = now_tick.saturating_sub(t_last) as f64 * tick_s;
-                let bound = pulse / since.max(tick_s);
-                if self.x[1].abs() > bound {
+        let since_edge = s.last_edge_tick.or(self.last_edge).unwrap_or(self.t_start);
+        let since = now_tick.saturating_sub(since_edge) as f64 * tick_s;
+        let bound = pulse / since.max(tick_s);
+        match self.cfg.no_edge {
+            NoEdge::Measure => {
+                if outside != 0.0 {
+                    let z = self.x[0].clamp(cell_lo, hi);
+                    self.correct(0, z, sigma2 + (0.1 * pulse).powi(2));
+                }
+                let known = s.last_edge_tick.or(self.last_edge).is_some();
+                if edges.is_empty() && known && self.x[1].abs() > bound {
                     self.correct(1, self.x[1].signum() * bound, bound * bound);
+                }
+            }
+            NoEdge::Project => {
+                self.x[0] = self.x[0].clamp(cell_lo, hi);
+                if edges.is_empty() && self.x[1].abs() > bound {
+                    let span_s = now_tick.saturating_sub(t_state) as f64 * tick_s;
+                    let alpha = 1.0 - (-span_s / self.cfg.rate_relax_s).exp();
+                    self.x[1] -= alpha * (self.x[1] - self.x[1].signum() * bound);
                 }
             }
         }

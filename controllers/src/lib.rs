@@ -15,6 +15,8 @@
 //! - [`kalman`]: a Kalman filter on the time-stamped edges with a disturbance state (beyond
 //!   the paper).
 //! - [`momentum`]: the generalized-momentum observer of the external force (beyond the paper).
+//! - [`edge_rate`]: the force estimate low-passed at a share of each joint's edge rate.
+//! - [`fallback`]: the improved chain's fallback to the paper's law while a contact holds the arm.
 //! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
 //! - [`path`]: the planned X0(t) with exact Ẋ0, Ẍ0 (the ramp; waypoints, circle, figure-eight
 //!   under quintic or trapezoidal time laws).
@@ -23,7 +25,9 @@
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod controller;
+pub mod edge_rate;
 pub mod estimator;
+pub mod fallback;
 pub mod identify;
 pub mod impedance;
 pub mod kalman;

@@ -578,6 +578,7 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     ));
     let c = contact_report(cfg, out);
     v.push(("contact_gap_s", c.map_or(f64::NAN, |c| c.longest_gap_s)));
+    v.push(("contact_final_y_m", c.map_or(f64::NAN, |c| c.final_tip_y_m)));
     v.push((
         "recovered_rms_m",
         c.map_or(f64::NAN, |c| c.recovered_vs_tip_rms_m),

@@ -10,7 +10,7 @@
 
 use crate::params::{Contact, Obstacle, Pendulum, Sensing, Surface};
 use controllers::controller::{CoulombSign, Feedback};
-use controllers::kalman::KalmanConfig;
+use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::shape::ShapeMethod;
 use controllers::{AccelStencil, EstimatorConfig, LinkParams, VelocityMethod};
 use serde::Deserialize;
@@ -144,15 +144,27 @@ pub enum ChainPreset {
     Improved,
 }
 
-/// The improved chain (docs/paper.md §9): the edge Kalman filter, the state predicted to the
-/// middle of the coming hold interval past the output delay the controller's own
-/// `[controller.drive]` implies, inertia shaping by the momentum observer's F̂ at 80 Hz.
-pub const IMPROVED_CHAIN: [&str; 5] = [
+/// The improved chain (docs/paper.md §9, issue 24), one for every world:
+/// - the edge Kalman filter, taught by edges alone (`kalman_no_edge = 'project'`: a tick with no
+///   edge clamps the angle into its cell and relaxes the rate, but moves no estimate the force
+///   path reads), its disturbance free to follow a contact (PSD 1e5);
+/// - the state predicted to the middle of the coming hold interval past the output delay the
+///   controller's own `[controller.drive]` implies;
+/// - inertia shaping by the model residual's F̂ on that filter, low-passed per joint at 15 % of
+///   its edge rate (2–80 Hz: controllers::edge_rate);
+/// - Coulomb compensation in the planned direction inside the band (`coulomb_sign =
+///   'planned'`): friction is compensated from the moment the plan moves;
+/// - the fallback to the paper's law while a contact holds the arm (controllers::fallback).
+pub const IMPROVED_CHAIN: [&str; 9] = [
     "estimator.acceleration='kalman'",
+    "estimator.kalman_no_edge='project'",
+    "estimator.kalman_disturbance_psd=1e5",
     "estimator.predict='mid-hold'",
     "controller.feedback='force'",
-    "estimator.force='momentum'",
-    "estimator.momentum_hz=80.0",
+    "estimator.force='residual'",
+    "estimator.force_edge_share=0.15",
+    "estimator.coulomb_sign='planned'",
+    "controller.fallback.enabled=true",
 ];
 
 impl ChainPreset {
@@ -363,6 +375,16 @@ pub struct EstimatorSpec {
     pub kalman_disturbance_psd: f64,
     pub kalman_accel_psd: f64,
     pub kalman_edge_sigma_rad: f64,
+    /// What the filter does with a tick that brings no edge: `measure` (the cell boundary and
+    /// the rate bound as measurements, default) or `project` (the angle clamped into the cell,
+    /// the rate relaxed toward its bound over `kalman_rate_relax_s`; controllers::kalman).
+    pub kalman_no_edge: NoEdge,
+    pub kalman_rate_relax_s: f64,
+    /// The force estimate low-passed per joint at this share of its edge rate, between
+    /// `force_min_hz` and `force_max_hz` (0 = not filtered; controllers::edge_rate).
+    pub force_edge_share: f64,
+    pub force_min_hz: f64,
+    pub force_max_hz: f64,
     /// The controller's belief of the time from a tick to its torque acting (s); absent, the
     /// delay its `[controller.drive]` implies.
     pub output_delay_s: Option<f64>,
@@ -410,6 +432,11 @@ impl Default for EstimatorSpec {
             kalman_disturbance_psd: KalmanConfig::default().disturbance_psd,
             kalman_accel_psd: KalmanConfig::default().accel_psd,
             kalman_edge_sigma_rad: KalmanConfig::default().edge_sigma_rad,
+            kalman_no_edge: KalmanConfig::default().no_edge,
+            kalman_rate_relax_s: KalmanConfig::default().rate_relax_s,
+            force_edge_share: 0.0,
+            force_min_hz: 2.0,
+            force_max_hz: 80.0,
             output_delay_s: None,
             predict: Predict::None,
             force: ForceSource::Residual,
@@ -452,6 +479,8 @@ pub struct ControllerSpec {
     pub target: TargetSpec,
     /// What the controller knows of its own output hardware.
     pub drive: DriveSpec,
+    /// The improved chain's fallback to the paper's law in a held contact.
+    pub fallback: FallbackSpec,
 }
 
 impl Default for ControllerSpec {
@@ -464,6 +493,35 @@ impl Default for ControllerSpec {
             sensing: Sensing::Paper,
             target: TargetSpec::default(),
             drive: DriveSpec::default(),
+            fallback: FallbackSpec::default(),
+        }
+    }
+}
+
+/// `[controller.fallback]`: with `enabled`, the force law (inertia shaping) gives way to the
+/// paper's law while a contact holds the arm (controllers::fallback, whose docs give the
+/// detector; docs/worlds.md each number's reason).
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FallbackSpec {
+    pub enabled: bool,
+    pub hold_s: f64,
+    pub entry_n: f64,
+    pub release_s: f64,
+    pub release_n: f64,
+    pub ramp_s: f64,
+}
+
+impl Default for FallbackSpec {
+    fn default() -> Self {
+        let d = controllers::fallback::ContactFallback::DEFAULT;
+        Self {
+            enabled: false,
+            hold_s: d.hold_s,
+            entry_n: d.entry_n,
+            release_s: d.release_s,
+            release_n: d.release_n,
+            ramp_s: d.ramp_s,
         }
     }
 }

@@ -54,11 +54,10 @@ pub fn run_cases_where(
     sets: &[&str],
     keep: impl Fn(&str) -> bool,
 ) -> Vec<(String, RunConfig, RunOutput)> {
-    Experiment::open(name, &owned(sets), knobs)
+    Experiment::open_where(name, &owned(sets), knobs, &keep)
         .expect("world is valid")
         .cases
         .into_iter()
-        .filter(|c| keep(c.name.as_deref().unwrap_or("")))
         .map(|c| {
             let out = c.simulate().expect("simulation builds");
             (c.name.unwrap_or_default(), c.cfg, out)

@@ -6,6 +6,8 @@ use crate::input::check::{check_nonneg, check_pos, finite_vec};
 use crate::input::file::{LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
+use controllers::edge_rate::EdgeRateBandwidth;
+use controllers::fallback::ContactFallback;
 use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
 use nalgebra::Vector2;
@@ -29,6 +31,7 @@ pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
             est.kalman_disturbance_psd,
         ),
         ("estimator.kalman_edge_sigma_rad", est.kalman_edge_sigma_rad),
+        ("estimator.kalman_rate_relax_s", est.kalman_rate_relax_s),
         ("estimator.momentum_hz", est.momentum_hz),
         ("estimator.kalman_accel_psd", est.kalman_accel_psd + 1.0),
     ] {
@@ -43,6 +46,76 @@ pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
         accel_stencil: est.accel_stencil,
         accel_cutoff_hz: est.accel_cutoff_hz,
     })
+}
+
+/// The force estimate's edge-rate low-pass (`estimator.force_edge_share` > 0), checked.
+pub fn force_bandwidth(world: &World) -> Result<Option<EdgeRateBandwidth>, WorldError> {
+    let est = &world.spec.estimator;
+    let share = est.force_edge_share;
+    if !(share.is_finite() && share >= 0.0) {
+        return Err(world.invalid(
+            "estimator.force_edge_share",
+            format!("must be finite and ≥ 0, 0 = no edge-rate low-pass (got {share})"),
+        ));
+    }
+    if share == 0.0 {
+        return Ok(None);
+    }
+    if !(est.force_min_hz.is_finite() && est.force_min_hz > 0.0) {
+        return Err(world.invalid(
+            "estimator.force_min_hz",
+            format!("must be finite and > 0 (got {})", est.force_min_hz),
+        ));
+    }
+    if !(est.force_max_hz.is_finite() && est.force_max_hz >= est.force_min_hz) {
+        return Err(world.invalid(
+            "estimator.force_max_hz",
+            format!(
+                "must be finite and ≥ estimator.force_min_hz = {} (got {})",
+                est.force_min_hz, est.force_max_hz
+            ),
+        ));
+    }
+    Ok(Some(EdgeRateBandwidth {
+        share,
+        min_hz: est.force_min_hz,
+        max_hz: est.force_max_hz,
+    }))
+}
+
+/// `[controller.fallback]`, checked: `Some` when enabled.
+pub fn fallback(world: &World) -> Result<Option<ContactFallback>, WorldError> {
+    let f = &world.spec.controller.fallback;
+    if !f.enabled {
+        return Ok(None);
+    }
+    for (k, v) in [
+        ("controller.fallback.hold_s", f.hold_s),
+        ("controller.fallback.entry_n", f.entry_n),
+        ("controller.fallback.release_s", f.release_s),
+        ("controller.fallback.release_n", f.release_n),
+        ("controller.fallback.ramp_s", f.ramp_s),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(world.invalid(k, format!("must be finite and > 0 (got {v})")));
+        }
+    }
+    let s = &world.spec;
+    if s.controller.feedback != controllers::controller::Feedback::Force
+        || s.estimator.acceleration != crate::input::file::AccelSource::Kalman
+    {
+        return Err(world.invalid(
+            "controller.fallback.enabled",
+            "the fallback blends the force law with the paper's on the Kalman filter's held joints: it needs controller.feedback = 'force' and estimator.acceleration = 'kalman'",
+        ));
+    }
+    Ok(Some(ContactFallback {
+        hold_s: f.hold_s,
+        entry_n: f.entry_n,
+        release_s: f.release_s,
+        release_n: f.release_n,
+        ramp_s: f.ramp_s,
+    }))
 }
 
 /// The controller's belief of its output delay: `[estimator] output_delay_s` if the world

@@ -77,11 +77,15 @@ impl World {
                 disturbance_psd: est.kalman_disturbance_psd,
                 accel_psd: est.kalman_accel_psd,
                 edge_sigma_rad: est.kalman_edge_sigma_rad,
+                no_edge: est.kalman_no_edge,
+                rate_relax_s: est.kalman_rate_relax_s,
             }),
             output_delay_s: law::output_delay_s(world)?,
             mid_hold: est.predict == Predict::MidHold,
             feedback: c.feedback,
             momentum_hz: (est.force == ForceSource::Momentum).then_some(est.momentum_hz),
+            force_bandwidth: law::force_bandwidth(world)?,
+            fallback: law::fallback(world)?,
         };
         Ok(RunConfig {
             name: world.name.clone(),

@@ -1,0 +1,148 @@
+//! The force estimate low-passed at a bandwidth the encoder's edge rate can carry: an option
+//! of the improved chain (docs/paper.md §9, issue 24).
+//!
+//! A sensorless force estimate is only as fast as the information the edges bring. A joint
+//! turning at φ̇ crosses |φ̇|/Δ pulse boundaries a second (Δ = 2π/pulses); between two edges the
+//! estimate can only extrapolate, and when the next edge comes after a long gap its correction
+//! arrives all at once. Fed back through inertia shaping (×(Λ/M − 1), 9 at ξ = 10 %), such a
+//! correction is a torque step. So each encoder coordinate i of the generalized force estimate
+//! (in the motors' coordinates, Aᵀ Q̂ with A = [[1, 0], [1, 1]]) is passed through a first-order
+//! low-pass whose bandwidth is a share κ of that joint's edge rate, held between two bounds:
+//!
+//! ```text
+//!   f_i = clamp(κ |φ̇_i| / Δ, f_min, f_max),   g_i = 1 − exp(−2π f_i T),
+//!   y_i ← y_i + g_i (x_i − y_i)
+//! ```
+//!
+//! At 0.5 rad/s (an edge every 1.6 ms at 8000 p/r) κ = 0.15 gives 95 Hz, held at f_max; at rest
+//! it falls to f_min. An impact on a moving arm is seen at full speed; the slow corrections of a
+//! joint creeping an edge every tens of ms are smoothed over as many.
+
+use crate::model::ArmModel;
+use crate::ControllerError;
+use nalgebra::Vector2;
+
+/// The filter's settings (world file `[estimator]`, `force_edge_share`, `force_min_hz`,
+/// `force_max_hz`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeRateBandwidth {
+    /// κ: the bandwidth as a share of the joint's edge rate.
+    pub share: f64,
+    pub min_hz: f64,
+    pub max_hz: f64,
+}
+
+/// The filter's state: the generalized force estimate filtered in the motors' coordinates.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeRateFilter {
+    cfg: EdgeRateBandwidth,
+    period_s: f64,
+    pulse_rad: f64,
+    y: Vector2<f64>,
+}
+
+impl EdgeRateFilter {
+    pub fn new(
+        cfg: EdgeRateBandwidth,
+        period_s: f64,
+        pulse_rad: f64,
+    ) -> Result<Self, ControllerError> {
+        crate::require_positive("estimator.force_edge_share", cfg.share)?;
+        crate::require_positive("estimator.force_min_hz", cfg.min_hz)?;
+        if !(cfg.max_hz.is_finite() && cfg.max_hz >= cfg.min_hz) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.force_max_hz",
+                requirement: "finite and ≥ estimator.force_min_hz",
+                value: cfg.max_hz,
+            });
+        }
+        Ok(Self {
+            cfg,
+            period_s,
+            pulse_rad,
+            y: Vector2::zeros(),
+        })
+    }
+
+    /// The bandwidth of encoder coordinate i at its rate `rate_rad_s`, Hz.
+    pub fn bandwidth_hz(&self, rate_rad_s: f64) -> f64 {
+        (self.cfg.share * rate_rad_s.abs() / self.pulse_rad).clamp(self.cfg.min_hz, self.cfg.max_hz)
+    }
+
+    /// One tick: the generalized force estimate `q_ext` (absolute coordinates), the encoder
+    /// coordinates' rates; `joints` = 1 for link 2 alone. Returns the filtered estimate.
+    pub fn update(
+        &mut self,
+        q_ext: Vector2<f64>,
+        rates_rad_s: [f64; 2],
+        joints: usize,
+    ) -> Vector2<f64> {
+        let x = if joints == 1 {
+            Vector2::new(q_ext[0], 0.0)
+        } else {
+            ArmModel::motor_torques(q_ext)
+        };
+        for i in 0..joints.min(2) {
+            let f = self.bandwidth_hz(rates_rad_s[i]);
+            let g = 1.0 - (-std::f64::consts::TAU * f * self.period_s).exp();
+            self.y[i] += g * (x[i] - self.y[i]);
+        }
+        if joints == 1 {
+            Vector2::new(self.y[0], 0.0)
+        } else {
+            ArmModel::generalized_force(self.y)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const PULSE: f64 = std::f64::consts::TAU / 8000.0;
+
+    fn filter() -> EdgeRateFilter {
+        let cfg = EdgeRateBandwidth {
+            share: 0.15,
+            min_hz: 2.0,
+            max_hz: 80.0,
+        };
+        EdgeRateFilter::new(cfg, 0.002, PULSE).unwrap()
+    }
+
+    /// The bandwidth follows the edge rate between its bounds: κ|φ̇|/Δ.
+    #[test]
+    fn bandwidth_is_a_share_of_the_edge_rate() {
+        let f = filter();
+        assert_eq!(f.bandwidth_hz(0.0), 2.0);
+        assert_eq!(f.bandwidth_hz(10.0), 80.0);
+        // 0.1 rad/s: 127.3 edges/s, 15 % of it.
+        let want = 0.15 * 0.1 / PULSE;
+        assert!((f.bandwidth_hz(-0.1) - want).abs() < 1e-9);
+    }
+
+    /// A step of external torque at a fast joint is followed as a first-order lag at f_max; at
+    /// rest, at f_min.
+    #[test]
+    fn a_step_is_followed_at_the_joint_s_bandwidth() {
+        for (rate, hz) in [(5.0, 80.0), (0.0, 2.0)] {
+            let mut f = filter();
+            let mut y = 0.0;
+            for _ in 0..10 {
+                y = f.update(Vector2::new(1.0, 0.0), [rate, 0.0], 1)[0];
+            }
+            let want = 1.0 - (-std::f64::consts::TAU * hz * 0.002 * 10.0).exp();
+            assert!((y - want).abs() < 1e-12, "{rate} rad/s: {y} vs {want}");
+        }
+    }
+
+    #[test]
+    fn rejects_impossible_settings() {
+        let bad = EdgeRateBandwidth {
+            share: 0.15,
+            min_hz: 5.0,
+            max_hz: 2.0,
+        };
+        assert!(EdgeRateFilter::new(bad, 0.002, PULSE).is_err());
+    }
+}
