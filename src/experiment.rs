@@ -33,9 +33,26 @@ pub struct Case {
 }
 
 impl Case {
-    /// The world file says this case is expected to fault (`expect_fault = true`).
-    pub fn expects_fault(&self) -> bool {
-        self.world.case.as_ref().is_some_and(|c| c.expect_fault)
+    /// The fault the world file says this case shows on purpose (`expect_fault`), if any.
+    pub fn expected_fault(&self) -> Option<&crate::input::file::ExpectedFault> {
+        self.world
+            .case
+            .as_ref()
+            .and_then(|c| c.expect_fault.as_ref())
+    }
+
+    /// Whether `out` ended as the case expects: with its expected fault, in its window, or with
+    /// no fault where none is expected. Else the reason, in words.
+    pub fn check_fault(&self, out: &RunOutput) -> Result<(), String> {
+        match (self.expected_fault(), &out.fault) {
+            (None, None) => Ok(()),
+            (Some(e), Some(f)) if e.matches(f) => Ok(()),
+            (Some(e), Some(f)) => Err(format!("{f}; the case expects {e} (expect_fault)")),
+            (Some(e), None) => Err(format!(
+                "ran to its end without the fault the case expects: {e} (expect_fault)"
+            )),
+            (None, Some(f)) => Err(f.to_string()),
+        }
     }
 
     fn new(world: World, knobs: &Knobs) -> Result<Self, WorldError> {

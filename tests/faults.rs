@@ -9,6 +9,66 @@ use ddarm::FaultKind;
 use ddarm::Knobs;
 use std::process::Command;
 
+/// A case that shows a failure on purpose names it: `obstacle`'s `paper-numbers` expects joint 3
+/// out of its range between 7 and 8 s and gets it; the same run judged against another kind, a
+/// window that misses it, or a case that expects a fault and runs clean, is refused.
+#[test]
+fn an_expected_fault_is_named_and_anything_else_fails() {
+    use ddarm::input::file::{ExpectedFault, ExpectedFaultKind};
+    let exp = ddarm::Experiment::open_where("obstacle", &[], &Knobs::default(), |c| {
+        c == "paper-numbers" || c == "tuned"
+    })
+    .expect("world");
+    let mut paper = exp
+        .cases
+        .iter()
+        .find(|c| c.name.as_deref() == Some("paper-numbers"))
+        .unwrap()
+        .clone();
+    let mut tuned = exp
+        .cases
+        .iter()
+        .find(|c| c.name.as_deref() == Some("tuned"))
+        .unwrap()
+        .clone();
+    let out = paper.simulate().expect("runs");
+    assert_eq!(paper.check_fault(&out), Ok(()), "{:?}", out.fault);
+    let expected = paper.expected_fault().cloned().expect("an expectation");
+    for (what, e) in [
+        (
+            "another kind",
+            ExpectedFault {
+                kind: ExpectedFaultKind::EnergyGrowth,
+                ..expected.clone()
+            },
+        ),
+        (
+            "the other joint",
+            ExpectedFault {
+                joint: Some(2),
+                ..expected.clone()
+            },
+        ),
+        (
+            "an earlier window",
+            ExpectedFault {
+                from_s: 1.0,
+                to_s: 2.0,
+                ..expected.clone()
+            },
+        ),
+    ] {
+        paper.world.case.as_mut().unwrap().expect_fault = Some(e);
+        let why = paper.check_fault(&out).expect_err(what);
+        assert!(why.contains("the case expects"), "{what}: {why}");
+    }
+    let clean = tuned.simulate().expect("runs");
+    assert_eq!(tuned.check_fault(&clean), Ok(()));
+    tuned.world.case.as_mut().unwrap().expect_fault = Some(expected);
+    let why = tuned.check_fault(&clean).expect_err("no fault came");
+    assert!(why.contains("without the fault"), "{why}");
+}
+
 #[test]
 fn a_joint_leaving_its_range_stops_the_run() {
     // The 0.2 rad step of θ0 at 0.5 s overshoots to ≈ 0.35 rad (ζ ≈ 0.07) a quarter period

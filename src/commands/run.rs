@@ -96,22 +96,21 @@ pub fn run(common: &Common, live: &LiveArgs) -> Result<()> {
         }
     }
     for (o, c) in outs.iter().zip(&exp.cases) {
-        if let (Some(f), true) = (&o.fault, c.expects_fault()) {
+        if let (Some(f), Some(e), Ok(())) = (&o.fault, c.expected_fault(), c.check_fault(o)) {
             println!(
-                "fault      {}/{}: {f} — expected: the case is a failure shown on purpose (expect_fault)",
+                "fault      {}/{}: {f} — expected ({e}): the case is a failure shown on purpose (expect_fault)",
                 exp.name,
                 c.name.as_deref().unwrap_or("")
             );
         }
     }
-    if let Some((f, case)) = outs
+    if let Some((why, case)) = outs
         .iter()
         .zip(&exp.cases)
-        .filter(|(_, c)| !c.expects_fault())
-        .find_map(|(o, c)| o.fault.as_ref().map(|f| (f, c)))
+        .find_map(|(o, c)| c.check_fault(o).err().map(|why| (why, c)))
     {
         bail!(
-            "{}{}: {f}; the recording up to there is {}",
+            "{}{}: {why}; the recording up to there is {}",
             exp.name,
             case.name
                 .as_ref()
@@ -142,7 +141,7 @@ fn simulate_cases(
             bar.set_position(t)
         })?;
         bar.finish_and_clear();
-        let stop = out.fault.is_some() && !case.expects_fault();
+        let stop = case.check_fault(&out).is_err();
         outs.push(out);
         if stop {
             break;

@@ -130,10 +130,64 @@ pub struct CaseSpec {
     /// [`IMPROVED_CHAIN`]), so that the worlds name the chain instead of repeating its keys.
     #[serde(default)]
     pub chain: Option<ChainPreset>,
-    /// The case is expected to end in a fault (a failure shown on purpose, e.g. the paper's own
-    /// numbers where they do not hold): the run records it, says so, and goes on.
+    /// The case is expected to end in this fault (a failure shown on purpose, e.g. the paper's
+    /// own numbers where they do not hold): the run records it, says so, and goes on. Another
+    /// fault, one outside the window, or none fails the run.
     #[serde(default)]
-    pub expect_fault: bool,
+    pub expect_fault: Option<ExpectedFault>,
+}
+
+/// `expect_fault = { kind = "joint-range", joint = 3, from_s = 7.0, to_s = 8.0 }`: the fault a
+/// case shows on purpose, and when.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectedFault {
+    pub kind: ExpectedFaultKind,
+    /// For `joint-range`: which joint (2 or 3); absent = either.
+    #[serde(default)]
+    pub joint: Option<u8>,
+    /// The window the fault's time must fall in, s.
+    pub from_s: f64,
+    pub to_s: f64,
+}
+
+/// The faults a case can expect (an interruption is never one).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExpectedFaultKind {
+    NonFinite,
+    JointRange,
+    EnergyGrowth,
+}
+
+impl ExpectedFault {
+    /// Whether `f` is this fault, in its window.
+    pub fn matches(&self, f: &crate::outcome::Fault) -> bool {
+        use crate::outcome::FaultKind as K;
+        let kind = match (&f.kind, self.kind) {
+            (K::NonFinite, ExpectedFaultKind::NonFinite) => true,
+            (K::EnergyGrowth { .. }, ExpectedFaultKind::EnergyGrowth) => true,
+            (K::JointRange { joint, .. }, ExpectedFaultKind::JointRange) => {
+                self.joint.is_none_or(|j| j == *joint)
+            }
+            _ => false,
+        };
+        kind && (self.from_s..=self.to_s).contains(&f.t_s)
+    }
+}
+
+impl std::fmt::Display for ExpectedFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = match self.kind {
+            ExpectedFaultKind::NonFinite => "a non-finite state".to_string(),
+            ExpectedFaultKind::EnergyGrowth => "energy growth".to_string(),
+            ExpectedFaultKind::JointRange => match self.joint {
+                Some(j) => format!("joint {j} out of its range"),
+                None => "a joint out of its range".to_string(),
+            },
+        };
+        write!(f, "{kind} between {} s and {} s", self.from_s, self.to_s)
+    }
 }
 
 /// The chains a case can name.

@@ -221,6 +221,22 @@ impl World {
             {
                 return Err(base.invalid(&key, format!("`{}` names two cases", case.name)));
             }
+            if let Some(e) = &case.expect_fault {
+                let key = format!("case[{i}].expect_fault");
+                let window = e.from_s.is_finite() && e.to_s.is_finite() && e.from_s <= e.to_s;
+                if !window {
+                    return Err(base.invalid(
+                        &key,
+                        format!(
+                            "from_s ≤ to_s, both finite (got {} and {})",
+                            e.from_s, e.to_s
+                        ),
+                    ));
+                }
+                if e.joint.is_some_and(|j| !(2..=3).contains(&j)) {
+                    return Err(base.invalid(&key, "joint must be 2 or 3"));
+                }
+            }
             // The case's own overrides, then its chain's, then the user's.
             let mut case = case.clone();
             if let Some(chain) = case.chain {
@@ -276,8 +292,20 @@ impl World {
     }
 }
 
-/// A key of [`RENAMED`] in the file is refused with the name to use now.
+/// A key of [`RENAMED`] in the file is refused with the name to use now; so is the old
+/// `expect_fault = true` of a case, with the form that names the fault.
 fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
+    if let Some(cases) = table.get("case").and_then(toml::Value::as_array) {
+        for (i, c) in cases.iter().enumerate() {
+            if c.get("expect_fault").is_some_and(toml::Value::is_bool) {
+                return Err(WorldError::Invalid {
+                    file: file.to_string(),
+                    key: format!("case[{i}].expect_fault"),
+                    problem: "name the fault and when it comes: expect_fault = { kind = \"joint-range\", joint = 3, from_s = 7.0, to_s = 8.0 } (kinds: non-finite, joint-range, energy-growth; joint optional)".into(),
+                });
+            }
+        }
+    }
     for (old, new) in RENAMED {
         let mut at = Some(table);
         let parts: Vec<&str> = old.split('.').collect();
