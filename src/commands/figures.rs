@@ -968,8 +968,8 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
 }
 
 /// Where the limit lies in contact: the obstacle world on the paper's numbers (its
-/// `paper-numbers` and `improved` cases, and the improved law fed a force sensor as the
-/// bound), the longest gap in contact against the surface's stiffness (compliant, and rigid)
+/// `paper-numbers` and `improved` cases, and inertia shaping alone — the improved chain with
+/// its fallback off — fed a force sensor as the bound of the law), the longest gap in contact against the surface's stiffness (compliant, and rigid)
 /// and ξ (equal on both axes, and the paper's 10 % / 5 %). The compliant surface's damping is
 /// 40 N·s/m, a rubber pad's: against the target's 0.24–1.9 kg at 500–10 000 N/m a contact
 /// damping ratio of 0.2–1.8. (At 5 N·s/m, an almost elastic pad, even the force sensor's run
@@ -979,7 +979,9 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "limit: contact";
     let path = crate::input::World::resolve("obstacle")?;
     let improved = case_sets(&path, "improved", F)?;
-    let sensor = with_force_sensor(&improved);
+    let mut alone = improved.clone();
+    alone.push("controller.fallback.enabled=false".into());
+    let sensor = with_force_sensor(&alone);
     let chains = [case_sets(&path, "paper-numbers", F)?, improved, sensor];
     // (ξy, ξz) in %: equal on both axes, and the paper's own pair last.
     let xis = [
@@ -1032,7 +1034,7 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
         for (ci, label) in [
             "paper chain",
             "improved chain",
-            "improved law, force sensor (bound)",
+            "inertia shaping alone, force sensor (bound)",
         ]
         .iter()
         .enumerate()

@@ -17,10 +17,12 @@
 //! threshold moves with the pose; along the `surface` world's stroke Λ_z is 3.1–5.4 kg, so
 //! ξ_crit is 33–57 % of 4.727 kg — the paper's ξz = 5 % is an order of magnitude below it.
 //!
-//! The figure: the `surface` world over ξ (both axes), the improved chain sensorless and fed a
-//! force sensor, and the paper's acceleration feedback, each as its mean normal force over the
-//! target's press Kz × depth (1 = the assigned contact; a run that faults is drawn at the top),
-//! with ξ_crit's range along the stroke.
+//! The figure: the `surface` world over ξ (both axes) — inertia shaping alone, sensorless and
+//! fed a force sensor (the improved chain with its fallback off: the law's own limit), the
+//! improved chain as it runs (its fallback to the paper's law in a held contact on), and the
+//! paper's acceleration feedback — each as its mean normal force over the target's press
+//! Kz × depth (1 = the assigned contact; a run that faults is drawn at the top), with ξ_crit's
+//! range along the stroke.
 
 use super::figures::{case_sets, missing, with_force_sensor, Check, Figure, FigureError};
 use super::plot::{self, Panel, Series, Style};
@@ -79,11 +81,14 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     let path = crate::input::World::resolve("surface")?;
     let improved = case_sets(&path, "improved", F)?;
-    let sensor = with_force_sensor(&improved);
+    let mut alone = improved.clone();
+    alone.push("controller.fallback.enabled=false".into());
+    let sensor = with_force_sensor(&alone);
     let chains = [
         ("paper chain", case_sets(&path, "paper", F)?),
-        ("improved chain", improved),
-        ("improved law, force sensor (bound)", sensor),
+        ("inertia shaping alone, sensorless", alone),
+        ("inertia shaping alone, force sensor (bound)", sensor),
+        ("improved chain (falls back in a held contact)", improved),
     ];
     // Λ is the controller's model's along the world's stroke: no target enters it.
     let (lo, hi) = xi_crit_range(&Experiment::base(&path, &[], &Knobs::default())?.cfg, 4.727)
@@ -147,6 +152,27 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
             notes.push(format!(
                 "force sensor at ξ 20 % (below ξ_crit): mean normal {below:.1} × the target's press"
             ));
+        }
+        if ci == 3 {
+            // The fallback: the target's press at every ξ, below ξ_crit too.
+            let worst = rows
+                .iter()
+                .filter(|r| r.0 == ci)
+                .map(|r| r.2.unwrap_or(f64::INFINITY))
+                .fold(1.0_f64, |a, v| {
+                    if (v - 1.0).abs() > (a - 1.0).abs() {
+                        v
+                    } else {
+                        a
+                    }
+                });
+            checks.push(Check {
+                what: "improved chain, the ξ farthest from the target's press: mean normal / Kz × depth".into(),
+                simulated: worst,
+                theory: 1.0,
+                tolerance: 0.25,
+                why: "Kz × depth plus the identified friction's push and the sliding's share (tests/surface.rs: ≈ 10 %), doubled",
+            });
         }
         let style = if ci == 0 {
             Style::Sim(ci)
