@@ -118,6 +118,16 @@ fn unknown_world_lists_the_available_ones() {
 }
 
 #[test]
+fn an_unknown_case_lists_the_worlds_cases() {
+    let err = cli_error(&["bench", "collision:no-such-case", "--repeat", "1"]);
+    assert!(
+        err.contains("collision.toml: key `case`: no case `no-such-case`")
+            && err.contains("low_impedance-improved"),
+        "{err}"
+    );
+}
+
+#[test]
 fn bad_keys_and_values_name_file_and_key() {
     let dir = std::env::temp_dir().join(format!("ddarm-bad-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -208,5 +218,75 @@ fn controllers_crate_depends_on_nothing_of_the_simulator() {
             !tree.lines().any(|l| l.starts_with(banned)),
             "controllers pulls in {banned}:\n{tree}"
         );
+    }
+}
+
+/// A run with cases ends with the cases side by side: one row per case, what it is judged by,
+/// and per motor the same peak |τ|, tick RMS and clamped ticks its own `torque` lines give.
+#[test]
+fn the_summary_ends_with_the_cases_side_by_side_with_their_torque() {
+    let dir = std::env::temp_dir().join(format!("ddarm-compare-{}", std::process::id()));
+    let out = Command::new(env!("CARGO_BIN_EXE_ddarm"))
+        .args(["--world", "collision", "--out"])
+        .arg(dir.join("c.rrd"))
+        .output()
+        .expect("binary runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = text.lines().collect();
+    let cases: Vec<&str> = lines
+        .iter()
+        .filter_map(|l| l.strip_prefix("case       "))
+        .map(|l| l.split(" — ").next().unwrap_or_default())
+        .collect();
+    assert_eq!(cases.len(), 4, "{text}");
+    let head = lines
+        .iter()
+        .position(|l| l.starts_with("compare "))
+        .expect("a compare table");
+    for (i, case) in cases.iter().enumerate() {
+        let row = lines.get(head + 1 + i).copied().unwrap_or_default();
+        let cells: Vec<&str> = row.split('│').map(str::trim).collect();
+        assert_eq!(cells.first().copied(), Some(*case), "{row}");
+        assert!(cells[1].contains("implied mass"), "{row}");
+        // The case's own torque lines, in its summary block.
+        let start = lines
+            .iter()
+            .position(|l| l.starts_with(&format!("case       {case} — ")))
+            .expect("the case's block");
+        let torque: Vec<Vec<f64>> = lines[start..]
+            .iter()
+            .filter(|l| l.starts_with("torque     joint"))
+            .take(2)
+            .map(|l| {
+                let num = |after: &str| -> f64 {
+                    let rest = l.split(after).nth(1).unwrap_or_default();
+                    rest.split_whitespace()
+                        .next()
+                        .and_then(|v| v.parse().ok())
+                        .unwrap_or(f64::NAN)
+                };
+                vec![num("peak |τ| "), num("tick RMS "), num("at the clamp ")]
+            })
+            .collect();
+        for (j, motor) in cells[2..].iter().enumerate() {
+            let got: Vec<f64> = motor
+                .split_whitespace()
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect();
+            assert_eq!(got.len(), 3, "{row}");
+            for (g, w) in got.iter().zip(&torque[j]) {
+                // Both are printed to at least two decimals from the same numbers.
+                assert!(
+                    (g - w).abs() <= 0.005,
+                    "{case} motor {j}: table {g} vs summary {w}: {row}"
+                );
+            }
+        }
     }
 }

@@ -1,9 +1,11 @@
 //! Analysis of what a run produced: fits ([`fit`]), the theory beside the simulation
-//! ([`theory`]), the reports a run is judged by and its summary ([`report`]), free-space
+//! ([`theory`]), the reports a run is judged by and its summary ([`report`]), the cases of a run
+//! side by side with their torque ([`compare`]), free-space
 //! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), the quality
 //! of the commanded torque ([`torque`]), and the golden force traces of the regression tests
 //! ([`golden`]).
 
+pub mod compare;
 pub mod energy;
 pub mod fit;
 pub mod golden;

@@ -3,7 +3,8 @@
 //! per case, and the one-screen summary.
 
 use super::Common;
-use crate::analysis::report::{collision_report, summary};
+use crate::analysis::compare::{comparison, CaseRun};
+use crate::analysis::report::summary;
 use crate::experiment::{layout, layout_traces, simulate_streamed, Experiment};
 use crate::input::list_worlds;
 use crate::outcome::RunOutput;
@@ -164,7 +165,7 @@ fn progress_bar(quiet: bool, duration_ns: u64, label: String) -> Result<Progress
     Ok(b)
 }
 
-/// Each case's summary, then (for two cases with a pendulum) the comparison.
+/// Each case's summary, then the cases side by side with their torque.
 fn report(exp: &Experiment, outs: &[RunOutput]) {
     for (case, out) in exp.cases.iter().zip(outs) {
         if let Some(c) = &case.name {
@@ -173,25 +174,17 @@ fn report(exp: &Experiment, outs: &[RunOutput]) {
         print!("{}", summary(&case.cfg, out));
     }
     if exp.cases.len() > 1 {
-        let reports: Vec<_> = exp
+        let rows: Vec<CaseRun<'_>> = exp
             .cases
             .iter()
             .zip(outs)
-            .map(|(case, out)| collision_report(&case.cfg, out))
+            .map(|(case, out)| CaseRun {
+                name: case.name.as_deref().unwrap_or("?"),
+                cfg: &case.cfg,
+                out,
+            })
             .collect();
-        if let [Some(a), Some(b)] = reports.as_slice() {
-            let name = |i: usize| exp.cases[i].name.as_deref().unwrap_or("?");
-            println!(
-                "compare    peak swing {} {:.4} rad vs {} {:.4} rad (ratio {:.2}); momentum {:.4} vs {:.4} N·s",
-                name(0),
-                a.peak_swing_rad,
-                name(1),
-                b.peak_swing_rad,
-                a.peak_swing_rad / b.peak_swing_rad,
-                a.momentum_n_s,
-                b.momentum_n_s
-            );
-        }
+        print!("{}", comparison(&rows));
     }
 }
 
