@@ -149,6 +149,37 @@ impl Experiment {
         Case::new(world, knobs)
     }
 
+    /// The case named `case` of the world `name_or_path`; an error naming the world's cases if
+    /// it has none of that name.
+    pub fn named_case(
+        name_or_path: &str,
+        case: &str,
+        sets: &[String],
+        knobs: &Knobs,
+    ) -> Result<Case, WorldError> {
+        let path = World::resolve(name_or_path)?;
+        let worlds = World::load_cases(&path, sets)?;
+        let names: Vec<String> = worlds
+            .iter()
+            .filter_map(|w| w.case.as_ref().map(|c| c.name.clone()))
+            .collect();
+        match worlds
+            .into_iter()
+            .find(|w| w.case.as_ref().is_some_and(|c| c.name == case))
+        {
+            Some(w) => Case::new(w, knobs),
+            None => Err(WorldError::Invalid {
+                file: path.display().to_string(),
+                key: "case".into(),
+                problem: if names.is_empty() {
+                    format!("no case `{case}`: the world has no [[case]]; name the world alone")
+                } else {
+                    format!("no case `{case}`; its cases: {}", names.join(", "))
+                },
+            }),
+        }
+    }
+
     /// The world file at `path` itself, its `[[case]]` tables not applied (the identification
     /// and the single-run tests rewrite it with their own overrides).
     pub fn base(path: &Path, sets: &[String], knobs: &Knobs) -> Result<Case, WorldError> {

@@ -79,7 +79,8 @@ enum Command {
     },
     /// Real-time factor of every world (or the named ones): full pipeline with recording.
     Bench {
-        /// Worlds to measure (default: all).
+        /// Worlds to measure (default: all; a world with cases on its first case), or `WORLD:CASE`
+        /// for one case (`collision:low_impedance-improved`).
         worlds: Vec<String>,
         /// Simulated seconds per world (default: each world's duration).
         #[arg(long)]

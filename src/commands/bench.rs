@@ -16,6 +16,8 @@ struct Measured {
     write_s: f64,
     timing: StageTimes,
     bare_s: f64,
+    /// Simulated time reached (a run that faults stops early).
+    sim_s: f64,
 }
 
 /// `ddarm bench`: [`bench`], then with `scaling` [`bench_scaling`] on the first world named
@@ -49,7 +51,7 @@ pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: 
          replaying it); the row is the measurement with the median overhead"
     );
     println!(
-        "{:<24} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>13}",
+        "{:<34} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>10} {:>9} {:>13}",
         "world",
         "sim s",
         "wall s",
@@ -63,21 +65,26 @@ pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: 
         "(min–max)"
     );
     for name in &names {
-        // A world with cases is measured on its first case.
+        // `WORLD:CASE` measures that case; a world with cases named alone, its first case.
         let mut k = common.knobs.clone();
         k.duration_s = duration.or(k.duration_s);
-        let cfg = Experiment::first(name, &common.sets, &k)?.cfg;
+        let cfg = match name.rsplit_once(':') {
+            Some((world, case)) => Experiment::named_case(world, case, &common.sets, &k)?.cfg,
+            None => Experiment::first(name, &common.sets, &k)?.cfg,
+        };
+        let file_stem = name.replace([':', '/'], "_");
         let mut all = Vec::new();
         for r in 0..repeat {
             // A fresh file each time, as a user's first run writes it (replacing the last
             // measurement's file would make this one pay for freeing that one).
-            let rrd = dir.join(format!("{name}-{r}.rrd"));
+            let rrd = dir.join(format!("{file_stem}-{r}.rrd"));
             let t0 = Instant::now();
-            let (out, write_s) = recorded_run(&cfg, &rrd, name)?;
+            let (out, write_s) = recorded_run(&cfg, &rrd, &file_stem)?;
             let wall_s = t0.elapsed().as_secs_f64();
             let bare_s = bare_physics(&cfg, &out.trace)?.as_secs_f64();
             let _ = std::fs::remove_file(&rrd);
             all.push(Measured {
+                sim_s: out.physics_steps as f64 * cfg.physics_step_ns as f64 * 1e-9,
                 wall_s,
                 write_s,
                 timing: out.timing,
@@ -88,11 +95,11 @@ pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: 
         all.sort_by(|a, b| overhead(a).total_cmp(&overhead(b)));
         let m = &all[all.len() / 2];
         let (lo, hi) = (overhead(&all[0]), overhead(&all[all.len() - 1]));
-        let sim_s = cfg.duration_ns as f64 * 1e-9;
+        let sim_s = m.sim_s;
         let t = m.timing;
         let wall = m.wall_s;
         println!(
-            "{:<24} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}% {:>13}",
+            "{:<34} {:>8.2} {:>9.3} {:>9.1}× {:>8.1}% {:>8.1}% {:>8.1}% {:>8.1}% {:>9.1}× {:>8.0}% {:>13}",
             name,
             sim_s,
             wall,
