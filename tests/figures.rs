@@ -1,4 +1,4 @@
-//! `figures` runs the experiments and writes the thirteen PNGs (Figs. 6–11, 13, the three limit
+//! `figures` runs the experiments and writes the fourteen PNGs (Figs. 6–11, 13, the four limit
 //! figures, the free-space tracking and Appendix 5's controllable space and least-energy path),
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
@@ -26,6 +26,7 @@ fn every_figure_is_written_as_a_png() {
             "limit_step.png",
             "limit_contact.png",
             "limit_rigid.png",
+            "limit_coulomb.png",
             "trajectory.png",
             "controllable_space.png",
             "least_energy.png"

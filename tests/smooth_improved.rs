@@ -5,13 +5,15 @@
 //! Coulomb friction 1 % higher and 1 % lower (the size of the identification's error). In
 //! `damped-oscillation` (Table 3 friction on) the paper's chain never breaks joint 2 away, so
 //! its torque is that of an arm that does not do the task; realising the target does break it
-//! away, and there the force-sensor bound is the yardstick instead: the improved chain within
-//! the same factors of the bound's torque. Each criterion has one D/A step (2 τ_max/4096) of
+//! away — the target's release needs more than 1.5× the paper chain's peak on motor 2 (I J⁻¹ẍ
+//! + g + Coulomb) — and there the force-sensor bound is the yardstick instead: the improved
+//! chain within the same factors of the bound's torque. Each criterion has one D/A step (2 τ_max/4096) of
 //! floor: a torque change below it never reaches the arm.
 
 mod common;
 use common::*;
 use ddarm::analysis::report::torques;
+use ddarm::analysis::theory::release_torque_nm;
 use ddarm::analysis::torque::JointTorque;
 use ddarm::{Knobs, RunConfig, RunOutput};
 
@@ -154,7 +156,18 @@ fn with_coulomb_friction_the_bound_is_the_yardstick_where_the_paper_chain_sticks
             "paper chain's peak {} ≥ Cf2 {cf2}",
             paper[0].peak_nm
         );
-        // The bound (the target fed the true force) needs more than 1.5× the paper's peak.
+        // Physics: the target's release needs more than 1.5× the paper chain's peak on motor 2
+        // (I J⁻¹ẍ + g + Coulomb, analysis::theory::release_torque_nm), so the criterion
+        // against the paper's chain excludes every chain that realises the target.
+        let (_, cfg, out) = r.iter().find(|(n, _, _)| n == "paper").expect("paper run");
+        let floor = release_torque_nm(cfg, &out.trace).expect("a release")[0].abs();
+        let lsb = dac_step("damped-oscillation")[0];
+        assert!(
+            floor > 1.5 * paper[0].peak_nm + lsb,
+            "release floor {floor} vs 1.5 × the paper's peak {}",
+            paper[0].peak_nm
+        );
+        // And so does the bound (the target fed the true force), measured.
         assert!(
             bound[0].peak_nm > 1.5 * paper[0].peak_nm,
             "{bound:?} vs {paper:?}"

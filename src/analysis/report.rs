@@ -5,7 +5,7 @@
 
 use super::energy;
 use super::fit::{fit_second_order, SecondOrderFit};
-use super::theory::{free_space, traced_height};
+use super::theory::{free_space, release_torque_nm, traced_height};
 use super::torque::{torque_quality, JointTorque, HF_CUTOFF_HZ};
 use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
@@ -207,6 +207,14 @@ fn axis_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
                     );
                 }
             }
+        }
+        if let Some(t) = release_torque_nm(cfg, &out.trace) {
+            let _ = writeln!(
+                s,
+                "release    the target's motion needs |τ| ≥ {:.2} / {:.2} N·m at the release (I J⁻¹ẍ + g + Coulomb, the plant's numbers): a floor for the peak of any chain that realises it",
+                t[0].abs(),
+                t[1].abs()
+            );
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
-use controllers::Law;
+use controllers::{ArmModel, Law};
 use nalgebra::Vector2;
 
 /// The channels computed after the run: the tip's free-space theory, the actuators' energy
@@ -228,4 +228,45 @@ pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
         0.0
     };
     1.5 * period_s + lp + 0.5 * period_s + a.compute_delay_ns as f64 * 1e-9 + amp
+}
+
+/// The motor torques the target's own motion needs the instant after a release from rest, on
+/// the plant's true numbers, at the run's first sample: the target accelerates the tip by
+/// ẍ = M⁻¹(−K (X − X0)) (ẋ = 0: no damper, Coriolis or J̇θ̇ term), so
+/// Q = I(θ) J⁻¹ ẍ + g(θ) + f, with f each joint's sliding Coulomb friction opposing the motion
+/// that θ̈ = J⁻¹ẍ starts (stiction, where the plant has it, would add to it). Any chain that
+/// makes the tip follow the target commands at least |τ| = |motor_torques(Q)| there; the
+/// torque to *hold* the arm at rest instead is only g(θ) and whatever friction spares.
+/// (None for a run without the Cartesian law or a 2-DOF arm.)
+pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return None;
+    };
+    let p = cfg.plant;
+    let arm = ArmModel {
+        link2: p.link2,
+        link3: Some(p.link3?),
+        gravity_m_s2: p.gravity_m_s2,
+        coulomb_band_rad_s: 0.0,
+    };
+    let q = Vector2::new(
+        *trace.channel(channels::Q_RAD.at(0))?.first()?,
+        *trace.channel(channels::Q_RAD.at(1))?.first()?,
+    );
+    let x = arm.tip(q);
+    let x0 = Vector2::new(
+        *trace.channel(channels::X0_M.axis(0))?.first()?,
+        *trace.channel(channels::X0_M.axis(1))?.first()?,
+    );
+    let e = x - x0;
+    let xdd = Vector2::new(
+        -t.stiffness_n_m[0] * e[0] / t.mass_kg[0],
+        -t.stiffness_n_m[1] * e[1] / t.mass_kg[1],
+    );
+    let qdd = arm.jacobian(q).lu().solve(&xdd)?;
+    // The joints start to move the way θ̈ points: friction opposes that, on each joint's own
+    // relative rate (arm.coulomb takes absolute rates).
+    let q_gen = arm.inertia(q) * qdd + arm.gravity(q) + arm.coulomb(qdd);
+    let tau = ArmModel::motor_torques(q_gen);
+    Some([tau[0], tau[1]])
 }

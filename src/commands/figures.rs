@@ -180,6 +180,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     figs.push(limit_step(dir)?);
     figs.push(limit_contact(dir)?);
     figs.push(super::figures_contact::limit_rigid(dir)?);
+    figs.push(super::figures_coulomb::limit_coulomb(dir)?);
     figs.extend(super::figures_app5::write(dir)?);
     Ok(figs)
 }

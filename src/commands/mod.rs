@@ -8,6 +8,7 @@ pub mod energy;
 pub mod figures;
 mod figures_app5;
 mod figures_contact;
+mod figures_coulomb;
 pub mod grid;
 pub mod identify;
 mod plot;

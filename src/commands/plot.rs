@@ -76,11 +76,13 @@ impl Panel {
     }
 }
 
-const PALETTE: [RGBColor; 4] = [
+const PALETTE: [RGBColor; 6] = [
     RGBColor(220, 60, 40),
     RGBColor(40, 110, 220),
     RGBColor(40, 160, 80),
     RGBColor(160, 80, 200),
+    RGBColor(230, 150, 30),
+    RGBColor(110, 110, 110),
 ];
 
 fn register_font() {
