@@ -1,13 +1,21 @@
 //! The output chain (`[actuation]`, plant side): the applied torque lags the command by exactly
-//! `compute_delay_s`; the D/A's output is a whole number of its steps, 2 τ_max / 2^bits; and a
-//! pure output delay τ takes from the 1-DOF law's damping what a delayed second-order loop
-//! predicts, Δζ = τ (I ω² − ∂G/∂θ) / (2 M ω).
+//! `compute_delay_s`, each physics step carrying the delayed command's mean over the span
+//! centred on its semi-implicit sub-steps (shifted back by half a sub-step); the D/A's output
+//! is a whole number of its steps, 2 τ_max / 2^bits; and a pure output delay τ takes from the
+//! 1-DOF law's damping what a delayed second-order loop predicts,
+//! Δζ = τ (I ω² − ∂G/∂θ) / (2 M ω).
 
 mod common;
 use common::*;
 use ddarm::analysis::report::step_report;
 use ddarm::channels as chn;
 use ddarm::{Knobs, Sensing};
+
+/// The share of a physics step that its span takes from before the step starts: half a
+/// sub-step, h / (2 · solver_substeps) of the step's h (no contact pieces in link2-step).
+fn lead_share(cfg: &ddarm::RunConfig) -> f64 {
+    0.5 / cfg.solver_substeps as f64
+}
 
 #[test]
 fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
@@ -27,12 +35,28 @@ fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
         ch(&out, chn::TAU_APPLIED_NM.at(0)),
     );
     let limit = cfg.plant.link2.torque_limit_nm;
-    let mut moved = 0;
-    for k in 1..cmd.len() - 1 {
-        assert_eq!(applied[k], cmd[k - 1].clamp(-limit, limit), "row {k}");
+    let w = lead_share(&cfg);
+    let (mut moved, mut blended) = (0, 0);
+    for k in 2..cmd.len() - 1 {
+        // The command written at row k − 1 reaches the D/A at row k; the step starting there
+        // spans half a sub-step of the command before it.
+        let (old, new) = (
+            cmd[k - 2].clamp(-limit, limit),
+            cmd[k - 1].clamp(-limit, limit),
+        );
+        let want = w * old + (1.0 - w) * new;
+        assert!(
+            (applied[k] - want).abs() <= 1e-12 * (1.0 + want.abs()),
+            "row {k}: {} vs {want}",
+            applied[k]
+        );
+        blended += usize::from(old != new);
         moved += usize::from(cmd[k] != cmd[k - 1]);
     }
-    assert!(moved > 100, "the command changed {moved} times");
+    assert!(
+        moved > 100 && blended > 100,
+        "the command changed {moved} times"
+    );
 }
 
 #[test]
@@ -47,7 +71,13 @@ fn dac_output_is_a_whole_number_of_steps() {
         ch(&out, chn::TAU_CMD_NM.at(0)),
         ch(&out, chn::TAU_APPLIED_NM.at(0)),
     );
+    let mut held = 0;
     for k in 1..applied.len() {
+        // A step whose span holds one D/A level (the command did not change at its start).
+        if cmd[k] != cmd[k - 1] {
+            continue;
+        }
+        held += 1;
         let codes = applied[k] / lsb;
         assert!(
             (codes - codes.round()).abs() < 1e-9,
@@ -56,6 +86,7 @@ fn dac_output_is_a_whole_number_of_steps() {
         );
         assert!((applied[k] - cmd[k]).abs() <= 0.5 * lsb + 1e-12, "row {k}");
     }
+    assert!(held > 1000, "{held} rows held one level");
 }
 
 #[test]

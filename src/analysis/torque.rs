@@ -134,6 +134,7 @@ mod tests {
         tau.map(|t| CommandTick {
             tau_nm: [t, 0.0],
             clamped: [t.abs() >= 2.0, false],
+            ..CommandTick::default()
         })
         .collect()
     }

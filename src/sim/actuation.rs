@@ -14,7 +14,16 @@
 //!
 //! A write that falls inside a physics step splits it: each part is integrated in turn, and the
 //! step's torque is their time-weighted mean. Each stage is off at 0; with all three off the
-//! chain is not used at all and the held command is saturated once per control tick.
+//! chain passes the command through unchanged.
+//!
+//! **Which span a physics step gets.** Rapier integrates a step as semi-implicit Euler
+//! sub-steps (its solver substeps, and the pieces of a step near soft contact), each applying
+//! its impulse at its start. The torque a sub-step stands for is centred there only if the
+//! span it is averaged over is shifted back by half a sub-step: the step at t of length h with
+//! m sub-steps gets the mean over [t − h/(2m), t + h − h/(2m)) (`sim::schedule`). Averaged over
+//! [t, t + h) instead, every torque acted h/(2m) early — 125 µs at 250 µs steps, 0.5 ms at 2 ms
+//! steps with 2 substeps — a timing error the least-squares identification measured (D2
+//! −0.59 % at 250 µs, halving with the step) before it was corrected.
 
 use crate::params::Actuation as ChainSpec;
 use std::collections::VecDeque;
@@ -28,6 +37,8 @@ pub struct OutputChain {
     pending: VecDeque<(u64, [f64; 2])>,
     dac_nm: [f64; 2],
     amp_nm: [f64; 2],
+    /// How far [`OutputChain::mean_until`] has integrated.
+    front_ns: u64,
 }
 
 impl OutputChain {
@@ -79,6 +90,17 @@ impl OutputChain {
             self.amp_nm[i] = u + (y - u) * decay;
         }
         mean
+    }
+
+    /// The amplifier's mean output from where the last call ended (0 at first) to `end_ns`,
+    /// before saturation: [`OutputChain::step`] over that span.
+    pub fn mean_until(&mut self, end_ns: u64) -> [f64; 2] {
+        let from = self.front_ns;
+        if end_ns <= from {
+            return self.amp_nm;
+        }
+        self.front_ns = end_ns;
+        self.step(from, end_ns - from)
     }
 
     /// The torque the amplifier delivers over the physics step [t, t + h), before saturation:

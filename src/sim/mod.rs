@@ -123,7 +123,7 @@ impl Simulation {
         world.insert_resource(Held::default());
         let range = cfg.plant.torque_limits_nm();
         world.insert_resource(Chain(
-            (cfg.actuation.active() && !replay).then(|| OutputChain::new(cfg.actuation, range)),
+            (!replay).then(|| OutputChain::new(cfg.actuation, range)),
         ));
         world.insert_resource(Saturation::default());
         world.insert_resource(Loads(Vec::with_capacity(cfg.external.len())));

@@ -109,6 +109,10 @@ pub struct Plant {
     loads: Vec<Load>,
     /// The most pieces a step in soft contact is split into (1 = never).
     contact_pieces: usize,
+    /// Rapier's substeps per physics step (`rates.solver_substeps`).
+    solver_substeps: usize,
+    /// The pieces the coming step was planned with ([`Plant::plan_step`]).
+    planned_pieces: Option<usize>,
     /// The end of each piece of the last step (one for an unsplit step).
     pieces: Vec<Piece>,
     /// Stiction per joint: the break-away torque, where it is above the sliding friction.
@@ -200,6 +204,8 @@ impl Plant {
             torque_nm: [0.0; 2],
             loads: Vec::new(),
             contact_pieces: contact_pieces.max(1),
+            solver_substeps: solver_substeps.max(1),
+            planned_pieces: None,
             pieces: Vec::new(),
             breakaway_nm: p.breakaway_nm,
         };
@@ -393,6 +399,27 @@ impl Plant {
         &self.pieces
     }
 
+    fn pieces_needed(&self) -> usize {
+        if self.contact_pieces > 1 {
+            self.contacts
+                .pieces_needed(&self.world, self.dt_s, self.contact_pieces)
+        } else {
+            1
+        }
+    }
+
+    /// Plans the coming step: how many pieces it is split into, and so how many impulses
+    /// Rapier spreads the held torque over, `pieces × solver_substeps`, equally spaced from the
+    /// step's start. Each is the semi-implicit (symplectic) Euler update v += h_i a, x += h_i v,
+    /// which applies its impulse at its sub-step's start: the torque it stands for should be
+    /// centred there, so the held torque is the actuator's mean over the step shifted back by
+    /// half a sub-step (see `sim::schedule`). Returns that sub-step count.
+    pub fn plan_step(&mut self) -> usize {
+        let n = self.pieces_needed();
+        self.planned_pieces = Some(n);
+        n * self.solver_substeps
+    }
+
     /// One physics step of `dt_s` (the padding's force is set at its start). A step that starts
     /// with the padding or a compliant surface within reach is split into up to
     /// `contact_pieces` equal pieces (as many as keep each piece's soft-contact force change
@@ -400,11 +427,9 @@ impl Plant {
     /// held; the contact forces are then the means over the pieces.
     pub fn step(&mut self) {
         let prev = self.state;
-        let n = if self.contact_pieces > 1 {
-            self.contacts
-                .pieces_needed(&self.world, self.dt_s, self.contact_pieces)
-        } else {
-            1
+        let n = match self.planned_pieces.take() {
+            Some(n) => n,
+            None => self.pieces_needed(),
         };
         let h = self.dt_s;
         let w = 1.0 / n as f64;

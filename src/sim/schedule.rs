@@ -171,7 +171,7 @@ pub fn build(replay: bool) -> Schedule {
 fn control_tick(
     clock: Res<Clock>,
     cfg: Res<Config>,
-    plant: Res<PlantRes>,
+    mut plant: ResMut<PlantRes>,
     enc: Res<Encoders>,
     mut ctrl: ResMut<Ctrl>,
     mut held: ResMut<Held>,
@@ -181,7 +181,7 @@ fn control_tick(
     let cfg = &cfg.0;
     if clock.on(cfg.control_ns) {
         let t0 = timing.start();
-        let out = tick(&clock, cfg, &plant.0, &enc.0, &mut ctrl.controller);
+        let (out, now_tick, samples) = tick(&clock, cfg, &plant.0, &enc.0, &mut ctrl.controller);
         held.cmd_nm = out.tau_cmd_nm;
         match chain.0.as_mut() {
             Some(c) => c.write(clock.t_ns, out.tau_cmd_nm),
@@ -190,32 +190,38 @@ fn control_tick(
         ctrl.commands.push(CommandTick {
             tau_nm: out.tau_cmd_nm,
             clamped: out.clamped,
+            tick: now_tick,
+            samples,
         });
         ctrl.last = out;
         ctrl.ticks += 1;
         Timing::add(&mut timing.times.control, t0);
     }
     if let (Some(c), true) = (chain.0.as_mut(), clock.stepping) {
-        let out = c.step(clock.t_ns, cfg.physics_step_ns);
+        // The span centred on the step's semi-implicit sub-steps (sim::actuation).
+        let sub = plant.0.plan_step() as u64;
+        let end = clock.t_ns + cfg.physics_step_ns - cfg.physics_step_ns / (2 * sub.max(1));
+        let out = c.mean_until(end);
         held.deliver(&plant.0, out);
     }
 }
 
-/// One call of the controller at the clock's time, fed what the world's sensing gives it.
+/// One call of the controller at the clock's time, fed what the world's sensing gives it; with
+/// the counter-clock time and the encoder registers it read (the controller's own log).
 fn tick(
     clock: &Clock,
     cfg: &RunConfig,
     plant: &Plant,
     enc: &[Encoder],
     controller: &mut Controller,
-) -> TickOutput {
+) -> (TickOutput, u64, [EncoderSample; 2]) {
     let now_tick = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
-    match cfg.sensing {
+    let mut samples = [EncoderSample::default(); 2];
+    for (s, e) in samples.iter_mut().zip(enc) {
+        *s = e.sample();
+    }
+    let out = match cfg.sensing {
         Sensing::Paper | Sensing::ForceSensor => {
-            let mut samples = [EncoderSample::default(); 2];
-            for (s, e) in samples.iter_mut().zip(enc) {
-                *s = e.sample();
-            }
             // A force sensor at the tip reads the contact force and the applied loads.
             let force = (cfg.sensing == Sensing::ForceSensor).then(|| {
                 let c = plant.state().contact_force_n;
@@ -236,7 +242,8 @@ fn tick(
                 .collect();
             controller.tick(now_tick, Measurements::TrueState(&states))
         }
-    }
+    };
+    (out, now_tick, samples)
 }
 
 /// The replay's control phase: the torque the full run applied at this row, held.
