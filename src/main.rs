@@ -70,12 +70,16 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Identify the plant of a world the paper's way (virtual-spring releases, (A10)/(A11))
-    /// and write the model file a world can name as `model.file`.
+    /// Identify the plant of a world and write the model file a world can name as
+    /// `model.file`: by least squares on an exciting trajectory (the default), or the paper's
+    /// way (virtual-spring releases, (A10)/(A11)).
     Identify {
-        /// Model file to write.
-        #[arg(long, default_value = "models/identified.toml")]
-        model_out: PathBuf,
+        /// `least-squares` (writes models/identified.toml) or `paper` (models/identified-paper.toml).
+        #[arg(long, value_enum, default_value = "least-squares")]
+        method: commands::identify::Method,
+        /// Model file to write (default: the method's own, above).
+        #[arg(long)]
+        model_out: Option<PathBuf>,
     },
     /// Real-time factor of every world (or the named ones): full pipeline with recording.
     Bench {
@@ -167,7 +171,9 @@ fn real_main() -> Result<()> {
         Some(Command::Sweep(sweep)) => commands::sweep::main(&common, &sweep),
         Some(Command::ControllableSpace(space)) => commands::space::run(&common, &space),
         Some(Command::LeastEnergy(e)) => commands::energy::run(&common, &e),
-        Some(Command::Identify { model_out }) => commands::identify::run(&common, &model_out),
+        Some(Command::Identify { method, model_out }) => {
+            commands::identify::run(&common, method, model_out.as_deref())
+        }
         None => {
             let live = LiveArgs {
                 spawn: cli.spawn,

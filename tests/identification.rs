@@ -1,16 +1,30 @@
-//! Identification (section 3.3, Appendix 2): released on a virtual spring and seen only through
-//! its encoder, each joint of the Table 3 plant gives back its inertia within 2 %, its Coulomb
-//! friction within 10 % and its viscous coefficient within 20 %.
+//! Identification, seen only through the encoders and the controller's own commands: the
+//! paper's virtual-spring releases (section 3.3, Appendix 2) give back each joint's inertia
+//! within 2 %, Coulomb friction within 10 % and viscous coefficient within 20 %; least squares
+//! on the dynamics over an exciting trajectory (controllers::identify_ls) gives them within
+//! 0.5 %, 0.3 % and 2 %, each inside its own 95 % interval; and the committed model files are
+//! exactly what `identify` writes, byte for byte.
 
+use ddarm::commands::identify::{self, LsRun, Method};
 use ddarm::Knobs;
 use ddarm::World;
+use std::sync::OnceLock;
+
+/// The least-squares identification of the committed world, run once for the whole file
+/// (about 25 s: the plant is stepped at 15.6 µs for it).
+fn least_squares() -> &'static LsRun {
+    static RUN: OnceLock<LsRun> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let path = World::resolve("free-swing-friction").expect("world");
+        identify::identify_least_squares(&path, &[], &Knobs::default()).expect("identify")
+    })
+}
 
 #[test]
 fn recovers_table3_from_virtual_spring_releases() {
     let path = World::resolve("free-swing-friction").expect("world");
-    let runs =
-        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
-    print!("{}", ddarm::commands::identify::report(&runs));
+    let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    print!("{}", identify::report(&runs));
     assert_eq!(runs.len(), 2);
     for r in &runs {
         let (f, t) = (&r.fit, &r.truth);
@@ -36,15 +50,100 @@ fn recovers_table3_from_virtual_spring_releases() {
     }
 }
 
+/// The precision (I 0.5 %, D 2 %, Cf 0.3 %, both joints), and every 95 % interval —
+/// the drive's delay error ε included — holding the plant's value.
+#[test]
+fn least_squares_recovers_table3_within_its_intervals() {
+    let r = least_squares();
+    print!("{}", identify::report_ls(r));
+    let limits = [0.005, 0.02, 0.003, 0.005, 0.02, 0.003];
+    for (i, (p, t)) in r.fit.params.iter().zip(r.truths()).enumerate() {
+        assert!(
+            p.contains(t),
+            "{}: {} ± {} vs {t}",
+            controllers::identify_ls::PARAM_NAMES[i],
+            p.value,
+            p.half_width
+        );
+        if let Some(limit) = limits.get(i) {
+            assert!(
+                (p.value / t - 1.0).abs() < *limit,
+                "{}: {} vs {t}",
+                controllers::identify_ls::PARAM_NAMES[i],
+                p.value
+            );
+        }
+    }
+    // Enough windows that the intervals mean something.
+    assert!(r.fit.windows_used > 200, "{} windows", r.fit.windows_used);
+}
+
+/// A wrong belief of the drive's delay is found, not absorbed: told 1.1 ms for the plant's
+/// 1 ms, ε comes out −0.1 ms within its interval and the arm's parameters stay put.
+#[test]
+fn a_wrong_delay_belief_is_measured_as_the_delay_error() {
+    let path = World::resolve("free-swing-friction").expect("world");
+    // A shorter run suffices for ε (its interval is ~1 µs).
+    let sets = [
+        "controller.drive.compute_delay_s=0.0011".to_string(),
+        "identify.excitation.duration_s=20.0".to_string(),
+    ];
+    let r = identify::identify_least_squares(&path, &sets, &Knobs::default()).expect("identify");
+    print!("{}", identify::report_ls(&r));
+    let eps = r.fit.params[6];
+    assert!(
+        (r.delay_error_s + 1e-4).abs() < 1e-12,
+        "{}",
+        r.delay_error_s
+    );
+    assert!(eps.contains(-1e-4), "ε {} ± {}", eps.value, eps.half_width);
+    let good = least_squares();
+    for i in [0, 2, 3, 5] {
+        let (a, b) = (r.fit.params[i].value, good.fit.params[i].value);
+        assert!(
+            (a / b - 1.0).abs() < 0.003,
+            "{}: {a} vs {b}",
+            controllers::identify_ls::PARAM_NAMES[i]
+        );
+    }
+}
+
+/// The model files the worlds name are what `identify` writes for the committed world: the
+/// least-squares method's `models/identified.toml` and the paper's `models/identified-paper.toml`.
+#[test]
+fn the_committed_model_files_are_what_identify_writes() {
+    let dir = std::env::temp_dir().join(format!("ddarm-id-files-{}", std::process::id()));
+    let path = World::resolve("free-swing-friction").expect("world");
+    let ls = dir.join("ls.toml");
+    identify::write_model_ls(&ls, "free-swing-friction", least_squares()).expect("write");
+    let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let paper = dir.join("paper.toml");
+    identify::write_model(&paper, "free-swing-friction", &runs).expect("write");
+    let root = env!("CARGO_MANIFEST_DIR");
+    for (written, committed, method) in [
+        (&ls, "models/identified.toml", Method::LeastSquares),
+        (&paper, "models/identified-paper.toml", Method::Paper),
+    ] {
+        assert_eq!(method.default_model_file(), committed);
+        let a = std::fs::read_to_string(written).expect("written");
+        let b = std::fs::read_to_string(format!("{root}/{committed}")).expect("committed");
+        assert!(
+            a == b,
+            "{committed} is not what `identify --method {}` writes now: re-identify it as a named step\n--- written\n{a}\n--- committed\n{b}",
+            method.name()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The model file it writes is what a world reads back as its controller's model.
 #[test]
 fn the_model_file_round_trips() {
     let path = World::resolve("free-swing-friction").expect("world");
-    let runs =
-        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
     let dir = std::env::temp_dir().join(format!("ddarm-id-{}", std::process::id()));
     let file = dir.join("model.toml");
-    ddarm::commands::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
+    identify::write_model(&file, "free-swing-friction", &runs).expect("write");
     let set = format!("model.file='{}'", file.display());
     let world = World::load(&World::resolve("link2-step").expect("world"), &[set]).expect("load");
     let cfg = world.config(&Knobs::default()).expect("valid");
@@ -76,20 +175,13 @@ fn the_model_file_round_trips() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Every world with a controller runs on the committed identified model (`models/
-/// identified.toml`), the plant it names is the plant that model was identified from, and
-/// identifying that plant again gives the committed numbers within the identification's own
-/// accuracy (I 2 %, Cf 10 %, D 20 %, as above).
+/// Every world with a controller runs on the committed least-squares model
+/// (`models/identified.toml`), the plant it names is the plant that model was identified
+/// from, and its links are exactly the fresh identification's.
 #[test]
 fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
-    let source = World::resolve("free-swing-friction").expect("world");
-    let runs =
-        ddarm::commands::identify::identify(&source, &[], &Knobs::default()).expect("identify");
-    let committed = ddarm::Experiment::first("damped-oscillation", &[], &Knobs::default())
-        .expect("world")
-        .cfg
-        .controller
-        .model;
+    let fresh = least_squares();
+    let [l2, l3] = fresh.links();
     for (world, _) in ddarm::input::list_worlds() {
         for case in ddarm::Experiment::open(&world, &[], &Knobs::default())
             .expect("world")
@@ -107,34 +199,21 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
             );
             // Its plant is the identified one: the Table 3 links identify ran on.
             let (p, m) = (cfg.plant, cfg.controller.model);
-            assert_eq!(p.link2, runs[0].truth, "{}: link 2", case.label());
-            if let Some(l3) = p.link3 {
-                assert_eq!(l3, runs[1].truth, "{}: link 3", case.label());
+            assert_eq!(p.link2, fresh.truth[0], "{}: link 2", case.label());
+            if let Some(p3) = p.link3 {
+                assert_eq!(p3, fresh.truth[1], "{}: link 3", case.label());
             }
-            // …and its model is the committed file's, which a fresh identification reproduces.
-            let links = [(m.link2, committed.link2, 0)];
-            for (got, file_link, j) in links
+            for (got, want, j) in [(m.link2, l2, 2)]
                 .into_iter()
-                .chain(m.link3.zip(committed.link3).map(|(a, b)| (a, b, 1)))
+                .chain(m.link3.map(|g| (g, l3, 3)))
             {
-                assert_eq!(got, file_link, "{}: joint {}", case.label(), j + 2);
-                let fresh = &runs[j].fit;
-                let err = |a: f64, b: f64| (a / b - 1.0).abs();
-                assert!(
-                    err(got.inertia_kgm2, fresh.inertia_kgm2) < 0.02,
-                    "{}",
-                    case.label()
-                );
-                assert!(
-                    err(got.coulomb_nm, fresh.coulomb_nm) < 0.10,
-                    "{}",
-                    case.label()
-                );
-                assert!(
-                    err(got.viscous_nms_rad, fresh.viscous_nms_rad) < 0.20,
-                    "{}",
-                    case.label()
-                );
+                for (a, b, what) in [
+                    (got.inertia_kgm2, want.inertia_kgm2, "I"),
+                    (got.viscous_nms_rad, want.viscous_nms_rad, "D"),
+                    (got.coulomb_nm, want.coulomb_nm, "Cf"),
+                ] {
+                    assert_eq!(a, b, "{}: joint {j} {what}", case.label());
+                }
             }
         }
     }

@@ -15,6 +15,7 @@
 
 use crate::edge_rate::{EdgeRateBandwidth, EdgeRateFilter};
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::excite::{excite_law, Excitation};
 use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::identify::{identify_law, IdentifyTarget};
 use crate::impedance::{
@@ -53,6 +54,9 @@ pub enum Law {
     /// (23), the virtual-spring pendulum of the identification; the path's first component is
     /// the spring's equilibrium (θ2, or φ = θ3 − θ2 for joint 3), its second joint 2's hold angle.
     Identify(IdentifyTarget),
+    /// The exciting motion of the least-squares identification ([`crate::excite`]), both joints
+    /// at once; it reads no path.
+    Excite(Excitation),
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -99,6 +103,13 @@ pub struct ControllerConfig {
     /// `Some` (with [`Feedback::Force`] and the Kalman filter): fall back to the paper's law
     /// while a contact holds the arm ([`crate::fallback`]).
     pub fallback: Option<ContactFallback>,
+    /// `Some(W)` (acts with the fallback only): while its detector holds the arm in contact, the recorded
+    /// force estimate is the mean over the last W of the quasi-static residual — the model's
+    /// g + Dv θ̇ + C + Coulomb less the torque that acted, without the inertia term, which a
+    /// held contact keeps at zero (the same assumption as the fallback's law) and which
+    /// otherwise only adds the θ̈ estimate's noise. Blended by the fallback's weight; the law's
+    /// own force estimate is not changed.
+    pub force_window_s: Option<f64>,
 }
 
 /// How the law realises the target inertia.
@@ -162,6 +173,8 @@ pub struct Controller {
     stencil_qdd: [f64; 2],
     /// The force law's weight in the blend with the paper's law (1 without the fallback).
     weight: f64,
+    /// The quasi-static residual of each of the last ticks in `force_window_s`, oldest first.
+    qs_window: std::collections::VecDeque<Vector2<f64>>,
     /// The previous tick's clock value and state estimate (before any prediction).
     last: Option<(u64, [JointEstimate; 2])>,
 }
@@ -254,7 +267,8 @@ impl Controller {
             edge_filter,
             detector,
             stencil_qdd: [0.0; 2],
-            weight: 1.0,
+            weight: detector.map_or(1.0, |d| d.weight()),
+            qs_window: std::collections::VecDeque::new(),
             last: None,
         })
     }
@@ -471,6 +485,70 @@ impl Controller {
 
     /// The model residual on the estimate: the generalized external force
     /// Q_ext = I θ̈ + Dv θ̇ + C(θ, θ̇) − Q_held (for link 2 alone, its first component).
+    /// The mean motor torque that acted over the period just ended (each command by its share
+    /// of it, at the believed output delay); at the first tick, the one acting now.
+    fn acted_mean(&self, now_tick: u64) -> Vector2<f64> {
+        match self.last {
+            Some((t_prev, _)) => {
+                let span = now_tick.saturating_sub(t_prev).max(1) as f64;
+                let mut start = t_prev;
+                let mut sum = Vector2::zeros();
+                for (until, tau) in self.acting_pieces(t_prev, now_tick) {
+                    sum += Vector2::from(tau) * ((until - start) as f64 / span);
+                    start = until;
+                }
+                sum
+            }
+            None => Vector2::from(self.acting_at(now_tick)),
+        }
+    }
+
+    /// The tip force while a contact holds the arm (`force_window_s`): the model residual on
+    /// the mean torque `acted` of the period just ended, with its inertia term kept only along
+    /// the tip's motion. A held contact stops the tip across its motion (the same assumption
+    /// as the fallback's law, θ̈ held at zero), so there the inertia term would add only the θ̈
+    /// estimate's noise; along the motion (sliding) it is real and kept, from the four-point
+    /// stencil's θ̈. With the tip at rest, no inertia term at all. Link 2 alone moves along its
+    /// one direction: the whole residual.
+    fn held_contact_force(
+        &self,
+        est: &[JointEstimate; 2],
+        reference: &Reference,
+        acted: Vector2<f64>,
+    ) -> Option<[f64; 2]> {
+        let model = &self.cfg.model;
+        if self.joints() == 1 {
+            let (q, qd) = (est[0].q_rad, est[0].qd_rad_s);
+            let a = model.link2;
+            let r = a.inertia_kgm2 * self.stencil_qdd[0]
+                + a.viscous_nms_rad * qd
+                + model.c_terms_1dof(q, qd)
+                - acted[0];
+            return self.tip_force(est, Vector2::new(r, 0.0));
+        }
+        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
+        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
+        let qd_c = self.coulomb_velocity(q, qd, reference);
+        let statics =
+            model.viscous() * qd + model.coriolis(q, qd) + model.gravity(q) + model.coulomb(qd_c)
+                - ArmModel::generalized_force(acted);
+        let jt = model.jacobian(q).transpose();
+        let f_static = jt.lu().solve(&statics)?;
+        let f_inertia = jt
+            .lu()
+            .solve(&(model.inertia(q) * Vector2::from(self.stencil_qdd)))?;
+        let xd = model.jacobian(q) * qd;
+        let speed = xd.norm();
+        let along = if speed > 1e-6 {
+            let t = xd / speed;
+            t * f_inertia.dot(&t)
+        } else {
+            Vector2::zeros()
+        };
+        let f = f_static + along;
+        Some([f[0], f[1]])
+    }
+
     fn residual(&self, est: &[JointEstimate; 2], reference: &Reference) -> Vector2<f64> {
         let model = &self.cfg.model;
         if self.joints() == 1 {
@@ -608,7 +686,7 @@ impl Controller {
                     q0,
                     0.0,
                 )[0],
-                Law::Cartesian(_) | Law::None => 0.0,
+                Law::Cartesian(_) | Law::None | Law::Excite(_) => 0.0,
             };
             return ([tau, 0.0], None);
         }
@@ -649,6 +727,13 @@ impl Controller {
                 qd,
                 reference.x0[0],
                 reference.x0[1],
+            ))),
+            Law::Excite(ex) => ArmModel::generalized_force(Vector2::from(excite_law(
+                model,
+                &ex,
+                q,
+                qd,
+                self.now_tick as f64 * self.cfg.encoder.tick_s(),
             ))),
             Law::Joint(_) | Law::None => Vector2::zeros(),
         };
@@ -735,22 +820,9 @@ impl Controller {
         let reference = self.reference_at(t_s);
         // The external force: the model residual, or the momentum observer's.
         let residual = self.residual(&est, &reference);
+        let acted = self.acted_mean(now_tick);
         let q_ext = match self.momentum {
             Some(mut m) => {
-                // The torque that acted over the period just ended, each by its share of it.
-                let acted: Vector2<f64> = match self.last {
-                    Some((t_prev, _)) => {
-                        let span = now_tick.saturating_sub(t_prev).max(1) as f64;
-                        let mut start = t_prev;
-                        let mut sum = Vector2::zeros();
-                        for (until, tau) in self.acting_pieces(t_prev, now_tick) {
-                            sum += Vector2::from(tau) * ((until - start) as f64 / span);
-                            start = until;
-                        }
-                        sum
-                    }
-                    None => Vector2::from(self.acting_at(now_tick)),
-                };
                 let q = Vector2::new(est[0].q_rad, est[1].q_rad);
                 let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
                 let gen = if n == 1 {
@@ -804,6 +876,22 @@ impl Controller {
             .filter(|f| f.iter().all(|v| v.is_finite()))
         {
             self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
+        }
+        if let (Some(window_s), true) = (self.cfg.force_window_s, self.detector.is_some()) {
+            // In a held contact: the held-contact estimate's mean over the window.
+            if let Some(f) = self
+                .held_contact_force(&est, &reference, acted)
+                .filter(|f| f.iter().all(|v| v.is_finite()))
+            {
+                self.qs_window.push_back(Vector2::from(f));
+                let keep = ((window_s / self.cfg.period_s).round() as usize).max(1);
+                while self.qs_window.len() > keep {
+                    self.qs_window.pop_front();
+                }
+                let fq = self.qs_window.iter().sum::<Vector2<f64>>() / self.qs_window.len() as f64;
+                let w = self.weight;
+                self.last_force = [0, 1].map(|i| w * self.last_force[i] + (1.0 - w) * fq[i]);
+            }
         }
         let surface_point_m = match tip_rates {
             Some((t, xd, xdd)) => {

@@ -31,6 +31,13 @@
 //!
 //! The weight falls to 0 within `ramp_s`/5 of a detection and rises over `ramp_s` after a
 //! release. Forces are at the tip in N (for link 2 alone, at its end).
+//!
+//! **The start.** The detector starts held (weight 0): the controller starts in the paper's
+//! law and hands over to inertia shaping once the arm has moved free for `release_s`. Before
+//! its first edges the filter knows the arm's rate only from the model, and a force estimate
+//! made of that start-up error, returned ×(Λ/M − 1) by inertia shaping, doubled the start-up
+//! torque (measured on `collision`: 6.46 N·m at 66 ms with the model's Cf 1 % low, where the
+//! paper's chain holds the arm with 4.27).
 
 use crate::ControllerError;
 
@@ -112,8 +119,8 @@ impl ContactDetector {
             force_lp: 0.0,
             spring_lp: 0.0,
             mismatch_lp: 0.0,
-            in_contact: false,
-            weight: 1.0,
+            in_contact: true,
+            weight: 0.0,
         })
     }
 
@@ -172,8 +179,14 @@ impl ContactDetector {
 mod tests {
     use super::*;
 
+    /// A detector past its start: released by free motion, weight back at 1.
     fn detector() -> ContactDetector {
-        ContactDetector::new(ContactFallback::DEFAULT, 0.002, 2).unwrap()
+        let mut d = ContactDetector::new(ContactFallback::DEFAULT, 0.002, 2).unwrap();
+        for _ in 0..100 {
+            d.update(&inputs(false, 0.0, 0.0, 0.0));
+        }
+        assert_eq!(d.weight(), 1.0);
+        d
     }
 
     fn inputs(held: bool, hold_nm: f64, force: f64, spring: f64) -> ContactInputs {
@@ -227,6 +240,25 @@ mod tests {
             d.update(&inputs(false, 0.0, 0.0, 0.19));
         }
         assert!(!d.in_contact());
+        assert_eq!(d.weight(), 1.0);
+    }
+
+    /// The controller starts in the paper's law (held, weight 0): it hands over to inertia
+    /// shaping once the arm has moved free for release_s, over ramp_s.
+    #[test]
+    fn it_starts_held_and_hands_over_after_free_motion() {
+        let mut d = ContactDetector::new(ContactFallback::DEFAULT, 0.002, 2).unwrap();
+        assert!(d.in_contact());
+        assert_eq!(d.weight(), 0.0);
+        let mut released_at = None;
+        for k in 0..200 {
+            d.update(&inputs(false, 0.0, 0.0, 0.0));
+            if released_at.is_none() && !d.in_contact() {
+                released_at = Some(k);
+            }
+        }
+        // release_s = 25 ticks of free motion, then ramp_s = 50 ticks to full weight.
+        assert_eq!(released_at, Some(24));
         assert_eq!(d.weight(), 1.0);
     }
 }

@@ -11,6 +11,8 @@
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
 //! - [`identify`]: the virtual-spring identification law (23) and the (A10)/(A11) fit.
+//! - [`excite`]: the exciting trajectory and its law for [`identify_ls`], the least-squares
+//!   identification on the rigid-body dynamics in integral form (beyond the paper).
 //! - [`observer`]: a model-based acceleration observer (an option beyond the paper).
 //! - [`kalman`]: a Kalman filter on the time-stamped edges with a disturbance state (beyond
 //!   the paper).
@@ -27,8 +29,10 @@
 pub mod controller;
 pub mod edge_rate;
 pub mod estimator;
+pub mod excite;
 pub mod fallback;
 pub mod identify;
+pub mod identify_ls;
 pub mod impedance;
 pub mod kalman;
 pub mod model;

@@ -19,6 +19,9 @@ use crate::output::{Plot2D, RunRecording};
 use crate::params::{Knobs, RunConfig};
 use crate::sim::SimError;
 use controllers::identify::{fit_decay, turning_points, IdentifiedJoint};
+use controllers::identify_ls::{
+    identify_ls, DriveBelief, LoggedTick, LsError, LsFit, LsOptions, PARAM_NAMES,
+};
 use controllers::LinkParams;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -32,6 +35,8 @@ pub enum IdentifyError {
     Sim(#[from] SimError),
     #[error("joint {joint}: {problem}")]
     Fit { joint: u8, problem: String },
+    #[error("least squares: {0}")]
+    Ls(#[from] LsError),
     #[error("{path}: cannot write the model file")]
     Write {
         path: String,
@@ -137,6 +142,227 @@ pub fn identify(
     Ok(runs)
 }
 
+/// Which identification `ddarm identify` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Method {
+    /// The paper's: virtual-spring releases, one joint at a time, (A10)/(A11).
+    Paper,
+    /// Least squares on the rigid-body dynamics in integral form over an exciting trajectory
+    /// of both joints (controllers::identify_ls).
+    LeastSquares,
+}
+
+impl Method {
+    /// The model file each method writes unless told otherwise.
+    pub fn default_model_file(self) -> &'static str {
+        match self {
+            Method::Paper => "models/identified-paper.toml",
+            Method::LeastSquares => "models/identified.toml",
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::LeastSquares => "least-squares",
+        }
+    }
+}
+
+/// The least-squares identification's run and its fit.
+pub struct LsRun {
+    pub cfg: RunConfig,
+    pub out: RunOutput,
+    pub fit: LsFit,
+    /// The plant's true links 2 and 3, for the report.
+    pub truth: [LinkParams; 2],
+    /// The plant's computation delay less the controller's belief of it: what ε should find
+    /// (0 on the defaults).
+    pub delay_error_s: f64,
+}
+
+impl LsRun {
+    /// The truth of each of [`LsFit::params`], in order (ε's: the plant's computation delay
+    /// less the controller's belief).
+    pub fn truths(&self) -> [f64; 7] {
+        let [a, b] = self.truth;
+        [
+            a.inertia_kgm2,
+            a.viscous_nms_rad,
+            a.coulomb_nm,
+            b.inertia_kgm2,
+            b.viscous_nms_rad,
+            b.coulomb_nm,
+            self.delay_error_s,
+        ]
+    }
+
+    /// The identified links: the model's (the plant's numbers where the file gives nothing)
+    /// with inertia, viscous and Coulomb friction replaced.
+    pub fn links(&self) -> [LinkParams; 2] {
+        let p = self.fit.params;
+        let m = self.cfg.controller.model;
+        let mut a = m.link2;
+        let mut b = m.link3.unwrap_or(m.link2);
+        (a.inertia_kgm2, a.viscous_nms_rad, a.coulomb_nm) = (p[0].value, p[1].value, p[2].value);
+        (b.inertia_kgm2, b.viscous_nms_rad, b.coulomb_nm) = (p[3].value, p[4].value, p[5].value);
+        [a, b]
+    }
+}
+
+/// The overrides that turn `world` into the exciting run: both joints moved by the law
+/// `excite` from the lower ends of their strokes.
+fn ls_overrides(world: &World, user: &[String]) -> Vec<String> {
+    let e = &world.spec.identify.excitation;
+    let q2 = e.joint2.center_rad - e.joint2.half_stroke_rad;
+    let phi = e.joint3.center_rad - e.joint3.half_stroke_rad;
+    let mut v = vec![
+        "controller.law='excite'".to_string(),
+        "plant.with_link3=true".into(),
+        format!("initial.q_rad=[{q2:?},{:?}]", q2 + phi),
+        format!("duration_s={:?}", e.duration_s),
+        format!("rates.steps_per_control={}", e.steps_per_control),
+    ];
+    v.extend(user.iter().cloned());
+    v
+}
+
+/// Runs the exciting motion on the plant of the world file at `path` and fits its log.
+pub fn identify_least_squares(
+    path: &Path,
+    user_sets: &[String],
+    knobs: &Knobs,
+) -> Result<LsRun, IdentifyError> {
+    let base = World::load(path, user_sets)?;
+    let sets = ls_overrides(&base, user_sets);
+    let case = Experiment::base(path, &sets, knobs)?;
+    let out = case.simulate()?;
+    let cfg = case.cfg;
+    let e = &case.world.spec.identify.excitation;
+    let d = &case.world.spec.controller.drive;
+    let m = cfg.controller.model;
+    let drive = DriveBelief {
+        compute_delay_s: d.compute_delay_s,
+        amplifier_bandwidth_hz: d.amplifier_bandwidth_hz,
+        dac_bits: d.dac_bits,
+        range_nm: [
+            m.link2.torque_limit_nm,
+            m.link3.map_or(0.0, |l| l.torque_limit_nm),
+        ],
+    };
+    let opts = LsOptions {
+        window_s: e.window_s,
+        max_gap_s: e.max_gap_s,
+        fit_half_edges: e.fit_half_edges,
+        hac_lags: e.hac_lags,
+        min_speed_rad_s: e.min_speed_rad_s,
+        from_s: e.start_s + 0.5,
+    };
+    let log: Vec<LoggedTick> = out
+        .commands
+        .iter()
+        .map(|c| LoggedTick {
+            tick: c.tick,
+            samples: c.samples,
+            tau_cmd_nm: c.tau_nm,
+        })
+        .collect();
+    let fit = identify_ls(&m, &log, &cfg.controller.encoder, &drive, &opts)?;
+    let truth = [cfg.plant.link2, cfg.plant.link3.unwrap_or(cfg.plant.link2)];
+    let delay_error_s = cfg.actuation.compute_delay_ns as f64 * 1e-9 - d.compute_delay_s;
+    Ok(LsRun {
+        cfg,
+        out,
+        fit,
+        truth,
+        delay_error_s,
+    })
+}
+
+/// The least-squares estimates against the plant's, one line per parameter.
+pub fn report_ls(r: &LsRun) -> String {
+    let mut s = String::new();
+    let f = &r.fit;
+    let _ = writeln!(
+        s,
+        "windows    {} of {} used (both joints moving one way); residual RMS {:.2e} / {:.2e} N·m (joint 2 / joint 3 rows)",
+        f.windows_used, f.windows_total, f.residual_rms_nm[0], f.residual_rms_nm[1]
+    );
+    let _ = writeln!(
+        s,
+        "{:<5} {:>14} {:>12} {:>14} {:>9} {:>9}  {}",
+        "param", "estimate", "± 95 %", "plant", "error", "± %", "interval holds the plant's value"
+    );
+    for (i, (p, t)) in f.params.iter().zip(r.truths()).enumerate() {
+        let holds = if p.contains(t) { "yes" } else { "NO" };
+        if i == 6 {
+            let _ = writeln!(
+                s,
+                "{:<5} {:>11.2} µs {:>9.2} µs {:>11.2} µs {:>19}  {holds}   (the torque acted this much later than the drive's stated delay)",
+                PARAM_NAMES[i],
+                1e6 * p.value,
+                1e6 * p.half_width,
+                1e6 * t,
+                ""
+            );
+            continue;
+        }
+        let _ = writeln!(
+            s,
+            "{:<5} {:>14.8} {:>12.2e} {:>14.8} {:>+8.3}% {:>8.3}%  {holds}",
+            PARAM_NAMES[i],
+            p.value,
+            p.half_width,
+            t,
+            100.0 * (p.value / t - 1.0),
+            100.0 * p.half_width / t.abs(),
+        );
+    }
+    s
+}
+
+/// Writes the least-squares model file: `.tmp`, then renamed.
+pub fn write_model_ls(path: &Path, world: &str, r: &LsRun) -> Result<(), IdentifyError> {
+    let f = &r.fit;
+    let mut s = format!(
+        "# Identified by `ddarm identify --world {world} --method least-squares`: both joints\n\
+         # excited, least squares on the dynamics in integral form, {} of {} windows. Name this\n\
+         # file as a world's `model.file`; the plant's numbers fill what it does not give (mass,\n\
+         # lengths, centre of mass, torque limits). Each value's 95 % interval (Newey–West) beside it.\n",
+        f.windows_used, f.windows_total
+    );
+    for (j, link) in r.links().iter().enumerate() {
+        let p = &f.params[3 * j..3 * j + 3];
+        let _ = write!(
+            s,
+            "\n[link{}]\ninertia_kgm2 = {:?} # ± {:.2e}\nviscous_nms_rad = {:?} # ± {:.2e}\ncoulomb_nm = {:?} # ± {:.2e}\n",
+            j + 2,
+            link.inertia_kgm2,
+            p[0].half_width,
+            link.viscous_nms_rad,
+            p[1].half_width,
+            link.coulomb_nm,
+            p[2].half_width
+        );
+    }
+    write_atomically(path, &s)
+}
+
+/// `text` into `path` by way of `path.tmp`, renamed when complete.
+fn write_atomically(path: &Path, text: &str) -> Result<(), IdentifyError> {
+    let io = |source| IdentifyError::Write {
+        path: path.display().to_string(),
+        source,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io)?;
+    }
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, text).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
 /// The identified values against the plant's, one line per joint.
 pub fn report(runs: &[JointRun]) -> String {
     let mut s = String::new();
@@ -182,7 +408,7 @@ pub fn report(runs: &[JointRun]) -> String {
 /// Writes the model file: `.tmp`, then renamed.
 pub fn write_model(path: &Path, world: &str, runs: &[JointRun]) -> Result<(), IdentifyError> {
     let mut s = format!(
-        "# Identified by `ddarm identify --world {world}`: virtual-spring releases, (A10) fit of the\n\
+        "# Identified by `ddarm identify --world {world} --method paper`: virtual-spring releases, (A10) fit of the\n\
          # double amplitudes, (A11). Name this file as a world's `model.file`; the plant's numbers\n\
          # fill what it does not give (mass, lengths, centre of mass, torque limits).\n"
     );
@@ -202,22 +428,13 @@ pub fn write_model(path: &Path, world: &str, runs: &[JointRun]) -> Result<(), Id
             f.coulomb_nm
         );
     }
-    let io = |source| IdentifyError::Write {
-        path: path.display().to_string(),
-        source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, s).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    write_atomically(path, &s)
 }
 
-/// `ddarm identify`: identifies the plant of `common.world` (default `free-swing-friction`),
-/// prints the fit against the truth, writes the model file and a recording of the releases.
-pub fn run(common: &Common, model_out: &Path) -> anyhow::Result<()> {
+/// `ddarm identify`: identifies the plant of `common.world` (default `free-swing-friction`)
+/// by `method`, prints the fit against the truth, writes the model file (the method's own
+/// default unless `model_out` names one) and a recording of the runs.
+pub fn run(common: &Common, method: Method, model_out: Option<&Path>) -> anyhow::Result<()> {
     let name = common
         .world
         .clone()
@@ -227,22 +444,58 @@ pub fn run(common: &Common, model_out: &Path) -> anyhow::Result<()> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let out_path = common
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("recordings").join(format!("identify-{world_name}.rrd")));
-    check_writable(&out_path)?;
-    check_writable(model_out)?;
-    let t0 = Instant::now();
-    let runs = identify(&path, &common.sets, &common.knobs)?;
-    let sim_s: f64 = runs.iter().map(|r| r.cfg.duration_ns as f64 * 1e-9).sum();
-    println!(
-        "identify   plant of {} — {:.0} s simulated in {:.2} s wall",
-        path.display(),
-        sim_s,
-        t0.elapsed().as_secs_f64()
+    let model_out = model_out.map_or_else(
+        || PathBuf::from(method.default_model_file()),
+        Path::to_path_buf,
     );
-    print!("{}", report(&runs));
+    let out_path = common.out.clone().unwrap_or_else(|| {
+        PathBuf::from("recordings").join(format!("identify-{world_name}-{}.rrd", method.name()))
+    });
+    check_writable(&out_path)?;
+    check_writable(&model_out)?;
+    let t0 = Instant::now();
+    match method {
+        Method::Paper => {
+            let runs = identify(&path, &common.sets, &common.knobs)?;
+            let sim_s: f64 = runs.iter().map(|r| r.cfg.duration_ns as f64 * 1e-9).sum();
+            println!(
+                "identify   plant of {} by the paper's method — {:.0} s simulated in {:.2} s wall",
+                path.display(),
+                sim_s,
+                t0.elapsed().as_secs_f64()
+            );
+            print!("{}", report(&runs));
+            write_paper_recording(&out_path, &world_name, &runs)?;
+            write_model(&model_out, &world_name, &runs)?;
+        }
+        Method::LeastSquares => {
+            let r = identify_least_squares(&path, &common.sets, &common.knobs)?;
+            println!(
+                "identify   plant of {} by least squares — {:.0} s simulated in {:.2} s wall",
+                path.display(),
+                r.cfg.duration_ns as f64 * 1e-9,
+                t0.elapsed().as_secs_f64()
+            );
+            print!("{}", report_ls(&r));
+            write_ls_recording(&out_path, &world_name, &r)?;
+            write_model_ls(&model_out, &world_name, &r)?;
+        }
+    }
+    println!("model      {}", model_out.display());
+    println!(
+        "recording  {}; view with: rerun {}",
+        out_path.display(),
+        out_path.display()
+    );
+    Ok(())
+}
+
+/// The paper method's recording: both releases, and the (A10) fit of each.
+fn write_paper_recording(
+    out_path: &Path,
+    world_name: &str,
+    runs: &[JointRun],
+) -> anyhow::Result<()> {
     let recs: Vec<RunRecording<'_>> = runs
         .iter()
         .map(|r| {
@@ -262,17 +515,50 @@ pub fn run(common: &Common, model_out: &Path) -> anyhow::Result<()> {
         })
         .collect();
     write_rrd(
-        &out_path,
+        out_path,
         &format!("identify-{world_name}"),
         "Identification: virtual-spring releases of joint 2 (link 2 alone) and joint 3 (joint 2 held); identify/double_amplitude plots X_k against X_{k+1} with the (A10) line",
         &recs,
     )?;
-    write_model(model_out, &world_name, &runs)?;
-    println!("model      {}", model_out.display());
-    println!(
-        "recording  {}; view with: rerun {}",
-        out_path.display(),
-        out_path.display()
-    );
+    Ok(())
+}
+
+/// The least-squares method's recording: the exciting run, and per joint the friction each
+/// window measured against its mean rate, with the fitted D v + Cf sgn v.
+fn write_ls_recording(out_path: &Path, world_name: &str, r: &LsRun) -> anyhow::Result<()> {
+    let mut rec = recording(&r.cfg, "", &r.out.trace, &r.out.scene);
+    let p = r.fit.params;
+    rec.plots = [
+        (0usize, p[1].value, p[2].value),
+        (1, p[4].value, p[5].value),
+    ]
+    .into_iter()
+    .map(|(j, d, cf)| {
+        let vmax = r
+            .fit
+            .points
+            .iter()
+            .fold(0.0_f64, |a, w| a.max(w.rate_rad_s[j].abs()));
+        Plot2D {
+            entity: format!("identify/joint{}/friction", j + 2),
+            points: r
+                .fit
+                .points
+                .iter()
+                .map(|w| [w.rate_rad_s[j] as f32, w.friction_nm[j] as f32])
+                .collect(),
+            line: [(-vmax, -1.0), (0.0, -1.0), (0.0, 1.0), (vmax, 1.0)]
+                .iter()
+                .map(|&(v, sg)| [v as f32, (d * v + cf * sg) as f32])
+                .collect(),
+        }
+    })
+    .collect();
+    write_rrd(
+        out_path,
+        &format!("identify-{world_name}"),
+        "Identification by least squares: both joints excited; identify/jointN/friction plots each window's friction torque against its mean rate, with the fitted D v + Cf sgn v",
+        &[rec],
+    )?;
     Ok(())
 }

@@ -77,7 +77,7 @@ pub struct IdentifyJointSpec {
     pub duration_s: f64,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct IdentifySpec {
     /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held).
@@ -87,6 +87,86 @@ pub struct IdentifySpec {
     /// PD gains of joint 2's hold while joint 3 swings.
     pub hold_kp_nm_rad: f64,
     pub hold_kd_nms_rad: f64,
+    /// The least-squares identification's exciting motion and regression.
+    pub excitation: ExcitationSpec,
+}
+
+/// One joint's exciting motion (controllers::excite), in its encoder coordinate (θ2; θ3 − θ2).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ExciteJointSpec {
+    pub center_rad: f64,
+    pub half_stroke_rad: f64,
+    /// Up to four plateau speeds, each run up and down the stroke.
+    pub speeds_rad_s: Vec<f64>,
+    pub accel_rad_s2: f64,
+    pub kp_nm_rad: f64,
+    pub kd_nms_rad: f64,
+}
+
+/// `[identify.excitation]`: the motion and the regression of `identify --method least-squares`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExcitationSpec {
+    pub joint2: ExciteJointSpec,
+    pub joint3: ExciteJointSpec,
+    /// When the motion starts (held at each stroke's lower end before), and the run's length.
+    pub start_s: f64,
+    pub duration_s: f64,
+    /// The regression's windows, the longest gap between a joint's edges inside one (the
+    /// slowest speed used is one pulse per gap), the edges per side of each rate fit, and the
+    /// Newey–West lags.
+    pub window_s: f64,
+    pub max_gap_s: f64,
+    pub fit_half_edges: usize,
+    pub hac_lags: usize,
+    /// The slowest rate of either joint at a window's ends (near reversals the rate fit is poor).
+    pub min_speed_rad_s: f64,
+    /// Physics steps per control period in this run (the plant's integration, not the
+    /// controller's): the method resolves the integrator's own O(h) error (J02 +0.005 % at
+    /// 250 µs steps, +0.001 % at 15.6 µs), so the plant is stepped finely here.
+    pub steps_per_control: u32,
+}
+
+impl Default for ExcitationSpec {
+    fn default() -> Self {
+        Self {
+            // Joint 2 swings the whole arm about the hanging position; 0.6 rad either side
+            // keeps gravity (6.0 N·m at 90°) and the ramps inside its 15.2 N·m.
+            joint2: ExciteJointSpec {
+                center_rad: 0.0,
+                half_stroke_rad: 0.6,
+                speeds_rad_s: vec![0.3, 0.7, 1.5],
+                accel_rad_s2: 6.0,
+                kp_nm_rad: 100.0,
+                kd_nms_rad: 6.0,
+            },
+            // Joint 3 (relative to link 2) over 1.2 rad either side, at other speeds, so that
+            // its reversals do not fall on joint 2's.
+            joint3: ExciteJointSpec {
+                center_rad: 0.0,
+                half_stroke_rad: 1.2,
+                speeds_rad_s: vec![0.4, 1.0, 2.2],
+                accel_rad_s2: 10.0,
+                kp_nm_rad: 5.0,
+                kd_nms_rad: 0.5,
+            },
+            start_s: 0.5,
+            duration_s: 60.0,
+            window_s: 0.1,
+            max_gap_s: 0.01,
+            fit_half_edges: 4,
+            hac_lags: 4,
+            min_speed_rad_s: 0.2,
+            steps_per_control: 128,
+        }
+    }
+}
+
+impl Default for ExciteJointSpec {
+    fn default() -> Self {
+        ExcitationSpec::default().joint2
+    }
 }
 
 impl Default for IdentifySpec {
@@ -110,6 +190,7 @@ impl Default for IdentifySpec {
             },
             hold_kp_nm_rad: 200.0,
             hold_kd_nms_rad: 5.0,
+            excitation: ExcitationSpec::default(),
         }
     }
 }
@@ -208,8 +289,11 @@ pub enum ChainPreset {
 ///   its edge rate (2–80 Hz: controllers::edge_rate);
 /// - Coulomb compensation in the planned direction inside the band (`coulomb_sign =
 ///   'planned'`): friction is compensated from the moment the plan moves;
-/// - the fallback to the paper's law while a contact holds the arm (controllers::fallback).
-pub const IMPROVED_CHAIN: [&str; 9] = [
+/// - the fallback to the paper's law while a contact holds the arm (controllers::fallback),
+///   and there the recorded force estimate is the held contact's: the residual without its
+///   inertia across the tip's motion, its mean over the last 20 ms (`force_window_s`; the
+///   law's own estimate is unchanged).
+pub const IMPROVED_CHAIN: [&str; 10] = [
     "estimator.acceleration='kalman'",
     "estimator.kalman_no_edge='project'",
     "estimator.kalman_disturbance_psd=1e5",
@@ -219,6 +303,7 @@ pub const IMPROVED_CHAIN: [&str; 9] = [
     "estimator.force_edge_share=0.15",
     "estimator.coulomb_sign='planned'",
     "controller.fallback.enabled=true",
+    "estimator.force_window_s=0.02",
 ];
 
 impl ChainPreset {
@@ -439,6 +524,9 @@ pub struct EstimatorSpec {
     pub force_edge_share: f64,
     pub force_min_hz: f64,
     pub force_max_hz: f64,
+    /// While the fallback holds a contact, the recorded force estimate is the quasi-static
+    /// residual's mean over this window (s; 0 = off; controllers::controller).
+    pub force_window_s: f64,
     /// The controller's belief of the time from a tick to its torque acting (s); absent, the
     /// delay its `[controller.drive]` implies.
     pub output_delay_s: Option<f64>,
@@ -491,6 +579,7 @@ impl Default for EstimatorSpec {
             force_edge_share: 0.0,
             force_min_hz: 2.0,
             force_max_hz: 80.0,
+            force_window_s: 0.0,
             output_delay_s: None,
             predict: Predict::None,
             force: ForceSource::Residual,
@@ -517,6 +606,8 @@ pub enum LawKind {
     Cartesian,
     /// The identification pendulum (23) on the joint `identify.swing` names.
     Identify,
+    /// The exciting motion of the least-squares identification (`[identify.excitation]`).
+    Excite,
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -593,6 +684,9 @@ pub struct DriveSpec {
     pub compute_delay_s: f64,
     /// 0 = an amplifier the controller takes as ideal (no lag).
     pub amplifier_bandwidth_hz: f64,
+    /// Its D/A's resolution over each motor's ±τ_max (0 = none); the least-squares
+    /// identification reconstructs the torque its commands became with it.
+    pub dac_bits: u32,
 }
 
 impl Default for DriveSpec {
@@ -600,6 +694,7 @@ impl Default for DriveSpec {
         Self {
             compute_delay_s: 0.001,
             amplifier_bandwidth_hz: 500.0,
+            dac_bits: 12,
         }
     }
 }

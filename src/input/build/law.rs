@@ -2,11 +2,12 @@
 //! impedance, (28) for the joint law, (12)/(A17) for the Cartesian law, (23) for the
 //! identification; the target from (A13) or given directly.
 
-use crate::input::check::{check_nonneg, check_pos, finite_vec};
-use crate::input::file::{LawKind, TargetMode, TargetSpec};
+use crate::input::check::{check_finite, check_nonneg, check_pos, finite_vec};
+use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
 use controllers::edge_rate::EdgeRateBandwidth;
+use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
 use controllers::fallback::ContactFallback;
 use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
@@ -118,6 +119,19 @@ pub fn fallback(world: &World) -> Result<Option<ContactFallback>, WorldError> {
     }))
 }
 
+/// `estimator.force_window_s` (> 0: the held contact's windowed estimate), checked. It acts
+/// while the fallback's detector holds a contact, so without the fallback it has no effect.
+pub fn force_window(world: &World) -> Result<Option<f64>, WorldError> {
+    let w = world.spec.estimator.force_window_s;
+    if !(w.is_finite() && (0.0..=1.0).contains(&w)) {
+        return Err(world.invalid(
+            "estimator.force_window_s",
+            format!("must be between 0 (off) and 1 s (got {w})"),
+        ));
+    }
+    Ok((w > 0.0).then_some(w))
+}
+
 /// The controller's belief of its output delay: `[estimator] output_delay_s` if the world
 /// states it, else the delay `[controller.drive]` implies (computation + 1/(2π f_amplifier)).
 /// It never reads the plant's `[actuation]`.
@@ -191,6 +205,15 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                 )?,
             })
         }
+        LawKind::Excite => {
+            if link3.is_none() {
+                return Err(world.invalid(
+                    "controller.law",
+                    "`excite` moves both joints: set plant.with_link3 = true",
+                ));
+            }
+            Law::Excite(excitation(world)?)
+        }
         LawKind::Cartesian => {
             if link3.is_none() {
                 return Err(world.invalid(
@@ -240,4 +263,37 @@ fn target_mbk(
             Ok((0..n).map(|i| (m[i], b[i], k[i])).collect())
         }
     }
+}
+
+/// `[identify.excitation]` checked into the law's motion (controllers::excite).
+pub fn excitation(world: &World) -> Result<Excitation, WorldError> {
+    let e = &world.spec.identify.excitation;
+    let joint = |name: &str, j: &ExciteJointSpec| -> Result<JointExcitation, WorldError> {
+        let key = |k: &str| format!("identify.excitation.{name}.{k}");
+        if j.speeds_rad_s.is_empty() || j.speeds_rad_s.len() > MAX_SPEEDS {
+            return Err(world.invalid(
+                &key("speeds_rad_s"),
+                format!(
+                    "give 1 to {MAX_SPEEDS} plateau speeds (got {})",
+                    j.speeds_rad_s.len()
+                ),
+            ));
+        }
+        let mut speeds = [0.0; MAX_SPEEDS];
+        for (i, v) in j.speeds_rad_s.iter().enumerate() {
+            speeds[i] = check_pos(world, &key("speeds_rad_s"), *v)?;
+        }
+        Ok(JointExcitation {
+            center_rad: check_finite(world, &key("center_rad"), j.center_rad)?,
+            half_stroke_rad: check_pos(world, &key("half_stroke_rad"), j.half_stroke_rad)?,
+            speeds_rad_s: speeds,
+            accel_rad_s2: check_pos(world, &key("accel_rad_s2"), j.accel_rad_s2)?,
+            kp_nm_rad: check_nonneg(world, &key("kp_nm_rad"), j.kp_nm_rad)?,
+            kd_nms_rad: check_nonneg(world, &key("kd_nms_rad"), j.kd_nms_rad)?,
+        })
+    };
+    Ok(Excitation {
+        joints: [joint("joint2", &e.joint2)?, joint("joint3", &e.joint3)?],
+        start_s: check_nonneg(world, "identify.excitation.start_s", e.start_s)?,
+    })
 }

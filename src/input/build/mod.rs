@@ -86,6 +86,7 @@ impl World {
             momentum_hz: (est.force == ForceSource::Momentum).then_some(est.momentum_hz),
             force_bandwidth: law::force_bandwidth(world)?,
             fallback: law::fallback(world)?,
+            force_window_s: law::force_window(world)?,
         };
         Ok(RunConfig {
             name: world.name.clone(),
