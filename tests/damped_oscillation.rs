@@ -131,4 +131,4 @@ fn paper_chain_is_pinned_to_its_measured_response() {
 }
 
 /// (fn Hz, ζ) per axis (y, z) of the paper chain on the identified model and the output chain, measured.
-const PINNED: [(f64, f64); 2] = [(1.0365, 0.0951), (1.0441, 0.1039)];
+const PINNED: [(f64, f64); 2] = [(1.0359, 0.0950), (1.0434, 0.1037)];

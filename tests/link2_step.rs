@@ -57,6 +57,8 @@ fn paper_chain_keeps_the_frequency_and_loses_damping() {
 
 #[test]
 fn identified_model_performs_like_the_true_one() {
+    // The paper's method identified afresh; the least-squares model is the committed file the
+    // world names (tests/identification.rs holds it to what `identify` writes).
     let path = ddarm::World::resolve("free-swing-friction").expect("world");
     let runs =
         ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
@@ -64,14 +66,21 @@ fn identified_model_performs_like_the_true_one() {
     let file = dir.join("model.toml");
     ddarm::commands::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
     let set = format!("model.file='{}'", file.display());
-    let truth = step(&Knobs::default(), &[]);
-    let ident = step(&Knobs::default(), &[set.as_str()]);
+    let perfect = Knobs {
+        perfect_model: true,
+        ..Knobs::default()
+    };
+    let truth = step(&perfect, &[]);
+    let least_squares = step(&Knobs::default(), &[]);
+    let paper = step(&Knobs::default(), &[set.as_str()]);
     for case in ["xi70", "xi50"] {
         let (f, z, _) = fit(&truth, case);
-        let (fi, zi, _) = fit(&ident, case);
-        println!("{case}: true model fn {f:.4} ζ {z:.4}; identified model fn {fi:.4} ζ {zi:.4}");
-        assert!((fi / f - 1.0).abs() < 0.03, "{case} fn {fi} vs {f}");
-        assert!((zi / z - 1.0).abs() < 0.10, "{case} ζ {zi} vs {z}");
+        for (name, r) in [("least-squares", &least_squares), ("paper", &paper)] {
+            let (fi, zi, _) = fit(r, case);
+            println!("{case}: true model fn {f:.4} ζ {z:.4}; {name} model fn {fi:.4} ζ {zi:.4}");
+            assert!((fi / f - 1.0).abs() < 0.03, "{case} {name} fn {fi} vs {f}");
+            assert!((zi / z - 1.0).abs() < 0.10, "{case} {name} ζ {zi} vs {z}");
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -110,5 +119,5 @@ fn paper_chain_is_pinned_to_its_measured_response() {
 }
 
 /// (fn Hz, ζ) of the paper chain at 3 ms on the identified model and the output chain, measured.
-const PIN_XI70: (f64, f64) = (1.9230, 0.0687);
-const PIN_XI50: (f64, f64) = (1.9502, 0.0196);
+const PIN_XI70: (f64, f64) = (1.9280, 0.0705);
+const PIN_XI50: (f64, f64) = (1.9413, 0.0212);

@@ -2,8 +2,9 @@
 //! height, the mean true normal force (Rapier's contact impulses) equals Kz × depth within 5 %
 //! on a perfect model, and on the identified model Kz × depth plus what the model's error in
 //! Coulomb friction pushes with; the sensorless estimate follows the true contact force to within
-//! 20 % of it (RMS) on a perfect model; with the true state, the identified model's Coulomb
-//! friction alone keeps the estimate's error above 10 % of the normal force (issue 16's bound).
+//! 20 % of it (RMS) on a perfect model; with the true state, the estimate's error is below 10 %
+//! of the normal force on the least-squares model and higher on the paper method's, by its
+//! Coulomb error (issue 25's bound).
 
 use ddarm::channels as chn;
 mod common;
@@ -141,12 +142,12 @@ fn the_identified_models_friction_error_adds_to_the_normal_force() {
     );
 }
 
-/// The bound on the sensorless force estimate (issue 16's surface goal, < 10 % of the normal
-/// force against the 20 ms truth): with the plant's *true* state, the residual's error is set
-/// by the model. On the identified model it stays above 10 % — the identified Cf2 (+1.8 %) puts
-/// a steady ≈ 0.02 N into F̂ while joint 2 slides, and a constant friction error is the same
-/// joint torque as a constant contact force — and with only Cf2 replaced by the plant's value
-/// it falls below 10 %. So no estimator on this identified model can meet the goal.
+/// The bound on the sensorless force estimate (< 10 % of the normal force against the 20 ms
+/// truth): with the plant's *true* state, the residual's error is set by the model, because a
+/// constant error in Coulomb friction is the same joint torque as a constant contact force. On
+/// the least-squares model (Cf within 0.003 %) it is below 10 %; on the paper method's
+/// (Cf2 −0.8 %) it is higher by what that error pushes with. The committed model file is the
+/// least-squares one: with the old file put back (Cf2 +1.8 %: 17 %) this fails.
 #[test]
 fn the_identified_coulomb_friction_bounds_the_force_estimate() {
     use ddarm::analysis::report::force_vs_window_truth;
@@ -161,19 +162,17 @@ fn the_identified_coulomb_friction_bounds_the_force_estimate() {
         err / normal
     };
     let identified = share(&[]);
-    // The identified link 2 with only its Coulomb friction set to the plant's.
-    let base = config("surface", &knobs, &[]);
-    let (m2, p2) = (base.controller.model.link2, base.plant.link2);
-    let cf2 = format!(
-        "model.link2={{inertia_kgm2={},viscous_nms_rad={},coulomb_nm={}}}",
-        m2.inertia_kgm2, m2.viscous_nms_rad, p2.coulomb_nm
-    );
-    let cf2_true = share(&[cf2.as_str()]);
+    let paper_model = share(&["model.file='../models/identified-paper.toml'"]);
     println!(
-        "true state: F̂ error vs 20 ms truth {:.1} % of the normal force on the identified model, {:.1} % with Cf2 := the plant's",
+        "true state: F̂ error vs 20 ms truth {:.1} % of the normal force on the least-squares model, {:.1} % on the paper method's",
         100.0 * identified,
-        100.0 * cf2_true
+        100.0 * paper_model
     );
-    assert!(identified > 0.10, "identified model: {identified}");
-    assert!(cf2_true < 0.10, "Cf2 := plant: {cf2_true}");
+    assert!(identified < 0.10, "least-squares model: {identified}");
+    // The paper method's Cf2 error, 0.004 N·m ≈ 0.013 N at the tip (7 % of the normal force
+    // if it all showed), must show by at least 1 % of it.
+    assert!(
+        paper_model > identified + 0.01,
+        "paper model {paper_model} vs {identified}"
+    );
 }
