@@ -9,7 +9,7 @@
 use ddarm::channels as chn;
 mod common;
 use common::*;
-use ddarm::analysis::theory::friction_error_force;
+use ddarm::analysis::theory::{friction_error_force, tip_friction_moment_force};
 use ddarm::Knobs;
 
 /// The target's Kz, X0's depth under the surface's contact height, and the surface.
@@ -121,19 +121,21 @@ fn the_identified_models_friction_error_adds_to_the_normal_force() {
     let t = out.trace.time_s();
     let fz = ch(&out, chn::FORCE_TRUE_N.z);
     let pushed = friction_error_force(&cfg, &out.trace).expect("two links");
+    let moment = tip_friction_moment_force(&cfg, &out.trace).expect("a surface");
     let window: Vec<usize> = (0..t.len())
         .filter(|&k| t[k] >= 3.0 && t[k] <= 12.0)
         .collect();
-    let (mut mean_z, mut extra) = (0.0, 0.0);
+    let (mut mean_z, mut extra, mut tip) = (0.0, 0.0, 0.0);
     for &k in &window {
         mean_z += fz[k];
         extra += pushed[k][1];
+        tip += moment[k][1];
     }
     let n = window.len() as f64;
-    let (mean_z, extra) = (mean_z / n, extra / n);
-    let expect = kz * depth + extra;
+    let (mean_z, extra, tip) = (mean_z / n, extra / n, tip / n);
+    let expect = kz * depth + extra + tip;
     println!(
-        "identified model: mean normal force {mean_z:.4} N; Kz × depth {:.4} N + the model's friction error {extra:+.4} N = {expect:.4} N (ΔCf2 {d2:+.4}, ΔCf3 {d3:+.4} N·m)",
+        "identified model: mean normal force {mean_z:.4} N; Kz × depth {:.4} N + the model's friction error {extra:+.4} N + the tip's friction moment {tip:+.4} N = {expect:.4} N (ΔCf2 {d2:+.4}, ΔCf3 {d3:+.4} N·m)",
         kz * depth
     );
     assert!(
@@ -175,4 +177,41 @@ fn the_identified_coulomb_friction_bounds_the_force_estimate() {
         paper_model > identified + 0.01,
         "paper model {paper_model} vs {identified}"
     );
+}
+
+/// Issue 25's goals on the committed (least-squares) model, realistic defaults: the paper
+/// chain presses within 5 % of Kz × depth plus the tip's friction moment (the paper's
+/// point-contact theory leaves that out: +3.2 % here; with μ = 0 the press is Kz × depth to
+/// 0.2 %), and the improved chain's sensorless estimate (its held-contact estimate, the mean
+/// over the 20 ms it is judged against) is within 10 % RMS of the 20 ms truth. With the old
+/// model file (Cf2 +1.8 %) put back, both fail: 0.210 N and 17 %.
+#[test]
+fn on_the_identified_model_the_surface_goals_hold() {
+    use ddarm::analysis::report::{force_vs_period_truth, force_vs_window_truth};
+    let runs = run_cases("surface", &Knobs::default(), &[]);
+    let get = |name: &str| runs.iter().find(|(n, _, _)| n == name).expect("case");
+    let (_, pcfg, pout) = get("paper");
+    let (kz, depth, _) = kz_depth(pcfg);
+    let (normal, _) = force_vs_period_truth(pcfg, &pout.trace).expect("in contact");
+    // The moment's push over the same samples (in contact, judged span).
+    let moment = tip_friction_moment_force(pcfg, &pout.trace).expect("a surface");
+    let t = pout.trace.time_s();
+    let n_true = ch(pout, chn::CONTACT_NORMAL_N);
+    let (lo, hi) = ddarm::analysis::report::judged_span_s(&pout.trace);
+    let idx: Vec<usize> = (0..t.len())
+        .filter(|&k| t[k] >= lo && t[k] <= hi && n_true[k] > 0.0)
+        .collect();
+    let tip = idx.iter().map(|&k| moment[k][1]).sum::<f64>() / idx.len() as f64;
+    let expect = kz * depth + tip;
+    let (_, icfg, iout) = get("improved");
+    let (inormal, err) = force_vs_window_truth(icfg, &iout.trace, 20_000_000).expect("in contact");
+    println!(
+        "paper chain: mean normal {normal:.4} N for Kz × depth {:.4} N ({:+.1} %), + the tip's friction moment {tip:+.4} N = {expect:.4} N ({:+.1} %); improved chain: F̂ vs 20 ms truth {:.1} % of {inormal:.4} N",
+        kz * depth,
+        100.0 * (normal / (kz * depth) - 1.0),
+        100.0 * (normal / expect - 1.0),
+        100.0 * err / inormal
+    );
+    assert!((normal / expect - 1.0).abs() < 0.05, "normal {normal} vs {expect}");
+    assert!(err / inormal < 0.10, "F̂ error {err} of {inormal}");
 }

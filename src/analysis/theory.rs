@@ -270,3 +270,39 @@ pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
     let tau = ArmModel::motor_torques(q_gen);
     Some([tau[0], tau[1]])
 }
+
+/// What the surface's friction pushes the tip into the surface with, per sample: the contact
+/// force acts at the contact point, a tip radius r below the tip centre the arm's kinematics
+/// end at, so the tangential (friction) force F_t adds a moment M = r F_t about the tip
+/// centre, which link 3 takes up: Q = (0, M) in absolute coordinates. Held by the law's
+/// spring, the contact force changes by ΔF = −J⁻ᵀ (0, M) — the paper's point-contact
+/// F_z = K_z × depth leaves it out. (Fy, Fz) per row, from the plant's true tangential force;
+/// None without a surface or link 3.
+pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
+    let r = cfg.env.contact?.tip_radius_m;
+    cfg.env.surface?;
+    let p = cfg.plant;
+    let arm = ArmModel {
+        link2: p.link2,
+        link3: Some(p.link3?),
+        gravity_m_s2: p.gravity_m_s2,
+        coulomb_band_rad_s: 0.0,
+    };
+    let (q2, q3) = (
+        trace.channel(channels::Q_RAD.at(0))?,
+        trace.channel(channels::Q_RAD.at(1))?,
+    );
+    let ft = trace.channel(channels::FORCE_TRUE_N.y)?;
+    let mut out = Vec::with_capacity(q2.len());
+    for k in 0..q2.len() {
+        let q = Vector2::new(q2[k], q3[k]);
+        let m = Vector2::new(0.0, r * ft[k]);
+        let f = arm
+            .jacobian(q)
+            .transpose()
+            .try_inverse()
+            .map_or(Vector2::zeros(), |jit| -(jit * m));
+        out.push([f[0], f[1]]);
+    }
+    Some(out)
+}
