@@ -84,6 +84,9 @@ pub struct RunOutput {
     /// these: `analysis::torque`).
     pub commands: Vec<CommandTick>,
     pub joints: usize,
+    /// The controller model's Coulomb friction per motor at the end of the run (what the
+    /// online adaptation learnt, `estimator.adapt_coulomb_tau_s`; else the model's own).
+    pub model_coulomb_end_nm: [f64; 2],
     /// Why the run stopped early, if it did (the trace ends there).
     pub fault: Option<Fault>,
     /// The energy books: the largest excess of (energy − start − work put in) over the run, and

@@ -110,6 +110,24 @@ pub struct ControllerConfig {
     /// otherwise only adds the θ̈ estimate's noise. Blended by the fallback's weight; the law's
     /// own force estimate is not changed.
     pub force_window_s: Option<f64>,
+    /// `Some` (acts with the fallback only): learn each joint's Coulomb friction online while
+    /// the arm moves free ([`CoulombAdaptation`]).
+    pub adapt_coulomb: Option<CoulombAdaptation>,
+}
+
+/// Online Coulomb friction (beyond the paper; issue 25): while no contact is held (the
+/// fallback's detector) and a joint moves faster than `min_speed_rad_s`, the model residual in
+/// that motor's coordinate is, in free space, (Cf_model − Cf_true) sgn θ̇ plus noise — a
+/// friction error is the one model error that flips with the motion — so
+///
+///   Cf_i ← max(0, Cf_i − (T/τ) ρ_i sgn θ̇_i),   ρ = motor_torques(residual),
+///
+/// a first-order estimate of time constant τ = `time_constant_s`. Frozen in a held contact,
+/// where the residual is the contact force; the model's other numbers are not touched.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoulombAdaptation {
+    pub time_constant_s: f64,
+    pub min_speed_rad_s: f64,
 }
 
 /// How the law realises the target inertia.
@@ -483,8 +501,38 @@ impl Controller {
         x
     }
 
-    /// The model residual on the estimate: the generalized external force
-    /// Q_ext = I θ̈ + Dv θ̇ + C(θ, θ̇) − Q_held (for link 2 alone, its first component).
+    /// One step of [`CoulombAdaptation`] on this tick's residual (motor coordinates).
+    fn adapt_coulomb(&mut self, est: &[JointEstimate; 2], residual: Vector2<f64>) {
+        let (Some(a), Some(d)) = (self.cfg.adapt_coulomb, self.detector) else {
+            return;
+        };
+        if d.in_contact() || self.weight < 1.0 {
+            return;
+        }
+        let n = self.joints();
+        let rho = if n == 1 {
+            residual
+        } else {
+            ArmModel::motor_torques(residual)
+        };
+        let rates = [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s];
+        let gain = self.cfg.period_s / a.time_constant_s;
+        let model = &mut self.cfg.model;
+        for i in 0..n {
+            if rates[i].abs() < a.min_speed_rad_s || !rho[i].is_finite() {
+                continue;
+            }
+            let link = if i == 0 {
+                &mut model.link2
+            } else if let Some(l) = model.link3.as_mut() {
+                l
+            } else {
+                continue;
+            };
+            link.coulomb_nm = (link.coulomb_nm - gain * rho[i] * rates[i].signum()).max(0.0);
+        }
+    }
+
     /// The mean motor torque that acted over the period just ended (each command by its share
     /// of it, at the believed output delay); at the first tick, the one acting now.
     fn acted_mean(&self, now_tick: u64) -> Vector2<f64> {
@@ -549,6 +597,8 @@ impl Controller {
         Some([f[0], f[1]])
     }
 
+    /// The model residual on the estimate: the generalized external force
+    /// Q_ext = I θ̈ + Dv θ̇ + C(θ, θ̇) − Q_held (for link 2 alone, its first component).
     fn residual(&self, est: &[JointEstimate; 2], reference: &Reference) -> Vector2<f64> {
         let model = &self.cfg.model;
         if self.joints() == 1 {
@@ -820,6 +870,7 @@ impl Controller {
         let reference = self.reference_at(t_s);
         // The external force: the model residual, or the momentum observer's.
         let residual = self.residual(&est, &reference);
+        self.adapt_coulomb(&est, residual);
         let acted = self.acted_mean(now_tick);
         let q_ext = match self.momentum {
             Some(mut m) => {

@@ -167,6 +167,19 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             100.0 * q.hf_share
         );
     }
+    if cfg.controller.adapt_coulomb.is_some() {
+        let m = cfg.controller.model;
+        let _ = writeln!(
+            s,
+            "adapt      Coulomb friction learnt online: joint2 {:.5} N·m (model {:.5}, plant {:.5}), joint3 {:.6} N·m (model {:.6}, plant {:.6})",
+            out.model_coulomb_end_nm[0],
+            m.link2.coulomb_nm,
+            cfg.plant.link2.coulomb_nm,
+            out.model_coulomb_end_nm[1],
+            m.link3.map_or(0.0, |l| l.coulomb_nm),
+            cfg.plant.link3.map_or(0.0, |l| l.coulomb_nm)
+        );
+    }
     if let Some(f) = &out.fault {
         let _ = writeln!(s, "FAULT      {f}");
     }
@@ -540,6 +553,8 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
             (out.clamped_ticks()[0] + out.clamped_ticks()[1]) as f64,
         ),
         ("energy_excess_j", out.max_energy_excess_j),
+        ("coulomb_end_j2_nm", out.model_coulomb_end_nm[0]),
+        ("coulomb_end_j3_nm", out.model_coulomb_end_nm[1]),
     ];
     let tq = torques(cfg, out);
     let keys = [

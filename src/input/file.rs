@@ -527,6 +527,10 @@ pub struct EstimatorSpec {
     /// While the fallback holds a contact, the recorded force estimate is the quasi-static
     /// residual's mean over this window (s; 0 = off; controllers::controller).
     pub force_window_s: f64,
+    /// Learn each joint's Coulomb friction online while the arm moves free (with the
+    /// fallback): the estimate's time constant, s (0 = off), and the slowest rate it learns at.
+    pub adapt_coulomb_tau_s: f64,
+    pub adapt_coulomb_min_speed_rad_s: f64,
     /// The controller's belief of the time from a tick to its torque acting (s); absent, the
     /// delay its `[controller.drive]` implies.
     pub output_delay_s: Option<f64>,
@@ -580,6 +584,8 @@ impl Default for EstimatorSpec {
             force_min_hz: 2.0,
             force_max_hz: 80.0,
             force_window_s: 0.0,
+            adapt_coulomb_tau_s: 0.0,
+            adapt_coulomb_min_speed_rad_s: 0.1,
             output_delay_s: None,
             predict: Predict::None,
             force: ForceSource::Residual,

@@ -6,6 +6,7 @@ use crate::input::check::{check_finite, check_nonneg, check_pos, finite_vec};
 use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
+use controllers::controller::CoulombAdaptation;
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
 use controllers::fallback::ContactFallback;
@@ -130,6 +131,39 @@ pub fn force_window(world: &World) -> Result<Option<f64>, WorldError> {
         ));
     }
     Ok((w > 0.0).then_some(w))
+}
+
+/// `estimator.adapt_coulomb_tau_s` (> 0: online Coulomb friction), checked. It learns only
+/// while the fallback's detector holds no contact, so it needs the fallback.
+pub fn adapt_coulomb(world: &World) -> Result<Option<CoulombAdaptation>, WorldError> {
+    let est = &world.spec.estimator;
+    let tau = est.adapt_coulomb_tau_s;
+    if !(tau.is_finite() && tau >= 0.0) {
+        return Err(world.invalid(
+            "estimator.adapt_coulomb_tau_s",
+            format!("must be finite and ≥ 0, 0 = off (got {tau})"),
+        ));
+    }
+    if tau == 0.0 {
+        return Ok(None);
+    }
+    let v = est.adapt_coulomb_min_speed_rad_s;
+    if !(v.is_finite() && v > 0.0) {
+        return Err(world.invalid(
+            "estimator.adapt_coulomb_min_speed_rad_s",
+            format!("must be finite and > 0 (got {v})"),
+        ));
+    }
+    if !world.spec.controller.fallback.enabled {
+        return Err(world.invalid(
+            "estimator.adapt_coulomb_tau_s",
+            "the adaptation learns only while no contact is held, which the fallback's detector (the improved chain) decides: set controller.fallback.enabled = true, or adapt_coulomb_tau_s = 0; on a world with paper-chain cases give it to the improved case only (its `[[case]] set`, or `sweep --variant` with the improved chain)",
+        ));
+    }
+    Ok(Some(CoulombAdaptation {
+        time_constant_s: tau,
+        min_speed_rad_s: v,
+    }))
 }
 
 /// The controller's belief of its output delay: `[estimator] output_delay_s` if the world

@@ -87,6 +87,7 @@ impl World {
             force_bandwidth: law::force_bandwidth(world)?,
             fallback: law::fallback(world)?,
             force_window_s: law::force_window(world)?,
+            adapt_coulomb: law::adapt_coulomb(world)?,
         };
         Ok(RunConfig {
             name: world.name.clone(),
