@@ -1,5 +1,5 @@
-//! `figures` runs the experiments and writes the fourteen PNGs (Figs. 6–11, 13, the four limit
-//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path),
+//! `figures` runs the experiments and writes the fifteen PNGs (Figs. 6–11, 13, the four limit
+//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path, the identification's fit),
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
 //! of ζ = 0.1 at every ξ and T; the rigid surface held with a force sensor above ξ_crit; the tracking within 10 % of its offset; the straight line's
@@ -29,7 +29,8 @@ fn every_figure_is_written_as_a_png() {
             "limit_coulomb.png",
             "trajectory.png",
             "controllable_space.png",
-            "least_energy.png"
+            "least_energy.png",
+            "identification.png"
         ]
     );
     for f in &figs {

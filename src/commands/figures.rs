@@ -41,6 +41,8 @@ pub enum FigureError {
     Sim(#[from] crate::sim::SimError),
     #[error(transparent)]
     Plot(#[from] plot::PlotError),
+    #[error(transparent)]
+    Identify(#[from] super::identify::IdentifyError),
     #[error("{figure}: {problem}")]
     Data {
         figure: &'static str,
@@ -182,6 +184,7 @@ pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     figs.push(super::figures_contact::limit_rigid(dir)?);
     figs.push(super::figures_coulomb::limit_coulomb(dir)?);
     figs.extend(super::figures_app5::write(dir)?);
+    figs.push(super::figures_identify::identification(dir)?);
     Ok(figs)
 }
 

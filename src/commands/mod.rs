@@ -9,6 +9,7 @@ pub mod figures;
 mod figures_app5;
 mod figures_contact;
 mod figures_coulomb;
+mod figures_identify;
 pub mod grid;
 pub mod identify;
 mod plot;
