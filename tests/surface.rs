@@ -179,39 +179,40 @@ fn the_identified_coulomb_friction_bounds_the_force_estimate() {
     );
 }
 
-/// Issue 25's goals on the committed (least-squares) model, realistic defaults: the paper
-/// chain presses within 5 % of Kz × depth plus the tip's friction moment (the paper's
-/// point-contact theory leaves that out: +3.2 % here; with μ = 0 the press is Kz × depth to
-/// 0.2 %), and the improved chain's sensorless estimate (its held-contact estimate, the mean
-/// over the 20 ms it is judged against) is within 10 % RMS of the 20 ms truth. With the old
-/// model file (Cf2 +1.8 %) put back, both fail: 0.210 N and 17 %.
+/// Issue 25's goals on the committed (least-squares) model, realistic defaults. The paper
+/// chain's mean normal force — its time average over the judged span, a micro-gap counting as
+/// zero, which is what the target's impulse balance gives as Kz × depth — is within 5 % of
+/// Kz × depth, and within the force of one encoder pulse at the tip through Kz of Kz × depth
+/// plus the tip's friction moment (the paper's point-contact theory leaves that out: +3.5 %
+/// here; with μ = 0 the press is Kz × depth to 0.2 %). The improved chain's sensorless estimate
+/// (its held-contact estimate, the mean over the 20 ms it is judged against) is within 10 % RMS
+/// of the 20 ms truth. With the old model file (Cf2 +1.8 %) put back, both fail: +12.9 % and 15.4 %.
 #[test]
 fn on_the_identified_model_the_surface_goals_hold() {
-    use ddarm::analysis::report::{force_vs_period_truth, force_vs_window_truth};
+    use ddarm::analysis::report::{
+        contact_share, force_vs_period_truth, force_vs_window_truth, surface_theory_n,
+    };
     let runs = run_cases("surface", &Knobs::default(), &[]);
     let get = |name: &str| runs.iter().find(|(n, _, _)| n == name).expect("case");
     let (_, pcfg, pout) = get("paper");
-    let (kz, depth, _) = kz_depth(pcfg);
     let (normal, _) = force_vs_period_truth(pcfg, &pout.trace).expect("in contact");
-    // The moment's push over the same samples (in contact, judged span).
-    let moment = tip_friction_moment_force(pcfg, &pout.trace).expect("a surface");
-    let t = pout.trace.time_s();
-    let n_true = ch(pout, chn::CONTACT_NORMAL_N);
-    let (lo, hi) = ddarm::analysis::report::judged_span_s(&pout.trace);
-    let idx: Vec<usize> = (0..t.len())
-        .filter(|&k| t[k] >= lo && t[k] <= hi && n_true[k] > 0.0)
-        .collect();
-    let tip = idx.iter().map(|&k| moment[k][1]).sum::<f64>() / idx.len() as f64;
-    let expect = kz * depth + tip;
+    let (press, tip) = surface_theory_n(pcfg, &pout.trace).expect("a surface");
+    let expect = press + tip;
+    let (share, touching) = contact_share(&pout.trace).expect("in contact");
+    // One pulse of joint 2 at the tip (|J| ≤ the arm's reach, 0.35 m) through Kz.
+    let (kz, _, _) = kz_depth(pcfg);
+    let pulse = std::f64::consts::TAU / f64::from(pcfg.controller.encoder.pulses_per_rev);
+    let one_pulse_n = kz * pulse * 0.35;
     let (_, icfg, iout) = get("improved");
     let (inormal, err) = force_vs_window_truth(icfg, &iout.trace, 20_000_000).expect("in contact");
     println!(
-        "paper chain: mean normal {normal:.4} N for Kz × depth {:.4} N ({:+.1} %), + the tip's friction moment {tip:+.4} N = {expect:.4} N ({:+.1} %); improved chain: F̂ vs 20 ms truth {:.1} % of {inormal:.4} N",
-        kz * depth,
-        100.0 * (normal / (kz * depth) - 1.0),
+        "paper chain: mean normal {normal:.4} N over the span ({touching:.4} N while touching, {:.1} % of it) for Kz × depth {press:.4} N ({:+.2} %), + the tip's friction moment {tip:+.4} N = {expect:.4} N ({:+.2} %, one pulse ±{one_pulse_n:.4} N); improved chain: F̂ vs 20 ms truth {:.1} % of {inormal:.4} N",
+        100.0 * share,
+        100.0 * (normal / press - 1.0),
         100.0 * (normal / expect - 1.0),
         100.0 * err / inormal
     );
-    assert!((normal / expect - 1.0).abs() < 0.05, "normal {normal} vs {expect}");
+    assert!((normal / press - 1.0).abs() < 0.05, "normal {normal} vs Kz × depth {press}");
+    assert!((normal - expect).abs() < one_pulse_n, "normal {normal} vs {expect}");
     assert!(err / inormal < 0.10, "F̂ error {err} of {inormal}");
 }

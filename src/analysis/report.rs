@@ -5,7 +5,9 @@
 
 use super::energy;
 use super::fit::{fit_second_order, SecondOrderFit};
-use super::theory::{free_space, release_torque_nm, traced_height};
+use super::theory::{
+    free_space, kz_depth_n, release_torque_nm, tip_friction_moment_force, traced_height,
+};
 use super::torque::{torque_quality, JointTorque, HF_CUTOFF_HZ};
 use super::tracking::tracking_report;
 use crate::channels::{self, Trace};
@@ -291,12 +293,24 @@ fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             force_vs_window_truth(cfg, &out.trace, 20_000_000),
         ) {
             let (from_s, to_s) = judged_span_s(&out.trace);
+            let touching = contact_share(&out.trace).map_or(String::new(), |(share, mean)| {
+                format!(" ({:.4} N while touching, {:.1} % of the span)", mean, 100.0 * share)
+            });
             let _ = writeln!(
                 s,
-                "           in contact from {from_s:.1} s to {}: mean normal {:.3} N; the estimate's RMS error against the truth averaged per control period {:.3} N ({:.0} %), over 20 ms {:.3} N ({:.0} %)",
+                "           judged from {from_s:.1} s to {}: mean normal {:.4} N over the span{touching}; the estimate's RMS error against the truth averaged per control period {:.3} N ({:.0} %), over 20 ms {:.3} N ({:.1} %)",
                 if to_s.is_finite() { format!("{to_s:.1} s") } else { "the end".into() },
                 p.0, p.1, 100.0 * p.1 / p.0, w.1, 100.0 * w.1 / w.0
             );
+            if let Some((press, moment)) = surface_theory_n(cfg, &out.trace) {
+                let _ = writeln!(
+                    s,
+                    "           theory: Kz × depth {press:.4} N (the paper's point contact; measured {:+.1} %); + the tip's friction moment {moment:+.4} N = {:.4} N ({:+.1} %)",
+                    100.0 * (p.0 / press - 1.0),
+                    press + moment,
+                    100.0 * (p.0 / (press + moment) - 1.0)
+                );
+            }
         }
     }
 }
@@ -615,6 +629,9 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     let f = force_vs_period_truth(cfg, &out.trace);
     v.push(("normal_force_mean_n", f.map_or(f64::NAN, |f| f.0)));
     v.push(("force_est_err_period_rms_n", f.map_or(f64::NAN, |f| f.1)));
+    let touch = contact_share(&out.trace);
+    v.push(("normal_force_touching_n", touch.map_or(f64::NAN, |c| c.1)));
+    v.push(("contact_share", touch.map_or(f64::NAN, |c| c.0)));
     let f20 = force_vs_window_truth(cfg, &out.trace, 20_000_000);
     v.push(("force_est_err_20ms_rms_n", f20.map_or(f64::NAN, |f| f.1)));
     v.push((
@@ -647,10 +664,13 @@ pub fn summary_fields(cfg: &RunConfig, out: &RunOutput) -> Vec<(&'static str, f6
     v
 }
 
-/// In contact (normal force > 0) over the judged span ([`judged_span_s`]): the mean normal
-/// force, and the RMS of the sensorless estimate against the true external force averaged over
-/// the control period that ends at each sample (what a 2 ms controller could at best have
-/// seen), both axes.
+/// Over the judged span ([`judged_span_s`]): the mean normal force — its time average, a
+/// micro-gap counting as zero force, which is what the impulse balance of the target compares
+/// with Kz × depth (⟨M z̈ + B ż⟩ = 0 over a long span, so ⟨F⟩ = Kz ⟨z0 − z⟩); the mean over the
+/// touching samples alone is biased up by the gap share ([`contact_share`]) — and, in contact
+/// (normal force > 0), the RMS of the sensorless estimate against the true external force
+/// averaged over the control period that ends at each sample (what a 2 ms controller could at
+/// best have seen), both axes.
 pub fn force_vs_period_truth(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
     force_vs_window_truth(cfg, trace, cfg.control_ns)
 }
@@ -711,15 +731,53 @@ pub fn force_vs_window_truth(cfg: &RunConfig, trace: &Trace, window_ns: u64) -> 
     let per = (window_ns / cfg.record_ns).max(1) as usize;
     let t = trace.time_s();
     let (from_s, to_s) = judged_span_s(trace);
-    let (mut sum_n, mut se, mut n) = (0.0, 0.0, 0usize);
+    let (mut sum_n, mut span, mut se, mut n) = (0.0, 0usize, 0.0, 0usize);
     for k in per..t.len() {
-        if t[k] < from_s || t[k] > to_s || normal[k] <= 0.0 {
+        if t[k] < from_s || t[k] > to_s {
+            continue;
+        }
+        sum_n += normal[k].max(0.0);
+        span += 1;
+        if normal[k] <= 0.0 {
             continue;
         }
         let mean = |x: &[f64]| x[k + 1 - per..=k].iter().sum::<f64>() / per as f64;
         se += (ey[k] - mean(ty)).powi(2) + (ez[k] - mean(tz)).powi(2);
-        sum_n += normal[k];
         n += 1;
     }
-    (n > 0).then(|| (sum_n / n as f64, (se / n as f64).sqrt()))
+    (n > 0).then(|| (sum_n / span as f64, (se / n as f64).sqrt()))
+}
+
+/// The surface's press in theory over the judged span: Kz × depth, and the mean push of the
+/// tip's friction moment ([`tip_friction_moment_force`]) over the same samples as the mean
+/// normal of [`force_vs_window_truth`]. None without a flat surface under the Cartesian law.
+pub fn surface_theory_n(cfg: &RunConfig, trace: &Trace) -> Option<(f64, f64)> {
+    let press = kz_depth_n(cfg)?;
+    let moment = tip_friction_moment_force(cfg, trace)?;
+    let t = trace.time_s();
+    let (from_s, to_s) = judged_span_s(trace);
+    let span: Vec<f64> = (0..t.len().min(moment.len()))
+        .filter(|&k| t[k] >= from_s && t[k] <= to_s)
+        .map(|k| moment[k][1])
+        .collect();
+    (!span.is_empty()).then(|| (press, span.iter().sum::<f64>() / span.len() as f64))
+}
+
+/// The share of the judged span ([`judged_span_s`]) in contact (normal force > 0), and the mean
+/// normal force over those samples alone.
+pub fn contact_share(trace: &Trace) -> Option<(f64, f64)> {
+    let normal = trace.channel(channels::CONTACT_NORMAL_N)?;
+    let t = trace.time_s();
+    let (from_s, to_s) = judged_span_s(trace);
+    let span: Vec<f64> = (0..t.len())
+        .filter(|&k| t[k] >= from_s && t[k] <= to_s)
+        .map(|k| normal[k])
+        .collect();
+    let touching: Vec<f64> = span.iter().copied().filter(|&f| f > 0.0).collect();
+    (!touching.is_empty()).then(|| {
+        (
+            touching.len() as f64 / span.len() as f64,
+            touching.iter().sum::<f64>() / touching.len() as f64,
+        )
+    })
 }

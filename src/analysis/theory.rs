@@ -271,6 +271,18 @@ pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
     Some([tau[0], tau[1]])
 }
 
+/// The paper's point-contact press on a flat surface: Kz × depth, depth the distance from X0's
+/// start up to the surface's contact height (its top face + the tip radius). None without a
+/// surface, a tip, or the Cartesian law.
+pub fn kz_depth_n(cfg: &RunConfig) -> Option<f64> {
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return None;
+    };
+    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
+    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
+    Some(t.stiffness_n_m[1] * depth)
+}
+
 /// What the surface's friction pushes the tip into the surface with, per sample: the contact
 /// force acts at the contact point, a tip radius r below the tip centre the arm's kinematics
 /// end at, so the tangential (friction) force F_t adds a moment M = r F_t about the tip

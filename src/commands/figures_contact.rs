@@ -62,8 +62,10 @@ pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f6
     lo.is_finite().then_some((lo, hi))
 }
 
-/// Mean normal force over the sliding span against the target's press Kz × depth; None when
-/// the run faulted or never touched.
+/// The mean normal force while touching, over the sliding span, against the target's press
+/// Kz × depth; None when the run faulted or never touched. The touching mean, not the time
+/// average: a runaway contact bounces, and its time average is held near Kz × depth by the
+/// target's own impulse balance while each touch hits with many times it.
 pub fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f64> {
     if out.fault.is_some() {
         return None;
@@ -73,8 +75,8 @@ pub fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f
     };
     let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
     let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
-    let (normal, _) = run::force_vs_period_truth(cfg, &out.trace)?;
-    Some(normal / (t.stiffness_n_m[1] * depth))
+    let (_, touching) = run::contact_share(&out.trace)?;
+    Some(touching / (t.stiffness_n_m[1] * depth))
 }
 
 pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
