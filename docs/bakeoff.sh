@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The bake-off (issues 16, 24): every estimator × law on the experiment worlds, with the
-# realistic defaults (identified model, output chain, 8000 p/r encoders, Table 3 friction), one
+# The bake-off (issues 16, 24, 25): every estimator × law on the experiment worlds, with the
+# realistic defaults (the least-squares identified model, output chain, 8000 p/r encoders, Table 3 friction), one
 # sweep per world with the same variants, merged into one table: docs/bakeoff.md (and
 # recordings/bakeoff/). Every row carries the torque it commanded (peak, tick-to-tick RMS,
 # ticks at the controller's clamp) beside what it is judged by.
@@ -23,6 +23,12 @@
 #                              (1 ms + 1/(2π·500 Hz) = 1.318 ms): its [actuation] scaled, its
 #                              [controller.drive] not
 #   improved/inertia×1.1, ×0.9 the model's inertia 10 % heavier, lighter
+#   improved+adapt   the improved chain learning each joint's Coulomb friction online in free
+#                    motion (estimator.adapt_coulomb_tau_s = 2 s; issue 25), frozen in contact
+#   improved/paper-model, paper/paper-model, improved/paper-model+adapt
+#                    the same chains on the paper method's model file
+#                    (models/identified-paper.toml: D2 +3.6 %, Cf2 −0.8 %) in place of the
+#                    least-squares one (models/identified.toml, the worlds' default; issue 25)
 #   force-sensor     the improved chain fed the true tip force: the bound, not sensorless
 #   reference        the plant's true state fed to the paper's law: the law's own limit
 #   paper/plant-model      the paper's chain on the plant's own numbers as the model: what the
@@ -38,7 +44,9 @@ kal="estimator.acceleration='kalman'"
 v1="$kal $mid controller.feedback='force' estimator.force='momentum' estimator.momentum_hz=80.0"
 # The improved chain: the overrides a world's case gets from `chain = "improved"`
 # (IMPROVED_CHAIN in src/input/file.rs); a sweep variant takes overrides, so they are spelled out.
-imp="$kal estimator.kalman_no_edge='project' estimator.kalman_disturbance_psd=1e5 $mid controller.feedback='force' estimator.force='residual' estimator.force_edge_share=0.15 estimator.coulomb_sign='planned' controller.fallback.enabled=true"
+imp="$kal estimator.kalman_no_edge='project' estimator.kalman_disturbance_psd=1e5 $mid controller.feedback='force' estimator.force='residual' estimator.force_edge_share=0.15 estimator.coulomb_sign='planned' controller.fallback.enabled=true estimator.force_window_s=0.02"
+# The paper method's model file (identify --method paper) in place of the least-squares one.
+pm="model.file='../models/identified-paper.toml'"
 # The plant's own numbers (Table 3) as the controller's model, as docs/effects-sweep.sh gives them.
 plant="model.link2={inertia_kgm2=0.1871,viscous_nms_rad=0.057,coulomb_nm=0.4998} model.link3={inertia_kgm2=0.0351,viscous_nms_rad=0.001,coulomb_nm=0.0031}"
 variants=(
@@ -56,6 +64,10 @@ variants=(
   --variant "improved/delay×1.5: $imp actuation.compute_delay_s=0.0015 actuation.amplifier_bandwidth_hz=333.3333333333333"
   --variant "improved/inertia×1.1: $imp model.inertia_scale=1.1"
   --variant "improved/inertia×0.9: $imp model.inertia_scale=0.9"
+  --variant "improved+adapt: $imp estimator.adapt_coulomb_tau_s=2.0"
+  --variant "improved/paper-model: $imp $pm"
+  --variant "improved/paper-model+adapt: $imp $pm estimator.adapt_coulomb_tau_s=2.0"
+  --variant "paper/paper-model: estimator.lead_s=0.0 $pm"
   --variant "force-sensor: $imp controller.sensing='force-sensor'"
   --variant "reference: controller.sensing='reference'"
   --variant "paper/plant-model: estimator.lead_s=0.0 $plant"
@@ -90,9 +102,9 @@ for name, cols in [
     ("damped-a", [("fn y", "fit_fn_y_hz"), ("ζ y", "fit_zeta_y"), ("fn z", "fit_fn_z_hz"), ("ζ z", "fit_zeta_z")]),
     ("damped-b", [("fn y", "fit_fn_y_hz"), ("ζ y", "fit_zeta_y"), ("fn z", "fit_fn_z_hz"), ("ζ z", "fit_zeta_z")]),
     ("collision", [("implied kg", "implied_mass_kg"), ("swing rad", "peak_swing_rad"), ("F̂ lag s", "force_est_lag_s")]),
-    ("surface", [("normal N", "normal_force_mean_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n"), ("F̂ err %", "err_pct"), ("F̂ err period N", "force_est_err_period_rms_n"), ("F̂ lag s", "force_est_lag_s"), ("gap s", "contact_gap_s")]),
-    ("obstacle", [("gap s", "contact_gap_s"), ("normal N", "normal_force_mean_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n")]),
-    ("obstacle-paper", [("gap s", "contact_gap_s"), ("ends at y m", "contact_final_y_m"), ("normal N", "normal_force_mean_n")]),
+    ("surface", [("normal N", "normal_force_mean_n"), ("touching N", "normal_force_touching_n"), ("touching %", "touch_pct"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n"), ("F̂ err %", "err_pct"), ("F̂ err period N", "force_est_err_period_rms_n"), ("F̂ lag s", "force_est_lag_s"), ("gap s", "contact_gap_s")]),
+    ("obstacle", [("gap s", "contact_gap_s"), ("normal N", "normal_force_mean_n"), ("touching N", "normal_force_touching_n"), ("F̂ err 20 ms N", "force_est_err_20ms_rms_n")]),
+    ("obstacle-paper", [("gap s", "contact_gap_s"), ("ends at y m", "contact_final_y_m"), ("normal N", "normal_force_mean_n"), ("touching N", "normal_force_touching_n")]),
 ]:
     table = list(csv.DictReader(open(f"{out}/{name}/summary.csv")))
     for r in table:  # the force estimate's error as a share of the mean normal force
@@ -100,6 +112,10 @@ for name, cols in [
             r["err_pct"] = str(100.0 * float(r["force_est_err_20ms_rms_n"]) / float(r["normal_force_mean_n"]))
         except (KeyError, ValueError, ZeroDivisionError):
             r["err_pct"] = "nan"
+        try:
+            r["touch_pct"] = str(100.0 * float(r["contact_share"]))
+        except (KeyError, ValueError):
+            r["touch_pct"] = "nan"
     rows.append(f"\n### {name}\n")
     head = ["variant"] + [c for c, _ in cols] + ["peak j2 N·m", "tick RMS j2", "peak j3 N·m", "tick RMS j3", "clamped ticks", "saturated steps", "fault"]
     rows.append("| " + " | ".join(head) + " |")
@@ -124,13 +140,14 @@ def num(v):
 def series(name, key, pick=lambda r: True):
     return [(r["variant"], num(r[key]), "fault") for r in csv.DictReader(open(f"{out}/{name}/summary.csv")) if pick(r)]
 def err_pct(r):
-    # A variant that presses with many times Kz × depth (0.19 N) is not holding the surface: its
+    # A variant whose touches hit with many times Kz × depth (0.19 N) is not holding the surface: its
     # estimate's error as a share of that force says nothing; it is marked, not drawn.
     e, n = num(r["force_est_err_20ms_rms_n"]), num(r["normal_force_mean_n"])
+    touching = num(r["normal_force_touching_n"])
     if e is None or not n:
         return (r["variant"], None, "fault")
-    if n > 1.0:
-        return (r["variant"], None, f"unstable: {n:.0f} N")
+    if touching is not None and touching > 1.0:
+        return (r["variant"], None, f"unstable: {touching:.0f} N per touch")
     return (r["variant"], 100.0 * e / n, None)
 surface_pct = [err_pct(r) for r in csv.DictReader(open(f"{out}/surface/summary.csv"))]
 def paper_value(name, key, pick=lambda r: True):
