@@ -3,7 +3,7 @@
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
 //! of ζ = 0.1 at every ξ and T; the rigid surface held with a force sensor above ξ_crit; the tracking within 10 % of its offset; the straight line's
-//! energy within 5 % of the model) is within its tolerance.
+//! energy within 5 % of the model; every least-squares interval holding the plant's value) is within its tolerance.
 
 #[test]
 fn every_figure_is_written_as_a_png() {
@@ -74,7 +74,8 @@ fn every_figure_is_written_as_a_png() {
             "limit_step.png",
             "limit_rigid.png",
             "trajectory.png",
-            "least_energy.png"
+            "least_energy.png",
+            "identification.png"
         ]
     );
     // No partial files left behind.

@@ -22,7 +22,7 @@
 //!
 //! **What the rows are made of.**
 //! - Angles and rates at any instant from the encoder edges: each latched edge is an exact
-//!   angle (its level) at a time known to one counter tick; a quadratic is fitted by least
+//!   angle (its level) at a time known to one counter tick; a cubic is fitted by least
 //!   squares to the nearest edges on either side (a window accepts only stretches where every
 //!   joint moves one way, edges no further apart than `max_gap_s`).
 //! - ∫ Q dt from the commands as the controller's own drive turns them into torque: each
@@ -244,7 +244,7 @@ impl EdgeTrack {
         Some(d)
     }
 
-    /// (θ, θ̇) at `t`: a quadratic least-squares fit to the `half` nearest edges on each side.
+    /// (θ, θ̇) at `t`: a cubic least-squares fit to the `half` nearest edges on each side.
     pub fn state(&self, t: f64, half: usize) -> Option<(f64, f64)> {
         let k = self.t.partition_point(|&x| x < t);
         if k < half || k + half > self.t.len() {
@@ -281,7 +281,7 @@ pub struct LsOptions {
     /// Largest gap between a joint's edges inside a window (sets the slowest speed used:
     /// one pulse per gap).
     pub max_gap_s: f64,
-    /// Edges on each side of an instant in its quadratic fit.
+    /// Edges on each side of an instant in its cubic fit.
     pub fit_half_edges: usize,
     /// Windows of lag in the Newey–West covariance.
     pub hac_lags: usize,
