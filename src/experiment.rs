@@ -20,6 +20,27 @@ use crate::sim::{SimError, Simulation};
 use controllers::Law;
 use std::path::{Path, PathBuf};
 
+/// The names of a world's `[[case]]`s, in order.
+fn case_names(worlds: &[World]) -> Vec<String> {
+    worlds
+        .iter()
+        .filter_map(|w| w.case.as_ref().map(|c| c.name.clone()))
+        .collect()
+}
+
+/// A case name the world at `path` does not have: the error lists the ones it has.
+fn unknown_case(path: &Path, case: &str, names: &[String]) -> WorldError {
+    WorldError::Invalid {
+        file: path.display().to_string(),
+        key: "case".into(),
+        problem: if names.is_empty() {
+            format!("no case `{case}`: the world has no [[case]]; name the world alone")
+        } else {
+            format!("no case `{case}`; its cases: {}", names.join(", "))
+        },
+    }
+}
+
 /// One run of a world: a case of it (or the world itself), checked.
 #[derive(Clone, Debug)]
 pub struct Case {
@@ -136,6 +157,25 @@ impl Experiment {
         })
     }
 
+    /// The cases named in `only` (`--case NAME[,NAME…]`), in the world's order; all of them
+    /// when `only` is empty. A name the world does not have is an error that lists its cases.
+    pub fn open_cases(
+        name_or_path: &str,
+        sets: &[String],
+        knobs: &Knobs,
+        only: &[String],
+    ) -> Result<Self, WorldError> {
+        if only.is_empty() {
+            return Self::open(name_or_path, sets, knobs);
+        }
+        let path = World::resolve(name_or_path)?;
+        let names = case_names(&World::load_cases(&path, sets)?);
+        if let Some(bad) = only.iter().find(|c| !names.contains(c)) {
+            return Err(unknown_case(&path, bad, &names));
+        }
+        Self::open_where(name_or_path, sets, knobs, |c| only.iter().any(|o| o == c))
+    }
+
     /// The first case only (what the benchmark and a sweep measure).
     pub fn first(name_or_path: &str, sets: &[String], knobs: &Knobs) -> Result<Case, WorldError> {
         let path = World::resolve(name_or_path)?;
@@ -159,24 +199,13 @@ impl Experiment {
     ) -> Result<Case, WorldError> {
         let path = World::resolve(name_or_path)?;
         let worlds = World::load_cases(&path, sets)?;
-        let names: Vec<String> = worlds
-            .iter()
-            .filter_map(|w| w.case.as_ref().map(|c| c.name.clone()))
-            .collect();
+        let names = case_names(&worlds);
         match worlds
             .into_iter()
             .find(|w| w.case.as_ref().is_some_and(|c| c.name == case))
         {
             Some(w) => Case::new(w, knobs),
-            None => Err(WorldError::Invalid {
-                file: path.display().to_string(),
-                key: "case".into(),
-                problem: if names.is_empty() {
-                    format!("no case `{case}`: the world has no [[case]]; name the world alone")
-                } else {
-                    format!("no case `{case}`; its cases: {}", names.join(", "))
-                },
-            }),
+            None => Err(unknown_case(&path, case, &names)),
         }
     }
 
@@ -324,7 +353,7 @@ pub fn recording<'a>(
         plots: Vec::new(),
         properties: cfg.provenance_fields(),
         label: match cfg.sensing {
-            Sensing::Paper => None,
+            Sensing::Encoders => None,
             Sensing::Reference => {
                 Some("REFERENCE sensing: the plant's true state, not the encoders".to_string())
             }

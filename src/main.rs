@@ -30,7 +30,8 @@ struct Cli {
     /// Simulated duration, overriding the world's.
     #[arg(long, global = true)]
     duration: Option<f64>,
-    /// paper: encoder-derived estimates only; reference: the plant's true state (a labelled check).
+    /// encoders (the default; `paper` is read as it): encoder-derived estimates only; reference:
+    /// the plant's true state (a labelled check); force-sensor: the true tip force as F̂ (a bound).
     #[arg(long, value_enum, global = true)]
     sensing: Option<Sensing>,
     /// Control period in seconds.
@@ -42,6 +43,10 @@ struct Cli {
     /// The controller's model is the plant's own numbers (labelled a perfect-model run).
     #[arg(long, global = true)]
     perfect_model: bool,
+    /// Only these cases of the world, e.g. --case paper,improved (a run, `bench`); an unknown
+    /// name is an error that lists the world's cases.
+    #[arg(long = "case", value_name = "NAME[,NAME…]", value_delimiter = ',', global = true)]
+    case: Vec<String>,
     /// Override any world key, e.g. --set rates.steps_per_control=4 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
     set: Vec<String>,
@@ -150,6 +155,7 @@ fn real_main() -> Result<()> {
         out: cli.out.clone(),
         csv: cli.csv.clone(),
         sets: cli.set.clone(),
+        cases: cli.case.clone(),
         knobs: Knobs {
             duration_s: cli.duration,
             sensing: cli.sensing,

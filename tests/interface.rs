@@ -127,6 +127,33 @@ fn an_unknown_case_lists_the_worlds_cases() {
     );
 }
 
+/// `--case` runs the named cases only, in one recording; a name the world lacks is refused,
+/// listing its cases, before anything is written.
+#[test]
+fn case_runs_only_the_named_cases() {
+    let dir = std::env::temp_dir().join(format!("ddarm-case-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let rrd = dir.join("s.rrd");
+    let out = Command::new(env!("CARGO_BIN_EXE_ddarm"))
+        .args(["--world", "surface", "--case", "improved", "--quiet", "--duration", "1.0"])
+        .args(["--out", rrd.to_str().expect("utf-8")])
+        .output()
+        .expect("binary runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let cases: Vec<&str> = text.lines().filter(|l| l.starts_with("case ")).collect();
+    assert_eq!(cases.len(), 1, "{text}");
+    assert!(cases[0].contains("improved"), "{text}");
+    let _ = std::fs::remove_file(&rrd);
+    let err = cli_error(&["--world", "surface", "--case", "paper,nope", "--out", rrd.to_str().expect("utf-8")]);
+    assert!(
+        err.contains("no case `nope`") && err.contains("paper, improved"),
+        "{err}"
+    );
+    assert!(!rrd.exists(), "a refused run wrote its recording");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn bad_keys_and_values_name_file_and_key() {
     let dir = std::env::temp_dir().join(format!("ddarm-bad-{}", std::process::id()));

@@ -39,11 +39,22 @@ pub fn run(
 /// The benchmark: every world (or the named ones) `repeat` times, with the measurement of the
 /// median overhead shown.
 pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: u32) -> Result<()> {
-    let names: Vec<String> = if worlds.is_empty() {
+    let named: Vec<String> = if worlds.is_empty() {
         list_worlds().into_iter().map(|(n, _)| n).collect()
     } else {
         worlds.to_vec()
     };
+    // `--case A,B` measures those cases of every world named alone (`WORLD:CASE` stays as is).
+    let names: Vec<String> = named
+        .into_iter()
+        .flat_map(|n| {
+            if common.cases.is_empty() || n.contains(':') {
+                vec![n]
+            } else {
+                common.cases.iter().map(|c| format!("{n}:{c}")).collect()
+            }
+        })
+        .collect();
     let dir = std::env::temp_dir().join(format!("ddarm-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     println!(

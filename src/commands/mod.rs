@@ -32,6 +32,8 @@ pub struct Common {
     pub csv: Option<PathBuf>,
     /// `--set KEY=VALUE` overrides, in order.
     pub sets: Vec<String>,
+    /// `--case NAME[,NAME…]`: only these cases of the world (empty: all).
+    pub cases: Vec<String>,
     pub knobs: Knobs,
     /// No progress bar.
     pub quiet: bool,

@@ -53,7 +53,7 @@ pub fn run(common: &Common, live: &LiveArgs) -> Result<()> {
             names.join(", ")
         );
     };
-    let exp = Experiment::open(name, &common.sets, &common.knobs)?;
+    let exp = Experiment::open_cases(name, &common.sets, &common.knobs, &common.cases)?;
     let out_path = common
         .out
         .clone()
