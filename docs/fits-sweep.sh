@@ -16,7 +16,7 @@ for w in damped-oscillation damped-oscillation-2hz; do
   for c in on off; do
     flag=(); [ "$c" = off ] && flag=(--no-coulomb)
     sweep "$w-$c" "$w" --perfect-model "${flag[@]}" "${OFF[@]}" \
-      --grid "controller.sensing='reference','paper'" --grid "rates.control_period_s=0.00025,0.001,0.002"
+      --grid "controller.sensing='reference','encoders'" --grid "rates.control_period_s=0.00025,0.001,0.002"
   done
 done
 # 2. The paper chain, one part switched at a time (case a, 2 ms, Coulomb off).
@@ -56,7 +56,7 @@ print("| world | sensing | period | Coulomb | fn y | ζ y | fn z | ζ z |")
 print("| --- | --- | --- | --- | --- | --- | --- | --- |")
 for w in ["damped-oscillation", "damped-oscillation-2hz"]:
     table = {c: rows(f"{w}-{c}") for c in ["on", "off"]}
-    for s in ["reference", "paper"]:
+    for s in ["reference", "encoders"]:
         for p in ["0.00025", "0.001", "0.002"]:
             for c in ["on", "off"]:
                 r = next(r for r in table[c] if s in r["controller.sensing"] and float(r["rates.control_period_s"]) == float(p))

@@ -14,8 +14,11 @@ use serde::Deserialize;
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Sensing {
-    /// Encoder counts and pulse times only (the paper's chain).
-    Paper,
+    /// Encoder counts and pulse times only: what a real controller has, and what the paper's
+    /// chain and the improved chain both use. `paper`, its former name, is still read.
+    #[serde(alias = "paper")]
+    #[value(alias = "paper")]
+    Encoders,
     /// The plant's true angle and velocity and the last physics step's acceleration: a labelled
     /// reference for checking the law, never the default.
     Reference,
@@ -23,6 +26,17 @@ pub enum Sensing {
     /// force sensor would read it, fed to the force law as F̂: a labelled bound on what a
     /// sensorless F̂ could reach, not the sensorless result.
     ForceSensor,
+}
+
+impl std::fmt::Display for Sensing {
+    /// The name a world file and `--sensing` take.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Sensing::Encoders => "encoders",
+            Sensing::Reference => "reference",
+            Sensing::ForceSensor => "force-sensor",
+        })
+    }
 }
 
 /// Knobs the command line may turn, validated like the file.
@@ -299,7 +313,7 @@ impl RunConfig {
     pub fn provenance_fields(&self) -> Vec<(&'static str, String)> {
         let p = &self.provenance;
         let sensing = match self.sensing {
-            Sensing::Paper => "paper: encoder counts and pulse times only".to_string(),
+            Sensing::Encoders => "encoders: encoder counts and pulse times only".to_string(),
             Sensing::Reference => {
                 "REFERENCE: the plant's true state, a check of the law, not the sensorless result"
                     .to_string()

@@ -55,7 +55,7 @@ fn reference_run_realises_assigned_impedance() {
 #[test]
 fn paper_run_is_stable_and_keeps_the_frequency() {
     let (cfg, out) = run("damped-oscillation", &Knobs::default(), &[]);
-    assert_eq!(cfg.sensing, Sensing::Paper);
+    assert_eq!(cfg.sensing, Sensing::Encoders);
     let (f, _) = assigned(&cfg);
     // Stable: every channel finite, and the swing about X0 in the last second is well below
     // the swing in the first (it may settle anywhere inside the Coulomb friction band).

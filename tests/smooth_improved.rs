@@ -5,8 +5,8 @@
 //! Coulomb friction 1 % higher and 1 % lower (the size of the identification's error). In
 //! `damped-oscillation` (Table 3 friction on) the paper's chain never breaks joint 2 away, so
 //! its torque is that of an arm that does not do the task; realising the target does break it
-//! away — the target's release needs more than 1.5× the paper chain's peak on motor 2 (I J⁻¹ẍ
-//! + g + Coulomb) — and there the force-sensor bound is the yardstick instead: the improved
+//! away — the target's release needs more than 1.5× the paper chain's peak on motor 2
+//! (I J⁻¹ẍ + g + Coulomb) — and there the force-sensor bound is the yardstick instead: the improved
 //! chain within the same factors of the bound's torque. Each criterion has one D/A step (2 τ_max/4096) of
 //! floor: a torque change below it never reaches the arm.
 

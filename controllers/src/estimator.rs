@@ -164,7 +164,7 @@ impl JointEstimator {
         let Some(last_tick) = s.last_edge_tick else {
             return 0.0;
         };
-        let new_edge = self.ref_edge.map_or(true, |(t, _, _)| t != last_tick);
+        let new_edge = self.ref_edge.is_none_or(|(t, _, _)| t != last_tick);
         if new_edge {
             let last_angle = s.angle_at_last_edge(&self.spec).unwrap_or(0.0);
             let (from_tick, from_angle, from_dir) = match self.cfg.velocity {

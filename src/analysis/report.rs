@@ -126,7 +126,7 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     );
     let _ = writeln!(
         s,
-        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps), sensing {:?}",
+        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps), sensing {}",
         cfg.control_ns as f64 * 1e-6,
         out.control_ticks,
         cfg.physics_step_ns as f64 * 1e-3,

@@ -290,8 +290,8 @@ pub fn report_ls(r: &LsRun) -> String {
     );
     let _ = writeln!(
         s,
-        "{:<5} {:>14} {:>12} {:>14} {:>9} {:>9}  {}",
-        "param", "estimate", "± 95 %", "plant", "error", "± %", "interval holds the plant's value"
+        "{:<5} {:>14} {:>12} {:>14} {:>9} {:>9}  interval holds the plant's value",
+        "param", "estimate", "± 95 %", "plant", "error", "± %"
     );
     for (i, (p, t)) in f.params.iter().zip(r.truths()).enumerate() {
         let holds = if p.contains(t) { "yes" } else { "NO" };

@@ -3,7 +3,8 @@
 //! system font is needed. Simulated series are solid and coloured; theoretical ones are black
 //! and dashed, so the two are told apart at a glance.
 //!
-//! A figure is drawn into `NAME.partial.png` beside the target and renamed once complete.
+//! A figure is drawn in memory, written to `PATH.tmp` beside the target and renamed once
+//! complete, like every output.
 
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -118,8 +119,8 @@ fn range(panel: &Panel) -> ((f64, f64), (f64, f64)) {
     (pad(x), pad(y))
 }
 
-/// Draws into `NAME.partial.png` beside `path` with `draw` and renames it to `path` once
-/// complete; on any error the partial file is removed.
+/// Draws with `draw` into memory, writes the PNG to `PATH.tmp` ([`crate::output::tmp_path`])
+/// and renames it to `path` once complete; on any error the partial file is removed.
 fn write_bitmap(
     path: &Path,
     size: (u32, u32),
@@ -132,23 +133,31 @@ fn write_bitmap(
         path: path.display().to_string(),
         message: m,
     };
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let partial: PathBuf = path.with_file_name(format!("{stem}.partial.png"));
-    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(&partial, size).into_drawing_area();
+    let mut pixels = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    (|| -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
         root.fill(&WHITE)?;
-        draw(root)
-    })();
-    match result {
-        Ok(()) => std::fs::rename(&partial, path).map_err(|e| err(e.to_string())),
-        Err(e) => {
-            let _ = std::fs::remove_file(&partial);
-            Err(err(e.to_string()))
-        }
+        draw(root.clone())?;
+        root.present()?;
+        Ok(())
+    })()
+    .map_err(|e| err(e.to_string()))?;
+    let partial: PathBuf = crate::output::tmp_path(path);
+    let written = image::save_buffer_with_format(
+        &partial,
+        &pixels,
+        size.0,
+        size.1,
+        image::ColorType::Rgb8,
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| e.to_string())
+    .and_then(|()| std::fs::rename(&partial, path).map_err(|e| e.to_string()));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&partial);
+        return Err(err(e));
     }
+    Ok(())
 }
 
 /// Writes `panels` on a grid of `cols` columns under `title` to `path` (PNG).

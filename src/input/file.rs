@@ -360,6 +360,7 @@ pub struct PlantSpec {
     pub link2: LinkSpec,
     pub link3: LinkSpec,
     /// Each joint's range, as its encoder reads it (θ2, θ3 − θ2): |angle| beyond it stops the run.
+    #[serde(deserialize_with = "pair")]
     pub joint_range_rad: [f64; 2],
 }
 
@@ -641,7 +642,7 @@ impl Default for ControllerSpec {
             feedback: Feedback::Acceleration,
             acceleration_term: true,
             feed_forward: true,
-            sensing: Sensing::Paper,
+            sensing: Sensing::Encoders,
             target: TargetSpec::default(),
             drive: DriveSpec::default(),
             fallback: FallbackSpec::default(),
@@ -749,9 +750,12 @@ pub enum TargetMode {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PathSpec {
+    #[serde(deserialize_with = "pair")]
     pub start: [f64; 2],
+    #[serde(deserialize_with = "pair")]
     pub step: [f64; 2],
     pub step_at_s: f64,
+    #[serde(deserialize_with = "pair")]
     pub velocity: [f64; 2],
     pub move_start_s: f64,
     pub move_duration_s: f64,
@@ -774,11 +778,16 @@ pub struct PlanSpec {
     pub accel_fraction: f64,
     pub start_s: f64,
     pub shape: ShapeKind,
+    #[serde(deserialize_with = "pairs")]
     pub waypoints_m: Vec<[f64; 2]>,
     pub segment_s: f64,
+    #[serde(default, deserialize_with = "pair_opt")]
     pub center_m: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "pair_opt")]
     pub half_size_m: Option<[f64; 2]>,
+    #[serde(default, deserialize_with = "pair_opt")]
     pub end_m: Option<[f64; 2]>,
+    #[serde(deserialize_with = "pairs")]
     pub coeffs_m: Vec<[f64; 2]>,
     pub cycles: f64,
     pub duration_s: f64,
@@ -840,6 +849,7 @@ impl Default for PathSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
     pub q_rad: Option<Vec<f64>>,
+    #[serde(default, deserialize_with = "pair_opt")]
     pub tip_offset_m: Option<[f64; 2]>,
     pub elbow: Elbow,
 }
@@ -865,5 +875,37 @@ pub struct ExternalForceSpec {
     pub ramp_s: f64,
     pub hold_s: f64,
     /// (Fy, Fz) in world axes.
+    #[serde(deserialize_with = "pair")]
     pub force_n: [f64; 2],
+}
+
+/// A `[a, b]` key: exactly two numbers (toml alone would say only "expected fewer elements").
+fn pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    two(&v).map_err(serde::de::Error::custom)
+}
+
+/// An optional `[a, b]` key.
+fn pair_opt<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+    let v = Option::<Vec<f64>>::deserialize(d)?;
+    v.map(|v| two(&v)).transpose().map_err(serde::de::Error::custom)
+}
+
+/// A list of `[a, b]` pairs.
+fn pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    let v = Vec::<Vec<f64>>::deserialize(d)?;
+    v.iter()
+        .enumerate()
+        .map(|(i, p)| two(p).map_err(|e| format!("entry {i}: {e}")))
+        .collect::<Result<_, _>>()
+        .map_err(serde::de::Error::custom)
+}
+
+fn two(v: &[f64]) -> Result<[f64; 2], String> {
+    <[f64; 2]>::try_from(v).map_err(|_| {
+        format!(
+            "needs exactly 2 values, as [y, z] or one per joint (got {}: {v:?})",
+            v.len()
+        )
+    })
 }

@@ -81,7 +81,7 @@ pub fn list_worlds() -> Vec<(String, String)> {
 fn parse_override(arg: &str) -> Result<(Vec<String>, toml::Value), WorldError> {
     let (key, value) = arg.split_once('=').ok_or_else(|| WorldError::Override {
         arg: arg.into(),
-        problem: "expected KEY=VALUE, e.g. rates.substeps=4".into(),
+        problem: "expected KEY=VALUE, e.g. rates.steps_per_control=4".into(),
     })?;
     let parsed = format!("v = {value}")
         .parse::<toml::Table>()
@@ -287,9 +287,34 @@ impl World {
         WorldError::Invalid {
             file: self.path.display().to_string(),
             key: key.into(),
-            problem: problem.into(),
+            problem: readable_numbers(&problem.into()),
         }
     }
+}
+
+/// `problem` with every number of more than 12 digits (a `{}` or `{:.4}` of 1e300 prints 301)
+/// written in scientific form, `1e300`; the rest unchanged.
+pub fn readable_numbers(problem: &str) -> String {
+    let mut out = String::with_capacity(problem.len());
+    let mut num = String::new();
+    let flush = |num: &mut String, out: &mut String| {
+        let digits = num.chars().filter(char::is_ascii_digit).count();
+        match num.parse::<f64>() {
+            Ok(x) if digits > 12 && x.is_finite() => out.push_str(&format!("{x:.4e}").replace(".0000e", "e")),
+            _ => out.push_str(num),
+        }
+        num.clear();
+    };
+    for c in problem.chars() {
+        if c.is_ascii_digit() || (c == '.' && !num.is_empty() && !num.contains('.')) {
+            num.push(c);
+        } else {
+            flush(&mut num, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut num, &mut out);
+    out
 }
 
 /// A key of [`RENAMED`] in the file is refused with the name to use now; so is the old
@@ -322,4 +347,22 @@ fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::readable_numbers;
+
+    #[test]
+    fn long_numbers_are_written_in_scientific_form() {
+        let huge = format!("X0 = ({:.4}, {:.4}) m is {} m", -0.15, -1e300, 1e300);
+        assert_eq!(readable_numbers(&huge), "X0 = (-0.1500, -1e300) m is 1e300 m");
+        assert_eq!(
+            readable_numbers(&format!("{:.4}", 123456789012345.0)),
+            "1.2346e14"
+        );
+        // Short numbers, versions and times stay as written.
+        let plain = "at t = 0.000 s, 12 bits, 0.36.3, 3.1416 rad.";
+        assert_eq!(readable_numbers(plain), plain);
+    }
 }

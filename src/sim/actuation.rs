@@ -7,7 +7,7 @@
 //!    ±τ_max, lsb = 2 τ_max / 2^bits; the output is round(τ / lsb) · lsb.
 //! 3. **Current amplifier** `amplifier_bandwidth_hz` f_a: a first-order lag, T = 1 / (2π f_a),
 //!    ẏ = (u − y) / T. Over a physics step of length h with u held, exactly
-//!      y(t + h) = u + (y(t) − u) e^{−h/T},
+//!    y(t + h) = u + (y(t) − u) e^{−h/T},
 //!    and the torque the plant gets over the step (Rapier holds a torque over a step) is the
 //!    step's mean, ȳ = u + (y(t) − u) (T/h)(1 − e^{−h/T}), so the impulse is exact.
 //! 4. **Saturation** at each joint's peak torque (`Plant::saturate`).

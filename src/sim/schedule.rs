@@ -221,7 +221,7 @@ fn tick(
         *s = e.sample();
     }
     let out = match cfg.sensing {
-        Sensing::Paper | Sensing::ForceSensor => {
+        Sensing::Encoders | Sensing::ForceSensor => {
             // A force sensor at the tip reads the contact force and the applied loads.
             let force = (cfg.sensing == Sensing::ForceSensor).then(|| {
                 let c = plant.state().contact_force_n;

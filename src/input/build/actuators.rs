@@ -13,6 +13,7 @@ use nalgebra::Vector2;
 /// actuator's limit; for the 1-DOF law, gravity plus the target damper on the planned
 /// velocity. The first offending time and joint is an error. `cargo run -- controllable-space`
 /// maps the same computation over the workspace.
+#[allow(clippy::too_many_arguments)] // the checked pieces of one world, each named
 pub fn check_actuators(
     world: &World,
     plant: &PlantParams,

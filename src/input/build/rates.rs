@@ -35,7 +35,7 @@ pub fn rates(world: &World, knobs: &Knobs) -> Result<Rates, WorldError> {
         pulses_per_rev: s.sensors.pulses_per_rev,
         clock_hz: s.sensors.clock_hz,
     };
-    let ticks_ok = |ns: u64| (ns as u128 * encoder.clock_hz as u128) % 1_000_000_000 == 0;
+    let ticks_ok = |ns: u64| (ns as u128 * encoder.clock_hz as u128).is_multiple_of(1_000_000_000);
     let world_control_ns = ns_of(world, "rates.control_period_s", s.rates.control_period_s)?;
     let period_s = knobs.control_period_s.unwrap_or(s.rates.control_period_s);
     let control_ns = ns_of(world, "rates.control_period_s", period_s)?;
