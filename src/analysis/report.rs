@@ -95,6 +95,66 @@ pub fn fit_axes(trace: &Trace) -> [Option<SecondOrderFit>; 2] {
 /// books, then what it is judged by.
 pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
     let mut s = String::new();
+    let _ = writeln!(s, "world      {} — {}", cfg.name, cfg.description);
+    s.push_str(&provenance_lines(cfg, &[]));
+    s.push_str(&case_summary(cfg, out));
+    s
+}
+
+/// The provenance fields of `cfg` as the summary prints them (the model's numbers to six
+/// significant digits; the recording's properties keep them whole), but `skip` and the world
+/// and case names.
+pub fn provenance_lines(cfg: &RunConfig, skip: &[&str]) -> String {
+    let mut s = String::new();
+    for (field, value) in summary_provenance(cfg) {
+        if !matches!(field, "world" | "case") && !skip.contains(&field) && !value.is_empty() {
+            let _ = writeln!(s, "           {field}: {value}");
+        }
+    }
+    s
+}
+
+/// [`RunConfig::provenance_fields`] with the model's numbers to the digits that mean something.
+pub fn summary_provenance(cfg: &RunConfig) -> Vec<(&'static str, String)> {
+    let mut fields = cfg.provenance_fields();
+    let m = &cfg.controller.model;
+    let link = |l: &controllers::LinkParams| {
+        format!(
+            "I {} kg·m², D {} N·m·s/rad, Cf {} N·m",
+            sig6(l.inertia_kgm2),
+            sig6(l.viscous_nms_rad),
+            sig6(l.coulomb_nm)
+        )
+    };
+    let mut numbers = format!("link2: {}", link(&m.link2));
+    if let Some(l3) = &m.link3 {
+        numbers.push_str(&format!("; link3: {}", link(l3)));
+    }
+    for f in &mut fields {
+        if f.0 == "model_numbers" {
+            f.1 = numbers.clone();
+        }
+    }
+    fields
+}
+
+/// `x` to six significant digits, trailing zeros dropped (0.187101, 0.057, 0.4998).
+fn sig6(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let decimals = (5 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// One run's summary without its provenance: how it ran, its torque and its judged numbers.
+pub fn case_summary(cfg: &RunConfig, out: &RunOutput) -> String {
+    let mut s = String::new();
     for part in [
         run_lines,
         axis_lines,
@@ -113,12 +173,6 @@ pub fn summary(cfg: &RunConfig, out: &RunOutput) -> String {
 fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     let sim_s = cfg.duration_ns as f64 * 1e-9;
     let wall = out.wall.as_secs_f64();
-    let _ = writeln!(s, "world      {} — {}", cfg.name, cfg.description);
-    for (field, value) in cfg.provenance_fields() {
-        if !matches!(field, "world" | "case") && !value.is_empty() {
-            let _ = writeln!(s, "           {field}: {value}");
-        }
-    }
     let _ = writeln!(
         s,
         "run        {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}× real time",
@@ -126,13 +180,12 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     );
     let _ = writeln!(
         s,
-        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps), sensing {}",
+        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps)",
         cfg.control_ns as f64 * 1e-6,
         out.control_ticks,
         cfg.physics_step_ns as f64 * 1e-3,
         cfg.solver_substeps,
         out.physics_steps,
-        cfg.sensing
     );
     let _ = writeln!(
         s,
@@ -288,7 +341,10 @@ fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
                 rms.sqrt()
             );
         }
-        if let (Some(p), Some(w)) = (
+        // The contact judged while X0 slides: a surface's (the pendulum's pad is judged by its
+        // momentum, below).
+        if let (true, Some(p), Some(w)) = (
+            cfg.env.surface.is_some(),
             force_vs_period_truth(cfg, &out.trace),
             force_vs_window_truth(cfg, &out.trace, 20_000_000),
         ) {

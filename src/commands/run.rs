@@ -4,7 +4,7 @@
 
 use super::Common;
 use crate::analysis::compare::{comparison, CaseRun};
-use crate::analysis::report::summary;
+use crate::analysis::report::{case_summary, provenance_lines, summary_provenance};
 use crate::experiment::{layout, layout_traces, simulate_streamed, Experiment};
 use crate::input::list_worlds;
 use crate::outcome::RunOutput;
@@ -165,13 +165,35 @@ fn progress_bar(quiet: bool, duration_ns: u64, label: String) -> Result<Progress
     Ok(b)
 }
 
-/// Each case's summary, then the cases side by side with their torque.
+/// What the cases share, once; each case's summary with what it does not share; then the
+/// cases side by side with their torque.
 fn report(exp: &Experiment, outs: &[RunOutput]) {
+    let Some(first) = exp.cases.first() else {
+        return;
+    };
+    let fields: Vec<Vec<(&str, String)>> = exp
+        .cases
+        .iter()
+        .map(|c| summary_provenance(&c.cfg))
+        .collect();
+    let shared: Vec<&str> = fields[0]
+        .iter()
+        .filter(|(k, v)| fields.iter().all(|f| f.iter().any(|(k2, v2)| k2 == k && v2 == v)))
+        .map(|(k, _)| *k)
+        .collect();
+    println!("world      {} — {}", first.cfg.name, first.cfg.description);
+    if exp.cases.len() > 1 {
+        print!("{}", provenance_lines(&first.cfg, &[]).lines().filter(|l| {
+            shared.iter().any(|k| l.trim_start().starts_with(&format!("{k}:")))
+        }).map(|l| format!("{l}\n")).collect::<String>());
+    }
     for (case, out) in exp.cases.iter().zip(outs) {
         if let Some(c) = &case.name {
             println!("case       {} — {}", c, case.description);
         }
-        print!("{}", summary(&case.cfg, out));
+        let skip: &[&str] = if exp.cases.len() > 1 { &shared } else { &[] };
+        print!("{}", provenance_lines(&case.cfg, skip));
+        print!("{}", case_summary(&case.cfg, out));
     }
     if exp.cases.len() > 1 {
         let rows: Vec<CaseRun<'_>> = exp

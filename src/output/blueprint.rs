@@ -1,14 +1,17 @@
-//! The default layout of every recording (a rerun blueprint): per run (cases side by side) the
-//! 3D scene on top and, below, time series grouped as a controls engineer reads them — true vs
+//! The default layout of every recording (a rerun blueprint). A world with several cases opens
+//! on a `compare` tab that overlays the judged channels of every case, one plot per quantity,
+//! each beside its theory (joint 2's step and (28), the tip and (13)–(21), the pendulum's swing,
+//! the contact force, the energy, and motor 2's torque); each case then has its own tab: the 3D
+//! scene on top and, below, time series grouped as a controls engineer reads them — true vs
 //! estimated external force, commanded vs applied torque, tip vs X0, estimated vs true joint
-//! velocity and acceleration (and the pendulum, the plots, the ideal step response where there
-//! are).
+//! velocity and acceleration (and the pendulum, the plots, the ideal responses where there are).
+//! A world without cases is that one case's layout alone.
 
 use super::RunRecording;
 use crate::channels::{self, scene, PerJoint};
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView, Spatial3DView,
-    TimeSeriesView, Vertical,
+    Tabs, TimeSeriesView, Vertical,
 };
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg};
 use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLegend};
@@ -44,8 +47,16 @@ pub fn layout_msgs(
 ) -> Result<(Vec<LogMsg>, BlueprintActivationCommand), String> {
     let e = |e: &dyn std::fmt::Display| e.to_string();
     let mut settings = Settings::default();
-    let columns: Vec<ContainerLike> = runs.iter().map(|r| run_column(r, &mut settings)).collect();
-    let bp = Blueprint::new(Horizontal::new(columns)).with_auto_views(false);
+    let root: ContainerLike = if runs.len() > 1 {
+        let mut tabs = vec![comparison_tab(runs)];
+        tabs.extend(runs.iter().map(|r| run_column(r, &mut settings)));
+        Tabs::new(tabs).into()
+    } else {
+        let columns: Vec<ContainerLike> =
+            runs.iter().map(|r| run_column(r, &mut settings)).collect();
+        Horizontal::new(columns).into()
+    };
+    let bp = Blueprint::new(root).with_auto_views(false);
     // The SDK's own messages for it, caught in memory.
     let (mem, storage) = rerun::RecordingStreamBuilder::new(app.clone())
         .memory()
@@ -107,6 +118,66 @@ fn series(title: &str, paths: &[String]) -> ContainerLike {
     TimeSeriesView::new(title)
         .with_origin("/")
         .with_contents(paths.iter().map(|s| format!("+ {s}")))
+        .into()
+}
+
+/// The `compare` tab: for each judged quantity one plot with every case's channel and, where
+/// the run has it, its theory beside it (legends shown: the case is in each series' path).
+fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
+    let has = |r: &RunRecording<'_>, c: &str| r.trace.names.iter().any(|n| n.starts_with(c));
+    let every = |channels: &[&str]| -> Vec<String> {
+        runs.iter()
+            .flat_map(|r| {
+                channels
+                    .iter()
+                    .filter(|c| has(r, c))
+                    .map(|c| format!("/{}{c}", r.prefix))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let any = |c: &str| runs.iter().any(|r| has(r, c));
+    let mut views = Vec::new();
+    if any(channels::THEORY_Q2_RAD) {
+        views.push(series(
+            "joint 2 (rad): every case beside its ideal response (28)",
+            &every(&[channels::Q_RAD.at(0), channels::THEORY_Q2_RAD]),
+        ));
+    }
+    if any(channels::THEORY_TIP_POS_M.y) {
+        views.push(series(
+            "tip (m): every case beside (13)–(21)",
+            &every(&[channels::TIP_POS_M.entity, channels::THEORY_TIP_POS_M.entity]),
+        ));
+    } else {
+        views.push(series(
+            "tip vs X0 (m): every case",
+            &every(&[channels::TIP_POS_M.entity, channels::X0_M.entity]),
+        ));
+    }
+    if any(channels::PENDULUM_ANGLE_RAD) {
+        views.push(series(
+            "pendulum angle (rad): every case",
+            &every(&[channels::PENDULUM_ANGLE_RAD]),
+        ));
+    }
+    views.push(series(
+        "external force (N): true vs estimated, every case",
+        &every(&[channels::FORCE_TRUE_N.entity, channels::FORCE_EST_N.entity]),
+    ));
+    if any(channels::THEORY_ENERGY_J) {
+        views.push(series(
+            "actuator energy (J): measured vs the model, every case",
+            &every(&[channels::MEASURED_ENERGY_J, channels::THEORY_ENERGY_J]),
+        ));
+    }
+    views.push(series(
+        "motor 2's torque (N·m): commanded, every case",
+        &every(&[channels::TAU_CMD_NM.at(0)]),
+    ));
+    Grid::new(views)
+        .with_grid_columns(2)
+        .with_name("compare")
         .into()
 }
 
@@ -206,5 +277,6 @@ fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike 
         Grid::new(views).with_grid_columns(2).into(),
     ])
     .with_row_shares([0.45, 0.55])
+    .with_name(title)
     .into()
 }
