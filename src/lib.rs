@@ -19,6 +19,7 @@ pub mod analysis;
 pub mod channels;
 pub mod commands;
 pub mod experiment;
+pub mod identification;
 pub mod input;
 pub mod outcome;
 pub mod output;

@@ -3,7 +3,6 @@
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
 use ddarm::commands::{self, run::LiveArgs, Common};
-use ddarm::input::list_worlds;
 use ddarm::{Knobs, Sensing};
 use std::path::PathBuf;
 
@@ -45,7 +44,12 @@ struct Cli {
     perfect_model: bool,
     /// Only these cases of the world, e.g. --case paper,improved (a run, `bench`); an unknown
     /// name is an error that lists the world's cases.
-    #[arg(long = "case", value_name = "NAME[,NAME…]", value_delimiter = ',', global = true)]
+    #[arg(
+        long = "case",
+        value_name = "NAME[,NAME…]",
+        value_delimiter = ',',
+        global = true
+    )]
     case: Vec<String>,
     /// Override any world key, e.g. --set rates.steps_per_control=4 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", global = true)]
@@ -134,20 +138,12 @@ fn main() -> std::process::ExitCode {
 
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
-    // Ctrl-C stops the run at the next physics step; what was simulated is recorded. A second
-    // Ctrl-C quits at once.
-    let _ = ctrlc::set_handler(|| {
-        if ddarm::sim::INTERRUPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
-            std::process::exit(130);
-        }
-    });
+    commands::stop_on_interrupt();
     if cli.command.is_some() && (cli.spawn || cli.connect.is_some() || cli.realtime) {
         bail!("--spawn, --connect and --realtime stream a world's run (`ddarm --world NAME --spawn`); the subcommands do not stream");
     }
     if cli.list {
-        for (name, desc) in list_worlds() {
-            println!("{name:<24} {desc}");
-        }
+        commands::list();
         return Ok(());
     }
     let common = Common {

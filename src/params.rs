@@ -10,6 +10,11 @@
 use controllers::{ControllerConfig, EncoderSpec, LinkParams};
 use serde::Deserialize;
 
+/// The paper's reference mass for the Cartesian inertia ratios ξy, ξz: the "total weight" of
+/// its section 4.2 (docs/paper.md §3). A target given as `mode = "ratio"` is ξ times this,
+/// unless it names its own `reference_mass_kg`.
+pub const PAPER_REFERENCE_MASS_KG: f64 = 4.727;
+
 /// Where the controller's state comes from.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
@@ -204,6 +209,15 @@ pub struct Pendulum {
     /// Initial angle from the hanging position.
     #[serde(default)]
     pub angle_rad: f64,
+}
+
+impl Pendulum {
+    /// The bob's inertia about the pivot: a solid sphere of its mass and radius on a massless
+    /// rod, I = m L² + (2/5) m r².
+    pub fn pivot_inertia_kgm2(&self) -> f64 {
+        let (m, r, l) = (self.bob_mass_kg, self.bob_radius_m, self.rod_length_m);
+        m * l * l + 0.4 * m * r * r
+    }
 }
 
 /// What the arm can touch: the plant side only (the controller knows none of it).

@@ -21,11 +21,18 @@ fn improved_end_cf(sets: &[&str]) -> (f64, f64) {
 #[test]
 fn coulomb_adaptation_pulls_a_wrong_model_toward_the_plant_in_free_motion() {
     let (off, truth) = improved_end_cf(&[]);
-    assert_eq!(off, CF_HIGH_NM, "with the adaptation off the model is not touched");
+    assert_eq!(
+        off, CF_HIGH_NM,
+        "with the adaptation off the model is not touched"
+    );
     let (on, _) = improved_end_cf(&["estimator.adapt_coulomb_tau_s=2.0"]);
     let err_start = CF_HIGH_NM / truth - 1.0;
     let err_end = on / truth - 1.0;
-    println!("Cf2: start {:+.2} %, end {:+.2} % of the plant's", 100.0 * err_start, 100.0 * err_end);
+    println!(
+        "Cf2: start {:+.2} %, end {:+.2} % of the plant's",
+        100.0 * err_start,
+        100.0 * err_end
+    );
     // Starting from the plant's own value the same run drifts +0.5 % (the residual's bias in
     // free motion: θ̈ lag and inertia error at the reversals), so the bound is half the start
     // error, not the drift.

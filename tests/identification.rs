@@ -5,7 +5,7 @@
 //! 0.5 %, 0.3 % and 2 %, each inside its own 95 % interval; and the committed model files are
 //! exactly what `identify` writes, byte for byte.
 
-use ddarm::commands::identify::{self, LsRun, Method};
+use ddarm::identification::{self as identify, LsRun, Method};
 use ddarm::Knobs;
 use ddarm::World;
 use std::sync::OnceLock;

@@ -135,17 +135,36 @@ fn case_runs_only_the_named_cases() {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let rrd = dir.join("s.rrd");
     let out = Command::new(env!("CARGO_BIN_EXE_ddarm"))
-        .args(["--world", "surface", "--case", "improved", "--quiet", "--duration", "1.0"])
+        .args([
+            "--world",
+            "surface",
+            "--case",
+            "improved",
+            "--quiet",
+            "--duration",
+            "1.0",
+        ])
         .args(["--out", rrd.to_str().expect("utf-8")])
         .output()
         .expect("binary runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
     let cases: Vec<&str> = text.lines().filter(|l| l.starts_with("case ")).collect();
     assert_eq!(cases.len(), 1, "{text}");
     assert!(cases[0].contains("improved"), "{text}");
     let _ = std::fs::remove_file(&rrd);
-    let err = cli_error(&["--world", "surface", "--case", "paper,nope", "--out", rrd.to_str().expect("utf-8")]);
+    let err = cli_error(&[
+        "--world",
+        "surface",
+        "--case",
+        "paper,nope",
+        "--out",
+        rrd.to_str().expect("utf-8"),
+    ]);
     assert!(
         err.contains("no case `nope`") && err.contains("paper, improved"),
         "{err}"

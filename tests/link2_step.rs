@@ -60,11 +60,10 @@ fn identified_model_performs_like_the_true_one() {
     // The paper's method identified afresh; the least-squares model is the committed file the
     // world names (tests/identification.rs holds it to what `identify` writes).
     let path = ddarm::World::resolve("free-swing-friction").expect("world");
-    let runs =
-        ddarm::commands::identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    let runs = ddarm::identification::identify(&path, &[], &Knobs::default()).expect("identify");
     let dir = std::env::temp_dir().join(format!("ddarm-l2-{}", std::process::id()));
     let file = dir.join("model.toml");
-    ddarm::commands::identify::write_model(&file, "free-swing-friction", &runs).expect("write");
+    ddarm::identification::write_model(&file, "free-swing-friction", &runs).expect("write");
     let set = format!("model.file='{}'", file.display());
     let perfect = Knobs {
         perfect_model: true,

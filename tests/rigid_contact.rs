@@ -1,5 +1,5 @@
 //! Inertia shaping holds a rigid surface only while the target mass along the normal exceeds
-//! half the arm's own tip inertia there (M_z > Λ_z/2, src/commands/figures_contact.rs): fed
+//! half the arm's own tip inertia there (M_z > Λ_z/2, src/analysis/contact.rs): fed
 //! the true contact force, on `surface`, ξ 20 % (below ξ_crit everywhere on the stroke) runs
 //! away to many times the target's press, ξ 70 % (above it everywhere) presses with Kz × depth.
 //! The improved chain knows this limit: on the surface's own ξ 10 % / 5 % it finds the arm held
@@ -11,7 +11,8 @@ use common::*;
 use ddarm::Knobs;
 
 fn press_ratio(xi_pct: f64) -> (f64, (f64, f64)) {
-    let target = format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi_pct:.1},{xi_pct:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}");
+    let m_ref = ddarm::params::PAPER_REFERENCE_MASS_KG;
+    let target = format!("controller.target={{mode='ratio',reference_mass_kg={m_ref},xi_pct=[{xi_pct:.1},{xi_pct:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}");
     let runs = run_cases_where(
         "surface",
         &Knobs::default(),
@@ -25,8 +26,8 @@ fn press_ratio(xi_pct: f64) -> (f64, (f64, f64)) {
     );
     let (_, cfg, out) = runs.first().expect("the improved case");
     assert!(out.fault.is_none(), "ξ {xi_pct} %: {:?}", out.fault);
-    let ratio = ddarm::commands::figures::press_ratio(cfg, out).expect("in contact");
-    let crit = ddarm::commands::figures::xi_crit_range(cfg, 4.727).expect("a stroke");
+    let ratio = ddarm::analysis::contact::press_ratio(cfg, out).expect("in contact");
+    let crit = ddarm::analysis::contact::xi_crit_range(cfg, m_ref).expect("a stroke");
     (ratio, crit)
 }
 
@@ -51,7 +52,7 @@ fn inertia_shaping_holds_a_rigid_surface_only_above_half_the_arms_inertia() {
 fn improved_press(sets: &[&str]) -> (f64, u64) {
     let runs = run_cases_where("surface", &Knobs::default(), sets, |c| c == "improved");
     let (_, cfg, out) = runs.first().expect("the improved case");
-    let ratio = ddarm::commands::figures::press_ratio(cfg, out).expect("in contact");
+    let ratio = ddarm::analysis::contact::press_ratio(cfg, out).expect("in contact");
     let c = out.clamped_ticks();
     (ratio, c[0] + c[1])
 }
@@ -60,7 +61,7 @@ fn improved_press(sets: &[&str]) -> (f64, u64) {
 fn the_improved_chain_falls_back_where_inertia_shaping_cannot_hold_the_surface() {
     let paper = run_cases_where("surface", &Knobs::default(), &[], |c| c == "paper");
     let (_, pcfg, pout) = paper.first().expect("the paper case");
-    let paper_ratio = ddarm::commands::figures::press_ratio(pcfg, pout).expect("in contact");
+    let paper_ratio = ddarm::analysis::contact::press_ratio(pcfg, pout).expect("in contact");
     let (with, clamped) = improved_press(&[]);
     let (without, _) = improved_press(&["controller.fallback.enabled=false"]);
     println!(

@@ -212,7 +212,13 @@ fn on_the_identified_model_the_surface_goals_hold() {
         100.0 * (normal / expect - 1.0),
         100.0 * err / inormal
     );
-    assert!((normal / press - 1.0).abs() < 0.05, "normal {normal} vs Kz × depth {press}");
-    assert!((normal - expect).abs() < one_pulse_n, "normal {normal} vs {expect}");
+    assert!(
+        (normal / press - 1.0).abs() < 0.05,
+        "normal {normal} vs Kz × depth {press}"
+    );
+    assert!(
+        (normal - expect).abs() < one_pulse_n,
+        "normal {normal} vs {expect}"
+    );
     assert!(err / inormal < 0.10, "F̂ error {err} of {inormal}");
 }

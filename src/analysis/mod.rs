@@ -2,10 +2,11 @@
 //! ([`theory`]), the reports a run is judged by and its summary ([`report`]), the cases of a run
 //! side by side with their torque ([`compare`]), free-space
 //! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), the quality
-//! of the commanded torque ([`torque`]), and the golden force traces of the regression tests
-//! ([`golden`]).
+//! of the commanded torque ([`torque`]), the rigid-contact limit of inertia shaping
+//! ([`contact`]), and the golden force traces of the regression tests ([`golden`]).
 
 pub mod compare;
+pub mod contact;
 pub mod energy;
 pub mod fit;
 pub mod golden;

@@ -350,7 +350,11 @@ fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
         ) {
             let (from_s, to_s) = judged_span_s(&out.trace);
             let touching = contact_share(&out.trace).map_or(String::new(), |(share, mean)| {
-                format!(" ({:.4} N while touching, {:.1} % of the span)", mean, 100.0 * share)
+                format!(
+                    " ({:.4} N while touching, {:.1} % of the span)",
+                    mean,
+                    100.0 * share
+                )
             });
             let _ = writeln!(
                 s,
@@ -461,8 +465,8 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let tip_y = tr.channel(channels::TIP_POS_M.y)?;
     let first = normal.iter().position(|&f| f > 0.0)?;
     let sep = first + normal[first..].iter().position(|&f| f <= 0.0)?;
-    let (m, r, l) = (pd.bob_mass_kg, pd.bob_radius_m, pd.rod_length_m);
-    let i_pivot = m * l * l + 0.4 * m * r * r;
+    let l = pd.rod_length_m;
+    let i_pivot = pd.pivot_inertia_kgm2();
     let m_b = i_pivot / (l * l);
     let momentum = i_pivot * rate[sep] / l;
     let peak_swing = angle[first..].iter().fold(0.0_f64, |a, v| a.max(v.abs()));

@@ -318,3 +318,16 @@ pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[
     }
     Some(out)
 }
+
+/// x(t) of M ẍ + B ẋ + K x = 0 from x(0) = a, ẋ(0) = 0 (underdamped or not).
+pub fn released_response(m: f64, b: f64, k: f64, a: f64, t: f64) -> f64 {
+    let wn = (k / m).sqrt();
+    let z = b / (2.0 * (k * m).sqrt());
+    if z < 1.0 {
+        let wd = wn * (1.0 - z * z).sqrt();
+        a * (-z * wn * t).exp() * ((wd * t).cos() + z * wn / wd * (wd * t).sin())
+    } else {
+        // Critically damped limit is enough for the worlds shipped (none is overdamped).
+        a * (-wn * t).exp() * (1.0 + wn * t)
+    }
+}

@@ -12,26 +12,25 @@
 //! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
 //! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
 //! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains and the force-sensor bound | longest gap in contact | contact kept: no gap over 50 ms |
-//! | limit, rigid | `surface` over ξ: paper chain, improved chain, improved law with a force sensor | mean normal force / Kz × depth | M > Λ/2 ([`super::figures_contact`]) |
+//! | limit, rigid | `surface` over ξ: paper chain, improved chain, improved law with a force sensor | mean normal force / Kz × depth | M > Λ/2 ([`crate::analysis::contact`]) |
 //!
 //! The theory of Fig. 13 is the momentum [`crate::analysis::report::collision_report`] predicts from the
 //! apparent mass at the tip, handed over at mid-contact: θ(t) = θ̇₀/ω · sin ω(t − t_c),
 //! θ̇₀ = p L / I_pivot, ω = √(m g L / I_pivot).
 
-use super::plot::{self, Panel, Series, Style};
-use crate::analysis::report as run;
+use crate::analysis::report;
 use crate::analysis::theory::{
-    friction_error_force, impedance_terms_rms_m, paper_chain_lag_s, traced_height,
+    friction_error_force, impedance_terms_rms_m, paper_chain_lag_s, released_response,
+    traced_height,
 };
 use crate::channels::{self as chn, Trace};
 use crate::experiment::Experiment;
 use crate::outcome::RunOutput;
-use crate::params::{Knobs, RunConfig, Sensing};
+use crate::output::plot::{self, Panel, Series, Style};
+use crate::params::{Knobs, RunConfig, Sensing, PAPER_REFERENCE_MASS_KG};
 use controllers::space::zeta_with_lag;
 use controllers::Law;
 use std::path::{Path, PathBuf};
-
-pub use super::figures_contact::{press_ratio, xi_crit_range};
 
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
@@ -42,7 +41,7 @@ pub enum FigureError {
     #[error(transparent)]
     Plot(#[from] plot::PlotError),
     #[error(transparent)]
-    Identify(#[from] super::identify::IdentifyError),
+    Identify(#[from] crate::identification::IdentifyError),
     #[error("{figure}: {problem}")]
     Data {
         figure: &'static str,
@@ -202,7 +201,7 @@ fn fig6(dir: &Path) -> Result<Figure, FigureError> {
         let ideal = ch(tr, chn::THEORY_Q2_RAD, F)?;
         let q0 = ch(tr, chn::X0_M.y, F)?;
         let case = r.case.clone().unwrap_or_default();
-        if let Some(rep) = run::step_report(&r.cfg, tr) {
+        if let Some(rep) = report::step_report(&r.cfg, tr) {
             let fit = rep.fit.map_or("no fit".into(), |f| {
                 format!("fn {:.3} Hz, ζ {:.3}", f.fn_hz, f.zeta)
             });
@@ -339,19 +338,6 @@ fn fig7(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-/// x(t) of M ẍ + B ẋ + K x = 0 from x(0) = a, ẋ(0) = 0 (underdamped or not).
-fn released(m: f64, b: f64, k: f64, a: f64, t: f64) -> f64 {
-    let wn = (k / m).sqrt();
-    let z = b / (2.0 * (k * m).sqrt());
-    if z < 1.0 {
-        let wd = wn * (1.0 - z * z).sqrt();
-        a * (-z * wn * t).exp() * ((wd * t).cos() + z * wn / wd * (wd * t).sin())
-    } else {
-        // Critically damped limit is enough for the worlds shipped (none is overdamped).
-        a * (-wn * t).exp() * (1.0 + wn * t)
-    }
-}
-
 fn fig8(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "Fig. 8";
     let mut panels = Vec::new();
@@ -371,7 +357,7 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
             .find(|x| x.case.as_deref() == Some("improved"))
             .ok_or_else(|| missing(F, "the improved case"))?;
         let it = improved.out.trace.time_s();
-        let ifits = run::fit_axes(&improved.out.trace);
+        let ifits = report::fit_axes(&improved.out.trace);
         // The labelled check beside it: the law fed the plant's true state at 0.25 ms, with
         // the joints' Coulomb friction off in plant and model.
         let check = run_world_with(
@@ -386,7 +372,7 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         let rc = check.first().ok_or_else(|| missing(F, "reference run"))?;
         let tr = &r.out.trace;
         let t = tr.time_s();
-        let fits = run::fit_axes(tr);
+        let fits = report::fit_axes(tr);
         for (axis, c) in [(0usize, "y"), (1, "z")] {
             let tip = ch(tr, chn::TIP_POS_M.axis(axis), F)?;
             let x0 = ch(tr, chn::X0_M.axis(axis), F)?;
@@ -397,7 +383,10 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
                 target.damping_n_s_m[axis],
                 target.stiffness_n_m[axis],
             );
-            let theory: Vec<f64> = t.iter().map(|&s| released(m, b, k, a, s)).collect();
+            let theory: Vec<f64> = t
+                .iter()
+                .map(|&s| released_response(m, b, k, a, s))
+                .collect();
             let ct = rc.out.trace.time_s();
             let c_tip = ch(&rc.out.trace, chn::TIP_POS_M.axis(axis), F)?;
             let c_x0 = ch(&rc.out.trace, chn::X0_M.axis(axis), F)?;
@@ -419,7 +408,10 @@ fn fig8(dir: &Path) -> Result<Figure, FigureError> {
                 1e3 * rms(&i_dev, &theory)
             ));
             panels.push(Panel::new(
-                &format!("{label}: {c} (ξ{c} {:.0} %)", 100.0 * m / 4.727),
+                &format!(
+                    "{label}: {c} (ξ{c} {:.0} %)",
+                    100.0 * m / PAPER_REFERENCE_MASS_KG
+                ),
                 "t (s)",
                 &format!("tip − X0, {c} (m)"),
                 vec![
@@ -608,7 +600,7 @@ fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
     let est_z = ch(tr, chn::FORCE_EST_N.z, F)?;
     let est_mag: Vec<f64> = est_y.iter().zip(est_z).map(|(a, b)| a.hypot(*b)).collect();
     let from = t.iter().position(|&s| s >= 0.5).unwrap_or(0);
-    let rep = run::contact_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "contact"))?;
+    let rep = report::contact_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "contact"))?;
     let dec = |a: &[f64], b: &[f64]| decimate(a, b, 10);
     let mut path = Panel::new(
         "tip path over the bump (no re-planning: X0 is a straight line)",
@@ -746,12 +738,13 @@ fn fig13(dir: &Path) -> Result<Figure, FigureError> {
     let mut notes = Vec::new();
     for (i, r) in runs.iter().enumerate() {
         let pd = r.cfg.env.pendulum.ok_or_else(|| missing(F, "pendulum"))?;
-        let rep = run::collision_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "collision"))?;
+        let rep =
+            report::collision_report(&r.cfg, &r.out).ok_or_else(|| missing(F, "collision"))?;
         let tr = &r.out.trace;
         let t = tr.time_s();
         let angle = ch(tr, chn::PENDULUM_ANGLE_RAD, F)?;
-        let (m, rad, l) = (pd.bob_mass_kg, pd.bob_radius_m, pd.rod_length_m);
-        let i_pivot = m * l * l + 0.4 * m * rad * rad;
+        let (m, l) = (pd.bob_mass_kg, pd.rod_length_m);
+        let i_pivot = pd.pivot_inertia_kgm2();
         let w = (m * r.cfg.plant.gravity_m_s2 * l / i_pivot).sqrt();
         let rate0 = rep.predicted_n_s * l / i_pivot;
         let tc = 0.5 * (rep.contact_s + rep.separation_s);
@@ -858,7 +851,7 @@ fn limit_step(dir: &Path) -> Result<Figure, FigureError> {
         .map(|(pi, xi, chain, sets)| {
             let case = Experiment::base(&path, sets, &Knobs::default())?;
             let out = case.simulate()?;
-            let zeta = run::step_report(&case.cfg, &out.trace)
+            let zeta = report::step_report(&case.cfg, &out.trace)
                 .and_then(|r| r.fit)
                 .map_or(f64::NAN, |f| f.zeta);
             Ok((*pi, *xi, *chain, zeta, case.cfg))
@@ -1010,7 +1003,7 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
             for k in stiffness {
                 let mut sets = chain.clone();
                 let (xy, xz) = xi;
-                sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xy:.1},{xz:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+                sets.push(format!("controller.target={{mode='ratio',reference_mass_kg={PAPER_REFERENCE_MASS_KG},xi_pct=[{xy:.1},{xz:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
                 if let Some(k) = k {
                     sets.push(format!("surface.stiffness_n_m={k:.1}"));
                     sets.push("surface.damping_n_s_m=40.0".into());
@@ -1025,7 +1018,7 @@ fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
             let case = Experiment::base(&path, sets, &Knobs::default())?;
             let out = case.simulate()?;
             // A run that faults has lost the arm: drawn at the top of the scale.
-            let gap = match (&out.fault, run::contact_report(&case.cfg, &out)) {
+            let gap = match (&out.fault, report::contact_report(&case.cfg, &out)) {
                 (None, Some(c)) => c.longest_gap_s,
                 _ => f64::INFINITY,
             };
@@ -1108,13 +1101,16 @@ mod tests {
         let (m, k, zeta): (f64, f64, f64) = (0.945, 37.3, 0.1);
         let b = 2.0 * zeta * (k * m).sqrt();
         let a = 0.03;
-        assert!((released(m, b, k, a, 0.0) - a).abs() < 1e-15);
+        assert!((released_response(m, b, k, a, 0.0) - a).abs() < 1e-15);
         let h = 1e-6;
-        assert!(((released(m, b, k, a, h) - released(m, b, k, a, 0.0)) / h).abs() < 1e-3);
+        assert!(
+            ((released_response(m, b, k, a, h) - released_response(m, b, k, a, 0.0)) / h).abs()
+                < 1e-3
+        );
         // One damped period later the amplitude has shrunk by exp(−2πζ/√(1−ζ²)).
         let wn = (k / m).sqrt();
         let td = std::f64::consts::TAU / (wn * (1.0 - zeta * zeta).sqrt());
-        let ratio = released(m, b, k, a, td) / a;
+        let ratio = released_response(m, b, k, a, td) / a;
         let want = (-std::f64::consts::TAU * zeta / (1.0 - zeta * zeta).sqrt()).exp();
         assert!((ratio - want).abs() < 1e-12, "{ratio} vs {want}");
     }

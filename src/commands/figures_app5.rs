@@ -5,12 +5,12 @@
 //! measured and predicted).
 
 use super::figures::{ch, missing, run_world, xy, Check, Figure, FigureError, Run};
-use super::plot::{self, Panel, Series, Style};
 use super::space::{map, map_of, report, SpaceCli};
 use crate::analysis::energy::{measured_j, predicted_j};
 use crate::analysis::tracking::tracking_report;
 use crate::channels as chn;
 use crate::experiment::Experiment;
+use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::Knobs;
 use std::path::Path;
 

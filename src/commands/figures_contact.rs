@@ -25,59 +25,16 @@
 //! range along the stroke.
 
 use super::figures::{case_sets, missing, with_force_sensor, Check, Figure, FigureError};
-use super::plot::{self, Panel, Series, Style};
-use crate::analysis::report as run;
+use crate::analysis::contact::{press_ratio, xi_crit_range};
 use crate::experiment::Experiment;
-use crate::params::{Knobs, RunConfig};
-use controllers::Law;
-use nalgebra::Vector2;
+use crate::output::plot::{self, Panel, Series, Style};
+use crate::params::{Knobs, PAPER_REFERENCE_MASS_KG};
 use std::path::Path;
 
 const F: &str = "limit: rigid contact";
 
 /// One run: chain index, ξ %, press ratio (None: faulted).
 type Row = (usize, f64, Option<f64>);
-
-/// The range of ξ_crit = Λ_z / (2 m_ref) along the world's X0 stroke, the tip resting on the
-/// surface, on the controller's model.
-pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f64)> {
-    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
-    let model = cfg.controller.model;
-    let z = surface.height_m + contact.tip_radius_m;
-    let path = &cfg.controller.path;
-    let (y0, y1) = (
-        path.at(0.0).x0[0],
-        path.at(path.move_start_s + path.move_duration_s).x0[0],
-    );
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for i in 0..=50 {
-        let y = y0 + (y1 - y0) * i as f64 / 50.0;
-        let q = model.inverse_kinematics(Vector2::new(y, z), cfg.elbow_sign())?;
-        let j_inv = model.jacobian(q).try_inverse()?;
-        let lambda = j_inv.transpose() * model.inertia(q) * j_inv;
-        let xi = lambda[(1, 1)] / (2.0 * reference_mass_kg);
-        lo = lo.min(xi);
-        hi = hi.max(xi);
-    }
-    lo.is_finite().then_some((lo, hi))
-}
-
-/// The mean normal force while touching, over the sliding span, against the target's press
-/// Kz × depth; None when the run faulted or never touched. The touching mean, not the time
-/// average: a runaway contact bounces, and its time average is held near Kz × depth by the
-/// target's own impulse balance while each touch hits with many times it.
-pub fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f64> {
-    if out.fault.is_some() {
-        return None;
-    }
-    let Law::Cartesian(t) = cfg.controller.law else {
-        return None;
-    };
-    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
-    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
-    let (_, touching) = run::contact_share(&out.trace)?;
-    Some(touching / (t.stiffness_n_m[1] * depth))
-}
 
 pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
@@ -93,14 +50,17 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
         ("improved chain (falls back in a held contact)", improved),
     ];
     // Λ is the controller's model's along the world's stroke: no target enters it.
-    let (lo, hi) = xi_crit_range(&Experiment::base(&path, &[], &Knobs::default())?.cfg, 4.727)
-        .ok_or_else(|| missing(F, "the surface's stroke"))?;
+    let (lo, hi) = xi_crit_range(
+        &Experiment::base(&path, &[], &Knobs::default())?.cfg,
+        PAPER_REFERENCE_MASS_KG,
+    )
+    .ok_or_else(|| missing(F, "the surface's stroke"))?;
     let xis = [10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 70.0, 80.0];
     let mut jobs = Vec::new();
     for (ci, (_, sets)) in chains.iter().enumerate() {
         for xi in xis {
             let mut sets = sets.clone();
-            sets.push(format!("controller.target={{mode='ratio',reference_mass_kg=4.727,xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+            sets.push(format!("controller.target={{mode='ratio',reference_mass_kg={PAPER_REFERENCE_MASS_KG},xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
             jobs.push((ci, xi, sets));
         }
     }

@@ -18,11 +18,11 @@
 //! the force-sensor bound; with the two limits and the release floor as lines.
 
 use super::figures::{case_sets, missing, with_force_sensor, Figure, FigureError};
-use super::plot::{self, Panel, Series, Style};
 use crate::analysis::report::torques;
 use crate::analysis::theory::release_torque_nm;
 use crate::analysis::tracking::tracking_report;
 use crate::experiment::Experiment;
+use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::Knobs;
 use std::path::Path;
 

@@ -10,8 +10,8 @@
 //! from the fit's own residuals) contains the plant's value.
 
 use super::figures::{Check, Figure, FigureError};
-use super::identify::{identify, identify_least_squares};
-use super::plot::{self, Panel, Series, Style};
+use crate::identification::{identify, identify_least_squares};
+use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::Knobs;
 use controllers::identify_ls::PARAM_NAMES;
 use std::path::Path;
@@ -58,7 +58,10 @@ pub(super) fn identification(dir: &Path) -> Result<Figure, FigureError> {
             PARAM_NAMES[i],
             100.0 * (p[i].value / truth[i] - 1.0),
             100.0 * p[i].half_width / truth[i].abs(),
-            pj.map_or("—".into(), |v| format!("{:+.2} %", 100.0 * (v / truth[i] - 1.0))),
+            pj.map_or("—".into(), |v| format!(
+                "{:+.2} %",
+                100.0 * (v / truth[i] - 1.0)
+            )),
         ));
         checks.push(Check {
             what: format!("{} (least squares)", PARAM_NAMES[i]),
@@ -96,8 +99,14 @@ pub(super) fn identification(dir: &Path) -> Result<Figure, FigureError> {
                 })
                 .collect()
         };
-        let paper_fit = paper.get(j).map(|r| (r.fit.viscous_nms_rad, r.fit.coulomb_nm));
-        let coord = if j == 0 { "dθ2/dt" } else { "dφ/dt = d(θ3 − θ2)/dt" };
+        let paper_fit = paper
+            .get(j)
+            .map(|r| (r.fit.viscous_nms_rad, r.fit.coulomb_nm));
+        let coord = if j == 0 {
+            "dθ2/dt"
+        } else {
+            "dφ/dt = d(θ3 − θ2)/dt"
+        };
         // Above: friction against rate; the legend's room kept clear of the points.
         let mut series = vec![Series::new(
             "each window's friction (least squares' rows)",

@@ -12,7 +12,7 @@ mod figures_coulomb;
 mod figures_identify;
 pub mod grid;
 pub mod identify;
-mod plot;
+
 pub mod run;
 pub mod slurm;
 pub mod space;
@@ -37,4 +37,21 @@ pub struct Common {
     pub knobs: Knobs,
     /// No progress bar.
     pub quiet: bool,
+}
+
+/// `--list`: every world with its one-line description.
+pub fn list() {
+    for (name, desc) in crate::input::list_worlds() {
+        println!("{name:<24} {desc}");
+    }
+}
+
+/// Ctrl-C stops a run at its next physics step (what was simulated is recorded); a second
+/// Ctrl-C quits at once.
+pub fn stop_on_interrupt() {
+    let _ = ctrlc::set_handler(|| {
+        if crate::sim::INTERRUPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    });
 }

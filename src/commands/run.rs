@@ -178,14 +178,27 @@ fn report(exp: &Experiment, outs: &[RunOutput]) {
         .collect();
     let shared: Vec<&str> = fields[0]
         .iter()
-        .filter(|(k, v)| fields.iter().all(|f| f.iter().any(|(k2, v2)| k2 == k && v2 == v)))
+        .filter(|(k, v)| {
+            fields
+                .iter()
+                .all(|f| f.iter().any(|(k2, v2)| k2 == k && v2 == v))
+        })
         .map(|(k, _)| *k)
         .collect();
     println!("world      {} — {}", first.cfg.name, first.cfg.description);
     if exp.cases.len() > 1 {
-        print!("{}", provenance_lines(&first.cfg, &[]).lines().filter(|l| {
-            shared.iter().any(|k| l.trim_start().starts_with(&format!("{k}:")))
-        }).map(|l| format!("{l}\n")).collect::<String>());
+        print!(
+            "{}",
+            provenance_lines(&first.cfg, &[])
+                .lines()
+                .filter(|l| {
+                    shared
+                        .iter()
+                        .any(|k| l.trim_start().starts_with(&format!("{k}:")))
+                })
+                .map(|l| format!("{l}\n"))
+                .collect::<String>()
+        );
     }
     for (case, out) in exp.cases.iter().zip(outs) {
         if let Some(c) = &case.name {

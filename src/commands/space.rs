@@ -12,10 +12,10 @@
 //! contact force, the inertia ratios, ζ_eff and `stable`), `space.png` (the heat map with the boundary ratio = 1
 //! and the path) and `space.rrd` (the same map for the viewer).
 
-use super::plot;
 use super::Common;
 use crate::analysis::theory::paper_chain_lag_s;
 use crate::experiment::{Case, Experiment};
+use crate::output::plot;
 use crate::output::space_map::{self, MapCell, MapData};
 use crate::output::{check_writable, tmp_path};
 use crate::params::Knobs;

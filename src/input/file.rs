@@ -888,7 +888,9 @@ fn pair<'de, D: serde::Deserializer<'de>>(d: D) -> Result<[f64; 2], D::Error> {
 /// An optional `[a, b]` key.
 fn pair_opt<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
     let v = Option::<Vec<f64>>::deserialize(d)?;
-    v.map(|v| two(&v)).transpose().map_err(serde::de::Error::custom)
+    v.map(|v| two(&v))
+        .transpose()
+        .map_err(serde::de::Error::custom)
 }
 
 /// A list of `[a, b]` pairs.

@@ -300,7 +300,9 @@ pub fn readable_numbers(problem: &str) -> String {
     let flush = |num: &mut String, out: &mut String| {
         let digits = num.chars().filter(char::is_ascii_digit).count();
         match num.parse::<f64>() {
-            Ok(x) if digits > 12 && x.is_finite() => out.push_str(&format!("{x:.4e}").replace(".0000e", "e")),
+            Ok(x) if digits > 12 && x.is_finite() => {
+                out.push_str(&format!("{x:.4e}").replace(".0000e", "e"))
+            }
             _ => out.push_str(num),
         }
         num.clear();
@@ -356,7 +358,10 @@ mod tests {
     #[test]
     fn long_numbers_are_written_in_scientific_form() {
         let huge = format!("X0 = ({:.4}, {:.4}) m is {} m", -0.15, -1e300, 1e300);
-        assert_eq!(readable_numbers(&huge), "X0 = (-0.1500, -1e300) m is 1e300 m");
+        assert_eq!(
+            readable_numbers(&huge),
+            "X0 = (-0.1500, -1e300) m is 1e300 m"
+        );
         assert_eq!(
             readable_numbers(&format!("{:.4}", 123456789012345.0)),
             "1.2346e14"

@@ -147,7 +147,10 @@ fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
     if any(channels::THEORY_TIP_POS_M.y) {
         views.push(series(
             "tip (m): every case beside (13)–(21)",
-            &every(&[channels::TIP_POS_M.entity, channels::THEORY_TIP_POS_M.entity]),
+            &every(&[
+                channels::TIP_POS_M.entity,
+                channels::THEORY_TIP_POS_M.entity,
+            ]),
         ));
     } else {
         views.push(series(

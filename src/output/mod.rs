@@ -1,6 +1,7 @@
 //! Output: the rerun recording of a run ([`rrd`] logs it, with the layout of [`blueprint`];
 //! [`stream`] writes it from a thread of its own while the run simulates, to its `.rrd` file
-//! and to a live viewer, [`live`]) the CSV of the scalar channels ([`csv`]) a sweep's summary table ([`table`]) and the controllable-space map ([`space_map`]).
+//! and to a live viewer, [`live`]), the CSV of the scalar channels ([`csv`]), a sweep's summary
+//! table ([`table`]), the controllable-space map ([`space_map`]) and a figure's PNG ([`plot`]).
 //!
 //! A recording or CSV is written to `PATH.tmp` and renamed to `PATH` only once complete, so a
 //! failed run never leaves a half-written file under the final name.
@@ -8,6 +9,7 @@
 mod blueprint;
 pub mod csv;
 pub mod live;
+pub mod plot;
 mod rrd;
 pub mod space_map;
 pub mod stream;

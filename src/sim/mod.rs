@@ -197,13 +197,13 @@ impl Simulation {
     fn finish(mut self, physics_steps: u64, wall: Duration) -> RunOutput {
         let rec = self.world.remove_resource::<Recorder>();
         let timing = self.world.resource::<Timing>().times;
-        let (control_ticks, commands, model_end) = self.world.remove_resource::<Ctrl>().map_or(
-            (0, Vec::new(), None),
-            |c| {
-                let m = c.controller.config().model;
-                (c.ticks, c.commands, Some(m))
-            },
-        );
+        let (control_ticks, commands, model_end) =
+            self.world
+                .remove_resource::<Ctrl>()
+                .map_or((0, Vec::new(), None), |c| {
+                    let m = c.controller.config().model;
+                    (c.ticks, c.commands, Some(m))
+                });
         let model_coulomb_end_nm = model_end.map_or([0.0; 2], |m| {
             [m.link2.coulomb_nm, m.link3.map_or(0.0, |l| l.coulomb_nm)]
         });

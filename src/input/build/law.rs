@@ -255,7 +255,7 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                     "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`",
                 ));
             }
-            let axes = target_mbk(world, t, 2, 4.727)?;
+            let axes = target_mbk(world, t, 2, crate::params::PAPER_REFERENCE_MASS_KG)?;
             let target = CartesianTarget {
                 mass_kg: Vector2::new(axes[0].0, axes[1].0),
                 damping_n_s_m: Vector2::new(axes[0].1, axes[1].1),
