@@ -2,8 +2,10 @@
 //!
 //! The layers, each depending only on those below it (see `ARCHITECTURE.md`):
 //!
-//! - [`commands`]: what a user runs — a world, the benchmark, a sweep, the identification, the
-//!   paper's figures.
+//! - the commands a user runs (a world, the benchmark, a sweep, the identification, the figures)
+//!   are the binary's (`src/main.rs`, `src/commands/`): each parses, calls this library, prints.
+//! - [`figures`] (the paper's figures and the limit figures, drawn with their theory) and
+//!   [`identification`] (the identification runs and fits), above:
 //! - [`experiment`]: the one path from a world name plus overrides to its checked cases and
 //!   their simulated runs.
 //! - [`input`] (world files → checked parameters), [`sim`] (the Rapier plant, the encoders,
@@ -17,8 +19,8 @@
 
 pub mod analysis;
 pub mod channels;
-pub mod commands;
 pub mod experiment;
+pub mod figures;
 pub mod identification;
 pub mod input;
 pub mod outcome;

@@ -1,8 +1,11 @@
-//! `ddarm`: the command line. It parses the arguments and hands them to [`ddarm::commands`].
+//! `ddarm`: the command line. It parses the arguments and hands them to [`commands`], each of
+//! which calls the `ddarm` library and prints.
 
 use anyhow::{bail, Result};
 use clap::{Parser, Subcommand};
-use ddarm::commands::{self, run::LiveArgs, Common};
+mod commands;
+
+use commands::{run::LiveArgs, Common};
 use ddarm::{Knobs, Sensing};
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! map gives a torque ratio under 0.8 hold their worst steady contact force with no clipped
 //! torque, and points over 1.2 clip — each checked by running the arm there.
 
-use ddarm::commands::space::{map, Cell, SpaceCli};
+use ddarm::analysis::space::{map, Cell, SpaceCli};
 use ddarm::{Experiment, Knobs, Sensing};
 use std::path::{Path, PathBuf};
 

@@ -8,7 +8,7 @@
 #[test]
 fn every_figure_is_written_as_a_png() {
     let dir = std::env::temp_dir().join(format!("ddarm-figures-{}", std::process::id()));
-    let figs = ddarm::commands::figures::write_all(&dir).expect("figures");
+    let figs = ddarm::figures::write_all(&dir).expect("figures");
     let names: Vec<String> = figs
         .iter()
         .map(|f| f.file.file_name().unwrap().to_string_lossy().into_owned())

@@ -9,7 +9,7 @@ mod common;
 
 use common::{ch, run_cases_where};
 use ddarm::analysis::energy::{measured_j, predicted_j};
-use ddarm::commands::energy::{optimise, Task};
+use ddarm::analysis::least_energy::{optimise, Task};
 use ddarm::{Experiment, Knobs, Sensing};
 use std::collections::HashMap;
 

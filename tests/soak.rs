@@ -10,7 +10,7 @@ use common::*;
 use ddarm::Knobs;
 
 fn rss_kib() -> u64 {
-    ddarm::commands::bench::proc_status_kib("VmRSS").unwrap_or(0)
+    ddarm::sim::proc_status_kib("VmRSS").unwrap_or(0)
 }
 
 #[test]

@@ -412,8 +412,8 @@ pub fn identify_ls(
         Some((Vector2::new(x2, x2 + x3), Vector2::new(v2, v2 + v3)))
     };
     // Rows: (regressor, right-hand side, row type), two per window pair; in time order.
-    let mut rows: Vec<([f64; NP], f64, usize)> = Vec::new();
-    let mut meta: Vec<(f64, f64, [f64; 2], [f64; 2], [f64; 2], [f64; 2])> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
+    let mut meta: Vec<WindowMeta> = Vec::new();
     let mut total = 0usize;
     let len = n_ticks as f64 * period;
     // Simpson over one half-window [t0, t0 + len] with 2 n_ticks intervals, of
@@ -502,9 +502,34 @@ pub fn identify_ls(
     if used < 20 {
         return Err(LsError::TooFewWindows { used, total });
     }
+    let params = weighted_fit(&rows, used, opts.hac_lags)?;
+    let v: Vec<f64> = params.iter().map(|p| p.value).collect();
+    let residual_rms_nm = residual_rms(&rows, &v, len);
+    let points = friction_points(&meta, &v);
+    Ok(LsFit {
+        params,
+        windows_used: used,
+        windows_total: total,
+        residual_rms_nm,
+        points,
+    })
+}
+
+/// One row of the regression: (regressor, right-hand side, row type 0 = joint 2's / 1 = joint 3's).
+type Row = ([f64; NP], f64, usize);
+
+/// A used window, for the figure: (start, half-length, mean rates, directions, right-hand
+/// sides, the inertia columns).
+type WindowMeta = (f64, f64, [f64; 2], [f64; 2], [f64; 2], [f64; 2]);
+
+/// The weighted least-squares estimate of the rows and its Newey–West 95 % intervals: a first,
+/// unweighted pass gives each row type's residual RMS, the second weighs each type by its
+/// inverse; the covariance sums each window's two scores with Bartlett weights over
+/// `hac_lags` windows.
+fn weighted_fit(rows: &[Row], used: usize, hac_lags: usize) -> Result<[Estimate; NP], LsError> {
     // Column scales, so that the normal equations are well conditioned.
     let mut scale = [0.0f64; NP];
-    for (r, _, _) in &rows {
+    for (r, _, _) in rows {
         for j in 0..NP {
             scale[j] = scale[j].max(r[j].abs());
         }
@@ -531,7 +556,7 @@ pub fn identify_ls(
     let (x, ..) = solve([1.0, 1.0]).ok_or(LsError::Singular)?;
     let resid = |x: &DVector<f64>, kind: usize| -> f64 {
         let (mut s, mut n) = (0.0, 0usize);
-        for (r, b, k) in &rows {
+        for (r, b, k) in rows {
             if *k == kind {
                 let pred: f64 = (0..NP).map(|j| r[j] / scale[j] * x[j]).sum();
                 s += (b - pred).powi(2);
@@ -556,8 +581,8 @@ pub fn identify_ls(
     let mut meat = DMatrix::<f64>::zeros(NP, NP);
     for w in 0..used {
         meat += &scores[w] * scores[w].transpose();
-        for l in 1..=opts.hac_lags.min(w) {
-            let k = 1.0 - l as f64 / (opts.hac_lags as f64 + 1.0);
+        for l in 1..=hac_lags.min(w) {
+            let k = 1.0 - l as f64 / (hac_lags as f64 + 1.0);
             let c = &scores[w] * scores[w - l].transpose();
             meat += k * (&c + c.transpose());
         }
@@ -573,20 +598,13 @@ pub fn identify_ls(
             half_width: 1.96 * cov[(j, j)].max(0.0).sqrt() / scale[j],
         };
     }
-    let v: Vec<f64> = params.iter().map(|p| p.value).collect();
-    let residual_rms_nm = [0, 1].map(|kind| {
-        let (mut s, mut n) = (0.0, 0usize);
-        for (r, b, k) in &rows {
-            if *k == kind {
-                let pred: f64 = (0..NP).map(|j| r[j] * v[j]).sum();
-                s += ((b - pred) / len).powi(2);
-                n += 1;
-            }
-        }
-        (s / n.max(1) as f64).sqrt()
-    });
-    let points = meta
-        .iter()
+    Ok(params)
+}
+
+/// Each used window's friction torque per joint once the fitted inertia and the known terms are
+/// taken out (`v` the fitted parameters), against its mean rate.
+fn friction_points(meta: &[WindowMeta], v: &[f64]) -> Vec<FrictionPoint> {
+    meta.iter()
         .map(|&(t, l, rate, s, b, dqd)| {
             // Joint 2's row carries joint 3's friction as a reaction: add it back.
             let react = v[4] * rate[1] * l + v[5] * s[1] * l;
@@ -599,12 +617,21 @@ pub fn identify_ls(
                 ],
             }
         })
-        .collect();
-    Ok(LsFit {
-        params,
-        windows_used: used,
-        windows_total: total,
-        residual_rms_nm,
-        points,
+        .collect()
+}
+
+/// The RMS of each row type's residual on the parameters `v`, over the window's length `len`
+/// (N·m: a window's integral divided by its length).
+fn residual_rms(rows: &[Row], v: &[f64], len: f64) -> [f64; 2] {
+    [0, 1].map(|kind| {
+        let (mut s, mut n) = (0.0, 0usize);
+        for (r, b, k) in rows {
+            if *k == kind {
+                let pred: f64 = (0..NP).map(|j| r[j] * v[j]).sum();
+                s += ((b - pred) / len).powi(2);
+                n += 1;
+            }
+        }
+        (s / n.max(1) as f64).sqrt()
     })
 }

@@ -3,10 +3,11 @@
 //! duration, physics step and encoder resolution. Speed is measured here, never in a test.
 
 use super::Common;
-use crate::experiment::{bare_physics, recorded_run, Experiment};
-use crate::input::list_worlds;
-use crate::outcome::StageTimes;
 use anyhow::{Context, Result};
+use ddarm::experiment::{bare_physics, recorded_run, Experiment};
+use ddarm::input::list_worlds;
+use ddarm::outcome::StageTimes;
+use ddarm::sim::proc_status_kib;
 use std::time::Instant;
 
 /// One measurement of a world: the full run's wall time, its stage split and the
@@ -126,15 +127,6 @@ pub fn bench(common: &Common, worlds: &[String], duration: Option<f64>, repeat: 
     }
     let _ = std::fs::remove_dir_all(&dir);
     Ok(())
-}
-
-/// A `kB` field of /proc/self/status (`VmRSS`, `VmHWM`, …), KiB; None where there is none.
-pub fn proc_status_kib(field: &str) -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status
-        .lines()
-        .find(|l| l.strip_prefix(field).is_some_and(|r| r.starts_with(':')))?;
-    line.split_whitespace().nth(1)?.parse().ok()
 }
 
 /// Peak resident memory of this process so far (VmHWM), KiB.

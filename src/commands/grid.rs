@@ -4,12 +4,12 @@
 //! rows.
 
 use super::Common;
-use crate::analysis::report::summary_fields;
-use crate::experiment::{recording, simulate, Experiment};
-use crate::output::stream::{start_rrd, Stream};
-use crate::output::table::TableRow;
-use crate::params::RunConfig;
 use anyhow::{bail, Context, Result};
+use ddarm::analysis::report::summary_fields;
+use ddarm::experiment::{recording, simulate, Experiment};
+use ddarm::output::stream::{start_rrd, Stream};
+use ddarm::output::table::TableRow;
+use ddarm::params::RunConfig;
 use std::path::Path;
 
 /// One finished grid point: its summary fields, its simulation's wall time, and its recording

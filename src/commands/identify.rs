@@ -1,17 +1,17 @@
-//! `ddarm identify`: identifies a world's plant ([`crate::identification`]), prints each
+//! `ddarm identify`: identifies a world's plant ([`ddarm::identification`]), prints each
 //! parameter against the plant's, writes the model file and a recording of the runs and the fit.
 
 use super::Common;
-use crate::experiment::recording;
-pub use crate::identification::Method;
-use crate::identification::{
+use ddarm::experiment::recording;
+pub use ddarm::identification::Method;
+use ddarm::identification::{
     identify, identify_least_squares, report, report_ls, write_model, write_model_ls, JointRun,
     LsRun,
 };
-use crate::input::World;
-use crate::output::check_writable;
-use crate::output::stream::write_rrd;
-use crate::output::{Plot2D, RunRecording};
+use ddarm::input::World;
+use ddarm::output::check_writable;
+use ddarm::output::stream::write_rrd;
+use ddarm::output::{Plot2D, RunRecording};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

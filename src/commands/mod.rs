@@ -1,15 +1,11 @@
 //! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
 //! ([`sweep`], here or as a Slurm job array: [`slurm`]), the identification ([`identify`])
 //! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]) and the paper's figures ([`figures`], drawn by
-//! [`plot`]). Each goes through [`crate::experiment`]; `main.rs` only parses the command line.
+//! [`plot`]). Each goes through [`ddarm::experiment`]; `main.rs` only parses the command line.
 
 pub mod bench;
 pub mod energy;
 pub mod figures;
-mod figures_app5;
-mod figures_contact;
-mod figures_coulomb;
-mod figures_identify;
 pub mod grid;
 pub mod identify;
 
@@ -18,7 +14,7 @@ pub mod slurm;
 pub mod space;
 pub mod sweep;
 
-use crate::params::Knobs;
+use ddarm::params::Knobs;
 use std::path::PathBuf;
 
 /// What every command takes from the command line.
@@ -41,7 +37,7 @@ pub struct Common {
 
 /// `--list`: every world with its one-line description.
 pub fn list() {
-    for (name, desc) in crate::input::list_worlds() {
+    for (name, desc) in ddarm::input::list_worlds() {
         println!("{name:<24} {desc}");
     }
 }
@@ -50,7 +46,7 @@ pub fn list() {
 /// Ctrl-C quits at once.
 pub fn stop_on_interrupt() {
     let _ = ctrlc::set_handler(|| {
-        if crate::sim::INTERRUPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
+        if ddarm::sim::INTERRUPT.swap(true, std::sync::atomic::Ordering::Relaxed) {
             std::process::exit(130);
         }
     });

@@ -3,16 +3,16 @@
 //! per case, and the one-screen summary.
 
 use super::Common;
-use crate::analysis::compare::{comparison, CaseRun};
-use crate::analysis::report::{case_summary, provenance_lines, summary_provenance};
-use crate::experiment::{layout, layout_traces, simulate_streamed, Experiment};
-use crate::input::list_worlds;
-use crate::outcome::RunOutput;
-use crate::output::live::{self, Target};
-use crate::output::stream::Stream;
-use crate::output::RunRecording;
-use crate::output::{check_writable, csv::write_csv};
 use anyhow::{bail, Context, Result};
+use ddarm::analysis::compare::{comparison, CaseRun};
+use ddarm::analysis::report::{case_summary, provenance_lines, summary_provenance};
+use ddarm::experiment::{layout, layout_traces, simulate_streamed, Experiment};
+use ddarm::input::list_worlds;
+use ddarm::outcome::RunOutput;
+use ddarm::output::live::{self, Target};
+use ddarm::output::stream::Stream;
+use ddarm::output::RunRecording;
+use ddarm::output::{check_writable, csv::write_csv};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -8,11 +8,11 @@
 
 use super::grid::{plan, simulate_point, table_row, Point, Row};
 use super::{slurm, Common};
-use crate::output::check_writable;
-use crate::output::stream::Stream;
-use crate::output::table::write_table;
-use crate::params::RunConfig;
 use anyhow::{bail, Context, Result};
+use ddarm::output::check_writable;
+use ddarm::output::stream::Stream;
+use ddarm::output::table::write_table;
+use ddarm::params::RunConfig;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

@@ -19,6 +19,7 @@ mod watchdog;
 
 pub use plant::PlantError;
 pub use schedule::Phase;
+pub use timing::proc_status_kib;
 pub use watchdog::{energy_grew, INTERRUPT};
 
 use crate::channels::{SceneFrame, Trace};

@@ -1,5 +1,5 @@
 //! Where a run's wall time goes: the physics step timed on every pass, the small stages on a
-//! fixed-seed sample of the passes.
+//! fixed-seed sample of the passes; and the process's memory ([`proc_status_kib`]).
 
 use crate::outcome::StageTimes;
 use bevy_ecs::prelude::*;
@@ -55,4 +55,13 @@ impl Timing {
             *stage += t0.elapsed() * TIMING_SAMPLE;
         }
     }
+}
+
+/// A `kB` field of /proc/self/status (`VmRSS`, `VmHWM`, …), KiB; None where there is none.
+pub fn proc_status_kib(field: &str) -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status
+        .lines()
+        .find(|l| l.strip_prefix(field).is_some_and(|r| r.starts_with(':')))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }

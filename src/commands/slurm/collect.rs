@@ -7,8 +7,8 @@
 
 use super::manifest::Manifest;
 use super::{err_path, index_ranges, row_path};
-use crate::output::table::{write_table, TableRow};
 use anyhow::{Context, Result};
+use ddarm::output::table::{write_table, TableRow};
 use std::path::Path;
 
 /// The sweep is not complete yet: `missing` points have no row, `failed` points left an error.

@@ -5,9 +5,9 @@
 //! run when the world file's hash or its own build's commit differs: the rows it would write
 //! could not be merged with the others'.
 
-use crate::input::World;
-use crate::params::{Knobs, Sensing, BUILD_COMMIT};
 use anyhow::{bail, Context, Result};
+use ddarm::input::World;
+use ddarm::params::{Knobs, Sensing, BUILD_COMMIT};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -137,7 +137,7 @@ impl Manifest {
 
     /// Writes `path` (through `PATH.tmp`).
     pub fn write(&self, path: &Path) -> Result<()> {
-        let tmp = crate::output::tmp_path(path);
+        let tmp = ddarm::output::tmp_path(path);
         let mut w = csv::Writer::from_path(&tmp)
             .with_context(|| format!("{}: cannot write", tmp.display()))?;
         for r in &self.rows {

@@ -20,7 +20,7 @@ mod script;
 mod task;
 
 pub use collect::{collect, Incomplete};
-pub use manifest::{Manifest, ManifestRow};
+pub use manifest::ManifestRow;
 pub use script::{write_array, Array, SlurmOptions};
 pub use task::run_task;
 

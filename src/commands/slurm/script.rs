@@ -13,8 +13,8 @@
 
 use super::manifest::{join_sets, sensing_name, world_sha256, Manifest, ManifestRow};
 use crate::commands::grid::Point;
-use crate::params::{Knobs, RunConfig, BUILD_COMMIT};
 use anyhow::{bail, Context, Result};
+use ddarm::params::{Knobs, RunConfig, BUILD_COMMIT};
 use std::path::Path;
 
 /// The job array's options on the command line.

@@ -8,9 +8,9 @@
 use super::manifest::Manifest;
 use super::{err_path, row_path};
 use crate::commands::grid::simulate_point;
-use crate::experiment::Experiment;
-use crate::output::tmp_path;
 use anyhow::{bail, Context, Result};
+use ddarm::experiment::Experiment;
+use ddarm::output::tmp_path;
 use std::path::Path;
 use std::time::Instant;
 

@@ -24,7 +24,9 @@
 //! Kz × depth (1 = the assigned contact; a run that faults is drawn at the top), with ξ_crit's
 //! range along the stroke.
 
-use super::figures::{case_sets, missing, with_force_sensor, Check, Figure, FigureError};
+use super::figure::{
+    case_sets, missing, sweep_base, with_force_sensor, Check, Figure, FigureError,
+};
 use crate::analysis::contact::{press_ratio, xi_crit_range};
 use crate::experiment::Experiment;
 use crate::output::plot::{self, Panel, Series, Style};
@@ -37,18 +39,8 @@ const F: &str = "limit: rigid contact";
 type Row = (usize, f64, Option<f64>);
 
 pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
-    use rayon::prelude::*;
     let path = crate::input::World::resolve("surface")?;
-    let improved = case_sets(&path, "improved", F)?;
-    let mut alone = improved.clone();
-    alone.push("controller.fallback.enabled=false".into());
-    let sensor = with_force_sensor(&alone);
-    let chains = [
-        ("paper chain", case_sets(&path, "paper", F)?),
-        ("inertia shaping alone, sensorless", alone),
-        ("inertia shaping alone, force sensor (bound)", sensor),
-        ("improved chain (falls back in a held contact)", improved),
-    ];
+    let chains = rigid_chains(&path)?;
     // Λ is the controller's model's along the world's stroke: no target enters it.
     let (lo, hi) = xi_crit_range(
         &Experiment::base(&path, &[], &Knobs::default())?.cfg,
@@ -56,22 +48,17 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
     )
     .ok_or_else(|| missing(F, "the surface's stroke"))?;
     let xis = [10.0, 20.0, 30.0, 40.0, 45.0, 50.0, 55.0, 60.0, 70.0, 80.0];
-    let mut jobs = Vec::new();
-    for (ci, (_, sets)) in chains.iter().enumerate() {
-        for xi in xis {
-            let mut sets = sets.clone();
-            sets.push(format!("controller.target={{mode='ratio',reference_mass_kg={PAPER_REFERENCE_MASS_KG},xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
-            jobs.push((ci, xi, sets));
-        }
-    }
-    let rows: Vec<Row> = jobs
-        .par_iter()
-        .map(|(ci, xi, sets)| {
-            let case = Experiment::base(&path, sets, &Knobs::default())?;
-            let out = case.simulate()?;
-            Ok((*ci, *xi, press_ratio(&case.cfg, &out)))
-        })
-        .collect::<Result<Vec<_>, FigureError>>()?;
+    let jobs: Vec<(usize, f64, Vec<String>)> = chains
+        .iter()
+        .enumerate()
+        .flat_map(|(ci, (_, sets))| xis.map(|xi| (ci, xi, with_xi(sets, xi))))
+        .collect();
+    let rows: Vec<Row> = sweep_base(
+        &path,
+        &jobs,
+        |j| &j.2,
+        |(ci, xi, _), case, out| (*ci, *xi, press_ratio(&case.cfg, &out)),
+    )?;
     const TOP: f64 = 3.0; // log10 of the ratio; a fault is drawn here
     let mut series = Vec::new();
     let mut notes = vec![format!(
@@ -175,4 +162,25 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
         title: F.into(),
         notes,
     })
+}
+
+/// The four chains of the figure, (label, overrides), each taken from the world's own cases.
+fn rigid_chains(path: &Path) -> Result<[(&'static str, Vec<String>); 4], FigureError> {
+    let improved = case_sets(path, "improved", F)?;
+    let mut alone = improved.clone();
+    alone.push("controller.fallback.enabled=false".into());
+    let sensor = with_force_sensor(&alone);
+    Ok([
+        ("paper chain", case_sets(path, "paper", F)?),
+        ("inertia shaping alone, sensorless", alone),
+        ("inertia shaping alone, force sensor (bound)", sensor),
+        ("improved chain (falls back in a held contact)", improved),
+    ])
+}
+
+/// `sets` with the surface's target at ξ % on both axes (fn 1 Hz, ζ 0.5, as the world's).
+fn with_xi(sets: &[String], xi: f64) -> Vec<String> {
+    let mut sets = sets.to_vec();
+    sets.push(format!("controller.target={{mode='ratio',reference_mass_kg={PAPER_REFERENCE_MASS_KG},xi_pct=[{xi:.1},{xi:.1}],fn_hz=[1.0,1.0],zeta=[0.5,0.5]}}"));
+    sets
 }

@@ -4,9 +4,9 @@
 //! and `least_energy.png` (the two paths of the `least-energy` world and their energies,
 //! measured and predicted).
 
-use super::figures::{ch, missing, run_world, xy, Check, Figure, FigureError, Run};
-use super::space::{map, map_of, report, SpaceCli};
+use super::figure::{ch, missing, run_world, xy, Check, Figure, FigureError, Run};
 use crate::analysis::energy::{measured_j, predicted_j};
+use crate::analysis::space::{map, map_of, report, SpaceCli};
 use crate::analysis::tracking::tracking_report;
 use crate::channels as chn;
 use crate::experiment::Experiment;

@@ -17,7 +17,7 @@
 //! swept (the knob that trades how sharply friction compensation switches at a reversal), and
 //! the force-sensor bound; with the two limits and the release floor as lines.
 
-use super::figures::{case_sets, missing, with_force_sensor, Figure, FigureError};
+use super::figure::{case_sets, missing, with_force_sensor, Figure, FigureError};
 use crate::analysis::report::torques;
 use crate::analysis::theory::release_torque_nm;
 use crate::analysis::tracking::tracking_report;
@@ -38,26 +38,7 @@ type Row = (usize, String, f64, f64, f64, Option<[f64; 2]>);
 pub(super) fn limit_coulomb(dir: &Path) -> Result<Figure, FigureError> {
     use rayon::prelude::*;
     let path = crate::input::World::resolve("damped-oscillation")?;
-    let paper = case_sets(&path, "paper", F)?;
-    let improved = case_sets(&path, "improved", F)?;
-    let mut reference = paper.clone();
-    reference.push("controller.sensing='reference'".into());
-    let bands = [0.01, 0.03, 0.04, 0.05, 0.06, 0.08, 0.12];
-    let mut jobs: Vec<(usize, String, Vec<String>)> = vec![
-        (0, "paper chain".into(), paper),
-        (1, "the paper's law on the true state".into(), reference),
-        (
-            2,
-            "improved chain (Coulomb ramp ±0.02 rad/s)".into(),
-            improved.clone(),
-        ),
-        (3, "force-sensor bound".into(), with_force_sensor(&improved)),
-    ];
-    for b in bands {
-        let mut sets = improved.clone();
-        sets.push(format!("estimator.coulomb_band_rad_s={b:?}"));
-        jobs.push((4, format!("improved, ramp ±{b} rad/s"), sets));
-    }
+    let jobs = coulomb_jobs(&path)?;
     let rows: Vec<Row> = jobs
         .par_iter()
         .map(|(ci, label, sets)| {
@@ -175,4 +156,31 @@ pub(super) fn limit_coulomb(dir: &Path) -> Result<Figure, FigureError> {
         title: F.into(),
         notes,
     })
+}
+
+/// The runs of the figure: (chain index, label, overrides) — the paper chain, its law on the
+/// true state, the improved chain, the force-sensor bound, and the improved chain over its
+/// Coulomb ramp's band.
+fn coulomb_jobs(path: &Path) -> Result<Vec<(usize, String, Vec<String>)>, FigureError> {
+    let paper = case_sets(path, "paper", F)?;
+    let improved = case_sets(path, "improved", F)?;
+    let mut reference = paper.clone();
+    reference.push("controller.sensing='reference'".into());
+    let bands = [0.01, 0.03, 0.04, 0.05, 0.06, 0.08, 0.12];
+    let mut jobs: Vec<(usize, String, Vec<String>)> = vec![
+        (0, "paper chain".into(), paper),
+        (1, "the paper's law on the true state".into(), reference),
+        (
+            2,
+            "improved chain (Coulomb ramp ±0.02 rad/s)".into(),
+            improved.clone(),
+        ),
+        (3, "force-sensor bound".into(), with_force_sensor(&improved)),
+    ];
+    for b in bands {
+        let mut sets = improved.clone();
+        sets.push(format!("estimator.coulomb_band_rad_s={b:?}"));
+        jobs.push((4, format!("improved, ramp ±{b} rad/s"), sets));
+    }
+    Ok(jobs)
 }

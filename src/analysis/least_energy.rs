@@ -1,0 +1,132 @@
+//! Appendix 5 (2), planned: the path between two points in a given time that minimises the
+//! actuators' energy ∫ Σ_i |P_i| dt on the controller's model ([`optimise`] over a sine series:
+//! the method is described in `commands::energy`). The command and tests/least_energy.rs use it.
+
+use crate::experiment::Case;
+use anyhow::{bail, Context, Result};
+use argmin::core::{CostFunction, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use controllers::space::Space;
+use controllers::{Geometry, Path};
+use nalgebra::Vector2;
+
+/// The mark on the world file's line that `--write` replaces.
+pub const MARK: &str =
+    "# least-energy: written by `cargo run -- least-energy --world least-energy --write`";
+
+/// The task and the model it is planned on.
+#[derive(Clone, Copy)]
+pub struct Task<'a> {
+    pub case: &'a Case,
+    pub space: Space<'a>,
+    pub elbow: f64,
+    pub t0_s: f64,
+    pub t1_s: f64,
+}
+
+impl<'a> Task<'a> {
+    /// From a world's case whose X0 is a sine-series path.
+    pub fn new(case: &'a Case, target: &'a controllers::CartesianTarget) -> Result<Self> {
+        let cfg = &case.cfg;
+        let file = case.world.path.display();
+        let Some(plan) = &cfg.controller.path.plan else {
+            bail!("{file}: least-energy needs [x0.path] with shape = \"sine-series\" (the task: x0.start to end_m in duration_s)");
+        };
+        if !matches!(plan.geometry, Geometry::SineSeries { .. }) {
+            bail!("{file}: least-energy needs x0.path.shape = \"sine-series\"");
+        }
+        if cfg.plant.link3.is_none() {
+            bail!("{file}: least-energy needs link 3 (plant.with_link3 = true)");
+        }
+        Ok(Self {
+            case,
+            space: cfg.space(target),
+            elbow: cfg.elbow_sign(),
+            t0_s: plan.start_s,
+            t1_s: plan.end_s(),
+        })
+    }
+
+    /// The case's path with coefficients `c` (y1, z1, y2, z2, …).
+    pub fn path(&self, c: &[f64]) -> Path {
+        let mut p = self.case.cfg.controller.path.clone();
+        if let Some(plan) = &mut p.plan {
+            if let Geometry::SineSeries { coeffs, .. } = &mut plan.geometry {
+                *coeffs = c.chunks(2).map(|k| Vector2::new(k[0], k[1])).collect();
+            }
+        }
+        p
+    }
+
+    /// The model's energy of the path with coefficients `c`, and its peak torque ratio.
+    pub fn energy(&self, c: &[f64]) -> Option<(f64, f64)> {
+        self.space
+            .plan_energy_j(&self.path(c), self.elbow, self.t0_s, self.t1_s, 0.002)
+    }
+}
+
+impl CostFunction for Task<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, c: &Self::Param) -> Result<f64, argmin::core::Error> {
+        Ok(match self.energy(c) {
+            Some((e, peak)) => e + 100.0 * (peak - 1.0).max(0.0),
+            None => 1000.0,
+        })
+    }
+}
+
+/// What the optimisation found.
+pub struct Found {
+    pub coeffs: Vec<f64>,
+    pub straight_j: f64,
+    pub found_j: f64,
+    pub peak_ratio: f64,
+    pub iterations: u64,
+}
+
+/// Minimises the task's energy over `modes` coefficients per axis.
+pub fn optimise(task: &Task<'_>, modes: usize, max_iters: u64) -> Result<Found> {
+    let n = 2 * modes;
+    let zero = vec![0.0; n];
+    let mut simplex = vec![zero.clone()];
+    for i in 0..n {
+        let mut v = zero.clone();
+        v[i] = 0.02;
+        simplex.push(v);
+    }
+    let solver = NelderMead::new(simplex).with_sd_tolerance(1e-7)?;
+    let res = Executor::new(*task, solver)
+        .configure(|s| s.max_iters(max_iters))
+        .run()?;
+    let state = res.state();
+    let coeffs = state
+        .get_best_param()
+        .cloned()
+        .context("the optimiser returned no parameters")?;
+    let straight = task
+        .energy(&zero)
+        .context("the straight line leaves the reach")?;
+    let found = task
+        .energy(&coeffs)
+        .context("the path found leaves the reach")?;
+    Ok(Found {
+        coeffs,
+        straight_j: straight.0,
+        found_j: found.0,
+        peak_ratio: found.1,
+        iterations: state.get_iter(),
+    })
+}
+
+/// The `set` line of the least-energy case for coefficients `c`.
+pub fn set_line(c: &[f64]) -> String {
+    let pairs: Vec<String> = c
+        .chunks(2)
+        .map(|k| format!("[{:.5}, {:.5}]", k[0], k[1]))
+        .collect();
+    format!(
+        "set = [\"x0.path.coeffs_m=[{}]\"]  {MARK}",
+        pairs.join(", ")
+    )
+}

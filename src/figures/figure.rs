@@ -1,0 +1,161 @@
+//! What every figure shares: the figure and its checks against theory ([`Figure`],
+//! [`Check`]), the error, the runs a figure draws from, and small helpers.
+
+use crate::channels::Trace;
+use crate::experiment::Experiment;
+use crate::outcome::RunOutput;
+use crate::output::plot;
+use crate::params::{Knobs, RunConfig};
+use controllers::Law;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    #[error(transparent)]
+    World(#[from] crate::input::WorldError),
+    #[error(transparent)]
+    Sim(#[from] crate::sim::SimError),
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    #[error(transparent)]
+    Identify(#[from] crate::identification::IdentifyError),
+    #[error("{figure}: {problem}")]
+    Data {
+        figure: &'static str,
+        problem: String,
+    },
+    #[error("{path}: cannot create the figures folder: {source}")]
+    Dir {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+/// One written figure and what it shows against theory, in words.
+pub struct Figure {
+    pub file: PathBuf,
+    pub title: String,
+    pub notes: Vec<String>,
+    /// The figure's comparisons with its theory that must hold, each with its tolerance.
+    /// (Figs. 6, 8 and 13 show the paper chain's known departures from theory instead; those
+    /// are pinned by tests/link2_step.rs, tests/damped_oscillation.rs and tests/collision.rs.)
+    pub checks: Vec<Check>,
+}
+
+/// A figure's number against its theory: it holds when |simulated − theory| ≤ tolerance.
+#[derive(Clone, Debug)]
+pub struct Check {
+    pub what: String,
+    pub simulated: f64,
+    pub theory: f64,
+    pub tolerance: f64,
+    /// What sets the tolerance.
+    pub why: &'static str,
+}
+
+impl Check {
+    pub fn holds(&self) -> bool {
+        (self.simulated - self.theory).abs() <= self.tolerance
+    }
+}
+
+pub(crate) struct Run {
+    pub(crate) case: Option<String>,
+    pub(crate) cfg: RunConfig,
+    pub(crate) out: RunOutput,
+}
+
+pub(crate) fn run_world(name: &str) -> Result<Vec<Run>, FigureError> {
+    run_world_with(name, &Knobs::default())
+}
+
+pub(crate) fn run_world_with(name: &str, knobs: &Knobs) -> Result<Vec<Run>, FigureError> {
+    let exp = Experiment::open(name, &[], knobs)?;
+    let mut runs = Vec::new();
+    for case in exp.cases {
+        let out = case.simulate()?;
+        runs.push(Run {
+            case: case.name,
+            cfg: case.cfg,
+            out,
+        });
+    }
+    Ok(runs)
+}
+
+/// The first run of a world with the Cartesian law, and its target impedance.
+pub(crate) fn cartesian_run(
+    world: &str,
+    figure: &'static str,
+) -> Result<(Run, controllers::impedance::CartesianTarget), FigureError> {
+    let r = run_world(world)?
+        .into_iter()
+        .next()
+        .ok_or_else(|| missing(figure, "run"))?;
+    let Law::Cartesian(target) = r.cfg.controller.law else {
+        return Err(missing(figure, "Cartesian law"));
+    };
+    Ok((r, target))
+}
+
+pub(crate) fn missing(figure: &'static str, what: &str) -> FigureError {
+    FigureError::Data {
+        figure,
+        problem: format!("the run recorded no {what}"),
+    }
+}
+
+pub(crate) fn ch<'a>(
+    tr: &'a Trace,
+    name: &str,
+    figure: &'static str,
+) -> Result<&'a [f64], FigureError> {
+    tr.channel(name).ok_or_else(|| missing(figure, name))
+}
+
+pub(crate) fn xy(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    x.iter().copied().zip(y.iter().copied()).collect()
+}
+
+pub(crate) fn rms(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len()).max(1) as f64;
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n).sqrt()
+}
+
+/// The overrides the case `name` of the world file at `path` runs with: the limit figures take
+/// each chain from the world's own cases, so that they draw what the worlds run.
+pub(crate) fn case_sets(
+    path: &Path,
+    name: &str,
+    figure: &'static str,
+) -> Result<Vec<String>, FigureError> {
+    crate::input::World::load_cases(path, &[])?
+        .into_iter()
+        .find_map(|w| w.case.filter(|c| c.name == name).map(|c| c.set))
+        .ok_or_else(|| missing(figure, name))
+}
+
+/// A chain's overrides with the true tip force fed to its force law: the limit figures' bound.
+pub(crate) fn with_force_sensor(sets: &[String]) -> Vec<String> {
+    let mut out = sets.to_vec();
+    out.push("controller.sensing='force-sensor'".into());
+    out
+}
+
+/// The limit figures' parallel sweep (rayon): each job's overrides run on the world file at
+/// `path` itself (its `[[case]]`s not applied), and each run handed to `f` with its job.
+pub(crate) fn sweep_base<J: Sync, R: Send>(
+    path: &Path,
+    jobs: &[J],
+    sets: impl Fn(&J) -> &[String] + Sync,
+    f: impl Fn(&J, &crate::experiment::Case, RunOutput) -> R + Sync,
+) -> Result<Vec<R>, FigureError> {
+    use rayon::prelude::*;
+    jobs.par_iter()
+        .map(|j| {
+            let case = Experiment::base(path, sets(j), &Knobs::default())?;
+            let out = case.simulate()?;
+            Ok(f(j, &case, out))
+        })
+        .collect()
+}
