@@ -259,7 +259,7 @@ pub fn identify_least_squares(
         .commands
         .iter()
         .map(|c| LoggedTick {
-            tick: c.tick,
+            clock: c.clock,
             samples: c.samples,
             tau_cmd_nm: c.tau_nm,
         })

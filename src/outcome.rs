@@ -64,9 +64,10 @@ impl std::fmt::Display for Fault {
 pub struct CommandTick {
     pub tau_nm: [f64; 2],
     pub clamped: [bool; 2],
-    /// The counter-clock time of the tick and the encoder registers the controller read there
-    /// (its own log; the least-squares identification works on it).
-    pub tick: u64,
+    /// The counter-clock time of the tick (in clock counts, not control ticks) and the encoder
+    /// registers the controller read there (its own log; the least-squares identification works
+    /// on it).
+    pub clock: u64,
     pub samples: [controllers::sensor::EncoderSample; 2],
 }
 

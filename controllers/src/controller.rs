@@ -179,7 +179,7 @@ pub struct Controller {
     /// the command issued at t_j acts from t_j + output delay to the next one's start.
     history: std::collections::VecDeque<(u64, [f64; 2])>,
     /// The clock value of the tick being computed.
-    now_tick: u64,
+    now_clock: u64,
     force_lp: [LowPass; 2],
     last_force: [f64; 2],
     observers: Option<[AccelObserver; 2]>,
@@ -276,7 +276,7 @@ impl Controller {
             cfg,
             estimators,
             history: std::collections::VecDeque::new(),
-            now_tick: 0,
+            now_clock: 0,
             force_lp: [lp, lp],
             last_force: [0.0; 2],
             observers,
@@ -331,15 +331,15 @@ impl Controller {
         self.history.back().map_or([0.0; 2], |(_, tau)| *tau)
     }
 
-    /// The output delay in counter-clock ticks.
-    fn delay_ticks(&self) -> u64 {
+    /// The output delay in counter-clock counts.
+    fn delay_clock(&self) -> u64 {
         (self.cfg.output_delay_s * self.cfg.encoder.clock_hz as f64).round() as u64
     }
 
     /// The motor torque acting at clock value `t`: the newest command issued at or before
     /// t − delay (zero before the first).
     fn acting_at(&self, t: u64) -> [f64; 2] {
-        let d = self.delay_ticks();
+        let d = self.delay_clock();
         self.history
             .iter()
             .rev()
@@ -349,7 +349,7 @@ impl Controller {
 
     /// [from, to) cut where the acting torque changes: (end of the piece, torque over it).
     fn acting_pieces(&self, from: u64, to: u64) -> Vec<(u64, [f64; 2])> {
-        let d = self.delay_ticks();
+        let d = self.delay_clock();
         let mut cuts: Vec<u64> = self
             .history
             .iter()
@@ -372,17 +372,17 @@ impl Controller {
     /// The Kalman filters' update: per encoder coordinate, the model's acceleration under the
     /// torques that acted since the previous tick (the one before the last command until the
     /// switch, the last command after), evaluated at the previous estimate.
-    fn kalman_estimate(&mut self, now_tick: u64, samples: &[EncoderSample]) -> [JointEstimate; 2] {
+    fn kalman_estimate(&mut self, now_clock: u64, samples: &[EncoderSample]) -> [JointEstimate; 2] {
         let n = self.joints();
         let model = &self.cfg.model;
         // The model's acceleration, at the previous estimate, under each torque that acted.
         let pieces: Vec<(u64, [f64; 2])> = match self.last {
             Some((t_prev, prev)) => self
-                .acting_pieces(t_prev, now_tick)
+                .acting_pieces(t_prev, now_clock)
                 .into_iter()
                 .map(|(until, tau)| (until, model.predicted_acceleration(&prev, tau, n)))
                 .collect(),
-            None => vec![(now_tick, [0.0; 2])],
+            None => vec![(now_clock, [0.0; 2])],
         };
         // Joint 3's encoder reads θ3 − θ2.
         let coord = |a: [f64; 2], i: usize| if i == 0 { a[0] } else { a[1] - a[0] };
@@ -394,11 +394,11 @@ impl Controller {
                     .iter()
                     .enumerate()
                     .map(|(j, (until, a))| AccelSegment {
-                        until_tick: if j == last { u64::MAX } else { *until },
+                        until_clock: if j == last { u64::MAX } else { *until },
                         accel_rad_s2: coord(*a, i),
                     })
                     .collect();
-                x[i] = k.update(now_tick, &samples[i], &segments);
+                x[i] = k.update(now_clock, &samples[i], &segments);
             }
         }
         let mut est = [JointEstimate::default(); 2];
@@ -408,7 +408,7 @@ impl Controller {
             est[i].qd_rad_s = x[i][1] + base[1];
         }
         // θ̈ = a_m + d̂ under the torque acting now.
-        let a_now = model.predicted_acceleration(&est, self.acting_at(now_tick), n);
+        let a_now = model.predicted_acceleration(&est, self.acting_at(now_clock), n);
         for i in 0..n {
             let d = if i == 0 { x[0][2] } else { x[1][2] + x[0][2] };
             est[i].qdd_rad_s2 = a_now[i] + d;
@@ -416,20 +416,20 @@ impl Controller {
         est
     }
 
-    /// The state estimates at `now_tick` (absolute angles), from the encoders or given: the
+    /// The state estimates at `now_clock` (absolute angles), from the encoders or given: the
     /// Kalman filter's or the observer's θ̈ if there is one.
-    fn estimate(&mut self, now_tick: u64, measured: Measurements<'_>) -> [JointEstimate; 2] {
+    fn estimate(&mut self, now_clock: u64, measured: Measurements<'_>) -> [JointEstimate; 2] {
         let n = self.joints();
         let mut est = [JointEstimate::default(); 2];
         match measured {
             Measurements::Encoders(samples) if self.kalmans.is_some() => {
-                est = self.kalman_estimate(now_tick, samples);
+                est = self.kalman_estimate(now_clock, samples);
                 if self.detector.is_some() {
                     // The paper's stencil beside the filter: the fallback's θ̈, measured, so
                     // zero where a rigid contact holds the arm.
                     let mut p = [JointEstimate::default(); 2];
                     for (i, e) in self.estimators.iter_mut().enumerate() {
-                        p[i] = e.update(now_tick, &samples[i]);
+                        p[i] = e.update(now_clock, &samples[i]);
                     }
                     if n == 2 {
                         p[1].qdd_rad_s2 += p[0].qdd_rad_s2;
@@ -439,7 +439,7 @@ impl Controller {
             }
             Measurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
-                    est[i] = e.update(now_tick, &samples[i]);
+                    est[i] = e.update(now_clock, &samples[i]);
                 }
                 if n == 2 {
                     // Joint 3's encoder reads θ3 − θ2.
@@ -479,9 +479,9 @@ impl Controller {
     fn predicted(&self, est: &[JointEstimate; 2], tau: [f64; 2]) -> [JointEstimate; 2] {
         let n = self.joints();
         let model = &self.cfg.model;
-        let now = self.now_tick;
+        let now = self.now_clock;
         let a_acting = model.predicted_acceleration(est, self.acting_at(now), n);
-        let tick_s = self.cfg.encoder.tick_s();
+        let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
         let advance = |x: &mut [JointEstimate; 2], torque: [f64; 2], h: f64| {
             let a_m = model.predicted_acceleration(x, torque, n);
@@ -493,8 +493,8 @@ impl Controller {
             }
         };
         let mut start = now;
-        for (until, torque) in self.acting_pieces(now, now + self.delay_ticks()) {
-            advance(&mut x, torque, (until - start) as f64 * tick_s);
+        for (until, torque) in self.acting_pieces(now, now + self.delay_clock()) {
+            advance(&mut x, torque, (until - start) as f64 * clock_s);
             start = until;
         }
         advance(&mut x, tau, 0.5 * self.cfg.period_s);
@@ -535,19 +535,19 @@ impl Controller {
 
     /// The mean motor torque that acted over the period just ended (each command by its share
     /// of it, at the believed output delay); at the first tick, the one acting now.
-    fn acted_mean(&self, now_tick: u64) -> Vector2<f64> {
+    fn acted_mean(&self, now_clock: u64) -> Vector2<f64> {
         match self.last {
             Some((t_prev, _)) => {
-                let span = now_tick.saturating_sub(t_prev).max(1) as f64;
+                let span = now_clock.saturating_sub(t_prev).max(1) as f64;
                 let mut start = t_prev;
                 let mut sum = Vector2::zeros();
-                for (until, tau) in self.acting_pieces(t_prev, now_tick) {
+                for (until, tau) in self.acting_pieces(t_prev, now_clock) {
                     sum += Vector2::from(tau) * ((until - start) as f64 / span);
                     start = until;
                 }
                 sum
             }
-            None => Vector2::from(self.acting_at(now_tick)),
+            None => Vector2::from(self.acting_at(now_clock)),
         }
     }
 
@@ -605,7 +605,7 @@ impl Controller {
             let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
             let a = model.link2;
             let r = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                - self.acting_at(self.now_tick)[0];
+                - self.acting_at(self.now_clock)[0];
             return Vector2::new(r, 0.0);
         }
         let q = Vector2::new(est[0].q_rad, est[1].q_rad);
@@ -617,7 +617,7 @@ impl Controller {
             + model.coriolis(q, qd)
             + model.gravity(q)
             + model.coulomb(qd_c)
-            - ArmModel::generalized_force(Vector2::from(self.acting_at(self.now_tick)))
+            - ArmModel::generalized_force(Vector2::from(self.acting_at(self.now_clock)))
     }
 
     /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
@@ -783,7 +783,7 @@ impl Controller {
                 &ex,
                 q,
                 qd,
-                self.now_tick as f64 * self.cfg.encoder.tick_s(),
+                self.now_clock as f64 * self.cfg.encoder.clock_s(),
             ))),
             Law::Joint(_) | Law::None => Vector2::zeros(),
         };
@@ -842,10 +842,10 @@ impl Controller {
         r
     }
 
-    /// One control tick at counter-clock value `now_tick`: estimate, evaluate the law, update
+    /// One control tick at counter-clock value `now_clock`: estimate, evaluate the law, update
     /// the force estimate and the recovered surface point, clamp and hold the torque.
-    pub fn tick(&mut self, now_tick: u64, measured: Measurements<'_>) -> TickOutput {
-        self.tick_sensed(now_tick, measured, None)
+    pub fn tick(&mut self, now_clock: u64, measured: Measurements<'_>) -> TickOutput {
+        self.tick_sensed(now_clock, measured, None)
     }
 
     /// [`Controller::tick`] with a force sensor's reading at the tip, (Fy, Fz) on the arm, as
@@ -853,14 +853,14 @@ impl Controller {
     /// recorded force estimate stays the sensorless one).
     pub fn tick_sensed(
         &mut self,
-        now_tick: u64,
+        now_clock: u64,
         measured: Measurements<'_>,
         force_sensor_n: Option<[f64; 2]>,
     ) -> TickOutput {
-        let t_s = now_tick as f64 * self.cfg.encoder.tick_s();
+        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
         let n = self.joints();
-        self.now_tick = now_tick;
-        let est = self.estimate(now_tick, measured);
+        self.now_clock = now_clock;
+        let est = self.estimate(now_clock, measured);
         // Without the mid-hold prediction, everything runs on the estimate led by `lead_s`.
         let est = if self.cfg.mid_hold {
             est
@@ -871,7 +871,7 @@ impl Controller {
         // The external force: the model residual, or the momentum observer's.
         let residual = self.residual(&est, &reference);
         self.adapt_coulomb(&est, residual);
-        let acted = self.acted_mean(now_tick);
+        let acted = self.acted_mean(now_clock);
         let q_ext = match self.momentum {
             Some(mut m) => {
                 let q = Vector2::new(est[0].q_rad, est[1].q_rad);
@@ -967,14 +967,14 @@ impl Controller {
             // The weight for the next tick, from what this one saw.
             self.weight = self.update_detector(&est, q_ext, &reference);
         }
-        self.history.push_back((now_tick, tau_cmd));
+        self.history.push_back((now_clock, tau_cmd));
         // Keep the commands that act over the coming period and the one before it.
-        let period_ticks = (self.cfg.period_s * self.cfg.encoder.clock_hz as f64) as u64;
-        let keep = (self.delay_ticks() / period_ticks.max(1)) as usize + 3;
+        let period_clock = (self.cfg.period_s * self.cfg.encoder.clock_hz as f64) as u64;
+        let keep = (self.delay_clock() / period_clock.max(1)) as usize + 3;
         while self.history.len() > keep {
             self.history.pop_front();
         }
-        self.last = Some((now_tick, est));
+        self.last = Some((now_clock, est));
         TickOutput {
             tau_cmd_nm: tau_cmd,
             clamped,

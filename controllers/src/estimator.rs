@@ -2,7 +2,7 @@
 //!
 //! **Velocity** — the reciprocal of a pulse interval timed on the counter clock:
 //!
-//!   ω = Δ / (n · t_clk),   Δ = 2π / pulses_per_rev,  n = clock ticks between two edges.
+//!   ω = Δ / (n · t_clk),   Δ = 2π / pulses_per_rev,  n = clock counts between two edges.
 //!
 //! [`VelocityMethod::PulseInterval`] is the paper's: the interval between the latest two edges.
 //! [`VelocityMethod::MeanInterval`] averages over every edge since the previous control tick
@@ -157,18 +157,18 @@ impl JointEstimator {
         })
     }
 
-    /// Velocity from the registers at clock value `now_tick`.
-    fn velocity(&self, now_tick: u64, s: &EncoderSample) -> f64 {
+    /// Velocity from the registers at clock value `now_clock`.
+    fn velocity(&self, now_clock: u64, s: &EncoderSample) -> f64 {
         let pulse = self.spec.pulse_rad();
-        let tick_s = self.spec.tick_s();
-        let Some(last_tick) = s.last_edge_tick else {
+        let clock_s = self.spec.clock_s();
+        let Some(last_clock) = s.last_edge_clock else {
             return 0.0;
         };
-        let new_edge = self.ref_edge.is_none_or(|(t, _, _)| t != last_tick);
+        let new_edge = self.ref_edge.is_none_or(|(t, _, _)| t != last_clock);
         if new_edge {
             let last_angle = s.angle_at_last_edge(&self.spec).unwrap_or(0.0);
-            let (from_tick, from_angle, from_dir) = match self.cfg.velocity {
-                VelocityMethod::PulseInterval => match s.prev_edge_tick {
+            let (from_clock, from_angle, from_dir) = match self.cfg.velocity {
+                VelocityMethod::PulseInterval => match s.prev_edge_clock {
                     Some(t) => {
                         // Angle at the previous edge: one pulse back along the latest edge's
                         // direction, unless the direction changed (a turning point).
@@ -183,7 +183,7 @@ impl JointEstimator {
                 },
                 VelocityMethod::MeanInterval => match self.ref_edge {
                     Some(r) => r,
-                    None => match s.prev_edge_tick {
+                    None => match s.prev_edge_clock {
                         Some(t) => (
                             t,
                             last_angle - f64::from(s.last_edge_dir) * pulse,
@@ -193,19 +193,19 @@ impl JointEstimator {
                     },
                 },
             };
-            let dt = last_tick.saturating_sub(from_tick) as f64 * tick_s;
+            let dt = last_clock.saturating_sub(from_clock) as f64 * clock_s;
             let dq = last_angle - from_angle;
             if from_dir != s.last_edge_dir || dt <= 0.0 || dq == 0.0 {
-                // Turning point between the two edges, or two edges on one clock tick.
+                // Turning point between the two edges, or two edges on one clock count.
                 if dt <= 0.0 && dq != 0.0 {
-                    // Faster than one pulse per clock tick: bound by one tick.
-                    return dq / tick_s;
+                    // Faster than one pulse per clock count: bound by one count.
+                    return dq / clock_s;
                 }
                 return 0.0;
             }
             dq / dt
         } else {
-            let since = now_tick.saturating_sub(last_tick) as f64 * tick_s;
+            let since = now_clock.saturating_sub(last_clock) as f64 * clock_s;
             if since >= self.cfg.velocity_timeout_s {
                 0.0
             } else if since > 0.0 {
@@ -217,19 +217,19 @@ impl JointEstimator {
         }
     }
 
-    /// Update at a control tick with the registers read at clock value `now_tick`.
-    pub fn update(&mut self, now_tick: u64, s: &EncoderSample) -> JointEstimate {
+    /// Update at a control tick with the registers read at clock value `now_clock`.
+    pub fn update(&mut self, now_clock: u64, s: &EncoderSample) -> JointEstimate {
         let pulse = self.spec.pulse_rad();
-        let omega = self.velocity(now_tick, s);
+        let omega = self.velocity(now_clock, s);
         self.omega = omega;
-        if let (Some(t), Some(a)) = (s.last_edge_tick, s.angle_at_last_edge(&self.spec)) {
+        if let (Some(t), Some(a)) = (s.last_edge_clock, s.angle_at_last_edge(&self.spec)) {
             self.ref_edge = Some((t, a, s.last_edge_dir));
         }
         // Angle: extrapolate from the latest edge, clamped to the current pulse cell.
         let cell_lo = s.count as f64 * pulse;
-        let q = match (s.last_edge_tick, s.angle_at_last_edge(&self.spec)) {
+        let q = match (s.last_edge_clock, s.angle_at_last_edge(&self.spec)) {
             (Some(t), Some(a)) => {
-                let since = now_tick.saturating_sub(t) as f64 * self.spec.tick_s();
+                let since = now_clock.saturating_sub(t) as f64 * self.spec.clock_s();
                 (a + omega * since).clamp(cell_lo, cell_lo + pulse)
             }
             _ => cell_lo + 0.5 * pulse,
@@ -266,11 +266,11 @@ mod tests {
         let pulse = SPEC.pulse_rad();
         let q = omega * now as f64 * 1e-6;
         let count = (q / pulse).floor() as i64;
-        let edge_tick = |k: i64| ((k as f64 * pulse / omega) * 1e6).floor() as u64;
+        let edge_clock = |k: i64| ((k as f64 * pulse / omega) * 1e6).floor() as u64;
         EncoderSample {
             count,
-            last_edge_tick: (count >= 1).then(|| edge_tick(count)),
-            prev_edge_tick: (count >= 2).then(|| edge_tick(count - 1)),
+            last_edge_clock: (count >= 1).then(|| edge_clock(count)),
+            prev_edge_clock: (count >= 2).then(|| edge_clock(count - 1)),
             last_edge_dir: if count >= 1 { 1 } else { 0 },
             prev_edge_dir: if count >= 2 { 1 } else { 0 },
         }
@@ -315,8 +315,8 @@ mod tests {
         // Edges at 1000 and 1500 µs: 1.5708 rad/s.
         let s = EncoderSample {
             count: 2,
-            last_edge_tick: Some(1500),
-            prev_edge_tick: Some(1000),
+            last_edge_clock: Some(1500),
+            prev_edge_clock: Some(1000),
             last_edge_dir: 1,
             prev_edge_dir: 1,
         };
@@ -336,8 +336,8 @@ mod tests {
         let mut e = JointEstimator::new(SPEC, EstimatorConfig::default(), 0.002).unwrap();
         let s = EncoderSample {
             count: 4,
-            last_edge_tick: Some(1800),
-            prev_edge_tick: Some(1200),
+            last_edge_clock: Some(1800),
+            prev_edge_clock: Some(1200),
             last_edge_dir: -1,
             prev_edge_dir: 1,
         };

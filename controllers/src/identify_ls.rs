@@ -22,7 +22,7 @@
 //!
 //! **What the rows are made of.**
 //! - Angles and rates at any instant from the encoder edges: each latched edge is an exact
-//!   angle (its level) at a time known to one counter tick; a cubic is fitted by least
+//!   angle (its level) at a time known to one clock count; a cubic is fitted by least
 //!   squares to the nearest edges on either side (a window accepts only stretches where every
 //!   joint moves one way, edges no further apart than `max_gap_s`).
 //! - ∫ Q dt from the commands as the controller's own drive turns them into torque: each
@@ -43,8 +43,8 @@ use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 /// What the controller logged at one control tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LoggedTick {
-    /// Counter-clock time of the tick.
-    pub tick: u64,
+    /// Counter-clock time of the tick (clock counts).
+    pub clock: u64,
     /// The encoder registers it read.
     pub samples: [EncoderSample; 2],
     /// The torque it commanded (after its own clamp).
@@ -118,7 +118,7 @@ impl AppliedTorque {
         };
         pieces.push(p);
         for t in log {
-            let w = t.tick as f64 * enc.tick_s() + drive.compute_delay_s;
+            let w = t.clock as f64 * enc.clock_s() + drive.compute_delay_s;
             let h = w - p.t0;
             if h < 0.0 {
                 continue;
@@ -190,15 +190,15 @@ pub struct EdgeTrack {
 impl EdgeTrack {
     /// The distinct edges among the latest two that each tick's registers hold.
     pub fn from_log(log: &[LoggedTick], joint: usize, enc: &EncoderSpec) -> Self {
-        let (pulse, tick_s) = (enc.pulse_rad(), enc.tick_s());
+        let (pulse, clock_s) = (enc.pulse_rad(), enc.clock_s());
         let mut edges: Vec<(u64, i64, i8)> = Vec::new();
         for l in log {
             let s = l.samples[joint];
-            let (Some(last), true) = (s.last_edge_tick, s.last_edge_dir != 0) else {
+            let (Some(last), true) = (s.last_edge_clock, s.last_edge_dir != 0) else {
                 continue;
             };
             let level = s.count + i64::from(s.last_edge_dir < 0);
-            if let (Some(prev), true) = (s.prev_edge_tick, s.prev_edge_dir != 0) {
+            if let (Some(prev), true) = (s.prev_edge_clock, s.prev_edge_dir != 0) {
                 let before = s.count - i64::from(s.last_edge_dir);
                 edges.push((
                     prev,
@@ -210,9 +210,9 @@ impl EdgeTrack {
         }
         edges.sort_by_key(|e| e.0);
         edges.dedup_by_key(|e| e.0);
-        // An edge is latched on the floor of its counter tick: its time is the tick's middle.
+        // An edge is latched on the floor of its clock count: its time is the count's middle.
         Self {
-            t: edges.iter().map(|e| (e.0 as f64 + 0.5) * tick_s).collect(),
+            t: edges.iter().map(|e| (e.0 as f64 + 0.5) * clock_s).collect(),
             x: edges.iter().map(|e| e.1 as f64 * pulse).collect(),
             dir: edges.iter().map(|e| e.2).collect(),
         }
@@ -395,17 +395,17 @@ pub fn identify_ls(
         EdgeTrack::from_log(log, 1, enc),
     ];
     let torque = AppliedTorque::new(log, drive, enc);
-    let tick_s = enc.tick_s();
+    let clock_s = enc.clock_s();
     let (Some(first), Some(last)) = (log.first(), log.last()) else {
         return Err(LsError::TooFewWindows { used: 0, total: 0 });
     };
     let period = if log.len() > 1 {
-        (log[1].tick - first.tick) as f64 * tick_s
+        (log[1].clock - first.clock) as f64 * clock_s
     } else {
         1.0
     };
     let n_ticks = ((opts.window_s / period).round() as usize).max(1);
-    let (t_start, t_end) = (first.tick as f64 * tick_s, last.tick as f64 * tick_s);
+    let (t_start, t_end) = (first.clock as f64 * clock_s, last.clock as f64 * clock_s);
     let state = |t: f64| -> Option<(Vector2<f64>, Vector2<f64>)> {
         let (x2, v2) = tracks[0].state(t, opts.fit_half_edges)?;
         let (x3, v3) = tracks[1].state(t, opts.fit_half_edges)?;

@@ -13,7 +13,7 @@
 //!   Q_w = [h³/3 h²/2 0; h²/2 h 0; 0 0 0]                    (white acceleration, PSD q_w)
 //! ```
 //!
-//! **Measurements.** An edge is an exact angle at a time known to one clock tick: at the edge's
+//! **Measurements.** An edge is an exact angle at a time known to one clock count: at the edge's
 //! latched time t_e the filter is predicted to t_e and updated with z = θ_edge, H = (1, 0, 0),
 //! R = σ_e² + (ω̂ t_clk)²/12 (σ_e: the encoder's own edge accuracy; the clock's quantization).
 //! Edges are processed in time order: the latest two edges the registers hold, whichever are
@@ -85,10 +85,10 @@ impl Default for KalmanConfig {
 }
 
 /// One segment of the acceleration the model predicts: `accel_rad_s2` from the segment before
-/// up to clock value `until_tick`.
+/// up to clock value `until_clock`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccelSegment {
-    pub until_tick: u64,
+    pub until_clock: u64,
     pub accel_rad_s2: f64,
 }
 
@@ -100,7 +100,7 @@ pub struct EdgeKalman {
     x: Vector3<f64>,
     p: Matrix3<f64>,
     /// Clock value the state refers to (None before the first reading).
-    t_tick: Option<u64>,
+    t_clock: Option<u64>,
     /// The latest edge processed.
     last_edge: Option<u64>,
     /// The first reading's clock value (the "last edge" before any edge came).
@@ -128,7 +128,7 @@ impl EdgeKalman {
             cfg,
             x: Vector3::zeros(),
             p: Matrix3::zeros(),
-            t_tick: None,
+            t_clock: None,
             last_edge: None,
             t_start: 0,
             held: false,
@@ -153,17 +153,17 @@ impl EdgeKalman {
         self.push_rad_s2
     }
 
-    /// Predicts from the state's time to `to_tick` under the piecewise-constant `accel`.
-    fn predict(&mut self, to_tick: u64, accel: &[AccelSegment]) {
-        let Some(mut t) = self.t_tick else { return };
-        let tick_s = self.spec.tick_s();
-        while t < to_tick {
-            let seg = accel.iter().find(|s| s.until_tick > t);
+    /// Predicts from the state's time to `to_clock` under the piecewise-constant `accel`.
+    fn predict(&mut self, to_clock: u64, accel: &[AccelSegment]) {
+        let Some(mut t) = self.t_clock else { return };
+        let clock_s = self.spec.clock_s();
+        while t < to_clock {
+            let seg = accel.iter().find(|s| s.until_clock > t);
             let (end, a) = match seg {
-                Some(s) => (s.until_tick.min(to_tick), s.accel_rad_s2),
-                None => (to_tick, accel.last().map_or(0.0, |s| s.accel_rad_s2)),
+                Some(s) => (s.until_clock.min(to_clock), s.accel_rad_s2),
+                None => (to_clock, accel.last().map_or(0.0, |s| s.accel_rad_s2)),
             };
-            let h = (end - t) as f64 * tick_s;
+            let h = (end - t) as f64 * clock_s;
             let f = Matrix3::new(1.0, h, 0.5 * h * h, 0.0, 1.0, h, 0.0, 0.0, 1.0);
             let (h2, h3) = (h * h, h * h * h);
             let (h4, h5) = (h3 * h, h3 * h2);
@@ -185,7 +185,7 @@ impl EdgeKalman {
                 + qw * self.cfg.accel_psd;
             t = end;
         }
-        self.t_tick = Some(t.max(to_tick));
+        self.t_clock = Some(t.max(to_clock));
     }
 
     /// Updates with a measurement `z` of state component `i` (0: the angle, 1: the rate) of
@@ -203,27 +203,27 @@ impl EdgeKalman {
         self.p = 0.5 * (self.p + self.p.transpose());
     }
 
-    /// One control tick at clock value `now_tick`: the registers, and the model's acceleration
-    /// for the torque that acted since the previous tick. Returns (θ̂, ω̂, d̂) at `now_tick`.
-    pub fn update(&mut self, now_tick: u64, s: &EncoderSample, accel: &[AccelSegment]) -> [f64; 3] {
+    /// One control tick at clock value `now_clock`: the registers, and the model's acceleration
+    /// for the torque that acted since the previous tick. Returns (θ̂, ω̂, d̂) at `now_clock`.
+    pub fn update(&mut self, now_clock: u64, s: &EncoderSample, accel: &[AccelSegment]) -> [f64; 3] {
         let pulse = self.spec.pulse_rad();
-        let tick_s = self.spec.tick_s();
+        let clock_s = self.spec.clock_s();
         let cell_lo = s.count as f64 * pulse;
         let sigma2 = self.cfg.edge_sigma_rad * self.cfg.edge_sigma_rad;
-        if self.t_tick.is_none() {
+        if self.t_clock.is_none() {
             // Start at the cell's centre, at rest, with the cell's spread.
             self.x = Vector3::new(cell_lo + 0.5 * pulse, 0.0, 0.0);
             self.p = Matrix3::from_diagonal(&Vector3::new(pulse * pulse / 12.0, 1e-2, 1.0));
-            self.t_tick = Some(now_tick);
-            self.t_start = now_tick;
-            self.last_edge = s.last_edge_tick;
+            self.t_clock = Some(now_clock);
+            self.t_start = now_clock;
+            self.last_edge = s.last_edge_clock;
             return self.state();
         }
         // The new edges, oldest first: the one before the latest, then the latest.
         let mut edges: Vec<(u64, f64)> = Vec::with_capacity(2);
-        if let (Some(t_last), Some(a_last)) = (s.last_edge_tick, s.angle_at_last_edge(&self.spec)) {
+        if let (Some(t_last), Some(a_last)) = (s.last_edge_clock, s.angle_at_last_edge(&self.spec)) {
             let seen = |t: u64| self.last_edge.is_some_and(|l| t <= l);
-            if let Some(t_prev) = s.prev_edge_tick {
+            if let Some(t_prev) = s.prev_edge_clock {
                 if !seen(t_prev) && t_prev < t_last {
                     let a_prev = if s.prev_edge_dir == s.last_edge_dir {
                         a_last - f64::from(s.last_edge_dir) * pulse
@@ -237,35 +237,35 @@ impl EdgeKalman {
                 edges.push((t_last, a_last));
             }
         }
-        let t_state = self.t_tick.unwrap_or(now_tick);
+        let t_state = self.t_clock.unwrap_or(now_clock);
         for (t_e, angle) in &edges {
             if *t_e < t_state {
-                // An edge older than the state (it came in the last tick's clock tick): taken
+                // An edge older than the state (it came within the last tick's clock count): taken
                 // as measured now, with the angle it implies having moved since.
                 continue;
             }
             self.predict(*t_e, accel);
-            let r = sigma2 + (self.x[1] * tick_s).powi(2) / 12.0;
+            let r = sigma2 + (self.x[1] * clock_s).powi(2) / 12.0;
             self.correct(0, *angle, r);
             self.last_edge = Some(*t_e);
         }
-        self.predict(now_tick, accel);
+        self.predict(now_clock, accel);
         // After the last edge the angle is still in the count's cell.
         let hi = cell_lo + pulse;
         let outside = self.x[0] - self.x[0].clamp(cell_lo, hi);
         self.push_rad_s2 = accel.last().map_or(0.0, |a| a.accel_rad_s2) + self.x[2];
         self.held = edges.is_empty() && outside != 0.0 && outside * self.push_rad_s2 > 0.0;
         // And since no edge came for `since`, the rate is at most Δ/since (unless it turned).
-        let since_edge = s.last_edge_tick.or(self.last_edge).unwrap_or(self.t_start);
-        let since = now_tick.saturating_sub(since_edge) as f64 * tick_s;
-        let bound = pulse / since.max(tick_s);
+        let since_edge = s.last_edge_clock.or(self.last_edge).unwrap_or(self.t_start);
+        let since = now_clock.saturating_sub(since_edge) as f64 * clock_s;
+        let bound = pulse / since.max(clock_s);
         match self.cfg.no_edge {
             NoEdge::Measure => {
                 if outside != 0.0 {
                     let z = self.x[0].clamp(cell_lo, hi);
                     self.correct(0, z, sigma2 + (0.1 * pulse).powi(2));
                 }
-                let known = s.last_edge_tick.or(self.last_edge).is_some();
+                let known = s.last_edge_clock.or(self.last_edge).is_some();
                 if edges.is_empty() && known && self.x[1].abs() > bound {
                     self.correct(1, self.x[1].signum() * bound, bound * bound);
                 }
@@ -273,7 +273,7 @@ impl EdgeKalman {
             NoEdge::Project => {
                 self.x[0] = self.x[0].clamp(cell_lo, hi);
                 if edges.is_empty() && self.x[1].abs() > bound {
-                    let span_s = now_tick.saturating_sub(t_state) as f64 * tick_s;
+                    let span_s = now_clock.saturating_sub(t_state) as f64 * clock_s;
                     let alpha = 1.0 - (-span_s / self.cfg.rate_relax_s).exp();
                     self.x[1] -= alpha * (self.x[1] - self.x[1].signum() * bound);
                 }
@@ -293,7 +293,7 @@ mod tests {
     };
 
     /// Runs the filter on an encoder following θ(t), edges made exactly: the counter is
-    /// walked one clock tick at a time and read every `period` ticks.
+    /// walked one clock count at a time and read every `period` counts.
     fn run(theta: &dyn Fn(f64) -> f64, accel_model: f64, ticks: u64, period: u64) -> Vec<[f64; 4]> {
         let mut k = EdgeKalman::new(SPEC, KalmanConfig::default()).unwrap();
         let mut out = Vec::new();
@@ -309,16 +309,16 @@ mod tests {
                 for t in (now - period + 1)..=now {
                     let c = (theta(t as f64 * 1e-6) / pulse).floor() as i64;
                     if c != s.count {
-                        s.prev_edge_tick = s.last_edge_tick;
+                        s.prev_edge_clock = s.last_edge_clock;
                         s.prev_edge_dir = s.last_edge_dir;
-                        s.last_edge_tick = Some(t);
+                        s.last_edge_clock = Some(t);
                         s.last_edge_dir = if c > s.count { 1 } else { -1 };
                         s.count = c;
                     }
                 }
             }
             let seg = [AccelSegment {
-                until_tick: now,
+                until_clock: now,
                 accel_rad_s2: accel_model,
             }];
             let x = k.update(now, &s, &seg);

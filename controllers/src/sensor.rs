@@ -24,8 +24,8 @@ impl EncoderSpec {
     pub fn pulse_rad(&self) -> f64 {
         std::f64::consts::TAU / self.pulses_per_rev as f64
     }
-    /// Length of one counter tick in seconds.
-    pub fn tick_s(&self) -> f64 {
+    /// Length of one count of the counter clock, in seconds.
+    pub fn clock_s(&self) -> f64 {
         1.0 / self.clock_hz as f64
     }
 }
@@ -36,9 +36,9 @@ pub struct EncoderSample {
     /// Up/down pulse count.
     pub count: i64,
     /// Counter-clock value latched at the latest edge (None before the first edge).
-    pub last_edge_tick: Option<u64>,
+    pub last_edge_clock: Option<u64>,
     /// Counter-clock value latched at the edge before the latest one.
-    pub prev_edge_tick: Option<u64>,
+    pub prev_edge_clock: Option<u64>,
     /// Direction of the latest edge: +1 up, −1 down, 0 before the first edge.
     pub last_edge_dir: i8,
     /// Direction of the edge before the latest one.
@@ -48,7 +48,7 @@ pub struct EncoderSample {
 impl EncoderSample {
     /// Angle at the latest edge, exact up to the encoder's own accuracy.
     pub fn angle_at_last_edge(&self, spec: &EncoderSpec) -> Option<f64> {
-        self.last_edge_tick?;
+        self.last_edge_clock?;
         let level = self.count + i64::from(self.last_edge_dir < 0);
         Some(level as f64 * spec.pulse_rad())
     }

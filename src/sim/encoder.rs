@@ -19,7 +19,7 @@
 //!
 //! split at its turning points (roots of q′(s)) into monotone pieces; every level a piece
 //! crosses is located by Newton's method, kept inside a shrinking bracket, to 1e-12 of the step
-//! (far below one 1 µs clock tick), so a reversal inside a step is seen as edges down and back up.
+//! (far below one 1 µs clock count), so a reversal inside a step is seen as edges down and back up.
 
 use controllers::{EncoderSample, EncoderSpec};
 
@@ -59,9 +59,9 @@ impl Encoder {
     fn latch(&mut self, t_ns: f64, count: i64, dir: i8) {
         let tick = (t_ns * self.spec.clock_hz as f64 / 1e9).floor() as u64;
         let s = &mut self.sample;
-        s.prev_edge_tick = s.last_edge_tick;
+        s.prev_edge_clock = s.last_edge_clock;
         s.prev_edge_dir = s.last_edge_dir;
-        s.last_edge_tick = Some(tick);
+        s.last_edge_clock = Some(tick);
         s.last_edge_dir = dir;
         s.count = count;
         self.edges += 1;
@@ -197,8 +197,8 @@ mod tests {
         let s = e.sample();
         assert_eq!(s.count, 3);
         assert_eq!(e.edges(), 3);
-        assert_eq!(s.last_edge_tick, Some(1000 + 208)); // 1000 µs + 208.33 µs, floored
-        assert_eq!(s.prev_edge_tick, Some(1000 + 125));
+        assert_eq!(s.last_edge_clock, Some(1000 + 208)); // 1000 µs + 208.33 µs, floored
+        assert_eq!(s.prev_edge_clock, Some(1000 + 125));
         assert_eq!(s.last_edge_dir, 1);
         // Back down across 3Δ and 2Δ: count 1, the edge angle is 2Δ.
         e.advance(1_250_000, 3.5 * d, 1_500_000, 1.5 * d);
@@ -206,7 +206,7 @@ mod tests {
         assert_eq!(s.count, 1);
         assert_eq!(s.last_edge_dir, -1);
         assert!((s.angle_at_last_edge(&SPEC).unwrap() - 2.0 * d).abs() < 1e-15);
-        assert_eq!(s.last_edge_tick, Some(1250 + 187)); // 3/4 of the step, 187.5 µs floored
+        assert_eq!(s.last_edge_clock, Some(1250 + 187)); // 3/4 of the step, 187.5 µs floored
     }
 
     #[test]
@@ -231,9 +231,9 @@ mod tests {
         assert_eq!(s.prev_edge_dir, 1);
         // q(s) = 0.5Δ + 3Δ·s(1 − s) crosses Δ at s = (1 ± √(1/3))/2.
         let s_up = 0.5 * (1.0 - (1.0f64 / 3.0).sqrt());
-        assert_eq!(s.prev_edge_tick, Some((s_up * 250.0).floor() as u64));
+        assert_eq!(s.prev_edge_clock, Some((s_up * 250.0).floor() as u64));
         assert_eq!(
-            s.last_edge_tick,
+            s.last_edge_clock,
             Some(((1.0 - s_up) * 250.0).floor() as u64)
         );
     }
@@ -312,11 +312,11 @@ mod tests {
             proptest::prop_assert_eq!(e.edges() as usize, want.len());
             let got = e.sample();
             if let Some(&(count, tick, dir)) = want.last() {
-                proptest::prop_assert_eq!((got.count, got.last_edge_tick, got.last_edge_dir), (count, Some(tick), dir));
+                proptest::prop_assert_eq!((got.count, got.last_edge_clock, got.last_edge_dir), (count, Some(tick), dir));
             }
             if want.len() >= 2 {
                 let (_, tick, dir) = want[want.len() - 2];
-                proptest::prop_assert_eq!((got.prev_edge_tick, got.prev_edge_dir), (Some(tick), dir));
+                proptest::prop_assert_eq!((got.prev_edge_clock, got.prev_edge_dir), (Some(tick), dir));
             }
         }
     }

@@ -181,7 +181,7 @@ fn control_tick(
     let cfg = &cfg.0;
     if clock.on(cfg.control_ns) {
         let t0 = timing.start();
-        let (out, now_tick, samples) = tick(&clock, cfg, &plant.0, &enc.0, &mut ctrl.controller);
+        let (out, now_clock, samples) = tick(&clock, cfg, &plant.0, &enc.0, &mut ctrl.controller);
         held.cmd_nm = out.tau_cmd_nm;
         match chain.0.as_mut() {
             Some(c) => c.write(clock.t_ns, out.tau_cmd_nm),
@@ -190,7 +190,7 @@ fn control_tick(
         ctrl.commands.push(CommandTick {
             tau_nm: out.tau_cmd_nm,
             clamped: out.clamped,
-            tick: now_tick,
+            clock: now_clock,
             samples,
         });
         ctrl.last = out;
@@ -215,7 +215,7 @@ fn tick(
     enc: &[Encoder],
     controller: &mut Controller,
 ) -> (TickOutput, u64, [EncoderSample; 2]) {
-    let now_tick = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
+    let now_clock = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
     let mut samples = [EncoderSample::default(); 2];
     for (s, e) in samples.iter_mut().zip(enc) {
         *s = e.sample();
@@ -229,7 +229,7 @@ fn tick(
                 [c[0] + ext[0], c[1] + ext[1]]
             });
             let measured = Measurements::Encoders(&samples[..enc.len()]);
-            controller.tick_sensed(now_tick, measured, force)
+            controller.tick_sensed(now_clock, measured, force)
         }
         Sensing::Reference => {
             let s = plant.state();
@@ -240,10 +240,10 @@ fn tick(
                     qdd_rad_s2: s.qdd_abs_rad_s2[i],
                 })
                 .collect();
-            controller.tick(now_tick, Measurements::TrueState(&states))
+            controller.tick(now_clock, Measurements::TrueState(&states))
         }
     };
-    (out, now_tick, samples)
+    (out, now_clock, samples)
 }
 
 /// The replay's control phase: the torque the full run applied at this row, held.

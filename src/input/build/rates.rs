@@ -1,5 +1,5 @@
 //! `[sensors]` and `[rates]`, and the duration: every period as whole nanoseconds, the control
-//! period a whole number of counter ticks and of physics steps.
+//! period a whole number of counter-clock counts and of physics steps.
 
 use crate::input::check::ns_of;
 use crate::input::{World, WorldError};
@@ -47,7 +47,7 @@ pub fn rates(world: &World, knobs: &Knobs) -> Result<Rates, WorldError> {
             return Err(world.invalid(
                 "rates.control_period_s",
                 format!(
-                    "{p} s is not a whole number of counter ticks at {} Hz",
+                    "{p} s is not a whole number of counter-clock counts at {} Hz",
                     encoder.clock_hz
                 ),
             ));
