@@ -205,7 +205,12 @@ impl EdgeKalman {
 
     /// One control tick at clock value `now_clock`: the registers, and the model's acceleration
     /// for the torque that acted since the previous tick. Returns (θ̂, ω̂, d̂) at `now_clock`.
-    pub fn update(&mut self, now_clock: u64, s: &EncoderSample, accel: &[AccelSegment]) -> [f64; 3] {
+    pub fn update(
+        &mut self,
+        now_clock: u64,
+        s: &EncoderSample,
+        accel: &[AccelSegment],
+    ) -> [f64; 3] {
         let pulse = self.spec.pulse_rad();
         let clock_s = self.spec.clock_s();
         let cell_lo = s.count as f64 * pulse;
@@ -221,7 +226,8 @@ impl EdgeKalman {
         }
         // The new edges, oldest first: the one before the latest, then the latest.
         let mut edges: Vec<(u64, f64)> = Vec::with_capacity(2);
-        if let (Some(t_last), Some(a_last)) = (s.last_edge_clock, s.angle_at_last_edge(&self.spec)) {
+        if let (Some(t_last), Some(a_last)) = (s.last_edge_clock, s.angle_at_last_edge(&self.spec))
+        {
             let seen = |t: u64| self.last_edge.is_some_and(|l| t <= l);
             if let Some(t_prev) = s.prev_edge_clock {
                 if !seen(t_prev) && t_prev < t_last {
