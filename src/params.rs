@@ -73,6 +73,17 @@ pub struct PlantParams {
 }
 
 impl PlantParams {
+    /// The plant's own numbers as a model of the arm (no Coulomb ramp): what the theory and the
+    /// checks evaluate the true dynamics with.
+    pub fn arm_model(&self) -> controllers::ArmModel {
+        controllers::ArmModel {
+            link2: self.link2,
+            link3: self.link3,
+            gravity_m_s2: self.gravity_m_s2,
+            coulomb_band_rad_s: 0.0,
+        }
+    }
+
     /// Each actuator's peak torque (0 for a joint the arm does not have).
     pub fn torque_limits_nm(&self) -> [f64; 2] {
         [

@@ -515,7 +515,7 @@ impl Controller {
         } else {
             ArmModel::motor_torques(residual)
         };
-        let rates = [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s];
+        let rates = encoder_rates(est);
         let gain = self.cfg.period_s / a.time_constant_s;
         let model = &mut self.cfg.model;
         for i in 0..n {
@@ -895,7 +895,7 @@ impl Controller {
         // Low-passed at what the edges carry (the improved chain's force path).
         let q_ext = match self.edge_filter.as_mut() {
             Some(f) => {
-                let rates = [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s];
+                let rates = encoder_rates(&est);
                 f.update(q_ext, rates, n)
             }
             None => q_ext,
@@ -984,4 +984,10 @@ impl Controller {
             surface_point_m,
         }
     }
+}
+
+/// Each joint's rate in its own encoder coordinate (θ̇2, φ̇ = θ̇3 − θ̇2) from the absolute
+/// estimates.
+fn encoder_rates(est: &[JointEstimate; 2]) -> [f64; 2] {
+    [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s]
 }

@@ -3,8 +3,8 @@
 //! target's Kz × depth ([`press_ratio`]). `limit_rigid.png` and tests/rigid_contact.rs use both.
 
 use super::report::contact_share;
+use super::theory::kz_depth_n;
 use crate::params::RunConfig;
-use controllers::Law;
 use nalgebra::Vector2;
 
 /// The range of ξ_crit = Λ_z / (2 m_ref) along the world's X0 stroke, the tip resting on the
@@ -39,11 +39,6 @@ pub fn press_ratio(cfg: &RunConfig, out: &crate::outcome::RunOutput) -> Option<f
     if out.fault.is_some() {
         return None;
     }
-    let Law::Cartesian(t) = cfg.controller.law else {
-        return None;
-    };
-    let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
-    let depth = surface.height_m + contact.tip_radius_m - cfg.controller.path.start[1];
     let (_, touching) = contact_share(&out.trace)?;
-    Some(touching / (t.stiffness_n_m[1] * depth))
+    Some(touching / kz_depth_n(cfg)?)
 }

@@ -476,12 +476,7 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let m_a = match cfg.controller.law {
         Law::Cartesian(target) if cfg.controller.acceleration_term => target.mass_kg[0],
         _ => {
-            let model = controllers::ArmModel {
-                link2: cfg.plant.link2,
-                link3: cfg.plant.link3,
-                gravity_m_s2: cfg.plant.gravity_m_s2,
-                coulomb_band_rad_s: 0.0,
-            };
+            let model = cfg.plant.arm_model();
             let q = nalgebra::Vector2::new(
                 tr.channel(channels::Q_RAD.at(0))?[first],
                 tr.channel(channels::Q_RAD.at(1))?[first],

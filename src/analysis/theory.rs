@@ -242,13 +242,8 @@ pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
     let Law::Cartesian(t) = cfg.controller.law else {
         return None;
     };
-    let p = cfg.plant;
-    let arm = ArmModel {
-        link2: p.link2,
-        link3: Some(p.link3?),
-        gravity_m_s2: p.gravity_m_s2,
-        coulomb_band_rad_s: 0.0,
-    };
+    cfg.plant.link3?;
+    let arm = cfg.plant.arm_model();
     let q = Vector2::new(
         *trace.channel(channels::Q_RAD.at(0))?.first()?,
         *trace.channel(channels::Q_RAD.at(1))?.first()?,
@@ -293,13 +288,8 @@ pub fn kz_depth_n(cfg: &RunConfig) -> Option<f64> {
 pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
     let r = cfg.env.contact?.tip_radius_m;
     cfg.env.surface?;
-    let p = cfg.plant;
-    let arm = ArmModel {
-        link2: p.link2,
-        link3: Some(p.link3?),
-        gravity_m_s2: p.gravity_m_s2,
-        coulomb_band_rad_s: 0.0,
-    };
+    cfg.plant.link3?;
+    let arm = cfg.plant.arm_model();
     let (q2, q3) = (
         trace.channel(channels::Q_RAD.at(0))?,
         trace.channel(channels::Q_RAD.at(1))?,

@@ -187,18 +187,12 @@ fn report(exp: &Experiment, outs: &[RunOutput]) {
         .collect();
     println!("world      {} — {}", first.cfg.name, first.cfg.description);
     if exp.cases.len() > 1 {
-        print!(
-            "{}",
-            provenance_lines(&first.cfg, &[])
-                .lines()
-                .filter(|l| {
-                    shared
-                        .iter()
-                        .any(|k| l.trim_start().starts_with(&format!("{k}:")))
-                })
-                .map(|l| format!("{l}\n"))
-                .collect::<String>()
-        );
+        let not_shared: Vec<&str> = fields[0]
+            .iter()
+            .map(|(k, _)| *k)
+            .filter(|k| !shared.contains(k))
+            .collect();
+        print!("{}", provenance_lines(&first.cfg, &not_shared));
     }
     for (case, out) in exp.cases.iter().zip(outs) {
         if let Some(c) = &case.name {

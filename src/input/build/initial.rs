@@ -5,7 +5,6 @@ use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
-use controllers::ArmModel;
 use controllers::Path;
 use nalgebra::Vector2;
 
@@ -33,12 +32,7 @@ pub fn initial(world: &World, plant: &PlantParams, path: &Path) -> Result<[f64; 
             } else {
                 -1.0
             };
-            let pm = ArmModel {
-                link2: plant.link2,
-                link3: plant.link3,
-                gravity_m_s2: plant.gravity_m_s2,
-                coulomb_band_rad_s: 0.0,
-            };
+            let pm = plant.arm_model();
             let q = pm.inverse_kinematics(x, sign).ok_or_else(|| {
                 world.invalid(
                     "initial.tip_offset_m",
