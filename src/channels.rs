@@ -25,8 +25,11 @@ impl PerJoint {
 /// A two-component channel (y, z): the entity and the trace's two column names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Vec2 {
+    /// The entity path.
     pub entity: &'static str,
+    /// The y column's name.
     pub y: &'static str,
+    /// The z column's name.
     pub z: &'static str,
 }
 
@@ -43,6 +46,7 @@ impl Vec2 {
 
 macro_rules! per_joint {
     ($name:ident, $source:literal, $leaf:literal) => {
+        #[doc = concat!("`", $source, "/joint2/", $leaf, "` and `", $source, "/joint3/", $leaf, "`.")]
         pub const $name: PerJoint = PerJoint([
             concat!($source, "/joint2/", $leaf),
             concat!($source, "/joint3/", $leaf),
@@ -52,6 +56,7 @@ macro_rules! per_joint {
 
 macro_rules! vec2 {
     ($name:ident, $entity:literal) => {
+        #[doc = concat!("`", $entity, "`, columns `:y` and `:z`.")]
         pub const $name: Vec2 = Vec2 {
             entity: $entity,
             y: concat!($entity, ":y"),
@@ -100,7 +105,9 @@ vec2!(SURFACE_PATH_M, "estimate/surface/path_m");
 
 /// Total normal force of every contact on the arm (ground truth).
 pub const CONTACT_NORMAL_N: &str = "plant/contact/normal_force_n";
+/// The pendulum's angle from hanging, rad (ground truth).
 pub const PENDULUM_ANGLE_RAD: &str = "plant/pendulum/angle_rad";
+/// The pendulum's rate, rad/s (ground truth).
 pub const PENDULUM_RATE_RAD_S: &str = "plant/pendulum/rate_rad_s";
 /// The 1-DOF law's ideal response (28) beside `plant/joint2/q_rad`.
 pub const THEORY_Q2_RAD: &str = "theory/joint2/q_rad";
@@ -108,26 +115,41 @@ vec2!(THEORY_TIP_POS_M, "theory/tip/pos_m");
 /// The actuators' energy ∫Σ|τᵢθ̇ᵢ| dt so far: the model's prediction along the plan, and what
 /// the plant's channels give (computed after the run).
 pub const THEORY_ENERGY_J: &str = "theory/actuators/energy_j";
+/// The actuators' energy the plant's channels give.
 pub const MEASURED_ENERGY_J: &str = "analysis/actuators/energy_j";
 /// Channels computed after the run, from the whole trace: a closed-form model's, and the
 /// analysis of the plant's own channels.
 pub const THEORY_PREFIX: &str = "theory/";
+/// The prefix of the channels computed from the plant's own channels.
 pub const ANALYSIS_PREFIX: &str = "analysis/";
 
 /// The 3D scene's entities (under the run's prefix).
 pub mod scene {
+    /// The scene's root.
     pub const ROOT: &str = "world";
+    /// The surface's box.
     pub const SURFACE: &str = "world/surface";
+    /// The obstacle's half-cylinder.
     pub const OBSTACLE: &str = "world/obstacle";
+    /// The links' axes.
     pub const LINKS: &str = "world/arm/links";
+    /// The joints.
     pub const JOINTS: &str = "world/arm/joints";
+    /// The tip.
     pub const TIP: &str = "world/arm/tip";
+    /// The virtual equilibrium X0.
     pub const X0: &str = "world/x0";
+    /// The pendulum's rod.
     pub const ROD: &str = "world/pendulum/rod";
+    /// The pendulum's bob.
     pub const BOB: &str = "world/pendulum/bob";
+    /// The true contact force, an arrow at the tip.
     pub const FORCE_TRUE: &str = "world/force/true";
+    /// The estimated force, an arrow at the tip.
     pub const FORCE_ESTIMATED: &str = "world/force/estimated";
+    /// The true tip's path.
     pub const PATH_TRUE_TIP: &str = "world/path/true_tip";
+    /// The surface path recovered from the force estimate.
     pub const PATH_RECOVERED: &str = "world/path/recovered";
 }
 
@@ -162,12 +184,16 @@ pub fn recorded(joints: usize, pendulum: bool) -> Vec<String> {
 /// Scalar channels at the record period, time in integer nanoseconds.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
+    /// The columns' names.
     pub names: Vec<String>,
+    /// Each row's time, ns.
     pub time_ns: Vec<i64>,
+    /// One column per name.
     pub data: Vec<Vec<f64>>,
 }
 
 impl Trace {
+    /// Empty columns of these names.
     pub fn new(names: Vec<String>) -> Self {
         let data = vec![Vec::new(); names.len()];
         Self {
@@ -187,6 +213,7 @@ impl Trace {
         }
     }
 
+    /// Appends one row at `t_ns` (one value per column).
     pub fn push(&mut self, t_ns: u64, row: &[f64]) {
         self.time_ns.push(t_ns as i64);
         for (col, v) in self.data.iter_mut().zip(row) {
@@ -212,10 +239,12 @@ impl Trace {
         self.time_ns.iter().map(|&t| t as f64 * 1e-9).collect()
     }
 
+    /// The rows' count.
     pub fn len(&self) -> usize {
         self.time_ns.len()
     }
 
+    /// No rows.
     pub fn is_empty(&self) -> bool {
         self.time_ns.is_empty()
     }
@@ -224,12 +253,17 @@ impl Trace {
 /// One frame of the 3D scene.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SceneFrame {
+    /// The frame's time, ns.
     pub t_ns: u64,
     /// Each link's axis, joint to end.
     pub links: Vec<Segment>,
+    /// X0, m.
     pub x0_m: [f64; 2],
+    /// The tip, m.
     pub tip_m: [f64; 2],
+    /// The true contact force, N.
     pub force_true_n: [f64; 2],
+    /// The controller's force estimate, N.
     pub force_est_n: [f64; 2],
     /// Pendulum bob centre, when there is one.
     pub bob_m: Option<[f64; 2]>,
@@ -240,6 +274,8 @@ pub struct SceneFrame {
 /// A link's axis in the arm's plane, (y, z): from its joint to its end.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Segment {
+    /// The joint, m.
     pub from_m: [f64; 2],
+    /// The link's end, m.
     pub to_m: [f64; 2],
 }

@@ -50,6 +50,7 @@ pub struct Case {
     pub description: String,
     /// The world file as read, with the case's and the user's overrides applied.
     pub world: World,
+    /// The checked run configuration.
     pub cfg: RunConfig,
 }
 
@@ -117,9 +118,11 @@ impl Case {
 pub struct Experiment {
     /// The world's name (its file's stem).
     pub name: String,
+    /// The world file.
     pub path: PathBuf,
     /// The world's one-line description.
     pub description: String,
+    /// Its runs: one, or one per case.
     pub cases: Vec<Case>,
 }
 
@@ -231,10 +234,13 @@ impl Experiment {
     }
 }
 
+/// Why a run could not be carried out.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The simulation refused or failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The recording could not be written.
     #[error(transparent)]
     Record(#[from] RecordError),
 }

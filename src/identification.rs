@@ -24,28 +24,45 @@ use controllers::LinkParams;
 use std::fmt::Write;
 use std::path::Path;
 
+/// Why an identification could not be carried out.
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
+    /// The world is wrong.
     #[error(transparent)]
     World(#[from] WorldError),
+    /// The run failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// A release gave too little to fit.
     #[error("joint {joint}: {problem}")]
-    Fit { joint: u8, problem: String },
+    Fit {
+        /// 2 or 3.
+        joint: u8,
+        /// What the fit lacked.
+        problem: String,
+    },
+    /// The regression could not answer.
     #[error("least squares: {0}")]
     Ls(#[from] LsError),
+    /// The model file could not be written.
     #[error("{path}: cannot write the model file")]
     Write {
+        /// The file.
         path: String,
+        /// Why.
         source: std::io::Error,
     },
 }
 
 /// One joint's identification run and its fit.
 pub struct JointRun {
+    /// 2 or 3.
     pub joint: u8,
+    /// The release's run configuration.
     pub cfg: RunConfig,
+    /// What it produced.
     pub out: RunOutput,
+    /// The fit of (24)–(26).
     pub fit: IdentifiedJoint,
     /// The plant's true values, for the report.
     pub truth: LinkParams,
@@ -158,6 +175,7 @@ impl Method {
         }
     }
 
+    /// The `--method` value.
     pub fn name(self) -> &'static str {
         match self {
             Method::Paper => "paper",
@@ -168,8 +186,11 @@ impl Method {
 
 /// The least-squares identification's run and its fit.
 pub struct LsRun {
+    /// The excitation's run configuration.
     pub cfg: RunConfig,
+    /// What it produced.
     pub out: RunOutput,
+    /// The regression's result.
     pub fit: LsFit,
     /// The plant's true links 2 and 3, for the report.
     pub truth: [LinkParams; 2],

@@ -7,32 +7,47 @@ use std::time::Duration;
 /// Wall time spent per stage of the schedule (see `sim::timing` for how it is sampled).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct StageTimes {
+    /// Rapier's steps.
     pub physics: Duration,
+    /// The encoder emulation.
     pub sensors: Duration,
+    /// The controller.
     pub control: Duration,
+    /// Recording the channels and the scene.
     pub recording: Duration,
 }
 
 /// Why a run stopped before its end.
 #[derive(Clone, Debug, PartialEq)]
 pub enum FaultKind {
+    /// A state or a torque went NaN or infinite.
     NonFinite,
+    /// A joint left its range (`plant.joint_range_rad`).
     JointRange {
+        /// 2 or 3.
         joint: u8,
+        /// Its encoder coordinate, rad.
         angle_rad: f64,
+        /// The range's bound, rad.
         limit_rad: f64,
     },
     /// The arm and pendulum gained more energy than the motors and loads put in.
     EnergyGrowth {
+        /// The energy gained beyond the work put in, J.
         gain_j: f64,
+        /// The work the motors and loads put in, J.
         input_j: f64,
     },
+    /// The user pressed Ctrl-C.
     Interrupted,
 }
 
+/// How and when a run stopped early.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fault {
+    /// When, s.
     pub t_s: f64,
+    /// Why.
     pub kind: FaultKind,
     /// The plant's state when it stopped, in words.
     pub state: String,
@@ -62,28 +77,40 @@ impl std::fmt::Display for Fault {
 /// clamp (the model's torque limits) cut the law's torque down to it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CommandTick {
+    /// The commanded torque per motor, N·m.
     pub tau_nm: [f64; 2],
+    /// Whether the controller's own clamp cut it, per motor.
     pub clamped: [bool; 2],
     /// The counter-clock time of the tick (in clock counts, not control ticks) and the encoder
     /// registers the controller read there (its own log; the least-squares identification works
     /// on it).
     pub clock: u64,
+    /// The encoder registers at that tick (count, last edge's time and direction).
     pub samples: [controllers::sensor::EncoderSample; 2],
 }
 
 /// Everything a run produced.
 pub struct RunOutput {
+    /// The scalar channels.
     pub trace: Trace,
+    /// The 3D scene's frames.
     pub scene: Vec<SceneFrame>,
+    /// Wall time per stage.
     pub timing: StageTimes,
+    /// The run's wall time.
     pub wall: Duration,
+    /// Control ticks run.
     pub control_ticks: u64,
+    /// Physics steps run.
     pub physics_steps: u64,
+    /// Encoder edges per joint.
     pub encoder_edges: Vec<u64>,
+    /// Physics steps at which each actuator clipped the torque.
     pub saturated_steps: [u64; 2],
     /// Every control tick's command, in order (the torque-quality figures are computed from
     /// these: `analysis::torque`).
     pub commands: Vec<CommandTick>,
+    /// Joints the controller drives (1 or 2).
     pub joints: usize,
     /// The controller model's Coulomb friction per motor at the end of the run (what the
     /// online adaptation learnt, `estimator.adapt_coulomb_tau_s`; else the model's own).
@@ -93,6 +120,7 @@ pub struct RunOutput {
     /// The energy books: the largest excess of (energy − start − work put in) over the run, and
     /// the total |work| exchanged, J.
     pub max_energy_excess_j: f64,
+    /// The total |work| exchanged, J.
     pub work_exchanged_j: f64,
 }
 

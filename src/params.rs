@@ -47,9 +47,13 @@ impl std::fmt::Display for Sensing {
 /// Knobs the command line may turn, validated like the file.
 #[derive(Clone, Debug, Default)]
 pub struct Knobs {
+    /// `--duration`: the run's length over the world's, s.
     pub duration_s: Option<f64>,
+    /// `--sensing`: where the controller's state comes from.
     pub sensing: Option<Sensing>,
+    /// `--period`: the control period over the world's, s.
     pub control_period_s: Option<f64>,
+    /// `--no-coulomb`: Coulomb friction off, in the plant and the model alike.
     pub no_coulomb: bool,
     /// The controller's model is the plant's own numbers, whatever the world's `[model]` says:
     /// a perfect-model run, labelled as such in the recording and the summary.
@@ -61,8 +65,11 @@ pub struct Knobs {
 /// The true plant, as Rapier will build it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
+    /// Link 2's true values.
     pub link2: LinkParams,
+    /// Link 3's true values (None: link 2 alone).
     pub link3: Option<LinkParams>,
+    /// Gravity's magnitude, m/s².
     pub gravity_m_s2: f64,
     /// |joint coordinate| allowed, per joint, as the encoders read them (θ2, θ3 − θ2).
     pub joint_range_rad: [f64; 2],
@@ -102,9 +109,12 @@ impl PlantParams {
     }
 }
 
+/// Which link a force acts on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Body {
+    /// Link 2.
     Link2,
+    /// Link 3.
     Link3,
 }
 
@@ -121,12 +131,17 @@ impl Body {
 /// A known external force (the world's, not a contact).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExternalForce {
+    /// The link it acts on.
     pub body: Body,
     /// Distance along the link's axis from its joint.
     pub at_m: f64,
+    /// When the ramp starts, s.
     pub start_s: f64,
+    /// The ramp's length, s.
     pub ramp_s: f64,
+    /// How long the full force is held, s.
     pub hold_s: f64,
+    /// (Fy, Fz) in world axes, N.
     pub force_n: [f64; 2],
 }
 
@@ -173,11 +188,13 @@ pub struct Surface {
     /// y extent of the surface, centred on `y_m`.
     #[serde(default = "Surface::default_length_m")]
     pub length_m: f64,
+    /// The surface's centre along y, m.
     #[serde(default)]
     pub y_m: f64,
     /// A compliant surface (and obstacle): a Kelvin–Voigt contact of this stiffness and damping
     /// instead of Rapier's rigid contact. Give both or neither.
     pub stiffness_n_m: Option<f64>,
+    /// The compliant contact's damping, N·s/m.
     pub damping_n_s_m: Option<f64>,
     /// Compliant surface only: below this sliding speed the Coulomb friction force grows
     /// linearly with speed (regularised stick).
@@ -212,10 +229,13 @@ pub struct Pendulum {
     pub pivot_m: [f64; 2],
     /// Pivot to bob centre (massless rod).
     pub rod_length_m: f64,
+    /// The bob's mass, kg.
     pub bob_mass_kg: f64,
+    /// The bob's radius, its padding's outer surface, m.
     pub bob_radius_m: f64,
     /// The padding (tennis balls): a Kelvin–Voigt shell, F = k δ + c δ̇ while compressed.
     pub pad_stiffness_n_m: f64,
+    /// The padding's damping c, N·s/m.
     pub pad_damping_n_s_m: f64,
     /// Initial angle from the hanging position.
     #[serde(default)]
@@ -234,9 +254,13 @@ impl Pendulum {
 /// What the arm can touch: the plant side only (the controller knows none of it).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Environment {
+    /// The tip's and the links' colliders.
     pub contact: Option<Contact>,
+    /// The surface.
     pub surface: Option<Surface>,
+    /// The bump on it.
     pub obstacle: Option<Obstacle>,
+    /// The pendulum.
     pub pendulum: Option<Pendulum>,
 }
 
@@ -278,17 +302,27 @@ pub struct Provenance {
 /// One run, checked.
 #[derive(Clone, Debug)]
 pub struct RunConfig {
+    /// The world's name.
     pub name: String,
+    /// What the run shows, one line.
     pub description: String,
+    /// The true arm.
     pub plant: PlantParams,
+    /// What the controller is told (its model, law and estimators).
     pub controller: ControllerConfig,
+    /// Where the controller's state comes from.
     pub sensing: Sensing,
+    /// The plant's encoders.
     pub encoder: EncoderSpec,
+    /// The control period, ns.
     pub control_ns: u64,
     /// One physics step (one Rapier `step`).
     pub physics_step_ns: u64,
+    /// The scalar channels' record period, ns.
     pub record_ns: u64,
+    /// The scene's record period, ns.
     pub scene_ns: u64,
+    /// The run's length, ns.
     pub duration_ns: u64,
     /// Rapier's internal solver substeps per physics step.
     pub solver_substeps: usize,
@@ -296,10 +330,13 @@ pub struct RunConfig {
     pub contact_pieces: usize,
     /// Initial absolute angles (θ2, θ3), at rest.
     pub q0_abs_rad: [f64; 2],
+    /// Known external forces.
     pub external: Vec<ExternalForce>,
+    /// What the arm can touch.
     pub env: Environment,
     /// The output chain, command to applied torque.
     pub actuation: Actuation,
+    /// Where the parameters came from.
     pub provenance: Provenance,
 }
 

@@ -59,21 +59,30 @@ pub enum Law {
     Excite(Excitation),
 }
 
+/// What the controller is told: its model, its law, its sensors and estimators (world file `[controller]`, `[model]`, `[encoder]`, `[estimator]`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerConfig {
+    /// The model of the arm the law and the estimators compute with (the model file, never the plant's numbers).
     pub model: ArmModel,
+    /// The control law: the Cartesian or joint impedance, identification or excitation.
     pub law: Law,
     /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
     pub acceleration_term: bool,
     /// Feed the planned Ẍ0 forward (JᵀMẌ0 of (12)); off, the law is given Ẍ0 = 0.
     pub feed_forward: bool,
+    /// The encoders' resolution and the counter's clock, as the controller's data sheet gives them.
     pub encoder: EncoderSpec,
+    /// How θ, θ̇ and θ̈ are estimated from the encoder samples.
     pub estimator: EstimatorConfig,
+    /// The control period T (the zero-order hold's interval), s.
     pub period_s: f64,
+    /// Cut-off of the first-order low-pass on the recorded force estimate, Hz (0 = unfiltered).
     pub force_cutoff_hz: f64,
+    /// The reference X0(t) (or θ0(t)) the law follows.
     pub path: Path,
     /// How the surface path is recovered from the force estimate.
     pub shape: crate::shape::ShapeMethod,
+    /// Which velocity gives the sign of the Coulomb term in the law.
     pub coulomb_sign: CoulombSign,
     /// `Some(f_o)`: θ̈ from the model-based observer of [`crate::observer`] with bandwidth f_o
     /// instead of the four-point stencil and low-pass.
@@ -93,6 +102,7 @@ pub struct ControllerConfig {
     /// t + delay + T/2, under the model — with the torque being computed solved for, since it
     /// drives the last T/2 of the prediction (and θ̈ there). Replaces `lead_s`.
     pub mid_hold: bool,
+    /// Which force the law feeds back: the paper's model residual or a force sensor's reading.
     pub feedback: Feedback,
     /// `Some(f_O)`: the external force from the momentum observer of [`crate::momentum`] of
     /// bandwidth f_O instead of the model residual.
@@ -126,7 +136,9 @@ pub struct ControllerConfig {
 /// where the residual is the contact force; the model's other numbers are not touched.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CoulombAdaptation {
+    /// τ, the estimate's time constant, s.
     pub time_constant_s: f64,
+    /// Below this joint speed (rad/s) the friction's sign is unsure and the joint is not adapted.
     pub min_speed_rad_s: f64,
 }
 
@@ -172,6 +184,7 @@ pub struct TickOutput {
     pub surface_point_m: [f64; 2],
 }
 
+/// The controller's state between ticks: estimators, filters, observers and its command history.
 pub struct Controller {
     cfg: ControllerConfig,
     estimators: Vec<JointEstimator>,
@@ -198,6 +211,7 @@ pub struct Controller {
 }
 
 impl Controller {
+    /// Builds the controller, refusing impossible settings with the key that holds them.
     pub fn new(cfg: ControllerConfig) -> Result<Self, ControllerError> {
         let n = if cfg.model.link3.is_some() { 2 } else { 1 };
         if matches!(cfg.law, Law::Cartesian(_)) && n == 1 {
@@ -291,6 +305,7 @@ impl Controller {
         })
     }
 
+    /// The settings the controller was built from.
     pub fn config(&self) -> &ControllerConfig {
         &self.cfg
     }

@@ -28,7 +28,9 @@ use nalgebra::Vector2;
 pub struct EdgeRateBandwidth {
     /// κ: the bandwidth as a share of the joint's edge rate.
     pub share: f64,
+    /// The lowest bandwidth, Hz (the filter never goes slower).
     pub min_hz: f64,
+    /// The highest bandwidth, Hz.
     pub max_hz: f64,
 }
 
@@ -42,6 +44,7 @@ pub struct EdgeRateFilter {
 }
 
 impl EdgeRateFilter {
+    /// The filter at control period `period_s` for an encoder of pulse angle `pulse_rad`.
     pub fn new(
         cfg: EdgeRateBandwidth,
         period_s: f64,

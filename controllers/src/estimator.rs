@@ -42,7 +42,9 @@ pub enum VelocityMethod {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AccelStencil {
+    /// (3 ω_k + ω_{k−1} − ω_{k−2} − 3 ω_{k−3}) / 10T: the least-squares slope through four points (the paper's).
     LeastSquares,
+    /// (ω_k + 3 ω_{k−1} − 3 ω_{k−2} − ω_{k−3}) / 6T: the smoother stencil.
     Smooth,
 }
 
@@ -59,9 +61,13 @@ impl AccelStencil {
 /// Estimator settings (world file `[estimator]`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EstimatorConfig {
+    /// How θ̇ is found from the edges.
     pub velocity: VelocityMethod,
+    /// With no edge for this long, s, the rate is taken as zero.
     pub velocity_timeout_s: f64,
+    /// The stencil that turns the last four rates into θ̈.
     pub accel_stencil: AccelStencil,
+    /// Cut-off of the low-pass on θ̈, Hz (0 = none).
     pub accel_cutoff_hz: f64,
 }
 
@@ -79,8 +85,11 @@ impl Default for EstimatorConfig {
 /// One joint's estimated state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointEstimate {
+    /// The angle, rad (absolute, as the paper measures it).
     pub q_rad: f64,
+    /// The angular rate, rad/s.
     pub qd_rad_s: f64,
+    /// The angular acceleration, rad/s².
     pub qdd_rad_s2: f64,
 }
 
@@ -106,6 +115,7 @@ impl LowPass {
         self.y = Some(y0);
         self
     }
+    /// Feeds one sample and returns the filtered value.
     pub fn update(&mut self, x: f64) -> f64 {
         let y = match self.y {
             Some(y) => y + self.alpha * (x - y),
@@ -130,6 +140,7 @@ pub struct JointEstimator {
 }
 
 impl JointEstimator {
+    /// The estimator for one encoder at control period `period_s`.
     pub fn new(
         spec: EncoderSpec,
         cfg: EstimatorConfig,

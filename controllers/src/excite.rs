@@ -40,6 +40,7 @@ pub struct JointExcitation {
     pub accel_rad_s2: f64,
     /// PD gains of the servo on this joint's encoder coordinate.
     pub kp_nm_rad: f64,
+    /// The servo's derivative gain, N·m·s/rad.
     pub kd_nms_rad: f64,
 }
 
@@ -47,7 +48,9 @@ pub struct JointExcitation {
 /// lower end before it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Excitation {
+    /// Joint 2's and joint 3's (φ = θ3 − θ2) strokes.
     pub joints: [JointExcitation; 2],
+    /// When the motion starts, s.
     pub start_s: f64,
 }
 

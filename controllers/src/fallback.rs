@@ -44,10 +44,16 @@ use crate::ControllerError;
 /// The fallback's settings (world file `[controller.fallback]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactFallback {
+    /// How long the joints must be held before a contact is declared, s.
     pub hold_s: f64,
+    /// The force estimate above which a held arm is in contact, N.
     pub entry_n: f64,
+    /// How long no joint may be held before the contact ends, s; also the averaging time of the
+    /// force balance.
     pub release_s: f64,
+    /// The averaged force below which a contact may end, N (or half the spring's, if larger).
     pub release_n: f64,
+    /// The force law's weight rises over this after a release, s (and falls within a fifth of it).
     pub ramp_s: f64,
 }
 
@@ -61,6 +67,7 @@ impl ContactFallback {
         ramp_s: 0.1,
     };
 
+    /// Refuses non-positive settings, naming the key.
     pub fn check(&self) -> Result<(), ControllerError> {
         crate::require_positive("controller.fallback.hold_s", self.hold_s)?;
         crate::require_positive("controller.fallback.entry_n", self.entry_n)?;
@@ -103,6 +110,7 @@ pub struct ContactDetector {
 }
 
 impl ContactDetector {
+    /// The detector at control period `period_s` for `joints` joints (1 or 2).
     pub fn new(
         cfg: ContactFallback,
         period_s: f64,

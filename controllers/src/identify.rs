@@ -26,18 +26,22 @@ use nalgebra::Vector2;
 /// Which joint swings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IdJoint {
+    /// Joint 2 swings on its virtual spring.
     Two,
+    /// Joint 3 swings (φ = θ3 − θ2) while joint 2 is held.
     Three,
 }
 
 /// The identification law's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IdentifyTarget {
+    /// The joint that swings.
     pub joint: IdJoint,
     /// The virtual spring K (N·m/rad).
     pub spring_nm_rad: f64,
     /// PD gains holding joint 2 while joint 3 swings.
     pub hold_kp_nm_rad: f64,
+    /// The hold's derivative gain, N·m·s/rad.
     pub hold_kd_nms_rad: f64,
 }
 
@@ -74,17 +78,25 @@ pub fn identify_law(
 /// The identified parameters of one joint, and the data they came from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IdentifiedJoint {
+    /// The virtual spring K the joint swung on, N·m/rad.
     pub spring_nm_rad: f64,
     /// (X_{k+1}, X_k) pairs of successive double amplitudes.
     pub pairs: Vec<(f64, f64)>,
     /// Line X_k = slope X_{k+1} + intercept.
     pub slope: f64,
+    /// The line's intercept, rad: 2 (1 + slope) times the Coulomb dead band, (26).
     pub intercept: f64,
+    /// ζ from the slope, (25).
     pub zeta: f64,
+    /// The Coulomb dead band Cf / K, rad.
     pub dead_band_rad: f64,
+    /// The damped swing's natural frequency, Hz.
     pub fn_hz: f64,
+    /// The identified inertia (J02 or J03), kg·m².
     pub inertia_kgm2: f64,
+    /// The identified viscous friction, N·m·s/rad.
     pub viscous_nms_rad: f64,
+    /// The identified Coulomb friction, N·m.
     pub coulomb_nm: f64,
 }
 

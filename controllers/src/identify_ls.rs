@@ -55,6 +55,7 @@ pub struct LoggedTick {
 /// its commands became.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveBelief {
+    /// The time from a tick to its torque's start (computation and D/A), s.
     pub compute_delay_s: f64,
     /// 0 = ideal.
     pub amplifier_bandwidth_hz: f64,
@@ -102,6 +103,7 @@ struct Piece {
 }
 
 impl AppliedTorque {
+    /// The torque that acted, reconstructed from the logged commands and what the drive is believed to do.
     pub fn new(log: &[LoggedTick], drive: &DriveBelief, enc: &EncoderSpec) -> Self {
         let tc_s = if drive.amplifier_bandwidth_hz > 0.0 {
             1.0 / (std::f64::consts::TAU * drive.amplifier_bandwidth_hz)
@@ -223,6 +225,7 @@ impl EdgeTrack {
         self.t.len()
     }
 
+    /// No edge at all.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
@@ -308,12 +311,14 @@ impl Default for LsOptions {
 /// A parameter with its 95 % interval.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Estimate {
+    /// The estimate.
     pub value: f64,
     /// Half-width of the 95 % interval (1.96 σ).
     pub half_width: f64,
 }
 
 impl Estimate {
+    /// Whether `truth` lies within the 95 % interval.
     pub fn contains(&self, truth: f64) -> bool {
         (truth - self.value).abs() <= self.half_width
     }
@@ -323,8 +328,11 @@ impl Estimate {
 /// friction torque its row measures once the fitted inertia and the known terms are taken out.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrictionPoint {
+    /// The window's middle, s.
     pub t_s: f64,
+    /// The mean rate of θ2 and φ over the window, rad/s.
     pub rate_rad_s: [f64; 2],
+    /// The friction torque each row measures, N·m.
     pub friction_nm: [f64; 2],
 }
 
@@ -333,10 +341,13 @@ pub struct FrictionPoint {
 pub struct LsFit {
     /// J02, D2, Cf2, J03, D3, Cf3, ε ([`PARAM_NAMES`]).
     pub params: [Estimate; NP],
+    /// Windows the regression used (both joints moving one way throughout).
     pub windows_used: usize,
+    /// Windows cut from the run.
     pub windows_total: usize,
     /// RMS of each row's residual over its window's length (N·m): joint 2's, joint 3's.
     pub residual_rms_nm: [f64; 2],
+    /// Each used window's friction point, for the figure.
     pub points: Vec<FrictionPoint>,
 }
 
@@ -348,10 +359,18 @@ pub const NP: usize = 7;
 /// Names of [`LsFit::params`], in order.
 pub const PARAM_NAMES: [&str; NP] = ["J02", "D2", "Cf2", "J03", "D3", "Cf3", "ε"];
 
+/// Why the regression cannot answer.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum LsError {
+    /// Too few windows had both joints moving one way.
     #[error("only {used} of {total} windows have both joints moving one way: too little excitation (a longer run, faster plateaus, or a longer max_gap_s)")]
-    TooFewWindows { used: usize, total: usize },
+    TooFewWindows {
+        /// Windows usable.
+        used: usize,
+        /// Windows cut from the run.
+        total: usize,
+    },
+    /// The regressor does not have full rank.
     #[error("the regressor is singular: the excitation does not separate the parameters")]
     Singular,
 }

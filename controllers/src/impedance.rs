@@ -31,16 +31,22 @@ use nalgebra::{Matrix2, Vector2};
 /// Diagonal Cartesian target impedance (A18), per axis (y, z).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CartesianTarget {
+    /// Target mass M per axis, kg.
     pub mass_kg: Vector2<f64>,
+    /// Target damping B per axis, N·s/m.
     pub damping_n_s_m: Vector2<f64>,
+    /// Target stiffness K per axis, N/m.
     pub stiffness_n_m: Vector2<f64>,
 }
 
 /// 1-DOF target impedance about joint 2.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTarget {
+    /// Target inertia, kg·m².
     pub inertia_kgm2: f64,
+    /// Target damping, N·m·s/rad.
     pub damping_nms_rad: f64,
+    /// Target stiffness, N·m/rad.
     pub stiffness_nm_rad: f64,
 }
 
@@ -87,8 +93,11 @@ impl CartesianTarget {
 /// The moving virtual equilibrium and its derivatives at one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Reference {
+    /// X0, m (θ0 in rad for the 1-DOF law).
     pub x0: Vector2<f64>,
+    /// Ẋ0, m/s.
     pub xd0: Vector2<f64>,
+    /// Ẍ0, m/s².
     pub xdd0: Vector2<f64>,
 }
 

@@ -88,7 +88,9 @@ impl Default for KalmanConfig {
 /// up to clock value `until_clock`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccelSegment {
+    /// The clock value (1 MHz counter) up to which this acceleration holds.
     pub until_clock: u64,
+    /// The predicted acceleration, rad/s².
     pub accel_rad_s2: f64,
 }
 
@@ -112,6 +114,7 @@ pub struct EdgeKalman {
 }
 
 impl EdgeKalman {
+    /// The filter for one encoder, refusing non-positive noise settings.
     pub fn new(spec: EncoderSpec, cfg: KalmanConfig) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.kalman_disturbance_psd", cfg.disturbance_psd)?;
         crate::require_positive("estimator.kalman_edge_sigma_rad", cfg.edge_sigma_rad)?;

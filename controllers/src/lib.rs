@@ -53,10 +53,14 @@ pub use sensor::{EncoderSample, EncoderSpec};
 /// Errors from building a controller with impossible parameters.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ControllerError {
+    /// A parameter outside its range.
     #[error("`{field}` must be {requirement} (got {value})")]
     Invalid {
+        /// The key that holds it.
         field: &'static str,
+        /// What it must be.
         requirement: &'static str,
+        /// What it was.
         value: f64,
     },
 }

@@ -71,8 +71,11 @@ impl LinkParams {
 /// The controller's model of the arm: link 2, and link 3 when present.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArmModel {
+    /// Link 2 (the upper arm, about axis 2).
     pub link2: LinkParams,
+    /// Link 3 (the forearm, about axis 3); `None` for the one-link arm.
     pub link3: Option<LinkParams>,
+    /// Gravity's magnitude, m/s².
     pub gravity_m_s2: f64,
     /// Half-width of the linear ramp that replaces sgn(v) in the Coulomb term; 0 = pure sign.
     pub coulomb_band_rad_s: f64,

@@ -27,6 +27,7 @@ use crate::model::ArmModel;
 use crate::ControllerError;
 use nalgebra::Vector2;
 
+/// The generalized-momentum observer's state: r → the external torque at bandwidth K_O.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MomentumObserver {
     gain_per_s: f64,
@@ -39,6 +40,7 @@ pub struct MomentumObserver {
 }
 
 impl MomentumObserver {
+    /// The observer of bandwidth `bandwidth_hz` (K_O = 2π f_O) at control period `period_s`.
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.momentum_hz", bandwidth_hz)?;
         crate::require_positive("control period_s", period_s)?;

@@ -33,6 +33,7 @@ pub struct AccelObserver {
 }
 
 impl AccelObserver {
+    /// The observer of bandwidth `bandwidth_hz` at control period `period_s`.
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.observer_hz", bandwidth_hz)?;
         crate::require_positive("control period_s", period_s)?;

@@ -35,7 +35,11 @@ pub enum TimeLaw {
     Quintic,
     /// Trapezoidal speed, accelerating over the first `accel_fraction` of the time and
     /// decelerating over the last (0 < a ≤ 0.5).
-    Trapezoid { accel_fraction: f64 },
+    /// Trapezoidal speed with ramps over `accel_fraction` of the time at each end.
+    Trapezoid {
+        /// The share of the time spent on each ramp, 0 < a ≤ 0.5.
+        accel_fraction: f64,
+    },
 }
 
 impl TimeLaw {
@@ -87,29 +91,40 @@ impl TimeLaw {
 pub enum Geometry {
     /// Straight segments from the start through each point, each rest-to-rest over `segment_s`.
     Waypoints {
+        /// The points after the start, m.
         points: Vec<Vector2<f64>>,
+        /// Each segment's duration, s.
         segment_s: f64,
     },
     /// `cycles` turns (negative: clockwise) about `center` through the start point, over
     /// `duration_s`: X = c + r (cos φ, sin φ), φ = φ0 + 2π·cycles·s(u).
     Circle {
+        /// The circle's centre, m.
         center: Vector2<f64>,
+        /// Turns (negative: clockwise).
         cycles: f64,
+        /// The whole motion's duration, s.
         duration_s: f64,
     },
     /// From the start to `end` over `duration_s`, bent by a sine series:
     /// X = start + (end − start) s + Σ_k c_k sin(kπ s), k = 1, 2, …, with s = s(u) the time law
     /// (no coefficients: the straight line). The least-energy path's form.
     SineSeries {
+        /// The end point, m.
         end: Vector2<f64>,
+        /// c_k, m.
         coeffs: Vec<Vector2<f64>>,
+        /// The motion's duration, s.
         duration_s: f64,
     },
     /// A figure-eight (a 1:2 Lissajous curve) centred on the start point, half-widths (a, b):
     /// X = start + (a sin φ, b sin 2φ), φ = 2π·cycles·s(u).
     FigureEight {
+        /// Half-widths (a, b), m.
         half_size: Vector2<f64>,
+        /// Loops of the eight.
         cycles: f64,
+        /// The motion's duration, s.
         duration_s: f64,
     },
 }
@@ -117,8 +132,11 @@ pub enum Geometry {
 /// A geometry and a time law, starting at `start_s`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
+    /// The curve.
     pub geometry: Geometry,
+    /// How the curve is traversed in time.
     pub law: TimeLaw,
+    /// When the motion starts, s.
     pub start_s: f64,
 }
 
@@ -250,16 +268,24 @@ fn still(x0: Vector2<f64>) -> Reference {
 /// keys are then zero).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Path {
+    /// X0 at t = 0.
     pub start: Vector2<f64>,
+    /// The step's size.
     pub step: Vector2<f64>,
+    /// When the step happens, s.
     pub step_at_s: f64,
+    /// The ramp's velocity (per second).
     pub velocity: Vector2<f64>,
+    /// When the ramp starts, s.
     pub move_start_s: f64,
+    /// How long the ramp lasts, s.
     pub move_duration_s: f64,
+    /// A planned motion from `start` in place of the ramp.
     pub plan: Option<Plan>,
 }
 
 impl Path {
+    /// A reference that stays at `x0`.
     pub fn fixed(x0: Vector2<f64>) -> Self {
         Self {
             start: x0,
@@ -267,6 +293,7 @@ impl Path {
         }
     }
 
+    /// X0, Ẋ0 and Ẍ0 at time `t_s`.
     pub fn at(&self, t_s: f64) -> Reference {
         if let Some(plan) = &self.plan {
             return plan.at(self.start, t_s);

@@ -15,7 +15,9 @@ use serde::{Deserialize, Serialize};
 /// Encoder and counter-clock constants.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EncoderSpec {
+    /// Pulses per revolution (after any quadrature multiplication).
     pub pulses_per_rev: u32,
+    /// The counter's clock that times the pulses, Hz (1 MHz in the paper).
     pub clock_hz: u64,
 }
 

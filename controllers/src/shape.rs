@@ -16,6 +16,7 @@ use crate::impedance::{CartesianTarget, Reference};
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
+/// How the surface's shape is recovered from the force estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShapeMethod {

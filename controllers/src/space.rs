@@ -69,9 +69,13 @@ impl TorqueRatio {
 /// term (the stability layer's lag acts through it), and each motor's torque limit.
 #[derive(Clone, Copy, Debug)]
 pub struct Space<'a> {
+    /// The controller's model.
     pub model: &'a ArmModel,
+    /// The target impedance.
     pub target: &'a CartesianTarget,
+    /// Whether the law uses its acceleration term.
     pub acceleration_term: bool,
+    /// Each motor's torque limit, N·m.
     pub limits_nm: Vector2<f64>,
 }
 

@@ -18,8 +18,11 @@ use std::fmt::Write;
 
 /// One case of the table.
 pub struct CaseRun<'a> {
+    /// The case's name.
     pub name: &'a str,
+    /// The run's configuration.
     pub cfg: &'a RunConfig,
+    /// What it produced.
     pub out: &'a RunOutput,
 }
 

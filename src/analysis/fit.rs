@@ -23,7 +23,9 @@
 /// Fitted undamped natural frequency and damping ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SecondOrderFit {
+    /// Undamped natural frequency, Hz.
     pub fn_hz: f64,
+    /// Damping ratio ζ.
     pub zeta: f64,
 }
 

@@ -66,8 +66,11 @@ pub fn tolerance(channel: &str) -> (f64, f64) {
 /// Downsampled channels: `time_s` of each bucket's start and one column per channel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Golden {
+    /// The channels' names, one per column.
     pub names: Vec<String>,
+    /// Each bucket's start, s.
     pub time_s: Vec<f64>,
+    /// One column per channel, a value per bucket.
     pub data: Vec<Vec<f64>>,
 }
 
@@ -105,6 +108,7 @@ pub fn downsample(trace: &Trace) -> Golden {
 }
 
 impl Golden {
+    /// The CSV form: a `time_s` column, then one per channel.
     pub fn to_csv(&self) -> String {
         let mut s = String::from("time_s");
         for n in &self.names {
@@ -122,6 +126,7 @@ impl Golden {
         s
     }
 
+    /// Reads [`Golden::to_csv`]'s form back.
     pub fn from_csv(text: &str) -> Result<Golden, String> {
         let mut lines = text.lines();
         let header = lines.next().ok_or("empty file")?;
@@ -158,6 +163,7 @@ impl Golden {
         })
     }
 
+    /// Reads a golden file.
     pub fn read(path: &Path) -> Result<Golden, String> {
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         Golden::from_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
@@ -167,11 +173,17 @@ impl Golden {
 /// The first sample of one channel outside its tolerance.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mismatch {
+    /// The channel's name.
     pub channel: String,
+    /// The first bucket outside, s.
     pub time_s: f64,
+    /// The golden value there.
     pub expected: f64,
+    /// The run's value there.
     pub actual: f64,
+    /// The absolute part of the tolerance.
     pub abs_tol: f64,
+    /// The relative part of the tolerance.
     pub rel_tol: f64,
     /// How many buckets of this channel are outside.
     pub count: usize,

@@ -17,10 +17,15 @@ pub const MARK: &str =
 /// The task and the model it is planned on.
 #[derive(Clone, Copy)]
 pub struct Task<'a> {
+    /// The world's case whose X0 is a sine-series path.
     pub case: &'a Case,
+    /// The model, the target and the torque limits the energy is computed with.
     pub space: Space<'a>,
+    /// The elbow branch's sign.
     pub elbow: f64,
+    /// When the path starts, s.
     pub t0_s: f64,
+    /// When it ends, s.
     pub t1_s: f64,
 }
 
@@ -78,10 +83,15 @@ impl CostFunction for Task<'_> {
 
 /// What the optimisation found.
 pub struct Found {
+    /// The sine-series coefficients found, (y, z) per mode, m.
     pub coeffs: Vec<f64>,
+    /// The straight line's energy, J.
     pub straight_j: f64,
+    /// The found path's energy, J.
     pub found_j: f64,
+    /// The found path's largest torque ratio (≤ 1 stays within the motors).
     pub peak_ratio: f64,
+    /// Nelder–Mead iterations used.
     pub iterations: u64,
 }
 

@@ -20,11 +20,15 @@ use std::fmt::Write;
 /// of θ0, and the RMS difference from `theory/joint2/q_rad` over the same span.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepReport {
+    /// Fitted (fn, ζ), if the response could be fitted.
     pub fit: Option<SecondOrderFit>,
+    /// RMS of θ − the theory's θ, rad.
     pub rms_from_theory_rad: f64,
+    /// The last change of θ0, rad.
     pub step_rad: f64,
 }
 
+/// The 1-DOF step report of a joint-law run (None for other laws).
 pub fn step_report(cfg: &RunConfig, trace: &Trace) -> Option<StepReport> {
     let Law::Joint(_) = cfg.controller.law else {
         return None;
@@ -438,6 +442,7 @@ fn contact_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
 pub struct CollisionReport {
     /// Time of first contact and of separation.
     pub contact_s: f64,
+    /// Time of separation, s.
     pub separation_s: f64,
     /// Tip speed along y just before contact.
     pub approach_m_s: f64,
@@ -447,7 +452,9 @@ pub struct CollisionReport {
     pub momentum_n_s: f64,
     /// Apparent mass of the arm used in the prediction, and the predicted momentum.
     pub apparent_mass_kg: f64,
+    /// The momentum the impact model predicts, N·s.
     pub predicted_n_s: f64,
+    /// The restitution e the pad's damping gives.
     pub restitution: f64,
     /// The arm's apparent mass the measured momentum implies (the impact model solved for m_a).
     pub measured_mass_kg: f64,
@@ -455,6 +462,7 @@ pub struct CollisionReport {
     pub peak_force_n: f64,
 }
 
+/// The collision report of a run with a pendulum (None without one, or with no contact).
 pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionReport> {
     let pd = cfg.env.pendulum?;
     let tr = &out.trace;
@@ -538,19 +546,23 @@ pub struct ContactReport {
     /// Longest stretch with no contact while X0 moves (from 0.5 s after it starts), and where
     /// it began.
     pub longest_gap_s: f64,
+    /// Where the longest gap began, s.
     pub gap_start_s: f64,
     /// Largest normal force on the bump (contact point within the bump's width), if any.
     pub peak_bump_force_n: f64,
     /// Largest height of the tip above its start, and its final y.
     pub max_tip_rise_m: f64,
+    /// The tip's final y, m.
     pub final_tip_y_m: f64,
     /// RMS of the recovered path (29)–(31) against the true tip path, and its vertical distance
     /// to the surface the tip centre traces (the surface and bump grown by the tip radius), over
     /// the samples in contact.
     pub recovered_vs_tip_rms_m: f64,
+    /// RMS vertical distance of the recovered path to the surface, m.
     pub recovered_vs_surface_rms_m: f64,
 }
 
+/// The contact report of a run with a surface (None without one).
 pub fn contact_report(cfg: &RunConfig, out: &RunOutput) -> Option<ContactReport> {
     cfg.env.surface?;
     let tr = &out.trace;

@@ -44,15 +44,20 @@ pub struct SpaceCli {
 /// One grid point of Ω.
 #[derive(Clone, Copy, Debug)]
 pub struct Cell {
+    /// The point's y, m.
     pub y_m: f64,
+    /// The point's z, m.
     pub z_m: f64,
+    /// The largest torque ratio of the demand there, and which motor sets it.
     pub worst: TorqueRatio,
     /// ξ per axis: the target's mass over the tip's own inertia there.
     pub xi: Vector2<f64>,
+    /// The effective damping ratio per axis with the chain's lag (≤ 0: unstable).
     pub zeta_eff: Vector2<f64>,
 }
 
 impl Cell {
+    /// Whether the stability layer keeps this point (ζ_eff > 0 on both axes).
     pub fn stable(&self) -> bool {
         self.zeta_eff.iter().all(|&z| z > 0.0)
     }
@@ -63,6 +68,7 @@ impl Cell {
 pub struct PathCheck {
     /// The largest ratio along the path, and when.
     pub peak: TorqueRatio,
+    /// When the peak happens, s.
     pub peak_t_s: f64,
     /// The first time the ratio exceeds 1, and its ratio.
     pub leaves: Option<(f64, TorqueRatio)>,
@@ -73,13 +79,19 @@ pub struct PathCheck {
 /// The map and what it was computed for.
 #[derive(Clone, Debug)]
 pub struct SpaceMap {
+    /// The world it was computed for.
     pub world: String,
+    /// Ω's grid points.
     pub cells: Vec<Cell>,
+    /// The grid's spacing, m.
     pub grid_m: f64,
+    /// The speed, acceleration and force the map is computed for.
     pub demand: Demand,
+    /// The chain's lag the stability layer is computed with, s.
     pub lag_s: f64,
     /// The plan's X0 every 10 ms.
     pub path: Vec<[f64; 2]>,
+    /// Where the path goes against Ω (None without a plan).
     pub check: Option<PathCheck>,
 }
 
@@ -301,6 +313,7 @@ pub fn report(m: &SpaceMap) -> String {
     s
 }
 
+/// The map's title: the demand it was computed for.
 pub fn map_title(m: &SpaceMap) -> String {
     format!(
         "impedance-controllable space of {}: speed ≤ {:.2} m/s, acceleration ≤ {:.2} m/s², |Fe| ≤ {:.1} N",

@@ -20,9 +20,13 @@ pub const HF_CUTOFF_HZ: f64 = 50.0;
 /// One motor's torque-quality figures over a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTorque {
+    /// The largest |command|, N·m.
     pub peak_nm: f64,
+    /// RMS of the tick-to-tick change of the command, N·m.
     pub tick_rms_nm: f64,
+    /// Ticks at which the controller's clamp cut the law's torque.
     pub clamped_ticks: u64,
+    /// Control ticks in the run.
     pub ticks: u64,
     /// `clamped_ticks / ticks`.
     pub clamped_share: f64,

@@ -9,32 +9,46 @@ use crate::params::{Knobs, RunConfig};
 use controllers::Law;
 use std::path::{Path, PathBuf};
 
+/// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum FigureError {
+    /// A world behind the figure is wrong.
     #[error(transparent)]
     World(#[from] crate::input::WorldError),
+    /// A run behind the figure failed.
     #[error(transparent)]
     Sim(#[from] crate::sim::SimError),
+    /// The PNG could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] plot::PlotError),
+    /// The identification behind the figure failed.
     #[error(transparent)]
     Identify(#[from] crate::identification::IdentifyError),
+    /// The runs did not give what the figure needs.
     #[error("{figure}: {problem}")]
     Data {
+        /// The figure's file name.
         figure: &'static str,
+        /// What is missing.
         problem: String,
     },
+    /// The figures' folder cannot be made.
     #[error("{path}: cannot create the figures folder: {source}")]
     Dir {
+        /// The folder.
         path: String,
+        /// Why.
         source: std::io::Error,
     },
 }
 
 /// One written figure and what it shows against theory, in words.
 pub struct Figure {
+    /// The PNG written.
     pub file: PathBuf,
+    /// Its title.
     pub title: String,
+    /// What it shows, a line each.
     pub notes: Vec<String>,
     /// The figure's comparisons with its theory that must hold, each with its tolerance.
     /// (Figs. 6, 8 and 13 show the paper chain's known departures from theory instead; those
@@ -45,15 +59,20 @@ pub struct Figure {
 /// A figure's number against its theory: it holds when |simulated − theory| ≤ tolerance.
 #[derive(Clone, Debug)]
 pub struct Check {
+    /// The compared quantity, in words.
     pub what: String,
+    /// The simulation's value.
     pub simulated: f64,
+    /// The theory's value.
     pub theory: f64,
+    /// The largest allowed difference.
     pub tolerance: f64,
     /// What sets the tolerance.
     pub why: &'static str,
 }
 
 impl Check {
+    /// |simulated − theory| ≤ tolerance.
     pub fn holds(&self) -> bool {
         (self.simulated - self.theory).abs() <= self.tolerance
     }

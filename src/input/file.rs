@@ -22,32 +22,42 @@ pub const RENAMED: &[(&str, &str)] = &[
     ("rates.contact_substeps", "rates.contact_pieces"),
 ];
 
+/// A world file (`worlds/NAME.toml`) as written: every table and key, with its default.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WorldFile {
     /// One line: what the world demonstrates.
     pub description: String,
+    /// How long the run lasts, s.
     pub duration_s: f64,
+    /// `[plant]`: the simulated arm's true numbers (the controller never reads them).
     #[serde(default)]
     pub plant: PlantSpec,
     /// The controller's model; absent = the same numbers as the plant.
     #[serde(default)]
     pub model: Option<ModelSpec>,
+    /// `[sensors]`: the encoders and their counter clock.
     #[serde(default)]
     pub sensors: SensorSpec,
+    /// `[rates]`: control period, physics steps, recording periods.
     #[serde(default)]
     pub rates: RateSpec,
     /// The output chain from the command to the applied torque (plant side).
     #[serde(default)]
     pub actuation: ActuationSpec,
+    /// `[estimator]`: how the controller estimates the state and the force.
     #[serde(default)]
     pub estimator: EstimatorSpec,
+    /// `[controller]`: the law, its target impedance and the controller's own hardware.
     #[serde(default)]
     pub controller: ControllerSpec,
+    /// `[x0]`: the planned virtual equilibrium X0(t).
     #[serde(default)]
     pub x0: PathSpec,
+    /// `[initial]`: the arm's state at t = 0.
     #[serde(default)]
     pub initial: InitialSpec,
+    /// `[[external_force]]`: known forces applied to the links.
     #[serde(default)]
     pub external_force: Vec<ExternalForceSpec>,
     /// Colliders on the arm (absent: the arm touches nothing).
@@ -74,18 +84,23 @@ pub struct IdentifyJointSpec {
     pub spring_nm_rad: f64,
     /// Step of the spring's equilibrium at 0.5 s (the release amplitude).
     pub step_rad: f64,
+    /// The run's length, s.
     pub duration_s: f64,
 }
 
+/// `[identify]`: the paper's releases (23)–(26) and the least-squares excitation.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct IdentifySpec {
     /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held).
     pub swing: u8,
+    /// Joint 2's release.
     pub joint2: IdentifyJointSpec,
+    /// Joint 3's release.
     pub joint3: IdentifyJointSpec,
     /// PD gains of joint 2's hold while joint 3 swings.
     pub hold_kp_nm_rad: f64,
+    /// The hold's derivative gain, N·m·s/rad.
     pub hold_kd_nms_rad: f64,
     /// The least-squares identification's exciting motion and regression.
     pub excitation: ExcitationSpec,
@@ -95,12 +110,17 @@ pub struct IdentifySpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ExciteJointSpec {
+    /// The stroke's middle, rad.
     pub center_rad: f64,
+    /// Half the stroke, rad.
     pub half_stroke_rad: f64,
     /// Up to four plateau speeds, each run up and down the stroke.
     pub speeds_rad_s: Vec<f64>,
+    /// The ramps' acceleration, rad/s².
     pub accel_rad_s2: f64,
+    /// The servo's proportional gain, N·m/rad.
     pub kp_nm_rad: f64,
+    /// The servo's derivative gain, N·m·s/rad.
     pub kd_nms_rad: f64,
 }
 
@@ -108,17 +128,23 @@ pub struct ExciteJointSpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExcitationSpec {
+    /// Joint 2's motion (θ2).
     pub joint2: ExciteJointSpec,
+    /// Joint 3's motion (θ3 − θ2).
     pub joint3: ExciteJointSpec,
     /// When the motion starts (held at each stroke's lower end before), and the run's length.
     pub start_s: f64,
+    /// The run's length, s.
     pub duration_s: f64,
     /// The regression's windows, the longest gap between a joint's edges inside one (the
     /// slowest speed used is one pulse per gap), the edges per side of each rate fit, and the
     /// Newey–West lags.
     pub window_s: f64,
+    /// The longest gap between a joint's edges inside a window, s.
     pub max_gap_s: f64,
+    /// Edges on each side of a rate fit.
     pub fit_half_edges: usize,
+    /// Newey–West lags of the intervals.
     pub hac_lags: usize,
     /// The slowest rate of either joint at a window's ends (near reversals the rate fit is poor).
     pub min_speed_rad_s: f64,
@@ -205,6 +231,7 @@ pub struct CaseSpec {
     /// One line: what this case shows.
     #[serde(default)]
     pub description: String,
+    /// `--set KEY=VALUE` overrides applied to the world for this case, in order.
     #[serde(default)]
     pub set: Vec<String>,
     /// A named estimator-and-law chain whose overrides follow `set` (`chain = "improved"`:
@@ -223,12 +250,14 @@ pub struct CaseSpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ExpectedFault {
+    /// Which fault.
     pub kind: ExpectedFaultKind,
     /// For `joint-range`: which joint (2 or 3); absent = either.
     #[serde(default)]
     pub joint: Option<u8>,
     /// The window the fault's time must fall in, s.
     pub from_s: f64,
+    /// The window's end, s.
     pub to_s: f64,
 }
 
@@ -236,8 +265,11 @@ pub struct ExpectedFault {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ExpectedFaultKind {
+    /// A state or a torque went NaN or infinite.
     NonFinite,
+    /// A joint left its range.
     JointRange,
+    /// The arm's energy grew without bound.
     EnergyGrowth,
 }
 
@@ -320,15 +352,22 @@ impl ChainPreset {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Default)]
 #[serde(deny_unknown_fields)]
 pub struct LinkSpec {
+    /// Mass, kg.
     pub mass_kg: Option<f64>,
+    /// Length from this joint to the next (or the tip), m.
     pub length_m: Option<f64>,
+    /// The centre of mass's distance from the joint, along the link, m.
     pub com_m: Option<f64>,
+    /// Moment of inertia about the joint, kg·m² (J02 / J03 of Table 3).
     pub inertia_kgm2: Option<f64>,
+    /// Viscous friction D, N·m·s/rad.
     pub viscous_nms_rad: Option<f64>,
+    /// Sliding (Coulomb) friction Cf, N·m.
     pub coulomb_nm: Option<f64>,
     /// The plant only: the break-away torque of the joint's dry friction, above the sliding
     /// `coulomb_nm` (stiction). Absent: it breaks away at the sliding value.
     pub static_coulomb_nm: Option<f64>,
+    /// The motor's torque limit, N·m.
     pub torque_limit_nm: Option<f64>,
 }
 
@@ -351,13 +390,17 @@ impl LinkSpec {
     }
 }
 
+/// `[plant]`: the arm as it really is (Tables 1–3 unless a key says otherwise).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlantSpec {
+    /// Gravity's magnitude, m/s² (0: the arm lies flat).
     pub gravity_m_s2: f64,
     /// false: link 3 removed, link 2 alone (docs/paper.md §7: free swing, 1-DOF step).
     pub with_link3: bool,
+    /// Link 2 (axis 2 to axis 3).
     pub link2: LinkSpec,
+    /// Link 3 (axis 3 to the tip).
     pub link3: LinkSpec,
     /// Each joint's range, as its encoder reads it (θ2, θ3 − θ2): |angle| beyond it stops the run.
     #[serde(deserialize_with = "pair")]
@@ -384,7 +427,9 @@ pub struct ModelSpec {
     /// the plant's numbers, under the values below. A relative path is taken from the current
     /// directory, else from the world file's folder.
     pub file: Option<String>,
+    /// Link 2's values over the file's and the plant's.
     pub link2: LinkSpec,
+    /// Link 3's values over the file's and the plant's.
     pub link3: LinkSpec,
     /// Multiplies both links' inertia (mismatch studies).
     pub inertia_scale: f64,
@@ -408,16 +453,21 @@ impl Default for ModelSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
+    /// Link 2's identified values.
     #[serde(default)]
     pub link2: LinkSpec,
+    /// Link 3's identified values.
     #[serde(default)]
     pub link3: LinkSpec,
 }
 
+/// `[sensors]`: the optical encoders and the pulse-interval counter.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorSpec {
+    /// Pulses per revolution of each encoder.
     pub pulses_per_rev: u32,
+    /// The counter's clock that times the pulses, Hz.
     pub clock_hz: u64,
 }
 
@@ -436,6 +486,7 @@ impl Default for SensorSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RateSpec {
+    /// The control period T, s (the paper's 2 ms).
     pub control_period_s: f64,
     /// Physics steps per control period.
     pub steps_per_control: u32,
@@ -489,13 +540,19 @@ impl Default for ActuationSpec {
     }
 }
 
+/// `[estimator]`: what the controller computes θ̇, θ̈ and F̂ with.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct EstimatorSpec {
+    /// θ̇ from the `pulse-interval` (the paper's) or the `mean-interval` since the last tick.
     pub velocity: VelocityMethod,
+    /// With no edge for this long, s, the rate is taken as zero.
     pub velocity_timeout_s: f64,
+    /// The θ̈ stencil: `least-squares` (the paper's) or `smooth`.
     pub accel_stencil: AccelStencil,
+    /// Cut-off of the low-pass on θ̈, Hz (0 = none).
     pub accel_cutoff_hz: f64,
+    /// Cut-off of the low-pass on the recorded force estimate, Hz (0 = none).
     pub force_cutoff_hz: f64,
     /// The model's Coulomb term uses a ramp of this half-width instead of sgn(θ̇).
     pub coulomb_band_rad_s: f64,
@@ -508,22 +565,28 @@ pub struct EstimatorSpec {
     /// θ̈ from the `stencil` (the paper's four-point differential + low-pass, default) or the
     /// model-based `observer` (controllers::observer) of bandwidth `observer_hz`.
     pub acceleration: AccelSource,
+    /// The observer's bandwidth, Hz.
     pub observer_hz: f64,
     /// Delay compensation: evaluate the law on the state predicted this far ahead (s).
     pub lead_s: f64,
     /// `kalman` (θ̈ = a_m + d̂ from the edge Kalman filter, controllers::kalman): its tuning.
     pub kalman_disturbance_psd: f64,
+    /// The filter's acceleration-noise PSD.
     pub kalman_accel_psd: f64,
+    /// One edge's position noise, rad.
     pub kalman_edge_sigma_rad: f64,
     /// What the filter does with a tick that brings no edge: `measure` (the cell boundary and
     /// the rate bound as measurements, default) or `project` (the angle clamped into the cell,
     /// the rate relaxed toward its bound over `kalman_rate_relax_s`; controllers::kalman).
     pub kalman_no_edge: NoEdge,
+    /// With `project`: the rate's relaxation time toward its bound, s.
     pub kalman_rate_relax_s: f64,
     /// The force estimate low-passed per joint at this share of its edge rate, between
     /// `force_min_hz` and `force_max_hz` (0 = not filtered; controllers::edge_rate).
     pub force_edge_share: f64,
+    /// The force filter's lowest bandwidth, Hz.
     pub force_min_hz: f64,
+    /// The force filter's highest bandwidth, Hz.
     pub force_max_hz: f64,
     /// While the fallback holds a contact, the recorded force estimate is the quasi-static
     /// residual's mean over this window (s; 0 = off; controllers::controller).
@@ -531,6 +594,7 @@ pub struct EstimatorSpec {
     /// Learn each joint's Coulomb friction online while the arm moves free (with the
     /// fallback): the estimate's time constant, s (0 = off), and the slowest rate it learns at.
     pub adapt_coulomb_tau_s: f64,
+    /// The slowest joint rate the adaptation learns at, rad/s.
     pub adapt_coulomb_min_speed_rad_s: f64,
     /// The controller's belief of the time from a tick to its torque acting (s); absent, the
     /// delay its `[controller.drive]` implies.
@@ -541,22 +605,29 @@ pub struct EstimatorSpec {
     /// The external force: the model `residual` (default) or the `momentum` observer of
     /// bandwidth `momentum_hz`.
     pub force: ForceSource,
+    /// The momentum observer's bandwidth, Hz.
     pub momentum_hz: f64,
 }
 
+/// `estimator.predict`: the state the law is evaluated on.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Predict {
+    /// The estimate (advanced by `lead_s`, if set).
     #[default]
     None,
+    /// The state predicted to the middle of the coming hold interval.
     MidHold,
 }
 
+/// `estimator.force`: where F̂ comes from.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ForceSource {
+    /// The model residual of the law, (27).
     #[default]
     Residual,
+    /// The generalized-momentum observer (controllers::momentum).
     Momentum,
 }
 
@@ -595,21 +666,29 @@ impl Default for EstimatorSpec {
     }
 }
 
+/// `estimator.acceleration`: where θ̈ comes from.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum AccelSource {
+    /// The paper's four-point differential and low-pass.
     #[default]
     Stencil,
+    /// The model-based observer (controllers::observer).
     Observer,
+    /// The edge Kalman filter (controllers::kalman).
     Kalman,
 }
 
+/// `controller.law`: which law computes the torque.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum LawKind {
+    /// No torque: the arm hangs free.
     #[default]
     None,
+    /// The 1-DOF joint impedance (28) about joint 2.
     Joint,
+    /// The Cartesian impedance (12)/(A17) at the tip.
     Cartesian,
     /// The identification pendulum (23) on the joint `identify.swing` names.
     Identify,
@@ -617,17 +696,22 @@ pub enum LawKind {
     Excite,
 }
 
+/// `[controller]`: the law and what it is told.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSpec {
+    /// Which law runs.
     pub law: LawKind,
     /// `acceleration` (the paper's (12)/(28), default) or `force` (inertia shaping by F̂).
     pub feedback: Feedback,
+    /// Use the law's (I − JᵀMJ) θ̈ term (off: the arm keeps its own inertia).
     pub acceleration_term: bool,
     /// Feed the planned Ẍ0 forward through JᵀMẌ0 of (12)/(A17) (default true, the paper's law);
     /// false drops the term, to show what it does.
     pub feed_forward: bool,
+    /// `encoders` (the sensorless chain), `reference` (the true state) or `force-sensor`: the latter two are labelled bounds.
     pub sensing: Sensing,
+    /// The target impedance.
     pub target: TargetSpec,
     /// What the controller knows of its own output hardware.
     pub drive: DriveSpec,
@@ -656,11 +740,17 @@ impl Default for ControllerSpec {
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FallbackSpec {
+    /// Turn the fallback on.
     pub enabled: bool,
+    /// How long the joints must be held before a contact is declared, s.
     pub hold_s: f64,
+    /// The force estimate above which a held arm is in contact, N.
     pub entry_n: f64,
+    /// How long no joint may be held before the contact ends, s.
     pub release_s: f64,
+    /// The averaged force below which a contact may end, N.
     pub release_n: f64,
+    /// The force law's weight rises over this after a release, s.
     pub ramp_s: f64,
 }
 
@@ -688,6 +778,7 @@ impl Default for FallbackSpec {
 #[derive(Clone, Copy, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DriveSpec {
+    /// Its computation time, from sampling to the torque's output, s.
     pub compute_delay_s: f64,
     /// 0 = an amplifier the controller takes as ideal (no lag).
     pub amplifier_bandwidth_hz: f64,
@@ -725,22 +816,32 @@ impl DriveSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct TargetSpec {
+    /// `ratio` (ξ, fn, ζ) or `direct` (mass, damping, stiffness).
     pub mode: TargetMode,
     /// Reference inertia for ξ: 4.727 kg for the Cartesian law; the model's J02 for the joint law.
     pub reference_mass_kg: Option<f64>,
+    /// ξ = M / reference mass, %, per axis (A13).
     pub xi_pct: Vec<f64>,
+    /// Natural frequency per axis, Hz.
     pub fn_hz: Vec<f64>,
+    /// Damping ratio ζ per axis.
     pub zeta: Vec<f64>,
+    /// Target mass M per axis (kg; kg·m² for the joint law).
     pub mass: Vec<f64>,
+    /// Target damping B per axis (N·s/m; N·m·s/rad).
     pub damping: Vec<f64>,
+    /// Target stiffness K per axis (N/m; N·m/rad).
     pub stiffness: Vec<f64>,
 }
 
+/// `controller.target.mode`: how the target is given.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum TargetMode {
+    /// ξ, fn and ζ per axis, the paper's (A13).
     #[default]
     Ratio,
+    /// M, B and K per axis.
     Direct,
 }
 
@@ -750,14 +851,20 @@ pub enum TargetMode {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PathSpec {
+    /// X0(0): (y0, z0), m (θ0 in `start[0]` for the joint law).
     #[serde(deserialize_with = "pair")]
     pub start: [f64; 2],
+    /// The step's size.
     #[serde(deserialize_with = "pair")]
     pub step: [f64; 2],
+    /// When the step happens, s.
     pub step_at_s: f64,
+    /// The ramp's velocity (per second).
     #[serde(deserialize_with = "pair")]
     pub velocity: [f64; 2],
+    /// When the ramp starts, s.
     pub move_start_s: f64,
+    /// How long the ramp lasts, s.
     pub move_duration_s: f64,
     /// When given, z0 of `start` is replaced by the contact height of the surface
     /// (`surface.height_m` + `contact.tip_radius_m`) minus this depth.
@@ -774,22 +881,34 @@ pub struct PathSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlanSpec {
+    /// The time law: `quintic` or `trapezoid`.
     pub law: TimeLawKind,
+    /// With `trapezoid`: the share of the time on each ramp.
     pub accel_fraction: f64,
+    /// When the motion starts, s.
     pub start_s: f64,
+    /// The geometry: `waypoints`, `circle`, `figure-eight` or `sine-series`.
     pub shape: ShapeKind,
+    /// With `waypoints`: the points after the start, m.
     #[serde(deserialize_with = "pairs")]
     pub waypoints_m: Vec<[f64; 2]>,
+    /// With `waypoints`: each segment's duration, s.
     pub segment_s: f64,
+    /// With `circle`: its centre, m.
     #[serde(default, deserialize_with = "pair_opt")]
     pub center_m: Option<[f64; 2]>,
+    /// With `figure-eight`: its half-widths, m.
     #[serde(default, deserialize_with = "pair_opt")]
     pub half_size_m: Option<[f64; 2]>,
+    /// With `sine-series`: the end point, m.
     #[serde(default, deserialize_with = "pair_opt")]
     pub end_m: Option<[f64; 2]>,
+    /// With `sine-series`: the coefficients c_k, m.
     #[serde(deserialize_with = "pairs")]
     pub coeffs_m: Vec<[f64; 2]>,
+    /// With `circle` or `figure-eight`: the turns (negative: clockwise).
     pub cycles: f64,
+    /// With `circle`, `figure-eight` or `sine-series`: the motion's duration, s.
     pub duration_s: f64,
 }
 
@@ -812,19 +931,27 @@ impl Default for PlanSpec {
     }
 }
 
+/// `x0.path.law`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum TimeLawKind {
+    /// s = 10u³ − 15u⁴ + 6u⁵.
     Quintic,
+    /// Trapezoidal speed (`accel_fraction`).
     Trapezoid,
 }
 
+/// `x0.path.shape`.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
 pub enum ShapeKind {
+    /// Straight segments through `waypoints_m`.
     Waypoints,
+    /// A circle about `center_m` through the start.
     Circle,
+    /// A 1:2 Lissajous curve of `half_size_m` about the start.
     FigureEight,
+    /// The start to `end_m`, bent by a sine series (the least-energy path's form).
     SineSeries,
 }
 
@@ -848,17 +975,23 @@ impl Default for PathSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
+    /// Absolute joint angles (θ2, θ3), rad.
     pub q_rad: Option<Vec<f64>>,
+    /// The tip's offset from X0(0), m (used when `q_rad` is absent).
     #[serde(default, deserialize_with = "pair_opt")]
     pub tip_offset_m: Option<[f64; 2]>,
+    /// The elbow branch of the inverse kinematics.
     pub elbow: Elbow,
 }
 
+/// `initial.elbow`: the sign of θ3 − θ2.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Elbow {
+    /// θ3 − θ2 ≥ 0.
     #[default]
     Positive,
+    /// θ3 − θ2 < 0.
     Negative,
 }
 
@@ -869,10 +1002,14 @@ pub enum Elbow {
 pub struct ExternalForceSpec {
     /// `link2` or `link3`; the point is on the link's axis, `at_m` from its joint (default: its end).
     pub body: String,
+    /// The point's distance from the link's joint along its axis, m (default: its end).
     pub at_m: Option<f64>,
+    /// When the ramp starts, s.
     pub start_s: f64,
+    /// The ramp's length, s.
     #[serde(default)]
     pub ramp_s: f64,
+    /// How long the full force is held, s.
     pub hold_s: f64,
     /// (Fy, Fz) in world axes.
     #[serde(deserialize_with = "pair")]

@@ -13,30 +13,58 @@ use std::path::{Path, PathBuf};
 /// An error in a world file or an override: file, key, what is wrong and what would be valid.
 #[derive(Debug, thiserror::Error)]
 pub enum WorldError {
+    /// The file cannot be read.
     #[error("{file}: cannot read")]
     Io {
+        /// The file.
         file: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// The file is not valid TOML or has an unknown or mistyped key.
     #[error("{file}: {message}")]
-    Parse { file: String, message: String },
+    Parse {
+        /// The file.
+        file: String,
+        /// toml's message, with the line and the key.
+        message: String,
+    },
+    /// A key has an impossible value.
     #[error("{file}: key `{key}`: {problem}")]
     Invalid {
+        /// The file.
         file: String,
+        /// The key, dotted (`controller.target.zeta`).
         key: String,
+        /// What is wrong, and what would be valid.
         problem: String,
     },
+    /// No world of that name; the available ones are listed.
     #[error("unknown world `{name}`; available: {available}")]
-    Unknown { name: String, available: String },
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The worlds there are.
+        available: String,
+    },
+    /// A `--set KEY=VALUE` cannot be applied.
     #[error("--set {arg}: {problem}")]
-    Override { arg: String, problem: String },
+    Override {
+        /// The `KEY=VALUE` as given.
+        arg: String,
+        /// What is wrong, and what would be valid.
+        problem: String,
+    },
 }
 
 /// A world file read from disk, with where it came from.
 #[derive(Clone, Debug)]
 pub struct World {
+    /// The world's name (its file's stem).
     pub name: String,
+    /// The file it was read from.
     pub path: PathBuf,
+    /// Its contents, with the overrides applied.
     pub spec: WorldFile,
     /// The case this is, for a world with `[[case]]`s.
     pub case: Option<CaseSpec>,
@@ -283,6 +311,7 @@ impl World {
             })
     }
 
+    /// An error about `key` of this world's file.
     pub fn invalid(&self, key: &str, problem: impl Into<String>) -> WorldError {
         WorldError::Invalid {
             file: self.path.display().to_string(),

@@ -17,17 +17,30 @@ use std::time::Duration;
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Target {
     /// Start a viewer on this port (127.0.0.1) and stream to it.
-    Spawn { port: u16 },
+    /// Start a viewer on this port (127.0.0.1) and stream to it.
+    Spawn {
+        /// The viewer's port.
+        port: u16,
+    },
     /// Stream to `rerun+http://HOST:PORT/proxy`.
     Connect(String),
 }
 
+/// Why the live stream failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LiveError {
+    /// The `--connect` address is not a rerun URL.
     #[error("--connect {url}: {problem} (expected e.g. rerun+http://127.0.0.1:9876/proxy)")]
-    Url { url: String, problem: String },
+    Url {
+        /// The address as given.
+        url: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// The viewer could not be started.
     #[error("--spawn: {0}")]
     Spawn(String),
+    /// The stream broke.
     #[error("live stream: {0}")]
     Stream(String),
 }

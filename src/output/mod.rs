@@ -19,15 +19,25 @@ use crate::channels::{SceneFrame, Trace};
 use crate::params::Environment;
 use std::path::{Path, PathBuf};
 
+/// Why a recording or a CSV could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// The file system refused.
     #[error("{path}: cannot write")]
     Io {
+        /// The file.
         path: String,
+        /// Why.
         source: std::io::Error,
     },
+    /// rerun's writer refused.
     #[error("{path}: rerun: {message}")]
-    Rerun { path: String, message: String },
+    Rerun {
+        /// The file.
+        path: String,
+        /// rerun's message.
+        message: String,
+    },
 }
 
 /// `PATH.tmp`: where a recording or CSV is written until it is complete.
@@ -60,9 +70,13 @@ pub fn check_writable(path: &Path) -> Result<(), RecordError> {
 /// One run's part of a recording: its entity paths start with `prefix` (empty, or a case
 /// name and `/`).
 pub struct RunRecording<'a> {
+    /// The entity-path prefix: empty, or `CASE/`.
     pub prefix: String,
+    /// What the arm can touch, drawn in the scene.
     pub env: &'a Environment,
+    /// The scalar channels.
     pub trace: &'a Trace,
+    /// The scene's frames.
     pub scene: &'a [SceneFrame],
     /// Static 2D plots (a fit's data points and its line), logged under the prefix.
     pub plots: Vec<Plot2D>,
@@ -76,7 +90,10 @@ pub struct RunRecording<'a> {
 /// Points and a line on one 2D entity (e.g. `identify/fit`).
 #[derive(Clone)]
 pub struct Plot2D {
+    /// The entity path.
     pub entity: String,
+    /// The points, (x, y).
     pub points: Vec<[f32; 2]>,
+    /// The line's vertices, (x, y).
     pub line: Vec<[f32; 2]>,
 }

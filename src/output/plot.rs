@@ -9,10 +9,13 @@
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// A figure that could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
 #[error("{path}: cannot draw the figure: {message}")]
 pub struct PlotError {
+    /// The PNG's path.
     pub path: String,
+    /// What went wrong.
     pub message: String,
 }
 
@@ -31,13 +34,18 @@ pub enum Style {
     Guide,
 }
 
+/// One named curve or set of points.
 pub struct Series {
+    /// Its legend entry.
     pub name: String,
+    /// Its points, (x, y).
     pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
     pub style: Style,
 }
 
 impl Series {
+    /// A series of the finite points of `points`.
     pub fn new(name: &str, style: Style, points: Vec<(f64, f64)>) -> Self {
         Self {
             name: name.to_string(),
@@ -50,10 +58,15 @@ impl Series {
     }
 }
 
+/// One plot: a title, axis labels and its series.
 pub struct Panel {
+    /// The title.
     pub title: String,
+    /// The x axis's label.
     pub x_label: String,
+    /// The y axis's label.
     pub y_label: String,
+    /// The curves.
     pub series: Vec<Series>,
     /// Same scale on both axes (a path in the plane).
     pub equal_axes: bool,
@@ -64,6 +77,7 @@ pub struct Panel {
 }
 
 impl Panel {
+    /// A panel with the data's ranges, unequal axes and the legend upper right.
     pub fn new(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Self {
         Self {
             title: title.to_string(),

@@ -12,16 +12,22 @@ use std::path::Path;
 /// One grid point: its torque ratio and whether the stability layer keeps it.
 #[derive(Clone, Copy, Debug)]
 pub struct MapCell {
+    /// The point's y, m.
     pub y_m: f64,
+    /// The point's z, m.
     pub z_m: f64,
+    /// Its torque ratio.
     pub ratio: f64,
+    /// Whether the stability layer keeps it.
     pub stable: bool,
 }
 
 /// What the PNG and the recording draw.
 #[derive(Clone, Debug)]
 pub struct MapData {
+    /// The grid's points.
     pub cells: Vec<MapCell>,
+    /// The grid's spacing, m.
     pub cell_m: f64,
     /// The plan's X0, in order.
     pub path: Vec<[f64; 2]>,

@@ -50,15 +50,20 @@ enum Msg {
 /// Where a writer's recording goes: a stream already open (to a viewer), or a file the
 /// writer opens itself.
 pub enum Sink {
+    /// A stream to a viewer.
     Open(rerun::RecordingStream),
+    /// A file, written to `tmp` and renamed when complete.
     File {
+        /// The file's recording, not yet opened.
         builder: Box<rerun::RecordingStreamBuilder>,
+        /// Where it is written until complete.
         tmp: PathBuf,
         /// The default blueprint, sent as soon as the file is open.
         layout: Box<record::Layout>,
     },
 }
 
+/// An open recording: where it goes, and the stream itself.
 pub struct Stream {
     /// What the stream goes to, for messages: the file or the URL.
     label: String,

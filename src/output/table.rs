@@ -12,6 +12,7 @@ use std::path::Path;
 pub struct TableRow {
     /// The point's index in the grid (variants × grid points, variants outermost).
     pub run: usize,
+    /// The sweep's variant, when it has variants.
     pub variant: Option<String>,
     /// The point's grid overrides, `KEY=VALUE`, in the grid's order.
     pub grid: Vec<String>,

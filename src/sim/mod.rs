@@ -38,10 +38,13 @@ use std::time::{Duration, Instant};
 use timing::Timing;
 use watchdog::Watch;
 
+/// Why a simulation could not be built or run.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
+    /// The plant could not be built.
     #[error(transparent)]
     Plant(#[from] PlantError),
+    /// The controller refused its settings.
     #[error("controller: {0}")]
     Controller(#[from] ControllerError),
 }

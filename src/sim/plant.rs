@@ -119,10 +119,13 @@ pub struct Plant {
     breakaway_nm: [Option<f64>; 2],
 }
 
+/// Why the Rapier plant could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
+    /// Rapier refused a multibody joint.
     #[error("Rapier refused the multibody joint for {0}")]
     Joint(&'static str),
+    /// A contact shape is impossible.
     #[error(transparent)]
     Contact(#[from] ContactError),
 }

@@ -45,9 +45,13 @@ pub struct Pass;
 /// The phases of a pass, in order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Phase {
+    /// The controller's tick (every control period).
     Control,
+    /// Recording the channels.
     Record,
+    /// Rapier's step.
     Physics,
+    /// The encoders' edges found over the step.
     Sensors,
 }
 
