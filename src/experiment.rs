@@ -179,6 +179,12 @@ impl Experiment {
         Self::open_where(name_or_path, sets, knobs, |c| only.iter().any(|o| o == c))
     }
 
+    /// The names of the world's `[[case]]`s, in order (none for a world without cases).
+    pub fn case_names(name_or_path: &str) -> Result<Vec<String>, WorldError> {
+        let path = World::resolve(name_or_path)?;
+        Ok(case_names(&World::load_cases(&path, &[])?))
+    }
+
     /// The first case only (what the benchmark and a sweep measure).
     pub fn first(name_or_path: &str, sets: &[String], knobs: &Knobs) -> Result<Case, WorldError> {
         let path = World::resolve(name_or_path)?;

@@ -116,6 +116,14 @@ enum Command {
         /// Where the PNGs go.
         #[arg(long, default_value = "docs/figures")]
         out_dir: PathBuf,
+        /// Draw only these figures (fig6, fig7, fig8, fig9, fig10-11, fig13, limit-step,
+        /// limit-contact, limit-rigid, limit-coulomb, trajectory, controllable-space,
+        /// least-energy, identification); all by default.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// Run only these cases of the chosen figures' worlds (figures that draw cases only).
+        #[arg(long, value_delimiter = ',')]
+        case: Vec<String>,
     },
     /// Run a world over a grid of parameters in parallel: one recording per run and one
     /// summary table (CSV); or write the grid as a Slurm job array (--slurm DIR).
@@ -172,7 +180,11 @@ fn real_main() -> Result<()> {
             scaling,
             repeat,
         }) => commands::bench::run(&common, &worlds, duration, repeat, scaling),
-        Some(Command::Figures { out_dir }) => commands::figures::run(&out_dir),
+        Some(Command::Figures {
+            out_dir,
+            only,
+            case,
+        }) => commands::figures::run(&out_dir, &only, &case),
         Some(Command::Sweep(sweep)) => commands::sweep::main(&common, &sweep),
         Some(Command::ControllableSpace(space)) => commands::space::run(&common, &space),
         Some(Command::LeastEnergy(e)) => commands::energy::run(&common, &e),

@@ -1,13 +1,14 @@
 //! `ddarm figures`: draws every figure ([`ddarm::figures`]) and prints how each compares with
 //! its theory.
 
-use ddarm::figures::write_all;
+use ddarm::figures::write;
 use std::path::Path;
 
-/// `ddarm figures`: writes every figure into `dir` and prints how each compares with theory.
-pub fn run(dir: &Path) -> anyhow::Result<()> {
+/// `ddarm figures`: writes the figures (`only`; all when empty) into `dir`, from the cases
+/// `cases` of their worlds (all when empty), and prints how each compares with theory.
+pub fn run(dir: &Path, only: &[String], cases: &[String]) -> anyhow::Result<()> {
     let t0 = std::time::Instant::now();
-    for f in write_all(dir)? {
+    for f in write(dir, only, cases)? {
         println!("{:<28} {}", f.title, f.file.display());
         for n in &f.notes {
             println!("    {n}");

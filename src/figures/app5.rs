@@ -4,7 +4,7 @@
 //! and `least_energy.png` (the two paths of the `least-energy` world and their energies,
 //! measured and predicted).
 
-use super::figure::{ch, missing, run_world, xy, Check, Figure, FigureError, Run};
+use super::figure::{ch, missing, run_world, xy, Check, Drawing, Figure, FigureError, Run};
 use crate::analysis::energy::{measured_j, predicted_j};
 use crate::analysis::space::{map, map_of, report, SpaceCli};
 use crate::analysis::tracking::tracking_report;
@@ -14,23 +14,16 @@ use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::Knobs;
 use std::path::Path;
 
-pub(super) fn write(dir: &Path) -> Result<Vec<Figure>, FigureError> {
-    Ok(vec![
-        trajectory(dir)?,
-        controllable_space(dir)?,
-        least_energy(dir)?,
-    ])
-}
-
 fn case<'a>(runs: &'a [Run], name: &str, figure: &'static str) -> Result<&'a Run, FigureError> {
     runs.iter()
         .find(|r| r.case.as_deref() == Some(name))
         .ok_or_else(|| missing(figure, name))
 }
 
-fn trajectory(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn trajectory(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "trajectory";
-    let runs = run_world("trajectory")?;
+    let runs = run_world(d, "trajectory", F)?;
     let mut panels = Vec::new();
     let mut notes = Vec::new();
     let mut checks = Vec::new();
@@ -119,7 +112,7 @@ fn trajectory(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-fn controllable_space(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn controllable_space(dir: &Path) -> Result<Figure, FigureError> {
     const F: &str = "controllable space";
     let knobs = Knobs {
         allow_saturation: true,
@@ -151,9 +144,10 @@ fn controllable_space(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-fn least_energy(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn least_energy(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "least energy";
-    let runs = run_world("least-energy")?;
+    let runs = run_world(d, "least-energy", F)?;
     let mut plane = Vec::new();
     let mut energy = Vec::new();
     let mut notes = Vec::new();

@@ -32,6 +32,9 @@ pub enum FigureError {
         /// What is missing.
         problem: String,
     },
+    /// `--only` or `--case` names something there is not.
+    #[error("{0}")]
+    Select(String),
     /// The figures' folder cannot be made.
     #[error("{path}: cannot create the figures folder: {source}")]
     Dir {
@@ -78,18 +81,56 @@ impl Check {
     }
 }
 
+/// Where the figures go and which cases of their worlds are drawn (`figures --case`).
+#[derive(Clone, Copy, Debug)]
+pub struct Drawing<'a> {
+    /// The folder the PNGs are written into.
+    pub dir: &'a Path,
+    /// The cases to run (`--case NAME[,NAME…]`); empty: every case of each world.
+    pub cases: &'a [String],
+}
+
+impl Drawing<'_> {
+    /// Whether the case `name` is run.
+    pub fn keeps(&self, name: &str) -> bool {
+        self.cases.is_empty() || self.cases.iter().any(|c| c == name)
+    }
+}
+
 pub(crate) struct Run {
     pub(crate) case: Option<String>,
     pub(crate) cfg: RunConfig,
     pub(crate) out: RunOutput,
 }
 
-pub(crate) fn run_world(name: &str) -> Result<Vec<Run>, FigureError> {
-    run_world_with(name, &Knobs::default())
+/// The cases of the world `name` that `d` keeps, each simulated; an error naming `figure` when
+/// `--case` leaves none.
+pub(crate) fn run_world(
+    d: &Drawing<'_>,
+    name: &str,
+    figure: &'static str,
+) -> Result<Vec<Run>, FigureError> {
+    run_world_with(d, name, figure, &Knobs::default())
 }
 
-pub(crate) fn run_world_with(name: &str, knobs: &Knobs) -> Result<Vec<Run>, FigureError> {
-    let exp = Experiment::open(name, &[], knobs)?;
+/// [`run_world`] with command-line knobs.
+pub(crate) fn run_world_with(
+    d: &Drawing<'_>,
+    name: &str,
+    figure: &'static str,
+    knobs: &Knobs,
+) -> Result<Vec<Run>, FigureError> {
+    let exp = Experiment::open_where(name, &[], knobs, |c| d.keeps(c))?;
+    if exp.cases.is_empty() {
+        return Err(FigureError::Data {
+            figure,
+            problem: format!(
+                "--case {} leaves none of the world `{name}`'s cases ({})",
+                d.cases.join(","),
+                Experiment::case_names(name)?.join(", ")
+            ),
+        });
+    }
     let mut runs = Vec::new();
     for case in exp.cases {
         let out = case.simulate()?;
@@ -102,12 +143,13 @@ pub(crate) fn run_world_with(name: &str, knobs: &Knobs) -> Result<Vec<Run>, Figu
     Ok(runs)
 }
 
-/// The first run of a world with the Cartesian law, and its target impedance.
+/// The first kept run of a world with the Cartesian law, and its target impedance.
 pub(crate) fn cartesian_run(
+    d: &Drawing<'_>,
     world: &str,
     figure: &'static str,
 ) -> Result<(Run, controllers::impedance::CartesianTarget), FigureError> {
-    let r = run_world(world)?
+    let r = run_world(d, world, figure)?
         .into_iter()
         .next()
         .ok_or_else(|| missing(figure, "run"))?;

@@ -26,28 +26,118 @@ mod limits;
 mod paper;
 mod rigid;
 
-pub use figure::{Check, Figure, FigureError};
+pub use figure::{Check, Drawing, Figure, FigureError};
 use std::path::Path;
+
+/// One entry of [`FIGURES`]: how a figure (or a pair) is drawn.
+type Draw = fn(&Drawing<'_>) -> Result<Vec<Figure>, FigureError>;
+
+/// Every figure `figures` draws, in order: its name (`--only`), whether it draws the cases of
+/// its worlds (so that `--case` applies to it; the others sweep a grid or identify), and how.
+pub const FIGURES: [(&str, bool, Draw); 14] = [
+    ("fig6", true, |d| Ok(vec![paper::fig6(d)?])),
+    ("fig7", true, |d| Ok(vec![paper::fig7(d)?])),
+    ("fig8", true, |d| Ok(vec![paper::fig8(d)?])),
+    ("fig9", true, |d| Ok(vec![paper::fig9(d)?])),
+    ("fig10-11", true, paper::fig10_11),
+    ("fig13", true, |d| Ok(vec![paper::fig13(d)?])),
+    ("limit-step", false, |d| {
+        Ok(vec![limits::limit_step(d.dir)?])
+    }),
+    ("limit-contact", false, |d| {
+        Ok(vec![limits::limit_contact(d.dir)?])
+    }),
+    ("limit-rigid", false, |d| {
+        Ok(vec![rigid::limit_rigid(d.dir)?])
+    }),
+    ("limit-coulomb", false, |d| {
+        Ok(vec![coulomb::limit_coulomb(d.dir)?])
+    }),
+    ("trajectory", true, |d| Ok(vec![app5::trajectory(d)?])),
+    ("controllable-space", false, |d| {
+        Ok(vec![app5::controllable_space(d.dir)?])
+    }),
+    ("least-energy", true, |d| Ok(vec![app5::least_energy(d)?])),
+    ("identification", false, |d| {
+        Ok(vec![identification::identification(d.dir)?])
+    }),
+];
 
 /// Writes every figure into `dir`.
 pub fn write_all(dir: &Path) -> Result<Vec<Figure>, FigureError> {
+    write(dir, &[], &[])
+}
+
+/// Writes the figures named in `only` (all when empty) into `dir`, running only the cases named
+/// in `cases` (all when empty). An unknown figure, a case none of the chosen figures' worlds
+/// has, or `--case` on a figure that draws no cases is refused before anything runs.
+pub fn write(dir: &Path, only: &[String], cases: &[String]) -> Result<Vec<Figure>, FigureError> {
+    let names: Vec<&str> = FIGURES.iter().map(|f| f.0).collect();
+    if let Some(bad) = only.iter().find(|o| !names.contains(&o.as_str())) {
+        return Err(FigureError::Select(format!(
+            "--only: no figure `{bad}`; the figures: {}",
+            names.join(", ")
+        )));
+    }
+    let chosen: Vec<_> = FIGURES
+        .iter()
+        .filter(|f| only.is_empty() || only.iter().any(|o| o == f.0))
+        .collect();
+    if !cases.is_empty() {
+        check_cases(&chosen, cases)?;
+    }
     std::fs::create_dir_all(dir).map_err(|source| FigureError::Dir {
         path: dir.display().to_string(),
         source,
     })?;
-    let mut figs = vec![
-        paper::fig6(dir)?,
-        paper::fig7(dir)?,
-        paper::fig8(dir)?,
-        paper::fig9(dir)?,
-    ];
-    figs.extend(paper::fig10_11(dir)?);
-    figs.push(paper::fig13(dir)?);
-    figs.push(limits::limit_step(dir)?);
-    figs.push(limits::limit_contact(dir)?);
-    figs.push(rigid::limit_rigid(dir)?);
-    figs.push(coulomb::limit_coulomb(dir)?);
-    figs.extend(app5::write(dir)?);
-    figs.push(identification::identification(dir)?);
+    let d = Drawing { dir, cases };
+    let mut figs = Vec::new();
+    for (_, _, draw) in chosen {
+        figs.extend(draw(&d)?);
+    }
     Ok(figs)
 }
+
+/// `--case` applies only to figures that draw cases, and each name must be a case of one of
+/// the chosen figures' worlds.
+fn check_cases(chosen: &[&(&str, bool, Draw)], cases: &[String]) -> Result<(), FigureError> {
+    if let Some(f) = chosen.iter().find(|f| !f.1) {
+        return Err(FigureError::Select(format!(
+            "--case: `{}` sweeps a grid or identifies and draws no world's cases; choose the figures that do with --only ({})",
+            f.0,
+            FIGURES.iter().filter(|f| f.1).map(|f| f.0).collect::<Vec<_>>().join(", ")
+        )));
+    }
+    let mut known: Vec<String> = Vec::new();
+    for f in chosen {
+        for w in WORLDS.iter().filter(|w| w.0 == f.0).flat_map(|w| w.1) {
+            for c in crate::experiment::Experiment::case_names(w)? {
+                if !known.contains(&c) {
+                    known.push(c);
+                }
+            }
+        }
+    }
+    match cases.iter().find(|c| !known.contains(c)) {
+        Some(bad) if known.is_empty() => Err(FigureError::Select(format!(
+            "--case: no case `{bad}`: the chosen figures' worlds have no [[case]]; leave --case out"
+        ))),
+        Some(bad) => Err(FigureError::Select(format!(
+            "--case: no case `{bad}` in the chosen figures' worlds; their cases: {}",
+            known.join(", ")
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The worlds whose cases each case-drawing figure runs.
+const WORLDS: [(&str, &[&str]); 8] = [
+    ("fig6", &["link2-step"]),
+    ("fig7", &["compliance"]),
+    ("fig8", &["damped-oscillation", "damped-oscillation-2hz"]),
+    ("fig9", &["surface"]),
+    ("fig10-11", &["obstacle"]),
+    ("fig13", &["collision"]),
+    ("trajectory", &["trajectory"]),
+    ("least-energy", &["least-energy"]),
+];

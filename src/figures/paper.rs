@@ -10,13 +10,13 @@ use crate::channels::{self as chn};
 use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::{Knobs, Sensing, PAPER_REFERENCE_MASS_KG};
 use controllers::Law;
-use std::path::Path;
 
-pub(super) fn fig6(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn fig6(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "Fig. 6";
     let mut panels = Vec::new();
     let mut notes = Vec::new();
-    for r in run_world("link2-step")?
+    for r in run_world(d, "link2-step", F)?
         .into_iter()
         .filter(|r| matches!(r.cfg.controller.law, Law::Joint(_)))
     {
@@ -82,9 +82,10 @@ pub(super) fn fig6(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-pub(super) fn fig7(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn fig7(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "Fig. 7";
-    let (r, target) = cartesian_run("compliance", F)?;
+    let (r, target) = cartesian_run(d, "compliance", F)?;
     let tr = &r.out.trace;
     let mut panels = Vec::new();
     let mut notes = Vec::new();
@@ -163,7 +164,8 @@ pub(super) fn fig7(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-pub(super) fn fig8(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn fig8(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "Fig. 8";
     let mut panels = Vec::new();
     let mut notes = Vec::new();
@@ -171,7 +173,7 @@ pub(super) fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         ("damped-oscillation", "(a) fy = fz = 1 Hz"),
         ("damped-oscillation-2hz", "(b) fy = 1 Hz, fz = 2 Hz"),
     ] {
-        let runs = run_world(world)?;
+        let runs = run_world(d, world, F)?;
         let r = runs.first().ok_or_else(|| missing(F, "run"))?;
         let Law::Cartesian(target) = r.cfg.controller.law else {
             return Err(missing(F, "Cartesian law"));
@@ -186,7 +188,9 @@ pub(super) fn fig8(dir: &Path) -> Result<Figure, FigureError> {
         // The labelled check beside it: the law fed the plant's true state at 0.25 ms, with
         // the joints' Coulomb friction off in plant and model.
         let check = run_world_with(
+            d,
             world,
+            F,
             &Knobs {
                 sensing: Some(Sensing::Reference),
                 control_period_s: Some(0.00025),
@@ -286,9 +290,10 @@ fn low_pass(x: &[f64], h_s: f64, fc_hz: f64) -> Vec<f64> {
     x.iter().map(|&v| lp.update(v)).collect()
 }
 
-pub(super) fn fig9(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn fig9(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "Fig. 9";
-    let (r, target) = cartesian_run("surface", F)?;
+    let (r, target) = cartesian_run(d, "surface", F)?;
     let surface = r.cfg.env.surface.ok_or_else(|| missing(F, "surface"))?;
     let tip_r = r.cfg.env.contact.map_or(0.0, |c| c.tip_radius_m);
     let tr = &r.out.trace;
@@ -397,9 +402,10 @@ pub(super) fn fig9(dir: &Path) -> Result<Figure, FigureError> {
     })
 }
 
-pub(super) fn fig10_11(dir: &Path) -> Result<Vec<Figure>, FigureError> {
+pub(super) fn fig10_11(d: &Drawing<'_>) -> Result<Vec<Figure>, FigureError> {
+    let dir = d.dir;
     const F: &str = "Figs. 10–11";
-    let runs = run_world("obstacle")?;
+    let runs = run_world(d, "obstacle", F)?;
     let r = runs.first().ok_or_else(|| missing(F, "run"))?;
     let tr = &r.out.trace;
     let t = tr.time_s();
@@ -556,9 +562,10 @@ fn shape_panel(
     shape
 }
 
-pub(super) fn fig13(dir: &Path) -> Result<Figure, FigureError> {
+pub(super) fn fig13(d: &Drawing<'_>) -> Result<Figure, FigureError> {
+    let dir = d.dir;
     const F: &str = "Fig. 13";
-    let runs = run_world("collision")?;
+    let runs = run_world(d, "collision", F)?;
     let mut series = Vec::new();
     let mut notes = Vec::new();
     for (i, r) in runs.iter().enumerate() {
