@@ -4,7 +4,7 @@
 //! and `least_energy.png` (the two paths of the `least-energy` world and their energies,
 //! measured and predicted).
 
-use super::figure::{ch, missing, run_world, xy, Check, Drawing, Figure, FigureError, Run};
+use super::figure::{ch, find_case, missing, run_world, xy, Check, Drawing, Figure, FigureError};
 use crate::analysis::energy::{measured_j, predicted_j};
 use crate::analysis::space::{map, map_of, report, SpaceCli};
 use crate::analysis::tracking::tracking_report;
@@ -13,12 +13,6 @@ use crate::experiment::Experiment;
 use crate::output::plot::{self, Panel, Series, Style};
 use crate::params::Knobs;
 use std::path::Path;
-
-fn case<'a>(runs: &'a [Run], name: &str, figure: &'static str) -> Result<&'a Run, FigureError> {
-    runs.iter()
-        .find(|r| r.case.as_deref() == Some(name))
-        .ok_or_else(|| missing(figure, name))
-}
 
 pub(super) fn trajectory(d: &Drawing<'_>) -> Result<Figure, FigureError> {
     let dir = d.dir;
@@ -32,7 +26,7 @@ pub(super) fn trajectory(d: &Drawing<'_>) -> Result<Figure, FigureError> {
         .iter()
         .enumerate()
     {
-        let r = case(&runs, name, F)?;
+        let r = find_case(&runs, name, F)?;
         let tr = &r.out.trace;
         let t = tr.time_s();
         let rep = tracking_report(&r.cfg, tr).ok_or_else(|| missing(F, "tracking"))?;
@@ -153,7 +147,7 @@ pub(super) fn least_energy(d: &Drawing<'_>) -> Result<Figure, FigureError> {
     let mut notes = Vec::new();
     let mut checks = Vec::new();
     for (i, name) in ["straight", "least-energy"].iter().enumerate() {
-        let r = case(&runs, name, F)?;
+        let r = find_case(&runs, name, F)?;
         let tr = &r.out.trace;
         let t = tr.time_s();
         let meas = measured_j(&r.cfg, tr).ok_or_else(|| missing(F, "energy"))?;

@@ -159,6 +159,23 @@ pub(crate) fn cartesian_run(
     Ok((r, target))
 }
 
+/// The run of the case `name` among `runs`; an error saying the figure needs it when it was not
+/// run (left out by `--case`).
+pub(crate) fn find_case<'a>(
+    runs: &'a [Run],
+    name: &str,
+    figure: &'static str,
+) -> Result<&'a Run, FigureError> {
+    runs.iter()
+        .find(|r| r.case.as_deref() == Some(name))
+        .ok_or_else(|| FigureError::Data {
+            figure,
+            problem: format!(
+                "needs the case `{name}`, which was not run (name it in --case, or leave --case out)"
+            ),
+        })
+}
+
 pub(crate) fn missing(figure: &'static str, what: &str) -> FigureError {
     FigureError::Data {
         figure,
@@ -193,7 +210,10 @@ pub(crate) fn case_sets(
     crate::input::World::load_cases(path, &[])?
         .into_iter()
         .find_map(|w| w.case.filter(|c| c.name == name).map(|c| c.set))
-        .ok_or_else(|| missing(figure, name))
+        .ok_or_else(|| FigureError::Data {
+            figure,
+            problem: format!("{}: the world has no case `{name}`", path.display()),
+        })
 }
 
 /// A chain's overrides with the true tip force fed to its force law: the limit figures' bound.

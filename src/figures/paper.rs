@@ -179,10 +179,7 @@ pub(super) fn fig8(d: &Drawing<'_>) -> Result<Figure, FigureError> {
             return Err(missing(F, "Cartesian law"));
         };
         // The improved chain's case beside the paper's (docs/paper.md §9).
-        let improved = runs
-            .iter()
-            .find(|x| x.case.as_deref() == Some("improved"))
-            .ok_or_else(|| missing(F, "the improved case"))?;
+        let improved = find_case(&runs, "improved", F)?;
         let it = improved.out.trace.time_s();
         let ifits = report::fit_axes(&improved.out.trace);
         // The labelled check beside it: the law fed the plant's true state at 0.25 ms, with
