@@ -134,9 +134,18 @@ pub fn summary_provenance(cfg: &RunConfig) -> Vec<(&'static str, String)> {
     if let Some(l3) = &m.link3 {
         numbers.push_str(&format!("; link3: {}", link(l3)));
     }
+    // The improved chain's ten keys, named as the world names them (the recording keeps them).
+    let chain = crate::input::file::IMPROVED_CHAIN.join(" ");
     for f in &mut fields {
-        if f.0 == "model_numbers" {
-            f.1 = numbers.clone();
+        match f.0 {
+            "model_numbers" => f.1 = numbers.clone(),
+            "overrides" if f.1.contains(&chain) => {
+                f.1 = f.1.replace(
+                    &chain,
+                    "chain='improved' (its 10 keys: input::file::IMPROVED_CHAIN)",
+                );
+            }
+            _ => {}
         }
     }
     fields
@@ -177,29 +186,11 @@ pub fn case_summary(cfg: &RunConfig, out: &RunOutput) -> String {
 fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     let sim_s = cfg.duration_ns as f64 * 1e-9;
     let wall = out.wall.as_secs_f64();
-    let _ = writeln!(
-        s,
-        "run        {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}× real time",
-        sim_s / wall.max(1e-9)
-    );
-    let _ = writeln!(
-        s,
-        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps)",
-        cfg.control_ns as f64 * 1e-6,
-        out.control_ticks,
-        cfg.physics_step_ns as f64 * 1e-3,
-        cfg.solver_substeps,
-        out.physics_steps,
-    );
-    let _ = writeln!(
-        s,
-        "encoders   {} p/r, {} Hz clock; edges per joint {:?}",
-        cfg.encoder.pulses_per_rev, cfg.encoder.clock_hz, &out.encoder_edges
-    );
     let t = &out.timing;
     let _ = writeln!(
         s,
-        "wall split physics {:.3} s, sensors {:.3} s, control {:.3} s, recording {:.3} s",
+        "run        {sim_s:.3} s simulated in {wall:.3} s wall: {:.1}× real time (physics {:.3} s, sensors {:.3}, control {:.3}, recording {:.3})",
+        sim_s / wall.max(1e-9),
         t.physics.as_secs_f64(),
         t.sensors.as_secs_f64(),
         t.control.as_secs_f64(),
@@ -207,23 +198,30 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     );
     let _ = writeln!(
         s,
-        "saturation physics steps with a clipped torque: joint2 {}, joint3 {}; ticks the controller clamped to its model's limits: joint2 {}, joint3 {}",
-        out.saturated_steps[0],
-        out.saturated_steps[1],
-        out.clamped_ticks()[0],
-        out.clamped_ticks()[1]
+        "rates      control {} ms ({} ticks), physics {} µs × {} solver substeps ({} steps); encoders {} p/r on a {} Hz clock, edges per joint {:?}",
+        cfg.control_ns as f64 * 1e-6,
+        out.control_ticks,
+        cfg.physics_step_ns as f64 * 1e-3,
+        cfg.solver_substeps,
+        out.physics_steps,
+        cfg.encoder.pulses_per_rev,
+        cfg.encoder.clock_hz,
+        &out.encoder_edges
     );
+    // The controller's clamp (its model's limits) per control tick, the actuator's own limit
+    // per physics step: a torque the plant clipped although the controller did not.
     for (i, q) in torques(cfg, out).iter().enumerate() {
         let _ = writeln!(
             s,
-            "torque     joint{}: peak |τ| {:.2} N·m, tick RMS {:.3} N·m, at the clamp {} of {} ticks ({:.1} %), above {HF_CUTOFF_HZ:.0} Hz {:.1} % of the power",
+            "torque     joint{}: peak |τ| {:.2} N·m, tick RMS {:.3} N·m, at the clamp {} of {} ticks ({:.1} %), above {HF_CUTOFF_HZ:.0} Hz {:.1} % of the power; clipped by the actuator in {} physics steps",
             i + 2,
             q.peak_nm,
             q.tick_rms_nm,
             q.clamped_ticks,
             q.ticks,
             100.0 * q.clamped_share,
-            100.0 * q.hf_share
+            100.0 * q.hf_share,
+            out.saturated_steps[i]
         );
     }
     if cfg.controller.adapt_coulomb.is_some() {
