@@ -7,6 +7,8 @@
 //! output is a torque command per motor. Angles are radians, SI units throughout.
 //!
 //! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — docs/paper.md §2, eqs. (1), (A5)–(A7).
+//! - [`chain`]: a serial chain of revolute joints for any joint count — forward kinematics,
+//!   the tip Jacobian and J̇q̇, CRBA and RNEA (issue 27; the paper's arm is one such chain).
 //! - [`sensor`]: the encoder interface (what the hardware latches).
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
@@ -26,6 +28,7 @@
 //! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
+pub mod chain;
 pub mod controller;
 pub mod edge_rate;
 pub mod estimator;

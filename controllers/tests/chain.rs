@@ -1,0 +1,260 @@
+//! The serial-chain model equals the paper's closed forms (A5)–(A7) on its 2-DOF arm to 1e-12
+//! at random states (through q = (θ2, θ3 − θ2)), and on a general 3-D chain its CRBA, RNEA and
+//! Jacobian agree with each other, with Lagrange's equations and with finite differences of its
+//! own kinematics.
+
+use controllers::chain::{
+    self, absolute_angles, crba, forward_kinematics, gravity, inverse_dynamics, rnea, tip_jacobian,
+    tip_jacobian_dot_qd, ChainJoint, SerialChain,
+};
+use controllers::ArmModel;
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Rotation3, Unit, Vector2, Vector3};
+
+/// A deterministic uniform generator on [lo, hi) (no dependency, the same states every run).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// ‖a − b‖ ≤ 1e-12 ‖b‖, the norm floored at `scale` (a quantity's size on this arm) so that a
+/// value near zero is judged against its size, not against itself.
+fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
+    let diff: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let size: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt().max(scale);
+    assert!(
+        diff <= 1e-12 * size,
+        "{what}: {a:?} against {b:?} (relative {:.2e})",
+        diff / size
+    );
+}
+
+/// T of θ = T q.
+fn t() -> Matrix2<f64> {
+    Matrix2::new(1.0, 0.0, 1.0, 1.0)
+}
+
+#[test]
+fn the_paper_arm_as_a_chain_equals_a5_to_a7() {
+    let mut arm = ArmModel::paper();
+    arm.coulomb_band_rad_s = 0.02;
+    let model = SerialChain::from_arm(&arm);
+    let mut data = model.data();
+    let mut rng = Lcg(27);
+    for _ in 0..100 {
+        let q = Vector2::new(rng.next(-3.1, 3.1), rng.next(-3.1, 3.1));
+        let qd = Vector2::new(rng.next(-5.0, 5.0), rng.next(-5.0, 5.0));
+        let qdd = Vector2::new(rng.next(-20.0, 20.0), rng.next(-20.0, 20.0));
+        let (th, thd, thdd) = (absolute_angles(q), t() * qd, t() * qdd);
+
+        let m = crba(&model, &mut data, q.as_slice()).clone();
+        let m_ref = t().transpose() * arm.inertia(th) * t();
+        close("M", m.as_slice(), m_ref.as_slice(), 0.01);
+
+        let rigid =
+            t().transpose() * (arm.inertia(th) * thdd + arm.coriolis(th, thd) + arm.gravity(th));
+        let tau = rnea(
+            &model,
+            &mut data,
+            q.as_slice(),
+            qd.as_slice(),
+            qdd.as_slice(),
+        );
+        close("RNEA", tau.as_slice(), rigid.as_slice(), 0.01);
+
+        let full = t().transpose()
+            * (arm.inertia(th) * thdd
+                + arm.viscous() * thd
+                + arm.coriolis(th, thd)
+                + arm.gravity(th)
+                + arm.coulomb(thd));
+        let tau = inverse_dynamics(
+            &model,
+            &mut data,
+            q.as_slice(),
+            qd.as_slice(),
+            qdd.as_slice(),
+        );
+        close("inverse dynamics", tau.as_slice(), full.as_slice(), 0.01);
+        // The relative generalized forces are the motor torques (τa2, τa3).
+        let motors = ArmModel::motor_torques(arm.inertia(th) * thdd + arm.gravity(th));
+        let tau = inverse_dynamics(&model, &mut data, q.as_slice(), &[0.0; 2], qdd.as_slice());
+        let friction_free: Vec<f64> = tau.iter().copied().collect();
+        close(
+            "motor torques at rest",
+            &friction_free,
+            motors.as_slice(),
+            0.01,
+        );
+
+        let g = gravity(&model, &mut data, q.as_slice());
+        let g_ref = t().transpose() * arm.gravity(th);
+        close("gravity", g.as_slice(), g_ref.as_slice(), 0.01);
+
+        forward_kinematics(&model, &mut data, q.as_slice());
+        let tip = arm.tip(th);
+        close("tip", data.tip_m.as_slice(), &[0.0, tip[0], tip[1]], 0.001);
+
+        let jac = tip_jacobian(&model, &mut data, q.as_slice()).clone();
+        let j_ref = arm.jacobian(th) * t();
+        for c in 0..2 {
+            let col = [0.0, j_ref[(0, c)], j_ref[(1, c)], 1.0, 0.0, 0.0];
+            close("Jacobian", jac.column(c).as_slice(), &col, 0.001);
+        }
+        let jdqd = tip_jacobian_dot_qd(&model, &mut data, q.as_slice(), qd.as_slice());
+        let jd_ref = arm.jacobian_dot(th, thd) * thd;
+        close(
+            "J̇q̇",
+            jdqd.as_slice(),
+            &[0.0, jd_ref[0], jd_ref[1], 0.0, 0.0, 0.0],
+            0.001,
+        );
+    }
+}
+
+#[test]
+fn link2_alone_is_the_pendulum_22() {
+    let mut arm = ArmModel::paper();
+    arm.link3 = None;
+    let model = SerialChain::from_arm(&arm);
+    assert_eq!(model.dof(), 1);
+    let mut data = model.data();
+    let mut rng = Lcg(22);
+    for _ in 0..100 {
+        let (q, qd, qdd) = (
+            rng.next(-3.0, 3.0),
+            rng.next(-5.0, 5.0),
+            rng.next(-20.0, 20.0),
+        );
+        let tau = inverse_dynamics(&model, &mut data, &[q], &[qd], &[qdd])[0];
+        let a = arm.link2;
+        let expected = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + arm.c_terms_1dof(q, qd);
+        close("(22)", &[tau], &[expected], 0.01);
+    }
+}
+
+/// A chain no closed form covers: four joints on skew axes, offset origins, turned frames and
+/// full inertia tensors.
+fn skew_chain(rng: &mut Lcg) -> SerialChain {
+    let joints = (0..4)
+        .map(|i| {
+            let axis = Unit::new_normalize(Vector3::new(
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+            ));
+            // A positive-definite tensor: Rᵀ diag Rᵀ with principal moments that satisfy the
+            // triangle inequality.
+            let r = Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), rng.next(-1.0, 1.0), 0.3));
+            let d = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, rng.next(0.015, 0.045)));
+            ChainJoint {
+                name: format!("j{i}"),
+                origin_m: Vector3::new(rng.next(-0.2, 0.2), rng.next(-0.2, 0.2), 0.3),
+                rotation: Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), 0.2, 0.1)),
+                axis,
+                mass_kg: rng.next(0.5, 3.0),
+                com_m: Vector3::new(rng.next(-0.1, 0.1), 0.02, rng.next(0.0, 0.2)),
+                inertia_com_kgm2: r.matrix() * d * r.matrix().transpose(),
+                viscous_nms_rad: 0.1,
+                coulomb_nm: 0.2,
+                torque_limit_nm: 50.0,
+            }
+        })
+        .collect();
+    SerialChain {
+        joints,
+        tip_m: Vector3::new(0.05, 0.0, 0.1),
+        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
+        coulomb_band_rad_s: 0.0,
+    }
+}
+
+#[test]
+fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
+    let mut rng = Lcg(7);
+    let model = skew_chain(&mut rng);
+    let n = model.dof();
+    let mut data = model.data();
+    for _ in 0..50 {
+        let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+        let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+        let m = crba(&model, &mut data, &q).clone();
+        assert!(m.clone().cholesky().is_some(), "M is not positive definite");
+        // M's columns are RNEA at rest with a unit acceleration, less gravity.
+        let g = gravity(&model, &mut data, &q).clone();
+        for j in 0..n {
+            let mut e = vec![0.0; n];
+            e[j] = 1.0;
+            let col = rnea(&model, &mut data, &q, &vec![0.0; n], &e) - &g;
+            close("M column", col.as_slice(), m.column(j).as_slice(), 0.01);
+        }
+        // RNEA = M q̈ + (the rate terms at q̈ = 0).
+        let h = rnea(&model, &mut data, &q, &qd, &vec![0.0; n]).clone();
+        let tau = rnea(&model, &mut data, &q, &qd, &qdd).clone();
+        let expected = &m * DVector::from_column_slice(&qdd) + &h;
+        close("RNEA = M q̈ + h", tau.as_slice(), expected.as_slice(), 0.01);
+        // Lagrange: h − g = Ṁ q̇ − ½ ∇_q (q̇ᵀ M q̇), with ∂M/∂q_k by central differences of
+        // CRBA (the only check here not exact to rounding: 1e-7 relative from the step). It
+        // holds the gyroscopic ω × Iω, which does no work and so escapes an energy balance.
+        let eps = 1e-5;
+        let v = DVector::from_column_slice(&qd);
+        let mut m_dot = DMatrix::zeros(n, n);
+        let mut grad = DVector::zeros(n);
+        for k in 0..n {
+            let mut at = |s: f64| -> DMatrix<f64> {
+                let mut qs = q.clone();
+                qs[k] += s;
+                crba(&model, &mut data, &qs).clone()
+            };
+            let dm = (at(eps) - at(-eps)) / (2.0 * eps);
+            m_dot += &dm * qd[k];
+            grad[k] = v.dot(&(&dm * &v));
+        }
+        let lagrange = &m_dot * &v - 0.5 * grad;
+        let rate_terms = &h - &g;
+        let err = (&rate_terms - &lagrange).norm();
+        assert!(
+            err <= 1e-7 * lagrange.norm().max(1.0),
+            "rate terms {rate_terms} against Lagrange's {lagrange}"
+        );
+        // The Jacobian's linear rows are the tip's derivative (central differences).
+        let jac = tip_jacobian(&model, &mut data, &q).clone();
+        for j in 0..n {
+            let tip_at = |s: f64, data: &mut chain::ChainData| {
+                let mut qs = q.clone();
+                qs[j] += s;
+                forward_kinematics(&model, data, &qs);
+                data.tip_m
+            };
+            let d = (tip_at(eps, &mut data) - tip_at(-eps, &mut data)) / (2.0 * eps);
+            let lin = jac.fixed_view::<3, 1>(0, j);
+            assert!(
+                (lin - d).norm() <= 1e-8,
+                "Jacobian column {j}: {lin} against {d}"
+            );
+        }
+        // J̇q̇ is the Jacobian's derivative along q̇, times q̇.
+        let mut jac_at = |s: f64| {
+            let qs: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + s * b).collect();
+            tip_jacobian(&model, &mut data, &qs).clone()
+        };
+        let j_dot = (jac_at(eps) - jac_at(-eps)) / (2.0 * eps);
+        let expected = j_dot * DVector::from_column_slice(&qd);
+        let jdqd = tip_jacobian_dot_qd(&model, &mut data, &q, &qd);
+        assert!(
+            (jdqd - expected).norm() <= 1e-7 * expected.norm().max(1.0),
+            "J̇q̇ {jdqd} against {expected}"
+        );
+    }
+}
