@@ -134,6 +134,19 @@ enum Command {
     /// Appendix 5 (2): the path between a world's two points, in its time, that needs the least
     /// actuator energy (Nelder–Mead on a sine series); --write puts it in the world file.
     LeastEnergy(commands::energy::EnergyCli),
+    /// Write the world's plant arm as URDF (inertials, limits, damping and friction), and with
+    /// --states N the model's M, RNEA, gravity and tip Jacobian at N random states (JSON).
+    Export {
+        /// The URDF file to write.
+        #[arg(long)]
+        urdf: PathBuf,
+        /// Also write the model's dynamics at this many random states.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        states: Option<u32>,
+        /// Where the states go (default: the URDF's path with `.states.json`).
+        #[arg(long)]
+        states_out: Option<PathBuf>,
+    },
 }
 
 fn main() -> std::process::ExitCode {
@@ -188,6 +201,15 @@ fn real_main() -> Result<()> {
         Some(Command::Sweep(sweep)) => commands::sweep::main(&common, &sweep),
         Some(Command::ControllableSpace(space)) => commands::space::run(&common, &space),
         Some(Command::LeastEnergy(e)) => commands::energy::run(&common, &e),
+        Some(Command::Export {
+            urdf,
+            states,
+            states_out,
+        }) => {
+            let out = states_out.unwrap_or_else(|| urdf.with_extension("states.json"));
+            let states = states.map(|n| (n as usize, out.as_path()));
+            commands::export::run(&common, &urdf, states)
+        }
         Some(Command::Identify { method, model_out }) => {
             commands::identify::run(&common, method, model_out.as_deref())
         }

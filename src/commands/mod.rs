@@ -1,10 +1,11 @@
 //! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
 //! ([`sweep`], here or as a Slurm job array: [`slurm`]), the identification ([`identify`])
-//! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]) and the paper's figures ([`figures`], drawn by
+//! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]), the arm as URDF for other tools ([`export`]) and the paper's figures ([`figures`], drawn by
 //! [`plot`]). Each goes through [`ddarm::experiment`]; `main.rs` only parses the command line.
 
 pub mod bench;
 pub mod energy;
+pub mod export;
 pub mod figures;
 pub mod grid;
 pub mod identify;

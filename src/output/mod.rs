@@ -1,19 +1,23 @@
 //! Output: the rerun recording of a run ([`rrd`] logs it, with the layout of [`blueprint`];
 //! [`stream`] writes it from a thread of its own while the run simulates, to its `.rrd` file
 //! and to a live viewer, [`live`]), the CSV of the scalar channels ([`csv`]), a sweep's summary
-//! table ([`table`]), the controllable-space map ([`space_map`]) and a figure's PNG ([`plot`]).
+//! table ([`table`]), the controllable-space map ([`space_map`]), a figure's PNG ([`plot`]), and
+//! the arm for other tools: its URDF ([`urdf`]) and its model's dynamics at random states
+//! ([`dynamics_table`]).
 //!
 //! A recording or CSV is written to `PATH.tmp` and renamed to `PATH` only once complete, so a
 //! failed run never leaves a half-written file under the final name.
 
 mod blueprint;
 pub mod csv;
+pub mod dynamics_table;
 pub mod live;
 pub mod plot;
 mod rrd;
 pub mod space_map;
 pub mod stream;
 pub mod table;
+pub mod urdf;
 
 use crate::channels::{SceneFrame, Trace};
 use crate::params::Environment;

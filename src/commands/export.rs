@@ -1,0 +1,46 @@
+//! `ddarm export`: writes a world's plant arm as URDF ([`ddarm::output::urdf`]) and, with
+//! `--states N`, the model's dynamics at N random states beside it
+//! ([`ddarm::output::dynamics_table`]), for cross-checks with other tools.
+
+use super::Common;
+use controllers::chain::SerialChain;
+use ddarm::experiment::Experiment;
+use ddarm::output::check_writable;
+use ddarm::output::dynamics_table::dynamics_table;
+use ddarm::output::urdf::{to_urdf, write_text};
+use std::path::Path;
+
+/// `ddarm export --world NAME --urdf FILE [--states N --states-out FILE]`.
+pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyhow::Result<()> {
+    let name = common.world.clone().unwrap_or_else(|| "collision".into());
+    let case = Experiment::first(&name, &common.sets, &common.knobs)?;
+    let plant = &case.cfg.plant;
+    let chain = SerialChain::from_arm(&plant.arm_model());
+    let range = &plant.joint_range_rad[..chain.dof()];
+    check_writable(urdf)?;
+    if let Some((_, out)) = states {
+        check_writable(out)?;
+    }
+    let robot = format!("ddarm-{}", case.world.name);
+    let comment = format!(
+        "written by ddarm export, world {name}: the plant's arm of {} ({} joints, relative coordinates q = (θ2, θ3 − θ2), axes along x, links along −z); link inertias about the centre of mass J0i − Mi li² about every axis, as the simulator's plant; gravity {} m/s² along −z; the plant's stiction and output chain are not in URDF",
+        case.world.path.display(),
+        chain.dof(),
+        plant.gravity_m_s2
+    );
+    write_text(urdf, &to_urdf(&chain, &robot, range, &comment))?;
+    println!(
+        "urdf       {} ({} joints, {:.4} kg)",
+        urdf.display(),
+        chain.dof(),
+        chain.mass_kg()
+    );
+    if let Some((n, out)) = states {
+        write_text(out, &dynamics_table(&chain, range, n, 27))?;
+        println!(
+            "states     {} ({n} states: M, RNEA, gravity, tip Jacobian)",
+            out.display()
+        );
+    }
+    Ok(())
+}

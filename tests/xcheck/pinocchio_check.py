@@ -1,0 +1,63 @@
+"""The exported arm in Pinocchio agrees with the testbed's own model (controllers::chain).
+
+Usage: python pinocchio_check.py ARM.urdf ARM.states.json
+
+Pinocchio (PyPI `pin`) builds its model from the URDF that `ddarm export` wrote; at every state
+of the JSON table that the same command wrote, it computes M(q) (crba), RNEA(q, q̇, q̈), the
+gravity torques and the tip frame's Jacobian (LOCAL_WORLD_ALIGNED: the tip point's velocity and
+the link's angular velocity in world axes), and compares each with the table: the largest
+relative error ‖ours − Pinocchio's‖ / max(‖Pinocchio's‖, floor) over the states must be ≤ 1e-9
+(issue 27). The floor is a quantity's size on the arm (1 % of its largest value over the
+states), so that a value near zero is judged against its size, not against itself. Exits 1 on
+a disagreement, printing each quantity's worst state.
+"""
+
+import json
+import sys
+
+import numpy as np
+import pinocchio as pin
+
+TOL = 1e-9
+
+
+def main(urdf_path: str, table_path: str) -> int:
+    model = pin.buildModelFromUrdf(urdf_path)
+    data = model.createData()
+    table = json.load(open(table_path))
+    model.gravity.linear = np.array(table["gravity_m_s2"])
+    tip = model.getFrameId("tip")
+    rows = table["rows"]
+    if model.nq != len(rows[0]["q"]):
+        print(f"{urdf_path}: Pinocchio reads {model.nq} joints, the table has {len(rows[0]['q'])}")
+        return 1
+    pairs = {"mass matrix": [], "rnea": [], "gravity": [], "tip jacobian": []}
+    for r in rows:
+        q, v, a = (np.array(r[k]) for k in ("q", "qd", "qdd"))
+        pairs["mass matrix"].append((np.array(r["mass_matrix"]), pin.crba(model, data, q)))
+        pairs["rnea"].append((np.array(r["rnea"]), pin.rnea(model, data, q, v, a).copy()))
+        pairs["gravity"].append(
+            (np.array(r["gravity"]), pin.computeGeneralizedGravity(model, data, q).copy())
+        )
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        jac = pin.getFrameJacobian(model, data, tip, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        pairs["tip jacobian"].append((np.array(r["tip_jacobian"]), jac.copy()))
+    failed = False
+    for name, ps in pairs.items():
+        floor = 0.01 * max(np.linalg.norm(p) for _, p in ps)
+        errs = [np.linalg.norm(o - p) / max(np.linalg.norm(p), floor) for o, p in ps]
+        worst = int(np.argmax(errs))
+        ok = errs[worst] <= TOL
+        failed |= not ok
+        print(
+            f"pinocchio {pin.__version__}: {name:<12} worst relative error {errs[worst]:.2e}"
+            f" over {len(ps)} states (≤ {TOL:g}): {'agrees' if ok else 'DISAGREES'}"
+        )
+        if not ok:
+            print(f"    state {worst}: ours {ps[worst][0].tolist()}, Pinocchio {ps[worst][1].tolist()}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2]))
