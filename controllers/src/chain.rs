@@ -172,6 +172,44 @@ impl SerialChain {
         }
     }
 
+    /// The paper's arm with axis 1 active (its future work; docs/paper.md §11): axis 1 vertical
+    /// (+z) at `L1` below joint 2, then links 2 and 3 of `model` as in [`SerialChain::from_arm`]
+    /// (joint 2 at the world origin, so the tip's coordinates at q1 = 0 are the 2-DOF arm's),
+    /// q = (q1, θ2, θ3 − θ2). Assumptions the paper does not print, each named:
+    ///
+    /// - axis 2 meets axis 1, L1 (Table 2, 0.135 m) above axis 1's bearing;
+    /// - links 2 and 3 are rods of radius `rod_radius_m` about their own (long) axis, ½ M r²,
+    ///   and J0i − Mi li² about the two others (the 2-DOF plant's value in its plane);
+    /// - Table 3's 0.72 kg·m² is the whole arm about axis 1 identified with links 2–3 hanging
+    ///   (θ2 = θ3 = 0), so link 1's own inertia about axis 1 is 0.72 less their ½ Mi r²; its
+    ///   centre of mass is on axis 1, and its inertia about the horizontal axes (which never
+    ///   turn it) is set equal to that.
+    pub fn dd3(model: &ArmModel, link1: &LinkParams, rod_radius_m: f64) -> Self {
+        let mut chain = Self::from_arm(model);
+        let rod = |j: &mut ChainJoint| {
+            let about_rod = 0.5 * j.mass_kg * rod_radius_m * rod_radius_m;
+            j.inertia_com_kgm2[(2, 2)] = about_rod;
+            about_rod
+        };
+        let hanging: f64 = chain.joints.iter_mut().map(rod).sum();
+        let own = link1.inertia_kgm2 - hanging;
+        let joint1 = ChainJoint {
+            name: "joint1".into(),
+            origin_m: Vector3::new(0.0, 0.0, -link1.length_m),
+            rotation: Rotation3::identity(),
+            axis: Vector3::z_axis(),
+            mass_kg: link1.mass_kg,
+            com_m: Vector3::new(0.0, 0.0, link1.com_m),
+            inertia_com_kgm2: Matrix3::identity() * own,
+            viscous_nms_rad: link1.viscous_nms_rad,
+            coulomb_nm: link1.coulomb_nm,
+            torque_limit_nm: link1.torque_limit_nm,
+        };
+        chain.joints[0].origin_m = Vector3::new(0.0, 0.0, link1.length_m);
+        chain.joints.insert(0, joint1);
+        chain
+    }
+
     /// The chain's total mass, kg.
     pub fn mass_kg(&self) -> f64 {
         self.joints.iter().map(|j| j.mass_kg).sum()

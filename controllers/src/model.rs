@@ -42,6 +42,22 @@ pub struct LinkParams {
 }
 
 impl LinkParams {
+    /// Axis 1 of the paper's 3-DOF arm (its future work; docs/paper.md §11): Table 2's link 1
+    /// (L1 0.135 m, 4.58 kg), Table 3's axis-1 row (0.72 kg·m², 0.0022 N·m·s/rad, 0.1057 N·m) —
+    /// the inertia as identified about the vertical axis 1, links 2–3 included — and Table 1's
+    /// 41.5 peak torque (read as N·m, as for the other motors). The centre of mass on axis 1
+    /// (`com_m` 0) is an assumption; about a vertical axis it sets no torque.
+    pub fn paper_link1() -> Self {
+        Self {
+            mass_kg: 4.58,
+            length_m: 0.135,
+            com_m: 0.0,
+            inertia_kgm2: 0.72,
+            viscous_nms_rad: 0.0022,
+            coulomb_nm: 0.1057,
+            torque_limit_nm: 41.5,
+        }
+    }
     /// Table 2/3 link 2 with the derived l2 = 0.1063 m.
     pub fn paper_link2() -> Self {
         Self {

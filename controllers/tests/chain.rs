@@ -258,3 +258,43 @@ fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
         );
     }
 }
+
+#[test]
+fn the_dd3_arm_has_table_3s_inertia_about_axis_1_hanging() {
+    use controllers::LinkParams;
+    let arm = ArmModel::paper();
+    let model = SerialChain::dd3(&arm, &LinkParams::paper_link1(), 0.02);
+    assert_eq!(model.dof(), 3);
+    let mut data = model.data();
+    // Hanging: the 0.72 kg·m² of Table 3, by construction of link 1's share.
+    let m = crba(&model, &mut data, &[0.3, 0.0, 0.0]).clone();
+    assert!((m[(0, 0)] - 0.72).abs() <= 1e-12, "{}", m[(0, 0)]);
+    // Stretched out horizontally: link 2's J02 and link 3 about an axis L2 + l3 away, on top.
+    let (a, b) = (arm.link2, arm.link3.expect("link 3"));
+    let l1_own = 0.72 - 0.5 * (a.mass_kg + b.mass_kg) * 0.02 * 0.02;
+    let stretched = l1_own
+        + a.inertia_kgm2
+        + (b.inertia_kgm2 - b.mass_kg * b.com_m * b.com_m)
+        + b.mass_kg * (a.length_m + b.com_m).powi(2);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let m = crba(&model, &mut data, &[0.0, half_pi, 0.0]).clone();
+    assert!(
+        (m[(0, 0)] - stretched).abs() <= 1e-12,
+        "{} against {stretched}",
+        m[(0, 0)]
+    );
+    // At q1 = 0 the plane's dynamics are the 2-DOF arm's: the lower 2 × 2 block and the tip.
+    let q = [0.0, 0.4, -0.9];
+    let m = crba(&model, &mut data, &q).clone();
+    let planar = SerialChain::from_arm(&arm);
+    let mut pd = planar.data();
+    let m2 = crba(&planar, &mut pd, &q[1..]).clone();
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((m[(i + 1, j + 1)] - m2[(i, j)]).abs() <= 1e-15);
+        }
+    }
+    forward_kinematics(&model, &mut data, &q);
+    forward_kinematics(&planar, &mut pd, &q[1..]);
+    assert!((data.tip_m - pd.tip_m).norm() <= 1e-15);
+}
