@@ -1,4 +1,5 @@
-//! The simulation: the true plant (a Rapier multibody, [`plant`]), what it touches
+//! The simulation: the true plant (a Rapier multibody built from the arm's chain description,
+//! [`multibody`], driven by [`plant`]), what it touches
 //! ([`contact`]), the encoders ([`encoder`]), the watchdog ([`watchdog`]), the in-memory
 //! recording ([`recorder`]), and the bevy_ecs schedule that runs them with the controller at
 //! their rates ([`schedule`]). Time is integer nanoseconds, single-threaded.
@@ -11,6 +12,7 @@
 mod actuation;
 mod contact;
 mod encoder;
+pub mod multibody;
 mod plant;
 mod recorder;
 mod schedule;

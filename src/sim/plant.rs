@@ -21,6 +21,8 @@
 //! the ground-truth contact force — is built and evaluated in [`super::contact`].
 
 use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
+use super::multibody::{build_arm, set_joints};
+use controllers::chain::SerialChain;
 use crate::channels::Segment;
 use crate::params::{Body, Environment, ExternalForce, PlantParams};
 use controllers::LinkParams;
@@ -122,28 +124,15 @@ pub struct Plant {
 /// Why the Rapier plant could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
-    /// Rapier refused a multibody joint.
+    /// Rapier refused a multibody joint (the chain joint's name).
     #[error("Rapier refused the multibody joint for {0}")]
-    Joint(&'static str),
+    Joint(String),
+    /// A joint frame turned against its parent's: not built yet (`sim::multibody`).
+    #[error("joint {0}: its frame is turned against its parent's, which the Rapier plant does not build yet")]
+    TurnedFrame(String),
     /// A contact shape is impossible.
     #[error(transparent)]
     Contact(#[from] ContactError),
-}
-
-fn link_body(p: &LinkParams, translation: Vector) -> RigidBodyBuilder {
-    let centroidal = p.inertia_kgm2 - p.mass_kg * p.com_m * p.com_m;
-    // Planar motion about x: only the x inertia matters; the others are set equal (positive).
-    let mprops = MassProperties::new(
-        Vector::new(0.0, 0.0, -p.com_m),
-        p.mass_kg,
-        Vector::new(centroidal, centroidal, centroidal),
-    );
-    RigidBodyBuilder::dynamic()
-        .translation(translation)
-        .additional_mass_properties(mprops)
-        .linear_damping(0.0)
-        .angular_damping(0.0)
-        .can_sleep(false)
 }
 
 impl Plant {
@@ -167,33 +156,21 @@ impl Plant {
         world.integration_parameters.contact_recycling = false;
         world.integration_parameters.contact_clustering = false;
         let base = world.insert_body(RigidBodyBuilder::fixed());
-        let l2 = world.insert_body(link_body(&p.link2, Vector::ZERO));
-        let j2 = RevoluteJointBuilder::new(Vector::X)
-            .local_anchor1(Vector::ZERO)
-            .local_anchor2(Vector::ZERO);
-        let h2 = world
-            .insert_multibody_joint(base, l2, j2)
-            .ok_or(PlantError::Joint("joint 2"))?;
-        let mut links = vec![Link {
-            body: l2,
-            joint: h2,
-            params: p.link2,
-        }];
-        if let Some(p3) = p.link3 {
-            let elbow = Vector::new(0.0, 0.0, -p.link2.length_m);
-            let l3 = world.insert_body(link_body(&p3, elbow));
-            let j3 = RevoluteJointBuilder::new(Vector::X)
-                .local_anchor1(elbow)
-                .local_anchor2(Vector::ZERO);
-            let h3 = world
-                .insert_multibody_joint(l2, l3, j3)
-                .ok_or(PlantError::Joint("joint 3"))?;
-            links.push(Link {
-                body: l3,
-                joint: h3,
-                params: p3,
-            });
-        }
+        // The arm from its chain description (`sim::multibody`), the one the model also has.
+        let chain = SerialChain::from_arm(&p.arm_model());
+        let arm = build_arm(&mut world, base, &chain)?;
+        let params = std::iter::once(p.link2).chain(p.link3);
+        let links = arm
+            .bodies
+            .iter()
+            .zip(&arm.joints)
+            .zip(params)
+            .map(|((&body, &joint), params)| Link {
+                body,
+                joint,
+                params,
+            })
+            .collect();
         let torque_limit_nm = p.torque_limits_nm();
         let mut plant = Plant {
             world,
@@ -212,7 +189,8 @@ impl Plant {
             pieces: Vec::new(),
             breakaway_nm: p.breakaway_nm,
         };
-        plant.set_up_joints(q0_abs_rad);
+        let q0_rel = [q0_abs_rad[0], q0_abs_rad[1] - q0_abs_rad[0]];
+        set_joints(&mut plant.world, &arm, &chain, &q0_rel[..chain.dof()]);
         let arm: Vec<ArmLink> = plant
             .links
             .iter()
@@ -224,27 +202,6 @@ impl Plant {
         plant.contacts = Contacts::build(&mut plant.world, plant.links[0].joint, &arm, env)?;
         plant.state = plant.read_state(None);
         Ok(plant)
-    }
-
-    /// Friction per DoF, and the initial displacement to the relative coordinates of `q0`.
-    fn set_up_joints(&mut self, q0_abs_rad: [f64; 2]) {
-        let rel = [q0_abs_rad[0], q0_abs_rad[1] - q0_abs_rad[0]];
-        let h2 = self.links[0].joint;
-        let Some((mb, _)) = self.world.multibody_joints.get_mut(h2) else {
-            return;
-        };
-        let mut disp = vec![0.0; mb.ndofs()];
-        let ids: Vec<usize> = (0..self.links.len())
-            .filter_map(|i| mb.link(i + 1).map(|l| l.assembly_id()))
-            .collect();
-        for (i, &id) in ids.iter().enumerate() {
-            mb.damping_mut()[id] = self.links[i].params.viscous_nms_rad;
-            mb.frictions_mut()[id] = self.links[i].params.coulomb_nm;
-            disp[id] = rel[i];
-        }
-        mb.apply_displacements(&disp);
-        mb.forward_kinematics(&self.world.bodies, true);
-        mb.update_rigid_bodies(&mut self.world.bodies, false);
     }
 
     fn read_state(&self, prev: Option<&PlantState>) -> PlantState {

@@ -2,11 +2,12 @@
 
 Usage: python mujoco_check.py ARM.urdf SWING_A.csv STEP_A_S [SWING_B.csv STEP_B_S]
 
-MuJoCo (PyPI `mujoco`) loads the URDF that `ddarm export` wrote for a world with no control
-and no Coulomb friction; from the CSV's first sample (the plant's absolute angles θ2, θ3 at
-rest, mapped to MuJoCo's relative q = (θ2, θ3 − θ2)) it integrates the passive swing at the
-plant's own physics step, and compares θ with the plant's at every recorded sample: the largest
-|Δθ| per joint must be ≤ 2e-3 rad (issue 27). Given a second swing at another step, it also
+MuJoCo (PyPI `mujoco`) loads the URDF that `ddarm export` wrote; from the swing's first sample,
+at rest, it integrates the passive swing at the plant's own physics step and compares the joint
+angles with the plant's at every sample: the largest |Δq| per joint must be ≤ 2e-3 rad (issue
+27). A swing is either a world run's CSV (`--csv`, no control, no Coulomb friction: the plant's
+absolute angles θ2, θ3, mapped to the URDF's relative q = (θ2, θ3 − θ2)) or a chain's passive
+release (`sim::multibody::passive_release`, columns `q1_rad`, `q2_rad`, … already relative). Given a second swing at another step, it also
 checks that the gap shrinks in proportion to the step (both integrators are first order: a gap
 that does not shrink is a model difference, not integration error). Exits 1 on a failure.
 """
@@ -26,19 +27,27 @@ def gap(urdf: str, swing: str, step_s: float) -> np.ndarray:
     data = mujoco.MjData(model)
     rows = list(csv.DictReader(open(swing)))
     t = np.array([float(r["time_s"]) for r in rows])
-    theta = np.array([[float(r[f"plant/joint{j}/q_rad"]) for j in (2, 3)] for r in rows])
-    data.qpos[:] = [theta[0, 0], theta[0, 1] - theta[0, 0]]
+    if "plant/joint2/q_rad" in rows[0]:
+        theta = np.array([[float(r[f"plant/joint{j}/q_rad"]) for j in (2, 3)] for r in rows])
+        q = np.column_stack([theta[:, 0], theta[:, 1] - theta[:, 0]])
+    else:
+        names = [k for k in rows[0] if k.startswith("q") and k.endswith("_rad")]
+        q = np.array([[float(r[k]) for k in names] for r in rows])
+    if model.nq != q.shape[1]:
+        raise SystemExit(f"{urdf}: MuJoCo reads {model.nq} joints, the swing has {q.shape[1]}")
+    data.qpos[:] = q[0]
     mujoco.mj_forward(model, data)
-    ours = np.empty_like(theta)
+    ours = np.empty_like(q)
     for i, ti in enumerate(t):
         while data.time < ti - 0.5 * step_s:
             mujoco.mj_step(model, data)
-        ours[i] = [data.qpos[0], data.qpos[0] + data.qpos[1]]
-    worst = np.abs(ours - theta).max(axis=0)
+        ours[i] = data.qpos
+    worst = np.abs(ours - q).max(axis=0)
+    gaps = ", ".join(f"joint {k + 1} {w:.2e}" for k, w in enumerate(worst))
     print(
-        f"mujoco {mujoco.__version__}: {t[-1]:.1f} s swing at {1e6 * step_s:.0f} µs steps "
-        f"(damping {model.dof_damping.tolist()}, frictionloss {model.dof_frictionloss.tolist()}): "
-        f"largest |Δθ| joint 2 {worst[0]:.2e} rad, joint 3 {worst[1]:.2e} rad (≤ {TOL_RAD:g})"
+        f"mujoco {mujoco.__version__}: {urdf.split('/')[-1]}, {t[-1]:.1f} s swing at "
+        f"{1e6 * step_s:.0f} µs steps (damping {model.dof_damping.tolist()}, frictionloss "
+        f"{model.dof_frictionloss.tolist()}): largest |Δq| {gaps} rad (≤ {TOL_RAD:g})"
     )
     return worst
 
