@@ -1,8 +1,9 @@
 //! `export` writes the plant's arm as URDF with the plant's own numbers in round-trip form (each
 //! mass, centre of mass and centroidal inertia J0i − Mi li² read back exactly), and a dynamics
 //! table of the model at seeded states. With `DDARM_XCHECK_DIR` set (`.ci/run` sets it), it
-//! also leaves there a spatial chain with turned frames and full tensors, which the planar arm
-//! cannot exercise, for `tests/xcheck/pinocchio_check.py` to compare with Pinocchio.
+//! also leaves there, for `tests/xcheck/`: a spatial chain with turned frames and full tensors,
+//! which the planar arm cannot exercise, and the 3-DOF arm (URDF and table for Pinocchio), with
+//! the Rapier multibody's passive release of it for MuJoCo.
 
 mod common;
 
@@ -66,6 +67,45 @@ fn the_urdf_carries_the_plants_numbers_exactly() {
             dynamics_table(&spatial, &range, 100, 3),
         )
         .expect("write");
+        write_dd3(&dir);
+    }
+}
+
+/// The 3-DOF arm: its URDF and dynamics table, and the Rapier plant's multibody released from
+/// θ = (0.6, 1.2) rad with axis 1 turning at 0.5 rad/s (about the rate at which the tip crosses the old plane at 0.2 m/s) (Coulomb friction off: Rapier's and
+/// MuJoCo's dry-friction constraints are solved differently), 5 s at 125 µs steps and at
+/// 62.5 µs, sampled every millisecond. (At the 2-DOF plant's 250 µs the two first-order
+/// integrators, each 1.4e-3 rad from the exact swing in opposite directions, are 2.85e-3 rad
+/// apart on joint 1: docs/results.md.)
+fn write_dd3(dir: &std::path::Path) {
+    use controllers::{ArmModel, LinkParams};
+    let mut dd3 = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
+    let range = [std::f64::consts::PI; 3];
+    std::fs::write(
+        dir.join("dd3.states.json"),
+        dynamics_table(&dd3, &range, 100, 5),
+    )
+    .expect("write");
+    for j in &mut dd3.joints {
+        j.coulomb_nm = 0.0;
+    }
+    std::fs::write(dir.join("dd3.urdf"), to_urdf(&dd3, "dd3", &range, "test")).expect("write");
+    let (q0, qd0) = ([0.0, 0.6, 0.6], [0.5, 0.0, 0.0]);
+    for (step_s, every, name) in [
+        (1.25e-4, 8, "dd3-swing16.csv"),
+        (6.25e-5, 16, "dd3-swing32.csv"),
+    ] {
+        let swing = ddarm::sim::multibody::passive_release(&dd3, &q0, &qd0, step_s, 5.0, every)
+            .expect("release");
+        let mut csv = String::from("time_s,q1_rad,q2_rad,q3_rad,qd1_rad_s,qd2_rad_s,qd3_rad_s\n");
+        for (t, q) in swing {
+            let rates = if t == 0.0 { qd0 } else { [f64::NAN; 3] };
+            csv.push_str(&format!(
+                "{t},{},{},{},{},{},{}\n",
+                q[0], q[1], q[2], rates[0], rates[1], rates[2]
+            ));
+        }
+        std::fs::write(dir.join(name), csv).expect("write");
     }
 }
 

@@ -94,6 +94,17 @@ pub fn build_arm(
 /// Sets each joint's viscous and Coulomb friction (per DoF) and displaces the arm to the
 /// relative joint angles `q_rad`, at rest.
 pub fn set_joints(world: &mut PhysicsWorld, arm: &ArmBodies, chain: &SerialChain, q_rad: &[f64]) {
+    set_joints_moving(world, arm, chain, q_rad, &[]);
+}
+
+/// [`set_joints`] with the joints moving at `qd_rad_s` (missing entries at rest).
+pub fn set_joints_moving(
+    world: &mut PhysicsWorld,
+    arm: &ArmBodies,
+    chain: &SerialChain,
+    q_rad: &[f64],
+    qd_rad_s: &[f64],
+) {
     let Some(first) = arm.joints.first() else {
         return;
     };
@@ -109,6 +120,11 @@ pub fn set_joints(world: &mut PhysicsWorld, arm: &ArmBodies, chain: &SerialChain
         }
     }
     mb.apply_displacements(&disp);
+    for (i, &v) in qd_rad_s.iter().enumerate() {
+        if let Some(id) = mb.link(i + 1).map(|l| l.assembly_id()) {
+            mb.generalized_velocity_mut()[id] = v;
+        }
+    }
     mb.forward_kinematics(&world.bodies, true);
     mb.update_rigid_bodies(&mut world.bodies, false);
 }
@@ -129,12 +145,13 @@ pub fn joint_coords(world: &PhysicsWorld, arm: &ArmBodies, q: &mut [f64], qd: &m
     }
 }
 
-/// The arm of `chain` released at rest from the relative angles `q0_rad` with no actuation,
-/// stepped at `step_s` (one Rapier solver iteration, as the plant's default) for `duration_s`:
-/// (t, q) every `every` steps, from t = 0.
+/// The arm of `chain` released from the relative angles `q0_rad` at the rates `qd0_rad_s` with
+/// no actuation, stepped at `step_s` (one Rapier solver iteration, as the plant's default) for
+/// `duration_s`: (t, q) every `every` steps, from t = 0.
 pub fn passive_release(
     chain: &SerialChain,
     q0_rad: &[f64],
+    qd0_rad_s: &[f64],
     step_s: f64,
     duration_s: f64,
     every: usize,
@@ -145,7 +162,7 @@ pub fn passive_release(
     world.integration_parameters.num_solver_iterations = 1;
     let base = world.insert_body(RigidBodyBuilder::fixed());
     let arm = build_arm(&mut world, base, chain)?;
-    set_joints(&mut world, &arm, chain, q0_rad);
+    set_joints_moving(&mut world, &arm, chain, q0_rad, qd0_rad_s);
     let n = chain.dof();
     let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
     let steps = (duration_s / step_s).round() as usize;

@@ -22,9 +22,9 @@
 
 use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
 use super::multibody::{build_arm, set_joints};
-use controllers::chain::SerialChain;
 use crate::channels::Segment;
 use crate::params::{Body, Environment, ExternalForce, PlantParams};
+use controllers::chain::SerialChain;
 use controllers::LinkParams;
 use rapier3d_f64::prelude::*;
 

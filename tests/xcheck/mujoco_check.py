@@ -22,8 +22,30 @@ TOL_RAD = 2e-3
 
 
 def gap(urdf: str, swing: str, step_s: float) -> np.ndarray:
+    """The largest |Δq| per joint between the plant's swing and MuJoCo's at `step_s`; also
+    prints each one's distance from MuJoCo's RK4 at a quarter of the step (near the exact
+    solution), which says how the gap splits between the two integrators."""
+    q, t, ours = swing_pair(urdf, swing, step_s, mujoco.mjtIntegrator.mjINT_EULER)
+    _, _, exact = swing_pair(urdf, swing, 0.25 * step_s, mujoco.mjtIntegrator.mjINT_RK4)
+    worst = np.abs(ours - q).max(axis=0)
+    gaps = ", ".join(f"joint {k + 1} {w:.2e}" for k, w in enumerate(worst))
+    print(
+        f"mujoco {mujoco.__version__}: {urdf.split('/')[-1]}, {t[-1]:.1f} s swing at "
+        f"{1e6 * step_s:.0f} µs steps: largest |Δq| {gaps} rad (≤ {TOL_RAD:g}); from RK4 at a "
+        f"quarter step: the plant {np.abs(q - exact).max():.2e}, MuJoCo's Euler "
+        f"{np.abs(ours - exact).max():.2e} rad"
+    )
+    return worst
+
+
+def swing_pair(urdf: str, swing: str, step_s: float, integrator):
+    """The plant's swing (q, t) and MuJoCo's at the same samples."""
     model = mujoco.MjModel.from_xml_path(urdf)
     model.opt.timestep = step_s
+    model.opt.integrator = integrator
+    # The Rapier plant has no joint stops: the URDF's range is the watchdog's bound, which ends
+    # a run. MuJoCo would make it a limit constraint, so it is switched off here.
+    model.jnt_limited[:] = 0
     data = mujoco.MjData(model)
     rows = list(csv.DictReader(open(swing)))
     t = np.array([float(r["time_s"]) for r in rows])
@@ -31,25 +53,21 @@ def gap(urdf: str, swing: str, step_s: float) -> np.ndarray:
         theta = np.array([[float(r[f"plant/joint{j}/q_rad"]) for j in (2, 3)] for r in rows])
         q = np.column_stack([theta[:, 0], theta[:, 1] - theta[:, 0]])
     else:
-        names = [k for k in rows[0] if k.startswith("q") and k.endswith("_rad")]
+        names = [k for k in rows[0] if k.startswith("q") and not k.startswith("qd") and k.endswith("_rad")]
         q = np.array([[float(r[k]) for k in names] for r in rows])
     if model.nq != q.shape[1]:
         raise SystemExit(f"{urdf}: MuJoCo reads {model.nq} joints, the swing has {q.shape[1]}")
     data.qpos[:] = q[0]
+    rates = [k for k in rows[0] if k.startswith("qd") and k.endswith("_rad_s")]
+    if rates:
+        data.qvel[:] = [float(rows[0][k]) for k in rates]
     mujoco.mj_forward(model, data)
     ours = np.empty_like(q)
     for i, ti in enumerate(t):
         while data.time < ti - 0.5 * step_s:
             mujoco.mj_step(model, data)
         ours[i] = data.qpos
-    worst = np.abs(ours - q).max(axis=0)
-    gaps = ", ".join(f"joint {k + 1} {w:.2e}" for k, w in enumerate(worst))
-    print(
-        f"mujoco {mujoco.__version__}: {urdf.split('/')[-1]}, {t[-1]:.1f} s swing at "
-        f"{1e6 * step_s:.0f} µs steps (damping {model.dof_damping.tolist()}, frictionloss "
-        f"{model.dof_frictionloss.tolist()}): largest |Δq| {gaps} rad (≤ {TOL_RAD:g})"
-    )
-    return worst
+    return q, t, ours
 
 
 def main(args: list[str]) -> int:
