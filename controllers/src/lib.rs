@@ -26,6 +26,8 @@
 //!   under quintic or trapezoidal time laws).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
 //! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
+//! - [`task_law`]: the same laws for any chain — (12)/(A17) in task space, inertia shaping by
+//!   F̂, (28) per joint — in relative coordinates, sizes fixed at compile time (issue 27).
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod chain;
@@ -45,6 +47,7 @@ pub mod path;
 pub mod sensor;
 pub mod shape;
 pub mod space;
+pub mod task_law;
 
 pub use controller::{Controller, ControllerConfig, Law, TickOutput};
 pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};

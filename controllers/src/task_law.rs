@@ -1,0 +1,207 @@
+//! The paper's laws for any serial chain (issue 27): (12)/(A17) in task space, inertia shaping
+//! by the estimated force, and (28) per joint, over [`crate::chain`]'s model in relative joint
+//! coordinates — the same equations as [`crate::impedance`] writes for the 2-DOF arm:
+//!
+//!   Q = (M − JᵀM_dJ) q̈ + D q̇ + Cf s(q̇) + h(q, q̇) − JᵀM_d J̇q̇ − JᵀB_dJ q̇
+//!       + JᵀM_d Ẍ0 + JᵀB_d Ẋ0 + JᵀK_d (X0 − L(q))                              (12)/(A17)
+//!
+//! with h = C(q, q̇) q̇ + g(q) (RNEA at q̈ = 0), M_d, B_d, K_d the diagonal target, and J, L the
+//! rows of the tip's Jacobian and position on the task's axes ([`TaskAxes`]: (y, z) for the
+//! planar arm, (x, y, z) for the 3-DOF one). Without the acceleration term every M_d term goes
+//! and the arm keeps its own inertia. Inertia shaping commands the target's acceleration:
+//!
+//!   F̂ = (J Jᵀ)⁻¹ J Q̂_ext,  Ẍ_cmd = M_d⁻¹ (F̂ − B_d (Ẋ − Ẋ0) − K_d (X − X0)) + Ẍ0,
+//!   q̈_cmd = J⁺ (Ẍ_cmd − J̇q̇),  J⁺ = Jᵀ (J Jᵀ)⁻¹,   Q = M q̈_cmd + D q̇ + Cf s(q̇) + h − Q̂_ext,
+//!
+//! which is the 2-DOF law's J⁻ᵀ and J⁻¹ where J is square, and the least-squares force and the
+//! least-norm acceleration where the chain has more joints than task axes (a redundant arm's
+//! null space is then left to its own dynamics: the posture impedance is issue 28's).
+//!
+//! Sizes are compile-time: N joints, T task axes, so a tick allocates nothing; the chain's
+//! quantities at the state are gathered once per tick into a [`ChainState`].
+
+use crate::chain::{crba, SerialChain};
+use crate::chain::{forward_kinematics, rnea, tip_jacobian, tip_jacobian_dot_qd, ChainData};
+use crate::model::soft_sign;
+use nalgebra::{SMatrix, SVector};
+
+/// Which of the world's axes (0 = x, 1 = y, 2 = z) the task controls, in order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TaskAxes<const T: usize>(pub [usize; T]);
+
+impl TaskAxes<2> {
+    /// The planar arm's (y, z).
+    pub const PLANAR: Self = Self([1, 2]);
+}
+
+impl TaskAxes<3> {
+    /// The whole tip position (x, y, z).
+    pub const SPATIAL: Self = Self([0, 1, 2]);
+}
+
+/// A diagonal target impedance per task axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskTarget<const T: usize> {
+    /// Target mass per axis, kg.
+    pub mass_kg: SVector<f64, T>,
+    /// Target damping per axis, N·s/m.
+    pub damping_n_s_m: SVector<f64, T>,
+    /// Target stiffness per axis, N/m.
+    pub stiffness_n_m: SVector<f64, T>,
+}
+
+/// X0 and its derivatives on the task's axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskReference<const T: usize> {
+    /// X0, m.
+    pub x0: SVector<f64, T>,
+    /// Ẋ0, m/s.
+    pub xd0: SVector<f64, T>,
+    /// Ẍ0, m/s².
+    pub xdd0: SVector<f64, T>,
+}
+
+/// The chain's quantities at one state (q, q̇), on the task's axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainState<const N: usize, const T: usize> {
+    /// M(q), kg·m².
+    pub mass_matrix: SMatrix<f64, N, N>,
+    /// h = C(q, q̇) q̇ + g(q), N·m.
+    pub bias_nm: SVector<f64, N>,
+    /// D q̇ + Cf s(q̇_c), N·m (q̇_c the rate whose sign the Coulomb term follows).
+    pub friction_nm: SVector<f64, N>,
+    /// The tip's Jacobian rows on the task's axes.
+    pub jacobian: SMatrix<f64, T, N>,
+    /// J̇q̇ on the task's axes, m/s².
+    pub jdot_qd: SVector<f64, T>,
+    /// The tip on the task's axes, m.
+    pub tip_m: SVector<f64, T>,
+    /// q̇, rad/s.
+    pub qd_rad_s: SVector<f64, N>,
+}
+
+/// Gathers the chain's quantities at (q, q̇) into a [`ChainState`] (`qd_coulomb` gives the
+/// Coulomb term's signs). `data` is the chain's workspace; nothing is allocated.
+pub fn chain_state<const N: usize, const T: usize>(
+    model: &SerialChain,
+    data: &mut ChainData,
+    axes: &TaskAxes<T>,
+    q: &SVector<f64, N>,
+    qd: &SVector<f64, N>,
+    qd_coulomb: &SVector<f64, N>,
+) -> ChainState<N, T> {
+    let (qs, qds) = (q.as_slice(), qd.as_slice());
+    let m = crba(model, data, qs);
+    let mass_matrix = SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)]);
+    let zero = SVector::<f64, N>::zeros();
+    let h = rnea(model, data, qs, qds, zero.as_slice());
+    let bias_nm = SVector::<f64, N>::from_fn(|i, _| h[i]);
+    let friction_nm = SVector::<f64, N>::from_fn(|i, _| {
+        let j = &model.joints[i];
+        j.viscous_nms_rad * qd[i]
+            + j.coulomb_nm * soft_sign(qd_coulomb[i], model.coulomb_band_rad_s)
+    });
+    let jac = tip_jacobian(model, data, qs);
+    let jacobian = SMatrix::<f64, T, N>::from_fn(|r, c| jac[(axes.0[r], c)]);
+    let jd = tip_jacobian_dot_qd(model, data, qs, qds);
+    let jdot_qd = SVector::<f64, T>::from_fn(|r, _| jd[axes.0[r]]);
+    forward_kinematics(model, data, qs);
+    let tip_m = SVector::<f64, T>::from_fn(|r, _| data.tip_m[axes.0[r]]);
+    ChainState {
+        mass_matrix,
+        bias_nm,
+        friction_nm,
+        jacobian,
+        jdot_qd,
+        tip_m,
+        qd_rad_s: *qd,
+    }
+}
+
+/// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`.
+pub fn cartesian_law<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    target: &TaskTarget<T>,
+    acceleration_term: bool,
+    qdd: &SVector<f64, N>,
+    r: &TaskReference<T>,
+) -> SVector<f64, N> {
+    let j = &s.jacobian;
+    let jt = j.transpose();
+    let b = SMatrix::<f64, T, T>::from_diagonal(&target.damping_n_s_m);
+    let k = SMatrix::<f64, T, T>::from_diagonal(&target.stiffness_n_m);
+    let mut out = s.friction_nm + s.bias_nm - jt * (b * (j * s.qd_rad_s))
+        + jt * (b * r.xd0)
+        + jt * (k * (r.x0 - s.tip_m));
+    if acceleration_term {
+        let m = SMatrix::<f64, T, T>::from_diagonal(&target.mass_kg);
+        out +=
+            s.mass_matrix * qdd - jt * (m * (j * qdd)) - jt * (m * s.jdot_qd) + jt * (m * r.xdd0);
+    }
+    out
+}
+
+/// J⁺ = Jᵀ (J Jᵀ)⁻¹ and (J Jᵀ)⁻¹; `None` where J J ᵀ is singular.
+fn pseudo_inverse<const N: usize, const T: usize>(
+    j: &SMatrix<f64, T, N>,
+) -> Option<(SMatrix<f64, N, T>, SMatrix<f64, T, T>)> {
+    let jjt_inv = (j * j.transpose()).try_inverse()?;
+    Some((j.transpose() * jjt_inv, jjt_inv))
+}
+
+/// Inertia shaping by the estimated external joint torque `q_ext` (module docs). Where J Jᵀ
+/// is singular the commanded acceleration and the force are zero.
+pub fn cartesian_force_law<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    target: &TaskTarget<T>,
+    q_ext: &SVector<f64, N>,
+    r: &TaskReference<T>,
+) -> SVector<f64, N> {
+    let j = &s.jacobian;
+    let (qdd_cmd, _) = match pseudo_inverse(j) {
+        Some((pinv, jjt_inv)) => {
+            let f_hat = jjt_inv * (j * q_ext);
+            let xd = j * s.qd_rad_s;
+            let acc = (f_hat
+                - target.damping_n_s_m.component_mul(&(xd - r.xd0))
+                - target.stiffness_n_m.component_mul(&(s.tip_m - r.x0)))
+            .component_div(&target.mass_kg)
+                + r.xdd0;
+            (pinv * (acc - s.jdot_qd), f_hat)
+        }
+        None => (SVector::zeros(), SVector::zeros()),
+    };
+    s.mass_matrix * qdd_cmd + s.friction_nm + s.bias_nm - q_ext
+}
+
+/// A diagonal joint-space target per joint: (28) for every joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointSpaceTarget<const N: usize> {
+    /// Target inertia per joint, kg·m².
+    pub inertia_kgm2: SVector<f64, N>,
+    /// Target damping per joint, N·m·s/rad.
+    pub damping_nms_rad: SVector<f64, N>,
+    /// Target stiffness per joint, N·m/rad.
+    pub stiffness_nm_rad: SVector<f64, N>,
+}
+
+/// (28) per joint: τ = (M − M_d) q̈ + D q̇ + Cf s(q̇) + h − B_d q̇ + M_d q̈0 + B_d q̇0 + K_d (q0 − q)
+/// (without the acceleration term, no M terms), for the reference (q0, q̇0, q̈0).
+pub fn joint_space_law<const N: usize>(
+    s: &ChainState<N, 0>,
+    q: &SVector<f64, N>,
+    target: &JointSpaceTarget<N>,
+    acceleration_term: bool,
+    qdd: &SVector<f64, N>,
+    reference: (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
+) -> SVector<f64, N> {
+    let (q0, qd0, qdd0) = reference;
+    let mut out = s.friction_nm + s.bias_nm - target.damping_nms_rad.component_mul(&s.qd_rad_s)
+        + target.damping_nms_rad.component_mul(qd0)
+        + target.stiffness_nm_rad.component_mul(&(q0 - q));
+    if acceleration_term {
+        out += s.mass_matrix * qdd - target.inertia_kgm2.component_mul(qdd)
+            + target.inertia_kgm2.component_mul(qdd0);
+    }
+    out
+}
