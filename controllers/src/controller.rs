@@ -13,6 +13,7 @@
 //! Filtering: θ̂̈ is already low-passed by the acceleration filter; the residual force is passed
 //! through one more first-order low-pass at `force_cutoff_hz` (0 = none).
 
+use crate::command_log::CommandLog;
 use crate::edge_rate::{EdgeRateBandwidth, EdgeRateFilter};
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::excite::{excite_law, Excitation};
@@ -188,9 +189,8 @@ pub struct TickOutput {
 pub struct Controller {
     cfg: ControllerConfig,
     estimators: Vec<JointEstimator>,
-    /// The commands still acting or about to act, (clock value issued, torque), oldest first:
-    /// the command issued at t_j acts from t_j + output delay to the next one's start.
-    history: std::collections::VecDeque<(u64, [f64; 2])>,
+    /// The commands still acting or about to act ([`CommandLog`]).
+    commands: CommandLog<2>,
     /// The clock value of the tick being computed.
     now_clock: u64,
     force_lp: [LowPass; 2],
@@ -282,6 +282,9 @@ impl Controller {
             }
             None => None,
         };
+        let clock_hz = cfg.encoder.clock_hz as f64;
+        let delay_clock = (cfg.output_delay_s * clock_hz).round() as u64;
+        let period_clock = (cfg.period_s * clock_hz) as u64;
         let momentum = match cfg.momentum_hz {
             Some(f) => Some(MomentumObserver::new(f, cfg.period_s)?),
             None => None,
@@ -289,7 +292,7 @@ impl Controller {
         Ok(Self {
             cfg,
             estimators,
-            history: std::collections::VecDeque::new(),
+            commands: CommandLog::new(delay_clock, period_clock),
             now_clock: 0,
             force_lp: [lp, lp],
             last_force: [0.0; 2],
@@ -341,49 +344,6 @@ impl Controller {
         Vector2::new(r2, r2 + r3)
     }
 
-    /// The torque commanded at the previous tick (acting from then + the output delay).
-    fn held_tau(&self) -> [f64; 2] {
-        self.history.back().map_or([0.0; 2], |(_, tau)| *tau)
-    }
-
-    /// The output delay in counter-clock counts.
-    fn delay_clock(&self) -> u64 {
-        (self.cfg.output_delay_s * self.cfg.encoder.clock_hz as f64).round() as u64
-    }
-
-    /// The motor torque acting at clock value `t`: the newest command issued at or before
-    /// t − delay (zero before the first).
-    fn acting_at(&self, t: u64) -> [f64; 2] {
-        let d = self.delay_clock();
-        self.history
-            .iter()
-            .rev()
-            .find(|(ti, _)| ti + d <= t)
-            .map_or([0.0; 2], |(_, tau)| *tau)
-    }
-
-    /// [from, to) cut where the acting torque changes: (end of the piece, torque over it).
-    fn acting_pieces(&self, from: u64, to: u64) -> Vec<(u64, [f64; 2])> {
-        let d = self.delay_clock();
-        let mut cuts: Vec<u64> = self
-            .history
-            .iter()
-            .map(|(ti, _)| ti + d)
-            .filter(|&c| c > from && c < to)
-            .collect();
-        cuts.sort_unstable();
-        cuts.dedup();
-        cuts.push(to);
-        let mut start = from;
-        cuts.into_iter()
-            .map(|c| {
-                let piece = (c, self.acting_at(start));
-                start = c;
-                piece
-            })
-            .collect()
-    }
-
     /// The Kalman filters' update: per encoder coordinate, the model's acceleration under the
     /// torques that acted since the previous tick (the one before the last command until the
     /// switch, the last command after), evaluated at the previous estimate.
@@ -393,6 +353,7 @@ impl Controller {
         // The model's acceleration, at the previous estimate, under each torque that acted.
         let pieces: Vec<(u64, [f64; 2])> = match self.last {
             Some((t_prev, prev)) => self
+                .commands
                 .acting_pieces(t_prev, now_clock)
                 .into_iter()
                 .map(|(until, tau)| (until, model.predicted_acceleration(&prev, tau, n)))
@@ -423,7 +384,7 @@ impl Controller {
             est[i].qd_rad_s = x[i][1] + base[1];
         }
         // θ̈ = a_m + d̂ under the torque acting now.
-        let a_now = model.predicted_acceleration(&est, self.acting_at(now_clock), n);
+        let a_now = model.predicted_acceleration(&est, self.commands.acting_at(now_clock), n);
         for i in 0..n {
             let d = if i == 0 { x[0][2] } else { x[1][2] + x[0][2] };
             est[i].qdd_rad_s2 = a_now[i] + d;
@@ -465,7 +426,7 @@ impl Controller {
             }
             Measurements::TrueState(states) => est[..n].copy_from_slice(&states[..n]),
         }
-        let held = self.held_tau();
+        let held = self.commands.held();
         if let Some(obs) = self.observers.as_mut() {
             let a_m = self.cfg.model.predicted_acceleration(&est, held, n);
             for i in 0..n {
@@ -495,7 +456,7 @@ impl Controller {
         let n = self.joints();
         let model = &self.cfg.model;
         let now = self.now_clock;
-        let a_acting = model.predicted_acceleration(est, self.acting_at(now), n);
+        let a_acting = model.predicted_acceleration(est, self.commands.acting_at(now), n);
         let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
         let advance = |x: &mut [JointEstimate; 2], torque: [f64; 2], h: f64| {
@@ -508,7 +469,10 @@ impl Controller {
             }
         };
         let mut start = now;
-        for (until, torque) in self.acting_pieces(now, now + self.delay_clock()) {
+        for (until, torque) in self
+            .commands
+            .acting_pieces(now, now + self.commands.delay_clock())
+        {
             advance(&mut x, torque, (until - start) as f64 * clock_s);
             start = until;
         }
@@ -552,17 +516,8 @@ impl Controller {
     /// of it, at the believed output delay); at the first tick, the one acting now.
     fn acted_mean(&self, now_clock: u64) -> Vector2<f64> {
         match self.last {
-            Some((t_prev, _)) => {
-                let span = now_clock.saturating_sub(t_prev).max(1) as f64;
-                let mut start = t_prev;
-                let mut sum = Vector2::zeros();
-                for (until, tau) in self.acting_pieces(t_prev, now_clock) {
-                    sum += Vector2::from(tau) * ((until - start) as f64 / span);
-                    start = until;
-                }
-                sum
-            }
-            None => Vector2::from(self.acting_at(now_clock)),
+            Some((t_prev, _)) => Vector2::from(self.commands.mean_over(t_prev, now_clock)),
+            None => Vector2::from(self.commands.acting_at(now_clock)),
         }
     }
 
@@ -620,7 +575,7 @@ impl Controller {
             let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
             let a = model.link2;
             let r = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                - self.acting_at(self.now_clock)[0];
+                - self.commands.acting_at(self.now_clock)[0];
             return Vector2::new(r, 0.0);
         }
         let q = Vector2::new(est[0].q_rad, est[1].q_rad);
@@ -632,7 +587,7 @@ impl Controller {
             + model.coriolis(q, qd)
             + model.gravity(q)
             + model.coulomb(qd_c)
-            - ArmModel::generalized_force(Vector2::from(self.acting_at(self.now_clock)))
+            - ArmModel::generalized_force(Vector2::from(self.commands.acting_at(self.now_clock)))
     }
 
     /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
@@ -821,7 +776,7 @@ impl Controller {
             let out = self.law(&self.predicted(est, tau), reference, q_ext).0;
             Vector2::new(tau[0] - out[0], tau[1] - out[1])
         };
-        let mut tau = self.held_tau();
+        let mut tau = self.commands.held();
         for _ in 0..2 {
             let g0 = g(tau);
             let eps = 1e-3;
@@ -842,7 +797,7 @@ impl Controller {
             };
             tau = [tau[0] - step[0], tau[1] - step[1]];
             if !(tau[0].is_finite() && tau[1].is_finite()) {
-                return self.held_tau();
+                return self.commands.held();
             }
         }
         tau
@@ -982,13 +937,7 @@ impl Controller {
             // The weight for the next tick, from what this one saw.
             self.weight = self.update_detector(&est, q_ext, &reference);
         }
-        self.history.push_back((now_clock, tau_cmd));
-        // Keep the commands that act over the coming period and the one before it.
-        let period_clock = (self.cfg.period_s * self.cfg.encoder.clock_hz as f64) as u64;
-        let keep = (self.delay_clock() / period_clock.max(1)) as usize + 3;
-        while self.history.len() > keep {
-            self.history.pop_front();
-        }
+        self.commands.push(now_clock, tau_cmd);
         self.last = Some((now_clock, est));
         TickOutput {
             tau_cmd_nm: tau_cmd,
