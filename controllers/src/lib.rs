@@ -28,10 +28,13 @@
 //! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
 //! - [`task_law`]: the same laws for any chain — (12)/(A17) in task space, inertia shaping by
 //!   F̂, (28) per joint — in relative coordinates, sizes fixed at compile time (issue 27).
+//! - [`chain_controller`]: the paper's chain for any serial arm, N joints and T task axes
+//!   (issue 27; the 2-DOF `controller` gives the same torques as the paper's chain).
 //! - [`command_log`]: the controller's log of its commands and the torque they make when.
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod chain;
+pub mod chain_controller;
 pub mod command_log;
 pub mod controller;
 pub mod edge_rate;

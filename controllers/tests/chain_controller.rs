@@ -1,0 +1,246 @@
+//! On the 2-DOF arm the N-joint controller is the paper's chain: fed the same encoder registers
+//! (or the same true state), it commands the same motor torques as `Controller` configured as
+//! the paper's chain, tick by tick, to 1e-12 — with acceleration feedback and with inertia
+//! shaping, while the plan moves and the clamp acts — and records the same tip force.
+
+use controllers::chain::SerialChain;
+use controllers::chain_controller::{
+    ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
+};
+use controllers::controller::{ControllerConfig, CoulombSign, Feedback, Measurements};
+use controllers::impedance::CartesianTarget;
+use controllers::path::{Geometry, Plan, TimeLaw};
+use controllers::sensor::{EncoderSample, EncoderSpec};
+use controllers::shape::ShapeMethod;
+use controllers::task_law::{TaskAxes, TaskReference, TaskTarget};
+use controllers::{ArmModel, Controller, EstimatorConfig, JointEstimate, Law, Path};
+use nalgebra::Vector2;
+
+const PERIOD_S: f64 = 0.002;
+const CLOCK_HZ: u64 = 1_000_000;
+
+fn spec() -> EncoderSpec {
+    EncoderSpec {
+        pulses_per_rev: 8000,
+        clock_hz: CLOCK_HZ,
+    }
+}
+
+/// A moving plan with Ẋ0 and Ẍ0: quintic segments through two points.
+fn path() -> Path {
+    Path {
+        start: Vector2::new(0.125, -0.36),
+        plan: Some(Plan {
+            geometry: Geometry::Waypoints {
+                points: vec![Vector2::new(0.05, -0.40), Vector2::new(0.15, -0.33)],
+                segment_s: 0.8,
+            },
+            law: TimeLaw::Quintic,
+            start_s: 0.2,
+        }),
+        ..Default::default()
+    }
+}
+
+fn configs(
+    model: &ArmModel,
+    feedback: Feedback,
+    delay_s: f64,
+) -> (ControllerConfig, ChainControllerConfig<2>) {
+    let target = CartesianTarget::from_ratios(4.727, [20.0, 75.0], [1.0, 2.0], [0.3, 0.3]);
+    let paper = ControllerConfig {
+        model: *model,
+        law: Law::Cartesian(target),
+        acceleration_term: true,
+        feed_forward: true,
+        encoder: spec(),
+        estimator: EstimatorConfig::default(),
+        period_s: PERIOD_S,
+        force_cutoff_hz: 20.0,
+        path: path(),
+        shape: ShapeMethod::Paper,
+        coulomb_sign: CoulombSign::Estimate,
+        observer_hz: None,
+        lead_s: 0.0,
+        kalman: None,
+        output_delay_s: delay_s,
+        mid_hold: false,
+        feedback,
+        momentum_hz: None,
+        force_bandwidth: None,
+        fallback: None,
+        force_window_s: None,
+        adapt_coulomb: None,
+    };
+    let chain = ChainControllerConfig {
+        chain: SerialChain::from_arm(model),
+        axes: TaskAxes::PLANAR,
+        target: TaskTarget {
+            mass_kg: target.mass_kg,
+            damping_n_s_m: target.damping_n_s_m,
+            stiffness_n_m: target.stiffness_n_m,
+        },
+        acceleration_term: true,
+        feedback,
+        encoder: spec(),
+        estimator: EstimatorConfig::default(),
+        period_s: PERIOD_S,
+        force_cutoff_hz: 20.0,
+        output_delay_s: delay_s,
+    };
+    (paper, chain)
+}
+
+/// The joints' relative angles over time: a swing about a pose near the paper's working point.
+fn motion(t: f64) -> [f64; 2] {
+    [
+        0.35 + 0.25 * (2.1 * t).sin() + 0.05 * (9.0 * t).sin(),
+        1.1 + 0.4 * (1.3 * t + 0.4).sin(),
+    ]
+}
+
+/// Up/down counters latched on the 1 MHz clock: an edge crossed upward at level kΔ leaves count
+/// k, downward k − 1 (controllers::sensor).
+struct Encoders {
+    level: [i64; 2],
+    sample: [EncoderSample; 2],
+}
+
+impl Encoders {
+    fn new(q: [f64; 2]) -> Self {
+        let d = spec().pulse_rad();
+        let level = q.map(|a| (a / d).floor() as i64);
+        let sample = level.map(|l| EncoderSample {
+            count: l,
+            ..Default::default()
+        });
+        Self { level, sample }
+    }
+    fn advance(&mut self, clock: u64, q: [f64; 2]) {
+        let d = spec().pulse_rad();
+        for i in 0..2 {
+            let l = (q[i] / d).floor() as i64;
+            while self.level[i] != l {
+                let up = l > self.level[i];
+                self.level[i] += if up { 1 } else { -1 };
+                let s = &mut self.sample[i];
+                s.prev_edge_clock = s.last_edge_clock;
+                s.prev_edge_dir = s.last_edge_dir;
+                s.last_edge_clock = Some(clock);
+                s.last_edge_dir = if up { 1 } else { -1 };
+                s.count = self.level[i];
+            }
+        }
+    }
+}
+
+fn compare(a: &[f64], b: &[f64], scale: f64, what: &str, tick: usize) {
+    for (x, y) in a.iter().zip(b) {
+        assert!(
+            (x - y).abs() <= 1e-12 * y.abs().max(scale),
+            "{what} at tick {tick}: {a:?} against {b:?}"
+        );
+    }
+}
+
+fn check(ours: &ChainTick<2, 2>, paper: &controllers::TickOutput, tick: usize) {
+    compare(
+        &ours.tau_cmd_nm,
+        &paper.tau_cmd_nm,
+        1.0,
+        "motor torques",
+        tick,
+    );
+    assert_eq!(ours.clamped, paper.clamped, "clamp at tick {tick}");
+    compare(
+        &ours.force_est_n,
+        &paper.force_est_n,
+        1.0,
+        "tip force",
+        tick,
+    );
+}
+
+fn reference(p: &Path, t_s: f64) -> TaskReference<2> {
+    let r = p.at(t_s);
+    TaskReference {
+        x0: r.x0,
+        xd0: r.xd0,
+        xdd0: r.xdd0,
+    }
+}
+
+#[test]
+fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
+    for feedback in [Feedback::Acceleration, Feedback::Force] {
+        let mut model = ArmModel::paper();
+        // A clamp that acts at the start, where the plan and the swing disagree most.
+        model.link2.torque_limit_nm = 6.0;
+        // An output delay past the period: the residual's torque is two ticks old.
+        let (pc, cc) = configs(&model, feedback, 0.003);
+        let mut paper = Controller::new(pc).expect("paper chain");
+        let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
+        let mut enc = Encoders::new(motion(0.0));
+        let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
+        let mut clamped = 0;
+        for k in 0..1500usize {
+            let now = k as u64 * per_tick;
+            if k > 0 {
+                for c in (now - per_tick + 1)..=now {
+                    enc.advance(c, motion(c as f64 * 1e-6));
+                }
+            }
+            let r = reference(&path(), now as f64 * 1e-6);
+            let p = paper.tick(now, Measurements::Encoders(&enc.sample));
+            let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &r);
+            check(&o, &p, k);
+            clamped += usize::from(o.clamped[0]);
+        }
+        assert!(
+            clamped > 0,
+            "{feedback:?}: the clamp never acted, so it was not compared"
+        );
+    }
+}
+
+#[test]
+fn fed_the_same_true_state_it_commands_the_paper_chains_torques() {
+    let model = ArmModel::paper();
+    let (pc, cc) = configs(&model, Feedback::Acceleration, 0.0015);
+    let mut paper = Controller::new(pc).expect("paper chain");
+    let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
+    let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
+    for k in 0..500usize {
+        let now = k as u64 * per_tick;
+        let t = now as f64 * 1e-6;
+        let h = 1e-4;
+        let (q, qp, qm) = (motion(t), motion(t + h), motion(t - h));
+        let rel: [JointEstimate; 2] = [0, 1].map(|i| JointEstimate {
+            q_rad: q[i],
+            qd_rad_s: (qp[i] - qm[i]) / (2.0 * h),
+            qdd_rad_s2: (qp[i] - 2.0 * q[i] + qm[i]) / (h * h),
+        });
+        // The 2-DOF controller takes the paper's absolute angles.
+        let abs = [
+            rel[0],
+            JointEstimate {
+                q_rad: rel[0].q_rad + rel[1].q_rad,
+                qd_rad_s: rel[0].qd_rad_s + rel[1].qd_rad_s,
+                qdd_rad_s2: rel[0].qdd_rad_s2 + rel[1].qdd_rad_s2,
+            },
+        ];
+        let p = paper.tick(now, Measurements::TrueState(&abs));
+        let o = chain.tick(
+            now,
+            ChainMeasurements::TrueState(&rel),
+            &reference(&path(), t),
+        );
+        check(&o, &p, k);
+    }
+}
+
+#[test]
+fn a_chain_of_another_joint_count_is_refused() {
+    let (_, cc) = configs(&ArmModel::paper(), Feedback::Acceleration, 0.0015);
+    assert!(ChainController::<3, 2>::new(cc).is_err());
+}
