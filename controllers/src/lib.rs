@@ -9,6 +9,7 @@
 //! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — docs/paper.md §2, eqs. (1), (A5)–(A7).
 //! - [`chain`]: a serial chain of revolute joints for any joint count — forward kinematics,
 //!   the tip Jacobian and J̇q̇, CRBA and RNEA (issue 27; the paper's arm is one such chain).
+//! - [`seeded`]: a seeded uniform generator for reproducible states.
 //! - [`sensor`]: the encoder interface (what the hardware latches).
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
 //!   first-order low-pass, and the sensorless external-force estimate from the model residual.
@@ -49,6 +50,7 @@ pub mod model;
 pub mod momentum;
 pub mod observer;
 pub mod path;
+pub mod seeded;
 pub mod sensor;
 pub mod shape;
 pub mod space;

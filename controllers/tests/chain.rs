@@ -3,41 +3,16 @@
 //! Jacobian agree with each other, with Lagrange's equations and with finite differences of its
 //! own kinematics.
 
+mod common;
+
+use common::*;
 use controllers::chain::{
     self, absolute_angles, crba, forward_kinematics, gravity, inverse_dynamics, rnea, tip_jacobian,
     tip_jacobian_dot_qd, ChainJoint, SerialChain,
 };
+use controllers::seeded::Uniform;
 use controllers::ArmModel;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Rotation3, Unit, Vector2, Vector3};
-
-/// A deterministic uniform generator on [lo, hi) (no dependency, the same states every run).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
-/// ‖a − b‖ ≤ 1e-12 ‖b‖, the norm floored at `scale` (a quantity's size on this arm) so that a
-/// value near zero is judged against its size, not against itself.
-fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
-    let diff: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let size: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt().max(scale);
-    assert!(
-        diff <= 1e-12 * size,
-        "{what}: {a:?} against {b:?} (relative {:.2e})",
-        diff / size
-    );
-}
 
 /// T of θ = T q.
 fn t() -> Matrix2<f64> {
@@ -50,7 +25,7 @@ fn the_paper_arm_as_a_chain_equals_a5_to_a7() {
     arm.coulomb_band_rad_s = 0.02;
     let model = SerialChain::from_arm(&arm);
     let mut data = model.data();
-    let mut rng = Lcg(27);
+    let mut rng = Uniform(27);
     for _ in 0..100 {
         let q = Vector2::new(rng.next(-3.1, 3.1), rng.next(-3.1, 3.1));
         let qd = Vector2::new(rng.next(-5.0, 5.0), rng.next(-5.0, 5.0));
@@ -129,7 +104,7 @@ fn link2_alone_is_the_pendulum_22() {
     let model = SerialChain::from_arm(&arm);
     assert_eq!(model.dof(), 1);
     let mut data = model.data();
-    let mut rng = Lcg(22);
+    let mut rng = Uniform(22);
     for _ in 0..100 {
         let (q, qd, qdd) = (
             rng.next(-3.0, 3.0),
@@ -145,7 +120,7 @@ fn link2_alone_is_the_pendulum_22() {
 
 /// A chain no closed form covers: four joints on skew axes, offset origins, turned frames and
 /// full inertia tensors.
-fn skew_chain(rng: &mut Lcg) -> SerialChain {
+fn skew_chain(rng: &mut Uniform) -> SerialChain {
     let joints = (0..4)
         .map(|i| {
             let axis = Unit::new_normalize(Vector3::new(
@@ -181,7 +156,7 @@ fn skew_chain(rng: &mut Lcg) -> SerialChain {
 
 #[test]
 fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
-    let mut rng = Lcg(7);
+    let mut rng = Uniform(7);
     let model = skew_chain(&mut rng);
     let n = model.dof();
     let mut data = model.data();

@@ -3,48 +3,21 @@
 //! (28) per joint equals the 1-DOF law on link 2 alone, and on the 3-DOF arm the law fed the
 //! exact state makes the tip obey M ë + B ė + K e = 0 on every axis, out of the old plane too.
 
+mod common;
+
+use common::*;
 use controllers::chain::{absolute_angles, SerialChain};
 use controllers::impedance::{
     assign, cartesian_force_law as force_2dof, cartesian_law as law_2dof,
 };
 use controllers::impedance::{joint_law, CartesianTarget, JointTarget, Reference};
+use controllers::seeded::Uniform;
 use controllers::task_law::{
     cartesian_force_law, cartesian_law, chain_state, joint_space_law, ChainState, JointSpaceTarget,
     TaskAxes, TaskReference, TaskTarget,
 };
 use controllers::{ArmModel, LinkParams};
 use nalgebra::{Matrix2, SVector, Vector2, Vector3};
-
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
-/// ‖a − b‖ ≤ 1e-12 κ ‖b‖ (the norm floored at `scale`): κ = 1 where no system is solved, the
-/// Jacobian's condition number where one is (rounding grows with it near a singularity).
-fn close_k(what: &str, a: &[f64], b: &[f64], scale: f64, kappa: f64) {
-    let diff: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let size: f64 = b.iter().map(|y| y * y).sum::<f64>().sqrt().max(scale);
-    assert!(
-        diff <= 1e-12 * kappa * size,
-        "{what}: {a:?} against {b:?} (κ {kappa:.1})"
-    );
-}
-
-fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
-    close_k(what, a, b, scale, 1.0);
-}
 
 /// θ = T q.
 fn t() -> Matrix2<f64> {
@@ -63,7 +36,7 @@ fn on_the_2dof_arm_the_chain_laws_are_a17_and_inertia_shaping() {
         damping_n_s_m: target.damping_n_s_m,
         stiffness_n_m: target.stiffness_n_m,
     };
-    let mut rng = Lcg(12);
+    let mut rng = Uniform(12);
     for _ in 0..100 {
         let q = Vector2::new(rng.next(-2.5, 2.5), rng.next(-2.5, 2.5));
         let qd = Vector2::new(rng.next(-4.0, 4.0), rng.next(-4.0, 4.0));
@@ -118,9 +91,9 @@ fn per_joint_28_is_the_1dof_law_on_link2_alone() {
         damping_nms_rad: SVector::<f64, 1>::new(b),
         stiffness_nm_rad: SVector::<f64, 1>::new(k),
     };
-    let mut rng = Lcg(28);
+    let mut rng = Uniform(28);
     for _ in 0..100 {
-        let v = |lo, hi, rng: &mut Lcg| SVector::<f64, 1>::new(rng.next(lo, hi));
+        let v = |lo, hi, rng: &mut Uniform| SVector::<f64, 1>::new(rng.next(lo, hi));
         let (q, qd, qdd) = (
             v(-2.5, 2.5, &mut rng),
             v(-4.0, 4.0, &mut rng),

@@ -6,6 +6,7 @@
 //! coordinates. `tests/xcheck/pinocchio_check.py` compares them with Pinocchio.
 
 use controllers::chain::{crba, gravity, rnea, tip_jacobian, SerialChain};
+use controllers::seeded::Uniform;
 use serde::Serialize;
 
 /// One state and the model's answers there.
@@ -27,24 +28,12 @@ struct Table {
     rows: Vec<Row>,
 }
 
-/// A deterministic uniform generator on [lo, hi).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
-
 /// `n` states of `chain` drawn with `seed` within ±`range_rad` per joint, and the model's
 /// answers, as pretty JSON.
 pub fn dynamics_table(chain: &SerialChain, range_rad: &[f64], n: usize, seed: u64) -> String {
     let dof = chain.dof();
     let mut data = chain.data();
-    let mut rng = Lcg(seed);
+    let mut rng = Uniform(seed);
     let rows = (0..n)
         .map(|_| {
             let q: Vec<f64> = (0..dof)
