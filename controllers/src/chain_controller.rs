@@ -13,19 +13,24 @@
 //! the clamp at each motor's torque limit. Relative coordinates throughout, so the joint-space
 //! forces are the motor torques themselves.
 //!
-//! What [`crate::controller::Controller`] adds on the 2-DOF arm — the Kalman filter on the
-//! edges, the mid-hold prediction, the momentum observer, the edge-rate filter, the contact
-//! fallback, the planned Coulomb sign, Coulomb adaptation, shape recovery — is not here yet:
-//! this is the paper's chain, and on the 2-DOF arm it gives the same torques as `Controller`
-//! configured as the paper's chain (tests/chain_controller.rs). The reference is handed in at
-//! every tick (the caller's plan on the task's axes).
+//! With `kalman`, θ, θ̇ come from the edge Kalman filter per joint ([`crate::kalman`]), fed
+//! the model's acceleration ([`task_law::forward_dynamics`]) at the previous estimate under
+//! each torque that acted since the previous tick, and θ̈ = a_m + d̂ under the torque acting
+//! now — the improved chain's estimator.
+//!
+//! What [`crate::controller::Controller`] adds on the 2-DOF arm beyond that — the mid-hold
+//! prediction, the momentum observer, the edge-rate filter, the contact fallback, the planned
+//! Coulomb sign, Coulomb adaptation, shape recovery — is not here yet. On the 2-DOF arm it
+//! gives the same torques as `Controller` configured alike (tests/chain_controller.rs). The
+//! reference is handed in at every tick (the caller's plan on the task's axes).
 
 use crate::chain::{ChainData, SerialChain};
 use crate::command_log::CommandLog;
 use crate::controller::Feedback;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::task_law::{self, chain_state, TaskAxes, TaskReference, TaskTarget};
+use crate::task_law::{self, chain_state, ChainState, TaskAxes, TaskReference, TaskTarget};
 use crate::ControllerError;
 use nalgebra::SVector;
 
@@ -52,6 +57,8 @@ pub struct ChainControllerConfig<const T: usize> {
     pub force_cutoff_hz: f64,
     /// The time from a tick to its torque acting, as the controller believes it, s.
     pub output_delay_s: f64,
+    /// `Some`: θ, θ̇ from the edge Kalman filter per joint, θ̈ = a_m + d̂.
+    pub kalman: Option<KalmanConfig>,
 }
 
 /// What a measurement is: the encoders' registers, or a labelled true state.
@@ -81,7 +88,10 @@ pub struct ChainController<const N: usize, const T: usize> {
     cfg: ChainControllerConfig<T>,
     data: ChainData,
     estimators: Vec<JointEstimator>,
+    kalmans: Option<Vec<EdgeKalman>>,
     commands: CommandLog<N>,
+    /// The previous tick's clock value and estimate.
+    last: Option<(u64, [JointEstimate; N])>,
     force_lp: [LowPass; T],
     last_force: [f64; T],
 }
@@ -108,6 +118,14 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         let estimators = (0..N)
             .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
             .collect::<Result<Vec<_>, _>>()?;
+        let kalmans = match cfg.kalman {
+            Some(k) => Some(
+                (0..N)
+                    .map(|_| EdgeKalman::new(cfg.encoder, k))
+                    .collect::<Result<Vec<_>, _>>()?,
+            ),
+            None => None,
+        };
         let clock_hz = cfg.encoder.clock_hz as f64;
         let commands = CommandLog::new(
             (cfg.output_delay_s * clock_hz).round() as u64,
@@ -117,7 +135,9 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         Ok(Self {
             data: cfg.chain.data(),
             estimators,
+            kalmans,
             commands,
+            last: None,
             force_lp: [lp; T],
             last_force: [0.0; T],
             cfg,
@@ -129,6 +149,55 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         &self.cfg
     }
 
+    /// The model's acceleration at the estimate `est` under the joint torques `tau`.
+    fn predicted(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> SVector<f64, N> {
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+        let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
+        let s: ChainState<N, 0> =
+            chain_state(&self.cfg.chain, &mut self.data, &TaskAxes([]), &q, &qd, &qd);
+        task_law::forward_dynamics(&s, &SVector::from(tau))
+    }
+
+    /// The Kalman filters' update: per joint, the model's acceleration at the previous
+    /// estimate under each torque that acted since the previous tick; θ̈ = a_m + d̂ under the
+    /// torque acting now.
+    fn kalman_estimate(&mut self, now_clock: u64, samples: &[EncoderSample]) -> [JointEstimate; N] {
+        let pieces: Vec<(u64, SVector<f64, N>)> = match self.last {
+            Some((t_prev, prev)) => self
+                .commands
+                .acting_pieces(t_prev, now_clock)
+                .into_iter()
+                .map(|(until, tau)| (until, self.predicted(&prev, tau)))
+                .collect(),
+            None => vec![(now_clock, SVector::zeros())],
+        };
+        let mut x = [[0.0; 3]; N];
+        if let Some(kf) = self.kalmans.as_mut() {
+            let last = pieces.len() - 1;
+            for (i, k) in kf.iter_mut().enumerate() {
+                let segments: Vec<AccelSegment> = pieces
+                    .iter()
+                    .enumerate()
+                    .map(|(j, (until, a))| AccelSegment {
+                        until_clock: if j == last { u64::MAX } else { *until },
+                        accel_rad_s2: a[i],
+                    })
+                    .collect();
+                x[i] = k.update(now_clock, &samples[i], &segments);
+            }
+        }
+        let mut est = [JointEstimate::default(); N];
+        for i in 0..N {
+            est[i].q_rad = x[i][0];
+            est[i].qd_rad_s = x[i][1];
+        }
+        let a_now = self.predicted(&est, self.commands.acting_at(now_clock));
+        for i in 0..N {
+            est[i].qdd_rad_s2 = a_now[i] + x[i][2];
+        }
+        est
+    }
+
     /// One control tick at counter-clock value `now_clock`, toward the reference `r`.
     pub fn tick(
         &mut self,
@@ -138,6 +207,9 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     ) -> ChainTick<N, T> {
         let mut est = [JointEstimate::default(); N];
         match measured {
+            ChainMeasurements::Encoders(samples) if self.kalmans.is_some() => {
+                est = self.kalman_estimate(now_clock, samples);
+            }
             ChainMeasurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
                     est[i] = e.update(now_clock, &samples[i]);
@@ -182,6 +254,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             clamped[i] = tau_cmd[i] != tau[i];
         }
         self.commands.push(now_clock, tau_cmd);
+        self.last = Some((now_clock, est));
         ChainTick {
             tau_cmd_nm: tau_cmd,
             clamped,

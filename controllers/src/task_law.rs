@@ -118,6 +118,58 @@ pub fn chain_state<const N: usize, const T: usize>(
     }
 }
 
+/// The acceleration the model predicts at (q, q̇) for the joint torques `tau` with no external
+/// force: M⁻¹ (τ − D q̇ − Cf s(q̇_c) − h) ([`chain_state`]'s quantities), by Cholesky (M is
+/// symmetric positive definite); zero where it is not.
+pub fn forward_dynamics<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    tau: &SVector<f64, N>,
+) -> SVector<f64, N> {
+    let rhs = tau - s.friction_nm - s.bias_nm;
+    cholesky_solve(&s.mass_matrix, &rhs).unwrap_or_else(SVector::zeros)
+}
+
+/// Solves A x = b for a symmetric positive-definite A (A = L Lᵀ, then two triangular
+/// solves), in place on the stack; `None` where A is not positive definite.
+fn cholesky_solve<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> Option<SVector<f64, N>> {
+    let mut l = SMatrix::<f64, N, N>::zeros();
+    for j in 0..N {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[(j, k)] * l[(j, k)];
+        }
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        let djj = d.sqrt();
+        l[(j, j)] = djj;
+        for i in (j + 1)..N {
+            let mut v = a[(i, j)];
+            for k in 0..j {
+                v -= l[(i, k)] * l[(j, k)];
+            }
+            l[(i, j)] = v / djj;
+        }
+    }
+    let mut y = *b;
+    for i in 0..N {
+        for k in 0..i {
+            y[i] -= l[(i, k)] * y[k];
+        }
+        y[i] /= l[(i, i)];
+    }
+    for i in (0..N).rev() {
+        for k in (i + 1)..N {
+            y[i] -= l[(k, i)] * y[k];
+        }
+        y[i] /= l[(i, i)];
+    }
+    Some(y)
+}
+
 /// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`.
 pub fn cartesian_law<const N: usize, const T: usize>(
     s: &ChainState<N, T>,

@@ -1,7 +1,8 @@
 //! On the 2-DOF arm the N-joint controller is the paper's chain: fed the same encoder registers
 //! (or the same true state), it commands the same motor torques as `Controller` configured as
 //! the paper's chain, tick by tick, to 1e-12 — with acceleration feedback and with inertia
-//! shaping, while the plan moves and the clamp acts — and records the same tip force.
+//! shaping, while the plan moves and the clamp acts — and records the same tip force; with the
+//! edge Kalman filter (the improved chain's estimator) it gives Controller's torques too.
 
 use controllers::chain::SerialChain;
 use controllers::chain_controller::{
@@ -9,6 +10,7 @@ use controllers::chain_controller::{
 };
 use controllers::controller::{ControllerConfig, CoulombSign, Feedback, Measurements};
 use controllers::impedance::CartesianTarget;
+use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::path::{Geometry, Plan, TimeLaw};
 use controllers::sensor::{EncoderSample, EncoderSpec};
 use controllers::shape::ShapeMethod;
@@ -87,6 +89,7 @@ fn configs(
         period_s: PERIOD_S,
         force_cutoff_hz: 20.0,
         output_delay_s: delay_s,
+        kalman: None,
     };
     (paper, chain)
 }
@@ -134,31 +137,25 @@ impl Encoders {
     }
 }
 
-fn compare(a: &[f64], b: &[f64], scale: f64, what: &str, tick: usize) {
+fn compare(a: &[f64], b: &[f64], scale: f64, what: &str, tick: usize, rel: f64) {
     for (x, y) in a.iter().zip(b) {
         assert!(
-            (x - y).abs() <= 1e-12 * y.abs().max(scale),
+            (x - y).abs() <= rel * y.abs().max(scale),
             "{what} at tick {tick}: {a:?} against {b:?}"
         );
     }
 }
 
-fn check(ours: &ChainTick<2, 2>, paper: &controllers::TickOutput, tick: usize) {
-    compare(
-        &ours.tau_cmd_nm,
-        &paper.tau_cmd_nm,
-        1.0,
-        "motor torques",
-        tick,
-    );
+/// The torques, the clamp and the tip force agree to `rel` (relative, floored at 1 N·m / 1 N).
+fn check_to(ours: &ChainTick<2, 2>, paper: &controllers::TickOutput, tick: usize, rel: f64) {
+    let (t, f) = ("motor torques", "tip force");
+    compare(&ours.tau_cmd_nm, &paper.tau_cmd_nm, 1.0, t, tick, rel);
     assert_eq!(ours.clamped, paper.clamped, "clamp at tick {tick}");
-    compare(
-        &ours.force_est_n,
-        &paper.force_est_n,
-        1.0,
-        "tip force",
-        tick,
-    );
+    compare(&ours.force_est_n, &paper.force_est_n, 1.0, f, tick, rel);
+}
+
+fn check(ours: &ChainTick<2, 2>, paper: &controllers::TickOutput, tick: usize) {
+    check_to(ours, paper, tick, 1e-12);
 }
 
 fn reference(p: &Path, t_s: f64) -> TaskReference<2> {
@@ -200,6 +197,52 @@ fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
             clamped > 0,
             "{feedback:?}: the clamp never acted, so it was not compared"
         );
+    }
+}
+
+/// Both controllers, fed the same emulated encoders for `ticks` ticks, compared at every one
+/// to `rel`.
+fn run_both(pc: ControllerConfig, cc: ChainControllerConfig<2>, ticks: usize, rel: f64) -> usize {
+    let mut paper = Controller::new(pc).expect("paper chain");
+    let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
+    let mut enc = Encoders::new(motion(0.0));
+    let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
+    let mut clamped = 0;
+    for k in 0..ticks {
+        let now = k as u64 * per_tick;
+        if k > 0 {
+            for c in (now - per_tick + 1)..=now {
+                enc.advance(c, motion(c as f64 * 1e-6));
+            }
+        }
+        let r = reference(&path(), now as f64 * 1e-6);
+        let p = paper.tick(now, Measurements::Encoders(&enc.sample));
+        let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &r);
+        check_to(&o, &p, k, rel);
+        clamped += usize::from(o.clamped[0]);
+    }
+    clamped
+}
+
+#[test]
+fn with_the_edge_kalman_filter_it_commands_controllers_torques() {
+    let model = ArmModel::paper();
+    for feedback in [Feedback::Acceleration, Feedback::Force] {
+        let (mut pc, mut cc) = configs(&model, feedback, 0.0015);
+        let k = KalmanConfig {
+            disturbance_psd: 1e5,
+            no_edge: NoEdge::Project,
+            ..KalmanConfig::default()
+        };
+        pc.kalman = Some(k);
+        cc.kalman = Some(k);
+        // Rounding carried through the filter's recursion (Cholesky against LU, relative
+        // against absolute angles; a disturbance PSD of 1e5 makes the filter quick to follow
+        // it) wanders up to 1.3e-8 of the torque over the run (measured): judged at 1e-6,
+        // 1.5e-5 N·m at the 15.2 N·m clamp, 500 times under the 12-bit D/A's 7.4e-3 N·m step.
+        // A flipped decision of the filter (an edge judged held) would show at the N·m level,
+        // and dropping its disturbance from θ̈ fails at once.
+        run_both(pc, cc, 1500, 1e-6);
     }
 }
 

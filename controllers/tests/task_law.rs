@@ -180,3 +180,31 @@ fn on_the_3dof_arm_the_tip_obeys_the_target_on_every_axis() {
         "tip against the target's response: {coarse} m"
     );
 }
+
+#[test]
+fn forward_dynamics_is_the_2dof_models_predicted_acceleration() {
+    let mut arm = ArmModel::paper();
+    arm.coulomb_band_rad_s = 0.02;
+    let chain = SerialChain::from_arm(&arm);
+    let mut data = chain.data();
+    let mut rng = Uniform(41);
+    for _ in 0..100 {
+        let q = Vector2::new(rng.next(-2.5, 2.5), rng.next(-2.5, 2.5));
+        let qd = Vector2::new(rng.next(-4.0, 4.0), rng.next(-4.0, 4.0));
+        let tau = [rng.next(-10.0, 10.0), rng.next(-5.0, 5.0)];
+        let (th, thd) = (absolute_angles(q), t() * qd);
+        let est = [0, 1].map(|i| controllers::JointEstimate {
+            q_rad: th[i],
+            qd_rad_s: thd[i],
+            qdd_rad_s2: 0.0,
+        });
+        let paper = arm.predicted_acceleration(&est, tau, 2);
+        let s: ChainState<2, 0> = chain_state(&chain, &mut data, &TaskAxes([]), &q, &qd, &qd);
+        let ours = controllers::task_law::forward_dynamics(&s, &Vector2::from(tau));
+        // θ̈ = T q̈.
+        let ours_abs = t() * ours;
+        let m = s.mass_matrix;
+        let kappa = m.norm() * m.try_inverse().expect("M").norm();
+        close_k("forward dynamics", ours_abs.as_slice(), &paper, 1.0, kappa);
+    }
+}
