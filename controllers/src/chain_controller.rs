@@ -18,15 +18,22 @@
 //! each torque that acted since the previous tick, and θ̈ = a_m + d̂ under the torque acting
 //! now — the improved chain's estimator.
 //!
-//! What [`crate::controller::Controller`] adds on the 2-DOF arm beyond that — the mid-hold
-//! prediction, the momentum observer, the edge-rate filter, the contact fallback, the planned
-//! Coulomb sign, Coulomb adaptation, shape recovery — is not here yet. On the 2-DOF arm it
-//! gives the same torques as `Controller` configured alike (tests/chain_controller.rs). The
-//! reference is handed in at every tick (the caller's plan on the task's axes).
+//! The improved chain's other parts, as [`crate::controller::Controller`] has them: with
+//! `mid_hold`, the law on the state predicted to the middle of the coming hold interval past
+//! the output delay, solved for the torque that drives the prediction (Newton, two steps);
+//! with `force_bandwidth`, Q̂_ext low-passed per joint at a share of its edge rate
+//! ([`crate::edge_rate`]); with [`CoulombSign::Planned`], the Coulomb term inside the band
+//! signed by the planned motion J⁺Ẋ0.
+//!
+//! Not here yet: the momentum observer, the contact fallback and its held-contact force
+//! window, Coulomb adaptation, shape recovery. On the 2-DOF arm it gives the same torques as
+//! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
+//! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
 use crate::chain::{ChainData, SerialChain};
 use crate::command_log::CommandLog;
-use crate::controller::Feedback;
+use crate::controller::{CoulombSign, Feedback};
+use crate::edge_rate::EdgeRateBandwidth;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::sensor::{EncoderSample, EncoderSpec};
@@ -59,6 +66,12 @@ pub struct ChainControllerConfig<const T: usize> {
     pub output_delay_s: f64,
     /// `Some`: θ, θ̇ from the edge Kalman filter per joint, θ̈ = a_m + d̂.
     pub kalman: Option<KalmanConfig>,
+    /// The law on the state predicted to mid-hold, solved for its own torque.
+    pub mid_hold: bool,
+    /// `Some`: Q̂_ext low-passed per joint at a share of its edge rate.
+    pub force_bandwidth: Option<EdgeRateBandwidth>,
+    /// Which rate signs the Coulomb term.
+    pub coulomb_sign: CoulombSign,
 }
 
 /// What a measurement is: the encoders' registers, or a labelled true state.
@@ -94,6 +107,10 @@ pub struct ChainController<const N: usize, const T: usize> {
     last: Option<(u64, [JointEstimate; N])>,
     force_lp: [LowPass; T],
     last_force: [f64; T],
+    /// The edge-rate filter's state, per joint (motor coordinates).
+    edge_y: [f64; N],
+    /// The clock value of the tick being computed.
+    now_clock: u64,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -140,6 +157,8 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             last: None,
             force_lp: [lp; T],
             last_force: [0.0; T],
+            edge_y: [0.0; N],
+            now_clock: 0,
             cfg,
         })
     }
@@ -198,13 +217,125 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         est
     }
 
-    /// One control tick at counter-clock value `now_clock`, toward the reference `r`.
+    /// The chain's quantities at the estimate, the Coulomb term signed as configured: with
+    /// [`CoulombSign::Planned`], a joint inside the band takes the planned motion's direction.
+    fn state_at(&mut self, est: &[JointEstimate; N], r: &TaskReference<T>) -> ChainState<N, T> {
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+        let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
+        let chain = &self.cfg.chain;
+        let mut s = chain_state(chain, &mut self.data, &self.cfg.axes, &q, &qd, &qd);
+        if self.cfg.coulomb_sign == CoulombSign::Planned {
+            let j = &s.jacobian;
+            if let Some(inv) = (j * j.transpose()).try_inverse() {
+                let plan = j.transpose() * (inv * r.xd0);
+                let band = chain.coulomb_band_rad_s;
+                let qd_c = SVector::<f64, N>::from_fn(|i, _| {
+                    if qd[i].abs() > band || plan[i] == 0.0 {
+                        qd[i]
+                    } else {
+                        plan[i].signum() * band
+                    }
+                });
+                task_law::set_coulomb_sign(chain, &mut s, &qd_c);
+            }
+        }
+        s
+    }
+
+    /// The law's joint torques on the state `est` toward `r`, given Q̂_ext (inertia shaping).
+    fn law(
+        &mut self,
+        est: &[JointEstimate; N],
+        r: &TaskReference<T>,
+        q_ext: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let s = self.state_at(est, r);
+        let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        if self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term {
+            task_law::cartesian_force_law(&s, &self.cfg.target, q_ext, r)
+        } else {
+            task_law::cartesian_law(&s, &self.cfg.target, self.cfg.acceleration_term, &qdd, r)
+        }
+    }
+
+    /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
+    /// carried over the output delay under the commands that act then, then T/2 under `tau`,
+    /// each by the model's acceleration plus the disturbance d̂ = θ̈ − a_m(acting now).
+    fn predicted_state(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> [JointEstimate; N] {
+        let now = self.now_clock;
+        let a_acting = self.predicted(est, self.commands.acting_at(now));
+        let clock_s = self.cfg.encoder.clock_s();
+        let mut x = *est;
+        let advance =
+            |this: &mut Self, x: &mut [JointEstimate; N], torque: [f64; N], h: f64| {
+                let a_m = this.predicted(x, torque);
+                for i in 0..N {
+                    let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
+                    x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
+                    x[i].qd_rad_s += a * h;
+                    x[i].qdd_rad_s2 = a;
+                }
+            };
+        let mut start = now;
+        let pieces = self
+            .commands
+            .acting_pieces(now, now + self.commands.delay_clock());
+        for (until, torque) in pieces {
+            advance(self, &mut x, torque, (until - start) as f64 * clock_s);
+            start = until;
+        }
+        advance(self, &mut x, tau, 0.5 * self.cfg.period_s);
+        x
+    }
+
+    /// The law on the state predicted to mid-hold, τ = law(x̂(τ)), by Newton's method on
+    /// τ − law(x̂(τ)) = 0 from the held torque, the Jacobian by differences (two steps reach
+    /// round-off: the map is affine in τ up to the state-dependence of C and J).
+    fn law_mid_hold(
+        &mut self,
+        est: &[JointEstimate; N],
+        ahead: &TaskReference<T>,
+        q_ext: &SVector<f64, N>,
+    ) -> [f64; N] {
+        let g = |this: &mut Self, tau: [f64; N]| -> SVector<f64, N> {
+            let x = this.predicted_state(est, tau);
+            SVector::from(tau) - this.law(&x, ahead, q_ext)
+        };
+        let mut tau = self.commands.held();
+        for _ in 0..2 {
+            let g0 = g(self, tau);
+            let eps = 1e-3;
+            let mut jac = nalgebra::SMatrix::<f64, N, N>::identity();
+            for j in 0..N {
+                let mut t = tau;
+                t[j] += eps;
+                let col = (g(self, t) - g0) / eps;
+                jac.set_column(j, &col);
+            }
+            let Some(inv) = jac.try_inverse() else {
+                break;
+            };
+            let step = inv * g0;
+            for i in 0..N {
+                tau[i] -= step[i];
+            }
+            if !tau.iter().all(|t| t.is_finite()) {
+                return self.commands.held();
+            }
+        }
+        tau
+    }
+
+    /// One control tick at counter-clock value `now_clock`, toward the plan `reference(t_s)`.
     pub fn tick(
         &mut self,
         now_clock: u64,
         measured: ChainMeasurements<'_>,
-        r: &TaskReference<T>,
+        reference: &dyn Fn(f64) -> TaskReference<T>,
     ) -> ChainTick<N, T> {
+        self.now_clock = now_clock;
+        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
+        let r = reference(t_s);
         let mut est = [JointEstimate::default(); N];
         match measured {
             ChainMeasurements::Encoders(samples) if self.kalmans.is_some() => {
@@ -217,20 +348,25 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             }
             ChainMeasurements::TrueState(states) => est.copy_from_slice(&states[..N]),
         }
-        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
-        let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
-        let s = chain_state(
-            &self.cfg.chain,
-            &mut self.data,
-            &self.cfg.axes,
-            &q,
-            &qd,
-            &qd,
-        );
+        let s = self.state_at(&est, &r);
         // (27): the model residual, the generalized external force.
         let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
-        let q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
+        let mut q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
+        if let Some(b) = self.cfg.force_bandwidth {
+            let pulse = self.cfg.encoder.pulse_rad();
+            for i in 0..N {
+                let g = b.gain(est[i].qd_rad_s, pulse, self.cfg.period_s);
+                self.edge_y[i] += g * (q_ext[i] - self.edge_y[i]);
+            }
+            q_ext = SVector::from(self.edge_y);
+        }
+        let tau: [f64; N] = if self.cfg.mid_hold {
+            let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
+            self.law_mid_hold(&est, &ahead, &q_ext)
+        } else {
+            self.law(&est, &r, &q_ext).into()
+        };
         let j = &s.jacobian;
         if let Some(inv) = (j * j.transpose()).try_inverse() {
             let f = inv * (j * q_ext);
@@ -240,12 +376,6 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 }
             }
         }
-        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
-        let tau = if force {
-            task_law::cartesian_force_law(&s, &self.cfg.target, &q_ext, r)
-        } else {
-            task_law::cartesian_law(&s, &self.cfg.target, self.cfg.acceleration_term, &qdd, r)
-        };
         let mut tau_cmd = [0.0; N];
         let mut clamped = [false; N];
         for i in 0..N {

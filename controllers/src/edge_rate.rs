@@ -34,6 +34,20 @@ pub struct EdgeRateBandwidth {
     pub max_hz: f64,
 }
 
+impl EdgeRateBandwidth {
+    /// The bandwidth at a joint's encoder rate `rate_rad_s` for pulses of `pulse_rad`:
+    /// κ|φ̇|/Δ between the bounds, Hz.
+    pub fn bandwidth_hz(&self, rate_rad_s: f64, pulse_rad: f64) -> f64 {
+        (self.share * rate_rad_s.abs() / pulse_rad).clamp(self.min_hz, self.max_hz)
+    }
+
+    /// The first-order filter's gain over one period at that bandwidth, 1 − e^{−2π f T}.
+    pub fn gain(&self, rate_rad_s: f64, pulse_rad: f64, period_s: f64) -> f64 {
+        let f = self.bandwidth_hz(rate_rad_s, pulse_rad);
+        1.0 - (-std::f64::consts::TAU * f * period_s).exp()
+    }
+}
+
 /// The filter's state: the generalized force estimate filtered in the motors' coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EdgeRateFilter {
@@ -69,7 +83,7 @@ impl EdgeRateFilter {
 
     /// The bandwidth of encoder coordinate i at its rate `rate_rad_s`, Hz.
     pub fn bandwidth_hz(&self, rate_rad_s: f64) -> f64 {
-        (self.cfg.share * rate_rad_s.abs() / self.pulse_rad).clamp(self.cfg.min_hz, self.cfg.max_hz)
+        self.cfg.bandwidth_hz(rate_rad_s, self.pulse_rad)
     }
 
     /// One tick: the generalized force estimate `q_ext` (absolute coordinates), the encoder
@@ -86,8 +100,7 @@ impl EdgeRateFilter {
             ArmModel::motor_torques(q_ext)
         };
         for i in 0..joints.min(2) {
-            let f = self.bandwidth_hz(rates_rad_s[i]);
-            let g = 1.0 - (-std::f64::consts::TAU * f * self.period_s).exp();
+            let g = self.cfg.gain(rates_rad_s[i], self.pulse_rad, self.period_s);
             self.y[i] += g * (x[i] - self.y[i]);
         }
         if joints == 1 {

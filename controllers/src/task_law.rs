@@ -96,25 +96,35 @@ pub fn chain_state<const N: usize, const T: usize>(
     let zero = SVector::<f64, N>::zeros();
     let h = rnea(model, data, qs, qds, zero.as_slice());
     let bias_nm = SVector::<f64, N>::from_fn(|i, _| h[i]);
-    let friction_nm = SVector::<f64, N>::from_fn(|i, _| {
-        let j = &model.joints[i];
-        j.viscous_nms_rad * qd[i]
-            + j.coulomb_nm * soft_sign(qd_coulomb[i], model.coulomb_band_rad_s)
-    });
     let jac = tip_jacobian(model, data, qs);
     let jacobian = SMatrix::<f64, T, N>::from_fn(|r, c| jac[(axes.0[r], c)]);
     let jd = tip_jacobian_dot_qd(model, data, qs, qds);
     let jdot_qd = SVector::<f64, T>::from_fn(|r, _| jd[axes.0[r]]);
     forward_kinematics(model, data, qs);
     let tip_m = SVector::<f64, T>::from_fn(|r, _| data.tip_m[axes.0[r]]);
-    ChainState {
+    let mut s = ChainState {
         mass_matrix,
         bias_nm,
-        friction_nm,
+        friction_nm: SVector::zeros(),
         jacobian,
         jdot_qd,
         tip_m,
         qd_rad_s: *qd,
+    };
+    set_coulomb_sign(model, &mut s, qd_coulomb);
+    s
+}
+
+/// Re-signs the Coulomb term of `s` by the rates `qd_coulomb` (its viscous part stays on q̇).
+pub fn set_coulomb_sign<const N: usize, const T: usize>(
+    model: &SerialChain,
+    s: &mut ChainState<N, T>,
+    qd_coulomb: &SVector<f64, N>,
+) {
+    for i in 0..N {
+        let j = &model.joints[i];
+        s.friction_nm[i] = j.viscous_nms_rad * s.qd_rad_s[i]
+            + j.coulomb_nm * soft_sign(qd_coulomb[i], model.coulomb_band_rad_s);
     }
 }
 

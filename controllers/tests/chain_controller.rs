@@ -9,6 +9,7 @@ use controllers::chain_controller::{
     ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
 };
 use controllers::controller::{ControllerConfig, CoulombSign, Feedback, Measurements};
+use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::impedance::CartesianTarget;
 use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::path::{Geometry, Plan, TimeLaw};
@@ -90,6 +91,9 @@ fn configs(
         force_cutoff_hz: 20.0,
         output_delay_s: delay_s,
         kalman: None,
+        mid_hold: false,
+        force_bandwidth: None,
+        coulomb_sign: CoulombSign::Estimate,
     };
     (paper, chain)
 }
@@ -158,8 +162,9 @@ fn check(ours: &ChainTick<2, 2>, paper: &controllers::TickOutput, tick: usize) {
     check_to(ours, paper, tick, 1e-12);
 }
 
-fn reference(p: &Path, t_s: f64) -> TaskReference<2> {
-    let r = p.at(t_s);
+/// The plan on the task's axes, as the chain controller asks it.
+fn plan(t_s: f64) -> TaskReference<2> {
+    let r = path().at(t_s);
     TaskReference {
         x0: r.x0,
         xd0: r.xd0,
@@ -187,9 +192,8 @@ fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
                     enc.advance(c, motion(c as f64 * 1e-6));
                 }
             }
-            let r = reference(&path(), now as f64 * 1e-6);
             let p = paper.tick(now, Measurements::Encoders(&enc.sample));
-            let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &r);
+            let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
             check(&o, &p, k);
             clamped += usize::from(o.clamped[0]);
         }
@@ -215,9 +219,8 @@ fn run_both(pc: ControllerConfig, cc: ChainControllerConfig<2>, ticks: usize, re
                 enc.advance(c, motion(c as f64 * 1e-6));
             }
         }
-        let r = reference(&path(), now as f64 * 1e-6);
         let p = paper.tick(now, Measurements::Encoders(&enc.sample));
-        let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &r);
+        let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
         check_to(&o, &p, k, rel);
         clamped += usize::from(o.clamped[0]);
     }
@@ -247,6 +250,32 @@ fn with_the_edge_kalman_filter_it_commands_controllers_torques() {
 }
 
 #[test]
+fn with_the_improved_chains_estimator_prediction_and_force_path_it_commands_controllers_torques() {
+    // The improved chain (input::file::IMPROVED_CHAIN) but its contact fallback: the edge
+    // Kalman filter (project, PSD 1e5), the mid-hold prediction, inertia shaping by the
+    // residual low-passed at 15 % of the edge rate (2–80 Hz), the planned Coulomb sign.
+    let mut model = ArmModel::paper();
+    model.coulomb_band_rad_s = 0.02;
+    let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
+    let k = KalmanConfig {
+        disturbance_psd: 1e5,
+        no_edge: NoEdge::Project,
+        ..KalmanConfig::default()
+    };
+    let band = EdgeRateBandwidth {
+        share: 0.15,
+        min_hz: 2.0,
+        max_hz: 80.0,
+    };
+    (pc.kalman, cc.kalman) = (Some(k), Some(k));
+    (pc.mid_hold, cc.mid_hold) = (true, true);
+    (pc.force_bandwidth, cc.force_bandwidth) = (Some(band), Some(band));
+    (pc.coulomb_sign, cc.coulomb_sign) = (CoulombSign::Planned, CoulombSign::Planned);
+    // Judged as the filter alone (above): rounding through its recursion, far under the D/A.
+    run_both(pc, cc, 1500, 1e-6);
+}
+
+#[test]
 fn fed_the_same_true_state_it_commands_the_paper_chains_torques() {
     let model = ArmModel::paper();
     let (pc, cc) = configs(&model, Feedback::Acceleration, 0.0015);
@@ -273,11 +302,7 @@ fn fed_the_same_true_state_it_commands_the_paper_chains_torques() {
             },
         ];
         let p = paper.tick(now, Measurements::TrueState(&abs));
-        let o = chain.tick(
-            now,
-            ChainMeasurements::TrueState(&rel),
-            &reference(&path(), t),
-        );
+        let o = chain.tick(now, ChainMeasurements::TrueState(&rel), &plan);
         check(&o, &p, k);
     }
 }
