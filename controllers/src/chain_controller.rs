@@ -25,8 +25,12 @@
 //! ([`crate::edge_rate`]); with [`CoulombSign::Planned`], the Coulomb term inside the band
 //! signed by the planned motion J⁺Ẋ0.
 //!
-//! Not here yet: the momentum observer, the contact fallback and its held-contact force
-//! window, Coulomb adaptation, shape recovery. On the 2-DOF arm it gives the same torques as
+//! With `fallback`, the law blends toward the paper's (on the stencil's θ̈) while the detector
+//! of [`crate::fallback`] holds a contact, and with `force_window_s` the recorded force there
+//! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
+//! their reasons).
+//!
+//! Not here yet: the momentum observer, Coulomb adaptation, shape recovery. On the 2-DOF arm it gives the same torques as
 //! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
@@ -35,11 +39,13 @@ use crate::command_log::CommandLog;
 use crate::controller::{CoulombSign, Feedback};
 use crate::edge_rate::EdgeRateBandwidth;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::task_law::{self, chain_state, ChainState, TaskAxes, TaskReference, TaskTarget};
 use crate::ControllerError;
 use nalgebra::SVector;
+use std::collections::VecDeque;
 
 /// What the chain controller is told.
 #[derive(Clone, Debug, PartialEq)]
@@ -72,6 +78,12 @@ pub struct ChainControllerConfig<const T: usize> {
     pub force_bandwidth: Option<EdgeRateBandwidth>,
     /// Which rate signs the Coulomb term.
     pub coulomb_sign: CoulombSign,
+    /// `Some` (with force feedback and the Kalman filter): the paper's law while a contact
+    /// holds the arm.
+    pub fallback: Option<ContactFallback>,
+    /// `Some(W)` (with the fallback): the recorded force in a held contact is the mean of its
+    /// quasi-static residual over the last W.
+    pub force_window_s: Option<f64>,
 }
 
 /// What a measurement is: the encoders' registers, or a labelled true state.
@@ -111,6 +123,13 @@ pub struct ChainController<const N: usize, const T: usize> {
     edge_y: [f64; N],
     /// The clock value of the tick being computed.
     now_clock: u64,
+    detector: Option<ContactDetector>,
+    /// The force law's weight in the blend with the paper's law (1 without the fallback).
+    weight: f64,
+    /// The stencil's θ̈ beside the Kalman filter, for the fallback's paper law.
+    stencil_qdd: [f64; N],
+    /// The held-contact force of each of the last ticks in `force_window_s`, oldest first.
+    window: VecDeque<SVector<f64, T>>,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -149,7 +168,15 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             (cfg.period_s * clock_hz) as u64,
         );
         let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
+        let detector = match cfg.fallback {
+            Some(f) => Some(ContactDetector::new(f, cfg.period_s, N)?),
+            None => None,
+        };
         Ok(Self {
+            weight: detector.map_or(1.0, |d| d.weight()),
+            detector,
+            stencil_qdd: [0.0; N],
+            window: VecDeque::new(),
             data: cfg.chain.data(),
             estimators,
             kalmans,
@@ -161,6 +188,11 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             now_clock: 0,
             cfg,
         })
+    }
+
+    /// The force law's weight in the blend with the paper's law (1 without the fallback).
+    pub fn weight(&self) -> f64 {
+        self.weight
     }
 
     /// The settings it was built from.
@@ -217,6 +249,65 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         est
     }
 
+    /// The tip force while a contact holds the arm: the model residual on the mean torque
+    /// `acted` of the period just ended, its inertia term kept only along the tip's motion
+    /// (from the stencil's θ̈; a held contact stops the tip across it).
+    fn held_contact_force(
+        &self,
+        s: &ChainState<N, T>,
+        acted: &SVector<f64, N>,
+    ) -> Option<SVector<f64, T>> {
+        let statics = s.friction_nm + s.bias_nm - acted;
+        let f_static = tip_force(s, &statics)?;
+        let f_inertia = tip_force(s, &(s.mass_matrix * SVector::from(self.stencil_qdd)))?;
+        let xd = s.jacobian * s.qd_rad_s;
+        let speed = xd.norm();
+        let along = if speed > 1e-6 {
+            let t = xd / speed;
+            t * f_inertia.dot(&t)
+        } else {
+            SVector::zeros()
+        };
+        Some(f_static + along)
+    }
+
+    /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
+    /// torque holding them, the force estimate and the target's spring at the tip. Returns the
+    /// force law's weight.
+    fn update_detector(
+        &mut self,
+        s: &ChainState<N, T>,
+        q_ext: &SVector<f64, N>,
+        r: &TaskReference<T>,
+    ) -> f64 {
+        let mut x = ContactInputs::default();
+        let mut push = SVector::<f64, N>::zeros();
+        if let Some(kf) = self.kalmans.as_ref() {
+            for (i, k) in kf.iter().enumerate() {
+                x.held[i] = k.held();
+                push[i] = k.push_rad_s2();
+            }
+        }
+        let hold = s.mass_matrix * push;
+        for i in 0..N {
+            x.hold_torque_nm[i] = hold[i].abs();
+            x.coulomb_nm[i] = self.cfg.chain.joints[i].coulomb_nm;
+        }
+        if let Some(f) = tip_force(s, q_ext) {
+            for a in 0..T {
+                x.force_n[a] = f[a];
+            }
+        }
+        let t = &self.cfg.target;
+        let spring = t.stiffness_n_m.component_mul(&(s.tip_m - r.x0))
+            + t.damping_n_s_m
+                .component_mul(&(s.jacobian * s.qd_rad_s - r.xd0));
+        for a in 0..T {
+            x.spring_n[a] = spring[a];
+        }
+        self.detector.as_mut().map_or(1.0, |d| d.update(&x))
+    }
+
     /// The chain's quantities at the estimate, the Coulomb term signed as configured: with
     /// [`CoulombSign::Planned`], a joint inside the band takes the planned motion's direction.
     fn state_at(&mut self, est: &[JointEstimate; N], r: &TaskReference<T>) -> ChainState<N, T> {
@@ -252,7 +343,15 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         let s = self.state_at(est, r);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
         if self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term {
-            task_law::cartesian_force_law(&s, &self.cfg.target, q_ext, r)
+            let force = task_law::cartesian_force_law(&s, &self.cfg.target, q_ext, r);
+            if self.weight < 1.0 {
+                // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
+                let qdd_p = SVector::from(self.stencil_qdd);
+                let paper = task_law::cartesian_law(&s, &self.cfg.target, true, &qdd_p, r);
+                force * self.weight + paper * (1.0 - self.weight)
+            } else {
+                force
+            }
         } else {
             task_law::cartesian_law(&s, &self.cfg.target, self.cfg.acceleration_term, &qdd, r)
         }
@@ -266,16 +365,15 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         let a_acting = self.predicted(est, self.commands.acting_at(now));
         let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
-        let advance =
-            |this: &mut Self, x: &mut [JointEstimate; N], torque: [f64; N], h: f64| {
-                let a_m = this.predicted(x, torque);
-                for i in 0..N {
-                    let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
-                    x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
-                    x[i].qd_rad_s += a * h;
-                    x[i].qdd_rad_s2 = a;
-                }
-            };
+        let advance = |this: &mut Self, x: &mut [JointEstimate; N], torque: [f64; N], h: f64| {
+            let a_m = this.predicted(x, torque);
+            for i in 0..N {
+                let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
+                x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
+                x[i].qd_rad_s += a * h;
+                x[i].qdd_rad_s2 = a;
+            }
+        };
         let mut start = now;
         let pieces = self
             .commands
@@ -340,6 +438,13 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         match measured {
             ChainMeasurements::Encoders(samples) if self.kalmans.is_some() => {
                 est = self.kalman_estimate(now_clock, samples);
+                if self.detector.is_some() {
+                    // The paper's stencil beside the filter: the fallback's θ̈, measured, so
+                    // zero where a rigid contact holds the arm.
+                    for (i, e) in self.estimators.iter_mut().enumerate() {
+                        self.stencil_qdd[i] = e.update(now_clock, &samples[i]).qdd_rad_s2;
+                    }
+                }
             }
             ChainMeasurements::Encoders(samples) => {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
@@ -349,6 +454,10 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             ChainMeasurements::TrueState(states) => est.copy_from_slice(&states[..N]),
         }
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        let acted = match self.last {
+            Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
+            None => self.commands.acting_at(now_clock),
+        };
         let s = self.state_at(&est, &r);
         // (27): the model residual, the generalized external force.
         let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
@@ -367,12 +476,25 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         } else {
             self.law(&est, &r, &q_ext).into()
         };
-        let j = &s.jacobian;
-        if let Some(inv) = (j * j.transpose()).try_inverse() {
-            let f = inv * (j * q_ext);
-            if f.iter().all(|v| v.is_finite()) {
+        if let Some(f) = tip_force(&s, &q_ext).filter(|f| f.iter().all(|v| v.is_finite())) {
+            for a in 0..T {
+                self.last_force[a] = self.force_lp[a].update(f[a]);
+            }
+        }
+        if let (Some(window_s), true) = (self.cfg.force_window_s, self.detector.is_some()) {
+            if let Some(f) = self
+                .held_contact_force(&s, &SVector::from(acted))
+                .filter(|f| f.iter().all(|v| v.is_finite()))
+            {
+                self.window.push_back(f);
+                let keep = ((window_s / self.cfg.period_s).round() as usize).max(1);
+                while self.window.len() > keep {
+                    self.window.pop_front();
+                }
+                let fq = self.window.iter().sum::<SVector<f64, T>>() / self.window.len() as f64;
+                let w = self.weight;
                 for a in 0..T {
-                    self.last_force[a] = self.force_lp[a].update(f[a]);
+                    self.last_force[a] = w * self.last_force[a] + (1.0 - w) * fq[a];
                 }
             }
         }
@@ -383,6 +505,10 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             tau_cmd[i] = tau[i].clamp(-limit, limit);
             clamped[i] = tau_cmd[i] != tau[i];
         }
+        if self.detector.is_some() {
+            // The weight for the next tick, from what this one saw.
+            self.weight = self.update_detector(&s, &q_ext, &r);
+        }
         self.commands.push(now_clock, tau_cmd);
         self.last = Some((now_clock, est));
         ChainTick {
@@ -392,4 +518,14 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             force_est_n: self.last_force,
         }
     }
+}
+
+/// The tip force of a joint-space force: F = (J Jᵀ)⁻¹ J Q (J⁻ᵀ Q where J is square); `None`
+/// where J Jᵀ is singular.
+fn tip_force<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    q: &SVector<f64, N>,
+) -> Option<SVector<f64, T>> {
+    let j = &s.jacobian;
+    (j * j.transpose()).try_inverse().map(|inv| inv * (j * q))
 }

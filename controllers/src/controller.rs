@@ -601,13 +601,9 @@ impl Controller {
     ) -> f64 {
         let n = self.joints();
         let model = &self.cfg.model;
-        let mut x = ContactInputs {
-            coulomb_nm: [
-                model.link2.coulomb_nm,
-                model.link3.map_or(0.0, |l| l.coulomb_nm),
-            ],
-            ..Default::default()
-        };
+        let mut x = ContactInputs::default();
+        x.coulomb_nm[0] = model.link2.coulomb_nm;
+        x.coulomb_nm[1] = model.link3.map_or(0.0, |l| l.coulomb_nm);
         let mut push = Vector2::zeros();
         if let Some(kf) = self.kalmans.as_ref() {
             for (i, k) in kf.iter().enumerate() {
@@ -621,22 +617,22 @@ impl Controller {
             (1, Law::Joint(t)) => {
                 let l = model.link2.length_m;
                 x.hold_torque_nm[0] = (model.link2.inertia_kgm2 * push[0]).abs();
-                x.force_n = [q_ext[0] / l, 0.0];
+                x.force_n[0] = q_ext[0] / l;
                 let spring =
                     t.stiffness_nm_rad * (q[0] - r.x0[0]) + t.damping_nms_rad * (qd[0] - r.xd0[0]);
-                x.spring_n = [spring / l, 0.0];
+                x.spring_n[0] = spring / l;
             }
             (2, Law::Cartesian(t)) => {
                 let a = Matrix2::new(1.0, 0.0, 1.0, 1.0);
                 let hold = a.transpose() * model.inertia(q) * a * push;
-                x.hold_torque_nm = [hold[0].abs(), hold[1].abs()];
+                (x.hold_torque_nm[0], x.hold_torque_nm[1]) = (hold[0].abs(), hold[1].abs());
                 if let Some(f) = self.tip_force(est, q_ext) {
-                    x.force_n = f;
+                    (x.force_n[0], x.force_n[1]) = (f[0], f[1]);
                 }
                 let j = model.jacobian(q);
                 let spring = t.stiffness_n_m.component_mul(&(model.tip(q) - r.x0))
                     + t.damping_n_s_m.component_mul(&(j * qd - r.xd0));
-                x.spring_n = [spring[0], spring[1]];
+                (x.spring_n[0], x.spring_n[1]) = (spring[0], spring[1]);
             }
             _ => return 1.0,
         }

@@ -78,19 +78,23 @@ impl ContactFallback {
     }
 }
 
-/// What the detector is told at each tick.
+/// The most joints the detector watches (a 7-joint cobot's).
+pub const MAX_JOINTS: usize = 7;
+
+/// What the detector is told at each tick: per joint (the first `joints` entries) and per task
+/// axis (up to three; the unused ones zero).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactInputs {
     /// Per encoder coordinate: the filter found the joint held.
-    pub held: [bool; 2],
+    pub held: [bool; MAX_JOINTS],
     /// Per encoder coordinate: the torque that holds it, |(I_φ (a_m + d̂))_i|, N·m.
-    pub hold_torque_nm: [f64; 2],
+    pub hold_torque_nm: [f64; MAX_JOINTS],
     /// The model's Coulomb friction per joint, N·m.
-    pub coulomb_nm: [f64; 2],
+    pub coulomb_nm: [f64; MAX_JOINTS],
     /// The force estimate at the tip, N.
-    pub force_n: [f64; 2],
+    pub force_n: [f64; 3],
     /// The target's spring and damper force at the tip, K(X − X0) + B(Ẋ − Ẋ0), N.
-    pub spring_n: [f64; 2],
+    pub spring_n: [f64; 3],
 }
 
 /// The detector's state.
@@ -99,7 +103,7 @@ pub struct ContactDetector {
     cfg: ContactFallback,
     period_s: f64,
     joints: usize,
-    held_s: [f64; 2],
+    held_s: [f64; MAX_JOINTS],
     free_s: f64,
     static_s: f64,
     force_lp: f64,
@@ -110,18 +114,25 @@ pub struct ContactDetector {
 }
 
 impl ContactDetector {
-    /// The detector at control period `period_s` for `joints` joints (1 or 2).
+    /// The detector at control period `period_s` for `joints` joints (1 to [`MAX_JOINTS`]).
     pub fn new(
         cfg: ContactFallback,
         period_s: f64,
         joints: usize,
     ) -> Result<Self, ControllerError> {
         cfg.check()?;
+        if joints == 0 || joints > MAX_JOINTS {
+            return Err(ControllerError::Invalid {
+                field: "controller.fallback",
+                requirement: "an arm of 1 to 7 joints",
+                value: joints as f64,
+            });
+        }
         Ok(Self {
             cfg,
             period_s,
             joints,
-            held_s: [0.0; 2],
+            held_s: [0.0; MAX_JOINTS],
             free_s: 0.0,
             static_s: 0.0,
             force_lp: 0.0,
@@ -147,7 +158,7 @@ impl ContactDetector {
         let (t, c) = (self.period_s, self.cfg);
         let mut beyond = false;
         let mut any_held = false;
-        for i in 0..self.joints.min(2) {
+        for i in 0..self.joints {
             if x.held[i] {
                 self.held_s[i] += t;
                 any_held = true;
@@ -157,9 +168,10 @@ impl ContactDetector {
             }
         }
         self.free_s = if any_held { 0.0 } else { self.free_s + t };
-        let norm = |v: [f64; 2]| v[0].hypot(v[1]);
+        // hypot(v, 0) is |v| exactly: a planar arm's third axis leaves its norms as they were.
+        let norm = |v: [f64; 3]| v[0].hypot(v[1]).hypot(v[2]);
         let a = 1.0 - (-t / c.release_s).exp();
-        let mismatch = [x.force_n[0] - x.spring_n[0], x.force_n[1] - x.spring_n[1]];
+        let mismatch = [0, 1, 2].map(|i| x.force_n[i] - x.spring_n[i]);
         self.force_lp += a * (norm(x.force_n) - self.force_lp);
         self.spring_lp += a * (norm(x.spring_n) - self.spring_lp);
         self.mismatch_lp += a * (norm(mismatch) - self.mismatch_lp);
@@ -198,13 +210,14 @@ mod tests {
     }
 
     fn inputs(held: bool, hold_nm: f64, force: f64, spring: f64) -> ContactInputs {
-        ContactInputs {
-            held: [held, false],
-            hold_torque_nm: [hold_nm, 0.0],
-            coulomb_nm: [0.5, 0.003],
-            force_n: [0.0, force],
-            spring_n: [0.0, spring],
-        }
+        let mut x = ContactInputs {
+            force_n: [0.0, force, 0.0],
+            spring_n: [0.0, spring, 0.0],
+            ..Default::default()
+        };
+        (x.held[0], x.hold_torque_nm[0]) = (held, hold_nm);
+        (x.coulomb_nm[0], x.coulomb_nm[1]) = (0.5, 0.003);
+        x
     }
 
     /// Held within friction — a joint at rest — is no contact; held beyond it for hold_s is.

@@ -2,7 +2,9 @@
 //! (or the same true state), it commands the same motor torques as `Controller` configured as
 //! the paper's chain, tick by tick, to 1e-12 — with acceleration feedback and with inertia
 //! shaping, while the plan moves and the clamp acts — and records the same tip force; with the
-//! edge Kalman filter (the improved chain's estimator) it gives Controller's torques too.
+//! improved chain (the edge Kalman filter, mid-hold, the edge-rate force filter, the planned
+//! Coulomb sign, the contact fallback and its force window) it gives Controller's torques to
+//! the filter's rounding, open loop and in closed loop on the model.
 
 use controllers::chain::SerialChain;
 use controllers::chain_controller::{
@@ -10,6 +12,7 @@ use controllers::chain_controller::{
 };
 use controllers::controller::{ControllerConfig, CoulombSign, Feedback, Measurements};
 use controllers::edge_rate::EdgeRateBandwidth;
+use controllers::fallback::ContactFallback;
 use controllers::impedance::CartesianTarget;
 use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::path::{Geometry, Plan, TimeLaw};
@@ -94,6 +97,8 @@ fn configs(
         mid_hold: false,
         force_bandwidth: None,
         coulomb_sign: CoulombSign::Estimate,
+        fallback: None,
+        force_window_s: None,
     };
     (paper, chain)
 }
@@ -205,13 +210,19 @@ fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
 }
 
 /// Both controllers, fed the same emulated encoders for `ticks` ticks, compared at every one
-/// to `rel`.
-fn run_both(pc: ControllerConfig, cc: ChainControllerConfig<2>, ticks: usize, rel: f64) -> usize {
+/// to `rel`; returns the ticks the clamp acted at and those the fallback blended at (0 < w < 1)
+/// or held (w = 0).
+fn run_both(
+    pc: ControllerConfig,
+    cc: ChainControllerConfig<2>,
+    ticks: usize,
+    rel: f64,
+) -> (usize, usize, usize) {
     let mut paper = Controller::new(pc).expect("paper chain");
     let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
     let mut enc = Encoders::new(motion(0.0));
     let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
-    let mut clamped = 0;
+    let (mut clamped, mut blended, mut held) = (0, 0, 0);
     for k in 0..ticks {
         let now = k as u64 * per_tick;
         if k > 0 {
@@ -223,8 +234,11 @@ fn run_both(pc: ControllerConfig, cc: ChainControllerConfig<2>, ticks: usize, re
         let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
         check_to(&o, &p, k, rel);
         clamped += usize::from(o.clamped[0]);
+        let w = chain.weight();
+        blended += usize::from(w > 0.0 && w < 1.0);
+        held += usize::from(w == 0.0);
     }
-    clamped
+    (clamped, blended, held)
 }
 
 #[test]
@@ -250,7 +264,7 @@ fn with_the_edge_kalman_filter_it_commands_controllers_torques() {
 }
 
 #[test]
-fn with_the_improved_chains_estimator_prediction_and_force_path_it_commands_controllers_torques() {
+fn with_the_improved_chain_it_commands_controllers_torques() {
     // The improved chain (input::file::IMPROVED_CHAIN) but its contact fallback: the edge
     // Kalman filter (project, PSD 1e5), the mid-hold prediction, inertia shaping by the
     // residual low-passed at 15 % of the edge rate (2–80 Hz), the planned Coulomb sign.
@@ -272,7 +286,66 @@ fn with_the_improved_chains_estimator_prediction_and_force_path_it_commands_cont
     (pc.force_bandwidth, cc.force_bandwidth) = (Some(band), Some(band));
     (pc.coulomb_sign, cc.coulomb_sign) = (CoulombSign::Planned, CoulombSign::Planned);
     // Judged as the filter alone (above): rounding through its recursion, far under the D/A.
-    run_both(pc, cc, 1500, 1e-6);
+    run_both(pc.clone(), cc.clone(), 1500, 1e-6);
+    // And with the fallback and its held-contact force window: the whole improved chain. The
+    // prescribed swing is no motion the torques drive: the residual sees large "forces" and
+    // the detector holds a contact throughout (the paper's law on the stencil's θ̈, and the
+    // window's force).
+    (pc.fallback, cc.fallback) = (
+        Some(ContactFallback::DEFAULT),
+        Some(ContactFallback::DEFAULT),
+    );
+    (pc.force_window_s, cc.force_window_s) = (Some(0.02), Some(0.02));
+    let (_, _, held) = run_both(pc.clone(), cc.clone(), 1500, 1e-6);
+    assert!(held > 0, "the fallback never held");
+    // In closed loop on the model the arm moves free: the detector releases and the blend
+    // ramps over to inertia shaping.
+    let (blended, free) = run_closed(pc, cc, 1500, 1e-6);
+    assert!(
+        blended > 0 && free > 0,
+        "no hand-over: {blended} blended, {free} free"
+    );
+}
+
+/// The 2-DOF model as the plant, driven by `Controller`'s commands (held over each period,
+/// integrated at 10 µs), its encoders fed to both controllers; compared at every tick to `rel`.
+/// Returns the ticks the chain controller blended at (0 < w < 1) and ran free at (w = 1).
+fn run_closed(
+    pc: ControllerConfig,
+    cc: ChainControllerConfig<2>,
+    ticks: usize,
+    rel: f64,
+) -> (usize, usize) {
+    let arm = pc.model;
+    let mut paper = Controller::new(pc).expect("paper chain");
+    let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
+    let mut th = arm
+        .inverse_kinematics(path().start, 1.0)
+        .expect("the plan starts in reach");
+    let mut thd = Vector2::zeros();
+    let rel_of = |th: Vector2<f64>| [th[0], th[1] - th[0]];
+    let mut enc = Encoders::new(rel_of(th));
+    let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
+    let (sub, h) = (10u64, 10e-6);
+    let (mut blended, mut free) = (0, 0);
+    for k in 0..ticks {
+        let now = k as u64 * per_tick;
+        let p = paper.tick(now, Measurements::Encoders(&enc.sample));
+        let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
+        check_to(&o, &p, k, rel);
+        let w = chain.weight();
+        blended += usize::from(w > 0.0 && w < 1.0);
+        free += usize::from(w == 1.0);
+        let q_gen = ArmModel::generalized_force(Vector2::from(p.tau_cmd_nm));
+        for c in (1..=per_tick / sub).map(|i| now + i * sub) {
+            let rhs = q_gen - arm.viscous() * thd - arm.c_terms(th, thd);
+            let thdd = arm.inertia(th).lu().solve(&rhs).expect("I is regular");
+            thd += thdd * h;
+            th += thd * h;
+            enc.advance(c, rel_of(th));
+        }
+    }
+    (blended, free)
 }
 
 #[test]
