@@ -338,6 +338,8 @@ pub struct RunConfig {
     pub actuation: Actuation,
     /// Where the parameters came from.
     pub provenance: Provenance,
+    /// `controller.generic`: the chain controller runs `controller` on the serial-chain model.
+    pub generic_controller: bool,
 }
 
 /// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).

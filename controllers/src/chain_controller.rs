@@ -30,7 +30,9 @@
 //! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
 //! their reasons).
 //!
-//! Not here yet: the momentum observer, Coulomb adaptation, shape recovery. On the 2-DOF arm it gives the same torques as
+//! Not here yet: the acceleration observer, the momentum observer, `lead_s`, Coulomb
+//! adaptation. Each tick also gives the tip's rates, from which a caller recovers the surface
+//! path (29)–(31) on a planar task. On the 2-DOF arm it gives the same torques as
 //! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
@@ -86,6 +88,65 @@ pub struct ChainControllerConfig<const T: usize> {
     pub force_window_s: Option<f64>,
 }
 
+impl ChainControllerConfig<2> {
+    /// The 2-DOF controller's settings as the chain controller's, on the chain of its model
+    /// ([`SerialChain::from_arm`]) and the planar task (y, z): what runs the same chain on the
+    /// generic code (`controller.generic` in a world). Refused, naming the setting, where the
+    /// chain controller has no counterpart yet: another law than the Cartesian one, link 2
+    /// alone, the acceleration observer, the momentum observer, `lead_s`, Coulomb adaptation.
+    pub fn from_planar(c: &crate::controller::ControllerConfig) -> Result<Self, ControllerError> {
+        let refuse = |field: &'static str, value: f64| ControllerError::Invalid {
+            field,
+            requirement:
+                "off with controller.generic (the chain controller has no counterpart yet)",
+            value,
+        };
+        let crate::controller::Law::Cartesian(t) = c.law else {
+            return Err(refuse(
+                "controller.law (only `cartesian` with controller.generic)",
+                0.0,
+            ));
+        };
+        if c.model.link3.is_none() {
+            return Err(refuse("plant.with_link3", 0.0));
+        }
+        if let Some(f) = c.observer_hz {
+            return Err(refuse("estimator.acceleration = 'observer'", f));
+        }
+        if let Some(f) = c.momentum_hz {
+            return Err(refuse("estimator.force = 'momentum'", f));
+        }
+        if c.lead_s != 0.0 {
+            return Err(refuse("estimator.lead_s", c.lead_s));
+        }
+        if let Some(a) = c.adapt_coulomb {
+            return Err(refuse("estimator.adapt_coulomb_tau_s", a.time_constant_s));
+        }
+        Ok(Self {
+            chain: SerialChain::from_arm(&c.model),
+            axes: TaskAxes::PLANAR,
+            target: TaskTarget {
+                mass_kg: t.mass_kg,
+                damping_n_s_m: t.damping_n_s_m,
+                stiffness_n_m: t.stiffness_n_m,
+            },
+            acceleration_term: c.acceleration_term,
+            feedback: c.feedback,
+            encoder: c.encoder,
+            estimator: c.estimator,
+            period_s: c.period_s,
+            force_cutoff_hz: c.force_cutoff_hz,
+            output_delay_s: c.output_delay_s,
+            kalman: c.kalman,
+            mid_hold: c.mid_hold,
+            force_bandwidth: c.force_bandwidth,
+            coulomb_sign: c.coulomb_sign,
+            fallback: c.fallback,
+            force_window_s: c.force_window_s,
+        })
+    }
+}
+
 /// What a measurement is: the encoders' registers, or a labelled true state.
 #[derive(Clone, Copy, Debug)]
 pub enum ChainMeasurements<'a> {
@@ -106,6 +167,10 @@ pub struct ChainTick<const N: usize, const T: usize> {
     pub estimate: [JointEstimate; N],
     /// The sensorless force on the tip, on the task's axes (low-passed), N.
     pub force_est_n: [f64; T],
+    /// The tip's velocity from the estimate, J q̇, on the task's axes, m/s.
+    pub tip_velocity_m_s: [f64; T],
+    /// The tip's acceleration from the estimate, J q̈ + J̇q̇, on the task's axes, m/s².
+    pub tip_acceleration_m_s2: [f64; T],
 }
 
 /// The controller's state between ticks.
@@ -431,6 +496,19 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         measured: ChainMeasurements<'_>,
         reference: &dyn Fn(f64) -> TaskReference<T>,
     ) -> ChainTick<N, T> {
+        self.tick_sensed(now_clock, measured, reference, None)
+    }
+
+    /// [`ChainController::tick`] with a force sensor's reading at the tip (on the task's axes,
+    /// on the arm) as the law's F̂ instead of the estimate — a labelled bound; the recorded
+    /// force estimate stays the sensorless one.
+    pub fn tick_sensed(
+        &mut self,
+        now_clock: u64,
+        measured: ChainMeasurements<'_>,
+        reference: &dyn Fn(f64) -> TaskReference<T>,
+        force_sensor_n: Option<[f64; T]>,
+    ) -> ChainTick<N, T> {
         self.now_clock = now_clock;
         let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
         let r = reference(t_s);
@@ -470,13 +548,17 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             }
             q_ext = SVector::from(self.edge_y);
         }
+        let sensorless = q_ext;
+        if let Some(f) = force_sensor_n {
+            q_ext = s.jacobian.transpose() * SVector::from(f);
+        }
         let tau: [f64; N] = if self.cfg.mid_hold {
             let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
             self.law_mid_hold(&est, &ahead, &q_ext)
         } else {
             self.law(&est, &r, &q_ext).into()
         };
-        if let Some(f) = tip_force(&s, &q_ext).filter(|f| f.iter().all(|v| v.is_finite())) {
+        if let Some(f) = tip_force(&s, &sensorless).filter(|f| f.iter().all(|v| v.is_finite())) {
             for a in 0..T {
                 self.last_force[a] = self.force_lp[a].update(f[a]);
             }
@@ -511,11 +593,15 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         }
         self.commands.push(now_clock, tau_cmd);
         self.last = Some((now_clock, est));
+        let xd = s.jacobian * s.qd_rad_s;
+        let xdd = s.jacobian * qdd + s.jdot_qd;
         ChainTick {
             tau_cmd_nm: tau_cmd,
             clamped,
             estimate: est,
             force_est_n: self.last_force,
+            tip_velocity_m_s: xd.into(),
+            tip_acceleration_m_s2: xdd.into(),
         }
     }
 }

@@ -717,6 +717,11 @@ pub struct ControllerSpec {
     pub drive: DriveSpec,
     /// The improved chain's fallback to the paper's law in a held contact.
     pub fallback: FallbackSpec,
+    /// Run the N-joint chain controller (`controllers::chain_controller`) on this arm instead
+    /// of the 2-DOF one: the same law, estimators and chain, computed on the serial-chain model
+    /// in relative coordinates (a check of the generic code on the paper's arm). Cartesian law
+    /// only; not with the acceleration or momentum observer, `lead_s` or Coulomb adaptation.
+    pub generic: bool,
 }
 
 impl Default for ControllerSpec {
@@ -730,6 +735,7 @@ impl Default for ControllerSpec {
             target: TargetSpec::default(),
             drive: DriveSpec::default(),
             fallback: FallbackSpec::default(),
+            generic: false,
         }
     }
 }

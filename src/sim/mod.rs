@@ -11,6 +11,7 @@
 
 mod actuation;
 mod contact;
+mod control;
 mod encoder;
 pub mod multibody;
 mod plant;
@@ -29,7 +30,8 @@ use crate::outcome::RunOutput;
 use crate::params::RunConfig;
 use actuation::OutputChain;
 use bevy_ecs::prelude::*;
-use controllers::{Controller, ControllerError, TickOutput};
+use control::ArmControl;
+use controllers::{ControllerError, TickOutput};
 use encoder::Encoder;
 use plant::Plant;
 use recorder::{ContactMean, Recorder};
@@ -72,7 +74,7 @@ impl Simulation {
             .collect();
         w.insert_resource(Encoders(enc));
         w.insert_resource(Ctrl {
-            controller: Controller::new(cfg.controller.clone())?,
+            controller: ArmControl::new(cfg)?,
             last: TickOutput::default(),
             ticks: 0,
             commands: Vec::with_capacity((cfg.duration_ns / cfg.control_ns + 1) as usize),
@@ -207,7 +209,7 @@ impl Simulation {
             self.world
                 .remove_resource::<Ctrl>()
                 .map_or((0, Vec::new(), None), |c| {
-                    let m = c.controller.config().model;
+                    let m = c.controller.model();
                     (c.ticks, c.commands, Some(m))
                 });
         let model_coulomb_end_nm = model_end.map_or([0.0; 2], |m| {

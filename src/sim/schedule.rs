@@ -24,6 +24,7 @@
 //! torques a full run applied, row by row, open loop.
 
 use super::actuation::OutputChain;
+use super::control::ArmControl;
 use super::encoder::Encoder;
 use super::plant::{loads_at, Load, Plant};
 use super::recorder::{ContactMean, Recorder, RowInputs};
@@ -33,9 +34,8 @@ use crate::outcome::CommandTick;
 use crate::params::{total_external, RunConfig, Sensing};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
-use controllers::controller::Measurements;
 use controllers::sensor::EncoderSample;
-use controllers::{Controller, JointEstimate, TickOutput};
+use controllers::{JointEstimate, TickOutput};
 use std::time::Instant;
 
 /// One pass of the simulation at time t: control, record, physics step, sensors.
@@ -84,7 +84,7 @@ pub struct Encoders(pub Vec<Encoder>);
 
 #[derive(Resource)]
 pub struct Ctrl {
-    pub controller: Controller,
+    pub controller: ArmControl,
     pub last: TickOutput,
     pub ticks: u64,
     /// Every tick's command and the controller's clamp of it.
@@ -217,7 +217,7 @@ fn tick(
     cfg: &RunConfig,
     plant: &Plant,
     enc: &[Encoder],
-    controller: &mut Controller,
+    controller: &mut ArmControl,
 ) -> (TickOutput, u64, [EncoderSample; 2]) {
     let now_clock = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
     let mut samples = [EncoderSample::default(); 2];
@@ -232,8 +232,7 @@ fn tick(
                 let ext = total_external(&cfg.external, clock.t_ns as f64 * 1e-9);
                 [c[0] + ext[0], c[1] + ext[1]]
             });
-            let measured = Measurements::Encoders(&samples[..enc.len()]);
-            controller.tick_sensed(now_clock, measured, force)
+            controller.tick(now_clock, &samples[..enc.len()], None, force)
         }
         Sensing::Reference => {
             let s = plant.state();
@@ -244,7 +243,7 @@ fn tick(
                     qdd_rad_s2: s.qdd_abs_rad_s2[i],
                 })
                 .collect();
-            controller.tick(now_clock, Measurements::TrueState(&states))
+            controller.tick(now_clock, &samples[..enc.len()], Some(&states), None)
         }
     };
     (out, now_clock, samples)
