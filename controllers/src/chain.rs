@@ -348,6 +348,12 @@ pub fn gravity<'a>(model: &SerialChain, data: &'a mut ChainData, q: &[f64]) -> &
 /// The composite-rigid-body algorithm: the mass matrix M(q), into [`ChainData::mass_matrix`].
 pub fn crba<'a>(model: &SerialChain, data: &'a mut ChainData, q: &[f64]) -> &'a DMatrix<f64> {
     forward_kinematics(model, data, q);
+    crba_on_kinematics(model, data);
+    &data.mass_matrix
+}
+
+/// CRBA on the kinematics already in `data`.
+fn crba_on_kinematics(model: &SerialChain, data: &mut ChainData) {
     let n = model.dof();
     // The composite body of links i..n: mass, centre, inertia about the centre.
     let (mut m_c, mut c_c, mut i_c) = (0.0, Vector3::zeros(), Matrix3::zeros());
@@ -372,7 +378,6 @@ pub fn crba<'a>(model: &SerialChain, data: &'a mut ChainData, q: &[f64]) -> &'a 
             data.mass_matrix[(i, j)] = mji;
         }
     }
-    &data.mass_matrix
 }
 
 /// An inertia about a body's centre moved to a point `d` away from it (parallel axes):
@@ -389,6 +394,12 @@ pub fn tip_jacobian<'a>(
     q: &[f64],
 ) -> &'a Matrix6xX<f64> {
     forward_kinematics(model, data, q);
+    jacobian_on_kinematics(model, data);
+    &data.jacobian
+}
+
+/// The tip Jacobian on the kinematics already in `data`.
+fn jacobian_on_kinematics(model: &SerialChain, data: &mut ChainData) {
     for i in 0..model.dof() {
         let z = data.axis[i];
         let lin = z.cross(&(data.tip_m - data.origin_m[i]));
@@ -396,7 +407,6 @@ pub fn tip_jacobian<'a>(
             .fixed_view_mut::<6, 1>(0, i)
             .copy_from(&Vector6::new(lin.x, lin.y, lin.z, z.x, z.y, z.z));
     }
-    &data.jacobian
 }
 
 /// J̇(q, q̇) q̇: the tip point's acceleration and the last link's angular acceleration at q̈ = 0
@@ -417,4 +427,29 @@ pub fn tip_jacobian_dot_qd(
     let r = data.tip_m - data.origin_m[n - 1];
     let a = data.accel[n - 1] + wd.cross(&r) + w.cross(&w.cross(&r));
     Vector6::new(a.x, a.y, a.z, wd.x, wd.y, wd.z)
+}
+
+/// Everything a law needs at (q, q̇) in one pass of the kinematics: M(q) into
+/// [`ChainData::mass_matrix`], h = C(q, q̇) q̇ + g(q) into [`ChainData::tau_nm`], the tip
+/// Jacobian into [`ChainData::jacobian`] and the tip position into [`ChainData::tip_m`];
+/// returns J̇q̇. The one velocity pass (q̈ = 0, the base accelerating at −g) gives both h and
+/// J̇q̇: every linear acceleration carries the same −g, so J̇q̇'s linear part is the tip's
+/// acceleration + g. The same numbers as [`crba`], [`rnea`], [`tip_jacobian`] and
+/// [`tip_jacobian_dot_qd`] called one by one, to rounding, at a fifth of the kinematics.
+pub fn terms(model: &SerialChain, data: &mut ChainData, q: &[f64], qd: &[f64]) -> Vector6<f64> {
+    forward_kinematics(model, data, q);
+    crba_on_kinematics(model, data);
+    jacobian_on_kinematics(model, data);
+    let n = model.dof();
+    velocities(model, data, Some(qd), None, -model.gravity_m_s2);
+    let jdot = if n == 0 {
+        Vector6::zeros()
+    } else {
+        let (w, wd) = (data.omega[n - 1], data.omega_dot[n - 1]);
+        let r = data.tip_m - data.origin_m[n - 1];
+        let a = data.accel[n - 1] + wd.cross(&r) + w.cross(&w.cross(&r)) + model.gravity_m_s2;
+        Vector6::new(a.x, a.y, a.z, wd.x, wd.y, wd.z)
+    };
+    backward(model, data);
+    jdot
 }

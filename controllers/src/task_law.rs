@@ -20,8 +20,7 @@
 //! Sizes are compile-time: N joints, T task axes, so a tick allocates nothing; the chain's
 //! quantities at the state are gathered once per tick into a [`ChainState`].
 
-use crate::chain::{crba, SerialChain};
-use crate::chain::{forward_kinematics, rnea, tip_jacobian, tip_jacobian_dot_qd, ChainData};
+use crate::chain::{terms, ChainData, SerialChain};
 use crate::model::soft_sign;
 use nalgebra::{SMatrix, SVector};
 
@@ -90,17 +89,13 @@ pub fn chain_state<const N: usize, const T: usize>(
     qd: &SVector<f64, N>,
     qd_coulomb: &SVector<f64, N>,
 ) -> ChainState<N, T> {
-    let (qs, qds) = (q.as_slice(), qd.as_slice());
-    let m = crba(model, data, qs);
+    let jd = terms(model, data, q.as_slice(), qd.as_slice());
+    let m = &data.mass_matrix;
     let mass_matrix = SMatrix::<f64, N, N>::from_fn(|i, j| m[(i, j)]);
-    let zero = SVector::<f64, N>::zeros();
-    let h = rnea(model, data, qs, qds, zero.as_slice());
-    let bias_nm = SVector::<f64, N>::from_fn(|i, _| h[i]);
-    let jac = tip_jacobian(model, data, qs);
+    let bias_nm = SVector::<f64, N>::from_fn(|i, _| data.tau_nm[i]);
+    let jac = &data.jacobian;
     let jacobian = SMatrix::<f64, T, N>::from_fn(|r, c| jac[(axes.0[r], c)]);
-    let jd = tip_jacobian_dot_qd(model, data, qs, qds);
     let jdot_qd = SVector::<f64, T>::from_fn(|r, _| jd[axes.0[r]]);
-    forward_kinematics(model, data, qs);
     let tip_m = SVector::<f64, T>::from_fn(|r, _| data.tip_m[axes.0[r]]);
     let mut s = ChainState {
         mass_matrix,

@@ -204,6 +204,19 @@ fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
             "rate terms {rate_terms} against Lagrange's {lagrange}"
         );
         // The Jacobian's linear rows are the tip's derivative (central differences).
+        // One pass for a law: the same numbers as the separate calls.
+        let jd_sep = tip_jacobian_dot_qd(&model, &mut data, &q, &qd);
+        let jac_sep = tip_jacobian(&model, &mut data, &q).clone();
+        let jd_one = controllers::chain::terms(&model, &mut data, &q, &qd);
+        close("terms: M", data.mass_matrix.as_slice(), m.as_slice(), 0.01);
+        close("terms: h", data.tau_nm.as_slice(), h.as_slice(), 0.01);
+        close(
+            "terms: J",
+            data.jacobian.as_slice(),
+            jac_sep.as_slice(),
+            0.01,
+        );
+        close("terms: J̇q̇", jd_one.as_slice(), jd_sep.as_slice(), 0.01);
         let jac = tip_jacobian(&model, &mut data, &q).clone();
         for j in 0..n {
             let tip_at = |s: f64, data: &mut chain::ChainData| {
