@@ -30,8 +30,10 @@
 //! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
 //! their reasons).
 //!
-//! Not here yet: the acceleration observer, the momentum observer, `lead_s`, Coulomb
-//! adaptation. Each tick also gives the tip's rates, from which a caller recovers the surface
+//! With `momentum_hz`, the external force is the generalized-momentum observer's
+//! ([`crate::momentum`], Ṁq̇ by a forward difference of CRBA along q̇) in place of the residual.
+//!
+//! Not here yet: the acceleration observer, `lead_s`, Coulomb adaptation. Each tick also gives the tip's rates, from which a caller recovers the surface
 //! path (29)–(31) on a planar task. On the 2-DOF arm it gives the same torques as
 //! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
@@ -43,10 +45,11 @@ use crate::edge_rate::EdgeRateBandwidth;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
+use crate::momentum::MomentumCore;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::task_law::{self, chain_state, ChainState, TaskAxes, TaskReference, TaskTarget};
 use crate::ControllerError;
-use nalgebra::SVector;
+use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
 
 /// What the chain controller is told.
@@ -86,6 +89,8 @@ pub struct ChainControllerConfig<const T: usize> {
     /// `Some(W)` (with the fallback): the recorded force in a held contact is the mean of its
     /// quasi-static residual over the last W.
     pub force_window_s: Option<f64>,
+    /// `Some(f_O)`: the external force from the momentum observer of bandwidth f_O.
+    pub momentum_hz: Option<f64>,
 }
 
 impl ChainControllerConfig<2> {
@@ -93,7 +98,7 @@ impl ChainControllerConfig<2> {
     /// ([`SerialChain::from_arm`]) and the planar task (y, z): what runs the same chain on the
     /// generic code (`controller.generic` in a world). Refused, naming the setting, where the
     /// chain controller has no counterpart yet: another law than the Cartesian one, link 2
-    /// alone, the acceleration observer, the momentum observer, `lead_s`, Coulomb adaptation.
+    /// alone, the acceleration observer, `lead_s`, Coulomb adaptation.
     pub fn from_planar(c: &crate::controller::ControllerConfig) -> Result<Self, ControllerError> {
         let refuse = |field: &'static str, value: f64| ControllerError::Invalid {
             field,
@@ -112,9 +117,6 @@ impl ChainControllerConfig<2> {
         }
         if let Some(f) = c.observer_hz {
             return Err(refuse("estimator.acceleration = 'observer'", f));
-        }
-        if let Some(f) = c.momentum_hz {
-            return Err(refuse("estimator.force = 'momentum'", f));
         }
         if c.lead_s != 0.0 {
             return Err(refuse("estimator.lead_s", c.lead_s));
@@ -143,6 +145,7 @@ impl ChainControllerConfig<2> {
             coulomb_sign: c.coulomb_sign,
             fallback: c.fallback,
             force_window_s: c.force_window_s,
+            momentum_hz: c.momentum_hz,
         })
     }
 }
@@ -195,6 +198,7 @@ pub struct ChainController<const N: usize, const T: usize> {
     stencil_qdd: [f64; N],
     /// The held-contact force of each of the last ticks in `force_window_s`, oldest first.
     window: VecDeque<SVector<f64, T>>,
+    momentum: Option<MomentumCore<N>>,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -242,6 +246,10 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             detector,
             stencil_qdd: [0.0; N],
             window: VecDeque::new(),
+            momentum: match cfg.momentum_hz {
+                Some(f) => Some(MomentumCore::new(f, cfg.period_s)?),
+                None => None,
+            },
             data: cfg.chain.data(),
             estimators,
             kalmans,
@@ -312,6 +320,28 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             est[i].qdd_rad_s2 = a_now[i] + x[i][2];
         }
         est
+    }
+
+    /// The momentum observer's tick: p = M q̇ and ṗ's model part Ṁq̇ − D q̇ − Cf s(q̇_c) − h at
+    /// the estimate (Ṁq̇ by a forward difference of M along q̇), the mean torque `acted` of the
+    /// period just ended. Returns r ≈ Q̂_ext.
+    fn momentum_update(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+        acted: SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let eps = 1e-6;
+        let shifted: [f64; N] = std::array::from_fn(|i| est[i].q_rad + est[i].qd_rad_s * eps);
+        let m1 = crate::chain::crba(&self.cfg.chain, &mut self.data, &shifted);
+        let m_dot =
+            SMatrix::<f64, N, N>::from_fn(|i, j| (m1[(i, j)] - s.mass_matrix[(i, j)]) / eps);
+        let qd = s.qd_rad_s;
+        let model_part = m_dot * qd - s.friction_nm - s.bias_nm;
+        match self.momentum.as_mut() {
+            Some(m) => m.update(s.mass_matrix * qd, model_part, acted),
+            None => SVector::zeros(),
+        }
     }
 
     /// The tip force while a contact holds the arm: the model residual on the mean torque
@@ -540,6 +570,9 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         // (27): the model residual, the generalized external force.
         let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
         let mut q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
+        if self.momentum.is_some() {
+            q_ext = self.momentum_update(&est, &s, SVector::from(acted));
+        }
         if let Some(b) = self.cfg.force_bandwidth {
             let pulse = self.cfg.encoder.pulse_rad();
             for i in 0..N {

@@ -25,21 +25,22 @@
 
 use crate::model::ArmModel;
 use crate::ControllerError;
-use nalgebra::Vector2;
+use nalgebra::{SVector, Vector2};
 
-/// The generalized-momentum observer's state: r → the external torque at bandwidth K_O.
+/// The observer's recursion for N joints, given each tick's momentum p and model part
+/// ṗ_model = Ṁq̇ − D q̇ − c − g − f of ṗ: what every arm's observer shares.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MomentumObserver {
+pub struct MomentumCore<const N: usize> {
     gain_per_s: f64,
     period_s: f64,
-    p0: Option<Vector2<f64>>,
-    integral: Vector2<f64>,
-    r: Vector2<f64>,
+    p0: Option<SVector<f64, N>>,
+    integral: SVector<f64, N>,
+    r: SVector<f64, N>,
     /// The model's part of ṗ at the previous tick (for the trapezoid).
-    prev_model: Vector2<f64>,
+    prev_model: SVector<f64, N>,
 }
 
-impl MomentumObserver {
+impl<const N: usize> MomentumCore<N> {
     /// The observer of bandwidth `bandwidth_hz` (K_O = 2π f_O) at control period `period_s`.
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
         crate::require_positive("estimator.momentum_hz", bandwidth_hz)?;
@@ -49,9 +50,45 @@ impl MomentumObserver {
             gain_per_s: (1.0 - pole) / period_s,
             period_s,
             p0: None,
-            integral: Vector2::zeros(),
-            r: Vector2::zeros(),
-            prev_model: Vector2::zeros(),
+            integral: SVector::zeros(),
+            r: SVector::zeros(),
+            prev_model: SVector::zeros(),
+        })
+    }
+
+    /// One tick: the momentum `p` and the model's part of ṗ now, and the generalized force
+    /// `q_acted` that acted over the period that just ended. Returns r ≈ Q_ext.
+    pub fn update(
+        &mut self,
+        p: SVector<f64, N>,
+        model_part: SVector<f64, N>,
+        q_acted: SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let prev_model = std::mem::replace(&mut self.prev_model, model_part);
+        let Some(p0) = self.p0 else {
+            self.p0 = Some(p);
+            return self.r;
+        };
+        // The held torque is constant over the period; the state-dependent part by the
+        // trapezoid between the two ticks.
+        let rhs = q_acted + (prev_model + model_part) * 0.5;
+        self.integral += (rhs + self.r) * self.period_s;
+        self.r = (p - p0 - self.integral) * self.gain_per_s;
+        self.r
+    }
+}
+
+/// The generalized-momentum observer of the 2-DOF arm: r → the external torque at bandwidth K_O.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MomentumObserver {
+    core: MomentumCore<2>,
+}
+
+impl MomentumObserver {
+    /// The observer of bandwidth `bandwidth_hz` (K_O = 2π f_O) at control period `period_s`.
+    pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
+        Ok(Self {
+            core: MomentumCore::new(bandwidth_hz, period_s)?,
         })
     }
 
@@ -84,17 +121,7 @@ impl MomentumObserver {
                 - model.coulomb(qd_coulomb);
             (inertia * qd, m)
         };
-        let prev_model = std::mem::replace(&mut self.prev_model, model_part);
-        let Some(p0) = self.p0 else {
-            self.p0 = Some(p);
-            return self.r;
-        };
-        // The held torque is constant over the period; the state-dependent part by the
-        // trapezoid between the two ticks.
-        let rhs = q_acted + 0.5 * (prev_model + model_part);
-        self.integral += (rhs + self.r) * self.period_s;
-        self.r = (p - p0 - self.integral) * self.gain_per_s;
-        self.r
+        self.core.update(p, model_part, q_acted)
     }
 }
 

@@ -99,6 +99,7 @@ fn configs(
         coulomb_sign: CoulombSign::Estimate,
         fallback: None,
         force_window_s: None,
+        momentum_hz: None,
     };
     (paper, chain)
 }
@@ -346,6 +347,30 @@ fn run_closed(
         }
     }
     (blended, free)
+}
+
+#[test]
+fn with_the_momentum_observer_it_commands_controllers_torques() {
+    // Inertia shaping by the momentum observer's F̂ (30 Hz) on the edge Kalman filter, in
+    // closed loop on the model, the planned Coulomb sign on.
+    let mut model = ArmModel::paper();
+    model.coulomb_band_rad_s = 0.02;
+    let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
+    let k = KalmanConfig {
+        disturbance_psd: 1e5,
+        no_edge: NoEdge::Project,
+        ..KalmanConfig::default()
+    };
+    (pc.kalman, cc.kalman) = (Some(k), Some(k));
+    (pc.momentum_hz, cc.momentum_hz) = (Some(30.0), Some(30.0));
+    (pc.coulomb_sign, cc.coulomb_sign) = (CoulombSign::Planned, CoulombSign::Planned);
+    // The observer closes a loop of its own (each command enters the next estimate through
+    // the momentum balance), and with inertia shaping on it the two codes' rounding grows in
+    // phases and decays again: 1e-13 N·m at first, up to 7e-5 N·m over the run (measured) —
+    // a hundredth of the 12-bit D/A's 7.4e-3 N·m step. Judged at a tenth of that step: the
+    // arm cannot tell the two apart, and a wrong term (a momentum of the wrong coordinates, a
+    // missing Ṁq̇) shows at the N·m level.
+    run_closed(pc, cc, 1500, 7.4e-4);
 }
 
 #[test]
