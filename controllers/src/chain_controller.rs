@@ -33,19 +33,23 @@
 //! With `momentum_hz`, the external force is the generalized-momentum observer's
 //! ([`crate::momentum`], Ṁq̇ by a forward difference of CRBA along q̇) in place of the residual.
 //!
-//! Not here yet: the acceleration observer, `lead_s`, Coulomb adaptation. Each tick also gives the tip's rates, from which a caller recovers the surface
+//! With `observer_hz`, θ̈ from the model-based observer per joint ([`crate::observer`]); with
+//! `lead_s`, the law on the estimate led that far; with `adapt_coulomb` (and the fallback),
+//! each joint's Coulomb friction learnt online while the arm moves free. Each tick also gives the tip's rates, from which a caller recovers the surface
 //! path (29)–(31) on a planar task. On the 2-DOF arm it gives the same torques as
 //! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
 use crate::chain::{ChainData, SerialChain};
 use crate::command_log::CommandLog;
+use crate::controller::CoulombAdaptation;
 use crate::controller::{CoulombSign, Feedback};
 use crate::edge_rate::EdgeRateBandwidth;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
 use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::momentum::MomentumCore;
+use crate::observer::AccelObserver;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::task_law::{self, chain_state, ChainState, TaskAxes, TaskReference, TaskTarget};
 use crate::ControllerError;
@@ -91,14 +95,19 @@ pub struct ChainControllerConfig<const T: usize> {
     pub force_window_s: Option<f64>,
     /// `Some(f_O)`: the external force from the momentum observer of bandwidth f_O.
     pub momentum_hz: Option<f64>,
+    /// `Some(f_o)`: θ̈ from the model-based observer of bandwidth f_o.
+    pub observer_hz: Option<f64>,
+    /// The law on the estimate led this far, θ + θ̇ τ + ½ θ̈ τ² (0 = off; not with mid-hold).
+    pub lead_s: f64,
+    /// `Some` (with the fallback): learn each joint's Coulomb friction online in free motion.
+    pub adapt_coulomb: Option<CoulombAdaptation>,
 }
 
 impl ChainControllerConfig<2> {
     /// The 2-DOF controller's settings as the chain controller's, on the chain of its model
     /// ([`SerialChain::from_arm`]) and the planar task (y, z): what runs the same chain on the
     /// generic code (`controller.generic` in a world). Refused, naming the setting, where the
-    /// chain controller has no counterpart yet: another law than the Cartesian one, link 2
-    /// alone, the acceleration observer, `lead_s`, Coulomb adaptation.
+    /// chain controller has no counterpart: another law than the Cartesian one, link 2 alone.
     pub fn from_planar(c: &crate::controller::ControllerConfig) -> Result<Self, ControllerError> {
         let refuse = |field: &'static str, value: f64| ControllerError::Invalid {
             field,
@@ -114,15 +123,6 @@ impl ChainControllerConfig<2> {
         };
         if c.model.link3.is_none() {
             return Err(refuse("plant.with_link3", 0.0));
-        }
-        if let Some(f) = c.observer_hz {
-            return Err(refuse("estimator.acceleration = 'observer'", f));
-        }
-        if c.lead_s != 0.0 {
-            return Err(refuse("estimator.lead_s", c.lead_s));
-        }
-        if let Some(a) = c.adapt_coulomb {
-            return Err(refuse("estimator.adapt_coulomb_tau_s", a.time_constant_s));
         }
         Ok(Self {
             chain: SerialChain::from_arm(&c.model),
@@ -146,6 +146,9 @@ impl ChainControllerConfig<2> {
             fallback: c.fallback,
             force_window_s: c.force_window_s,
             momentum_hz: c.momentum_hz,
+            observer_hz: c.observer_hz,
+            lead_s: c.lead_s,
+            adapt_coulomb: c.adapt_coulomb,
         })
     }
 }
@@ -199,6 +202,9 @@ pub struct ChainController<const N: usize, const T: usize> {
     /// The held-contact force of each of the last ticks in `force_window_s`, oldest first.
     window: VecDeque<SVector<f64, T>>,
     momentum: Option<MomentumCore<N>>,
+    observers: Option<[AccelObserver; N]>,
+    /// The rates the Coulomb term was last signed by ([`ChainController::state_at`]).
+    last_qd_c: SVector<f64, N>,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -250,6 +256,11 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 Some(f) => Some(MomentumCore::new(f, cfg.period_s)?),
                 None => None,
             },
+            observers: match cfg.observer_hz {
+                Some(f) => Some([AccelObserver::new(f, cfg.period_s)?; N]),
+                None => None,
+            },
+            last_qd_c: SVector::zeros(),
             data: cfg.chain.data(),
             estimators,
             kalmans,
@@ -410,6 +421,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
         let chain = &self.cfg.chain;
         let mut s = chain_state(chain, &mut self.data, &self.cfg.axes, &q, &qd, &qd);
+        self.last_qd_c = qd;
         if self.cfg.coulomb_sign == CoulombSign::Planned {
             let j = &s.jacobian;
             if let Some(inv) = (j * j.transpose()).try_inverse() {
@@ -423,9 +435,34 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                     }
                 });
                 task_law::set_coulomb_sign(chain, &mut s, &qd_c);
+                self.last_qd_c = qd_c;
             }
         }
         s
+    }
+
+    /// The online Coulomb friction: while no contact is held and a joint moves faster than
+    /// the threshold, Cf_i ← max(0, Cf_i − (T/τ) ρ_i sgn q̇_i), ρ the model residual.
+    fn adapt_coulomb(&mut self, est: &[JointEstimate; N], residual: &SVector<f64, N>) {
+        let (Some(a), Some(d)) = (self.cfg.adapt_coulomb, self.detector) else {
+            return;
+        };
+        if d.in_contact() || self.weight < 1.0 {
+            return;
+        }
+        let gain = self.cfg.period_s / a.time_constant_s;
+        for (i, j) in self.cfg.chain.joints.iter_mut().enumerate() {
+            let rate = est[i].qd_rad_s;
+            if rate.abs() < a.min_speed_rad_s || !residual[i].is_finite() {
+                continue;
+            }
+            j.coulomb_nm = (j.coulomb_nm - gain * residual[i] * rate.signum()).max(0.0);
+        }
+    }
+
+    /// The controller's model of the arm now (its Coulomb friction as learnt, if adapting).
+    pub fn chain(&self) -> &SerialChain {
+        &self.cfg.chain
     }
 
     /// The law's joint torques on the state `est` toward `r`, given Q̂_ext (inertia shaping).
@@ -561,15 +598,35 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             }
             ChainMeasurements::TrueState(states) => est.copy_from_slice(&states[..N]),
         }
+        if self.observers.is_some() {
+            let a_m = self.predicted(&est, self.commands.held());
+            if let Some(obs) = self.observers.as_mut() {
+                for i in 0..N {
+                    est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
+                }
+            }
+        }
+        let lead = self.cfg.lead_s;
+        if !self.cfg.mid_hold && lead > 0.0 {
+            for e in est.iter_mut() {
+                e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
+                e.qd_rad_s += e.qdd_rad_s2 * lead;
+            }
+        }
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
         let acted = match self.last {
             Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
             None => self.commands.acting_at(now_clock),
         };
-        let s = self.state_at(&est, &r);
+        let mut s = self.state_at(&est, &r);
         // (27): the model residual, the generalized external force.
         let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
         let mut q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
+        if self.cfg.adapt_coulomb.is_some() {
+            self.adapt_coulomb(&est, &q_ext);
+            let qd_c = self.last_qd_c;
+            task_law::set_coulomb_sign(&self.cfg.chain, &mut s, &qd_c);
+        }
         if self.momentum.is_some() {
             q_ext = self.momentum_update(&est, &s, SVector::from(acted));
         }

@@ -100,6 +100,9 @@ fn configs(
         fallback: None,
         force_window_s: None,
         momentum_hz: None,
+        observer_hz: None,
+        lead_s: 0.0,
+        adapt_coulomb: None,
     };
     (paper, chain)
 }
@@ -301,7 +304,7 @@ fn with_the_improved_chain_it_commands_controllers_torques() {
     assert!(held > 0, "the fallback never held");
     // In closed loop on the model the arm moves free: the detector releases and the blend
     // ramps over to inertia shaping.
-    let (blended, free) = run_closed(pc, cc, 1500, 1e-6);
+    let (blended, free, _) = run_closed(pc, cc, 1500, 1e-6);
     assert!(
         blended > 0 && free > 0,
         "no hand-over: {blended} blended, {free} free"
@@ -310,13 +313,14 @@ fn with_the_improved_chain_it_commands_controllers_torques() {
 
 /// The 2-DOF model as the plant, driven by `Controller`'s commands (held over each period,
 /// integrated at 10 µs), its encoders fed to both controllers; compared at every tick to `rel`.
-/// Returns the ticks the chain controller blended at (0 < w < 1) and ran free at (w = 1).
+/// Returns the ticks the chain controller blended at (0 < w < 1) and ran free at (w = 1), and
+/// its model's Coulomb friction per joint at the end.
 fn run_closed(
     pc: ControllerConfig,
     cc: ChainControllerConfig<2>,
     ticks: usize,
     rel: f64,
-) -> (usize, usize) {
+) -> (usize, usize, [f64; 2]) {
     let arm = pc.model;
     let mut paper = Controller::new(pc).expect("paper chain");
     let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
@@ -346,7 +350,8 @@ fn run_closed(
             enc.advance(c, rel_of(th));
         }
     }
-    (blended, free)
+    let cf = [0, 1].map(|i| chain.chain().joints[i].coulomb_nm);
+    (blended, free, cf)
 }
 
 #[test]
@@ -371,6 +376,50 @@ fn with_the_momentum_observer_it_commands_controllers_torques() {
     // arm cannot tell the two apart, and a wrong term (a momentum of the wrong coordinates, a
     // missing Ṁq̇) shows at the N·m level.
     run_closed(pc, cc, 1500, 7.4e-4);
+}
+
+#[test]
+fn with_the_observer_the_lead_or_coulomb_adaptation_it_commands_controllers_torques() {
+    let mut model = ArmModel::paper();
+    model.coulomb_band_rad_s = 0.02;
+    // The paper's law on the model-based θ̈ observer (20 Hz), then led by 1 ms.
+    let (mut pc, mut cc) = configs(&model, Feedback::Acceleration, 0.0015);
+    (pc.observer_hz, cc.observer_hz) = (Some(20.0), Some(20.0));
+    run_closed(pc.clone(), cc.clone(), 1500, 1e-9);
+    (pc.lead_s, cc.lead_s) = (0.001, 0.001);
+    run_closed(pc, cc, 1500, 1e-9);
+    // The improved chain learning its Coulomb friction online (τ 2 s, above 0.1 rad/s).
+    let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
+    let k = KalmanConfig {
+        disturbance_psd: 1e5,
+        no_edge: NoEdge::Project,
+        ..KalmanConfig::default()
+    };
+    let adapt = controllers::controller::CoulombAdaptation {
+        time_constant_s: 2.0,
+        min_speed_rad_s: 0.1,
+    };
+    (pc.kalman, cc.kalman) = (Some(k), Some(k));
+    (pc.mid_hold, cc.mid_hold) = (true, true);
+    (pc.fallback, cc.fallback) = (
+        Some(ContactFallback::DEFAULT),
+        Some(ContactFallback::DEFAULT),
+    );
+    (pc.adapt_coulomb, cc.adapt_coulomb) = (Some(adapt), Some(adapt));
+    // The learnt friction is an integrator on the loop: it sums the two codes' rounding, and
+    // the closed loop grows it — 1e-14 N·m of torque at tick 160 (when learning starts),
+    // 1e-9 at 290, 8e-8 at 357, 1e-6 at 381, 8e-4 by tick 1500 (measured, smoothly: no
+    // decision differs). So it is compared over the first 0.68 s, at 1e-6, and must have
+    // learnt in them.
+    let start = [
+        model.link2.coulomb_nm,
+        model.link3.map_or(0.0, |l| l.coulomb_nm),
+    ];
+    let (_, _, cf) = run_closed(pc, cc, 340, 1e-6);
+    assert!(
+        cf[0] != start[0],
+        "the friction was not learnt in the compared span"
+    );
 }
 
 #[test]

@@ -720,7 +720,7 @@ pub struct ControllerSpec {
     /// Run the N-joint chain controller (`controllers::chain_controller`) on this arm instead
     /// of the 2-DOF one: the same law, estimators and chain, computed on the serial-chain model
     /// in relative coordinates (a check of the generic code on the paper's arm). Cartesian law
-    /// only; not with the acceleration observer, `lead_s` or Coulomb adaptation.
+    /// on both links only.
     pub generic: bool,
 }
 

@@ -65,7 +65,16 @@ impl ArmControl {
     pub fn model(&self) -> ArmModel {
         match self {
             Self::Planar(c) => c.config().model,
-            Self::Chain(g) => g.model,
+            Self::Chain(g) => {
+                // The Coulomb friction as the controller has it now (learnt, if adapting).
+                let mut m = g.model;
+                let joints = &g.controller.chain().joints;
+                m.link2.coulomb_nm = joints[0].coulomb_nm;
+                if let (Some(l3), Some(j)) = (m.link3.as_mut(), joints.get(1)) {
+                    l3.coulomb_nm = j.coulomb_nm;
+                }
+                m
+            }
         }
     }
 
