@@ -28,7 +28,9 @@ def gap(urdf: str, swing: str, step_s: float) -> np.ndarray:
     q, t, ours = swing_pair(urdf, swing, step_s, mujoco.mjtIntegrator.mjINT_EULER)
     _, _, exact = swing_pair(urdf, swing, 0.25 * step_s, mujoco.mjtIntegrator.mjINT_RK4)
     worst = np.abs(ours - q).max(axis=0)
-    gaps = ", ".join(f"joint {k + 1} {w:.2e}" for k, w in enumerate(worst))
+    model = mujoco.MjModel.from_xml_path(urdf)
+    names = [model.joint(k).name for k in range(model.njnt)]
+    gaps = ", ".join(f"{n} {w:.2e}" for n, w in zip(names, worst))
     print(
         f"mujoco {mujoco.__version__}: {urdf.split('/')[-1]}, {t[-1]:.1f} s swing at "
         f"{1e6 * step_s:.0f} µs steps: largest |Δq| {gaps} rad (≤ {TOL_RAD:g}); from RK4 at a "
