@@ -5,9 +5,12 @@
 //! from the base), carrying the link's mass, centre of mass and inertia tensor; a revolute
 //! multibody joint about the link's axis joins it to its parent at that origin. Rapier's
 //! per-DoF `damping` is the joint's viscous friction and its per-DoF `frictions` (MuJoCo's
-//! frictionloss) its Coulomb friction, each on the joint's own relative rate. Joint frames
-//! turned against their parent's (`ChainJoint::rotation` other than the identity) are not
-//! built yet: the paper's arms (2- and 3-DOF) have none, and a URDF arm will need them.
+//! frictionloss) its Coulomb friction, each on the joint's own relative rate. A joint frame
+//! turned against its parent's (`ChainJoint::rotation`, a URDF joint's `rpy`) places the body
+//! turned, and the joint's frames are set whole: in the parent, at the origin, turned by R·F; in
+//! the child, F — F the shortest rotation taking +x (Rapier's revolute axis) to the joint's axis
+//! — so that at q = 0 the child is turned by R and q is the angle about the axis. The paper's
+//! arms have no turned frame and are built as before.
 //!
 //! [`passive_release`] swings such a multibody with no actuation, for the cross-check against
 //! MuJoCo (tests/xcheck/mujoco_check.py).
@@ -27,6 +30,23 @@ pub struct ArmBodies {
 
 fn vector(v: &nalgebra::Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
+}
+
+/// A nalgebra rotation as Rapier's.
+fn rotation(r: &nalgebra::Rotation3<f64>) -> Rotation {
+    let m = r.matrix();
+    let cols = [
+        m[(0, 0)],
+        m[(1, 0)],
+        m[(2, 0)],
+        m[(0, 1)],
+        m[(1, 1)],
+        m[(2, 1)],
+        m[(0, 2)],
+        m[(1, 2)],
+        m[(2, 2)],
+    ];
+    Rotation::from_mat3(&Matrix::from_cols_array(&cols)).normalize()
 }
 
 /// A link's mass properties. A diagonal tensor goes in as principal moments, as the 2-DOF plant
@@ -63,24 +83,40 @@ pub fn build_arm(
         bodies: Vec::with_capacity(chain.dof()),
         joints: Vec::with_capacity(chain.dof()),
     };
-    let (mut parent, mut at) = (base, Vector::ZERO);
+    let (mut parent, mut at) = (base, Pose::IDENTITY);
     for j in &chain.joints {
-        if j.rotation != nalgebra::Rotation3::identity() {
-            return Err(PlantError::TurnedFrame(j.name.clone()));
-        }
         let origin = vector(&j.origin_m);
-        at += origin;
+        let turned = j.rotation != nalgebra::Rotation3::identity();
+        let r = rotation(&j.rotation);
+        let placed = at * Pose::from_parts(origin, r);
+        let mut builder = RigidBodyBuilder::dynamic();
+        builder = if turned {
+            builder.pose(placed)
+        } else {
+            // The paper's arms: the translation alone, as the 2-DOF plant always built them.
+            builder.translation(placed.translation)
+        };
         let body = world.insert_body(
-            RigidBodyBuilder::dynamic()
-                .translation(at)
+            builder
                 .additional_mass_properties(mass_properties(j))
                 .linear_damping(0.0)
                 .angular_damping(0.0)
                 .can_sleep(false),
         );
-        let joint = RevoluteJointBuilder::new(vector(&j.axis))
-            .local_anchor1(origin)
-            .local_anchor2(Vector::ZERO);
+        let axis = vector(&j.axis);
+        let joint: GenericJoint = if turned {
+            let f = Rotation::from_rotation_arc(Vector::X, axis);
+            GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(Pose::from_parts(origin, r * f))
+                .local_frame2(Pose::from_parts(Vector::ZERO, f))
+                .build()
+        } else {
+            RevoluteJointBuilder::new(axis)
+                .local_anchor1(origin)
+                .local_anchor2(Vector::ZERO)
+                .into()
+        };
+        at = placed;
         let handle = world
             .insert_multibody_joint(parent, body, joint)
             .ok_or_else(|| PlantError::Joint(j.name.clone()))?;

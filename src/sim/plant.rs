@@ -127,9 +127,6 @@ pub enum PlantError {
     /// Rapier refused a multibody joint (the chain joint's name).
     #[error("Rapier refused the multibody joint for {0}")]
     Joint(String),
-    /// A joint frame turned against its parent's: not built yet (`sim::multibody`).
-    #[error("joint {0}: its frame is turned against its parent's, which the Rapier plant does not build yet")]
-    TurnedFrame(String),
     /// A contact shape is impossible.
     #[error(transparent)]
     Contact(#[from] ContactError),
