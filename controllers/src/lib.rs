@@ -31,11 +31,13 @@
 //!   F̂, (28) per joint — in relative coordinates, sizes fixed at compile time (issue 27).
 //! - [`chain_controller`]: the paper's chain for any serial arm, N joints and T task axes
 //!   (issue 27; the 2-DOF `controller` gives the same torques as the paper's chain).
+//! - [`chain_space`]: Appendix 5's Ω (its torque and stability layers) for any square chain.
 //! - [`command_log`]: the controller's log of its commands and the torque they make when.
 //! - [`controller`]: the tick — sample, estimate, compute, hold.
 
 pub mod chain;
 pub mod chain_controller;
+pub mod chain_space;
 pub mod command_log;
 pub mod controller;
 pub mod edge_rate;
