@@ -213,6 +213,16 @@ fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
     }
 }
 
+/// The improved chain's edge Kalman filter: a tick with no edge projected into the cell, the
+/// disturbance free to follow (PSD 1e5).
+fn improved_kalman() -> KalmanConfig {
+    KalmanConfig {
+        disturbance_psd: 1e5,
+        no_edge: NoEdge::Project,
+        ..KalmanConfig::default()
+    }
+}
+
 /// Both controllers, fed the same emulated encoders for `ticks` ticks, compared at every one
 /// to `rel`; returns the ticks the clamp acted at and those the fallback blended at (0 < w < 1)
 /// or held (w = 0).
@@ -275,11 +285,7 @@ fn with_the_improved_chain_it_commands_controllers_torques() {
     let mut model = ArmModel::paper();
     model.coulomb_band_rad_s = 0.02;
     let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
-    let k = KalmanConfig {
-        disturbance_psd: 1e5,
-        no_edge: NoEdge::Project,
-        ..KalmanConfig::default()
-    };
+    let k = improved_kalman();
     let band = EdgeRateBandwidth {
         share: 0.15,
         min_hz: 2.0,
@@ -361,11 +367,7 @@ fn with_the_momentum_observer_it_commands_controllers_torques() {
     let mut model = ArmModel::paper();
     model.coulomb_band_rad_s = 0.02;
     let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
-    let k = KalmanConfig {
-        disturbance_psd: 1e5,
-        no_edge: NoEdge::Project,
-        ..KalmanConfig::default()
-    };
+    let k = improved_kalman();
     (pc.kalman, cc.kalman) = (Some(k), Some(k));
     (pc.momentum_hz, cc.momentum_hz) = (Some(30.0), Some(30.0));
     (pc.coulomb_sign, cc.coulomb_sign) = (CoulombSign::Planned, CoulombSign::Planned);
@@ -390,11 +392,7 @@ fn with_the_observer_the_lead_or_coulomb_adaptation_it_commands_controllers_torq
     run_closed(pc, cc, 1500, 1e-9);
     // The improved chain learning its Coulomb friction online (τ 2 s, above 0.1 rad/s).
     let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
-    let k = KalmanConfig {
-        disturbance_psd: 1e5,
-        no_edge: NoEdge::Project,
-        ..KalmanConfig::default()
-    };
+    let k = improved_kalman();
     let adapt = controllers::controller::CoulombAdaptation {
         time_constant_s: 2.0,
         min_speed_rad_s: 0.1,

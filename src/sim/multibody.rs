@@ -32,21 +32,14 @@ fn vector(v: &nalgebra::Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
+/// A nalgebra 3 × 3 matrix as glam's (both column-major).
+fn mat3(m: &nalgebra::Matrix3<f64>) -> Matrix {
+    Matrix::from_cols_slice(m.as_slice())
+}
+
 /// A nalgebra rotation as Rapier's.
 fn rotation(r: &nalgebra::Rotation3<f64>) -> Rotation {
-    let m = r.matrix();
-    let cols = [
-        m[(0, 0)],
-        m[(1, 0)],
-        m[(2, 0)],
-        m[(0, 1)],
-        m[(1, 1)],
-        m[(2, 1)],
-        m[(0, 2)],
-        m[(1, 2)],
-        m[(2, 2)],
-    ];
-    Rotation::from_mat3(&Matrix::from_cols_array(&cols)).normalize()
+    Rotation::from_mat3(&mat3(r.matrix())).normalize()
 }
 
 /// A link's mass properties. A diagonal tensor goes in as principal moments, as the 2-DOF plant
@@ -58,18 +51,7 @@ fn mass_properties(j: &ChainJoint) -> MassProperties {
     if off_diagonal.iter().all(|&x| x == 0.0) {
         MassProperties::new(com, j.mass_kg, Vector::new(i[(0, 0)], i[(1, 1)], i[(2, 2)]))
     } else {
-        let cols = [
-            i[(0, 0)],
-            i[(1, 0)],
-            i[(2, 0)],
-            i[(0, 1)],
-            i[(1, 1)],
-            i[(2, 1)],
-            i[(0, 2)],
-            i[(1, 2)],
-            i[(2, 2)],
-        ];
-        MassProperties::with_inertia_matrix(com, j.mass_kg, Matrix::from_cols_array(&cols))
+        MassProperties::with_inertia_matrix(com, j.mass_kg, mat3(i))
     }
 }
 
