@@ -92,9 +92,9 @@ fn collision_improved_comes_within_60_percent_of_the_target_mass() {
     );
     // The improved chain's implied mass is sensitive at the 1e-9 level of its inputs: the
     // model's Cf2 changed by 1e-9 to 1.2e-8 of itself gives 0.685–0.723 kg (13 runs: 0.710 ±
-    // 0.010 kg, 1.50 ± 0.02 × the target), the fallback's detection a tick earlier or later
-    // (the paper chain and the force-sensor bound stay at 1.595 and 0.610 kg to the printed
-    // digit). So the claim is within 60 % of the target, 1.6 × 0.473 = 0.757 kg, five
+    // 0.010 kg, 1.50 ± 0.02 × the target), while the paper chain and the force-sensor bound
+    // (the same chain on a sensor's F̂) stay at 1.595 and 0.610 kg to the printed digit: the
+    // sensitivity comes with the sensorless F̂ at the impact. So the claim is within 60 % of the target, 1.6 × 0.473 = 0.757 kg, five
     // standard deviations above that mean — not the 50 % its mean sits on.
     assert!(improved.measured_mass_kg <= 1.6 * improved.apparent_mass_kg);
     assert!(improved.peak_swing_rad < paper.peak_swing_rad);
