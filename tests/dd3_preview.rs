@@ -9,7 +9,9 @@
 //! quantization makes single runs scatter) its ζ there is about two thirds of the target's, and
 //! motor 1's command chatters (tick-to-tick RMS ~1.5 N·m, fifty times motor 2's): inertia
 //! shaping closes a force loop of gain Λ_x/M − 1 ≈ 10 around F̂'s noise. Printed, and judged
-//! only as stable (mean ζ in 0.05–0.125) and unclamped: a failure to fix, shown as it is.
+//! only as stable (mean ζ in 0.05–0.125) and unclamped: a failure to fix, shown as it is. With a
+//! force sensor's F̂ (the labelled bound) the same chain is quiet: motor 1's tick RMS falls
+//! below a fifth (measured: eighty-fold, 0.019 N·m) and ζ is 0.100 on every axis.
 
 use controllers::chain::SerialChain;
 use controllers::chain_controller::{ChainController, ChainControllerConfig, ChainMeasurements};
@@ -92,7 +94,7 @@ type Torque = [(f64, f64, usize); N];
 /// The tip's error X − X0 per axis every 10 ms over 5 s, under the paper's chain or the
 /// improved one (the edge Kalman filter, mid-hold, inertia shaping by the residual), and the
 /// torque it commanded.
-fn run(improved: bool, q1_offset_rad: f64) -> (Vec<[f64; N]>, Torque) {
+fn run(improved: bool, q1_offset_rad: f64, sensor: bool) -> (Vec<[f64; N]>, Torque) {
     let chain = arm();
     let spec = EncoderSpec {
         pulses_per_rev: 8000,
@@ -157,7 +159,14 @@ fn run(improved: bool, q1_offset_rad: f64) -> (Vec<[f64; N]>, Torque) {
         ([(0.0, 0.0, 0); N], [0.0; N], [0.0; N]);
     for k in 0..2500u64 {
         let now = k * 2000;
-        let o = ctl.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
+        // The bound: a force sensor at the tip, reading the true external force (none here).
+        let reading = sensor.then_some([0.0; N]);
+        let o = ctl.tick_sensed(
+            now,
+            ChainMeasurements::Encoders(&enc.sample),
+            &plan,
+            reading,
+        );
         for i in 0..N {
             let t = &mut torque[i];
             t.0 = t.0.max(o.tau_cmd_nm[i].abs());
@@ -215,7 +224,7 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
     );
     assert!(zeta_eff[0] < 0.0 && zeta_eff[1] > 0.0 && zeta_eff[2] > 0.0);
 
-    let (paper, paper_torque) = run(false, 0.0);
+    let (paper, paper_torque) = run(false, 0.0, false);
     println!(
         "paper chain torque per motor (peak N·m, tick RMS N·m, clamped ticks): {paper_torque:.3?}"
     );
@@ -229,7 +238,7 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
 
     let runs: Vec<Vec<f64>> = (0..7)
         .map(|k| {
-            let (e, torque) = run(true, k as f64 * 1e-9);
+            let (e, torque) = run(true, k as f64 * 1e-9, false);
             if k == 0 {
                 println!("improved chain torque per motor: {torque:.3?}");
                 assert!(torque.iter().all(|t| t.2 == 0), "the improved chain clamps");
@@ -243,4 +252,20 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
         println!("improved chain, axis {a}: ζ {z:.3?}, mean {mean:.3} (assigned 0.1)");
         assert!((0.05..0.125).contains(&mean), "axis {a}: mean ζ {mean}");
     }
+}
+
+#[test]
+fn with_a_force_sensor_the_improved_chains_axis_1_is_quiet() {
+    // The labelled bound: the same improved chain fed the true tip force (zero in free space)
+    // as F̂. Its motor 1 command is what the chain needs without F̂'s noise.
+    let (e, torque) = run(true, 0.0, true);
+    let z: Vec<f64> = (0..N).map(|a| zeta(&e, a)).collect();
+    println!("force-sensor bound: ζ {z:.3?}, torque per motor {torque:.3?}");
+    let (_, sensorless) = run(true, 0.0, false);
+    assert!(
+        torque[0].1 < 0.2 * sensorless[0].1,
+        "motor 1's tick RMS with a sensor {} against {} without",
+        torque[0].1,
+        sensorless[0].1
+    );
 }
