@@ -77,8 +77,8 @@ fn arm() -> SerialChain {
     dd3
 }
 
-fn target() -> TaskTarget<N> {
-    let a = assign(4.727, 20.0, 1.0, 0.1);
+fn target(xi_pct: f64) -> TaskTarget<N> {
+    let a = assign(4.727, xi_pct, 1.0, 0.1);
     TaskTarget {
         mass_kg: SVector::repeat(a.0),
         damping_n_s_m: SVector::repeat(a.1),
@@ -94,7 +94,7 @@ type Torque = [(f64, f64, usize); N];
 /// The tip's error X − X0 per axis every 10 ms over 5 s, under the paper's chain or the
 /// improved one (the edge Kalman filter, mid-hold, inertia shaping by the residual), and the
 /// torque it commanded.
-fn run(improved: bool, q1_offset_rad: f64, sensor: bool) -> (Vec<[f64; N]>, Torque) {
+fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f64; N]>, Torque) {
     let chain = arm();
     let spec = EncoderSpec {
         pulses_per_rev: 8000,
@@ -108,7 +108,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool) -> (Vec<[f64; N]>, Torq
     let cfg = ChainControllerConfig {
         chain: chain.clone(),
         axes: TaskAxes::SPATIAL,
-        target: target(),
+        target: target(xi_pct),
         acceleration_term: true,
         feedback: if improved {
             Feedback::Force
@@ -204,7 +204,7 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
     // Ω's stability layer at the start pose with the paper chain's lag on this ideal plant:
     // the stencil's 1.5 T, its 50 Hz low-pass, the hold's T/2 (no output chain).
     let chain = arm();
-    let t = target();
+    let t = target(20.0);
     let space = ChainSpace {
         chain: &chain,
         axes: TaskAxes::SPATIAL,
@@ -224,7 +224,7 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
     );
     assert!(zeta_eff[0] < 0.0 && zeta_eff[1] > 0.0 && zeta_eff[2] > 0.0);
 
-    let (paper, paper_torque) = run(false, 0.0, false);
+    let (paper, paper_torque) = run(false, 0.0, false, 20.0);
     println!(
         "paper chain torque per motor (peak N·m, tick RMS N·m, clamped ticks): {paper_torque:.3?}"
     );
@@ -238,7 +238,7 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
 
     let runs: Vec<Vec<f64>> = (0..7)
         .map(|k| {
-            let (e, torque) = run(true, k as f64 * 1e-9, false);
+            let (e, torque) = run(true, k as f64 * 1e-9, false, 20.0);
             if k == 0 {
                 println!("improved chain torque per motor: {torque:.3?}");
                 assert!(torque.iter().all(|t| t.2 == 0), "the improved chain clamps");
@@ -258,14 +258,54 @@ fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_hol
 fn with_a_force_sensor_the_improved_chains_axis_1_is_quiet() {
     // The labelled bound: the same improved chain fed the true tip force (zero in free space)
     // as F̂. Its motor 1 command is what the chain needs without F̂'s noise.
-    let (e, torque) = run(true, 0.0, true);
+    let (e, torque) = run(true, 0.0, true, 20.0);
     let z: Vec<f64> = (0..N).map(|a| zeta(&e, a)).collect();
     println!("force-sensor bound: ζ {z:.3?}, torque per motor {torque:.3?}");
-    let (_, sensorless) = run(true, 0.0, false);
+    let (_, sensorless) = run(true, 0.0, false, 20.0);
     assert!(
         torque[0].1 < 0.2 * sensorless[0].1,
         "motor 1's tick RMS with a sensor {} against {} without",
         torque[0].1,
         sensorless[0].1
+    );
+}
+
+#[test]
+fn at_xi_100_percent_the_paper_chain_settles_along_axis_1_short_of_omegas_prediction() {
+    // Ω's first-order stability layer (ζ − (1 − ξ_x)/(2ξ_x)·ωτ) puts the paper chain's boundary
+    // along x at ξ_x = M/Λ_x ≈ 0.18 here — ξ ≈ 39 % of 4.727 kg. The runs fall short of it:
+    // ζ_x −0.014 at 60 % (predicted 0.042), 0.008 at 80 % (0.062), 0.024 at 100 % (0.074),
+    // measured. At 100 % the arm settles along x, with a third of the predicted damping: the
+    // layer is optimistic on axis 1, and what it leaves out (the pulse-interval rate's own lag
+    // at axis 1's low edge rates is one candidate) is not isolated.
+    let chain = arm();
+    let t = target(100.0);
+    let space = ChainSpace {
+        chain: &chain,
+        axes: TaskAxes::SPATIAL,
+        target: &t,
+        acceleration_term: true,
+    };
+    let lag_s = 2.0 * PERIOD_S + 1.0 / (std::f64::consts::TAU * 50.0);
+    let mut data = chain.data();
+    let q0 = SVector::<f64, N>::from(Q0);
+    let predicted = space
+        .effective_zeta(&mut data, &q0, lag_s)
+        .expect("regular");
+    let (e, torque) = run(false, 0.0, false, 100.0);
+    let z: Vec<f64> = (0..N).map(|a| zeta(&e, a)).collect();
+    println!(
+        "ξ 100 %: paper chain ζ {z:.3?} against Ω's ζ_eff {predicted:.3?}; torque {torque:.3?}"
+    );
+    assert!(
+        z[0] > 0.0,
+        "the paper chain diverges along x at ξ 100 %: ζ {}",
+        z[0]
+    );
+    assert!(
+        z[0] < 0.5 * predicted[0],
+        "ζ_x {} no longer short of Ω's {}: the note above is stale",
+        z[0],
+        predicted[0]
     );
 }
