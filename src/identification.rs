@@ -366,19 +366,12 @@ pub fn write_model_ls(path: &Path, world: &str, r: &LsRun) -> Result<(), Identif
     write_atomically(path, &s)
 }
 
-/// `text` into `path` by way of `path.tmp`, renamed when complete.
+/// `text` into `path`, whole ([`crate::output::write_whole`]).
 fn write_atomically(path: &Path, text: &str) -> Result<(), IdentifyError> {
-    let io = |source| IdentifyError::Write {
+    crate::output::write_whole(path, text.as_bytes()).map_err(|source| IdentifyError::Write {
         path: path.display().to_string(),
         source,
-    };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, text).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    })
 }
 
 /// The identified values against the plant's, one line per joint.

@@ -5,10 +5,18 @@
 use super::Common;
 use controllers::chain::SerialChain;
 use ddarm::experiment::Experiment;
-use ddarm::output::check_writable;
 use ddarm::output::dynamics_table::dynamics_table;
-use ddarm::output::urdf::{to_urdf, write_text};
+use ddarm::output::urdf::to_urdf;
+use ddarm::output::{check_writable, write_whole, RecordError};
 use std::path::Path;
+
+/// `text` into `path`, whole ([`write_whole`]), the error naming the file.
+fn write_text(path: &Path, text: &str) -> Result<(), RecordError> {
+    write_whole(path, text.as_bytes()).map_err(|source| RecordError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
 
 /// `ddarm export --world NAME --urdf FILE [--states N --states-out FILE]`.
 pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyhow::Result<()> {

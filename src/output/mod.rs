@@ -51,6 +51,21 @@ pub fn tmp_path(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Writes `bytes` to `path` through `PATH.tmp` — its folder made first, the partial file removed
+/// if the write fails, renamed only when complete — so that `path` is only ever whole (a model
+/// file, a URDF, a sweep's row). The caller names the error.
+pub fn write_whole(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    let tmp = tmp_path(path);
+    if let Err(e) = std::fs::write(&tmp, bytes) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    std::fs::rename(&tmp, path)
+}
+
 /// Checks before a run that `path` can be written: creates its folder and a probe file.
 pub fn check_writable(path: &Path) -> Result<(), RecordError> {
     let io = |source| RecordError::Io {

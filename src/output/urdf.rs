@@ -4,13 +4,11 @@
 //! its link's `inertial` (centre of mass and the tensor about it, in the link's frame), and a
 //! fixed `tip` frame. Numbers are written in Rust's shortest round-trip form, so a reader gets
 //! the same f64s back. No geometry: the arm is its inertials (a tool that wants shapes adds
-//! them). Written to `PATH.tmp`, renamed into place when complete.
+//! them).
 
-use super::{tmp_path, RecordError};
 use controllers::chain::SerialChain;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt::Write;
-use std::path::Path;
 
 /// A joint rate the URDF must state (`limit velocity` is required) though the arm has no
 /// stated limit: the paper gives none for its direct drives.
@@ -97,18 +95,4 @@ fn inertia(m: &Matrix3<f64>) -> String {
         m[(1, 2)],
         m[(2, 2)]
     )
-}
-
-/// Writes `text` to `path` through `PATH.tmp`.
-pub fn write_text(path: &Path, text: &str) -> Result<(), RecordError> {
-    let tmp = tmp_path(path);
-    let io = |source| RecordError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    if let Err(e) = std::fs::write(&tmp, text) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(io(e));
-    }
-    std::fs::rename(&tmp, path).map_err(io)
 }

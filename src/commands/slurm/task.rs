@@ -10,7 +10,6 @@ use super::{err_path, row_path};
 use crate::commands::grid::simulate_point;
 use anyhow::{bail, Context, Result};
 use ddarm::experiment::Experiment;
-use ddarm::output::tmp_path;
 use std::path::Path;
 use std::time::Instant;
 
@@ -86,9 +85,8 @@ fn run_point(dir: &Path, path: &Path, row: &super::ManifestRow) -> Result<()> {
     write_whole(&row_path(dir, row.point), &bytes)
 }
 
-/// Writes `bytes` to `path` through `PATH.tmp`, so that `path` is only ever whole.
+/// Writes `bytes` to `path`, whole ([`ddarm::output::write_whole`]).
 fn write_whole(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = tmp_path(path);
-    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))
+    ddarm::output::write_whole(path, bytes)
+        .with_context(|| format!("{}: cannot write", path.display()))
 }
