@@ -1,17 +1,18 @@
 //! A preview of the paper's chain with axis 1 active (the paper's future work), on an ideal
 //! plant — the 3-DOF chain model itself integrated at 10 µs: no Rapier, no output chain, no
-//! Coulomb friction — with 8000 p/r encoders on a 1 MHz clock and a 2 ms controller, the tip
+//! Coulomb friction — with the simulator's own 8000 p/r encoders (`sim::encoder`, each edge
+//! latched at its crossing time on the 1 MHz clock) and a 2 ms controller, the tip
 //! released 2 cm off X0 on every axis (ξ 20 %, 1 Hz, ζ 0.1 per axis). The paper's chain
 //! diverges along x, the direction axis 1 moves the tip, where the arm's own inertia is ten
 //! times the target's: Ω's stability layer (`chain_space`) predicts ζ_eff < 0 there and > 0 on
 //! y and z. The improved chain (as every world runs it) stays stable on every axis without
-//! clamping — but not well along x: over seven starts 1e-9 rad apart (the encoders'
-//! quantization makes single runs scatter) its ζ there is about two thirds of the target's, and
-//! motor 1's command chatters (tick-to-tick RMS ~1.5 N·m, fifty times motor 2's): inertia
-//! shaping closes a force loop of gain Λ_x/M − 1 ≈ 10 around F̂'s noise. Printed, and judged
-//! only as stable (mean ζ in 0.05–0.125) and unclamped: a failure to fix, shown as it is. With a
-//! force sensor's F̂ (the labelled bound) the same chain is quiet: motor 1's tick RMS falls
-//! below a fifth (measured: eighty-fold, 0.019 N·m) and ζ is 0.100 on every axis.
+//! clamping — but not well along x: over seven starts 1e-9 rad apart its ζ there is about three
+//! quarters of the target's (0.076), and motor 1's command is the roughest (tick-to-tick RMS
+//! 0.13 N·m, nineteen times motor 2's): inertia shaping closes a force loop of gain Λ_x/M − 1 ≈
+//! 10 around F̂'s noise. Printed, and judged only as stable (mean ζ in 0.05–0.125) and
+//! unclamped: a shortfall to fix, shown as it is. With a force sensor's F̂ (the labelled bound)
+//! the same chain is quieter: motor 1's tick RMS falls below a fifth (measured: 0.017 N·m) and
+//! ζ is 0.100 on every axis.
 
 use controllers::chain::SerialChain;
 use controllers::chain_controller::{ChainController, ChainControllerConfig, ChainMeasurements};
@@ -27,47 +28,11 @@ use controllers::task_law::{
 };
 use controllers::{ArmModel, EstimatorConfig, LinkParams};
 use ddarm::analysis::fit::fit_second_order;
+use ddarm::sim::encoder::Encoder;
 use nalgebra::SVector;
 
 const N: usize = 3;
 const PERIOD_S: f64 = 0.002;
-
-/// Up/down counters latched on the 1 MHz clock (controllers::sensor's convention).
-struct Encoders {
-    level: [i64; N],
-    sample: [EncoderSample; N],
-    pulse: f64,
-}
-
-impl Encoders {
-    fn new(q: &[f64; N], pulse: f64) -> Self {
-        let level = q.map(|a| (a / pulse).floor() as i64);
-        let sample = level.map(|l| EncoderSample {
-            count: l,
-            ..Default::default()
-        });
-        Self {
-            level,
-            sample,
-            pulse,
-        }
-    }
-    fn advance(&mut self, clock: u64, q: &[f64; N]) {
-        for i in 0..N {
-            let l = (q[i] / self.pulse).floor() as i64;
-            while self.level[i] != l {
-                let up = l > self.level[i];
-                self.level[i] += if up { 1 } else { -1 };
-                let s = &mut self.sample[i];
-                s.prev_edge_clock = s.last_edge_clock;
-                s.prev_edge_dir = s.last_edge_dir;
-                s.last_edge_clock = Some(clock);
-                s.last_edge_dir = if up { 1 } else { -1 };
-                s.count = self.level[i];
-            }
-        }
-    }
-}
 
 fn arm() -> SerialChain {
     let mut dd3 = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
@@ -152,7 +117,9 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         xd0: SVector::zeros(),
         xdd0: SVector::zeros(),
     };
-    let mut enc = Encoders::new(&start, spec.pulse_rad());
+    // The simulator's own encoders: each edge latched at its crossing time on the 1 MHz clock.
+    let mut enc: Vec<Encoder> = start.iter().map(|&a| Encoder::new(spec, a)).collect();
+    let mut samples = [EncoderSample::default(); N];
     let (h, sub) = (1e-5, 200u64);
     let mut err = Vec::new();
     let (mut torque, mut prev, mut sq): (Torque, [f64; N], [f64; N]) =
@@ -161,12 +128,10 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         let now = k * 2000;
         // The bound: a force sensor at the tip, reading the true external force (none here).
         let reading = sensor.then_some([0.0; N]);
-        let o = ctl.tick_sensed(
-            now,
-            ChainMeasurements::Encoders(&enc.sample),
-            &plan,
-            reading,
-        );
+        for (s, e) in samples.iter_mut().zip(&enc) {
+            *s = e.sample();
+        }
+        let o = ctl.tick_sensed(now, ChainMeasurements::Encoders(&samples), &plan, reading);
         for i in 0..N {
             let t = &mut torque[i];
             t.0 = t.0.max(o.tau_cmd_nm[i].abs());
@@ -183,9 +148,13 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
                 err.push(std::array::from_fn(|a| s.tip_m[a] - x0[a]));
             }
             let qdd = forward_dynamics(&s, &tau);
+            let q_before = q;
             qd += qdd * h;
             q += qd * h;
-            enc.advance(now + i * 10, &q.into());
+            let (t0_ns, t1_ns) = ((now + (i - 1) * 10) * 1000, (now + i * 10) * 1000);
+            for (j, e) in enc.iter_mut().enumerate() {
+                e.advance(t0_ns, q_before[j], t1_ns, q[j]);
+            }
         }
     }
     for i in 0..N {

@@ -23,6 +23,7 @@
 
 use controllers::{EncoderSample, EncoderSpec};
 
+/// One joint's encoder and its up/down counter, latched on the counter clock.
 #[derive(Clone, Debug)]
 pub struct Encoder {
     spec: EncoderSpec,

@@ -12,7 +12,7 @@
 mod actuation;
 mod contact;
 mod control;
-mod encoder;
+pub mod encoder;
 pub mod multibody;
 mod plant;
 mod recorder;
