@@ -163,6 +163,30 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
     (err, torque)
 }
 
+/// The paper chain's effective θ̈ lag on this ideal plant: the stencil's 1.5 T, the hold's
+/// T/2, its 50 Hz low-pass (no output chain).
+const LAG_S: f64 = 2.0 * PERIOD_S + 1.0 / (std::f64::consts::TAU * 50.0);
+
+/// Ω's stability layer at the start pose for the target of `xi_pct`: ζ_eff per axis with the
+/// paper chain's lag, and the tip's own inertia Λ per axis.
+fn omega_at_start(xi_pct: f64) -> (SVector<f64, N>, SVector<f64, N>) {
+    let chain = arm();
+    let t = target(xi_pct);
+    let space = ChainSpace {
+        chain: &chain,
+        axes: TaskAxes::SPATIAL,
+        target: &t,
+        acceleration_term: true,
+    };
+    let mut data = chain.data();
+    let q0 = SVector::<f64, N>::from(Q0);
+    let zeta_eff = space
+        .effective_zeta(&mut data, &q0, LAG_S)
+        .expect("regular");
+    let lambda = space.tip_inertia_kg(&mut data, &q0).expect("regular");
+    (zeta_eff, lambda)
+}
+
 fn zeta(err: &[[f64; N]], axis: usize) -> f64 {
     let x: Vec<f64> = err.iter().map(|e| e[axis]).collect();
     fit_second_order(&x, 0.01).map_or(f64::NAN, |f| f.zeta)
@@ -170,26 +194,10 @@ fn zeta(err: &[[f64; N]], axis: usize) -> f64 {
 
 #[test]
 fn axis_1_unsettles_the_paper_chain_as_omega_predicts_and_the_improved_chain_holds() {
-    // Ω's stability layer at the start pose with the paper chain's lag on this ideal plant:
-    // the stencil's 1.5 T, its 50 Hz low-pass, the hold's T/2 (no output chain).
-    let chain = arm();
-    let t = target(20.0);
-    let space = ChainSpace {
-        chain: &chain,
-        axes: TaskAxes::SPATIAL,
-        target: &t,
-        acceleration_term: true,
-    };
-    let lag_s = 2.0 * PERIOD_S + 1.0 / (std::f64::consts::TAU * 50.0);
-    let mut data = chain.data();
-    let q0 = SVector::<f64, N>::from(Q0);
-    let zeta_eff = space
-        .effective_zeta(&mut data, &q0, lag_s)
-        .expect("regular");
-    let lambda = space.tip_inertia_kg(&mut data, &q0).expect("regular");
+    let (zeta_eff, lambda) = omega_at_start(20.0);
     println!(
         "Λ {lambda:?} kg, ζ_eff {zeta_eff:?} (lag {:.1} ms)",
-        1e3 * lag_s
+        1e3 * LAG_S
     );
     assert!(zeta_eff[0] < 0.0 && zeta_eff[1] > 0.0 && zeta_eff[2] > 0.0);
 
@@ -247,20 +255,7 @@ fn at_xi_100_percent_the_paper_chain_settles_along_axis_1_short_of_omegas_predic
     // measured. At 100 % the arm settles along x, with a third of the predicted damping: the
     // layer is optimistic on axis 1, and what it leaves out (the pulse-interval rate's own lag
     // at axis 1's low edge rates is one candidate) is not isolated.
-    let chain = arm();
-    let t = target(100.0);
-    let space = ChainSpace {
-        chain: &chain,
-        axes: TaskAxes::SPATIAL,
-        target: &t,
-        acceleration_term: true,
-    };
-    let lag_s = 2.0 * PERIOD_S + 1.0 / (std::f64::consts::TAU * 50.0);
-    let mut data = chain.data();
-    let q0 = SVector::<f64, N>::from(Q0);
-    let predicted = space
-        .effective_zeta(&mut data, &q0, lag_s)
-        .expect("regular");
+    let (predicted, _) = omega_at_start(100.0);
     let (e, torque) = run(false, 0.0, false, 100.0);
     let z: Vec<f64> = (0..N).map(|a| zeta(&e, a)).collect();
     println!(
