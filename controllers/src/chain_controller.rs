@@ -173,6 +173,8 @@ pub struct ChainTick<const N: usize, const T: usize> {
     pub estimate: [JointEstimate; N],
     /// The sensorless force on the tip, on the task's axes (low-passed), N.
     pub force_est_n: [f64; T],
+    /// The reference this tick followed.
+    pub reference: TaskReference<T>,
     /// The tip's velocity from the estimate, J q̇, on the task's axes, m/s.
     pub tip_velocity_m_s: [f64; T],
     /// The tip's acceleration from the estimate, J q̈ + J̇q̇, on the task's axes, m/s².
@@ -690,6 +692,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             clamped,
             estimate: est,
             force_est_n: self.last_force,
+            reference: r,
             tip_velocity_m_s: xd.into(),
             tip_acceleration_m_s2: xdd.into(),
         }

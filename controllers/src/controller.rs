@@ -419,9 +419,7 @@ impl Controller {
                 }
                 if n == 2 {
                     // Joint 3's encoder reads θ3 − θ2.
-                    est[1].q_rad += est[0].q_rad;
-                    est[1].qd_rad_s += est[0].qd_rad_s;
-                    est[1].qdd_rad_s2 += est[0].qdd_rad_s2;
+                    est[1] = est[1] + est[0];
                 }
             }
             Measurements::TrueState(states) => est[..n].copy_from_slice(&states[..n]),

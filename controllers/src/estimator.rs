@@ -93,6 +93,30 @@ pub struct JointEstimate {
     pub qdd_rad_s2: f64,
 }
 
+/// Component-wise: a joint's absolute estimate is link 2's plus its own relative one.
+impl std::ops::Add for JointEstimate {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            q_rad: self.q_rad + o.q_rad,
+            qd_rad_s: self.qd_rad_s + o.qd_rad_s,
+            qdd_rad_s2: self.qdd_rad_s2 + o.qdd_rad_s2,
+        }
+    }
+}
+
+/// Component-wise: a joint's relative estimate is its absolute one less link 2's.
+impl std::ops::Sub for JointEstimate {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            q_rad: self.q_rad - o.q_rad,
+            qd_rad_s: self.qd_rad_s - o.qd_rad_s,
+            qdd_rad_s2: self.qdd_rad_s2 - o.qdd_rad_s2,
+        }
+    }
+}
+
 /// First-order low-pass y_k = y_{k−1} + α (x_k − y_{k−1}).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LowPass {

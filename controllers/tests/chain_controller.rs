@@ -213,6 +213,13 @@ fn fed_the_same_encoders_it_commands_the_paper_chains_torques() {
     }
 }
 
+/// The paper's arm with the worlds' Coulomb band (0.02 rad/s), so that the planned sign acts.
+fn banded_model() -> ArmModel {
+    let mut model = ArmModel::paper();
+    model.coulomb_band_rad_s = 0.02;
+    model
+}
+
 /// The improved chain's edge Kalman filter: a tick with no edge projected into the cell, the
 /// disturbance free to follow (PSD 1e5).
 fn improved_kalman() -> KalmanConfig {
@@ -282,8 +289,7 @@ fn with_the_improved_chain_it_commands_controllers_torques() {
     // The improved chain (input::file::IMPROVED_CHAIN) but its contact fallback: the edge
     // Kalman filter (project, PSD 1e5), the mid-hold prediction, inertia shaping by the
     // residual low-passed at 15 % of the edge rate (2–80 Hz), the planned Coulomb sign.
-    let mut model = ArmModel::paper();
-    model.coulomb_band_rad_s = 0.02;
+    let model = banded_model();
     let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
     let k = improved_kalman();
     let band = EdgeRateBandwidth {
@@ -364,8 +370,7 @@ fn run_closed(
 fn with_the_momentum_observer_it_commands_controllers_torques() {
     // Inertia shaping by the momentum observer's F̂ (30 Hz) on the edge Kalman filter, in
     // closed loop on the model, the planned Coulomb sign on.
-    let mut model = ArmModel::paper();
-    model.coulomb_band_rad_s = 0.02;
+    let model = banded_model();
     let (mut pc, mut cc) = configs(&model, Feedback::Force, 0.0013183);
     let k = improved_kalman();
     (pc.kalman, cc.kalman) = (Some(k), Some(k));
@@ -382,8 +387,7 @@ fn with_the_momentum_observer_it_commands_controllers_torques() {
 
 #[test]
 fn with_the_observer_the_lead_or_coulomb_adaptation_it_commands_controllers_torques() {
-    let mut model = ArmModel::paper();
-    model.coulomb_band_rad_s = 0.02;
+    let model = banded_model();
     // The paper's law on the model-based θ̈ observer (20 Hz), then led by 1 ms.
     let (mut pc, mut cc) = configs(&model, Feedback::Acceleration, 0.0015);
     (pc.observer_hz, cc.observer_hz) = (Some(20.0), Some(20.0));
@@ -438,14 +442,7 @@ fn fed_the_same_true_state_it_commands_the_paper_chains_torques() {
             qdd_rad_s2: (qp[i] - 2.0 * q[i] + qm[i]) / (h * h),
         });
         // The 2-DOF controller takes the paper's absolute angles.
-        let abs = [
-            rel[0],
-            JointEstimate {
-                q_rad: rel[0].q_rad + rel[1].q_rad,
-                qd_rad_s: rel[0].qd_rad_s + rel[1].qd_rad_s,
-                qdd_rad_s2: rel[0].qdd_rad_s2 + rel[1].qdd_rad_s2,
-            },
-        ];
+        let abs = [rel[0], rel[0] + rel[1]];
         let p = paper.tick(now, Measurements::TrueState(&abs));
         let o = chain.tick(now, ChainMeasurements::TrueState(&rel), &plan);
         check(&o, &p, k);

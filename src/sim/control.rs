@@ -116,14 +116,13 @@ impl ArmControl {
                 let rel;
                 let measured = match true_state {
                     Some(s) => {
-                        rel = [s[0], relative(s[0], s[1])];
+                        rel = [s[0], s[1] - s[0]];
                         ChainMeasurements::TrueState(&rel)
                     }
                     None => ChainMeasurements::Encoders(samples),
                 };
                 let o = controller.tick_sensed(now_clock, measured, &plan, force_sensor_n);
-                let t_s = now_clock as f64 * controller.config().encoder.clock_s();
-                let r = plan(t_s);
+                let r = o.reference;
                 let reference = controllers::Reference {
                     x0: r.x0,
                     xd0: r.xd0,
@@ -141,30 +140,12 @@ impl ArmControl {
                 TickOutput {
                     tau_cmd_nm: o.tau_cmd_nm,
                     clamped: o.clamped,
-                    estimate: [e[0], absolute(e[0], e[1])],
+                    estimate: [e[0], e[1] + e[0]],
                     force_est_n: o.force_est_n,
                     reference,
                     surface_point_m: [p[0], p[1]],
                 }
             }
         }
-    }
-}
-
-/// Joint 3's estimate relative to link 2, from the absolute ones.
-fn relative(a2: JointEstimate, a3: JointEstimate) -> JointEstimate {
-    JointEstimate {
-        q_rad: a3.q_rad - a2.q_rad,
-        qd_rad_s: a3.qd_rad_s - a2.qd_rad_s,
-        qdd_rad_s2: a3.qdd_rad_s2 - a2.qdd_rad_s2,
-    }
-}
-
-/// Joint 3's absolute estimate from link 2's and its relative one.
-fn absolute(r2: JointEstimate, r3: JointEstimate) -> JointEstimate {
-    JointEstimate {
-        q_rad: r2.q_rad + r3.q_rad,
-        qd_rad_s: r2.qd_rad_s + r3.qd_rad_s,
-        qdd_rad_s2: r2.qdd_rad_s2 + r3.qdd_rad_s2,
     }
 }
