@@ -2,8 +2,10 @@
 //! in-memory columns ([`Trace`]) and 3D frames ([`SceneFrame`]) they are recorded into.
 //!
 //! Scalar channels are `SOURCE/THING/QUANTITY_UNIT` (`plant/joint2/q_rad`,
-//! `estimate/external/force_n`). A vector channel is one entity with two components, kept in a
-//! [`Trace`] as two columns `ENTITY:y` and `ENTITY:z` ([`Vec2`]). The prefix says whose number it
+//! `estimate/external/force_n`). Joints carry the paper's numbers: 2 and 3 on the planar arm,
+//! 1, 2 and 3 with axis 1 active. A vector channel is one entity with two components on the
+//! planar arm, kept in a [`Trace`] as two columns `ENTITY:y` and `ENTITY:z` ([`Vec2`]), and three
+//! on the 3-DOF arm (`ENTITY:x` first). The prefix says whose number it
 //! is: `plant/` the simulator's ground truth, `sensor/` an encoder register, `estimate/` the
 //! controller's estimate, `control/` what the controller commands or plans, `theory/` what a
 //! closed-form model predicts, `analysis/` what is computed after the run from the plant's
@@ -11,22 +13,32 @@
 //! all take their names from here; `tests/interface.rs` spells the list out as the documented
 //! contract, so a rename here fails there.
 
-/// A per-joint scalar channel: its path for joint 2 and for joint 3.
+use crate::params::{RunConfig, MAX_JOINTS};
+
+/// A per-joint scalar channel: its path for joints 1 to [`MAX_JOINTS`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PerJoint(pub [&'static str; 2]);
+pub struct PerJoint(pub [&'static str; MAX_JOINTS]);
 
 impl PerJoint {
-    /// The path for joint index `i` (0 = joint 2, 1 = joint 3).
+    /// The path for the planar arm's joint index `i` (0 = joint 2, 1 = joint 3).
     pub const fn at(&self, i: usize) -> &'static str {
-        self.0[i]
+        self.0[i + 1]
+    }
+
+    /// The path for the joint the paper numbers `number` (1 = axis 1).
+    pub const fn joint(&self, number: usize) -> &'static str {
+        self.0[number - 1]
     }
 }
 
-/// A two-component channel (y, z): the entity and the trace's two column names.
+/// A vector channel: the entity and the trace's column names, (y, z) on the planar arm and
+/// (x, y, z) on the 3-DOF arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Vec2 {
     /// The entity path.
     pub entity: &'static str,
+    /// The x column's name (3-DOF arm only).
+    pub x: &'static str,
     /// The y column's name.
     pub y: &'static str,
     /// The z column's name.
@@ -34,7 +46,7 @@ pub struct Vec2 {
 }
 
 impl Vec2 {
-    /// The column of axis `axis` (0 = y, 1 = z).
+    /// The column of the planar axis `axis` (0 = y, 1 = z).
     pub const fn axis(&self, axis: usize) -> &'static str {
         if axis == 0 {
             self.y
@@ -42,23 +54,44 @@ impl Vec2 {
             self.z
         }
     }
+
+    /// The column of the world axis `axis` (0 = x, 1 = y, 2 = z).
+    pub const fn world_axis(&self, axis: usize) -> &'static str {
+        match axis {
+            0 => self.x,
+            1 => self.y,
+            _ => self.z,
+        }
+    }
+
+    /// The columns a layout records: (y, z), or (x, y, z) on the 3-DOF arm.
+    pub fn columns(&self, spatial: bool) -> Vec<&'static str> {
+        let xyz = [self.x, self.y, self.z];
+        xyz[usize::from(!spatial)..].to_vec()
+    }
 }
 
 macro_rules! per_joint {
     ($name:ident, $source:literal, $leaf:literal) => {
-        #[doc = concat!("`", $source, "/joint2/", $leaf, "` and `", $source, "/joint3/", $leaf, "`.")]
+        #[doc = concat!("`", $source, "/jointN/", $leaf, "`, N = 1…7.")]
         pub const $name: PerJoint = PerJoint([
+            concat!($source, "/joint1/", $leaf),
             concat!($source, "/joint2/", $leaf),
             concat!($source, "/joint3/", $leaf),
+            concat!($source, "/joint4/", $leaf),
+            concat!($source, "/joint5/", $leaf),
+            concat!($source, "/joint6/", $leaf),
+            concat!($source, "/joint7/", $leaf),
         ]);
     };
 }
 
 macro_rules! vec2 {
     ($name:ident, $entity:literal) => {
-        #[doc = concat!("`", $entity, "`, columns `:y` and `:z`.")]
+        #[doc = concat!("`", $entity, "`, columns `:y` and `:z` (and `:x` on the 3-DOF arm).")]
         pub const $name: Vec2 = Vec2 {
             entity: $entity,
+            x: concat!($entity, ":x"),
             y: concat!($entity, ":y"),
             z: concat!($entity, ":z"),
         };
@@ -156,25 +189,66 @@ pub mod scene {
 /// The recording's static description document.
 pub const DESCRIPTION: &str = "description";
 
-/// Every scalar column a run of a plant with `joints` joints (and a pendulum) records, in the
-/// order of its rows.
-pub fn recorded(joints: usize, pendulum: bool) -> Vec<String> {
-    let mut names = Vec::new();
-    for c in PER_JOINT {
-        for i in 0..joints {
-            names.push(c.at(i).to_string());
+/// What a run records: its joints (numbered from `first_joint`), whether its vectors have an
+/// x, whether it has a pendulum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// The paper's number of the first joint (2 on the planar arm, 1 with axis 1 active).
+    pub first_joint: usize,
+    /// The joints.
+    pub joints: usize,
+    /// Vectors in (x, y, z), not (y, z): the 3-DOF arm.
+    pub spatial: bool,
+    /// A pendulum's channels.
+    pub pendulum: bool,
+}
+
+impl Layout {
+    /// The layout of a run of `cfg`.
+    pub fn of(cfg: &RunConfig) -> Self {
+        Self {
+            first_joint: cfg.plant.first_joint(),
+            joints: cfg.plant.joints(),
+            spatial: cfg.plant.link1.is_some(),
+            pendulum: cfg.env.pendulum.is_some(),
         }
     }
+
+    /// The path of per-joint channel `c` for the joint at chain index `i`.
+    pub fn joint(&self, c: PerJoint, i: usize) -> &'static str {
+        c.joint(self.first_joint + i)
+    }
+}
+
+/// Every scalar column a run of a planar plant with `joints` joints (and a pendulum) records,
+/// in the order of its rows.
+pub fn recorded(joints: usize, pendulum: bool) -> Vec<String> {
+    recorded_as(&Layout {
+        first_joint: 2,
+        joints,
+        spatial: false,
+        pendulum,
+    })
+}
+
+/// Every scalar column a run of layout `l` records, in the order of its rows.
+pub fn recorded_as(l: &Layout) -> Vec<String> {
+    let mut names = Vec::new();
+    for c in PER_JOINT {
+        for i in 0..l.joints {
+            names.push(l.joint(c, i).to_string());
+        }
+    }
+    let vector = |names: &mut Vec<String>, v: Vec2| {
+        names.extend(v.columns(l.spatial).iter().map(|c| c.to_string()));
+    };
     for v in [TIP_POS_M, X0_M, FORCE_TRUE_N, FORCE_EST_N] {
-        names.push(v.y.into());
-        names.push(v.z.into());
+        vector(&mut names, v);
     }
     names.push(CONTACT_NORMAL_N.into());
-    names.push(CONTACT_POINT_M.y.into());
-    names.push(CONTACT_POINT_M.z.into());
-    names.push(SURFACE_PATH_M.y.into());
-    names.push(SURFACE_PATH_M.z.into());
-    if pendulum {
+    vector(&mut names, CONTACT_POINT_M);
+    vector(&mut names, SURFACE_PATH_M);
+    if l.pendulum {
         names.push(PENDULUM_ANGLE_RAD.into());
         names.push(PENDULUM_RATE_RAD_S.into());
     }
@@ -250,7 +324,7 @@ impl Trace {
     }
 }
 
-/// One frame of the 3D scene.
+/// One frame of the 3D scene, world (x, y, z).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SceneFrame {
     /// The frame's time, ns.
@@ -258,24 +332,24 @@ pub struct SceneFrame {
     /// Each link's axis, joint to end.
     pub links: Vec<Segment>,
     /// X0, m.
-    pub x0_m: [f64; 2],
+    pub x0_m: [f64; 3],
     /// The tip, m.
-    pub tip_m: [f64; 2],
+    pub tip_m: [f64; 3],
     /// The true contact force, N.
-    pub force_true_n: [f64; 2],
+    pub force_true_n: [f64; 3],
     /// The controller's force estimate, N.
-    pub force_est_n: [f64; 2],
+    pub force_est_n: [f64; 3],
     /// Pendulum bob centre, when there is one.
-    pub bob_m: Option<[f64; 2]>,
+    pub bob_m: Option<[f64; 3]>,
     /// The controller's reconstructed surface point (NaN out of contact).
-    pub surface_point_m: [f64; 2],
+    pub surface_point_m: [f64; 3],
 }
 
-/// A link's axis in the arm's plane, (y, z): from its joint to its end.
+/// A link's axis in the world, (x, y, z): from its joint to the next.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Segment {
     /// The joint, m.
-    pub from_m: [f64; 2],
+    pub from_m: [f64; 3],
     /// The link's end, m.
-    pub to_m: [f64; 2],
+    pub to_m: [f64; 3],
 }

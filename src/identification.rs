@@ -281,8 +281,8 @@ pub fn identify_least_squares(
         .iter()
         .map(|c| LoggedTick {
             clock: c.clock,
-            samples: c.samples,
-            tau_cmd_nm: c.tau_nm,
+            samples: [c.samples[0], c.samples[1]],
+            tau_cmd_nm: [c.tau_nm[0], c.tau_nm[1]],
         })
         .collect();
     let fit = identify_ls(&m, &log, &cfg.controller.encoder, &drive, &opts)?;

@@ -2,6 +2,7 @@
 //! wall time each stage took, and why it stopped early if it did ([`Fault`]).
 
 use crate::channels::{SceneFrame, Trace};
+use crate::params::MAX_JOINTS;
 use std::time::Duration;
 
 /// Wall time spent per stage of the schedule (see `sim::timing` for how it is sampled).
@@ -77,16 +78,16 @@ impl std::fmt::Display for Fault {
 /// clamp (the model's torque limits) cut the law's torque down to it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CommandTick {
-    /// The commanded torque per motor, N·m.
-    pub tau_nm: [f64; 2],
+    /// The commanded torque per motor (chain order, the arm's joints first), N·m.
+    pub tau_nm: [f64; MAX_JOINTS],
     /// Whether the controller's own clamp cut it, per motor.
-    pub clamped: [bool; 2],
+    pub clamped: [bool; MAX_JOINTS],
     /// The counter-clock time of the tick (in clock counts, not control ticks) and the encoder
     /// registers the controller read there (its own log; the least-squares identification works
     /// on it).
     pub clock: u64,
     /// The encoder registers at that tick (count, last edge's time and direction).
-    pub samples: [controllers::sensor::EncoderSample; 2],
+    pub samples: [controllers::sensor::EncoderSample; MAX_JOINTS],
 }
 
 /// Everything a run produced.
@@ -105,16 +106,19 @@ pub struct RunOutput {
     pub physics_steps: u64,
     /// Encoder edges per joint.
     pub encoder_edges: Vec<u64>,
-    /// Physics steps at which each actuator clipped the torque.
-    pub saturated_steps: [u64; 2],
+    /// Physics steps at which each actuator clipped the torque (chain order).
+    pub saturated_steps: [u64; MAX_JOINTS],
     /// Every control tick's command, in order (the torque-quality figures are computed from
     /// these: `analysis::torque`).
     pub commands: Vec<CommandTick>,
-    /// Joints the controller drives (1 or 2).
+    /// Joints the controller drives (1 or 2; 3 with axis 1 active).
     pub joints: usize,
+    /// The paper's number of the first of them: 2, or 1 with axis 1 active.
+    pub first_joint: usize,
     /// The controller model's Coulomb friction per motor at the end of the run (what the
-    /// online adaptation learnt, `estimator.adapt_coulomb_tau_s`; else the model's own).
-    pub model_coulomb_end_nm: [f64; 2],
+    /// online adaptation learnt, `estimator.adapt_coulomb_tau_s`; else the model's own), chain
+    /// order.
+    pub model_coulomb_end_nm: [f64; MAX_JOINTS],
     /// Why the run stopped early, if it did (the trace ends there).
     pub fault: Option<Fault>,
     /// The energy books: the largest excess of (energy − start − work put in) over the run, and
@@ -127,14 +131,14 @@ pub struct RunOutput {
 impl RunOutput {
     /// Control ticks at which the controller's own clamp (its model's torque limits) cut the
     /// law's torque, per motor.
-    pub fn clamped_ticks(&self) -> [u64; 2] {
-        [0, 1].map(|j| self.commands.iter().filter(|t| t.clamped[j]).count() as u64)
+    pub fn clamped_ticks(&self) -> [u64; MAX_JOINTS] {
+        std::array::from_fn(|j| self.commands.iter().filter(|t| t.clamped[j]).count() as u64)
     }
 
     /// Every clip of the run: physics steps the actuators saturated plus ticks the controller
-    /// clamped, both motors. Zero means the law's torque reached the joints as computed.
+    /// clamped, every motor. Zero means the law's torque reached the joints as computed.
     pub fn clipped(&self) -> u64 {
         let c = self.clamped_ticks();
-        self.saturated_steps[0] + self.saturated_steps[1] + c[0] + c[1]
+        self.saturated_steps.iter().sum::<u64>() + c.iter().sum::<u64>()
     }
 }

@@ -7,8 +7,14 @@
 //! from the world file as they are (serde), then checked; the plant builds its colliders from
 //! them. The controller never sees them.
 
+use controllers::chain::SerialChain;
+use controllers::task_law::TaskTarget;
 use controllers::{ControllerConfig, EncoderSpec, LinkParams};
 use serde::Deserialize;
+
+/// The most joints a simulated arm has: the arrays the simulation keeps per joint are this
+/// long, the arm's own joints first (the controller side's bound, `controllers::fallback`).
+pub const MAX_JOINTS: usize = controllers::fallback::MAX_JOINTS;
 
 /// The paper's reference mass for the Cartesian inertia ratios ξy, ξz: the "total weight" of
 /// its section 4.2 (docs/paper.md §3). A target given as `mode = "ratio"` is ξ times this,
@@ -65,6 +71,14 @@ pub struct Knobs {
 /// The true plant, as Rapier will build it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
+    /// Link 1's true values when axis 1 is active (`[arm] kind = "dd3"`), else None: the
+    /// paper's 2-DOF arm with axis 1 fixed.
+    pub link1: Option<LinkParams>,
+    /// With link 1: the radius of links 2 and 3 taken as solid rods about their own axes (the
+    /// inertia axis 1 sees of them, docs/paper.md §11), m.
+    pub rod_radius_m: f64,
+    /// |axis 1's angle| allowed, with link 1.
+    pub joint1_range_rad: f64,
     /// Link 2's true values.
     pub link2: LinkParams,
     /// Link 3's true values (None: link 2 alone).
@@ -91,7 +105,8 @@ impl PlantParams {
         }
     }
 
-    /// Each actuator's peak torque (0 for a joint the arm does not have).
+    /// Motors 2 and 3's peak torque (0 for a joint the arm does not have): the planar arm's
+    /// actuator ratings, as Appendix 5's Ω takes them.
     pub fn torque_limits_nm(&self) -> [f64; 2] {
         [
             self.link2.torque_limit_nm,
@@ -99,13 +114,129 @@ impl PlantParams {
         ]
     }
 
-    /// Joints of the arm: 2 with link 3, 1 for link 2 alone.
-    pub fn joints(&self) -> usize {
-        if self.link3.is_some() {
-            2
-        } else {
-            1
+    /// The arm's links in chain order (link 1 first when axis 1 is active).
+    pub fn links(&self) -> impl Iterator<Item = LinkParams> {
+        self.link1
+            .into_iter()
+            .chain(std::iter::once(self.link2))
+            .chain(self.link3)
+    }
+
+    /// Each actuator's peak torque in chain order (0 past the arm's joints).
+    pub fn chain_torque_limits_nm(&self) -> [f64; MAX_JOINTS] {
+        let mut out = [0.0; MAX_JOINTS];
+        for (o, l) in out.iter_mut().zip(self.links()) {
+            *o = l.torque_limit_nm;
         }
+        out
+    }
+
+    /// Each joint's range in chain order, as the encoders read the joints (relative
+    /// coordinates; 0 past the arm's joints).
+    pub fn chain_ranges_rad(&self) -> [f64; MAX_JOINTS] {
+        let mut out = [0.0; MAX_JOINTS];
+        let planar = 2 - self.first_joint();
+        if planar == 1 {
+            out[0] = self.joint1_range_rad;
+        }
+        out[planar..planar + 2].copy_from_slice(&self.joint_range_rad);
+        out
+    }
+
+    /// Stiction per joint in chain order (axis 1 has none).
+    pub fn chain_breakaway_nm(&self) -> [Option<f64>; MAX_JOINTS] {
+        let mut out = [None; MAX_JOINTS];
+        let planar = 2 - self.first_joint();
+        out[planar] = self.breakaway_nm[0];
+        out[planar + 1] = self.breakaway_nm[1];
+        out
+    }
+
+    /// Joints of the arm: 2 with link 3, 1 for link 2 alone, one more with link 1.
+    pub fn joints(&self) -> usize {
+        self.links().count()
+    }
+
+    /// The paper's number of the arm's first joint: 1 when axis 1 is active, else 2.
+    pub fn first_joint(&self) -> usize {
+        if self.link1.is_some() {
+            1
+        } else {
+            2
+        }
+    }
+
+    /// The arm as a serial chain, relative joint coordinates: the paper's 2-DOF arm
+    /// ([`SerialChain::from_arm`]) or, with link 1, the 3-DOF arm ([`SerialChain::dd3`]).
+    pub fn chain(&self) -> SerialChain {
+        match &self.link1 {
+            Some(l1) => SerialChain::dd3(&self.arm_model(), l1, self.rod_radius_m),
+            None => SerialChain::from_arm(&self.arm_model()),
+        }
+    }
+}
+
+/// A 2-D path's plane in the world: X0 = origin + u a + v b for the path's (a, b). The
+/// planar arm's is the vertical plane x = 0, (a, b) = (y, z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathPlane {
+    /// The plane's origin, m (world x, y, z).
+    pub origin_m: [f64; 3],
+    /// The direction of the path's first coordinate (unit).
+    pub u: [f64; 3],
+    /// The direction of its second (unit, normal to `u`).
+    pub v: [f64; 3],
+}
+
+impl PathPlane {
+    /// The vertical plane of the 2-DOF arm: (a, b) = (y, z).
+    pub const VERTICAL: Self = Self {
+        origin_m: [0.0; 3],
+        u: [0.0, 1.0, 0.0],
+        v: [0.0, 0.0, 1.0],
+    };
+
+    /// The point (a, b) of the plane, in the world.
+    pub fn point(&self, a: f64, b: f64) -> [f64; 3] {
+        let o = self.origin_m;
+        [0, 1, 2].map(|i| o[i] + self.u[i] * a + self.v[i] * b)
+    }
+
+    /// The vector (a, b) of the plane (a rate or an acceleration), in the world.
+    pub fn vector(&self, a: f64, b: f64) -> [f64; 3] {
+        [0, 1, 2].map(|i| self.u[i] * a + self.v[i] * b)
+    }
+
+    /// The plane's normal u × v.
+    pub fn normal(&self) -> [f64; 3] {
+        let (u, v) = (self.u, self.v);
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    }
+}
+
+/// What the controller is told of the 3-DOF arm beyond the planar arm's settings (its own
+/// config sections, `[model.link1]` and `[controller]`): its model of link 1, the target on
+/// the three world axes, and the plane X0's path is drawn in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpatialControl {
+    /// The controller's model of link 1.
+    pub model_link1: LinkParams,
+    /// The radius of links 2 and 3 as the model takes them about their axes, m.
+    pub rod_radius_m: f64,
+    /// The target impedance on x, y, z.
+    pub target: TaskTarget<3>,
+    /// The plane of X0's path.
+    pub plane: PathPlane,
+}
+
+impl SpatialControl {
+    /// The controller's model as a chain: its planar arm `model` with its link 1.
+    pub fn chain(&self, model: &controllers::ArmModel) -> SerialChain {
+        SerialChain::dd3(model, &self.model_link1, self.rod_radius_m)
     }
 }
 
@@ -240,6 +371,24 @@ pub struct Pendulum {
     /// Initial angle from the hanging position.
     #[serde(default)]
     pub angle_rad: f64,
+    /// The pivot's x, m (0: in the planar arm's plane).
+    #[serde(default)]
+    pub pivot_x_m: f64,
+    /// The axis it swings about: `x` (in the planar arm's y–z plane) or `y` (along x, across
+    /// that plane, so that axis 1 carries the impact).
+    #[serde(default)]
+    pub axis: PendulumAxis,
+}
+
+/// `pendulum.axis`: what the pendulum swings about.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PendulumAxis {
+    /// World x: the bob moves in the y–z plane.
+    #[default]
+    X,
+    /// World y: the bob moves along x.
+    Y,
 }
 
 impl Pendulum {
@@ -340,12 +489,36 @@ pub struct RunConfig {
     pub provenance: Provenance,
     /// `controller.generic`: the chain controller runs `controller` on the serial-chain model.
     pub generic_controller: bool,
+    /// Axis 1's initial angle (with link 1), rad.
+    pub q0_axis1_rad: f64,
+    /// The 3-DOF arm's controller settings (with link 1; the chain controller runs it).
+    pub spatial: Option<SpatialControl>,
 }
 
 /// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).
 pub const BUILD_COMMIT: &str = env!("DDARM_BUILD_COMMIT");
 
 impl RunConfig {
+    /// The initial joint coordinates in chain order, as the encoders read them (relative):
+    /// (θ2, θ3 − θ2), with axis 1's angle first when it is active.
+    pub fn q0_joint_rad(&self) -> Vec<f64> {
+        let [t2, t3] = self.q0_abs_rad;
+        let planar = [t2, t3 - t2];
+        let n = self.plant.joints();
+        self.plant
+            .link1
+            .map(|_| self.q0_axis1_rad)
+            .into_iter()
+            .chain(planar)
+            .take(n)
+            .collect()
+    }
+
+    /// The plane X0's path is drawn in (the vertical plane for the planar arm).
+    pub fn path_plane(&self) -> PathPlane {
+        self.spatial.map_or(PathPlane::VERTICAL, |s| s.plane)
+    }
+
     /// The elbow branch the run starts on, as `ArmModel::inverse_kinematics` takes it: the sign
     /// of θ3 − θ2 (+1 at 0).
     pub fn elbow_sign(&self) -> f64 {

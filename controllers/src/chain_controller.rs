@@ -103,6 +103,41 @@ pub struct ChainControllerConfig<const T: usize> {
     pub adapt_coulomb: Option<CoulombAdaptation>,
 }
 
+impl<const T: usize> ChainControllerConfig<T> {
+    /// The 2-DOF controller's estimator, filter and chain settings `c` for the law on another
+    /// arm and task: `chain` (the controller's model), `target` on `axes`. `c`'s own model, law
+    /// and path are not used.
+    pub fn with_settings(
+        c: &crate::controller::ControllerConfig,
+        chain: SerialChain,
+        axes: TaskAxes<T>,
+        target: TaskTarget<T>,
+    ) -> Self {
+        Self {
+            chain,
+            axes,
+            target,
+            acceleration_term: c.acceleration_term,
+            feedback: c.feedback,
+            encoder: c.encoder,
+            estimator: c.estimator,
+            period_s: c.period_s,
+            force_cutoff_hz: c.force_cutoff_hz,
+            output_delay_s: c.output_delay_s,
+            kalman: c.kalman,
+            mid_hold: c.mid_hold,
+            force_bandwidth: c.force_bandwidth,
+            coulomb_sign: c.coulomb_sign,
+            fallback: c.fallback,
+            force_window_s: c.force_window_s,
+            momentum_hz: c.momentum_hz,
+            observer_hz: c.observer_hz,
+            lead_s: c.lead_s,
+            adapt_coulomb: c.adapt_coulomb,
+        }
+    }
+}
+
 impl ChainControllerConfig<2> {
     /// The 2-DOF controller's settings as the chain controller's, on the chain of its model
     /// ([`SerialChain::from_arm`]) and the planar task (y, z): what runs the same chain on the
@@ -124,32 +159,17 @@ impl ChainControllerConfig<2> {
         if c.model.link3.is_none() {
             return Err(refuse("plant.with_link3", 0.0));
         }
-        Ok(Self {
-            chain: SerialChain::from_arm(&c.model),
-            axes: TaskAxes::PLANAR,
-            target: TaskTarget {
-                mass_kg: t.mass_kg,
-                damping_n_s_m: t.damping_n_s_m,
-                stiffness_n_m: t.stiffness_n_m,
-            },
-            acceleration_term: c.acceleration_term,
-            feedback: c.feedback,
-            encoder: c.encoder,
-            estimator: c.estimator,
-            period_s: c.period_s,
-            force_cutoff_hz: c.force_cutoff_hz,
-            output_delay_s: c.output_delay_s,
-            kalman: c.kalman,
-            mid_hold: c.mid_hold,
-            force_bandwidth: c.force_bandwidth,
-            coulomb_sign: c.coulomb_sign,
-            fallback: c.fallback,
-            force_window_s: c.force_window_s,
-            momentum_hz: c.momentum_hz,
-            observer_hz: c.observer_hz,
-            lead_s: c.lead_s,
-            adapt_coulomb: c.adapt_coulomb,
-        })
+        let target = TaskTarget {
+            mass_kg: t.mass_kg,
+            damping_n_s_m: t.damping_n_s_m,
+            stiffness_n_m: t.stiffness_n_m,
+        };
+        Ok(Self::with_settings(
+            c,
+            SerialChain::from_arm(&c.model),
+            TaskAxes::PLANAR,
+            target,
+        ))
     }
 }
 

@@ -136,8 +136,8 @@ mod tests {
 
     fn ticks(tau: impl Iterator<Item = f64>) -> Vec<CommandTick> {
         tau.map(|t| CommandTick {
-            tau_nm: [t, 0.0],
-            clamped: [t.abs() >= 2.0, false],
+            tau_nm: [t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            clamped: [t.abs() >= 2.0, false, false, false, false, false, false],
             ..CommandTick::default()
         })
         .collect()

@@ -30,6 +30,9 @@ pub struct WorldFile {
     pub description: String,
     /// How long the run lasts, s.
     pub duration_s: f64,
+    /// `[arm]`: which arm: the paper's 2-DOF arm (axis 1 fixed) or its 3-DOF form.
+    #[serde(default)]
+    pub arm: ArmSpec,
     /// `[plant]`: the simulated arm's true numbers (the controller never reads them).
     #[serde(default)]
     pub plant: PlantSpec,
@@ -390,6 +393,40 @@ impl LinkSpec {
     }
 }
 
+/// `[arm]`: the arm's form.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArmSpec {
+    /// `dd2`: the paper's experiments, joints 2 and 3 with axis 1 fixed; `dd3`: axis 1 active
+    /// too (the paper's future work, docs/paper.md §11).
+    pub kind: ArmKind,
+    /// `dd3`: links 2 and 3 as solid rods of this radius about their own axes (what axis 1 sees
+    /// of them; the paper prints no value), m.
+    pub rod_radius_m: f64,
+    /// `dd3`: |axis 1's angle| allowed, rad.
+    pub joint1_range_rad: f64,
+}
+
+impl Default for ArmSpec {
+    fn default() -> Self {
+        Self {
+            kind: ArmKind::Dd2,
+            rod_radius_m: 0.01,
+            joint1_range_rad: std::f64::consts::PI,
+        }
+    }
+}
+
+/// `arm.kind`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ArmKind {
+    /// Joints 2 and 3, axis 1 fixed.
+    Dd2,
+    /// Joints 1, 2 and 3, axis 1 vertical.
+    Dd3,
+}
+
 /// `[plant]`: the arm as it really is (Tables 1–3 unless a key says otherwise).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -398,6 +435,8 @@ pub struct PlantSpec {
     pub gravity_m_s2: f64,
     /// false: link 3 removed, link 2 alone (docs/paper.md §7: free swing, 1-DOF step).
     pub with_link3: bool,
+    /// Link 1 (the column axis 1 turns; `arm.kind = "dd3"` only).
+    pub link1: LinkSpec,
     /// Link 2 (axis 2 to axis 3).
     pub link2: LinkSpec,
     /// Link 3 (axis 3 to the tip).
@@ -412,6 +451,7 @@ impl Default for PlantSpec {
         Self {
             gravity_m_s2: 9.81,
             with_link3: true,
+            link1: LinkSpec::default(),
             link2: LinkSpec::default(),
             link3: LinkSpec::default(),
             joint_range_rad: [std::f64::consts::PI, std::f64::consts::PI],
@@ -427,6 +467,8 @@ pub struct ModelSpec {
     /// the plant's numbers, under the values below. A relative path is taken from the current
     /// directory, else from the world file's folder.
     pub file: Option<String>,
+    /// Link 1's values over the file's and the plant's (`arm.kind = "dd3"`).
+    pub link1: LinkSpec,
     /// Link 2's values over the file's and the plant's.
     pub link2: LinkSpec,
     /// Link 3's values over the file's and the plant's.
@@ -441,6 +483,7 @@ impl Default for ModelSpec {
     fn default() -> Self {
         Self {
             file: None,
+            link1: LinkSpec::default(),
             link2: LinkSpec::default(),
             link3: LinkSpec::default(),
             inertia_scale: 1.0,
@@ -453,6 +496,9 @@ impl Default for ModelSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
+    /// Link 1's identified values (the 3-DOF arm's).
+    #[serde(default)]
+    pub link1: LinkSpec,
     /// Link 2's identified values.
     #[serde(default)]
     pub link2: LinkSpec,
@@ -878,6 +924,21 @@ pub struct PathSpec {
     /// A planned motion from `start` under a time law (controllers::path), instead of the ramp
     /// of `step`, `velocity` and `move_*` (which must then stay zero).
     pub path: Option<PlanSpec>,
+    /// `arm.kind = "dd3"`: the plane the path's (a, b) lie in (default: the vertical plane
+    /// x = 0, (a, b) = (y, z)).
+    pub plane: Option<PlaneSpec>,
+}
+
+/// `[x0.plane]`: X0 = origin_m + u a + v b for the path's (a, b).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneSpec {
+    /// The plane's origin, (x, y, z) m.
+    pub origin_m: [f64; 3],
+    /// The direction of a (a unit vector, x, y, z).
+    pub u: [f64; 3],
+    /// The direction of b (a unit vector normal to u).
+    pub v: [f64; 3],
 }
 
 /// `[x0.path]`: one geometry — `waypoints_m` with `segment_s`, or `shape = "circle"` with
@@ -972,6 +1033,7 @@ impl Default for PathSpec {
             move_duration_s: 0.0,
             below_surface_m: None,
             path: None,
+            plane: None,
         }
     }
 }
@@ -981,13 +1043,17 @@ impl Default for PathSpec {
 #[derive(Clone, Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct InitialSpec {
-    /// Absolute joint angles (θ2, θ3), rad.
+    /// Absolute joint angles (θ2, θ3), rad; with axis 1 active (`arm.kind = "dd3"`), (q1, θ2,
+    /// θ3).
     pub q_rad: Option<Vec<f64>>,
     /// The tip's offset from X0(0), m (used when `q_rad` is absent).
     #[serde(default, deserialize_with = "pair_opt")]
     pub tip_offset_m: Option<[f64; 2]>,
     /// The elbow branch of the inverse kinematics.
     pub elbow: Elbow,
+    /// `arm.kind = "dd3"`: the tip's offset from X0(0) along the path plane's normal u × v, m
+    /// (with `tip_offset_m` in the plane).
+    pub tip_offset_normal_m: f64,
 }
 
 /// `initial.elbow`: the sign of θ3 − θ2.

@@ -42,6 +42,11 @@ pub(super) fn v3(p: [f64; 2]) -> [f32; 3] {
     [0.0, p[0] as f32, p[1] as f32]
 }
 
+/// A world point (x, y, z) as rerun's.
+fn p3(p: [f64; 3]) -> [f32; 3] {
+    p.map(|c| c as f32)
+}
+
 /// The recording stream's builder for world (or command) `app`: its application id and name.
 pub fn builder(app: &str) -> rerun::RecordingStreamBuilder {
     rerun::RecordingStreamBuilder::new(application_id(app)).recording_name(app.to_string())
@@ -314,9 +319,9 @@ pub fn log_scene(
         .map(|f| {
             let mut strip = Vec::with_capacity(f.links.len() + 1);
             if let Some(first) = f.links.first() {
-                strip.push(v3(first.from_m));
+                strip.push(p3(first.from_m));
             }
-            strip.extend(f.links.iter().map(|l| v3(l.to_m)));
+            strip.extend(f.links.iter().map(|l| p3(l.to_m)));
             strip
         })
         .collect();
@@ -336,12 +341,12 @@ pub fn log_scene(
             .columns_of_unit_batches()?,
     )?;
     // One point per frame.
-    let point_per_frame = |entity: &str, at: fn(&SceneFrame) -> [f64; 2]| {
+    let point_per_frame = |entity: &str, at: fn(&SceneFrame) -> [f64; 3]| {
         rec.send_columns(
             e(entity),
             [time()],
             rerun::Points3D::update_fields()
-                .with_positions(frames.iter().map(|f| v3(at(f))))
+                .with_positions(frames.iter().map(|f| p3(at(f))))
                 .columns_of_unit_batches()?,
         )
     };
@@ -350,7 +355,8 @@ pub fn log_scene(
     }
     point_per_frame(scene::X0, |f| f.x0_m)?;
     if let Some(pd) = env.pendulum {
-        let with_bob: Vec<(&SceneFrame, [f64; 2])> = frames
+        let pivot = p3([pd.pivot_x_m, pd.pivot_m[0], pd.pivot_m[1]]);
+        let with_bob: Vec<(&SceneFrame, [f64; 3])> = frames
             .iter()
             .filter_map(|f| f.bob_m.map(|b| (f, b)))
             .collect();
@@ -364,14 +370,14 @@ pub fn log_scene(
             e(scene::ROD),
             [bob_time()],
             rerun::LineStrips3D::update_fields()
-                .with_strips(with_bob.iter().map(|(_, b)| [v3(pd.pivot_m), v3(*b)]))
+                .with_strips(with_bob.iter().map(|(_, b)| [pivot, p3(*b)]))
                 .columns_of_unit_batches()?,
         )?;
         rec.send_columns(
             e(scene::BOB),
             [bob_time()],
             rerun::Points3D::update_fields()
-                .with_positions(with_bob.iter().map(|(_, b)| v3(*b)))
+                .with_positions(with_bob.iter().map(|(_, b)| p3(*b)))
                 .columns_of_unit_batches()?,
         )?;
     }
@@ -379,7 +385,7 @@ pub fn log_scene(
     for (name, force) in [
         (
             scene::FORCE_TRUE,
-            (|f: &SceneFrame| f.force_true_n) as fn(&SceneFrame) -> [f64; 2],
+            (|f: &SceneFrame| f.force_true_n) as fn(&SceneFrame) -> [f64; 3],
         ),
         (scene::FORCE_ESTIMATED, |f: &SceneFrame| f.force_est_n),
     ] {
@@ -387,11 +393,8 @@ pub fn log_scene(
             e(name),
             [time()],
             rerun::Arrows3D::update_fields()
-                .with_vectors(frames.iter().map(|f| {
-                    let v = force(f);
-                    [0.0, (v[0] * s) as f32, (v[1] * s) as f32]
-                }))
-                .with_origins(frames.iter().map(|f| v3(f.tip_m)))
+                .with_vectors(frames.iter().map(|f| force(f).map(|c| (c * s) as f32)))
+                .with_origins(frames.iter().map(|f| p3(f.tip_m)))
                 .columns_of_unit_batches()?,
         )?;
     }

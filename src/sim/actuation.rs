@@ -25,7 +25,8 @@
 //! steps with 2 substeps — a timing error the least-squares identification measured (D2
 //! −0.59 % at 250 µs, halving with the step) before it was corrected.
 
-use crate::params::Actuation as ChainSpec;
+use super::plant::Joints;
+use crate::params::{Actuation as ChainSpec, MAX_JOINTS};
 use std::collections::VecDeque;
 
 /// The chain's state: commands written but not yet output, the D/A's output, the amplifier's.
@@ -33,37 +34,45 @@ use std::collections::VecDeque;
 pub struct OutputChain {
     spec: ChainSpec,
     /// Each joint's torque range (the D/A's full scale).
-    range_nm: [f64; 2],
-    pending: VecDeque<(u64, [f64; 2])>,
-    dac_nm: [f64; 2],
-    amp_nm: [f64; 2],
+    range_nm: Joints<f64>,
+    /// The arm's joints (the first of each array).
+    joints: usize,
+    pending: VecDeque<(u64, Joints<f64>)>,
+    dac_nm: Joints<f64>,
+    amp_nm: Joints<f64>,
     /// How far [`OutputChain::mean_until`] has integrated.
     front_ns: u64,
 }
 
 impl OutputChain {
-    pub fn new(spec: ChainSpec, range_nm: [f64; 2]) -> Self {
+    /// The chain of `joints` motors of ranges `range_nm` (the first `joints` entries).
+    pub fn new(spec: ChainSpec, range_nm: &[f64], joints: usize) -> Self {
+        let mut range = [0.0; MAX_JOINTS];
+        for (r, &v) in range.iter_mut().zip(range_nm) {
+            *r = v;
+        }
         Self {
             spec,
-            range_nm,
+            range_nm: range,
+            joints: joints.min(MAX_JOINTS),
             ..Self::default()
         }
     }
 
     /// The controller's command at `t_ns`: it reaches the D/A `compute_delay_ns` later.
-    pub fn write(&mut self, t_ns: u64, cmd_nm: [f64; 2]) {
+    pub fn write(&mut self, t_ns: u64, cmd_nm: Joints<f64>) {
         self.pending
             .push_back((t_ns + self.spec.compute_delay_ns, cmd_nm));
     }
 
     /// The D/A's output for a command (quantized, clamped to the range).
-    fn quantize(&self, cmd_nm: [f64; 2]) -> [f64; 2] {
+    fn quantize(&self, cmd_nm: Joints<f64>) -> Joints<f64> {
         if self.spec.dac_bits == 0 {
             return cmd_nm;
         }
         let levels = f64::from(1u32 << self.spec.dac_bits.min(31));
-        let mut out = [0.0; 2];
-        for i in 0..2 {
+        let mut out = [0.0; MAX_JOINTS];
+        for i in 0..self.joints {
             let r = self.range_nm[i];
             if r <= 0.0 {
                 continue;
@@ -75,7 +84,7 @@ impl OutputChain {
     }
 
     /// The amplifier over `h_s` with its input at the D/A's output: returns the part's mean.
-    fn integrate(&mut self, h_s: f64) -> [f64; 2] {
+    fn integrate(&mut self, h_s: f64) -> Joints<f64> {
         let f = self.spec.amplifier_bandwidth_hz;
         if f <= 0.0 || h_s <= 0.0 {
             self.amp_nm = self.dac_nm;
@@ -83,8 +92,8 @@ impl OutputChain {
         }
         let tc = 1.0 / (std::f64::consts::TAU * f);
         let decay = (-h_s / tc).exp();
-        let mut mean = [0.0; 2];
-        for i in 0..2 {
+        let mut mean = [0.0; MAX_JOINTS];
+        for i in 0..self.joints {
             let (u, y) = (self.dac_nm[i], self.amp_nm[i]);
             mean[i] = u + (y - u) * (tc / h_s) * (1.0 - decay);
             self.amp_nm[i] = u + (y - u) * decay;
@@ -94,7 +103,7 @@ impl OutputChain {
 
     /// The amplifier's mean output from where the last call ended (0 at first) to `end_ns`,
     /// before saturation: [`OutputChain::step`] over that span.
-    pub fn mean_until(&mut self, end_ns: u64) -> [f64; 2] {
+    pub fn mean_until(&mut self, end_ns: u64) -> Joints<f64> {
         let from = self.front_ns;
         if end_ns <= from {
             return self.amp_nm;
@@ -105,10 +114,10 @@ impl OutputChain {
 
     /// The torque the amplifier delivers over the physics step [t, t + h), before saturation:
     /// the time-weighted mean over the parts the step's D/A writes split it into.
-    pub fn step(&mut self, t_ns: u64, h_ns: u64) -> [f64; 2] {
+    pub fn step(&mut self, t_ns: u64, h_ns: u64) -> Joints<f64> {
         let end = t_ns + h_ns;
-        let (mut at, mut sum, mut parts) = (t_ns, [0.0; 2], 0);
-        let mut last = [0.0; 2];
+        let (mut at, mut sum, mut parts) = (t_ns, [0.0; MAX_JOINTS], 0);
+        let mut last = [0.0; MAX_JOINTS];
         loop {
             let next = match self.pending.front() {
                 Some(&(w, _)) if w < end => w.max(at),
@@ -116,7 +125,7 @@ impl OutputChain {
             };
             if next > at {
                 last = self.integrate((next - at) as f64 * 1e-9);
-                for i in 0..2 {
+                for i in 0..self.joints {
                     sum[i] += last[i] * (next - at) as f64;
                 }
                 parts += 1;
@@ -133,12 +142,18 @@ impl OutputChain {
         if parts == 1 {
             return last;
         }
-        [sum[0] / h_ns as f64, sum[1] / h_ns as f64]
+        sum.map(|v| v / h_ns as f64)
     }
 }
 
 #[cfg(test)]
 mod tests {
+    /// Two joints' values, the rest 0.
+    fn pair(a: f64, b: f64) -> super::Joints<f64> {
+        let mut v = [0.0; super::MAX_JOINTS];
+        (v[0], v[1]) = (a, b);
+        v
+    }
     use super::*;
 
     const H: u64 = 250_000;
@@ -149,13 +164,13 @@ mod tests {
             compute_delay_ns: 500_000,
             ..ChainSpec::default()
         };
-        let mut c = OutputChain::new(spec, [10.0, 10.0]);
-        c.write(0, [1.0, -2.0]);
-        assert_eq!(c.step(0, H), [0.0, 0.0]);
-        assert_eq!(c.step(H, H), [0.0, 0.0]);
-        assert_eq!(c.step(2 * H, H), [1.0, -2.0]);
+        let mut c = OutputChain::new(spec, &[10.0, 10.0], 2);
+        c.write(0, pair(1.0, -2.0));
+        assert_eq!(c.step(0, H), pair(0.0, 0.0));
+        assert_eq!(c.step(H, H), pair(0.0, 0.0));
+        assert_eq!(c.step(2 * H, H), pair(1.0, -2.0));
         // A write inside a step: the step gets the time-weighted mean.
-        c.write(3 * H - 400_000, [3.0, 0.0]);
+        c.write(3 * H - 400_000, pair(3.0, 0.0));
         let mid = c.step(3 * H, H);
         assert!((mid[0] - (1.0 * 0.4 + 3.0 * 0.6)).abs() < 1e-12, "{mid:?}");
     }
@@ -166,8 +181,8 @@ mod tests {
             dac_bits: 8,
             ..ChainSpec::default()
         };
-        let mut c = OutputChain::new(spec, [15.2, 11.3]);
-        c.write(0, [0.1234, -11.0]);
+        let mut c = OutputChain::new(spec, &[15.2, 11.3], 2);
+        c.write(0, pair(0.1234, -11.0));
         let out = c.step(0, H);
         let lsb = [2.0 * 15.2 / 256.0, 2.0 * 11.3 / 256.0];
         for i in 0..2 {
@@ -184,8 +199,8 @@ mod tests {
             amplifier_bandwidth_hz: f,
             ..ChainSpec::default()
         };
-        let mut c = OutputChain::new(spec, [10.0, 10.0]);
-        c.write(0, [1.0, 0.0]);
+        let mut c = OutputChain::new(spec, &[10.0, 10.0], 2);
+        c.write(0, pair(1.0, 0.0));
         let tc = 1.0 / (std::f64::consts::TAU * f);
         let h = H as f64 * 1e-9;
         let mut t = 0.0;

@@ -33,7 +33,7 @@
 //! to `rates.contact_pieces`) as keep the force's change per piece, k |δ̇| h / n, under 0.1 N,
 //! each with the force evaluated afresh. The bob is a
 //! dynamic body (solid sphere, massless rod) on an undamped revolute multibody joint.
-use crate::params::{Environment, Pendulum as PendulumParams};
+use crate::params::{Environment, Pendulum as PendulumParams, PendulumAxis};
 use rapier3d_f64::parry::query;
 use rapier3d_f64::parry::shape::Ball;
 use rapier3d_f64::prelude::*;
@@ -79,18 +79,18 @@ pub enum ContactError {
     Joint(&'static str),
 }
 
-/// Accumulates contact forces: total, normal sum, force-weighted point.
+/// Accumulates contact forces: total, normal sum, force-weighted point, world (x, y, z).
 #[derive(Clone, Copy, Default)]
 pub struct ContactSum {
-    pub force: [f64; 2],
+    pub force: [f64; 3],
     pub normal: f64,
-    pub weighted_point: [f64; 2],
+    pub weighted_point: [f64; 3],
 }
 
 impl ContactSum {
     /// Adds `w` times `other` (the mean over the pieces of a split step).
     pub fn accumulate(&mut self, other: &ContactSum, w: f64) {
-        for i in 0..2 {
+        for i in 0..3 {
             self.force[i] += w * other.force[i];
             self.weighted_point[i] += w * other.weighted_point[i];
         }
@@ -98,12 +98,14 @@ impl ContactSum {
     }
 
     fn add(&mut self, f: Vector, normal_part: f64, point: Vector) {
-        self.force[0] += f.y;
-        self.force[1] += f.z;
+        self.force[0] += f.x;
+        self.force[1] += f.y;
+        self.force[2] += f.z;
         let w = normal_part.abs();
         self.normal += w;
-        self.weighted_point[0] += w * point.y;
-        self.weighted_point[1] += w * point.z;
+        self.weighted_point[0] += w * point.x;
+        self.weighted_point[1] += w * point.y;
+        self.weighted_point[2] += w * point.z;
     }
 }
 
@@ -392,19 +394,20 @@ impl Contacts {
         (0.0, 0.0)
     }
 
-    /// Pendulum bob centre, (y, z), when there is one.
-    pub fn bob_m(&self, world: &PhysicsWorld) -> Option<[f64; 2]> {
+    /// Pendulum bob centre, (x, y, z), when there is one.
+    pub fn bob_m(&self, world: &PhysicsWorld) -> Option<[f64; 3]> {
         self.pendulum.as_ref().map(|p| {
             let t = world.bodies[p.body].translation();
-            [t.y, t.z]
+            [t.x, t.y, t.z]
         })
     }
 }
 
-/// The padded bob on an undamped revolute joint about a fixed pivot.
+/// The padded bob on an undamped revolute joint about a fixed pivot: about x (it swings in the
+/// planar arm's y–z plane) or, `axis = "y"`, about y (it swings along x, across that plane).
 fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendulum, ContactError> {
     let pivot = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
-        0.0,
+        pp.pivot_x_m,
         pp.pivot_m[0],
         pp.pivot_m[1],
     )));
@@ -412,7 +415,7 @@ fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendul
     let bob = world.insert_body(
         RigidBodyBuilder::dynamic()
             .translation(Vector::new(
-                0.0,
+                pp.pivot_x_m,
                 pp.pivot_m[0],
                 pp.pivot_m[1] - pp.rod_length_m,
             ))
@@ -423,7 +426,11 @@ fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendul
             ))
             .can_sleep(false),
     );
-    let joint = RevoluteJointBuilder::new(Vector::X)
+    let axis = match pp.axis {
+        PendulumAxis::X => Vector::X,
+        PendulumAxis::Y => Vector::Y,
+    };
+    let joint = RevoluteJointBuilder::new(axis)
         .local_anchor1(Vector::ZERO)
         .local_anchor2(Vector::new(0.0, 0.0, pp.rod_length_m));
     let jh = world

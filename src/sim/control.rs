@@ -1,22 +1,99 @@
-//! The controller the schedule calls at its seam: the 2-DOF [`Controller`], or — with
-//! `controller.generic` — the N-joint [`ChainController`] running the same chain on the
-//! serial-chain model of the same arm (relative coordinates inside; the recording keeps the
-//! paper's absolute angles either way). Both answer as a [`TickOutput`].
+//! The controller the schedule calls at its seam: the 2-DOF [`Controller`]; with
+//! `controller.generic`, the N-joint [`ChainController`] running the same chain on the
+//! serial-chain model of the same arm; or, on the 3-DOF arm (`[arm] kind = "dd3"`), the chain
+//! controller on its three joints and the three world axes. Relative coordinates inside the
+//! chain controller; the recording keeps the paper's angles (q1, then the absolute θ2, θ3)
+//! either way. Each answers as a [`ControlOut`].
 
-use crate::params::RunConfig;
-use controllers::chain_controller::{ChainController, ChainControllerConfig, ChainMeasurements};
+use super::plant::Joints;
+use crate::params::{PathPlane, RunConfig, MAX_JOINTS};
+use controllers::chain_controller::{
+    ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
+};
 use controllers::controller::Measurements;
 use controllers::sensor::EncoderSample;
-use controllers::task_law::TaskReference;
-use controllers::{ArmModel, Controller, ControllerError, JointEstimate, Path, TickOutput};
-use nalgebra::Vector2;
+use controllers::task_law::{TaskAxes, TaskReference};
+use controllers::{Controller, ControllerError, JointEstimate, Path, TickOutput};
+use nalgebra::{Vector2, Vector3};
 
-/// One of the two controllers.
+/// What one tick gave the schedule and the recording: per joint in chain order, vectors in
+/// world (x, y, z) (x = 0 on the planar arm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOut {
+    /// Motor torques to hold until the next tick, after the controller's clamp.
+    pub tau_cmd_nm: Joints<f64>,
+    /// Whether the clamp cut the law's torque, per motor.
+    pub clamped: Joints<bool>,
+    /// The estimates in the paper's angles: q1 (when active), then the absolute θ2, θ3.
+    pub estimate: Joints<JointEstimate>,
+    /// The sensorless force on the tip.
+    pub force_est_n: [f64; 3],
+    /// X0 at this tick.
+    pub x0_m: [f64; 3],
+    /// The surface point recovered by (29)–(31) (planar arm only; NaN otherwise).
+    pub surface_point_m: [f64; 3],
+}
+
+impl Default for ControlOut {
+    fn default() -> Self {
+        Self {
+            tau_cmd_nm: [0.0; MAX_JOINTS],
+            clamped: [false; MAX_JOINTS],
+            estimate: [JointEstimate::default(); MAX_JOINTS],
+            force_est_n: [0.0; 3],
+            x0_m: [0.0; 3],
+            surface_point_m: [0.0; 3],
+        }
+    }
+}
+
+impl ControlOut {
+    /// The 2-DOF controller's tick.
+    fn planar(o: &TickOutput) -> Self {
+        let mut out = Self::default();
+        for i in 0..2 {
+            out.tau_cmd_nm[i] = o.tau_cmd_nm[i];
+            out.clamped[i] = o.clamped[i];
+            out.estimate[i] = o.estimate[i];
+        }
+        out.force_est_n = [0.0, o.force_est_n[0], o.force_est_n[1]];
+        out.x0_m = [0.0, o.reference.x0[0], o.reference.x0[1]];
+        out.surface_point_m = [0.0, o.surface_point_m[0], o.surface_point_m[1]];
+        out
+    }
+
+    /// The chain controller's tick (relative estimates, joint 3 the last) with the force and
+    /// X0 already in the world.
+    fn chain<const N: usize, const T: usize>(
+        o: &ChainTick<N, T>,
+        force_n: [f64; 3],
+        x0_m: [f64; 3],
+    ) -> Self {
+        let mut out = Self::default();
+        for i in 0..N {
+            out.tau_cmd_nm[i] = o.tau_cmd_nm[i];
+            out.clamped[i] = o.clamped[i];
+            out.estimate[i] = o.estimate[i];
+        }
+        // θ3 = (θ3 − θ2) + θ2.
+        if N >= 2 {
+            out.estimate[N - 1] = o.estimate[N - 1] + o.estimate[N - 2];
+        }
+        out.force_est_n = force_n;
+        out.x0_m = x0_m;
+        out.surface_point_m = [f64::NAN; 3];
+        out
+    }
+}
+
+/// One of the controllers.
 pub enum ArmControl {
     /// The 2-DOF controller (`controllers::controller`).
     Planar(Box<Controller>),
     /// The chain controller on the 2-DOF arm, with the plan it follows.
     Chain(Box<GenericArm>),
+    /// The chain controller on the 3-DOF arm.
+    Spatial(Box<SpatialArm>),
 }
 
 /// The chain controller and what the 2-DOF configuration gives it beside its own settings.
@@ -32,19 +109,80 @@ pub struct GenericArm {
         controllers::CartesianTarget,
         controllers::shape::ShapeMethod,
     ),
-    /// The controller's model (for the run's end report).
-    model: ArmModel,
+}
+
+/// The chain controller on the 3-DOF arm and its plan.
+pub struct SpatialArm {
+    /// The controller.
+    controller: ChainController<3, 3>,
+    /// X0(t).
+    plan: SpatialPlan,
+}
+
+/// X0 on the 3-DOF arm: a 2-D path in its plane.
+struct SpatialPlan {
+    /// X0's path in the plane's coordinates (a, b).
+    path: Path,
+    /// The plane.
+    plane: PathPlane,
+    /// Whether Ẍ0 is fed forward.
+    feed_forward: bool,
+}
+
+impl SpatialPlan {
+    /// X0 and its rates on the world axes at `t_s`.
+    fn reference(&self, t_s: f64) -> TaskReference<3> {
+        let r = self.path.at(t_s);
+        let p = &self.plane;
+        let xdd0 = if self.feed_forward {
+            p.vector(r.xdd0[0], r.xdd0[1])
+        } else {
+            [0.0; 3]
+        };
+        TaskReference {
+            x0: Vector3::from(p.point(r.x0[0], r.x0[1])),
+            xd0: Vector3::from(p.vector(r.xd0[0], r.xd0[1])),
+            xdd0: Vector3::from(xdd0),
+        }
+    }
+}
+
+/// The paper's angles of the joints (q1 when active, then absolute θ2, θ3) as the chain's
+/// relative ones: joint 3's is θ3 − θ2.
+fn relative<const N: usize>(paper: &[JointEstimate]) -> [JointEstimate; N] {
+    let mut rel = [JointEstimate::default(); N];
+    for (r, p) in rel.iter_mut().zip(paper) {
+        *r = *p;
+    }
+    if N >= 2 {
+        rel[N - 1] = paper[N - 1] - paper[N - 2];
+    }
+    rel
 }
 
 impl ArmControl {
     /// The controller `cfg` asks for.
     pub fn new(cfg: &RunConfig) -> Result<Self, ControllerError> {
-        if !cfg.generic_controller {
-            return Ok(Self::Planar(Box::new(Controller::new(
-                cfg.controller.clone(),
-            )?)));
-        }
         let c = &cfg.controller;
+        if let Some(s) = &cfg.spatial {
+            let settings = ChainControllerConfig::with_settings(
+                c,
+                s.chain(&c.model),
+                TaskAxes::SPATIAL,
+                s.target,
+            );
+            return Ok(Self::Spatial(Box::new(SpatialArm {
+                controller: ChainController::new(settings)?,
+                plan: SpatialPlan {
+                    path: c.path.clone(),
+                    plane: s.plane,
+                    feed_forward: c.feed_forward,
+                },
+            })));
+        }
+        if !cfg.generic_controller {
+            return Ok(Self::Planar(Box::new(Controller::new(c.clone())?)));
+        }
         let controllers::Law::Cartesian(target) = c.law else {
             return Err(ControllerError::Invalid {
                 field: "controller.generic",
@@ -57,95 +195,135 @@ impl ArmControl {
             controller: ChainController::new(ChainControllerConfig::from_planar(c)?)?,
             path: c.path.clone(),
             feed_forward: c.feed_forward,
-            model: c.model,
         })))
     }
 
-    /// The controller's model of the arm.
-    pub fn model(&self) -> ArmModel {
+    /// Each motor's Coulomb friction in the controller's model now (learnt, if adapting), chain
+    /// order.
+    pub fn coulomb_nm(&self) -> Joints<f64> {
+        let mut out = [0.0; MAX_JOINTS];
         match self {
-            Self::Planar(c) => c.config().model,
+            Self::Planar(c) => {
+                let m = c.config().model;
+                out[0] = m.link2.coulomb_nm;
+                out[1] = m.link3.map_or(0.0, |l| l.coulomb_nm);
+            }
             Self::Chain(g) => {
-                // The Coulomb friction as the controller has it now (learnt, if adapting).
-                let mut m = g.model;
-                let joints = &g.controller.chain().joints;
-                m.link2.coulomb_nm = joints[0].coulomb_nm;
-                if let (Some(l3), Some(j)) = (m.link3.as_mut(), joints.get(1)) {
-                    l3.coulomb_nm = j.coulomb_nm;
+                for (o, j) in out.iter_mut().zip(&g.controller.chain().joints) {
+                    *o = j.coulomb_nm;
                 }
-                m
+            }
+            Self::Spatial(s) => {
+                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
+                    *o = j.coulomb_nm;
+                }
             }
         }
+        out
     }
 
     /// One tick at counter-clock value `now_clock`: from the encoder registers `samples`, or
-    /// from the plant's true state (absolute angles) when given; a force sensor's reading
-    /// (Fy, Fz) as the law's F̂ when given (a labelled bound).
+    /// from the plant's true state (the paper's angles, chain order) when given; a force
+    /// sensor's reading (Fx, Fy, Fz) as the law's F̂ when given (a labelled bound).
     pub fn tick(
+        &mut self,
+        now_clock: u64,
+        samples: &[EncoderSample],
+        true_state: Option<&[JointEstimate]>,
+        force_sensor_n: Option<[f64; 3]>,
+    ) -> ControlOut {
+        match self {
+            Self::Planar(c) => {
+                let planar_force = force_sensor_n.map(|f| [f[1], f[2]]);
+                let o = match true_state {
+                    Some(states) => c.tick(now_clock, Measurements::TrueState(states)),
+                    None => c.tick_sensed(now_clock, Measurements::Encoders(samples), planar_force),
+                };
+                ControlOut::planar(&o)
+            }
+            Self::Chain(g) => ControlOut::planar(&g.tick(
+                now_clock,
+                samples,
+                true_state,
+                force_sensor_n.map(|f| [f[1], f[2]]),
+            )),
+            Self::Spatial(s) => {
+                let rel: [JointEstimate; 3];
+                let measured = match true_state {
+                    Some(states) => {
+                        rel = relative(states);
+                        ChainMeasurements::TrueState(&rel)
+                    }
+                    None => ChainMeasurements::Encoders(samples),
+                };
+                let SpatialArm { controller, plan } = &mut **s;
+                let reference = |t_s: f64| plan.reference(t_s);
+                let o = controller.tick_sensed(now_clock, measured, &reference, force_sensor_n);
+                let x0 = o.reference.x0;
+                ControlOut::chain(&o, o.force_est_n, [x0[0], x0[1], x0[2]])
+            }
+        }
+    }
+}
+
+impl GenericArm {
+    /// One tick of the chain controller on the planar arm, as the 2-DOF controller answers.
+    fn tick(
         &mut self,
         now_clock: u64,
         samples: &[EncoderSample],
         true_state: Option<&[JointEstimate]>,
         force_sensor_n: Option<[f64; 2]>,
     ) -> TickOutput {
-        match self {
-            Self::Planar(c) => match true_state {
-                Some(states) => c.tick(now_clock, Measurements::TrueState(states)),
-                None => c.tick_sensed(now_clock, Measurements::Encoders(samples), force_sensor_n),
-            },
-            Self::Chain(g) => {
-                let GenericArm {
-                    controller,
-                    path,
-                    feed_forward,
-                    shape,
-                    ..
-                } = g.as_mut();
-                let plan = |t_s: f64| {
-                    let r = path.at(t_s);
-                    TaskReference {
-                        x0: r.x0,
-                        xd0: r.xd0,
-                        xdd0: if *feed_forward {
-                            r.xdd0
-                        } else {
-                            Vector2::zeros()
-                        },
-                    }
-                };
-                let rel;
-                let measured = match true_state {
-                    Some(s) => {
-                        rel = [s[0], s[1] - s[0]];
-                        ChainMeasurements::TrueState(&rel)
-                    }
-                    None => ChainMeasurements::Encoders(samples),
-                };
-                let o = controller.tick_sensed(now_clock, measured, &plan, force_sensor_n);
-                let r = o.reference;
-                let reference = controllers::Reference {
-                    x0: r.x0,
-                    xd0: r.xd0,
-                    xdd0: r.xdd0,
-                };
-                let p = controllers::shape::recover(
-                    shape.1,
-                    &shape.0,
-                    &reference,
-                    Vector2::from(o.force_est_n),
-                    Vector2::from(o.tip_velocity_m_s),
-                    Vector2::from(o.tip_acceleration_m_s2),
-                );
-                let e = o.estimate;
-                TickOutput {
-                    tau_cmd_nm: o.tau_cmd_nm,
-                    clamped: o.clamped,
-                    estimate: [e[0], e[1] + e[0]],
-                    force_est_n: o.force_est_n,
-                    reference,
-                    surface_point_m: [p[0], p[1]],
-                }
+        let GenericArm {
+            controller,
+            path,
+            feed_forward,
+            shape,
+        } = self;
+        let plan = |t_s: f64| {
+            let r = path.at(t_s);
+            TaskReference {
+                x0: r.x0,
+                xd0: r.xd0,
+                xdd0: if *feed_forward {
+                    r.xdd0
+                } else {
+                    Vector2::zeros()
+                },
             }
+        };
+        let rel: [JointEstimate; 2];
+        let measured = match true_state {
+            Some(s) => {
+                rel = relative(s);
+                ChainMeasurements::TrueState(&rel)
+            }
+            None => ChainMeasurements::Encoders(samples),
+        };
+        let o = controller.tick_sensed(now_clock, measured, &plan, force_sensor_n);
+        let r = o.reference;
+        let reference = controllers::Reference {
+            x0: r.x0,
+            xd0: r.xd0,
+            xdd0: r.xdd0,
+        };
+        let p = controllers::shape::recover(
+            shape.1,
+            &shape.0,
+            &reference,
+            Vector2::from(o.force_est_n),
+            Vector2::from(o.tip_velocity_m_s),
+            Vector2::from(o.tip_acceleration_m_s2),
+        );
+        let e = o.estimate;
+        TickOutput {
+            tau_cmd_nm: o.tau_cmd_nm,
+            clamped: o.clamped,
+            estimate: [e[0], e[1] + e[0]],
+            force_est_n: o.force_est_n,
+            reference,
+            surface_point_m: [p[0], p[1]],
         }
     }
 }

@@ -31,7 +31,8 @@ use crate::params::RunConfig;
 use actuation::OutputChain;
 use bevy_ecs::prelude::*;
 use control::ArmControl;
-use controllers::{ControllerError, TickOutput};
+use control::ControlOut;
+use controllers::ControllerError;
 use encoder::Encoder;
 use plant::Plant;
 use recorder::{ContactMean, Recorder};
@@ -75,13 +76,12 @@ impl Simulation {
         w.insert_resource(Encoders(enc));
         w.insert_resource(Ctrl {
             controller: ArmControl::new(cfg)?,
-            last: TickOutput::default(),
+            last: ControlOut::default(),
             ticks: 0,
             commands: Vec::with_capacity((cfg.duration_ns / cfg.control_ns + 1) as usize),
         });
         w.insert_resource(Recorder::new(
-            joints,
-            cfg.env.pendulum.is_some(),
+            crate::channels::Layout::of(cfg),
             cfg.duration_ns,
             cfg.record_ns,
             cfg.scene_ns,
@@ -97,14 +97,15 @@ impl Simulation {
     pub fn replay(cfg: &RunConfig, full_run: &Trace) -> Result<Self, SimError> {
         let mut sim = Self::with_plant(cfg, true)?;
         let zeros = vec![0.0; full_run.len()];
+        let first = cfg.plant.first_joint();
         let col = |i: usize| {
             full_run
-                .channel(crate::channels::TAU_APPLIED_NM.at(i))
+                .channel(crate::channels::TAU_APPLIED_NM.joint(first + i))
                 .unwrap_or(&zeros)
                 .to_vec()
         };
         sim.world.insert_resource(Replay {
-            tau_nm: [col(0), col(1)],
+            tau_nm: (0..cfg.plant.joints().max(2)).map(col).collect(),
         });
         Ok(sim)
     }
@@ -114,7 +115,7 @@ impl Simulation {
         let plant = Plant::new(
             &cfg.plant,
             &cfg.env,
-            cfg.q0_abs_rad,
+            &cfg.q0_joint_rad(),
             cfg.physics_step_ns as f64 * 1e-9,
             cfg.solver_substeps,
             cfg.contact_pieces,
@@ -129,9 +130,10 @@ impl Simulation {
         world.insert_resource(Config(cfg.clone()));
         world.insert_resource(PlantRes(plant));
         world.insert_resource(Held::default());
-        let range = cfg.plant.torque_limits_nm();
+        let range = cfg.plant.chain_torque_limits_nm();
+        let joints = cfg.plant.joints();
         world.insert_resource(Chain(
-            (!replay).then(|| OutputChain::new(cfg.actuation, range)),
+            (!replay).then(|| OutputChain::new(cfg.actuation, &range, joints)),
         ));
         world.insert_resource(Saturation::default());
         world.insert_resource(Loads(Vec::with_capacity(cfg.external.len())));
@@ -205,16 +207,12 @@ impl Simulation {
     fn finish(mut self, physics_steps: u64, wall: Duration) -> RunOutput {
         let rec = self.world.remove_resource::<Recorder>();
         let timing = self.world.resource::<Timing>().times;
-        let (control_ticks, commands, model_end) =
-            self.world
-                .remove_resource::<Ctrl>()
-                .map_or((0, Vec::new(), None), |c| {
-                    let m = c.controller.model();
-                    (c.ticks, c.commands, Some(m))
-                });
-        let model_coulomb_end_nm = model_end.map_or([0.0; 2], |m| {
-            [m.link2.coulomb_nm, m.link3.map_or(0.0, |l| l.coulomb_nm)]
-        });
+        let (control_ticks, commands, model_coulomb_end_nm) = self
+            .world
+            .remove_resource::<Ctrl>()
+            .map_or((0, Vec::new(), [0.0; crate::params::MAX_JOINTS]), |c| {
+                (c.ticks, c.commands, c.controller.coulomb_nm())
+            });
         let encoder_edges = self
             .world
             .get_resource::<Encoders>()
@@ -222,8 +220,9 @@ impl Simulation {
             .unwrap_or_default();
         let saturated_steps = self.world.resource::<Saturation>().steps;
         let watch = self.world.remove_resource::<Watch>().unwrap_or_default();
+        let first_joint = self.world.resource::<Config>().0.plant.first_joint();
         let (trace, scene, joints) = match rec {
-            Some(r) => (r.trace, r.scene, r.joints),
+            Some(r) => (r.trace, r.scene, r.layout.joints),
             None => (Trace::default(), Vec::new(), 0),
         };
         RunOutput {
@@ -237,6 +236,7 @@ impl Simulation {
             saturated_steps,
             commands,
             joints,
+            first_joint,
             model_coulomb_end_nm,
             fault: watch.fault,
             max_energy_excess_j: watch.max_excess_j,

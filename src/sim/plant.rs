@@ -1,10 +1,14 @@
 //! The true plant: a `rapier3d-f64` multibody of the DD arm. **This is where torque is applied.**
 //!
-//! Geometry: joint axes along world x, the arm moves in the vertical y–z plane, gravity −z.
-//! A revolute joint about +x rotates the downward vertical (0, 0, −1) to (0, sin θ, −cos θ), which
-//! is the paper's convention: absolute angles from the hanging-down position (docs/paper.md §2).
+//! Geometry: the planar joints' axes along world x, so links 2 and 3 move in the vertical y–z
+//! plane while axis 1 is fixed (or at 0), gravity −z. A revolute joint about +x rotates the
+//! downward vertical (0, 0, −1) to (0, sin θ, −cos θ), which is the paper's convention: absolute
+//! angles from the hanging-down position (docs/paper.md §2).
 //!
-//! - Joint 2 joins the fixed base (at the origin) to link 2; its coordinate is θ2.
+//! - With axis 1 active (`[arm] kind = "dd3"`), joint 1 turns link 1 about the vertical z axis
+//!   from its bearing L1 below the origin, and joint 2 sits on link 1 at the origin (docs/paper.md
+//!   §11); turning axis 1 by q1 turns the arm's plane about z.
+//! - Joint 2 joins the base (or link 1) at the origin to link 2; its coordinate is θ2.
 //! - Joint 3 joins link 2's end (0, 0, −L2 in link 2's frame) to link 3; its coordinate is the
 //!   relative angle θ3 − θ2 — what joint 3's encoder reads, since its motor sits on link 2.
 //! - Each link's mass properties: mass Mi, centre of mass li down its axis, and a centroidal
@@ -12,10 +16,13 @@
 //! - Rapier's per-DoF `damping` is the viscous Di and its per-DoF `frictions` (MuJoCo's
 //!   frictionloss, a velocity-level constraint bounded by Cfi·dt) the Coulomb Cfi, each on that
 //!   joint's own relative velocity — exactly the dissipation of docs/paper.md §2.
-//! - A motor torque τ is +τ on the child link and −τ on the parent: link 2 gets τa2 − τa3 and
-//!   link 3 gets τa3, after saturation at each joint's torque limit.
+//! - A motor torque τi about joint i's world axis zi is +τi zi on its child link and −τi zi on
+//!   its parent: link i gets τi zi − τi+1 zi+1, after saturation at each joint's torque limit
+//!   (for the planar arm, link 2 gets τa2 − τa3 and link 3 τa3, about x).
 //! - Bodies never sleep. Ground truth is read back from Rapier, never from a model.
 //!
+//! Arrays per joint are [`MAX_JOINTS`] long in chain order (joint 1 first when it is active),
+//! the arm's own joints first; vectors are world (x, y, z).
 //!
 //! What the arm touches — its colliders, the surface, the obstacle, the padded pendulum and
 //! the ground-truth contact force — is built and evaluated in [`super::contact`].
@@ -23,8 +30,7 @@
 use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
 use super::multibody::{build_arm, set_joints};
 use crate::channels::Segment;
-use crate::params::{Body, Environment, ExternalForce, PlantParams};
-use controllers::chain::SerialChain;
+use crate::params::{Body, Environment, ExternalForce, PlantParams, MAX_JOINTS};
 use controllers::LinkParams;
 use rapier3d_f64::prelude::*;
 
@@ -53,42 +59,49 @@ pub fn loads_at(forces: &[ExternalForce], t_s: f64, out: &mut Vec<Load>) {
 /// motion the controller can see.
 const STICK_RAD_S: f64 = 7.85e-4;
 
-/// One link of the arm: its body, the joint that carries it, and its parameters.
+/// One link of the arm: its body, the joint that carries it, its parameters, and the joint's
+/// axis in the link's own frame.
 #[derive(Clone, Copy, Debug)]
 pub struct Link {
     pub body: RigidBodyHandle,
     pub joint: MultibodyJointHandle,
     pub params: LinkParams,
+    pub axis: Vector,
 }
+
+/// One value per joint, chain order.
+pub type Joints<T> = [T; MAX_JOINTS];
 
 /// The end of one piece of a physics step (a step split near soft contact has several): where
 /// it ends as a fraction of the step, and the relative joint angles and rates there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Piece {
     pub end_frac: f64,
-    pub q_rel_rad: [f64; 2],
-    pub qd_rel_rad_s: [f64; 2],
+    pub q_rel_rad: Joints<f64>,
+    pub qd_rel_rad_s: Joints<f64>,
 }
 
 /// The plant's state as Rapier has it after a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlantState {
-    /// Relative joint coordinates, as the encoders read them: (θ2, θ3 − θ2), and their rates.
-    pub q_rel_rad: [f64; 2],
-    pub qd_rel_rad_s: [f64; 2],
-    /// Absolute angles (θ2, θ3) and their rates, accelerations over the last step.
-    pub q_abs_rad: [f64; 2],
-    pub qd_abs_rad_s: [f64; 2],
-    pub qdd_abs_rad_s2: [f64; 2],
-    /// Tip of the last link, (y, z), from the body pose.
-    pub tip_m: [f64; 2],
+    /// Relative joint coordinates, as the encoders read them: (θ2, θ3 − θ2), after q1 when axis
+    /// 1 is active; and their rates.
+    pub q_rel_rad: Joints<f64>,
+    pub qd_rel_rad_s: Joints<f64>,
+    /// The paper's angles: q1, then the absolute (θ2, θ3); their rates, and their accelerations
+    /// over the last step.
+    pub q_abs_rad: Joints<f64>,
+    pub qd_abs_rad_s: Joints<f64>,
+    pub qdd_abs_rad_s2: Joints<f64>,
+    /// Tip of the last link, (x, y, z), from the body pose.
+    pub tip_m: [f64; 3],
     /// Total contact force on the arm over the last step (Rapier contacts + the pendulum's
-    /// padding), (Fy, Fz).
-    pub contact_force_n: [f64; 2],
+    /// padding), (Fx, Fy, Fz).
+    pub contact_force_n: [f64; 3],
     /// Sum of the normal components of those forces.
     pub contact_normal_n: f64,
-    /// Force-weighted mean contact point, (y, z); NaN when not in contact.
-    pub contact_point_m: [f64; 2],
+    /// Force-weighted mean contact point, (x, y, z); NaN when not in contact.
+    pub contact_point_m: [f64; 3],
     /// Pendulum angle from hanging, and its rate (0 without a pendulum).
     pub pendulum_angle_rad: f64,
     pub pendulum_rate_rad_s: f64,
@@ -97,7 +110,13 @@ pub struct PlantState {
 pub struct Plant {
     world: PhysicsWorld,
     links: Vec<Link>,
-    torque_limit_nm: [f64; 2],
+    /// Where link 2 is in `links` (1 when axis 1 is active): the world's loads name links 2
+    /// and 3.
+    planar_offset: usize,
+    /// True when every joint turns about world x (the planar arm): torques are applied about
+    /// x without turning each axis into the world.
+    planar: bool,
+    torque_limit_nm: Joints<f64>,
     state: PlantState,
     dt_s: f64,
     contacts: Contacts,
@@ -107,7 +126,7 @@ pub struct Plant {
     rigid: ContactSum,
     /// The held actuation (applied torques, known loads), re-applied to each piece of a split
     /// step.
-    torque_nm: [f64; 2],
+    torque_nm: Joints<f64>,
     loads: Vec<Load>,
     /// The most pieces a step in soft contact is split into (1 = never).
     contact_pieces: usize,
@@ -118,7 +137,7 @@ pub struct Plant {
     /// The end of each piece of the last step (one for an unsplit step).
     pieces: Vec<Piece>,
     /// Stiction per joint: the break-away torque, where it is above the sliding friction.
-    breakaway_nm: [Option<f64>; 2],
+    breakaway_nm: Joints<Option<f64>>,
 }
 
 /// Why the Rapier plant could not be built.
@@ -133,13 +152,13 @@ pub enum PlantError {
 }
 
 impl Plant {
-    /// Builds the arm at absolute angles `q0_abs_rad` (θ2, θ3), at rest, stepping `dt_s` per
-    /// physics step in `solver_substeps` Rapier substeps, a step near soft contact split into
-    /// at most `contact_pieces`.
+    /// Builds the arm at joint coordinates `q0_rad` (chain order, relative: as the encoders
+    /// read them), at rest, stepping `dt_s` per physics step in `solver_substeps` Rapier
+    /// substeps, a step near soft contact split into at most `contact_pieces`.
     pub fn new(
         p: &PlantParams,
         env: &Environment,
-        q0_abs_rad: [f64; 2],
+        q0_rad: &[f64],
         dt_s: f64,
         solver_substeps: usize,
         contact_pieces: usize,
@@ -154,42 +173,43 @@ impl Plant {
         world.integration_parameters.contact_clustering = false;
         let base = world.insert_body(RigidBodyBuilder::fixed());
         // The arm from its chain description (`sim::multibody`), the one the model also has.
-        let chain = SerialChain::from_arm(&p.arm_model());
+        let chain = p.chain();
         let arm = build_arm(&mut world, base, &chain)?;
-        let params = std::iter::once(p.link2).chain(p.link3);
-        let links = arm
+        let links: Vec<Link> = arm
             .bodies
             .iter()
             .zip(&arm.joints)
-            .zip(params)
-            .map(|((&body, &joint), params)| Link {
+            .zip(p.links().zip(&chain.joints))
+            .map(|((&body, &joint), (params, j))| Link {
                 body,
                 joint,
                 params,
+                axis: Vector::new(j.axis.x, j.axis.y, j.axis.z),
             })
             .collect();
-        let torque_limit_nm = p.torque_limits_nm();
+        let planar = links.iter().all(|l| l.axis == Vector::X);
         let mut plant = Plant {
             world,
             links,
-            torque_limit_nm,
+            planar_offset: 2 - p.first_joint(),
+            planar,
+            torque_limit_nm: p.chain_torque_limits_nm(),
             state: PlantState::default(),
             dt_s,
             contacts: Contacts::default(),
             pad: ContactSum::default(),
             rigid: ContactSum::default(),
-            torque_nm: [0.0; 2],
+            torque_nm: [0.0; MAX_JOINTS],
             loads: Vec::new(),
             contact_pieces: contact_pieces.max(1),
             solver_substeps: solver_substeps.max(1),
             planned_pieces: None,
             pieces: Vec::new(),
-            breakaway_nm: p.breakaway_nm,
+            breakaway_nm: p.chain_breakaway_nm(),
         };
-        let q0_rel = [q0_abs_rad[0], q0_abs_rad[1] - q0_abs_rad[0]];
-        set_joints(&mut plant.world, &arm, &chain, &q0_rel[..chain.dof()]);
-        let arm: Vec<ArmLink> = plant
-            .links
+        set_joints(&mut plant.world, &arm, &chain, q0_rad);
+        // Links 2 and 3 carry the colliders (link 1 is the column on axis 1).
+        let arm: Vec<ArmLink> = plant.links[plant.planar_offset..]
             .iter()
             .map(|l| ArmLink {
                 body: l.body,
@@ -204,10 +224,15 @@ impl Plant {
     fn read_state(&self, prev: Option<&PlantState>) -> PlantState {
         let mut s = PlantState::default();
         (s.q_rel_rad, s.qd_rel_rad_s) = self.joint_coords();
-        s.q_abs_rad = [s.q_rel_rad[0], s.q_rel_rad[0] + s.q_rel_rad[1]];
-        s.qd_abs_rad_s = [s.qd_rel_rad_s[0], s.qd_rel_rad_s[0] + s.qd_rel_rad_s[1]];
+        (s.q_abs_rad, s.qd_abs_rad_s) = (s.q_rel_rad, s.qd_rel_rad_s);
+        // θ3 = θ2 + (θ3 − θ2): joint 3's absolute angle, when there is a joint 3.
+        let j3 = self.planar_offset + 1;
+        if j3 < self.links.len() {
+            s.q_abs_rad[j3] += s.q_rel_rad[j3 - 1];
+            s.qd_abs_rad_s[j3] += s.qd_rel_rad_s[j3 - 1];
+        }
         if let Some(p) = prev {
-            for i in 0..2 {
+            for i in 0..self.links.len() {
                 s.qdd_abs_rad_s2[i] = (s.qd_abs_rad_s[i] - p.qd_abs_rad_s[i]) / self.dt_s;
             }
         }
@@ -215,33 +240,19 @@ impl Plant {
         let tip = self.world.bodies[last.body]
             .position()
             .transform_point(Vector::new(0.0, 0.0, -last.params.length_m));
-        s.tip_m = [tip.y, tip.z];
+        s.tip_m = [tip.x, tip.y, tip.z];
+        s.contact_point_m = [f64::NAN; 3];
         if prev.is_some() {
-            let rapier = &self.rigid;
-            let total = [
-                rapier.force[0] + self.pad.force[0],
-                rapier.force[1] + self.pad.force[1],
-            ];
-            let w = rapier.normal + self.pad.normal;
-            s.contact_force_n = total;
+            let (rapier, pad) = (&self.rigid, &self.pad);
+            let w = rapier.normal + pad.normal;
+            s.contact_force_n = [0, 1, 2].map(|i| rapier.force[i] + pad.force[i]);
             s.contact_normal_n = w;
-            s.contact_point_m = if w > 0.0 {
-                [
-                    (rapier.weighted_point[0] + self.pad.weighted_point[0]) / w,
-                    (rapier.weighted_point[1] + self.pad.weighted_point[1]) / w,
-                ]
-            } else {
-                [f64::NAN, f64::NAN]
-            };
-        } else {
-            s.contact_point_m = [f64::NAN, f64::NAN];
+            if w > 0.0 {
+                s.contact_point_m =
+                    [0, 1, 2].map(|i| (rapier.weighted_point[i] + pad.weighted_point[i]) / w);
+            }
         }
         (s.pendulum_angle_rad, s.pendulum_rate_rad_s) = self.contacts.pendulum_state(&self.world);
-        if self.links.len() == 1 {
-            s.q_abs_rad[1] = 0.0;
-            s.qd_abs_rad_s[1] = 0.0;
-            s.qdd_abs_rad_s2[1] = 0.0;
-        }
         s
     }
 
@@ -251,6 +262,26 @@ impl Plant {
 
     pub fn joints(&self) -> usize {
         self.links.len()
+    }
+
+    /// The paper's number of the first joint: 1 when axis 1 is active, else 2.
+    pub fn first_joint(&self) -> usize {
+        2 - self.planar_offset
+    }
+
+    /// The tip as the fault messages give it: (y, z) for the planar arm, (x, y, z) else.
+    pub fn tip_for_words(&self) -> Vec<f64> {
+        let t = &self.state.tip_m;
+        if self.planar_offset == 0 {
+            t[1..].to_vec()
+        } else {
+            t.to_vec()
+        }
+    }
+
+    /// The link a world load names (links 2 and 3 of the paper).
+    fn load_link(&self, body: Body) -> Option<&Link> {
+        self.links.get(self.planar_offset + body.index())
     }
 
     /// Kinetic plus gravitational energy of the arm's links and the pendulum's bob, from
@@ -273,13 +304,13 @@ impl Plant {
 
     /// Power the motors (applied torques on the joints' own velocities) and the world's known
     /// loads put into the arm now (W).
-    pub fn input_power_w(&self, tau_applied_nm: [f64; 2], ext: &[Load]) -> f64 {
+    pub fn input_power_w(&self, tau_applied_nm: Joints<f64>, ext: &[Load]) -> f64 {
         let s = &self.state;
         let mut p: f64 = (0..self.links.len())
             .map(|i| tau_applied_nm[i] * s.qd_rel_rad_s[i])
             .sum();
         for load in ext {
-            if let Some(link) = self.links.get(load.body.index()) {
+            if let Some(link) = self.load_link(load.body) {
                 let rb = &self.world.bodies[link.body];
                 let point = rb
                     .position()
@@ -294,8 +325,8 @@ impl Plant {
 
     /// The torque each actuator delivers for command `tau_cmd_nm`: clipped at its peak torque.
     /// The schedule calls this once per control tick (the command is held until the next).
-    pub fn saturate(&self, tau_cmd_nm: [f64; 2]) -> [f64; 2] {
-        let mut tau = [0.0; 2];
+    pub fn saturate(&self, tau_cmd_nm: Joints<f64>) -> Joints<f64> {
+        let mut tau = [0.0; MAX_JOINTS];
         for i in 0..self.links.len() {
             tau[i] = tau_cmd_nm[i].clamp(-self.torque_limit_nm[i], self.torque_limit_nm[i]);
         }
@@ -304,7 +335,7 @@ impl Plant {
 
     /// **Applies the torque**: `tau_applied_nm` (already saturated, [`Plant::saturate`]) as
     /// joint torques, with the known loads `ext`. Both persist until the next call.
-    pub fn actuate(&mut self, tau_applied_nm: [f64; 2], ext: &[Load]) {
+    pub fn actuate(&mut self, tau_applied_nm: Joints<f64>, ext: &[Load]) {
         self.torque_nm = tau_applied_nm;
         self.loads.clear();
         self.loads.extend_from_slice(ext);
@@ -315,16 +346,28 @@ impl Plant {
     fn apply_actuation(&mut self) {
         let n = self.links.len();
         let tau = self.torque_nm;
+        // Each joint's axis in the world (its child link's frame turns it).
+        let mut axes = [Vector::X; MAX_JOINTS];
+        if !self.planar {
+            for (a, l) in axes.iter_mut().zip(&self.links) {
+                *a = self.world.bodies[l.body].rotation() * l.axis;
+            }
+        }
         for i in 0..n {
             let child = tau[i];
             let reaction = if i + 1 < n { tau[i + 1] } else { 0.0 };
+            let torque = if self.planar {
+                Vector::new(child - reaction, 0.0, 0.0)
+            } else {
+                axes[i] * child - axes[(i + 1).min(n - 1)] * reaction
+            };
             let rb = &mut self.world.bodies[self.links[i].body];
             rb.reset_torques(false);
             rb.reset_forces(false);
-            rb.add_torque(Vector::new(child - reaction, 0.0, 0.0), false);
+            rb.add_torque(torque, false);
         }
         for load in &self.loads {
-            if let Some(link) = self.links.get(load.body.index()) {
+            if let Some(&link) = self.links.get(self.planar_offset + load.body.index()) {
                 let rb = &mut self.world.bodies[link.body];
                 let point = rb
                     .position()
@@ -335,8 +378,8 @@ impl Plant {
         }
     }
 
-    fn joint_coords(&self) -> ([f64; 2], [f64; 2]) {
-        let (mut q, mut v) = ([0.0; 2], [0.0; 2]);
+    fn joint_coords(&self) -> (Joints<f64>, Joints<f64>) {
+        let (mut q, mut v) = ([0.0; MAX_JOINTS], [0.0; MAX_JOINTS]);
         if let Some((mb, _)) = self.world.multibody_joints.get(self.links[0].joint) {
             let vel = mb.generalized_velocity();
             for i in 0..self.links.len() {
@@ -445,23 +488,27 @@ impl Plant {
         }
     }
 
-    /// Pendulum bob centre, (y, z), when there is one.
-    pub fn bob_m(&self) -> Option<[f64; 2]> {
+    /// Pendulum bob centre, (x, y, z), when there is one.
+    pub fn bob_m(&self) -> Option<[f64; 3]> {
         self.contacts.bob_m(&self.world)
     }
 
-    /// Each link's axis in the world, joint to end, for drawing.
+    /// Each link in the world, from its joint to the next joint (the last to the tip), for
+    /// drawing.
     pub fn link_segments(&self) -> Vec<Segment> {
+        let at = |l: &Link| {
+            self.world.bodies[l.body]
+                .position()
+                .transform_point(Vector::ZERO)
+        };
+        let xyz = |v: Vector| [v.x, v.y, v.z];
+        let tip = self.state.tip_m;
         self.links
             .iter()
-            .map(|l| {
-                let pose = self.world.bodies[l.body].position();
-                let a = pose.transform_point(Vector::ZERO);
-                let b = pose.transform_point(Vector::new(0.0, 0.0, -l.params.length_m));
-                Segment {
-                    from_m: [a.y, a.z],
-                    to_m: [b.y, b.z],
-                }
+            .enumerate()
+            .map(|(i, l)| Segment {
+                from_m: xyz(at(l)),
+                to_m: self.links.get(i + 1).map_or(tip, |next| xyz(at(next))),
             })
             .collect()
     }

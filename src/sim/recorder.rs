@@ -2,40 +2,32 @@
 //! [`channels::recorded`] order) and one 3D scene frame every `scene_ns`. What goes to the
 //! `.rrd` file or a viewer is written from these by `output`.
 
+use super::control::ControlOut;
 use super::encoder::Encoder;
-use super::plant::{Plant, PlantState};
-use crate::channels::{self, SceneFrame, Trace};
+use super::plant::{Joints, Plant, PlantState};
+use crate::channels::{self, Layout, SceneFrame, Trace};
 use bevy_ecs::prelude::*;
-use controllers::TickOutput;
 
 #[derive(Resource)]
 pub struct Recorder {
     pub trace: Trace,
     pub scene: Vec<SceneFrame>,
-    pub joints: usize,
-    pub pendulum: bool,
+    pub layout: Layout,
     row: Vec<f64>,
 }
 
 impl Recorder {
     /// Room for every row and frame of a run of `duration_ns` up front (the columns never
     /// reallocate).
-    pub fn new(
-        joints: usize,
-        pendulum: bool,
-        duration_ns: u64,
-        record_ns: u64,
-        scene_ns: u64,
-    ) -> Self {
-        let names = channels::recorded(joints, pendulum);
+    pub fn new(layout: Layout, duration_ns: u64, record_ns: u64, scene_ns: u64) -> Self {
+        let names = channels::recorded_as(&layout);
         let rows = (duration_ns / record_ns + 1) as usize;
         let frames = (duration_ns / scene_ns + 1) as usize;
         Self {
             row: Vec::with_capacity(names.len()),
             trace: Trace::with_capacity(names, rows),
             scene: Vec::with_capacity(frames),
-            joints,
-            pendulum,
+            layout,
         }
     }
 }
@@ -46,39 +38,34 @@ impl Recorder {
 #[derive(Resource, Default)]
 pub struct ContactMean {
     steps: u32,
-    force: [f64; 2],
+    force: [f64; 3],
     normal: f64,
-    weighted_point: [f64; 2],
+    weighted_point: [f64; 3],
 }
 
 impl ContactMean {
     pub fn add(&mut self, s: &PlantState) {
         self.steps += 1;
-        self.force[0] += s.contact_force_n[0];
-        self.force[1] += s.contact_force_n[1];
+        for i in 0..3 {
+            self.force[i] += s.contact_force_n[i];
+        }
         self.normal += s.contact_normal_n;
         if s.contact_normal_n > 0.0 {
-            self.weighted_point[0] += s.contact_normal_n * s.contact_point_m[0];
-            self.weighted_point[1] += s.contact_normal_n * s.contact_point_m[1];
+            for i in 0..3 {
+                self.weighted_point[i] += s.contact_normal_n * s.contact_point_m[i];
+            }
         }
     }
 
     /// (force, normal force, point) averaged since the last call; resets.
-    fn take(&mut self) -> ([f64; 2], f64, [f64; 2]) {
+    fn take(&mut self) -> ([f64; 3], f64, [f64; 3]) {
         let n = f64::from(self.steps.max(1));
         let point = if self.normal > 0.0 {
-            [
-                self.weighted_point[0] / self.normal,
-                self.weighted_point[1] / self.normal,
-            ]
+            self.weighted_point.map(|p| p / self.normal)
         } else {
-            [f64::NAN; 2]
+            [f64::NAN; 3]
         };
-        let out = (
-            [self.force[0] / n, self.force[1] / n],
-            self.normal / n,
-            point,
-        );
+        let out = (self.force.map(|f| f / n), self.normal / n, point);
         *self = Self::default();
         out
     }
@@ -88,12 +75,12 @@ impl ContactMean {
 pub struct RowInputs<'a> {
     pub plant: &'a Plant,
     pub encoders: &'a [Encoder],
-    pub tick: &'a TickOutput,
+    pub tick: &'a ControlOut,
     /// The torque held from `t_ns` on, as commanded and as the actuators deliver it.
-    pub tau_cmd_nm: [f64; 2],
-    pub tau_applied_nm: [f64; 2],
+    pub tau_cmd_nm: Joints<f64>,
+    pub tau_applied_nm: Joints<f64>,
     /// Whether the actuators clipped it.
-    pub clipped: [bool; 2],
+    pub clipped: Joints<bool>,
     /// Sum of the world's known loads at `t_ns`.
     pub external_n: [f64; 2],
 }
@@ -104,7 +91,9 @@ impl Recorder {
         let s = r.plant.state();
         let (o, enc, ext) = (r.tick, r.encoders, r.external_n);
         let (cmd, applied, clipped) = (r.tau_cmd_nm, r.tau_applied_nm, r.clipped);
-        let n = self.joints;
+        let n = self.layout.joints;
+        // The vectors' (y, z), or (x, y, z) on the 3-DOF arm.
+        let from = usize::from(!self.layout.spatial);
         let mut row = std::mem::take(&mut self.row);
         row.clear();
         let per_joint: [&dyn Fn(usize) -> f64; 11] = [
@@ -125,15 +114,16 @@ impl Recorder {
                 row.push(f(i));
             }
         }
-        row.extend_from_slice(&s.tip_m);
-        row.extend_from_slice(&[o.reference.x0[0], o.reference.x0[1]]);
+        row.extend_from_slice(&s.tip_m[from..]);
+        row.extend_from_slice(&o.x0_m[from..]);
         let (contact_f, contact_n, contact_p) = contact.take();
-        row.extend_from_slice(&[ext[0] + contact_f[0], ext[1] + contact_f[1]]);
-        row.extend_from_slice(&o.force_est_n);
+        let total = [contact_f[0], ext[0] + contact_f[1], ext[1] + contact_f[2]];
+        row.extend_from_slice(&total[from..]);
+        row.extend_from_slice(&o.force_est_n[from..]);
         row.push(contact_n);
-        row.extend_from_slice(&contact_p);
-        row.extend_from_slice(&o.surface_point_m);
-        if self.pendulum {
+        row.extend_from_slice(&contact_p[from..]);
+        row.extend_from_slice(&o.surface_point_m[from..]);
+        if self.layout.pendulum {
             row.push(s.pendulum_angle_rad);
             row.push(s.pendulum_rate_rad_s);
         }
@@ -142,14 +132,15 @@ impl Recorder {
     }
 
     /// One scene frame at `t_ns`.
-    pub fn record_scene(&mut self, t_ns: u64, plant: &Plant, o: &TickOutput, ext: [f64; 2]) {
+    pub fn record_scene(&mut self, t_ns: u64, plant: &Plant, o: &ControlOut, ext: [f64; 2]) {
         let s = plant.state();
+        let c = s.contact_force_n;
         self.scene.push(SceneFrame {
             t_ns,
             links: plant.link_segments(),
-            x0_m: [o.reference.x0[0], o.reference.x0[1]],
+            x0_m: o.x0_m,
             tip_m: s.tip_m,
-            force_true_n: [ext[0] + s.contact_force_n[0], ext[1] + s.contact_force_n[1]],
+            force_true_n: [c[0], ext[0] + c[1], ext[1] + c[2]],
             force_est_n: o.force_est_n,
             bob_m: plant.bob_m(),
             surface_point_m: o.surface_point_m,

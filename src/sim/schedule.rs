@@ -24,18 +24,18 @@
 //! torques a full run applied, row by row, open loop.
 
 use super::actuation::OutputChain;
-use super::control::ArmControl;
+use super::control::{ArmControl, ControlOut};
 use super::encoder::Encoder;
-use super::plant::{loads_at, Load, Plant};
+use super::plant::{loads_at, Joints, Load, Plant};
 use super::recorder::{ContactMean, Recorder, RowInputs};
 use super::timing::Timing;
 use super::watchdog::Watch;
 use crate::outcome::CommandTick;
-use crate::params::{total_external, RunConfig, Sensing};
+use crate::params::{total_external, RunConfig, Sensing, MAX_JOINTS};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{ScheduleLabel, SingleThreadedExecutor};
 use controllers::sensor::EncoderSample;
-use controllers::{JointEstimate, TickOutput};
+use controllers::JointEstimate;
 use std::time::Instant;
 
 /// One pass of the simulation at time t: control, record, physics step, sensors.
@@ -85,7 +85,7 @@ pub struct Encoders(pub Vec<Encoder>);
 #[derive(Resource)]
 pub struct Ctrl {
     pub controller: ArmControl,
-    pub last: TickOutput,
+    pub last: ControlOut,
     pub ticks: u64,
     /// Every tick's command and the controller's clamp of it.
     pub commands: Vec<CommandTick>,
@@ -97,9 +97,9 @@ pub struct Ctrl {
 /// (`actuation.rs`) clipped — and whether it was clipped.
 #[derive(Resource, Default)]
 pub struct Held {
-    pub cmd_nm: [f64; 2],
-    pub applied_nm: [f64; 2],
-    pub clipped: [bool; 2],
+    pub cmd_nm: Joints<f64>,
+    pub applied_nm: Joints<f64>,
+    pub clipped: Joints<bool>,
 }
 
 impl Held {
@@ -107,11 +107,12 @@ impl Held {
     /// their limits, and which joints were clipped — the delivered torque, or the held command
     /// itself (the D/A's full scale is the actuator's range, so with an output chain a command
     /// beyond it is clamped there, before the amplifier).
-    fn deliver(&mut self, plant: &Plant, torque_nm: [f64; 2]) {
+    fn deliver(&mut self, plant: &Plant, torque_nm: Joints<f64>) {
         self.applied_nm = plant.saturate(torque_nm);
         let cmd_in_range = plant.saturate(self.cmd_nm);
-        self.clipped =
-            [0, 1].map(|i| self.applied_nm[i] != torque_nm[i] || cmd_in_range[i] != self.cmd_nm[i]);
+        self.clipped = std::array::from_fn(|i| {
+            self.applied_nm[i] != torque_nm[i] || cmd_in_range[i] != self.cmd_nm[i]
+        });
     }
 }
 
@@ -122,7 +123,7 @@ pub struct Chain(pub Option<OutputChain>);
 /// Physics steps in which each joint's command was clipped at its torque limit.
 #[derive(Resource, Default)]
 pub struct Saturation {
-    pub steps: [u64; 2],
+    pub steps: Joints<u64>,
 }
 
 /// A buffer for the world's loads at one instant (the step loop allocates nothing).
@@ -132,14 +133,15 @@ pub struct Loads(pub Vec<Load>);
 /// Joint angles and rates at the start of the step.
 #[derive(Resource, Default)]
 pub struct PrevJoints {
-    q_rel_rad: [f64; 2],
-    qd_rel_rad_s: [f64; 2],
+    q_rel_rad: Joints<f64>,
+    qd_rel_rad_s: Joints<f64>,
 }
 
 /// The torques a full run applied, replayed by the bare-physics schedule: one per record row.
 #[derive(Resource)]
 pub struct Replay {
-    pub tau_nm: [Vec<f64>; 2],
+    /// One column per joint.
+    pub tau_nm: Vec<Vec<f64>>,
 }
 
 /// The schedule of a full run, or (`replay`) of the bare-physics replay.
@@ -218,9 +220,9 @@ fn tick(
     plant: &Plant,
     enc: &[Encoder],
     controller: &mut ArmControl,
-) -> (TickOutput, u64, [EncoderSample; 2]) {
+) -> (ControlOut, u64, Joints<EncoderSample>) {
     let now_clock = (clock.t_ns as u128 * cfg.encoder.clock_hz as u128 / 1_000_000_000) as u64;
-    let mut samples = [EncoderSample::default(); 2];
+    let mut samples = [EncoderSample::default(); MAX_JOINTS];
     for (s, e) in samples.iter_mut().zip(enc) {
         *s = e.sample();
     }
@@ -230,13 +232,13 @@ fn tick(
             let force = (cfg.sensing == Sensing::ForceSensor).then(|| {
                 let c = plant.state().contact_force_n;
                 let ext = total_external(&cfg.external, clock.t_ns as f64 * 1e-9);
-                [c[0] + ext[0], c[1] + ext[1]]
+                [c[0], c[1] + ext[0], c[2] + ext[1]]
             });
             controller.tick(now_clock, &samples[..enc.len()], None, force)
         }
         Sensing::Reference => {
             let s = plant.state();
-            let states: Vec<JointEstimate> = (0..2)
+            let states: Vec<JointEstimate> = (0..plant.joints().max(2))
                 .map(|i| JointEstimate {
                     q_rad: s.q_abs_rad[i],
                     qd_rad_s: s.qd_abs_rad_s[i],
@@ -252,17 +254,18 @@ fn tick(
 /// The replay's control phase: the torque the full run applied at this row, held.
 fn replay_hold(clock: Res<Clock>, cfg: Res<Config>, replay: Res<Replay>, mut held: ResMut<Held>) {
     let cfg = &cfg.0;
-    let rows = replay.tau_nm[0].len();
+    let rows = replay.tau_nm.first().map_or(0, Vec::len);
     let per_row = (cfg.record_ns / cfg.physics_step_ns).max(1);
     let row = ((clock.t_ns / cfg.physics_step_ns / per_row) as usize).min(rows.saturating_sub(1));
-    let tau = if rows > 0 {
-        [replay.tau_nm[0][row], replay.tau_nm[1][row]]
-    } else {
-        [0.0; 2]
-    };
+    let mut tau = [0.0; MAX_JOINTS];
+    if rows > 0 {
+        for (t, col) in tau.iter_mut().zip(&replay.tau_nm) {
+            *t = col[row];
+        }
+    }
     held.cmd_nm = tau;
     held.applied_nm = tau;
-    held.clipped = [false; 2];
+    held.clipped = [false; MAX_JOINTS];
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -324,7 +327,7 @@ fn physics_step(
     let t0 = Instant::now();
     loads_at(&cfg.external, clock.t_ns as f64 * 1e-9, &mut loads.0);
     plant.0.actuate(held.applied_nm, &loads.0);
-    for i in 0..2 {
+    for i in 0..plant.0.joints() {
         if held.clipped[i] {
             saturation.steps[i] += 1;
         }
@@ -337,7 +340,7 @@ fn physics_step(
     timing.times.physics += t0.elapsed();
     if let Some(mut watch) = watch {
         let (t, h) = (clock.t_ns, cfg.physics_step_ns);
-        let range = cfg.plant.joint_range_rad;
+        let range = cfg.plant.chain_ranges_rad();
         if let Some(end_ns) = watch.check(
             t,
             h,

@@ -3,7 +3,7 @@
 //! than the motors and the known loads put in. The first violation (or a Ctrl-C) stops the run
 //! at that step, with the time and the state in words; what was simulated is kept.
 
-use super::plant::{loads_at, Load, Plant};
+use super::plant::{loads_at, Joints, Load, Plant};
 use crate::outcome::{Fault, FaultKind};
 use crate::params::ExternalForce;
 use bevy_ecs::prelude::*;
@@ -45,8 +45,8 @@ impl Watch {
         t_ns: u64,
         h_ns: u64,
         p: &Plant,
-        tau_applied_nm: [f64; 2],
-        range_rad: [f64; 2],
+        tau_applied_nm: Joints<f64>,
+        range_rad: Joints<f64>,
         forces: &[ExternalForce],
         now: &mut Vec<Load>,
     ) -> Option<u64> {
@@ -80,7 +80,7 @@ impl Watch {
             FaultKind::NonFinite
         } else if let Some(i) = (0..n).find(|&i| s.q_rel_rad[i].abs() > range_rad[i]) {
             FaultKind::JointRange {
-                joint: i as u8 + 2,
+                joint: (p.first_joint() + i) as u8,
                 angle_rad: s.q_rel_rad[i],
                 limit_rad: range_rad[i],
             }
@@ -101,7 +101,7 @@ impl Watch {
                 "joints {:?} rad, rates {:?} rad/s, tip {:?} m, energy {:.4} J (start {:.4} J)",
                 &s.q_rel_rad[..n],
                 &s.qd_rel_rad_s[..n],
-                s.tip_m,
+                p.tip_for_words(),
                 e,
                 e0
             ),

@@ -86,6 +86,8 @@ pub fn environment(world: &World) -> Result<Environment, WorldError> {
                 )?,
                 pad_damping_n_s_m: damping,
                 angle_rad: check_finite(world, "pendulum.angle_rad", p.angle_rad)?,
+                pivot_x_m: check_coord(world, "pendulum.pivot_x_m", p.pivot_x_m)?,
+                axis: p.axis,
             })
         }
     };

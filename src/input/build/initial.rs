@@ -1,23 +1,70 @@
 //! `[initial]`: the arm's starting absolute angles (θ2, θ3), at rest — given, or from the tip's
-//! offset to X0(0) on the chosen elbow branch — inside each joint's range.
+//! offset to X0(0) on the chosen elbow branch — inside each joint's range. On the 3-DOF arm
+//! also axis 1's angle q1: the tip at (x, y, z) lies in the arm's plane turned by q1 about z,
+//! (−r sin q1, r cos q1, z), so q1 = atan2(−x, y) and (θ2, θ3) reach (r, z) in that plane.
 
 use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
 use crate::input::{World, WorldError};
-use crate::params::PlantParams;
+use crate::params::{PathPlane, PlantParams};
 use controllers::Path;
 use nalgebra::Vector2;
 
-pub fn initial(world: &World, plant: &PlantParams, path: &Path) -> Result<[f64; 2], WorldError> {
+/// The initial absolute angles (θ2, θ3) and, on the 3-DOF arm, axis 1's angle (else 0).
+pub fn initial(
+    world: &World,
+    plant: &PlantParams,
+    path: &Path,
+    plane: &PathPlane,
+) -> Result<([f64; 2], f64), WorldError> {
     let s = &world.spec;
     let n = plant.joints();
+    let spatial = plant.link1.is_some();
+    let mut q1 = 0.0;
+    if !spatial && s.initial.tip_offset_normal_m != 0.0 {
+        return Err(world.invalid(
+            "initial.tip_offset_normal_m",
+            "the 2-DOF arm's tip stays in its plane: remove it, or set arm.kind = \"dd3\"",
+        ));
+    }
     let q0_abs_rad = match (&s.initial.q_rad, &s.initial.tip_offset_m) {
         (Some(_), Some(_)) => {
             return Err(world.invalid("initial", "give either q_rad or tip_offset_m, not both"))
         }
+        (Some(q), None) if spatial => {
+            let q = finite_vec_any(world, "initial.q_rad", q, n)?;
+            q1 = q[0];
+            [q[1], q[2]]
+        }
         (Some(q), None) => {
             let q = finite_vec_any(world, "initial.q_rad", q, n)?;
             [q[0], if n == 2 { q[1] } else { 0.0 }]
+        }
+        (None, Some(off)) if spatial => {
+            let x0 = path.at(0.0).x0;
+            let p = plane.point(x0[0] + off[0], x0[1] + off[1]);
+            let nrm = plane.normal();
+            let w = [0, 1, 2].map(|i| p[i] + nrm[i] * s.initial.tip_offset_normal_m);
+            q1 = (-w[0]).atan2(w[1]);
+            let r = w[0].hypot(w[1]);
+            let sign = if s.initial.elbow == Elbow::Positive {
+                1.0
+            } else {
+                -1.0
+            };
+            let q = plant
+                .arm_model()
+                .inverse_kinematics(Vector2::new(r, w[2]), sign)
+                .ok_or_else(|| {
+                    world.invalid(
+                        "initial.tip_offset_m",
+                        format!(
+                            "puts the tip at ({:.4}, {:.4}, {:.4}) m, out of reach",
+                            w[0], w[1], w[2]
+                        ),
+                    )
+                })?;
+            [q[0], q[1]]
         }
         (None, Some(off)) => {
             if n == 1 {
@@ -43,8 +90,17 @@ pub fn initial(world: &World, plant: &PlantParams, path: &Path) -> Result<[f64; 
         }
         (None, None) => [0.0, 0.0],
     };
+    if q1.abs() > plant.joint1_range_rad {
+        return Err(world.invalid(
+            "initial",
+            format!(
+                "joint 1 starts at {q1:.4} rad, outside its range ±{:.4} rad (arm.joint1_range_rad)",
+                plant.joint1_range_rad
+            ),
+        ));
+    }
     let rel0 = [q0_abs_rad[0], q0_abs_rad[1] - q0_abs_rad[0]];
-    for i in 0..n {
+    for i in 0..n.min(2) {
         if rel0[i].abs() > s.plant.joint_range_rad[i] {
             return Err(world.invalid(
                 "initial",
@@ -57,5 +113,5 @@ pub fn initial(world: &World, plant: &PlantParams, path: &Path) -> Result<[f64; 
             ));
         }
     }
-    Ok(q0_abs_rad)
+    Ok((q0_abs_rad, q1))
 }

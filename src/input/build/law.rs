@@ -11,8 +11,9 @@ use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
 use controllers::fallback::ContactFallback;
 use controllers::identify::{IdJoint, IdentifyTarget};
+use controllers::task_law::TaskTarget;
 use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
-use nalgebra::Vector2;
+use nalgebra::{Vector2, Vector3};
 
 pub fn estimator(world: &World) -> Result<EstimatorConfig, WorldError> {
     let s = &world.spec;
@@ -255,14 +256,40 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                     "`cartesian` needs link 3: set plant.with_link3 = true, or use `joint`",
                 ));
             }
-            let axes = target_mbk(world, t, 2, crate::params::PAPER_REFERENCE_MASS_KG)?;
+            // On the 3-DOF arm the target has x, y, z: the planar law's settings take (y, z).
+            let n = if plant.link1.is_some() { 3 } else { 2 };
+            let axes = target_mbk(world, t, n, crate::params::PAPER_REFERENCE_MASS_KG)?;
+            let (y, z) = (axes[n - 2], axes[n - 1]);
             let target = CartesianTarget {
-                mass_kg: Vector2::new(axes[0].0, axes[1].0),
-                damping_n_s_m: Vector2::new(axes[0].1, axes[1].1),
-                stiffness_n_m: Vector2::new(axes[0].2, axes[1].2),
+                mass_kg: Vector2::new(y.0, z.0),
+                damping_n_s_m: Vector2::new(y.1, z.1),
+                stiffness_n_m: Vector2::new(y.2, z.2),
             };
             Law::Cartesian(target)
         }
+    })
+}
+
+/// The 3-DOF arm's target on x, y, z (the Cartesian law only).
+pub fn spatial_target(world: &World) -> Result<TaskTarget<3>, WorldError> {
+    let s = &world.spec;
+    if s.controller.law != LawKind::Cartesian {
+        return Err(world.invalid(
+            "controller.law",
+            "the 3-DOF arm (arm.kind = \"dd3\") runs the Cartesian law only: set law = \"cartesian\"",
+        ));
+    }
+    let axes = target_mbk(
+        world,
+        &s.controller.target,
+        3,
+        crate::params::PAPER_REFERENCE_MASS_KG,
+    )?;
+    let col = |f: fn(&(f64, f64, f64)) -> f64| Vector3::from_iterator(axes.iter().map(f));
+    Ok(TaskTarget {
+        mass_kg: col(|a| a.0),
+        damping_n_s_m: col(|a| a.1),
+        stiffness_n_m: col(|a| a.2),
     })
 }
 

@@ -16,7 +16,7 @@ mod rates;
 
 use super::file::{AccelSource, ForceSource, Predict};
 use super::{World, WorldError};
-use crate::params::{Knobs, Provenance, RunConfig};
+use crate::params::{Knobs, Provenance, RunConfig, SpatialControl};
 use controllers::kalman::KalmanConfig;
 use controllers::ControllerConfig;
 
@@ -41,9 +41,21 @@ impl World {
         let env = environment::environment(world)?;
         let piece_s = r.physics_step_ns as f64 * 1e-9 / f64::from(s.rates.contact_pieces.max(1));
         environment::check_soft_contact(world, &env, piece_s)?;
-        let path = path::path(world, &env, &law, &plant, r.duration_s)?;
-        let q0_abs_rad = initial::initial(world, &plant, &path)?;
-        if !knobs.allow_saturation {
+        let plane = path::plane(world, &plant)?;
+        let path = path::path(world, &env, &law, &plant, &plane, r.duration_s)?;
+        let (q0_abs_rad, q0_axis1_rad) = initial::initial(world, &plant, &path, &plane)?;
+        let spatial = match model::model_link1(world, knobs, &plant)? {
+            Some(model_link1) => Some(SpatialControl {
+                model_link1,
+                rod_radius_m: plant.rod_radius_m,
+                target: law::spatial_target(world)?,
+                plane,
+            }),
+            None => None,
+        };
+        // Ω's torque layer along the path is the planar arm's (analysis::space); the 3-DOF arm
+        // is not checked against it.
+        if !knobs.allow_saturation && spatial.is_none() {
             actuators::check_actuators(
                 world,
                 &plant,
@@ -105,6 +117,8 @@ impl World {
             solver_substeps: s.rates.solver_substeps as usize,
             contact_pieces: s.rates.contact_pieces as usize,
             q0_abs_rad,
+            q0_axis1_rad,
+            spatial,
             external,
             env,
             actuation,

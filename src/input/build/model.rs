@@ -67,6 +67,43 @@ pub fn model(world: &World, knobs: &Knobs, plant: &PlantParams) -> Result<ArmMod
     })
 }
 
+/// The controller's model of link 1 on the 3-DOF arm: the plant's numbers under the model
+/// file's and `[model.link1]`, scaled like the others (None on the 2-DOF arm).
+pub fn model_link1(
+    world: &World,
+    knobs: &Knobs,
+    plant: &PlantParams,
+) -> Result<Option<LinkParams>, WorldError> {
+    let Some(truth) = plant.link1 else {
+        return Ok(None);
+    };
+    let model = if knobs.perfect_model {
+        None
+    } else {
+        world.spec.model.as_ref()
+    };
+    let l1 = match model {
+        None => truth,
+        Some(m) => {
+            let file = world.model_file()?.unwrap_or_default();
+            if m.link1.static_coulomb_nm.is_some() || file.link1.static_coulomb_nm.is_some() {
+                return Err(world.invalid("model.link1.static_coulomb_nm", "stiction is the plant's: the controller's model knows only the sliding coulomb_nm"));
+            }
+            scale_model(
+                m.link1.over(&file.link1.over(&truth)),
+                m.inertia_scale,
+                m.friction_scale,
+            )
+        }
+    };
+    let mut l1 = l1;
+    if knobs.no_coulomb {
+        l1.coulomb_nm = 0.0;
+    }
+    crate::input::check::check_link(world, "model.link1", &l1)?;
+    Ok(Some(l1))
+}
+
 fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
     LinkParams {
         inertia_kgm2: l.inertia_kgm2 * inertia,

@@ -3,7 +3,7 @@
 use crate::input::check::check_finite;
 use crate::input::file::{PlanSpec, ShapeKind, TimeLawKind};
 use crate::input::{World, WorldError};
-use crate::params::{Environment, PlantParams};
+use crate::params::{Environment, PathPlane, PlantParams};
 use controllers::{Geometry, Law, Path, Plan, TimeLaw};
 use nalgebra::Vector2;
 
@@ -32,13 +32,48 @@ pub fn check_x0(world: &World) -> Result<(), WorldError> {
     Ok(())
 }
 
-/// The planned path (z0 put under the surface by `below_surface_m`); for the Cartesian law
-/// every X0 over `duration_s` must be inside the arm's reach.
+/// `[x0.plane]`, checked: u and v unit vectors, normal to each other; only on the 3-DOF arm.
+/// Absent: the vertical plane of the 2-DOF arm.
+pub fn plane(world: &World, plant: &PlantParams) -> Result<PathPlane, WorldError> {
+    let Some(p) = world.spec.x0.plane else {
+        return Ok(PathPlane::VERTICAL);
+    };
+    if plant.link1.is_none() {
+        return Err(world.invalid(
+            "x0.plane",
+            "the 2-DOF arm moves in its vertical plane only: remove [x0.plane], or set arm.kind = \"dd3\"",
+        ));
+    }
+    let all = p.origin_m.iter().chain(&p.u).chain(&p.v);
+    if !all.clone().all(|v| v.is_finite()) {
+        return Err(world.invalid("x0.plane", "every number must be finite"));
+    }
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let unit = |a| (dot(a, a) - 1.0).abs() < 1e-9;
+    if !(unit(p.u) && unit(p.v) && dot(p.u, p.v).abs() < 1e-9) {
+        return Err(world.invalid(
+            "x0.plane",
+            format!(
+                "u and v must be unit vectors normal to each other (got u = {:?}, v = {:?}; e.g. u = [1, 0, 0], v = [0, 1, 0] for a horizontal plane)",
+                p.u, p.v
+            ),
+        ));
+    }
+    Ok(PathPlane {
+        origin_m: p.origin_m,
+        u: p.u,
+        v: p.v,
+    })
+}
+
+/// The planned path (z0 put under the surface by `below_surface_m`) in the coordinates of its
+/// plane; for the Cartesian law every X0 over `duration_s` must be inside the arm's reach.
 pub fn path(
     world: &World,
     env: &Environment,
     law: &Law,
     plant: &PlantParams,
+    plane: &PathPlane,
     duration_s: f64,
 ) -> Result<Path, WorldError> {
     let p = &world.spec.x0;
@@ -75,13 +110,18 @@ pub fn path(
         for i in 0..=n {
             let ts = duration_s * i as f64 / n as f64;
             let x = path.at(ts).x0;
-            let r = x.norm();
+            let w = plane.point(x[0], x[1]);
+            let r = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
             if r >= reach_hi || r <= reach_lo {
+                let at = if plant.link1.is_some() {
+                    format!("({:.4}, {:.4}, {:.4})", w[0], w[1], w[2])
+                } else {
+                    format!("({:.4}, {:.4})", x[0], x[1])
+                };
                 return Err(world.invalid(
                     "x0",
                     format!(
-                        "X0 = ({:.4}, {:.4}) m at t = {ts:.3} s is {r:.4} m from joint 2, outside the reach ({reach_lo:.3}, {reach_hi:.3}) m",
-                        x[0], x[1]
+                        "X0 = {at} m at t = {ts:.3} s is {r:.4} m from joint 2, outside the reach ({reach_lo:.3}, {reach_hi:.3}) m"
                     ),
                 ));
             }
