@@ -315,13 +315,14 @@ pub fn simulate_streamed(
 /// Every channel a run of `cfg` records, in order, before it runs (for a stream's layout):
 /// the simulation's own and the theory added after the run.
 pub fn channel_layout(cfg: &RunConfig) -> Vec<String> {
-    let mut names = channels::recorded(cfg.plant.joints(), cfg.env.pendulum.is_some());
+    let layout = channels::Layout::of(cfg);
+    let mut names = channels::recorded_as(&layout);
     if matches!(cfg.controller.law, Law::Joint(_)) {
         names.push(channels::THEORY_Q2_RAD.into());
     }
     if crate::analysis::theory::free_space(cfg) {
-        names.push(channels::THEORY_TIP_POS_M.y.into());
-        names.push(channels::THEORY_TIP_POS_M.z.into());
+        let columns = channels::THEORY_TIP_POS_M.columns(layout.spatial);
+        names.extend(columns.into_iter().map(String::from));
     }
     if crate::analysis::energy::applies(cfg) {
         names.push(channels::THEORY_ENERGY_J.into());

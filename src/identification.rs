@@ -72,10 +72,23 @@ pub struct JointRun {
 /// evaluated on the angle predicted half a control period ahead (`estimator.lead_s` = T/2): held
 /// by the zero-order hold, a sampled spring acts T/2 late on average, which takes K·T/2 of
 /// damping away — 60 N·m/rad × 1 ms = 0.06 N·m·s on joint 2, more than its D2 = 0.057.
+///
+/// On the 3-DOF arm joint 1 swings on the whole arm with joints 2 and 3 held hanging, and joints
+/// 2 and 3 are released as on the 2-DOF arm, axis 1 fixed (`arm.kind = "dd2"`), as the paper
+/// identified them.
 fn overrides(world: &World, joint: u8, lead_s: f64, user: &[String]) -> Vec<String> {
     let id = &world.spec.identify;
-    let spec = if joint == 2 { id.joint2 } else { id.joint3 };
-    let mut v = vec![
+    let spec = match joint {
+        1 => id.joint1,
+        2 => id.joint2,
+        _ => id.joint3,
+    };
+    let dd3 = world.spec.arm.kind == crate::input::file::ArmKind::Dd3;
+    let mut v = Vec::new();
+    if dd3 && joint > 1 {
+        v.push("arm.kind='dd2'".to_string());
+    }
+    v.extend([
         "controller.law='identify'".to_string(),
         format!("identify.swing={joint}"),
         "x0.start=[0.0,0.0]".into(),
@@ -84,8 +97,10 @@ fn overrides(world: &World, joint: u8, lead_s: f64, user: &[String]) -> Vec<Stri
         "x0.velocity=[0.0,0.0]".into(),
         format!("duration_s={:?}", spec.duration_s),
         format!("estimator.lead_s={lead_s:?}"),
-    ];
-    if joint == 2 {
+    ]);
+    if joint == 1 {
+        v.push("initial.q_rad=[0.0,0.0,0.0]".into());
+    } else if joint == 2 {
         v.push("plant.with_link3=false".into());
         v.push("initial.q_rad=[0.0]".into());
     } else {
@@ -107,53 +122,84 @@ pub fn identify(
         .control_period_s
         .unwrap_or(base.spec.rates.control_period_s);
     let mut runs = Vec::new();
-    for joint in [2u8, 3] {
-        // The hold's T/2, and the output delay the controller itself believes in: its
-        // computation time and its amplifier's data-sheet lag, from its own `[controller.drive]`
-        // (or `[estimator] output_delay_s`) — never the plant's `[actuation]`.
-        let lead_s = 0.5 * period_s + base.output_delay_s()?;
-        let sets = overrides(&base, joint, lead_s, user_sets);
-        let case = Experiment::base(path, &sets, knobs)?;
-        let out = case.simulate()?;
-        let cfg = case.cfg;
-        let pulse = std::f64::consts::TAU / f64::from(cfg.encoder.pulses_per_rev);
-        let counts = out
-            .trace
-            .channel(channels::COUNT.at(usize::from(joint) - 2))
-            .ok_or_else(|| IdentifyError::Fit {
-                joint,
-                problem: "no encoder channel".into(),
-            })?;
-        let t = out.trace.time_s();
-        // From the release on (the step at 0.5 s).
-        let from = t.iter().position(|&x| x >= 0.5).unwrap_or(0);
-        let angle: Vec<f64> = counts[from..].iter().map(|c| c * pulse).collect();
-        let turns = turning_points(&t[from..], &angle, 1.5 * pulse);
-        let spring = match cfg.controller.law {
-            controllers::Law::Identify(t) => t.spring_nm_rad,
-            _ => 0.0,
-        };
-        let fit = fit_decay(&turns, spring, 10.0 * pulse).ok_or_else(|| IdentifyError::Fit {
+    let joints: &[u8] = if base.spec.arm.kind == crate::input::file::ArmKind::Dd3 {
+        &[1, 2, 3]
+    } else {
+        &[2, 3]
+    };
+    for &joint in joints {
+        runs.push(release(path, &base, joint, period_s, user_sets, knobs)?);
+    }
+    Ok(runs)
+}
+
+/// Joint `joint`'s release on the plant of the world `base` (file `path`) and its fit.
+fn release(
+    path: &Path,
+    base: &World,
+    joint: u8,
+    period_s: f64,
+    user_sets: &[String],
+    knobs: &Knobs,
+) -> Result<JointRun, IdentifyError> {
+    // The hold's T/2, and the output delay the controller itself believes in: its
+    // computation time and its amplifier's data-sheet lag, from its own `[controller.drive]`
+    // (or `[estimator] output_delay_s`) — never the plant's `[actuation]`.
+    let lead_s = 0.5 * period_s + base.output_delay_s()?;
+    let sets = overrides(base, joint, lead_s, user_sets);
+    let case = Experiment::base(path, &sets, knobs)?;
+    let out = case.simulate()?;
+    let cfg = case.cfg;
+    let pulse = std::f64::consts::TAU / f64::from(cfg.encoder.pulses_per_rev);
+    let counts = out
+        .trace
+        .channel(channels::COUNT.joint(usize::from(joint)))
+        .ok_or_else(|| IdentifyError::Fit {
+            joint,
+            problem: "no encoder channel".into(),
+        })?;
+    let t = out.trace.time_s();
+    // From the release on (the step at 0.5 s).
+    let from = t.iter().position(|&x| x >= 0.5).unwrap_or(0);
+    let angle: Vec<f64> = counts[from..].iter().map(|c| c * pulse).collect();
+    let turns = turning_points(&t[from..], &angle, 1.5 * pulse);
+    let spring = match (cfg.controller.law, cfg.spatial.map(|s| s.law)) {
+        (_, Some(crate::params::SpatialLaw::Release(r))) => r.spring_nm_rad,
+        (controllers::Law::Identify(t), _) => t.spring_nm_rad,
+        _ => 0.0,
+    };
+    let fit = fit_decay(&turns, spring, 10.0 * pulse).ok_or_else(|| IdentifyError::Fit {
             joint,
             problem: format!(
                 "{} turning points: too few swings above 10 pulses to fit (A10); give a larger step_rad, a stiffer spring or a longer duration_s",
                 turns.len()
             ),
         })?;
-        let truth = if joint == 2 {
-            cfg.plant.link2
-        } else {
-            cfg.plant.link3.unwrap_or(cfg.plant.link2)
-        };
-        runs.push(JointRun {
-            joint,
-            cfg,
-            out,
-            fit,
-            truth,
-        });
+    let truth = match (joint, cfg.plant.link1) {
+        (1, Some(l1)) => axis1_truth(&cfg, l1),
+        (2, _) => cfg.plant.link2,
+        _ => cfg.plant.link3.unwrap_or(cfg.plant.link2),
+    };
+    Ok(JointRun {
+        joint,
+        cfg,
+        out,
+        fit,
+        truth,
+    })
+}
+
+/// Axis 1's true values as its release sees them: its link's friction, and the inertia the
+/// whole arm has about axis 1 with links 2 and 3 hanging, M11(0) of the plant's chain (Table 3's
+/// 0.72 kg·m², by docs/paper.md §11's split).
+fn axis1_truth(cfg: &RunConfig, link1: LinkParams) -> LinkParams {
+    let chain = cfg.plant.chain();
+    let mut data = chain.data();
+    let m = controllers::chain::crba(&chain, &mut data, &vec![0.0; chain.dof()]);
+    LinkParams {
+        inertia_kgm2: m[(0, 0)],
+        ..link1
     }
-    Ok(runs)
 }
 
 /// Which identification `ddarm identify` runs.
@@ -167,11 +213,14 @@ pub enum Method {
 }
 
 impl Method {
-    /// The model file each method writes unless told otherwise.
-    pub fn default_model_file(self) -> &'static str {
-        match self {
-            Method::Paper => "models/identified-paper.toml",
-            Method::LeastSquares => "models/identified.toml",
+    /// The model file each method writes unless told otherwise, for the 2-DOF arm's plant or
+    /// (`dd3`) the 3-DOF arm's.
+    pub fn default_model_file(self, dd3: bool) -> &'static str {
+        match (self, dd3) {
+            (Method::Paper, false) => "models/identified-paper.toml",
+            (Method::LeastSquares, false) => "models/identified.toml",
+            (Method::Paper, true) => "models/identified-dd3-paper.toml",
+            (Method::LeastSquares, true) => "models/identified-dd3.toml",
         }
     }
 
@@ -197,6 +246,9 @@ pub struct LsRun {
     /// The plant's computation delay less the controller's belief of it: what ε should find
     /// (0 on the defaults).
     pub delay_error_s: f64,
+    /// On the 3-DOF arm: joint 1's virtual-spring release (the exciting trajectory moves joints
+    /// 2 and 3 only, axis 1 fixed).
+    pub axis1: Option<JointRun>,
 }
 
 impl LsRun {
@@ -234,13 +286,18 @@ fn ls_overrides(world: &World, user: &[String]) -> Vec<String> {
     let e = &world.spec.identify.excitation;
     let q2 = e.joint2.center_rad - e.joint2.half_stroke_rad;
     let phi = e.joint3.center_rad - e.joint3.half_stroke_rad;
-    let mut v = vec![
+    let mut v = Vec::new();
+    if world.spec.arm.kind == crate::input::file::ArmKind::Dd3 {
+        // Joints 2 and 3 with axis 1 fixed, as the paper identified them.
+        v.push("arm.kind='dd2'".to_string());
+    }
+    v.extend([
         "controller.law='excite'".to_string(),
         "plant.with_link3=true".into(),
         format!("initial.q_rad=[{q2:?},{:?}]", q2 + phi),
         format!("duration_s={:?}", e.duration_s),
         format!("rates.steps_per_control={}", e.steps_per_control),
-    ];
+    ]);
     v.extend(user.iter().cloned());
     v
 }
@@ -288,12 +345,21 @@ pub fn identify_least_squares(
     let fit = identify_ls(&m, &log, &cfg.controller.encoder, &drive, &opts)?;
     let truth = [cfg.plant.link2, cfg.plant.link3.unwrap_or(cfg.plant.link2)];
     let delay_error_s = cfg.actuation.compute_delay_ns as f64 * 1e-9 - d.compute_delay_s;
+    let axis1 = if base.spec.arm.kind == crate::input::file::ArmKind::Dd3 {
+        let period_s = knobs
+            .control_period_s
+            .unwrap_or(base.spec.rates.control_period_s);
+        Some(release(path, &base, 1, period_s, user_sets, knobs)?)
+    } else {
+        None
+    };
     Ok(LsRun {
         cfg,
         out,
         fit,
         truth,
         delay_error_s,
+        axis1,
     })
 }
 
@@ -336,6 +402,10 @@ pub fn report_ls(r: &LsRun) -> String {
             100.0 * p.half_width / t.abs(),
         );
     }
+    if let Some(a) = &r.axis1 {
+        s.push_str("joint 1 by its virtual-spring release (the exciting trajectory moves joints 2 and 3):\n");
+        s.push_str(&report(std::slice::from_ref(a)));
+    }
     s
 }
 
@@ -349,6 +419,13 @@ pub fn write_model_ls(path: &Path, world: &str, r: &LsRun) -> Result<(), Identif
          # lengths, centre of mass, torque limits). Each value's 95 % interval (Newey–West) beside it.\n",
         f.windows_used, f.windows_total
     );
+    if let Some(a) = &r.axis1 {
+        let _ = write!(
+            s,
+            "\n[link1]\n# joint 1 by its virtual-spring release: {}",
+            release_numbers(a)
+        );
+    }
     for (j, link) in r.links().iter().enumerate() {
         let p = &f.params[3 * j..3 * j + 3];
         let _ = write!(
@@ -424,20 +501,24 @@ pub fn write_model(path: &Path, world: &str, runs: &[JointRun]) -> Result<(), Id
          # fill what it does not give (mass, lengths, centre of mass, torque limits).\n"
     );
     for r in runs {
-        let f = &r.fit;
-        let _ = write!(
-            s,
-            "\n[link{}]\n# K = {} N·m/rad, fn = {:.5} Hz, ζ = {:.6}, Δ = {:.6} rad, {} swings\ninertia_kgm2 = {:?}\nviscous_nms_rad = {:?}\ncoulomb_nm = {:?}\n",
-            r.joint,
-            f.spring_nm_rad,
-            f.fn_hz,
-            f.zeta,
-            f.dead_band_rad,
-            f.pairs.len() + 1,
-            f.inertia_kgm2,
-            f.viscous_nms_rad,
-            f.coulomb_nm
-        );
+        let _ = write!(s, "\n[link{}]\n# {}", r.joint, release_numbers(r));
     }
     write_atomically(path, &s)
+}
+
+/// One release's fit as a model file's lines: its numbers as a comment, then the link's
+/// inertia, viscous and Coulomb friction.
+fn release_numbers(r: &JointRun) -> String {
+    let f = &r.fit;
+    format!(
+        "K = {} N·m/rad, fn = {:.5} Hz, ζ = {:.6}, Δ = {:.6} rad, {} swings\ninertia_kgm2 = {:?}\nviscous_nms_rad = {:?}\ncoulomb_nm = {:?}\n",
+        f.spring_nm_rad,
+        f.fn_hz,
+        f.zeta,
+        f.dead_band_rad,
+        f.pairs.len() + 1,
+        f.inertia_kgm2,
+        f.viscous_nms_rad,
+        f.coulomb_nm
+    )
 }

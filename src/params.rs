@@ -219,21 +219,40 @@ impl PathPlane {
 }
 
 /// What the controller is told of the 3-DOF arm beyond the planar arm's settings (its own
-/// config sections, `[model.link1]` and `[controller]`): its model of link 1, the target on
-/// the three world axes, and the plane X0's path is drawn in.
+/// config sections, `[model.link1]` and `[controller]`): its model of link 1, its law (the
+/// target on the three world axes), and the plane X0's path is drawn in.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpatialControl {
     /// The controller's model of link 1.
     pub model_link1: LinkParams,
     /// The radius of links 2 and 3 as the model takes them about their axes, m.
     pub rod_radius_m: f64,
-    /// The target impedance on x, y, z.
-    pub target: TaskTarget<3>,
+    /// The law.
+    pub law: SpatialLaw,
     /// The plane of X0's path.
     pub plane: PathPlane,
 }
 
+/// The 3-DOF arm's law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpatialLaw {
+    /// No control: the motors command nothing.
+    None,
+    /// (12)/(A17) with the target impedance on x, y, z.
+    Cartesian(TaskTarget<3>),
+    /// The identification law (23) on one joint, the others held (`identify.swing` 1, 2 or 3).
+    Release(controllers::chain_controller::JointRelease),
+}
+
 impl SpatialControl {
+    /// The Cartesian law's target on x, y, z (None for another law).
+    pub fn target(&self) -> Option<&TaskTarget<3>> {
+        match &self.law {
+            SpatialLaw::Cartesian(t) => Some(t),
+            _ => None,
+        }
+    }
+
     /// The controller's model as a chain: its planar arm `model` with its link 1.
     pub fn chain(&self, model: &controllers::ArmModel) -> SerialChain {
         SerialChain::dd3(model, &self.model_link1, self.rod_radius_m)
@@ -572,7 +591,11 @@ impl RunConfig {
                 l.inertia_kgm2, l.viscous_nms_rad, l.coulomb_nm
             )
         };
-        let mut numbers = format!("link2: {}", link(&m.link2));
+        let mut numbers = match &self.spatial {
+            Some(sp) => format!("link1: {}; ", link(&sp.model_link1)),
+            None => String::new(),
+        };
+        numbers.push_str(&format!("link2: {}", link(&m.link2)));
         if let Some(l3) = &m.link3 {
             numbers.push_str(&format!("; link3: {}", link(l3)));
         }

@@ -104,6 +104,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         observer_hz: None,
         lead_s: 0.0,
         adapt_coulomb: None,
+        release: None,
     };
     let mut ctl: ChainController<N, N> = ChainController::new(cfg).expect("controller");
     let mut data = chain.data();

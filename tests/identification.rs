@@ -26,7 +26,28 @@ fn recovers_table3_from_virtual_spring_releases() {
     let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
     print!("{}", identify::report(&runs));
     assert_eq!(runs.len(), 2);
-    for r in &runs {
+    within_the_papers_tolerances(&runs);
+}
+
+/// The 3-DOF arm: joint 1 released on the whole arm (joints 2 and 3 held hanging) is
+/// identified within the tolerances of joints 2 and 3, against Table 3's axis-1 row.
+#[test]
+fn the_3dof_arm_identifies_axis_1_like_joints_2_and_3() {
+    let path = World::resolve("dd3-identify").expect("world");
+    let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
+    print!("{}", identify::report(&runs));
+    assert_eq!(runs.iter().map(|r| r.joint).collect::<Vec<_>>(), [1, 2, 3]);
+    // The truth it is judged against is Table 3's axis-1 row: the whole arm hanging, 0.72
+    // kg·m² (docs/paper.md §11's split of it gives it back), 0.0022 N·m·s/rad, 0.1057 N·m.
+    let t = runs[0].truth;
+    assert!((t.inertia_kgm2 - 0.72).abs() < 1e-12, "{}", t.inertia_kgm2);
+    assert_eq!((t.viscous_nms_rad, t.coulomb_nm), (0.0022, 0.1057));
+    within_the_papers_tolerances(&runs);
+}
+
+/// The paper's method within I 2 %, Cf 10 %, D 20 % of the plant's every joint.
+fn within_the_papers_tolerances(runs: &[identify::JointRun]) {
+    for r in runs {
         let (f, t) = (&r.fit, &r.truth);
         let err = |a: f64, b: f64| (a / b - 1.0).abs();
         assert!(
@@ -119,12 +140,32 @@ fn the_committed_model_files_are_what_identify_writes() {
     let runs = identify::identify(&path, &[], &Knobs::default()).expect("identify");
     let paper = dir.join("paper.toml");
     identify::write_model(&paper, "free-swing-friction", &runs).expect("write");
+    // The 3-DOF arm's plant.
+    let path3 = World::resolve("dd3-identify").expect("world");
+    let ls3 = dir.join("ls3.toml");
+    let r3 = identify::identify_least_squares(&path3, &[], &Knobs::default()).expect("identify");
+    identify::write_model_ls(&ls3, "dd3-identify", &r3).expect("write");
+    let runs3 = identify::identify(&path3, &[], &Knobs::default()).expect("identify");
+    let paper3 = dir.join("paper3.toml");
+    identify::write_model(&paper3, "dd3-identify", &runs3).expect("write");
     let root = env!("CARGO_MANIFEST_DIR");
-    for (written, committed, method) in [
-        (&ls, "models/identified.toml", Method::LeastSquares),
-        (&paper, "models/identified-paper.toml", Method::Paper),
+    for (written, committed, method, dd3) in [
+        (&ls, "models/identified.toml", Method::LeastSquares, false),
+        (&paper, "models/identified-paper.toml", Method::Paper, false),
+        (
+            &ls3,
+            "models/identified-dd3.toml",
+            Method::LeastSquares,
+            true,
+        ),
+        (
+            &paper3,
+            "models/identified-dd3-paper.toml",
+            Method::Paper,
+            true,
+        ),
     ] {
-        assert_eq!(method.default_model_file(), committed);
+        assert_eq!(method.default_model_file(dd3), committed);
         let a = std::fs::read_to_string(written).expect("written");
         let b = std::fs::read_to_string(format!("{root}/{committed}")).expect("committed");
         assert!(
@@ -192,6 +233,16 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
                 continue;
             }
             let file = cfg.provenance.model_file.clone().unwrap_or_default();
+            if cfg.spatial.is_some() {
+                // The 3-DOF arm's: what `identify --world dd3-identify` writes (the test
+                // above), links 1, 2 and 3.
+                assert!(
+                    file.ends_with("models/identified-dd3.toml") && !cfg.provenance.perfect_model,
+                    "{}: controls with `{file}`",
+                    case.label()
+                );
+                continue;
+            }
             assert!(
                 file.ends_with("models/identified.toml") && !cfg.provenance.perfect_model,
                 "{}: controls with `{file}`",

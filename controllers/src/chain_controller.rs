@@ -101,6 +101,29 @@ pub struct ChainControllerConfig<const T: usize> {
     pub lead_s: f64,
     /// `Some` (with the fallback): learn each joint's Coulomb friction online in free motion.
     pub adapt_coulomb: Option<CoulombAdaptation>,
+    /// `Some`: the identification law (23) per joint instead of the Cartesian law
+    /// ([`JointRelease`]).
+    pub release: Option<JointRelease>,
+}
+
+/// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
+/// spring K about θ0 (the reference's first coordinate), every other joint is held at 0 by a PD
+/// servo on its own encoder, and the model's gravity g(q) is cancelled on all of them:
+///
+///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i  (i ≠ j).
+///
+/// With the others still, joint j obeys (24) with the inertia it sees at that pose: on the 3-DOF
+/// arm with links 2 and 3 hanging, axis 1's is Table 3's 0.72 kg·m².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointRelease {
+    /// The joint that swings (index in the chain).
+    pub joint: usize,
+    /// The virtual spring K, N·m/rad.
+    pub spring_nm_rad: f64,
+    /// The hold's proportional gain, N·m/rad.
+    pub hold_kp_nm_rad: f64,
+    /// The hold's derivative gain, N·m·s/rad.
+    pub hold_kd_nms_rad: f64,
 }
 
 impl<const T: usize> ChainControllerConfig<T> {
@@ -134,6 +157,7 @@ impl<const T: usize> ChainControllerConfig<T> {
             observer_hz: c.observer_hz,
             lead_s: c.lead_s,
             adapt_coulomb: c.adapt_coulomb,
+            release: None,
         }
     }
 }
@@ -511,6 +535,25 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         }
     }
 
+    /// The identification law (23) ([`JointRelease`]) on the state `est`, spring about `theta0`.
+    fn release_law(
+        &mut self,
+        rel: &JointRelease,
+        est: &[JointEstimate; N],
+        theta0: f64,
+    ) -> [f64; N] {
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        std::array::from_fn(|i| {
+            let e = &est[i];
+            if i == rel.joint {
+                g[i] - rel.spring_nm_rad * (e.q_rad - theta0)
+            } else {
+                g[i] - rel.hold_kp_nm_rad * e.q_rad - rel.hold_kd_nms_rad * e.qd_rad_s
+            }
+        })
+    }
+
     /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
     /// carried over the output delay under the commands that act then, then T/2 under `tau`,
     /// each by the model's acceleration plus the disturbance d̂ = θ̈ − a_m(acting now).
@@ -664,7 +707,9 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         if let Some(f) = force_sensor_n {
             q_ext = s.jacobian.transpose() * SVector::from(f);
         }
-        let tau: [f64; N] = if self.cfg.mid_hold {
+        let tau: [f64; N] = if let Some(rel) = self.cfg.release {
+            self.release_law(&rel, &est, r.x0[0])
+        } else if self.cfg.mid_hold {
             let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
             self.law_mid_hold(&est, &ahead, &q_ext)
         } else {

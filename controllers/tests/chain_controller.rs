@@ -103,6 +103,7 @@ fn configs(
         observer_hz: None,
         lead_s: 0.0,
         adapt_coulomb: None,
+        release: None,
     };
     (paper, chain)
 }

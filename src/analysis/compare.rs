@@ -111,10 +111,16 @@ pub fn comparison(cases: &[CaseRun<'_>]) -> String {
         .unwrap_or(9)
         .max(9);
     let pad = |s: &str, w: usize| format!("{s}{}", " ".repeat(w.saturating_sub(s.chars().count())));
+    let motors = cases.first().map_or(String::new(), |c| {
+        (0..c.out.joints.max(2))
+            .map(|i| format!("joint {}", c.out.first_joint + i))
+            .collect::<Vec<_>>()
+            .join(" │ ")
+    });
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "compare    {} │ {} │ per motor (joint 2 │ joint 3): peak |τ| N·m, tick RMS N·m, clamped ticks",
+        "compare    {} │ {} │ per motor ({motors}): peak |τ| N·m, tick RMS N·m, clamped ticks",
         pad("case", w_name),
         pad("judged by", w_judged)
     );

@@ -14,27 +14,30 @@ use crate::channels::{self, Trace};
 use crate::params::RunConfig;
 use controllers::Law;
 
-/// The measured energy up to each row, J.
+/// The measured energy up to each row, J: every motor's |τ q̇| on its own joint's rate (axis
+/// 1's q̇1 on the 3-DOF arm, θ̇2, and θ̇3 − θ̇2).
 pub fn measured_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
-    let two = cfg.plant.joints() == 2;
+    let layout = channels::Layout::of(cfg);
     let time = trace.time_s();
-    let tau2 = trace.channel(channels::TAU_APPLIED_NM.at(0))?;
-    let w2 = trace.channel(channels::QD_RAD_S.at(0))?;
-    let (tau3, w3) = if two {
-        (
-            trace.channel(channels::TAU_APPLIED_NM.at(1))?,
-            trace.channel(channels::QD_RAD_S.at(1))?,
-        )
-    } else {
-        (tau2, w2)
-    };
+    let mut tau = Vec::new();
+    let mut rate = Vec::new();
+    for i in 0..layout.joints {
+        tau.push(trace.channel(layout.joint(channels::TAU_APPLIED_NM, i))?);
+        rate.push(trace.channel(layout.joint(channels::QD_RAD_S, i))?);
+    }
+    // Joint 3's channel is the absolute θ̇3: its motor turns θ3 − θ2.
+    let j3 = (layout.first_joint + layout.joints > 3).then(|| 3 - layout.first_joint);
     let mut e = 0.0;
     let mut out = Vec::with_capacity(time.len());
     for k in 0..time.len() {
         if k > 0 {
-            let mut p = (tau2[k] * w2[k]).abs();
-            if two {
-                p += (tau3[k] * (w3[k] - w2[k])).abs();
+            let mut p = 0.0;
+            for i in 0..layout.joints {
+                let w = match j3 {
+                    Some(j) if j == i => rate[i][k] - rate[i - 1][k],
+                    _ => rate[i][k],
+                };
+                p += (tau[i][k] * w).abs();
             }
             e += p * (time[k] - time[k - 1]);
         }
@@ -44,10 +47,12 @@ pub fn measured_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
 }
 
 /// Whether a run gets the energy channels: the Cartesian law on the 2-DOF arm with a planned path
-/// (`[x0.path]`).
+/// (`[x0.path]`). Not the 3-DOF arm: the model's prediction along the plan is the planar
+/// arm's (`controllers::space`).
 pub fn applies(cfg: &RunConfig) -> bool {
     matches!(cfg.controller.law, Law::Cartesian(_))
         && cfg.plant.link3.is_some()
+        && cfg.spatial.is_none()
         && cfg.controller.path.plan.is_some()
 }
 

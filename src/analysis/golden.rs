@@ -20,6 +20,12 @@ pub const BUCKET_NS: i64 = 10_000_000;
 
 /// The channels a contact experiment is judged by, where the world records them.
 pub const CHANNELS: &[&str] = &[
+    channels::FORCE_TRUE_N.x,
+    channels::FORCE_EST_N.x,
+    channels::TAU_CMD_NM.joint(1),
+    channels::TAU_APPLIED_NM.joint(1),
+    channels::TIP_POS_M.x,
+    channels::X0_M.x,
     channels::FORCE_TRUE_N.y,
     channels::FORCE_TRUE_N.z,
     channels::FORCE_EST_N.y,

@@ -214,7 +214,7 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
         let _ = writeln!(
             s,
             "torque     joint{}: peak |τ| {:.2} N·m, tick RMS {:.3} N·m, at the clamp {} of {} ticks ({:.1} %), above {HF_CUTOFF_HZ:.0} Hz {:.1} % of the power; clipped by the actuator in {} physics steps",
-            i + 2,
+            out.first_joint + i,
             q.peak_nm,
             q.tick_rms_nm,
             q.clamped_ticks,
@@ -468,7 +468,13 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let normal = tr.channel(channels::CONTACT_NORMAL_N)?;
     let angle = tr.channel(channels::PENDULUM_ANGLE_RAD)?;
     let rate = tr.channel(channels::PENDULUM_RATE_RAD_S)?;
-    let tip_y = tr.channel(channels::TIP_POS_M.y)?;
+    // The stroke: the bob swings along y about x, along x about y (across the planar arm's
+    // plane, axis 1's direction on the 3-DOF arm).
+    let stroke = match pd.axis {
+        crate::params::PendulumAxis::X => 1,
+        crate::params::PendulumAxis::Y => 0,
+    };
+    let tip_s = tr.channel(channels::TIP_POS_M.world_axis(stroke))?;
     let first = normal.iter().position(|&f| f > 0.0)?;
     let sep = first + normal[first..].iter().position(|&f| f <= 0.0)?;
     let l = pd.rod_length_m;
@@ -478,19 +484,13 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let peak_swing = angle[first..].iter().fold(0.0_f64, |a, v| a.max(v.abs()));
     let peak_force = normal[first..sep].iter().fold(0.0_f64, |a, v| a.max(*v));
     let k0 = first.saturating_sub(2);
-    let approach = (tip_y[first] - tip_y[k0]) / (t[first] - t[k0]).max(1e-12);
-    let m_a = match cfg.controller.law {
-        Law::Cartesian(target) if cfg.controller.acceleration_term => target.mass_kg[0],
-        _ => {
-            let model = cfg.plant.arm_model();
-            let q = nalgebra::Vector2::new(
-                tr.channel(channels::Q_RAD.at(0))?[first],
-                tr.channel(channels::Q_RAD.at(1))?[first],
-            );
-            let j = model.jacobian(q);
-            let lambda_inv = j * model.inertia(q).try_inverse()? * j.transpose();
-            1.0 / lambda_inv[(0, 0)]
+    let approach = (tip_s[first] - tip_s[k0]) / (t[first] - t[k0]).max(1e-12);
+    let m_a = match (cfg.controller.law, &cfg.spatial) {
+        (Law::Cartesian(_), Some(sp)) if cfg.controller.acceleration_term => {
+            sp.target()?.mass_kg[stroke]
         }
+        (Law::Cartesian(target), None) if cfg.controller.acceleration_term => target.mass_kg[0],
+        _ => own_inertia_along(cfg, tr, first, stroke)?,
     };
     let m_red = m_a * m_b / (m_a + m_b);
     let zeta = pd.pad_damping_n_s_m / (2.0 * (pd.pad_stiffness_n_m * m_red).sqrt());
@@ -518,6 +518,33 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
         measured_mass_kg: measured_mass,
         peak_force_n: peak_force,
     })
+}
+
+/// The arm's own inertia at the tip along world axis `axis` at row `row`, 1 / (e J M⁻¹ Jᵀ e)
+/// with the plant's true numbers: the closed forms on the planar arm, the chain on the 3-DOF
+/// arm (its recorded q1, θ2, θ3 as relative coordinates).
+fn own_inertia_along(cfg: &RunConfig, tr: &Trace, row: usize, axis: usize) -> Option<f64> {
+    let layout = channels::Layout::of(cfg);
+    let q: Vec<f64> = (0..layout.joints)
+        .map(|i| tr.channel(layout.joint(channels::Q_RAD, i)).map(|c| c[row]))
+        .collect::<Option<_>>()?;
+    if cfg.spatial.is_none() {
+        let model = cfg.plant.arm_model();
+        let q = nalgebra::Vector2::new(q[0], *q.get(1)?);
+        let j = model.jacobian(q);
+        let lambda_inv = j * model.inertia(q).try_inverse()? * j.transpose();
+        return Some(1.0 / lambda_inv[(axis - 1, axis - 1)]);
+    }
+    let chain = cfg.plant.chain();
+    let mut rel = q.clone();
+    let last = rel.len() - 1;
+    rel[last] -= q[last - 1];
+    let mut data = chain.data();
+    let m = controllers::chain::crba(&chain, &mut data, &rel).clone();
+    let j = controllers::chain::tip_jacobian(&chain, &mut data, &rel).clone();
+    let row = j.row(axis).into_owned();
+    let lambda_inv = (&row * m.try_inverse()? * row.transpose())[(0, 0)];
+    Some(1.0 / lambda_inv)
 }
 
 /// The collision lines of the summary.

@@ -57,53 +57,76 @@ pub fn free_space(cfg: &RunConfig) -> bool {
         && cfg.external.is_empty()
 }
 
+/// The Cartesian law's task axes in the world, each with its target (M, B, K): (y, z) on the
+/// planar arm, (x, y, z) on the 3-DOF arm. None for another law.
+pub fn task_axes(cfg: &RunConfig) -> Option<Vec<(usize, f64, f64, f64)>> {
+    if let Some(s) = &cfg.spatial {
+        let t = s.target()?;
+        return Some(
+            (0..3)
+                .map(|i| (i, t.mass_kg[i], t.damping_n_s_m[i], t.stiffness_n_m[i]))
+                .collect(),
+        );
+    }
+    let Law::Cartesian(t) = cfg.controller.law else {
+        return None;
+    };
+    Some(
+        (0..2)
+            .map(|i| (i + 1, t.mass_kg[i], t.damping_n_s_m[i], t.stiffness_n_m[i]))
+            .collect(),
+    )
+}
+
+/// The plan X0 at `t_s` on world axis `axis`: (X0, Ẋ0, Ẍ0), the path drawn in its plane.
+pub fn x0_on_axis(cfg: &RunConfig, t_s: f64, axis: usize) -> (f64, f64, f64) {
+    let r = cfg.controller.path.at(t_s);
+    let p = cfg.path_plane();
+    (
+        p.point(r.x0[0], r.x0[1])[axis],
+        p.vector(r.xd0[0], r.xd0[1])[axis],
+        p.vector(r.xdd0[0], r.xdd0[1])[axis],
+    )
+}
+
 /// The free-space response of the Cartesian law beside the simulated tip, (13)–(21): with
 /// Fe = 0, (15) leaves the error e = X − X0 to the target alone, per axis,
 ///
 ///   ë + M⁻¹B ė + M⁻¹K e = −Ẍ0 (when the law does not feed Ẍ0 forward; 0 when it does),
 ///
 /// from the plant's initial tip at rest (e(0) = X(0) − X0(0), ė(0) = −Ẋ0(0)), with Ẍ0 the plan's
-/// exact value, integrated by RK4 over each record interval: `theory/tip/pos_m` = X0 + e. With
-/// critical damping, (20), the feed-forward response is e = (e0 + (ė0 + ω e0) t) e^{−ωt}: no
-/// overshoot.
+/// exact value, integrated by RK4 over each record interval: `theory/tip/pos_m` = X0 + e, on
+/// every task axis (x too on the 3-DOF arm). With critical damping, (20), the feed-forward
+/// response is e = (e0 + (ė0 + ω e0) t) e^{−ωt}: no overshoot.
 fn add_tip_theory(cfg: &RunConfig, trace: &mut Trace) {
-    let Law::Cartesian(t) = cfg.controller.law else {
+    let Some(axes) = task_axes(cfg) else {
         return;
     };
     if !free_space(cfg) {
         return;
     }
-    let (Some(y), Some(z)) = (
-        trace.channel(channels::TIP_POS_M.y),
-        trace.channel(channels::TIP_POS_M.z),
-    ) else {
-        return;
-    };
-    let (Some(&y0), Some(&z0)) = (y.first(), z.first()) else {
-        return;
-    };
-    let path = &cfg.controller.path;
     let ff = cfg.controller.feed_forward;
     let time = trace.time_s();
-    let r0 = path.at(time[0]);
-    let mut cols = [Vec::with_capacity(y.len()), Vec::with_capacity(y.len())];
-    for axis in 0..2 {
-        let (m, b, k) = (
-            t.mass_kg[axis],
-            t.damping_n_s_m[axis],
-            t.stiffness_n_m[axis],
-        );
-        let tip0 = if axis == 0 { y0 } else { z0 };
-        let mut x = [tip0 - r0.x0[axis], -r0.xd0[axis]];
+    let mut cols = Vec::with_capacity(axes.len());
+    for &(axis, m, b, k) in &axes {
+        let Some(&tip0) = trace
+            .channel(channels::TIP_POS_M.world_axis(axis))
+            .and_then(<[f64]>::first)
+        else {
+            return;
+        };
+        let (x00, xd00, _) = x0_on_axis(cfg, time[0], axis);
+        let mut x = [tip0 - x00, -xd00];
         let drive = |ts: f64| {
             if ff {
                 0.0
             } else {
-                -path.at(ts).xdd0[axis]
+                -x0_on_axis(cfg, ts, axis).2
             }
         };
+        let mut col = Vec::with_capacity(time.len());
         for (i, &ts) in time.iter().enumerate() {
-            cols[axis].push(path.at(ts).x0[axis] + x[0]);
+            col.push(x0_on_axis(cfg, ts, axis).0 + x[0]);
             let Some(&next) = time.get(i + 1) else { break };
             let h = next - ts;
             let f = |s: [f64; 2], tt: f64| [s[1], (-b * s[1] - k * s[0]) / m + drive(tt)];
@@ -121,12 +144,14 @@ fn add_tip_theory(cfg: &RunConfig, trace: &mut Trace) {
                 x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
         }
+        cols.push((axis, col));
     }
-    let [cy, cz] = cols;
-    trace.names.push(channels::THEORY_TIP_POS_M.y.into());
-    trace.data.push(cy);
-    trace.names.push(channels::THEORY_TIP_POS_M.z.into());
-    trace.data.push(cz);
+    for (axis, col) in cols {
+        trace
+            .names
+            .push(channels::THEORY_TIP_POS_M.world_axis(axis).into());
+        trace.data.push(col);
+    }
 }
 
 /// Height of the tip centre resting on the surface (and bump) at `y`.

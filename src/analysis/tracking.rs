@@ -21,41 +21,58 @@ pub struct TrackingReport {
     pub moving_rms_m: f64,
 }
 
-/// For a free-space Cartesian run (see [`super::theory::free_space`]) that has its theory.
+/// For a free-space Cartesian run (see [`super::theory::free_space`]) that has its theory: on
+/// every task axis, (y, z) or (x, y, z) on the 3-DOF arm.
 pub fn tracking_report(cfg: &RunConfig, trace: &Trace) -> Option<TrackingReport> {
     if !super::theory::free_space(cfg) {
         return None;
     }
-    let ty = trace.channel(channels::THEORY_TIP_POS_M.y)?;
-    let tz = trace.channel(channels::THEORY_TIP_POS_M.z)?;
-    let (y, z) = (
-        trace.channel(channels::TIP_POS_M.y)?,
-        trace.channel(channels::TIP_POS_M.z)?,
-    );
+    let axes: Vec<usize> = super::theory::task_axes(cfg)?.iter().map(|a| a.0).collect();
+    let mut tip = Vec::new();
+    let mut theory = Vec::new();
+    for &a in &axes {
+        tip.push(trace.channel(channels::TIP_POS_M.world_axis(a))?);
+        theory.push(trace.channel(channels::THEORY_TIP_POS_M.world_axis(a))?);
+    }
     let time = trace.time_s();
-    let path = &cfg.controller.path;
-    let x0 = |k: usize| path.at(time[k]).x0;
-    let e = |k: usize| nalgebra::Vector2::new(y[k], z[k]) - x0(k);
+    let rows = tip[0].len();
+    let e = |k: usize| -> Vec<f64> {
+        axes.iter()
+            .zip(&tip)
+            .map(|(&a, col)| col[k] - super::theory::x0_on_axis(cfg, time[k], a).0)
+            .collect()
+    };
+    let norm2 = |v: &[f64]| v.iter().map(|c| c * c).sum::<f64>();
     let e0 = e(0);
-    let offset0_m = e0.norm();
-    let n = y.len().max(1) as f64;
-    let rms_from_theory_m = ((0..y.len())
-        .map(|k| (y[k] - ty[k]).powi(2) + (z[k] - tz[k]).powi(2))
+    let offset0_m = norm2(&e0).sqrt();
+    let n = rows.max(1) as f64;
+    let rms_from_theory_m = ((0..rows)
+        .map(|k| {
+            tip.iter()
+                .zip(&theory)
+                .map(|(x, t)| (x[k] - t[k]).powi(2))
+                .sum::<f64>()
+        })
         .sum::<f64>()
         / n)
         .sqrt();
+    let path = &cfg.controller.path;
     let (start_s, end_s) = match &path.plan {
         Some(p) => (p.start_s, p.end_s()),
         None => (f64::INFINITY, f64::INFINITY),
     };
-    let dir = if offset0_m > 0.0 { e0 / offset0_m } else { e0 };
-    let overshoot_m = (0..y.len())
+    let dir: Vec<f64> = if offset0_m > 0.0 {
+        e0.iter().map(|c| c / offset0_m).collect()
+    } else {
+        e0.clone()
+    };
+    let overshoot_m = (0..rows)
         .take_while(|&k| time[k] < start_s)
-        .map(|k| -e(k).dot(&dir))
+        .map(|k| -e(k).iter().zip(&dir).map(|(a, b)| a * b).sum::<f64>())
         .fold(0.0, f64::max);
-    let moving: Vec<f64> = (0..y.len())
+    let moving: Vec<f64> = (0..rows)
         .filter(|&k| time[k] >= start_s && time[k] <= end_s)
-        .map(|k| e(k).norm_squared())
+        .map(|k| norm2(&e(k)))
         .collect();
     let moving_rms_m = if moving.is_empty() {
         f64::NAN
@@ -64,11 +81,17 @@ pub fn tracking_report(cfg: &RunConfig, trace: &Trace) -> Option<TrackingReport>
     };
     let l2 = cfg.plant.link2.length_m;
     let l3 = cfg.plant.link3.map_or(0.0, |l| l.length_m);
+    // Axis 1's pulse moves the tip by Δ times its distance from the axis, at most the reach.
+    let l1 = if cfg.plant.link1.is_some() {
+        l2 + l3
+    } else {
+        0.0
+    };
     Some(TrackingReport {
         offset0_m,
         rms_from_theory_m,
         overshoot_m,
-        quantization_m: cfg.encoder.pulse_rad() * (l2 + 2.0 * l3),
+        quantization_m: cfg.encoder.pulse_rad() * (l1 + l2 + 2.0 * l3),
         moving_rms_m,
     })
 }

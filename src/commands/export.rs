@@ -3,7 +3,6 @@
 //! ([`ddarm::output::dynamics_table`]), for cross-checks with other tools.
 
 use super::Common;
-use controllers::chain::SerialChain;
 use ddarm::experiment::Experiment;
 use ddarm::output::dynamics_table::dynamics_table;
 use ddarm::output::urdf::to_urdf;
@@ -23,17 +22,28 @@ pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyh
     let name = common.world.clone().unwrap_or_else(|| "collision".into());
     let case = Experiment::first(&name, &common.sets, &common.knobs)?;
     let plant = &case.cfg.plant;
-    let chain = SerialChain::from_arm(&plant.arm_model());
-    let range = &plant.joint_range_rad[..chain.dof()];
+    let chain = plant.chain();
+    let ranges = plant.chain_ranges_rad();
+    let range = &ranges[..chain.dof()];
     check_writable(urdf)?;
     if let Some((_, out)) = states {
         check_writable(out)?;
     }
     let robot = format!("ddarm-{}", case.world.name);
     let comment = format!(
-        "written by ddarm export, world {name}: the plant's arm of {} ({} joints, relative coordinates q = (θ2, θ3 − θ2), axes along x, links along −z); link inertias about the centre of mass J0i − Mi li² about every axis, as the simulator's plant; gravity {} m/s² along −z; the plant's stiction and output chain are not in URDF",
+        "written by ddarm export, world {name}: the plant's arm of {} ({} joints, relative coordinates q = ({}θ2, θ3 − θ2), {}axes 2 and 3 along x, links along −z); link inertias about the centre of mass J0i − Mi li² about {}, as the simulator's plant; gravity {} m/s² along −z; the plant's stiction and output chain are not in URDF",
         case.world.path.display(),
         chain.dof(),
+        if plant.link1.is_some() { "q1, " } else { "" },
+        if plant.link1.is_some() { "axis 1 vertical, " } else { "" },
+        if plant.link1.is_some() {
+            format!(
+                "the axes across a link, ½ Mi r² about it (rods of radius {} m, docs/paper.md §11)",
+                plant.rod_radius_m
+            )
+        } else {
+            "every axis".to_string()
+        },
         plant.gravity_m_s2
     );
     write_text(urdf, &to_urdf(&chain, &robot, range, &comment))?;

@@ -28,8 +28,9 @@ pub fn run(common: &Common, method: Method, model_out: Option<&Path>) -> anyhow:
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let dd3 = World::load(&path, &common.sets)?.spec.arm.kind == ddarm::input::file::ArmKind::Dd3;
     let model_out = model_out.map_or_else(
-        || PathBuf::from(method.default_model_file()),
+        || PathBuf::from(method.default_model_file(dd3)),
         Path::to_path_buf,
     );
     let out_path = common.out.clone().unwrap_or_else(|| {
@@ -110,7 +111,9 @@ fn write_paper_recording(
 /// The least-squares method's recording: the exciting run, and per joint the friction each
 /// window measured against its mean rate, with the fitted D v + Cf sgn v.
 fn write_ls_recording(out_path: &Path, world_name: &str, r: &LsRun) -> anyhow::Result<()> {
-    let mut rec = recording(&r.cfg, "", &r.out.trace, &r.out.scene);
+    // On the 3-DOF arm the exciting run and joint 1's release side by side.
+    let prefix = if r.axis1.is_some() { "excitation/" } else { "" };
+    let mut rec = recording(&r.cfg, prefix, &r.out.trace, &r.out.scene);
     let p = r.fit.params;
     rec.plots = [
         (0usize, p[1].value, p[2].value),
@@ -141,8 +144,10 @@ fn write_ls_recording(out_path: &Path, world_name: &str, r: &LsRun) -> anyhow::R
     write_rrd(
         out_path,
         &format!("identify-{world_name}"),
-        "Identification by least squares: both joints excited; identify/jointN/friction plots each window's friction torque against its mean rate, with the fitted D v + Cf sgn v",
-        &[rec],
+        "Identification by least squares: both joints excited; identify/jointN/friction plots each window's friction torque against its mean rate, with the fitted D v + Cf sgn v (on the 3-DOF arm, joint 1's virtual-spring release beside it)",
+        &std::iter::once(rec)
+            .chain(r.axis1.as_ref().map(|a| recording(&a.cfg, "joint1/", &a.out.trace, &a.out.scene)))
+            .collect::<Vec<_>>(),
     )?;
     Ok(())
 }

@@ -95,8 +95,11 @@ pub struct IdentifyJointSpec {
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct IdentifySpec {
-    /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held).
+    /// The joint the law `identify` swings: 2 (link 2 alone) or 3 (joint 2 held); on the 3-DOF
+    /// arm 1, 2 or 3 (the others held at 0).
     pub swing: u8,
+    /// Joint 1's release (the 3-DOF arm; joints 2 and 3 held hanging).
+    pub joint1: IdentifyJointSpec,
     /// Joint 2's release.
     pub joint2: IdentifyJointSpec,
     /// Joint 3's release.
@@ -202,6 +205,14 @@ impl Default for IdentifySpec {
     fn default() -> Self {
         Self {
             swing: 2,
+            // Joint 1 (the 3-DOF arm, links 2 and 3 held hanging): K = 60 N·m/rad (1.45 Hz on
+            // Table 3's 0.72 kg·m²), dead band Cf/K ≈ 1.8 mrad (2.2 pulses), a 0.3 rad release
+            // and 20 s: ζ ≈ 2e-4, the decay is nearly all Coulomb's.
+            joint1: IdentifyJointSpec {
+                spring_nm_rad: 60.0,
+                step_rad: 0.3,
+                duration_s: 20.0,
+            },
             // Joint 2: K = 60 N·m/rad (2.8 Hz on J02 = 0.187), dead band Cf/K ≈ 8 mrad, 0.2 rad
             // release (12.9 N·m peak with gravity, inside the 15.2 N·m limit).
             joint2: IdentifyJointSpec {
@@ -411,7 +422,7 @@ impl Default for ArmSpec {
     fn default() -> Self {
         Self {
             kind: ArmKind::Dd2,
-            rod_radius_m: 0.01,
+            rod_radius_m: 0.02,
             joint1_range_rad: std::f64::consts::PI,
         }
     }

@@ -1,7 +1,8 @@
 //! The default layout of every recording (a rerun blueprint). A world with several cases opens
 //! on a `compare` tab that overlays the judged channels of every case, one plot per quantity,
 //! each beside its theory (joint 2's step and (28), the tip and (13)–(21), the pendulum's swing,
-//! the contact force, the energy, and motor 2's torque); each case then has its own tab: the 3D
+//! the contact force, the energy, and the first motor's torque: motor 2's, or axis 1's on the
+//! 3-DOF arm); each case then has its own tab: the 3D
 //! scene on top and, below, time series grouped as a controls engineer reads them — true vs
 //! estimated external force, commanded vs applied torque, tip vs X0, estimated vs true joint
 //! velocity and acceleration (and the pendulum, the plots, the ideal responses where there are).
@@ -20,6 +21,9 @@ use rerun::external::re_sdk_types::blueprint::archetypes::{EyeControls3D, PlotLe
 enum ViewProperty {
     /// The 3D view's camera: 0.9 m out on +x, looking at (0, 0, −0.1) m across the arm's plane, +z up: the reach (0.445 m) fills the view.
     Camera(String),
+    /// The 3-DOF arm's camera: above and to the side, (0.7, −0.6, 0.5) m, looking at (0, 0.15,
+    /// −0.2) m, so that motion along x (axis 1's) shows as well as the arm's plane.
+    ObliqueCamera(String),
     /// A time series' legend: hidden, so that it covers no curve (hover names each series).
     NoLegend(String),
 }
@@ -95,6 +99,13 @@ pub fn layout_msgs(
                 &EyeControls3D::new()
                     .with_position([0.9, 0.0, -0.1])
                     .with_look_target([0.0, 0.0, -0.1])
+                    .with_eye_up([0.0, 0.0, 1.0]),
+            ),
+            ViewProperty::ObliqueCamera(view) => props.log(
+                format!("{view}/EyeControls3D"),
+                &EyeControls3D::new()
+                    .with_position([0.7, -0.6, 0.5])
+                    .with_look_target([0.0, 0.15, -0.2])
                     .with_eye_up([0.0, 0.0, 1.0]),
             ),
             ViewProperty::NoLegend(view) => props.log(
@@ -174,9 +185,15 @@ fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
             &every(&[channels::MEASURED_ENERGY_J, channels::THEORY_ENERGY_J]),
         ));
     }
+    // The first motor: joint 2's on the planar arm, axis 1's on the 3-DOF arm.
+    let first = if any(channels::TAU_CMD_NM.joint(1)) {
+        1
+    } else {
+        2
+    };
     views.push(series(
-        "motor 2's torque (N·m): commanded, every case",
-        &every(&[channels::TAU_CMD_NM.at(0)]),
+        &format!("motor {first}'s torque (N·m): commanded, every case"),
+        &every(&[channels::TAU_CMD_NM.joint(first)]),
     ));
     Grid::new(views)
         .with_grid_columns(2)
@@ -188,10 +205,16 @@ fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
 fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike {
     let p = |s: &str| format!("/{}{s}", run.prefix);
     let has = |c: &str| run.trace.names.iter().any(|n| n.starts_with(c));
-    let joints = if has(channels::Q_RAD.at(1)) { 2 } else { 1 };
+    // The joints the run recorded, by the paper's numbers.
+    let joints: Vec<usize> = (1..=channels::PER_JOINT[0].0.len())
+        .filter(|&n| has(channels::Q_RAD.joint(n)))
+        .collect();
     // For each joint, channel `a` beside channel `b`.
     let pairs = |a: PerJoint, b: PerJoint| -> Vec<String> {
-        (0..joints).flat_map(|i| [p(a.at(i)), p(b.at(i))]).collect()
+        joints
+            .iter()
+            .flat_map(|&n| [p(a.joint(n)), p(b.joint(n))])
+            .collect()
     };
     let mut views = vec![
         series(
@@ -275,8 +298,13 @@ fn run_column(run: &RunRecording<'_>, settings: &mut Settings) -> ContainerLike 
     let view3d = Spatial3DView::new(format!("{title}: 3D"))
         .with_origin(p(scene::ROOT))
         .into();
+    let camera = if has(channels::TIP_POS_M.x) {
+        ViewProperty::ObliqueCamera
+    } else {
+        ViewProperty::Camera
+    };
     Vertical::new([
-        settings.note(view3d, ViewProperty::Camera),
+        settings.note(view3d, camera),
         Grid::new(views).with_grid_columns(2).into(),
     ])
     .with_row_shares([0.45, 0.55])

@@ -112,7 +112,13 @@ pub fn log_setup(
         }
     }
     for entity in names.iter().filter_map(|n| n.strip_suffix(":y")) {
-        rec.log_static(e(entity), &rerun::SeriesLines::new().with_names(["y", "z"]))?;
+        let spatial = names.iter().any(|n| n.strip_suffix(":x") == Some(entity));
+        let lines = if spatial {
+            rerun::SeriesLines::new().with_names(["x", "y", "z"])
+        } else {
+            rerun::SeriesLines::new().with_names(["y", "z"])
+        };
+        rec.log_static(e(entity), &lines)?;
     }
     log_static_styles(rec, prefix, env)
 }
@@ -197,12 +203,14 @@ pub fn finish_of(run: &RunRecording<'_>) -> Finish {
         ),
     ] {
         if let Some((y, z)) = trace.vec2(channel) {
-            let strip: Vec<[f32; 3]> = y
-                .iter()
-                .zip(z)
-                .filter(|(a, b)| a.is_finite() && b.is_finite())
+            // x on the 3-DOF arm, else the planar arm's plane x = 0.
+            let zeros = vec![0.0; y.len()];
+            let x = trace.channel(channel.x).unwrap_or(&zeros);
+            let strip: Vec<[f32; 3]> = (0..y.len())
+                .map(|k| [x[k], y[k], z[k]])
+                .filter(|p| p.iter().all(|c| c.is_finite()))
                 .step_by(10)
-                .map(|(a, b)| v3([*a, *b]))
+                .map(p3)
                 .collect();
             if strip.len() > 1 {
                 paths.push((entity, strip, color));

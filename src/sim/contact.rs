@@ -404,7 +404,8 @@ impl Contacts {
 }
 
 /// The padded bob on an undamped revolute joint about a fixed pivot: about x (it swings in the
-/// planar arm's y–z plane) or, `axis = "y"`, about y (it swings along x, across that plane).
+/// planar arm's y–z plane; a positive angle moves it along +y) or, `axis = "y"`, about −y (it
+/// swings along x, across that plane; a positive angle moves it along +x).
 fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendulum, ContactError> {
     let pivot = world.insert_body(RigidBodyBuilder::fixed().translation(Vector::new(
         pp.pivot_x_m,
@@ -428,7 +429,7 @@ fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendul
     );
     let axis = match pp.axis {
         PendulumAxis::X => Vector::X,
-        PendulumAxis::Y => Vector::Y,
+        PendulumAxis::Y => -Vector::Y,
     };
     let joint = RevoluteJointBuilder::new(axis)
         .local_anchor1(Vector::ZERO)

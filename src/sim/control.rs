@@ -6,7 +6,7 @@
 //! either way. Each answers as a [`ControlOut`].
 
 use super::plant::Joints;
-use crate::params::{PathPlane, RunConfig, MAX_JOINTS};
+use crate::params::{PathPlane, RunConfig, SpatialLaw, MAX_JOINTS};
 use controllers::chain_controller::{
     ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
 };
@@ -94,6 +94,8 @@ pub enum ArmControl {
     Chain(Box<GenericArm>),
     /// The chain controller on the 3-DOF arm.
     Spatial(Box<SpatialArm>),
+    /// No control (the 3-DOF arm's `controller.law = "none"`): every command 0.
+    Passive,
 }
 
 /// The chain controller and what the 2-DOF configuration gives it beside its own settings.
@@ -127,12 +129,22 @@ struct SpatialPlan {
     plane: PathPlane,
     /// Whether Ẍ0 is fed forward.
     feed_forward: bool,
+    /// The identification law's: the path's first coordinate is the spring's θ0, not a point.
+    joint_space: bool,
 }
 
 impl SpatialPlan {
-    /// X0 and its rates on the world axes at `t_s`.
+    /// X0 and its rates on the world axes at `t_s` (the path as it is for the joint-space
+    /// identification law).
     fn reference(&self, t_s: f64) -> TaskReference<3> {
         let r = self.path.at(t_s);
+        if self.joint_space {
+            return TaskReference {
+                x0: Vector3::new(r.x0[0], r.x0[1], 0.0),
+                xd0: Vector3::new(r.xd0[0], r.xd0[1], 0.0),
+                xdd0: Vector3::zeros(),
+            };
+        }
         let p = &self.plane;
         let xdd0 = if self.feed_forward {
             p.vector(r.xdd0[0], r.xdd0[1])
@@ -144,6 +156,15 @@ impl SpatialPlan {
             xd0: Vector3::from(p.vector(r.xd0[0], r.xd0[1])),
             xdd0: Vector3::from(xdd0),
         }
+    }
+}
+
+/// A target of 1 kg, 1 N·s/m, 1 N/m on every axis, for a law that takes none.
+fn unit_target() -> controllers::task_law::TaskTarget<3> {
+    controllers::task_law::TaskTarget {
+        mass_kg: Vector3::repeat(1.0),
+        damping_n_s_m: Vector3::repeat(1.0),
+        stiffness_n_m: Vector3::repeat(1.0),
     }
 }
 
@@ -165,18 +186,26 @@ impl ArmControl {
     pub fn new(cfg: &RunConfig) -> Result<Self, ControllerError> {
         let c = &cfg.controller;
         if let Some(s) = &cfg.spatial {
-            let settings = ChainControllerConfig::with_settings(
+            let (target, release) = match s.law {
+                SpatialLaw::None => return Ok(Self::Passive),
+                SpatialLaw::Cartesian(t) => (t, None),
+                // The target is not used by the identification law.
+                SpatialLaw::Release(r) => (unit_target(), Some(r)),
+            };
+            let mut settings = ChainControllerConfig::with_settings(
                 c,
                 s.chain(&c.model),
                 TaskAxes::SPATIAL,
-                s.target,
+                target,
             );
+            settings.release = release;
             return Ok(Self::Spatial(Box::new(SpatialArm {
                 controller: ChainController::new(settings)?,
                 plan: SpatialPlan {
                     path: c.path.clone(),
                     plane: s.plane,
                     feed_forward: c.feed_forward,
+                    joint_space: release.is_some(),
                 },
             })));
         }
@@ -218,6 +247,7 @@ impl ArmControl {
                     *o = j.coulomb_nm;
                 }
             }
+            Self::Passive => {}
         }
         out
     }
@@ -262,6 +292,7 @@ impl ArmControl {
                 let x0 = o.reference.x0;
                 ControlOut::chain(&o, o.force_est_n, [x0[0], x0[1], x0[2]])
             }
+            Self::Passive => ControlOut::default(),
         }
     }
 }

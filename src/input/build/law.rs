@@ -6,6 +6,8 @@ use crate::input::check::{check_finite, check_nonneg, check_pos, finite_vec};
 use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
+use crate::params::SpatialLaw;
+use controllers::chain_controller::JointRelease;
 use controllers::controller::CoulombAdaptation;
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
@@ -215,6 +217,9 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                 stiffness_nm_rad: k,
             })
         }
+        // The 3-DOF arm's releases run on the chain controller (`spatial_law`): the planar
+        // settings carry no law.
+        LawKind::Identify if plant.link1.is_some() => Law::None,
         LawKind::Identify => {
             let id = &s.identify;
             let (joint, spec) = match (id.swing, link3.is_some()) {
@@ -270,27 +275,58 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
     })
 }
 
-/// The 3-DOF arm's target on x, y, z (the Cartesian law only).
-pub fn spatial_target(world: &World) -> Result<TaskTarget<3>, WorldError> {
+/// The 3-DOF arm's law: the Cartesian law's target on x, y, z, the identification law on one
+/// joint, or none.
+pub fn spatial_law(world: &World) -> Result<SpatialLaw, WorldError> {
     let s = &world.spec;
-    if s.controller.law != LawKind::Cartesian {
-        return Err(world.invalid(
+    match s.controller.law {
+        LawKind::None => Ok(SpatialLaw::None),
+        LawKind::Cartesian => {
+            let axes = target_mbk(
+                world,
+                &s.controller.target,
+                3,
+                crate::params::PAPER_REFERENCE_MASS_KG,
+            )?;
+            let col = |f: fn(&(f64, f64, f64)) -> f64| Vector3::from_iterator(axes.iter().map(f));
+            Ok(SpatialLaw::Cartesian(TaskTarget {
+                mass_kg: col(|a| a.0),
+                damping_n_s_m: col(|a| a.1),
+                stiffness_n_m: col(|a| a.2),
+            }))
+        }
+        LawKind::Identify => {
+            let id = &s.identify;
+            let (spec, key) = match id.swing {
+                1 => (id.joint1, "identify.joint1.spring_nm_rad"),
+                2 => (id.joint2, "identify.joint2.spring_nm_rad"),
+                3 => (id.joint3, "identify.joint3.spring_nm_rad"),
+                n => {
+                    return Err(world.invalid(
+                        "identify.swing",
+                        format!("must be 1, 2 or 3 on the 3-DOF arm (got {n})"),
+                    ))
+                }
+            };
+            Ok(SpatialLaw::Release(JointRelease {
+                joint: usize::from(id.swing) - 1,
+                spring_nm_rad: check_pos(world, key, spec.spring_nm_rad)?,
+                hold_kp_nm_rad: check_nonneg(world, "identify.hold_kp_nm_rad", id.hold_kp_nm_rad)?,
+                hold_kd_nms_rad: check_nonneg(
+                    world,
+                    "identify.hold_kd_nms_rad",
+                    id.hold_kd_nms_rad,
+                )?,
+            }))
+        }
+        other => Err(world.invalid(
             "controller.law",
-            "the 3-DOF arm (arm.kind = \"dd3\") runs the Cartesian law only: set law = \"cartesian\"",
-        ));
+            format!(
+                "the 3-DOF arm (arm.kind = \"dd3\") runs `cartesian`, `identify` or `none` (got `{}`)",
+                format!("{other:?}").to_lowercase()
+            ),
+        )),
     }
-    let axes = target_mbk(
-        world,
-        &s.controller.target,
-        3,
-        crate::params::PAPER_REFERENCE_MASS_KG,
-    )?;
-    let col = |f: fn(&(f64, f64, f64)) -> f64| Vector3::from_iterator(axes.iter().map(f));
-    Ok(TaskTarget {
-        mass_kg: col(|a| a.0),
-        damping_n_s_m: col(|a| a.1),
-        stiffness_n_m: col(|a| a.2),
-    })
 }
 
 /// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default

@@ -48,7 +48,7 @@ impl World {
             Some(model_link1) => Some(SpatialControl {
                 model_link1,
                 rod_radius_m: plant.rod_radius_m,
-                target: law::spatial_target(world)?,
+                law: law::spatial_law(world)?,
                 plane,
             }),
             None => None,
