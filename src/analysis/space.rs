@@ -107,7 +107,7 @@ pub fn target_of(case: &Case, command: &str) -> Result<controllers::CartesianTar
 }
 
 /// The options' numbers, checked: each finite and ≥ 0, the grid between 2 mm and 10 cm.
-fn check_options(cli: &SpaceCli) -> Result<()> {
+pub fn check_options(cli: &SpaceCli) -> Result<()> {
     for (key, v) in [
         ("--speed-m-s", cli.speed_m_s.unwrap_or(0.0)),
         ("--accel-m-s2", cli.accel_m_s2.unwrap_or(0.0)),
@@ -127,10 +127,14 @@ fn check_options(cli: &SpaceCli) -> Result<()> {
     Ok(())
 }
 
-/// Computes Ω for `case` with the command line's choices.
+/// Computes Ω for `case` with the command line's choices (a 2-DOF world; a 3-DOF one's is
+/// [`super::space_spatial::map_spatial`]).
 pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
     let file = case.world.path.display().to_string();
     let cfg = &case.cfg;
+    if cfg.spatial.is_some() {
+        bail!("{file}: a 3-DOF world's Ω is mapped on its path's plane (analysis::space_spatial)");
+    }
     let target = target_of(case, "controllable-space")?;
     let model = &cfg.controller.model;
     let plant = &cfg.plant;
@@ -340,5 +344,6 @@ pub fn map_of(m: &SpaceMap) -> MapData {
             let k = (t / 0.01).round() as usize;
             m.path.get(k).copied()
         }),
+        axes: ["y (m)".into(), "z (m)".into()],
     }
 }

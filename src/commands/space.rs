@@ -8,14 +8,20 @@
 //! The dynamics are the controller's model's (what a planner on the arm's computer knows); the
 //! limits are the world's actuator ratings (`plant.link*.torque_limit_nm`).
 //!
+//! On a 3-DOF world the map is on its path's plane (`analysis::space_spatial`): every motor and
+//! every world axis, the plane's (a, b) in place of (y, z).
+//!
 //! Writes, in DIR: `space.csv` (`y_m, z_m, ratio, joint`, then the worst demand's torques and
-//! contact force, the inertia ratios, ζ_eff and `stable`), `space.png` (the heat map with the boundary ratio = 1
+//! contact force, the inertia ratios, ζ_eff and `stable`; on a 3-DOF world `a_m, b_m, …`), `space.png` (the heat map with the boundary ratio = 1
 //! and the path) and `space.rrd` (the same map for the viewer).
 
 use super::Common;
 use anyhow::{bail, Context, Result};
 pub use ddarm::analysis::space::SpaceCli;
 use ddarm::analysis::space::{map, map_of, map_title, report, SpaceMap};
+use ddarm::analysis::space_spatial::{
+    map_of_spatial, map_spatial, map_title_spatial, report_spatial, SpatialMap,
+};
 use ddarm::experiment::Experiment;
 use ddarm::output::plot;
 use ddarm::output::space_map::{self};
@@ -23,11 +29,9 @@ use ddarm::output::{check_writable, tmp_path};
 use ddarm::params::Knobs;
 use std::path::{Path, PathBuf};
 
-/// `space.csv`, written to `PATH.tmp` and renamed.
+/// `space.csv` of a 2-DOF world.
 fn write_csv(path: &Path, m: &SpaceMap) -> Result<()> {
-    let tmp = tmp_path(path);
-    let result = (|| -> Result<()> {
-        let mut w = csv::Writer::from_path(&tmp)?;
+    write_rows(path, |w| {
         w.write_record([
             "y_m",
             "z_m",
@@ -60,6 +64,55 @@ fn write_csv(path: &Path, m: &SpaceMap) -> Result<()> {
                 format!("{}", u8::from(c.stable())),
             ])?;
         }
+        Ok(())
+    })
+}
+
+/// `space.csv` of a 3-DOF world: the plane's (a, b), the three motors, the three world axes.
+fn write_csv_spatial(path: &Path, m: &SpatialMap) -> Result<()> {
+    write_rows(path, |w| {
+        w.write_record([
+            "a_m",
+            "b_m",
+            "ratio",
+            "joint",
+            "tau1_nm",
+            "tau2_nm",
+            "tau3_nm",
+            "xi_x",
+            "xi_y",
+            "xi_z",
+            "zeta_eff_x",
+            "zeta_eff_y",
+            "zeta_eff_z",
+            "stable",
+        ])?;
+        for c in &m.cells {
+            let mut row = vec![
+                format!("{:.4}", c.ab_m[0]),
+                format!("{:.4}", c.ab_m[1]),
+                format!("{:.5}", c.ratio),
+                format!("{}", c.joint + 1),
+            ];
+            row.extend(c.tau_nm.iter().map(|v| format!("{v:.5}")));
+            row.extend(c.xi.iter().map(|v| format!("{v:.4}")));
+            row.extend(c.zeta_eff.iter().map(|v| format!("{v:.4}")));
+            row.push(format!("{}", u8::from(c.stable())));
+            w.write_record(row)?;
+        }
+        Ok(())
+    })
+}
+
+/// A CSV written by `rows` to `PATH.tmp`, renamed when complete, removed on failure.
+fn write_rows(
+    path: &Path,
+    rows: impl FnOnce(&mut csv::Writer<std::fs::File>) -> Result<()>,
+) -> Result<()> {
+    let tmp = tmp_path(path);
+    let result = (|| -> Result<()> {
+        let mut w = csv::Writer::from_path(&tmp)?;
+        rows(&mut w)?;
         w.flush()?;
         Ok(())
     })();
@@ -111,11 +164,22 @@ pub fn run(common: &Common, cli: &SpaceCli) -> Result<()> {
     for p in [&csv, &png, &rrd] {
         check_writable(p)?;
     }
-    let m = map(case, cli)?;
-    write_csv(&csv, &m)?;
-    plot::write_map(&png, &map_title(&m), &map_of(&m))?;
-    space_map::write(&rrd, &exp.name, &map_title(&m), &map_of(&m))?;
-    print!("{}", report(&m));
+    let (title, data, text) = if case.cfg.spatial.is_some() {
+        let m = map_spatial(case, cli)?;
+        write_csv_spatial(&csv, &m)?;
+        (
+            map_title_spatial(&m),
+            map_of_spatial(&m),
+            report_spatial(&m),
+        )
+    } else {
+        let m = map(case, cli)?;
+        write_csv(&csv, &m)?;
+        (map_title(&m), map_of(&m), report(&m))
+    };
+    plot::write_map(&png, &title, &data)?;
+    space_map::write(&rrd, &exp.name, &title, &data)?;
+    print!("{text}");
     println!(
         "wrote      {}, {}, {}",
         csv.display(),

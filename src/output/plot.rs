@@ -339,8 +339,8 @@ pub fn write_map(
             .build_cartesian_2d(y0..y1, z0..z1)?;
         chart
             .configure_mesh()
-            .x_desc("y (m)")
-            .y_desc("z (m)")
+            .x_desc(m.axes[0].as_str())
+            .y_desc(m.axes[1].as_str())
             .label_style(("sans-serif", 14))
             .axis_desc_style(("sans-serif", 16))
             .disable_mesh()

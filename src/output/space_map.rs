@@ -33,6 +33,9 @@ pub struct MapData {
     pub path: Vec<[f64; 2]>,
     /// Where the path first leaves Ω.
     pub leaves: Option<[f64; 2]>,
+    /// The map's two axes, named: `["y (m)", "z (m)"]` on the 2-DOF arm, the path plane's
+    /// coordinates on the 3-DOF arm.
+    pub axes: [String; 2],
 }
 
 /// The colour bands of the map: ratio ≤ 0.8, ≤ 1, ≤ 1.2, above; as (label, RGB).

@@ -45,13 +45,15 @@ pub fn initial(
             let p = plane.point(x0[0] + off[0], x0[1] + off[1]);
             let nrm = plane.normal();
             let w = [0, 1, 2].map(|i| p[i] + nrm[i] * s.initial.tip_offset_normal_m);
-            q1 = (-w[0]).atan2(w[1]);
-            let r = w[0].hypot(w[1]);
             let sign = if s.initial.elbow == Elbow::Positive {
                 1.0
             } else {
                 -1.0
             };
+            // controllers::chain::dd3_inverse_kinematics's q1, and (θ2, θ3) from the planar
+            // inverse kinematics in the turned plane (absolute, as this section gives them).
+            q1 = (-w[0]).atan2(w[1]);
+            let r = w[0].hypot(w[1]);
             let q = plant
                 .arm_model()
                 .inverse_kinematics(Vector2::new(r, w[2]), sign)
