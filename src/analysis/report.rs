@@ -416,6 +416,13 @@ fn contact_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             "contact    longest gap {:.3} s (from {:.3} s); tip rose {:.1} mm, ended at y = {:.3} m; peak normal force on the bump {:.2} N",
             c.longest_gap_s, c.gap_start_s, 1e3 * c.max_tip_rise_m, c.final_tip_y_m, c.peak_bump_force_n
         );
+        if cfg.spatial.is_some() {
+            let _ = writeln!(
+                s,
+                "shape      no recovered path: (29)–(31) is the planar law's, the 3-DOF arm's controller recovers none"
+            );
+            return;
+        }
         let _ = writeln!(
             s,
             "shape      recovered path ({:?}): RMS {:.2} mm from the true tip path, {:.2} mm (vertical) from the traced surface",
