@@ -69,43 +69,7 @@ fn the_urdf_carries_the_plants_numbers_exactly() {
         .expect("write");
         write_dd3(&dir);
         // Turned frames, skew axes, full tensors: a hard swing, 2 s at 31.25 and 15.6 µs.
-        write_swings(&dir, "spatial", &spatial, &[0.3, -0.4, 0.5], &[0.0; 3]);
-    }
-}
-
-/// The Rapier multibody of `chain` released from `q0`, `qd0` (Coulomb friction off), 2 s at
-/// 31.25 µs and at 15.625 µs steps, sampled every millisecond: `NAME-swing64.csv`,
-/// `-swing128.csv`.
-fn write_swings(dir: &std::path::Path, name: &str, chain: &SerialChain, q0: &[f64], qd0: &[f64]) {
-    let mut chain = chain.clone();
-    for j in &mut chain.joints {
-        j.coulomb_nm = 0.0;
-    }
-    let n = chain.dof();
-    let range = vec![std::f64::consts::PI; n];
-    std::fs::write(
-        dir.join(format!("{name}-free.urdf")),
-        to_urdf(&chain, name, &range, "test"),
-    )
-    .expect("write");
-    for (step_s, every, tag) in [(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")] {
-        let swing = ddarm::sim::multibody::passive_release(&chain, q0, qd0, step_s, 2.0, every)
-            .expect("release");
-        let head: Vec<String> = (1..=n)
-            .map(|i| format!("q{i}_rad"))
-            .chain((1..=n).map(|i| format!("qd{i}_rad_s")))
-            .collect();
-        let mut csv = format!("time_s,{}\n", head.join(","));
-        for (t, q) in swing {
-            let rates: Vec<f64> = if t == 0.0 {
-                qd0.to_vec()
-            } else {
-                vec![f64::NAN; n]
-            };
-            let row: Vec<String> = q.iter().chain(&rates).map(|v| v.to_string()).collect();
-            csv.push_str(&format!("{t},{}\n", row.join(",")));
-        }
-        std::fs::write(dir.join(format!("{name}-{tag}.csv")), csv).expect("write");
+        common::write_swings(&dir, "spatial", &spatial, &[0.3, -0.4, 0.5], &[0.0; 3]);
     }
 }
 

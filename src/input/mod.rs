@@ -1,10 +1,12 @@
 //! Input: world files (`worlds/*.toml`, the format in [`file`]) and `--set KEY=VALUE`
 //! overrides, read and checked into a [`RunConfig`](crate::params::RunConfig) ([`build`]).
-//! Every error names the file, the key, what is wrong and what would be valid.
+//! Every error names the file, the key, what is wrong and what would be valid. Robot
+//! descriptions (URDF) are read into a serial chain by [`urdf`].
 
 mod build;
 mod check;
 pub mod file;
+pub mod urdf;
 
 use file::{CaseSpec, ModelFile, WorldFile, RENAMED};
 use serde::Deserialize;

@@ -2,6 +2,7 @@
 //! the one experiment path.
 #![allow(dead_code)]
 
+use controllers::chain::SerialChain;
 use ddarm::{Experiment, Knobs, RunConfig, RunOutput, World};
 
 /// The output chain switched off: the law's own check (true state, ideal D/A and amplifier,
@@ -63,4 +64,46 @@ pub fn run_cases_where(
             (c.name.unwrap_or_default(), c.cfg, out)
         })
         .collect()
+}
+
+/// The Rapier multibody of `chain` released from `q0`, `qd0` (Coulomb friction off), 2 s at
+/// 31.25 µs and at 15.625 µs steps, sampled every millisecond: `NAME-swing64.csv`,
+/// `-swing128.csv`.
+pub fn write_swings(
+    dir: &std::path::Path,
+    name: &str,
+    chain: &SerialChain,
+    q0: &[f64],
+    qd0: &[f64],
+) {
+    let mut chain = chain.clone();
+    for j in &mut chain.joints {
+        j.coulomb_nm = 0.0;
+    }
+    let n = chain.dof();
+    let range = vec![std::f64::consts::PI; n];
+    std::fs::write(
+        dir.join(format!("{name}-free.urdf")),
+        ddarm::output::urdf::to_urdf(&chain, name, &range, "test"),
+    )
+    .expect("write");
+    for (step_s, every, tag) in [(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")] {
+        let swing = ddarm::sim::multibody::passive_release(&chain, q0, qd0, step_s, 2.0, every)
+            .expect("release");
+        let head: Vec<String> = (1..=n)
+            .map(|i| format!("q{i}_rad"))
+            .chain((1..=n).map(|i| format!("qd{i}_rad_s")))
+            .collect();
+        let mut csv = format!("time_s,{}\n", head.join(","));
+        for (t, q) in swing {
+            let rates: Vec<f64> = if t == 0.0 {
+                qd0.to_vec()
+            } else {
+                vec![f64::NAN; n]
+            };
+            let row: Vec<String> = q.iter().chain(&rates).map(|v| v.to_string()).collect();
+            csv.push_str(&format!("{t},{}\n", row.join(",")));
+        }
+        std::fs::write(dir.join(format!("{name}-{tag}.csv")), csv).expect("write");
+    }
 }

@@ -1,6 +1,10 @@
 """The exported arm in Pinocchio agrees with the testbed's own model (controllers::chain).
 
-Usage: python pinocchio_check.py ARM.urdf ARM.states.json
+Usage: python pinocchio_check.py ARM.urdf ARM.states.json [TIP_FRAME [LOCKED_JOINT ...]]
+
+The tip frame is `tip` (what `ddarm export` writes) unless named; a URDF's joints off the
+testbed's chain (the Panda's fingers) are locked at their neutral 0 by
+`pin.buildReducedModel`, as the testbed locks them (src/input/urdf.rs).
 
 Pinocchio (PyPI `pin`) builds its model from the URDF that `ddarm export` wrote; at every state
 of the JSON table that the same command wrote, it computes M(q) (crba), RNEA(q, q̇, q̈), the
@@ -21,12 +25,15 @@ import pinocchio as pin
 TOL = 1e-9
 
 
-def main(urdf_path: str, table_path: str) -> int:
+def main(urdf_path: str, table_path: str, tip_frame: str = "tip", locked=()) -> int:
     model = pin.buildModelFromUrdf(urdf_path)
+    if locked:
+        ids = [model.getJointId(n) for n in locked]
+        model = pin.buildReducedModel(model, ids, pin.neutral(model))
     data = model.createData()
     table = json.load(open(table_path))
     model.gravity.linear = np.array(table["gravity_m_s2"])
-    tip = model.getFrameId("tip")
+    tip = model.getFrameId(tip_frame)
     rows = table["rows"]
     if model.nq != len(rows[0]["q"]):
         print(f"{urdf_path}: Pinocchio reads {model.nq} joints, the table has {len(rows[0]['q'])}")
@@ -60,4 +67,5 @@ def main(urdf_path: str, table_path: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1], sys.argv[2]))
+    a = sys.argv[1:]
+    sys.exit(main(a[0], a[1], a[2] if len(a) > 2 else "tip", a[3:]))

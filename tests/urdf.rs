@@ -1,0 +1,191 @@
+//! A URDF becomes the serial chain the plant and the controller's model are built from
+//! (`input::urdf`): the Panda's seven joints from `panda_link0` to `panda_hand_tcp` and the UR5's
+//! six from `base_link` to `tool0`, every moving link's mass kept (fixed links merged, the Panda's
+//! fingers locked at 0 and merged into its hand), and a bad URDF refused with the element named.
+//! With `DDARM_XCHECK_DIR` set (`.ci/run`), the model's dynamics at 100 seeded states are written
+//! for `tests/xcheck/pinocchio_check.py` to compare with Pinocchio on the same files.
+
+mod common;
+
+use ddarm::input::urdf::{chain_of, read_chain, UrdfError};
+use ddarm::output::dynamics_table::dynamics_table;
+use std::path::PathBuf;
+
+fn arm(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// The masses of every link of the file but `fixed_base` (the ones that do not move).
+fn moving_mass(rel: &str, fixed: &[&str]) -> f64 {
+    let robot = urdf_rs::read_file(arm(rel)).expect("urdf");
+    robot
+        .links
+        .iter()
+        .filter(|l| !fixed.contains(&l.name.as_str()))
+        .map(|l| l.inertial.mass.value)
+        .sum()
+}
+
+#[test]
+fn the_panda_and_the_ur5_become_chains_with_every_moving_mass() {
+    for (rel, base, tip, dof, fixed) in [
+        (
+            "arms/panda/panda.urdf",
+            "panda_link0",
+            "panda_hand_tcp",
+            7,
+            &["panda_link0"][..],
+        ),
+        (
+            "arms/ur5/ur5_robot.urdf",
+            "base_link",
+            "tool0",
+            6,
+            &["world", "base_link", "base"][..],
+        ),
+    ] {
+        let chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
+        assert_eq!(chain.dof(), dof, "{rel}");
+        let want = moving_mass(rel, fixed);
+        println!(
+            "{rel}: {} joints, {:.4} kg moving ({want:.4} kg in the file's moving links); joints {:?}",
+            chain.dof(),
+            chain.mass_kg(),
+            chain.joints.iter().map(|j| j.name.as_str()).collect::<Vec<_>>()
+        );
+        assert!(
+            (chain.mass_kg() - want).abs() < 1e-12 * want,
+            "{rel}: {} vs {want}",
+            chain.mass_kg()
+        );
+        for j in &chain.joints {
+            assert!(
+                j.torque_limit_nm.is_finite() && j.torque_limit_nm > 0.0,
+                "{}",
+                j.name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_bad_urdf_is_refused_naming_the_element() {
+    let link = |name: &str, inertial: &str| format!("<link name=\"{name}\">{inertial}</link>");
+    let good = "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>";
+    let joint = |name: &str, kind: &str, parent: &str, child: &str| {
+        format!("<joint name=\"{name}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{child}\"/><axis xyz=\"0 0 1\"/><limit effort=\"10\" lower=\"-1\" upper=\"1\" velocity=\"1\"/></joint>")
+    };
+    let robot = |body: String| format!("<robot name=\"r\">{body}</robot>");
+    let cases: Vec<(String, &str, fn(&UrdfError) -> bool)> = vec![
+        (
+            robot(link("a", "") + &link("b", "") + &joint("j", "revolute", "a", "b")),
+            "no <inertial>",
+            |e| matches!(e, UrdfError::NoInertial { link, joint, .. } if link == "b" && joint == "j"),
+        ),
+        (
+            robot(
+                link("a", "")
+                    + &link("b", "<inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"-0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>")
+                    + &joint("j", "revolute", "a", "b"),
+            ),
+            "not positive definite",
+            |e| matches!(e, UrdfError::Inertia { link, .. } if link == "b"),
+        ),
+        (
+            robot(link("a", "") + &link("b", good) + &joint("j", "floating", "a", "b")),
+            "`floating`",
+            |e| matches!(e, UrdfError::JointType { joint, .. } if joint == "j"),
+        ),
+        (
+            robot(
+                link("a", "")
+                    + &link("b", good)
+                    + &link("c", good)
+                    + &joint("j1", "revolute", "a", "b")
+                    + &joint("j2", "revolute", "c", "b"),
+            ),
+            "a loop",
+            |e| matches!(e, UrdfError::Loop { link, .. } if link == "b"),
+        ),
+        (
+            robot(link("a", "") + &link("b", good) + &joint("j", "revolute", "a", "b")),
+            "no link `hand`",
+            |e| matches!(e, UrdfError::NoLink { link, .. } if link == "hand"),
+        ),
+    ];
+    let missing = read_chain(&arm("arms/none.urdf"), "a", "b", 9.81).expect_err("refused");
+    assert!(
+        matches!(&missing, UrdfError::Read { file, .. } if file.ends_with("arms/none.urdf")),
+        "{missing}"
+    );
+    for (i, (text, words, is)) in cases.iter().enumerate() {
+        let robot = urdf_rs::read_from_string(text).expect("parses");
+        let tip = if i == 4 { "hand" } else { "b" };
+        let err = chain_of("bad.urdf", &robot, "a", tip, 9.81).expect_err("refused");
+        let msg = err.to_string();
+        println!("{msg}");
+        assert!(is(&err), "case {i}: {err:?}");
+        assert!(
+            msg.starts_with("bad.urdf: ") && msg.contains(words),
+            "case {i}: {msg}"
+        );
+    }
+}
+
+#[test]
+fn writes_the_dynamics_tables_for_the_pinocchio_check() {
+    let Some(dir) = std::env::var_os("DDARM_XCHECK_DIR") else {
+        return;
+    };
+    let dir = PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).expect("xcheck dir");
+    for (rel, base, tip, name, seed) in [
+        (
+            "arms/panda/panda.urdf",
+            "panda_link0",
+            "panda_hand_tcp",
+            "panda",
+            11,
+        ),
+        ("arms/ur5/ur5_robot.urdf", "base_link", "tool0", "ur5", 13),
+    ] {
+        let chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
+        let range = vec![2.5; chain.dof()];
+        std::fs::write(
+            dir.join(format!("{name}.states.json")),
+            dynamics_table(&chain, &range, 100, seed),
+        )
+        .expect("write");
+    }
+}
+
+/// The Rapier multibody of each arm released from a bent pose at rest, 2 s at 31.25 and
+/// 15.6 µs, for `tests/xcheck/mujoco_check.py` on the file itself (`strip_urdf.py` takes its
+/// meshes off and fixes the fingers).
+#[test]
+fn writes_the_passive_releases_for_the_mujoco_check() {
+    let Some(dir) = std::env::var_os("DDARM_XCHECK_DIR") else {
+        return;
+    };
+    let dir = PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).expect("xcheck dir");
+    for (rel, base, tip, name, q0) in [
+        (
+            "arms/panda/panda.urdf",
+            "panda_link0",
+            "panda_hand_tcp",
+            "panda",
+            &[0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.8][..],
+        ),
+        (
+            "arms/ur5/ur5_robot.urdf",
+            "base_link",
+            "tool0",
+            "ur5",
+            &[0.0, -1.0, 1.2, -0.8, 1.0, 0.0][..],
+        ),
+    ] {
+        let chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
+        common::write_swings(&dir, name, &chain, q0, &vec![0.0; chain.dof()]);
+    }
+}
