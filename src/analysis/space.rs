@@ -280,41 +280,59 @@ pub fn report(m: &SpaceMap) -> String {
         "  torque layer: {inside} within the limits (ratio ≤ 1); stability layer (θ̈ lag {:.2} ms): {stable} with ζ_eff > 0; in Ω: {both}",
         1e3 * m.lag_s
     );
-    match &m.check {
-        Some(c) => {
+    path_lines(
+        &mut s,
+        m.check.map(|c| PathLines {
+            peak: (c.peak.ratio, c.peak.joint + 2, c.peak_t_s),
+            leaves: c
+                .leaves
+                .map(|(t, r)| (t, r.joint + 2, r.tau_nm[r.joint], r.ratio)),
+            unstable_at_s: c.unstable_at_s,
+        }),
+    );
+    s
+}
+
+/// A path check as the report prints it, motors by the paper's number.
+#[derive(Clone, Copy, Debug)]
+pub struct PathLines {
+    /// The peak ratio, its motor and when, s.
+    pub peak: (f64, usize, f64),
+    /// Where the path leaves Ω: (t s, motor, its torque N·m, the ratio).
+    pub leaves: Option<(f64, usize, f64, f64)>,
+    /// When the path enters the unstable layer, s.
+    pub unstable_at_s: Option<f64>,
+}
+
+/// The report's lines on the world's path against Ω (None: X0 does not move).
+pub fn path_lines(s: &mut String, check: Option<PathLines>) {
+    let Some(c) = check else {
+        let _ = writeln!(s, "  the world's X0 does not move: no path to check");
+        return;
+    };
+    let (ratio, motor, t) = c.peak;
+    let _ = writeln!(
+        s,
+        "  path: peak ratio {ratio:.3} (motor {motor}) at t = {t:.2} s"
+    );
+    match c.leaves {
+        Some((t, motor, tau, ratio)) => {
             let _ = writeln!(
                 s,
-                "  path: peak ratio {:.3} (motor {}) at t = {:.2} s",
-                c.peak.ratio,
-                c.peak.joint + 2,
-                c.peak_t_s
+                "  path LEAVES Ω at t = {t:.2} s: motor {motor} needs {:.3} N·m (ratio {ratio:.3})",
+                tau.abs()
             );
-            match c.leaves {
-                Some((t, r)) => {
-                    let _ = writeln!(
-                        s,
-                        "  path LEAVES Ω at t = {t:.2} s: motor {} needs {:.3} N·m (ratio {:.3})",
-                        r.joint + 2,
-                        r.tau_nm[r.joint].abs(),
-                        r.ratio
-                    );
-                }
-                None => {
-                    let _ = writeln!(s, "  path stays within the torque limits");
-                }
-            }
-            if let Some(t) = c.unstable_at_s {
-                let _ = writeln!(
-                    s,
-                    "  path enters the unstable layer at t = {t:.2} s (ζ_eff ≤ 0)"
-                );
-            }
         }
         None => {
-            let _ = writeln!(s, "  the world's X0 does not move: no path to check");
+            let _ = writeln!(s, "  path stays within the torque limits");
         }
     }
-    s
+    if let Some(t) = c.unstable_at_s {
+        let _ = writeln!(
+            s,
+            "  path enters the unstable layer at t = {t:.2} s (ζ_eff ≤ 0)"
+        );
+    }
 }
 
 /// The map's title: the demand it was computed for.

@@ -318,39 +318,14 @@ pub fn report_spatial(m: &SpatialMap) -> String {
         "  unstable along x (axis 1's direction): {unstable_x} of {} points",
         m.cells.len()
     );
-    match &m.check {
-        Some(c) => {
-            let _ = writeln!(
-                s,
-                "  path: peak ratio {:.3} (motor {}) at t = {:.2} s",
-                c.peak.0,
-                c.peak.1 + 1,
-                c.peak.2
-            );
-            match c.leaves {
-                Some((t, j, tau, r)) => {
-                    let _ = writeln!(
-                        s,
-                        "  path LEAVES Ω at t = {t:.2} s: motor {} needs {:.3} N·m (ratio {r:.3})",
-                        j + 1,
-                        tau.abs()
-                    );
-                }
-                None => {
-                    let _ = writeln!(s, "  path stays within the torque limits");
-                }
-            }
-            if let Some(t) = c.unstable_at_s {
-                let _ = writeln!(
-                    s,
-                    "  path enters the unstable layer at t = {t:.2} s (ζ_eff ≤ 0)"
-                );
-            }
-        }
-        None => {
-            let _ = writeln!(s, "  the world's X0 does not move: no path to check");
-        }
-    }
+    super::space::path_lines(
+        &mut s,
+        m.check.map(|c| super::space::PathLines {
+            peak: (c.peak.0, c.peak.1 + 1, c.peak.2),
+            leaves: c.leaves.map(|(t, j, tau, r)| (t, j + 1, tau, r)),
+            unstable_at_s: c.unstable_at_s,
+        }),
+    );
     s
 }
 

@@ -234,15 +234,12 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
             } else {
                 "identify.joint3.spring_nm_rad"
             };
+            let (hold_kp_nm_rad, hold_kd_nms_rad) = hold_gains(world)?;
             Law::Identify(IdentifyTarget {
                 joint,
                 spring_nm_rad: check_pos(world, key, spec.spring_nm_rad)?,
-                hold_kp_nm_rad: check_nonneg(world, "identify.hold_kp_nm_rad", id.hold_kp_nm_rad)?,
-                hold_kd_nms_rad: check_nonneg(
-                    world,
-                    "identify.hold_kd_nms_rad",
-                    id.hold_kd_nms_rad,
-                )?,
+                hold_kp_nm_rad,
+                hold_kd_nms_rad,
             })
         }
         LawKind::Excite => {
@@ -273,6 +270,16 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
             Law::Cartesian(target)
         }
     })
+}
+
+/// `identify.hold_kp_nm_rad` and `hold_kd_nms_rad`, checked: the PD servo holding the joints
+/// that do not swing.
+fn hold_gains(world: &World) -> Result<(f64, f64), WorldError> {
+    let id = &world.spec.identify;
+    Ok((
+        check_nonneg(world, "identify.hold_kp_nm_rad", id.hold_kp_nm_rad)?,
+        check_nonneg(world, "identify.hold_kd_nms_rad", id.hold_kd_nms_rad)?,
+    ))
 }
 
 /// The 3-DOF arm's law: the Cartesian law's target on x, y, z, the identification law on one
@@ -308,15 +315,12 @@ pub fn spatial_law(world: &World) -> Result<SpatialLaw, WorldError> {
                     ))
                 }
             };
+            let (hold_kp_nm_rad, hold_kd_nms_rad) = hold_gains(world)?;
             Ok(SpatialLaw::Release(JointRelease {
                 joint: usize::from(id.swing) - 1,
                 spring_nm_rad: check_pos(world, key, spec.spring_nm_rad)?,
-                hold_kp_nm_rad: check_nonneg(world, "identify.hold_kp_nm_rad", id.hold_kp_nm_rad)?,
-                hold_kd_nms_rad: check_nonneg(
-                    world,
-                    "identify.hold_kd_nms_rad",
-                    id.hold_kd_nms_rad,
-                )?,
+                hold_kp_nm_rad,
+                hold_kd_nms_rad,
             }))
         }
         other => Err(world.invalid(
