@@ -216,19 +216,31 @@ impl SerialChain {
     }
 }
 
-/// The 3-DOF arm's joint angles for the tip at `tip_m` (world x, y, z), in the chain's relative
-/// coordinates q = (q1, θ2, θ3 − θ2), on the elbow branch `elbow_sign` (the sign of θ3 − θ2):
-/// the tip lies in the arm's plane turned by q1 about z, (−r sin q1, r cos q1, z), so q1 =
-/// atan2(−x, y) and (θ2, θ3) reach (r, z) in that plane ([`ArmModel::inverse_kinematics`]).
-/// `None` out of reach.
+/// The 3-DOF arm's angles for the tip at `tip_m` (world x, y, z) in the paper's terms: axis 1's
+/// q1 and the absolute (θ2, θ3), on the elbow branch `elbow_sign` (the sign of θ3 − θ2). The tip
+/// lies in the arm's plane turned by q1 about z, (−r sin q1, r cos q1, z), so q1 = atan2(−x, y)
+/// and (θ2, θ3) reach (r, z) in that plane ([`ArmModel::inverse_kinematics`]). `None` out of
+/// reach.
+pub fn dd3_paper_angles(
+    model: &ArmModel,
+    tip_m: Vector3<f64>,
+    elbow_sign: f64,
+) -> Option<(f64, Vector2<f64>)> {
+    let q1 = (-tip_m.x).atan2(tip_m.y);
+    let r = tip_m.x.hypot(tip_m.y);
+    Some((
+        q1,
+        model.inverse_kinematics(Vector2::new(r, tip_m.z), elbow_sign)?,
+    ))
+}
+
+/// [`dd3_paper_angles`] in the chain's relative coordinates q = (q1, θ2, θ3 − θ2).
 pub fn dd3_inverse_kinematics(
     model: &ArmModel,
     tip_m: Vector3<f64>,
     elbow_sign: f64,
 ) -> Option<Vector3<f64>> {
-    let q1 = (-tip_m.x).atan2(tip_m.y);
-    let r = tip_m.x.hypot(tip_m.y);
-    let th = model.inverse_kinematics(Vector2::new(r, tip_m.z), elbow_sign)?;
+    let (q1, th) = dd3_paper_angles(model, tip_m, elbow_sign)?;
     Some(Vector3::new(q1, th[0], th[1] - th[0]))
 }
 

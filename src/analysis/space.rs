@@ -127,23 +127,19 @@ pub fn check_options(cli: &SpaceCli) -> Result<()> {
     Ok(())
 }
 
-/// Computes Ω for `case` with the command line's choices (a 2-DOF world; a 3-DOF one's is
-/// [`super::space_spatial::map_spatial`]).
-pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
-    let file = case.world.path.display().to_string();
-    let cfg = &case.cfg;
-    if cfg.spatial.is_some() {
-        bail!("{file}: a 3-DOF world's Ω is mapped on its path's plane (analysis::space_spatial)");
-    }
-    let target = target_of(case, "controllable-space")?;
-    let model = &cfg.controller.model;
-    let plant = &cfg.plant;
-    let Some(link3) = plant.link3 else {
-        bail!("{file}: controllable-space needs link 3 (plant.with_link3 = true)");
-    };
-    let space = cfg.space(&target);
-    check_options(cli)?;
-    // The plan, every 10 ms, and its peak speed and acceleration.
+/// What a map of Ω is computed for: the world's plan every 10 ms, the demand (its peak speed and
+/// acceleration unless the command line gives them) and the chain's θ̈ lag.
+pub struct Plan {
+    /// (t s, X0 and its rates) every 10 ms of the run.
+    pub states: Vec<(f64, controllers::Reference)>,
+    /// The speed, acceleration and force the map is computed for.
+    pub demand: Demand,
+    /// The lag the stability layer is computed with, s.
+    pub lag_s: f64,
+}
+
+/// The plan of `cfg` with the command line's choices (both maps' inputs).
+pub fn plan(cfg: &crate::params::RunConfig, cli: &SpaceCli) -> Plan {
     let path = &cfg.controller.path;
     let n = (cfg.duration_ns / 10_000_000) as usize;
     let states: Vec<(f64, controllers::Reference)> = (0..=n)
@@ -167,6 +163,34 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
             paper_chain_lag_s(cfg.controller.period_s, cfg)
         }
     });
+    Plan {
+        states,
+        demand,
+        lag_s,
+    }
+}
+
+/// Computes Ω for `case` with the command line's choices (a 2-DOF world; a 3-DOF one's is
+/// [`super::space_spatial::map_spatial`]).
+pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
+    let file = case.world.path.display().to_string();
+    let cfg = &case.cfg;
+    if cfg.spatial.is_some() {
+        bail!("{file}: a 3-DOF world's Ω is mapped on its path's plane (analysis::space_spatial)");
+    }
+    let target = target_of(case, "controllable-space")?;
+    let model = &cfg.controller.model;
+    let plant = &cfg.plant;
+    let Some(link3) = plant.link3 else {
+        bail!("{file}: controllable-space needs link 3 (plant.with_link3 = true)");
+    };
+    let space = cfg.space(&target);
+    check_options(cli)?;
+    let Plan {
+        states,
+        demand,
+        lag_s,
+    } = plan(cfg, cli);
     let elbow = cfg.elbow_sign();
     let ik = |x: Vector2<f64>| -> Option<Vector2<f64>> {
         let q = model.inverse_kinematics(x, elbow)?;

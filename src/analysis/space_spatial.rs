@@ -11,7 +11,6 @@
 //! change).
 
 use super::space::SpaceCli;
-use crate::analysis::theory::paper_chain_lag_s;
 use crate::experiment::Case;
 use crate::output::space_map::{MapCell, MapData};
 use crate::params::PathPlane;
@@ -129,29 +128,11 @@ pub fn map_spatial(case: &Case, cli: &SpaceCli) -> Result<SpatialMap> {
     };
     let plane = sp.plane;
     let world_of = |a: f64, b: f64| Vector3::from(plane.point(a, b));
-    let path = &cfg.controller.path;
-    let n = (cfg.duration_ns / 10_000_000) as usize;
-    let states: Vec<(f64, controllers::Reference)> = (0..=n)
-        .map(|k| {
-            let t = k as f64 * 0.01;
-            (t, path.at(t))
-        })
-        .collect();
-    let peak = |f: fn(&controllers::Reference) -> f64| {
-        states.iter().map(|(_, r)| f(r)).fold(0.0, f64::max)
-    };
-    let demand = Demand {
-        speed_m_s: cli.speed_m_s.unwrap_or_else(|| peak(|r| r.xd0.norm())),
-        accel_m_s2: cli.accel_m_s2.unwrap_or_else(|| peak(|r| r.xdd0.norm())),
-        force_n: cli.force_n,
-    };
-    let lag_s = cli.lag_s.unwrap_or_else(|| {
-        if cfg.controller.mid_hold {
-            0.0
-        } else {
-            paper_chain_lag_s(cfg.controller.period_s, cfg)
-        }
-    });
+    let super::space::Plan {
+        states,
+        demand,
+        lag_s,
+    } = super::space::plan(cfg, cli);
     let ranges = cfg.plant.chain_ranges_rad();
     let elbow = cfg.elbow_sign();
     let ik = |p: Vector3<f64>| -> Option<Vector3<f64>> {
@@ -165,9 +146,6 @@ pub fn map_spatial(case: &Case, cli: &SpaceCli) -> Result<SpatialMap> {
     }
     let (accels, forces) = (sphere(demand.accel_m_s2), sphere(demand.force_n));
     let mut data = chain.data();
-    let worst = |data: &mut ChainData, q: &Vector3<f64>, v: &[_], a: &[_], f: &[_]| {
-        worst_ratio(&space, data, q, v, a, f)
-    };
     let l2 = cfg.plant.link2.length_m;
     let reach = l2 + cfg.plant.link3.map_or(0.0, |l| l.length_m);
     let steps = (reach / cli.grid_m).ceil() as i64;
@@ -182,7 +160,7 @@ pub fn map_spatial(case: &Case, cli: &SpaceCli) -> Result<SpatialMap> {
             }
             let Some(q) = ik(p) else { continue };
             let (Some(w), Some(lambda), Some(zeta)) = (
-                worst(&mut data, &q, &speeds, &accels, &forces),
+                worst_ratio(&space, &mut data, &q, &speeds, &accels, &forces),
                 space.tip_inertia_kg(&mut data, &q),
                 space.effective_zeta(&mut data, &q, lag_s),
             ) else {

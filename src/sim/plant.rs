@@ -117,6 +117,8 @@ pub struct Plant {
     /// x without turning each axis into the world.
     planar: bool,
     torque_limit_nm: Joints<f64>,
+    /// Each joint's range as its encoder reads it (the watchdog's bound).
+    range_rad: Joints<f64>,
     state: PlantState,
     dt_s: f64,
     contacts: Contacts,
@@ -194,6 +196,7 @@ impl Plant {
             planar_offset: 2 - p.first_joint(),
             planar,
             torque_limit_nm: p.chain_torque_limits_nm(),
+            range_rad: p.chain_ranges_rad(),
             state: PlantState::default(),
             dt_s,
             contacts: Contacts::default(),
@@ -262,6 +265,12 @@ impl Plant {
 
     pub fn joints(&self) -> usize {
         self.links.len()
+    }
+
+    /// Each joint's range as its encoder reads it, rad (`plant.joint_range_rad`,
+    /// `arm.joint1_range_rad`).
+    pub fn range_rad(&self) -> &Joints<f64> {
+        &self.range_rad
     }
 
     /// The paper's number of the first joint: 1 when axis 1 is active, else 2.

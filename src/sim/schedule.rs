@@ -340,16 +340,9 @@ fn physics_step(
     timing.times.physics += t0.elapsed();
     if let Some(mut watch) = watch {
         let (t, h) = (clock.t_ns, cfg.physics_step_ns);
-        let range = cfg.plant.chain_ranges_rad();
-        if let Some(end_ns) = watch.check(
-            t,
-            h,
-            &plant.0,
-            held.applied_nm,
-            range,
-            &cfg.external,
-            &mut loads.0,
-        ) {
+        if let Some(end_ns) =
+            watch.check(t, h, &plant.0, held.applied_nm, &cfg.external, &mut loads.0)
+        {
             clock.end_ns = end_ns;
         }
     }

@@ -38,15 +38,13 @@ impl Watch {
     /// Checks the state the step from `t_ns` just reached, at t + h: finite, inside the joint
     /// range, energy books balanced (`tau_applied_nm`: the torque the actuators delivered over
     /// the step). Returns the fault's time (the run ends there) if one appeared.
-    /// `range_rad` is each joint's range, `forces` the world's loads (`now` a buffer for them).
-    #[allow(clippy::too_many_arguments)]
+    /// Each joint's range is the plant's, `forces` the world's loads (`now` a buffer for them).
     pub fn check(
         &mut self,
         t_ns: u64,
         h_ns: u64,
         p: &Plant,
         tau_applied_nm: Joints<f64>,
-        range_rad: Joints<f64>,
         forces: &[ExternalForce],
         now: &mut Vec<Load>,
     ) -> Option<u64> {
@@ -68,6 +66,7 @@ impl Watch {
             self.max_excess_j = excess;
         }
         let n = p.joints();
+        let range_rad = p.range_rad();
         let finite = s
             .q_rel_rad
             .iter()

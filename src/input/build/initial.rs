@@ -1,7 +1,6 @@
 //! `[initial]`: the arm's starting absolute angles (θ2, θ3), at rest — given, or from the tip's
 //! offset to X0(0) on the chosen elbow branch — inside each joint's range. On the 3-DOF arm
-//! also axis 1's angle q1: the tip at (x, y, z) lies in the arm's plane turned by q1 about z,
-//! (−r sin q1, r cos q1, z), so q1 = atan2(−x, y) and (θ2, θ3) reach (r, z) in that plane.
+//! also axis 1's angle q1 (`controllers::chain::dd3_paper_angles`).
 
 use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
@@ -27,6 +26,12 @@ pub fn initial(
             "the 2-DOF arm's tip stays in its plane: remove it, or set arm.kind = \"dd3\"",
         ));
     }
+    // The elbow branch of the inverse kinematics: the sign of θ3 − θ2.
+    let sign = if s.initial.elbow == Elbow::Positive {
+        1.0
+    } else {
+        -1.0
+    };
     let q0_abs_rad = match (&s.initial.q_rad, &s.initial.tip_offset_m) {
         (Some(_), Some(_)) => {
             return Err(world.invalid("initial", "give either q_rad or tip_offset_m, not both"))
@@ -45,27 +50,21 @@ pub fn initial(
             let p = plane.point(x0[0] + off[0], x0[1] + off[1]);
             let nrm = plane.normal();
             let w = [0, 1, 2].map(|i| p[i] + nrm[i] * s.initial.tip_offset_normal_m);
-            let sign = if s.initial.elbow == Elbow::Positive {
-                1.0
-            } else {
-                -1.0
-            };
-            // controllers::chain::dd3_inverse_kinematics's q1, and (θ2, θ3) from the planar
-            // inverse kinematics in the turned plane (absolute, as this section gives them).
-            q1 = (-w[0]).atan2(w[1]);
-            let r = w[0].hypot(w[1]);
-            let q = plant
-                .arm_model()
-                .inverse_kinematics(Vector2::new(r, w[2]), sign)
-                .ok_or_else(|| {
-                    world.invalid(
-                        "initial.tip_offset_m",
-                        format!(
-                            "puts the tip at ({:.4}, {:.4}, {:.4}) m, out of reach",
-                            w[0], w[1], w[2]
-                        ),
-                    )
-                })?;
+            let (axis1, q) = controllers::chain::dd3_paper_angles(
+                &plant.arm_model(),
+                nalgebra::Vector3::from(w),
+                sign,
+            )
+            .ok_or_else(|| {
+                world.invalid(
+                    "initial.tip_offset_m",
+                    format!(
+                        "puts the tip at ({:.4}, {:.4}, {:.4}) m, out of reach",
+                        w[0], w[1], w[2]
+                    ),
+                )
+            })?;
+            q1 = axis1;
             [q[0], q[1]]
         }
         (None, Some(off)) => {
@@ -76,11 +75,6 @@ pub fn initial(
                 ));
             }
             let x = path.at(0.0).x0 + Vector2::new(off[0], off[1]);
-            let sign = if s.initial.elbow == Elbow::Positive {
-                1.0
-            } else {
-                -1.0
-            };
             let pm = plant.arm_model();
             let q = pm.inverse_kinematics(x, sign).ok_or_else(|| {
                 world.invalid(
