@@ -76,6 +76,25 @@ pub fn write_swings(
     q0: &[f64],
     qd0: &[f64],
 ) {
+    write_swings_at(
+        dir,
+        name,
+        chain,
+        q0,
+        qd0,
+        &[(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")],
+    );
+}
+
+/// [`write_swings`] at the given steps: (step, steps per 1 ms sample, file tag).
+pub fn write_swings_at(
+    dir: &std::path::Path,
+    name: &str,
+    chain: &SerialChain,
+    q0: &[f64],
+    qd0: &[f64],
+    steps: &[(f64, usize, &str)],
+) {
     let mut chain = chain.clone();
     for j in &mut chain.joints {
         j.coulomb_nm = 0.0;
@@ -87,7 +106,7 @@ pub fn write_swings(
         ddarm::output::urdf::to_urdf(&chain, name, &range, "test"),
     )
     .expect("write");
-    for (step_s, every, tag) in [(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")] {
+    for &(step_s, every, tag) in steps {
         let swing = ddarm::sim::multibody::passive_release(&chain, q0, qd0, step_s, 2.0, every)
             .expect("release");
         let head: Vec<String> = (1..=n)

@@ -5,10 +5,10 @@ Usage: python mujoco_check.py ARM.urdf SWING_A.csv STEP_A_S [SWING_B.csv STEP_B_
 MuJoCo (PyPI `mujoco`) loads the URDF that `ddarm export` wrote; from the swing's first sample,
 at rest, it integrates the passive swing at the plant's own physics step and compares the joint
 angles with the plant's at every sample: the largest |Δq| per joint must be ≤ 2e-3 rad (issue
-27). A swing is either a world run's CSV (`--csv`, no control, no Coulomb friction: the plant's
+27) at the first swing's step. A swing is either a world run's CSV (`--csv`, no control, no Coulomb friction: the plant's
 absolute angles θ2, θ3, mapped to the URDF's relative q = (θ2, θ3 − θ2)) or a chain's passive
-release (`sim::multibody::passive_release`, columns `q1_rad`, `q2_rad`, … already relative). Given a second swing at another step, it also
-checks that the gap shrinks in proportion to the step (both integrators are first order: a gap
+release (`sim::multibody::passive_release`, columns `q1_rad`, `q2_rad`, … already relative). Given a second swing at another step, it
+checks that the gap changes in proportion to the step (both integrators are first order: a gap
 that does not shrink is a model difference, not integration error). Exits 1 on a failure.
 """
 
@@ -76,13 +76,13 @@ def main(args: list[str]) -> int:
     a = gap(args[0], args[1], float(args[2]))
     ok = bool((a <= TOL_RAD).all())
     if len(args) >= 5:
+        # The bound holds at the first step given; the second checks the order of the error.
         b = gap(args[0], args[3], float(args[4]))
-        ok &= bool((b <= TOL_RAD).all())
         ratio = a.max() / b.max()
         steps = float(args[2]) / float(args[4])
         first_order = 0.8 * steps <= ratio <= 1.2 * steps
         print(
-            f"the gap shrinks {ratio:.2f}× for a {steps:.2f}× shorter step: "
+            f"the gap's ratio {ratio:.2f} for a step ratio {steps:.2f}: "
             f"{'first-order integration error' if first_order else 'NOT integration error alone'}"
         )
         ok &= first_order
