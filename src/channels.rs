@@ -129,6 +129,14 @@ pub const PER_JOINT: [PerJoint; 11] = [
     CLAMPED,
 ];
 
+// Collision detection (with `[controller.collision]`): the residual it compares per joint,
+// the largest ratio |r_i| / r_th,i over its window, and whether a collision is declared (0/1).
+per_joint!(RESIDUAL_NM, "estimate", "residual_nm");
+/// `control/collision/ratio`: max_i |r_i| / r_th,i, its peak over the detector's window.
+pub const COLLISION_RATIO: &str = "control/collision/ratio";
+/// `control/collision/detected`: 1 once a collision is declared.
+pub const COLLISION_DETECTED: &str = "control/collision/detected";
+
 vec2!(TIP_POS_M, "plant/tip/pos_m");
 vec2!(X0_M, "control/x0_m");
 vec2!(FORCE_TRUE_N, "plant/external/force_n");
@@ -201,6 +209,8 @@ pub struct Layout {
     pub spatial: bool,
     /// A pendulum's channels.
     pub pendulum: bool,
+    /// Collision detection's channels (the residual per joint, the ratio, the flag).
+    pub collision: bool,
 }
 
 impl Layout {
@@ -209,8 +219,9 @@ impl Layout {
         Self {
             first_joint: cfg.plant.first_joint(),
             joints: cfg.plant.joints(),
-            spatial: cfg.plant.link1.is_some(),
+            spatial: cfg.spatial.is_some(),
             pendulum: cfg.env.pendulum.is_some(),
+            collision: cfg.spatial.as_ref().is_some_and(|s| s.collision.is_some()),
         }
     }
 
@@ -228,6 +239,7 @@ pub fn recorded(joints: usize, pendulum: bool) -> Vec<String> {
         joints,
         spatial: false,
         pendulum,
+        collision: false,
     })
 }
 
@@ -251,6 +263,13 @@ pub fn recorded_as(l: &Layout) -> Vec<String> {
     if l.pendulum {
         names.push(PENDULUM_ANGLE_RAD.into());
         names.push(PENDULUM_RATE_RAD_S.into());
+    }
+    if l.collision {
+        for i in 0..l.joints {
+            names.push(l.joint(RESIDUAL_NM, i).to_string());
+        }
+        names.push(COLLISION_RATIO.into());
+        names.push(COLLISION_DETECTED.into());
     }
     names
 }

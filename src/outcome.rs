@@ -25,12 +25,12 @@ pub enum FaultKind {
     NonFinite,
     /// A joint left its range (`plant.joint_range_rad`).
     JointRange {
-        /// 2 or 3.
+        /// Its number (1–3 on the paper's arms, 1…N from the base on a URDF arm).
         joint: u8,
         /// Its encoder coordinate, rad.
         angle_rad: f64,
-        /// The range's bound, rad.
-        limit_rad: f64,
+        /// The range (lower, upper), rad.
+        range_rad: [f64; 2],
     },
     /// The arm and pendulum gained more energy than the motors and loads put in.
     EnergyGrowth {
@@ -58,8 +58,11 @@ impl std::fmt::Display for Fault {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let what = match &self.kind {
             FaultKind::NonFinite => "the plant's state is not finite".to_string(),
-            FaultKind::JointRange { joint, angle_rad, limit_rad } => format!(
-                "joint {joint} left its range: {angle_rad:.4} rad beyond ±{limit_rad:.4} rad (plant.joint_range_rad)"
+            FaultKind::JointRange { joint, angle_rad, range_rad: [lo, hi] } if *lo == -*hi => format!(
+                "joint {joint} left its range: {angle_rad:.4} rad beyond ±{hi:.4} rad (plant.joint_range_rad)"
+            ),
+            FaultKind::JointRange { joint, angle_rad, range_rad: [lo, hi] } => format!(
+                "joint {joint} left its range: {angle_rad:.4} rad outside [{lo:.4}, {hi:.4}] rad (the URDF's <limit>)"
             ),
             FaultKind::EnergyGrowth { gain_j, input_j } => format!(
                 "energy grew by {gain_j:.4} J more than the {input_j:.4} J the motors and loads put in"

@@ -69,7 +69,7 @@ pub struct Knobs {
 }
 
 /// The true plant, as Rapier will build it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PlantParams {
     /// Link 1's true values when axis 1 is active (`[arm] kind = "dd3"`), else None: the
     /// paper's 2-DOF arm with axis 1 fixed.
@@ -91,6 +91,21 @@ pub struct PlantParams {
     /// Coulomb friction (None: it breaks away at the sliding value). The controller's model
     /// knows only the sliding value.
     pub breakaway_nm: [Option<f64>; 2],
+    /// An arm read from a URDF (`[arm] kind = "urdf"`), else None: the paper's arm above. With
+    /// one, the link fields above are not used.
+    pub urdf: Option<std::sync::Arc<UrdfArm>>,
+}
+
+/// An arm read from a URDF (`[arm] kind = "urdf"`, `input::urdf`): the plant's chain, with the
+/// values the file lacks (friction) as the world gives them, and each joint's range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfArm {
+    /// The file, as the world names it.
+    pub file: String,
+    /// The plant's chain from `arm.base_link` to `arm.tip_link`.
+    pub chain: SerialChain,
+    /// Each joint's range, (lower, upper) rad: the URDF's `<limit>` (±π for a continuous joint).
+    pub range_rad: Vec<[f64; 2]>,
 }
 
 impl PlantParams {
@@ -125,53 +140,81 @@ impl PlantParams {
     /// Each actuator's peak torque in chain order (0 past the arm's joints).
     pub fn chain_torque_limits_nm(&self) -> [f64; MAX_JOINTS] {
         let mut out = [0.0; MAX_JOINTS];
+        if let Some(u) = &self.urdf {
+            for (o, j) in out.iter_mut().zip(&u.chain.joints) {
+                *o = j.torque_limit_nm;
+            }
+            return out;
+        }
         for (o, l) in out.iter_mut().zip(self.links()) {
             *o = l.torque_limit_nm;
         }
         out
     }
 
-    /// Each joint's range in chain order, as the encoders read the joints (relative
-    /// coordinates; 0 past the arm's joints).
-    pub fn chain_ranges_rad(&self) -> [f64; MAX_JOINTS] {
-        let mut out = [0.0; MAX_JOINTS];
+    /// Each joint's range (lower, upper) in chain order, as the encoders read the joints
+    /// (relative coordinates; 0 past the arm's joints): ± the world's range on the paper's arm.
+    pub fn chain_ranges_rad(&self) -> [[f64; 2]; MAX_JOINTS] {
+        let mut out = [[0.0; 2]; MAX_JOINTS];
+        if let Some(u) = &self.urdf {
+            out[..u.range_rad.len()].copy_from_slice(&u.range_rad);
+            return out;
+        }
         let planar = 2 - self.first_joint();
         if planar == 1 {
-            out[0] = self.joint1_range_rad;
+            out[0] = [-self.joint1_range_rad, self.joint1_range_rad];
         }
-        out[planar..planar + 2].copy_from_slice(&self.joint_range_rad);
+        for (o, r) in out[planar..planar + 2].iter_mut().zip(self.joint_range_rad) {
+            *o = [-r, r];
+        }
         out
     }
 
-    /// Stiction per joint in chain order (axis 1 has none).
+    /// Stiction per joint in chain order (axis 1 and a URDF arm have none).
     pub fn chain_breakaway_nm(&self) -> [Option<f64>; MAX_JOINTS] {
         let mut out = [None; MAX_JOINTS];
+        if self.urdf.is_some() {
+            return out;
+        }
         let planar = 2 - self.first_joint();
         out[planar] = self.breakaway_nm[0];
         out[planar + 1] = self.breakaway_nm[1];
         out
     }
 
-    /// Joints of the arm: 2 with link 3, 1 for link 2 alone, one more with link 1.
+    /// Joints of the arm: 2 with link 3, 1 for link 2 alone, one more with link 1; a URDF
+    /// arm's chain's.
     pub fn joints(&self) -> usize {
-        self.links().count()
+        match &self.urdf {
+            Some(u) => u.chain.dof(),
+            None => self.links().count(),
+        }
     }
 
-    /// The paper's number of the arm's first joint: 1 when axis 1 is active, else 2.
+    /// The number of the arm's first joint: 1 when axis 1 is active (and on a URDF arm, whose
+    /// joints are numbered 1…N from the base), else 2.
     pub fn first_joint(&self) -> usize {
-        if self.link1.is_some() {
+        if self.link1.is_some() || self.urdf.is_some() {
             1
         } else {
             2
         }
     }
 
+    /// True for the paper's arms (2-DOF or 3-DOF), whose recorded angles are the paper's
+    /// absolute θ2, θ3; false for a URDF arm (the URDF's joint coordinates).
+    pub fn paper_arm(&self) -> bool {
+        self.urdf.is_none()
+    }
+
     /// The arm as a serial chain, relative joint coordinates: the paper's 2-DOF arm
-    /// ([`SerialChain::from_arm`]) or, with link 1, the 3-DOF arm ([`SerialChain::dd3`]).
+    /// ([`SerialChain::from_arm`]), with link 1 the 3-DOF arm ([`SerialChain::dd3`]), or the
+    /// URDF's.
     pub fn chain(&self) -> SerialChain {
-        match &self.link1 {
-            Some(l1) => SerialChain::dd3(&self.arm_model(), l1, self.rod_radius_m),
-            None => SerialChain::from_arm(&self.arm_model()),
+        match (&self.urdf, &self.link1) {
+            (Some(u), _) => u.chain.clone(),
+            (None, Some(l1)) => SerialChain::dd3(&self.arm_model(), l1, self.rod_radius_m),
+            (None, None) => SerialChain::from_arm(&self.arm_model()),
         }
     }
 }
@@ -220,9 +263,16 @@ impl PathPlane {
 
 /// What the controller is told of the 3-DOF arm beyond the planar arm's settings (its own
 /// config sections, `[model.link1]` and `[controller]`): its model of link 1, its law (the
-/// target on the three world axes), and the plane X0's path is drawn in.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// target on the three world axes), and the plane X0's path is drawn in. On a URDF arm also its
+/// whole model chain and the null space's posture.
+#[derive(Clone, Debug, PartialEq)]
 pub struct SpatialControl {
+    /// A URDF arm: the controller's model (the file's chain under `[model]`), else None.
+    pub model_chain: Option<std::sync::Arc<SerialChain>>,
+    /// A redundant arm's posture impedance (`[controller.posture]`), else None.
+    pub posture: Option<controllers::task_law::Posture>,
+    /// Collision detection and its reaction (`[controller.collision]`), else None.
+    pub collision: Option<controllers::collision::CollisionConfig>,
     /// The controller's model of link 1.
     pub model_link1: LinkParams,
     /// The radius of links 2 and 3 as the model takes them about their axes, m.
@@ -253,9 +303,13 @@ impl SpatialControl {
         }
     }
 
-    /// The controller's model as a chain: its planar arm `model` with its link 1.
+    /// The controller's model as a chain: its planar arm `model` with its link 1, or a URDF
+    /// arm's model chain.
     pub fn chain(&self, model: &controllers::ArmModel) -> SerialChain {
-        SerialChain::dd3(model, &self.model_link1, self.rod_radius_m)
+        match &self.model_chain {
+            Some(c) => (**c).clone(),
+            None => SerialChain::dd3(model, &self.model_link1, self.rod_radius_m),
+        }
     }
 }
 
@@ -510,8 +564,11 @@ pub struct RunConfig {
     pub generic_controller: bool,
     /// Axis 1's initial angle (with link 1), rad.
     pub q0_axis1_rad: f64,
-    /// The 3-DOF arm's controller settings (with link 1; the chain controller runs it).
+    /// The 3-DOF arm's controller settings (with link 1; the chain controller runs it), and a
+    /// URDF arm's.
     pub spatial: Option<SpatialControl>,
+    /// A URDF arm's initial joint coordinates (the URDF's), at rest; empty on the paper's arms.
+    pub q0_urdf_rad: Vec<f64>,
 }
 
 /// The commit this binary was built from (`build.rs`; "unknown" outside a git checkout).
@@ -521,6 +578,9 @@ impl RunConfig {
     /// The initial joint coordinates in chain order, as the encoders read them (relative):
     /// (θ2, θ3 − θ2), with axis 1's angle first when it is active.
     pub fn q0_joint_rad(&self) -> Vec<f64> {
+        if self.plant.urdf.is_some() {
+            return self.q0_urdf_rad.clone();
+        }
         let [t2, t3] = self.q0_abs_rad;
         let planar = [t2, t3 - t2];
         let n = self.plant.joints();
@@ -535,7 +595,9 @@ impl RunConfig {
 
     /// The plane X0's path is drawn in (the vertical plane for the planar arm).
     pub fn path_plane(&self) -> PathPlane {
-        self.spatial.map_or(PathPlane::VERTICAL, |s| s.plane)
+        self.spatial
+            .as_ref()
+            .map_or(PathPlane::VERTICAL, |s| s.plane)
     }
 
     /// The elbow branch the run starts on, as `ArmModel::inverse_kinematics` takes it: the sign
@@ -562,6 +624,31 @@ impl RunConfig {
                 self.controller.acceleration_term,
             )
         }
+    }
+
+    /// A URDF arm's model as the provenance gives it: the file, its joints and mass, the
+    /// model's mass and friction beside the plant's (None on the paper's arms).
+    pub fn urdf_numbers(&self) -> Option<String> {
+        let u = self.plant.urdf.as_ref()?;
+        let model = self.spatial.as_ref()?.chain(&self.controller.model);
+        let list = |c: &SerialChain, f: fn(&controllers::chain::ChainJoint) -> f64| {
+            c.joints
+                .iter()
+                .map(|j| format!("{:.4}", f(j)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        Some(format!(
+            "URDF {}: {} joints; model mass {:.4} kg (plant {:.4} kg), viscous [{}] N·m·s/rad (plant [{}]), Coulomb [{}] N·m (plant [{}])",
+            u.file,
+            model.dof(),
+            model.mass_kg(),
+            u.chain.mass_kg(),
+            list(&model, |j| j.viscous_nms_rad),
+            list(&u.chain, |j| j.viscous_nms_rad),
+            list(&model, |j| j.coulomb_nm),
+            list(&u.chain, |j| j.coulomb_nm),
+        ))
     }
 
     /// Where this run came from, as (field, value) pairs: the recording's properties and the
@@ -598,6 +685,9 @@ impl RunConfig {
         numbers.push_str(&format!("link2: {}", link(&m.link2)));
         if let Some(l3) = &m.link3 {
             numbers.push_str(&format!("; link3: {}", link(l3)));
+        }
+        if let Some(u) = self.urdf_numbers() {
+            numbers = u;
         }
         let a = &self.actuation;
         let actuation = if a.active() {

@@ -69,7 +69,7 @@ fn holds(cfg: &ddarm::RunConfig, out: &ddarm::RunOutput) -> Vec<Hold> {
 #[test]
 fn holds_match_applied_force_within_friction_band() {
     let (cfg, out) = run("compliance", &Knobs::default(), &[]);
-    let p = cfg.plant;
+    let p = &cfg.plant;
     let l3 = p.link3.expect("two links");
     let samples = holds(&cfg, &out);
     for h in &samples {

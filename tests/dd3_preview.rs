@@ -105,6 +105,8 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         lead_s: 0.0,
         adapt_coulomb: None,
         release: None,
+        posture: None,
+        collision: None,
     };
     let mut ctl: ChainController<N, N> = ChainController::new(cfg).expect("controller");
     let mut data = chain.data();

@@ -1,9 +1,12 @@
-//! `figures` runs the experiments and writes the fifteen PNGs (Figs. 6–11, 13, the four limit
-//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path, the identification's fit),
+//! `figures` runs the experiments and writes the sixteen PNGs (Figs. 6–11, 13, the four limit
+//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path, the identification's fit,
+//! the Panda's collision-detection threshold curve),
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
 //! of ζ = 0.1 at every ξ and T; the rigid surface held with a force sensor above ξ_crit; the tracking within 10 % of its offset; the straight line's
-//! energy within 5 % of the model; every least-squares interval holding the plant's value) is within its tolerance.
+//! energy within 5 % of the model; every least-squares interval holding the plant's value; no false alarm of either chain's
+//! collision detection over 600 s of the Panda's path without the obstacle, at the world's
+//! thresholds) is within its tolerance.
 
 #[test]
 fn every_figure_is_written_as_a_png() {
@@ -30,7 +33,8 @@ fn every_figure_is_written_as_a_png() {
             "trajectory.png",
             "controllable_space.png",
             "least_energy.png",
-            "identification.png"
+            "identification.png",
+            "detection.png"
         ]
     );
     for f in &figs {
@@ -75,7 +79,8 @@ fn every_figure_is_written_as_a_png() {
             "limit_rigid.png",
             "trajectory.png",
             "least_energy.png",
-            "identification.png"
+            "identification.png",
+            "detection.png"
         ]
     );
     // No partial files left behind.

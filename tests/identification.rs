@@ -218,7 +218,8 @@ fn the_model_file_round_trips() {
 
 /// Every world with a controller runs on the committed least-squares model
 /// (`models/identified.toml`), the plant it names is the plant that model was identified
-/// from, and its links are exactly the fresh identification's.
+/// from, and its links are exactly the fresh identification's (a URDF arm, not identified yet,
+/// on its file's chain under a named `[model]` perturbation).
 #[test]
 fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
     let fresh = least_squares();
@@ -233,6 +234,16 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
                 continue;
             }
             let file = cfg.provenance.model_file.clone().unwrap_or_default();
+            if cfg.plant.urdf.is_some() {
+                // A URDF arm is not identified yet: its model is the file's chain under a named
+                // `[model]` perturbation, never the plant's own numbers unlabelled.
+                assert!(
+                    !cfg.provenance.perfect_model,
+                    "{}: a URDF arm runs on the plant's own numbers",
+                    case.label()
+                );
+                continue;
+            }
             if cfg.spatial.is_some() {
                 // The 3-DOF arm's: what `identify --world dd3-identify` writes (the test
                 // above), links 1, 2 and 3.
@@ -249,7 +260,7 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
                 case.label()
             );
             // Its plant is the identified one: the Table 3 links identify ran on.
-            let (p, m) = (cfg.plant, cfg.controller.model);
+            let (p, m) = (&cfg.plant, cfg.controller.model);
             assert_eq!(p.link2, fresh.truth[0], "{}: link 2", case.label());
             if let Some(p3) = p.link3 {
                 assert_eq!(p3, fresh.truth[1], "{}: link 3", case.label());

@@ -60,6 +60,42 @@ fn documented_channels_are_recorded() {
     );
 }
 
+/// A URDF arm's channels: joints 1…N, vectors with an x column, and collision detection's.
+#[test]
+fn a_urdf_arms_channels_are_recorded() {
+    let (_, out) = run(
+        "panda-collision",
+        &Knobs {
+            duration_s: Some(0.2),
+            ..Default::default()
+        },
+        &[],
+    );
+    let mut names: Vec<String> = (1..=7)
+        .flat_map(|j| {
+            [
+                format!("plant/joint{j}/q_rad"),
+                format!("estimate/joint{j}/qd_rad_s"),
+                format!("control/joint{j}/tau_cmd_nm"),
+                format!("estimate/joint{j}/residual_nm"),
+            ]
+        })
+        .collect();
+    names.extend(
+        [
+            "plant/tip/pos_m:x",
+            "estimate/external/force_n:x",
+            "control/collision/ratio",
+            "control/collision/detected",
+        ]
+        .map(String::from),
+    );
+    for name in &names {
+        assert!(out.trace.channel(name).is_some(), "{name} missing");
+    }
+    assert!(out.trace.channel("plant/joint8/q_rad").is_none());
+}
+
 #[test]
 fn cli_writes_recording_and_csv() {
     let dir = std::env::temp_dir().join(format!("ddarm-cli-{}", std::process::id()));

@@ -115,7 +115,7 @@ fn the_identified_models_friction_error_adds_to_the_normal_force() {
     let (cfg, out) = run("surface", &Knobs::default(), &[]);
     assert!(!cfg.provenance.perfect_model);
     let (kz, depth, _) = kz_depth(&cfg);
-    let (m, p) = (cfg.controller.model, cfg.plant);
+    let (m, p) = (cfg.controller.model, &cfg.plant);
     let d2 = m.link2.coulomb_nm - p.link2.coulomb_nm;
     let d3 = m.link3.expect("link 3").coulomb_nm - p.link3.expect("link 3").coulomb_nm;
     let t = out.trace.time_s();

@@ -30,6 +30,10 @@
 //! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
 //! their reasons).
 //!
+//! With `collision`, a joint-space residual — the model residual above, or a momentum observer
+//! of its own — is compared each tick with a threshold per joint ([`crate::collision`]); once
+//! a collision is declared, its reaction (gravity compensation with damping) replaces the law.
+//!
 //! With `momentum_hz`, the external force is the generalized-momentum observer's
 //! ([`crate::momentum`], Ṁq̇ by a forward difference of CRBA along q̇) in place of the residual.
 //!
@@ -41,6 +45,7 @@
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
 use crate::chain::{ChainData, SerialChain};
+use crate::collision::{CollisionConfig, CollisionDetector, Reaction, Residual};
 use crate::command_log::CommandLog;
 use crate::controller::CoulombAdaptation;
 use crate::controller::{CoulombSign, Feedback};
@@ -104,6 +109,12 @@ pub struct ChainControllerConfig<const T: usize> {
     /// `Some`: the identification law (23) per joint instead of the Cartesian law
     /// ([`JointRelease`]).
     pub release: Option<JointRelease>,
+    /// `Some` on a redundant arm (more joints than task axes): the null space's posture
+    /// impedance ([`task_law::Posture`], acting through the dynamically consistent projector).
+    pub posture: Option<task_law::Posture>,
+    /// `Some`: collision detection on a joint-space residual, and the reaction to one
+    /// ([`crate::collision`]).
+    pub collision: Option<CollisionConfig>,
 }
 
 /// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
@@ -158,6 +169,8 @@ impl<const T: usize> ChainControllerConfig<T> {
             lead_s: c.lead_s,
             adapt_coulomb: c.adapt_coulomb,
             release: None,
+            posture: None,
+            collision: None,
         }
     }
 }
@@ -223,6 +236,12 @@ pub struct ChainTick<const N: usize, const T: usize> {
     pub tip_velocity_m_s: [f64; T],
     /// The tip's acceleration from the estimate, J q̈ + J̇q̇, on the task's axes, m/s².
     pub tip_acceleration_m_s2: [f64; T],
+    /// With collision detection: the residual compared with the thresholds, N·m (else 0).
+    pub residual_nm: [f64; N],
+    /// With collision detection: the largest ratio |r_i| / r_th,i over its window (else 0).
+    pub collision_ratio: f64,
+    /// With collision detection: whether a collision has been declared (latched).
+    pub collision: bool,
 }
 
 /// The controller's state between ticks.
@@ -251,6 +270,8 @@ pub struct ChainController<const N: usize, const T: usize> {
     observers: Option<[AccelObserver; N]>,
     /// The rates the Coulomb term was last signed by ([`ChainController::state_at`]).
     last_qd_c: SVector<f64, N>,
+    /// Collision detection, and its own momentum observer when that is its residual.
+    detection: Option<(CollisionDetector, Option<MomentumCore<N>>)>,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -307,6 +328,16 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 None => None,
             },
             last_qd_c: SVector::zeros(),
+            detection: match &cfg.collision {
+                Some(c) => Some((
+                    CollisionDetector::new(c.clone(), N)?,
+                    match c.residual {
+                        Residual::Momentum { hz } => Some(MomentumCore::new(hz, cfg.period_s)?),
+                        Residual::Model => None,
+                    },
+                )),
+                None => None,
+            },
             data: cfg.chain.data(),
             estimators,
             kalmans,
@@ -388,17 +419,65 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         s: &ChainState<N, T>,
         acted: SVector<f64, N>,
     ) -> SVector<f64, N> {
+        let (p, model_part) = self.momentum_terms(est, s);
+        match self.momentum.as_mut() {
+            Some(m) => m.update(p, model_part, acted),
+            None => SVector::zeros(),
+        }
+    }
+
+    /// p = M q̇ and ṗ's model part Ṁq̇ − D q̇ − Cf s(q̇_c) − h at the estimate (Ṁq̇ by a forward
+    /// difference of M along q̇).
+    fn momentum_terms(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
         let eps = 1e-6;
         let shifted: [f64; N] = std::array::from_fn(|i| est[i].q_rad + est[i].qd_rad_s * eps);
         let m1 = crate::chain::crba(&self.cfg.chain, &mut self.data, &shifted);
         let m_dot =
             SMatrix::<f64, N, N>::from_fn(|i, j| (m1[(i, j)] - s.mass_matrix[(i, j)]) / eps);
         let qd = s.qd_rad_s;
-        let model_part = m_dot * qd - s.friction_nm - s.bias_nm;
-        match self.momentum.as_mut() {
-            Some(m) => m.update(s.mass_matrix * qd, model_part, acted),
-            None => SVector::zeros(),
-        }
+        (s.mass_matrix * qd, m_dot * qd - s.friction_nm - s.bias_nm)
+    }
+
+    /// The detector's tick: its residual (the chain's own `model_residual`, or its momentum
+    /// observer's on the mean torque `acted`), compared with the thresholds. Returns the
+    /// residual, the window's peak ratio and whether a collision is declared.
+    fn detect(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+        acted: SVector<f64, N>,
+        model_residual: &SVector<f64, N>,
+    ) -> Option<([f64; N], f64, bool)> {
+        let observer = self.detection.as_ref()?.1.is_some();
+        let r = if observer {
+            let (p, model_part) = self.momentum_terms(est, s);
+            let core = self.detection.as_mut()?.1.as_mut()?;
+            core.update(p, model_part, acted)
+        } else {
+            *model_residual
+        };
+        let r: [f64; N] = r.into();
+        let (det, _) = self.detection.as_mut()?;
+        let (_, declared) = det.update(self.now_clock, &r);
+        Some((r, det.window_peak(), declared))
+    }
+
+    /// The reaction's torque once a collision is declared ([`Reaction`]) on the estimate.
+    fn reaction(&mut self, est: &[JointEstimate; N]) -> Option<[f64; N]> {
+        let (det, _) = self.detection.as_ref()?;
+        let Some(Reaction::GravityDamping { damping_nms_rad }) = det.config().reaction.clone()
+        else {
+            return None;
+        };
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        Some(std::array::from_fn(|i| {
+            g[i] - damping_nms_rad.get(i).copied().unwrap_or(0.0) * est[i].qd_rad_s
+        }))
     }
 
     /// The tip force while a contact holds the arm: the model residual on the mean torque
@@ -520,18 +599,25 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     ) -> SVector<f64, N> {
         let s = self.state_at(est, r);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        let posture = self.cfg.posture.as_ref().map(|p| {
+            let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+            p.torque(&q, &s.qd_rad_s)
+        });
+        let tp = posture.as_ref();
+        let target = &self.cfg.target;
         if self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term {
-            let force = task_law::cartesian_force_law(&s, &self.cfg.target, q_ext, r);
+            let force = task_law::cartesian_force_law_posture(&s, target, q_ext, r, tp);
             if self.weight < 1.0 {
                 // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
                 let qdd_p = SVector::from(self.stencil_qdd);
-                let paper = task_law::cartesian_law(&s, &self.cfg.target, true, &qdd_p, r);
+                let paper = task_law::cartesian_law_posture(&s, target, true, &qdd_p, r, tp);
                 force * self.weight + paper * (1.0 - self.weight)
             } else {
                 force
             }
         } else {
-            task_law::cartesian_law(&s, &self.cfg.target, self.cfg.acceleration_term, &qdd, r)
+            let accel = self.cfg.acceleration_term;
+            task_law::cartesian_law_posture(&s, target, accel, &qdd, r, tp)
         }
     }
 
@@ -597,6 +683,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             SVector::from(tau) - this.law(&x, ahead, q_ext)
         };
         let mut tau = self.commands.held();
+        let start = g(self, tau).norm();
         for _ in 0..2 {
             let g0 = g(self, tau);
             let eps = 1e-3;
@@ -618,32 +705,21 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 return self.commands.held();
             }
         }
+        // A joint the law barely moves (a URDF wrist at rest in its Coulomb band: a tiny
+        // inertia, the friction's sign switching inside the prediction) can send Newton astray;
+        // where the solve left τ − law(x̂(τ)) larger than it found it, the law on the estimate
+        // itself, unpredicted.
+        let end = g(self, tau).norm();
+        if end.is_nan() || end > start {
+            return self.law(est, ahead, q_ext).into();
+        }
         tau
     }
 
-    /// One control tick at counter-clock value `now_clock`, toward the plan `reference(t_s)`.
-    pub fn tick(
-        &mut self,
-        now_clock: u64,
-        measured: ChainMeasurements<'_>,
-        reference: &dyn Fn(f64) -> TaskReference<T>,
-    ) -> ChainTick<N, T> {
-        self.tick_sensed(now_clock, measured, reference, None)
-    }
-
-    /// [`ChainController::tick`] with a force sensor's reading at the tip (on the task's axes,
-    /// on the arm) as the law's F̂ instead of the estimate — a labelled bound; the recorded
-    /// force estimate stays the sensorless one.
-    pub fn tick_sensed(
-        &mut self,
-        now_clock: u64,
-        measured: ChainMeasurements<'_>,
-        reference: &dyn Fn(f64) -> TaskReference<T>,
-        force_sensor_n: Option<[f64; T]>,
-    ) -> ChainTick<N, T> {
-        self.now_clock = now_clock;
-        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
-        let r = reference(t_s);
+    /// The tick's joint estimates from the measurement: the paper's estimator per joint, or the
+    /// Kalman filters (with the stencil beside them for the fallback), or the labelled true
+    /// state; then the observer's θ̈ and the lead, if configured.
+    fn estimate(&mut self, now_clock: u64, measured: ChainMeasurements<'_>) -> [JointEstimate; N] {
         let mut est = [JointEstimate::default(); N];
         match measured {
             ChainMeasurements::Encoders(samples) if self.kalmans.is_some() => {
@@ -678,6 +754,33 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 e.qd_rad_s += e.qdd_rad_s2 * lead;
             }
         }
+        est
+    }
+
+    /// One control tick at counter-clock value `now_clock`, toward the plan `reference(t_s)`.
+    pub fn tick(
+        &mut self,
+        now_clock: u64,
+        measured: ChainMeasurements<'_>,
+        reference: &dyn Fn(f64) -> TaskReference<T>,
+    ) -> ChainTick<N, T> {
+        self.tick_sensed(now_clock, measured, reference, None)
+    }
+
+    /// [`ChainController::tick`] with a force sensor's reading at the tip (on the task's axes,
+    /// on the arm) as the law's F̂ instead of the estimate — a labelled bound; the recorded
+    /// force estimate stays the sensorless one.
+    pub fn tick_sensed(
+        &mut self,
+        now_clock: u64,
+        measured: ChainMeasurements<'_>,
+        reference: &dyn Fn(f64) -> TaskReference<T>,
+        force_sensor_n: Option<[f64; T]>,
+    ) -> ChainTick<N, T> {
+        self.now_clock = now_clock;
+        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
+        let r = reference(t_s);
+        let est = self.estimate(now_clock, measured);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
         let acted = match self.last {
             Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
@@ -704,10 +807,17 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             q_ext = SVector::from(self.edge_y);
         }
         let sensorless = q_ext;
+        let detected = self.detect(&est, &s, SVector::from(acted), &sensorless);
         if let Some(f) = force_sensor_n {
             q_ext = s.jacobian.transpose() * SVector::from(f);
         }
-        let tau: [f64; N] = if let Some(rel) = self.cfg.release {
+        let react = match detected {
+            Some((_, _, true)) => self.reaction(&est),
+            _ => None,
+        };
+        let tau: [f64; N] = if let Some(t) = react {
+            t
+        } else if let Some(rel) = self.cfg.release {
             self.release_law(&rel, &est, r.x0[0])
         } else if self.cfg.mid_hold {
             let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
@@ -760,16 +870,23 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             reference: r,
             tip_velocity_m_s: xd.into(),
             tip_acceleration_m_s2: xdd.into(),
+            residual_nm: detected.map_or([0.0; N], |d| d.0),
+            collision_ratio: detected.map_or(0.0, |d| d.1),
+            collision: detected.is_some_and(|d| d.2),
         }
     }
 }
 
-/// The tip force of a joint-space force: F = (J Jᵀ)⁻¹ J Q (J⁻ᵀ Q where J is square); `None`
-/// where J Jᵀ is singular.
+/// The tip force of a joint-space force: F = (J Jᵀ)⁻¹ J Q (J⁻ᵀ Q where J is square), on a
+/// redundant chain the dynamically consistent F = J̄ᵀ Q (both F itself for Q = Jᵀ F); `None`
+/// where the inverse is singular.
 fn tip_force<const N: usize, const T: usize>(
     s: &ChainState<N, T>,
     q: &SVector<f64, N>,
 ) -> Option<SVector<f64, T>> {
     let j = &s.jacobian;
+    if N > T {
+        return task_law::NullSpace::at(s).map(|ns| ns.jbar.transpose() * q);
+    }
     (j * j.transpose()).try_inverse().map(|inv| inv * (j * q))
 }

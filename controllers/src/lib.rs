@@ -38,6 +38,7 @@
 pub mod chain;
 pub mod chain_controller;
 pub mod chain_space;
+pub mod collision;
 pub mod command_log;
 pub mod controller;
 pub mod edge_rate;

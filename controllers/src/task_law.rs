@@ -13,9 +13,28 @@
 //!   F̂ = (J Jᵀ)⁻¹ J Q̂_ext,  Ẍ_cmd = M_d⁻¹ (F̂ − B_d (Ẋ − Ẋ0) − K_d (X − X0)) + Ẍ0,
 //!   q̈_cmd = J⁺ (Ẍ_cmd − J̇q̇),  J⁺ = Jᵀ (J Jᵀ)⁻¹,   Q = M q̈_cmd + D q̇ + Cf s(q̇) + h − Q̂_ext,
 //!
-//! which is the 2-DOF law's J⁻ᵀ and J⁻¹ where J is square, and the least-squares force and the
-//! least-norm acceleration where the chain has more joints than task axes (a redundant arm's
-//! null space is then left to its own dynamics: the posture impedance is issue 28's).
+//! which is the 2-DOF law's J⁻ᵀ and J⁻¹ where J is square.
+//!
+//! **A redundant arm** (more joints than task axes, N > T: the Panda's 7, the UR5's 6 for a 3-D
+//! tip task) has a null space the task does not reach. Both laws then split the joint space
+//! by the dynamically consistent projector (Khatib 1987): with Λ = (J M⁻¹ Jᵀ)⁻¹ the arm's
+//! inertia at the tip, J̄ = M⁻¹ Jᵀ Λ, and N = I − J̄ J,
+//!
+//!   M q̈ = Jᵀ Λ J q̈ + Nᵀ M q̈,   J M⁻¹ Nᵀ = 0,
+//!
+//! so a torque Nᵀ τ moves the arm without accelerating the tip. A departure from the paper
+//! (whose J is square), named here:
+//!
+//! - (12)'s acceleration feedback M q̈ becomes its task part Jᵀ Λ J q̈: the null space keeps the
+//!   arm's own inertia, where feeding M q̈ back whole would cancel it (a loop of gain 1 on θ̈
+//!   there, with nothing to hold it);
+//! - inertia shaping takes F̂ = J̄ᵀ Q̂_ext, commands q̈ = J̄ (Ẍ_cmd − J̇q̇), and cancels only the
+//!   task part Jᵀ F̂ of Q̂_ext (a push on the null space acts on the arm's own inertia);
+//! - both add the **posture impedance** Nᵀ τ_p, τ_p = K_n (q_n − q) − B_n q̇ ([`Posture`]), so
+//!   the null space settles at the posture q_n with the arm's own inertia, K_n and B_n, while
+//!   the tip sees the target alone: J M⁻¹ Nᵀ τ_p = 0.
+//!
+//! With N = T, Jᵀ Λ J = M and J̄ = J⁻¹: the laws are the square ones, and are computed as before.
 //!
 //! Sizes are compile-time: N joints, T task axes, so a tick allocates nothing; the chain's
 //! quantities at the state are gathered once per tick into a [`ChainState`].
@@ -175,13 +194,88 @@ fn cholesky_solve<const N: usize>(
     Some(y)
 }
 
-/// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`.
+/// A joint-space posture for a redundant arm's null space: τ_p = K_n (q_n − q) − B_n q̇, acting
+/// through Nᵀ (module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posture {
+    /// The posture q_n, rad (one per joint, relative coordinates).
+    pub q_rad: Vec<f64>,
+    /// K_n per joint, N·m/rad.
+    pub stiffness_nm_rad: Vec<f64>,
+    /// B_n per joint, N·m·s/rad.
+    pub damping_nms_rad: Vec<f64>,
+}
+
+impl Posture {
+    /// τ_p at (q, q̇) (joints past the posture's lists get none).
+    pub fn torque<const N: usize>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        SVector::<f64, N>::from_fn(|i, _| {
+            let k = self.stiffness_nm_rad.get(i).copied().unwrap_or(0.0);
+            let b = self.damping_nms_rad.get(i).copied().unwrap_or(0.0);
+            let q_n = self.q_rad.get(i).copied().unwrap_or(q[i]);
+            k * (q_n - q[i]) - b * qd[i]
+        })
+    }
+}
+
+/// A redundant chain's split at one state (module docs): Λ = (J M⁻¹ Jᵀ)⁻¹ and J̄ = M⁻¹ Jᵀ Λ.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NullSpace<const N: usize, const T: usize> {
+    /// Λ, the arm's inertia at the tip on the task's axes, kg.
+    pub task_inertia_kg: SMatrix<f64, T, T>,
+    /// J̄, the dynamically consistent inverse of J.
+    pub jbar: SMatrix<f64, N, T>,
+}
+
+impl<const N: usize, const T: usize> NullSpace<N, T> {
+    /// The split at `s`; `None` where M or J M⁻¹ Jᵀ is singular.
+    pub fn at(s: &ChainState<N, T>) -> Option<Self> {
+        let j = &s.jacobian;
+        // M⁻¹ Jᵀ, column by column (Cholesky).
+        let mut minv_jt = SMatrix::<f64, N, T>::zeros();
+        for c in 0..T {
+            let col = cholesky_solve(&s.mass_matrix, &j.row(c).transpose())?;
+            minv_jt.set_column(c, &col);
+        }
+        let lambda = (j * minv_jt).try_inverse()?;
+        Some(Self {
+            task_inertia_kg: lambda,
+            jbar: minv_jt * lambda,
+        })
+    }
+
+    /// Nᵀ τ = τ − Jᵀ J̄ᵀ τ: the part of the joint torque `tau` that does not accelerate the tip.
+    pub fn project(&self, s: &ChainState<N, T>, tau: &SVector<f64, N>) -> SVector<f64, N> {
+        tau - s.jacobian.transpose() * (self.jbar.transpose() * tau)
+    }
+}
+
+/// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`. On a
+/// redundant chain (N > T) with `posture`, the acceleration feedback is its task part and the
+/// posture impedance acts in the null space (module docs); `None` there if the split is
+/// singular.
 pub fn cartesian_law<const N: usize, const T: usize>(
     s: &ChainState<N, T>,
     target: &TaskTarget<T>,
     acceleration_term: bool,
     qdd: &SVector<f64, N>,
     r: &TaskReference<T>,
+) -> SVector<f64, N> {
+    cartesian_law_posture(s, target, acceleration_term, qdd, r, None)
+}
+
+/// [`cartesian_law`] with a null-space posture torque τ_p (used where N > T).
+pub fn cartesian_law_posture<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    target: &TaskTarget<T>,
+    acceleration_term: bool,
+    qdd: &SVector<f64, N>,
+    r: &TaskReference<T>,
+    posture_nm: Option<&SVector<f64, N>>,
 ) -> SVector<f64, N> {
     let j = &s.jacobian;
     let jt = j.transpose();
@@ -190,10 +284,18 @@ pub fn cartesian_law<const N: usize, const T: usize>(
     let mut out = s.friction_nm + s.bias_nm - jt * (b * (j * s.qd_rad_s))
         + jt * (b * r.xd0)
         + jt * (k * (r.x0 - s.tip_m));
+    let split = if N > T { NullSpace::at(s) } else { None };
     if acceleration_term {
         let m = SMatrix::<f64, T, T>::from_diagonal(&target.mass_kg);
-        out +=
-            s.mass_matrix * qdd - jt * (m * (j * qdd)) - jt * (m * s.jdot_qd) + jt * (m * r.xdd0);
+        let own = match &split {
+            // The task part Jᵀ Λ J q̈ of M q̈ (module docs).
+            Some(ns) => jt * (ns.task_inertia_kg * (j * qdd)),
+            None => s.mass_matrix * qdd,
+        };
+        out += own - jt * (m * (j * qdd)) - jt * (m * s.jdot_qd) + jt * (m * r.xdd0);
+    }
+    if let (Some(ns), Some(tp)) = (&split, posture_nm) {
+        out += ns.project(s, tp);
     }
     out
 }
@@ -214,7 +316,35 @@ pub fn cartesian_force_law<const N: usize, const T: usize>(
     q_ext: &SVector<f64, N>,
     r: &TaskReference<T>,
 ) -> SVector<f64, N> {
+    cartesian_force_law_posture(s, target, q_ext, r, None)
+}
+
+/// [`cartesian_force_law`] on a redundant chain (N > T): F̂ = J̄ᵀ Q̂_ext, q̈ = J̄ (Ẍ_cmd − J̇q̇),
+/// only Jᵀ F̂ cancelled, and the posture torque τ_p through Nᵀ (module docs). Where N = T (or
+/// the split is singular) it is [`cartesian_force_law`].
+pub fn cartesian_force_law_posture<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    target: &TaskTarget<T>,
+    q_ext: &SVector<f64, N>,
+    r: &TaskReference<T>,
+    posture_nm: Option<&SVector<f64, N>>,
+) -> SVector<f64, N> {
     let j = &s.jacobian;
+    if let Some(ns) = if N > T { NullSpace::at(s) } else { None } {
+        let f_hat = ns.jbar.transpose() * q_ext;
+        let xd = j * s.qd_rad_s;
+        let acc = (f_hat
+            - target.damping_n_s_m.component_mul(&(xd - r.xd0))
+            - target.stiffness_n_m.component_mul(&(s.tip_m - r.x0)))
+        .component_div(&target.mass_kg)
+            + r.xdd0;
+        let qdd_cmd = ns.jbar * (acc - s.jdot_qd);
+        let mut out = s.mass_matrix * qdd_cmd + s.friction_nm + s.bias_nm - j.transpose() * f_hat;
+        if let Some(tp) = posture_nm {
+            out += ns.project(s, tp);
+        }
+        return out;
+    }
     let (qdd_cmd, _) = match pseudo_inverse(j) {
         Some((pinv, jjt_inv)) => {
             let f_hat = jjt_inv * (j * q_ext);

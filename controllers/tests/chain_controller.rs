@@ -104,6 +104,8 @@ fn configs(
         lead_s: 0.0,
         adapt_coulomb: None,
         release: None,
+        posture: None,
+        collision: None,
     };
     (paper, chain)
 }

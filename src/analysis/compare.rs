@@ -41,7 +41,17 @@ pub fn judged(cfg: &RunConfig, out: &RunOutput) -> String {
         let z = |i: usize| fits[i].map_or("–".to_string(), |f| format!("{:.3}", f.zeta));
         parts.push(format!("ζ y {} z {}", z(0), z(1)));
     }
-    if let Some(c) = collision_report(cfg, out) {
+    if let Some(d) = crate::analysis::detection::detection_report(cfg, out) {
+        // Collision detection judges the strike; the pendulum's momentum is the impact's.
+        parts.push(format!(
+            "detected {}, force before reaction {:.2} N, peak {:.2} N{}",
+            d.delay_s()
+                .map_or("never".to_string(), |x| format!("after {:.1} ms", 1e3 * x)),
+            d.peak_force_before_reaction_n,
+            d.peak_force_n,
+            if d.false_alarm { ", FALSE ALARM" } else { "" }
+        ));
+    } else if let Some(c) = collision_report(cfg, out) {
         parts.push(format!(
             "implied mass {:.3} kg, swing {:.4} rad",
             c.measured_mass_kg, c.peak_swing_rad

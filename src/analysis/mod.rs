@@ -4,10 +4,11 @@
 //! tracking ([`tracking`]), the actuators' energy measured and predicted ([`energy`]), the least-energy path
 //! ([`least_energy`]), the quality
 //! of the commanded torque ([`torque`]), the rigid-contact limit of inertia shaping
-//! ([`contact`]), Appendix 5's controllable space ([`space`]), and the golden force traces of the regression tests ([`golden`]).
+//! ([`contact`]), collision detection against the true contact ([`detection`]), Appendix 5's controllable space ([`space`]), and the golden force traces of the regression tests ([`golden`]).
 
 pub mod compare;
 pub mod contact;
+pub mod detection;
 pub mod energy;
 pub mod fit;
 pub mod golden;

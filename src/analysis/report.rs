@@ -134,6 +134,9 @@ pub fn summary_provenance(cfg: &RunConfig) -> Vec<(&'static str, String)> {
     if let Some(l3) = &m.link3 {
         numbers.push_str(&format!("; link3: {}", link(l3)));
     }
+    if let Some(u) = cfg.urdf_numbers() {
+        numbers = u;
+    }
     // The improved chain's ten keys, named as the world names them (the recording keeps them).
     let chain = crate::input::file::IMPROVED_CHAIN.join(" ");
     for f in &mut fields {
@@ -302,6 +305,13 @@ fn tracking_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             1e3 * t.quantization_m,
             1e3 * t.moving_rms_m
         );
+        if cfg.spatial.is_some() {
+            let [x, y, z] = t.rms_per_axis_m.map(|v| 1e3 * v);
+            let _ = writeln!(
+                s,
+                "           per axis: tip − theory RMS x {x:.2} mm, y {y:.2} mm, z {z:.2} mm"
+            );
+        }
     }
     if let Some(e) = energy::measured_j(cfg, &out.trace).and_then(|v| v.last().copied()) {
         // The model's prediction is already a channel of the trace (`analysis::energy`).
@@ -372,15 +382,41 @@ fn force_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
                     press + moment,
                     100.0 * (p.0 / (press + moment) - 1.0)
                 );
+            } else if let Some(press) = kz_depth_n(cfg) {
+                // A URDF arm: the point contact, and in series with a compliant surface's
+                // stiffness k_s, F = Kz k_s / (Kz + k_s) × depth.
+                let series = match (
+                    cfg.env.surface.and_then(|s| s.stiffness_n_m),
+                    cfg.controller.law,
+                ) {
+                    (Some(ks), Law::Cartesian(t)) => {
+                        let kz = t.stiffness_n_m[1];
+                        format!(
+                            "; in series with the surface's {ks:.0} N/m {:.4} N ({:+.1} %)",
+                            press * ks / (kz + ks),
+                            100.0 * (p.0 / (press * ks / (kz + ks)) - 1.0)
+                        )
+                    }
+                    _ => String::new(),
+                };
+                let _ = writeln!(
+                    s,
+                    "           theory: Kz × depth {press:.4} N (the paper's point contact; measured {:+.1} %){series}",
+                    100.0 * (p.0 / press - 1.0)
+                );
             }
         }
     }
 }
 
-/// A collision run: the impact model against what the pendulum received.
+/// A collision run: the impact model against what the pendulum received; with collision
+/// detection, its delay and the force before the reaction.
 fn collision_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
     if let Some(c) = collision_report(cfg, out) {
         s.push_str(&collision_summary(&c));
+    }
+    if let Some(d) = super::detection::detection_report(cfg, out) {
+        s.push_str(&super::detection::detection_summary(cfg, &d));
     }
 }
 
@@ -544,8 +580,10 @@ fn own_inertia_along(cfg: &RunConfig, tr: &Trace, row: usize, axis: usize) -> Op
     }
     let chain = cfg.plant.chain();
     let mut rel = q.clone();
-    let last = rel.len() - 1;
-    rel[last] -= q[last - 1];
+    if cfg.plant.paper_arm() {
+        let last = rel.len() - 1;
+        rel[last] -= q[last - 1];
+    }
     let mut data = chain.data();
     let m = controllers::chain::crba(&chain, &mut data, &rel).clone();
     let j = controllers::chain::tip_jacobian(&chain, &mut data, &rel).clone();

@@ -111,7 +111,7 @@ fn sphere(magnitude: f64) -> Vec<Vector3<f64>> {
 pub fn map_spatial(case: &Case, cli: &SpaceCli) -> Result<SpatialMap> {
     let cfg = &case.cfg;
     let file = case.world.path.display();
-    let Some(sp) = cfg.spatial else {
+    let Some(sp) = cfg.spatial.as_ref() else {
         bail!("{file}: not a 3-DOF world (arm.kind = \"dd3\")");
     };
     let Some(target) = sp.target().copied() else {
@@ -137,7 +137,7 @@ pub fn map_spatial(case: &Case, cli: &SpaceCli) -> Result<SpatialMap> {
     let elbow = cfg.elbow_sign();
     let ik = |p: Vector3<f64>| -> Option<Vector3<f64>> {
         let q = dd3_inverse_kinematics(model, p, elbow)?;
-        (0..3).all(|i| q[i].abs() <= ranges[i]).then_some(q)
+        (0..3).all(|i| q[i].abs() <= ranges[i][1]).then_some(q)
     };
     let mut speeds = vec![Vector3::zeros()];
     if demand.speed_m_s > 0.0 {

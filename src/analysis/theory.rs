@@ -179,7 +179,10 @@ pub fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
 /// ΔCf3 s3) (s the sign of each joint's own rate) that the environment takes up, F = −J⁻ᵀ ΔQ.
 /// Zero on a perfect model. (Fy, Fz) per row, for the 2-DOF arm.
 pub fn friction_error_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
-    let (m, p) = (cfg.controller.model, cfg.plant);
+    if !cfg.plant.paper_arm() {
+        return None;
+    }
+    let (m, p) = (cfg.controller.model, &cfg.plant);
     let d2 = m.link2.coulomb_nm - p.link2.coulomb_nm;
     let d3 = m.link3?.coulomb_nm - p.link3?.coulomb_nm;
     let (q2, q3) = (
@@ -314,6 +317,10 @@ pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[
     let r = cfg.env.contact?.tip_radius_m;
     cfg.env.surface?;
     cfg.plant.link3?;
+    // The planar arm's closed forms (a URDF arm's tip moment is not modelled here).
+    if !cfg.plant.paper_arm() {
+        return None;
+    }
     let arm = cfg.plant.arm_model();
     let (q2, q3) = (
         trace.channel(channels::Q_RAD.at(0))?,

@@ -19,6 +19,8 @@ pub struct TrackingReport {
     pub quantization_m: f64,
     /// RMS of |X − X0| while the plan moves (from its start to its end).
     pub moving_rms_m: f64,
+    /// RMS over the run of X − theory per world axis (x, y, z; NaN on an axis the task lacks).
+    pub rms_per_axis_m: [f64; 3],
 }
 
 /// For a free-space Cartesian run (see [`super::theory::free_space`]) that has its theory: on
@@ -56,6 +58,10 @@ pub fn tracking_report(cfg: &RunConfig, trace: &Trace) -> Option<TrackingReport>
         .sum::<f64>()
         / n)
         .sqrt();
+    let mut rms_per_axis_m = [f64::NAN; 3];
+    for ((&a, x), t) in axes.iter().zip(&tip).zip(&theory) {
+        rms_per_axis_m[a] = ((0..rows).map(|k| (x[k] - t[k]).powi(2)).sum::<f64>() / n).sqrt();
+    }
     let path = &cfg.controller.path;
     let (start_s, end_s) = match &path.plan {
         Some(p) => (p.start_s, p.end_s()),
@@ -87,11 +93,28 @@ pub fn tracking_report(cfg: &RunConfig, trace: &Trace) -> Option<TrackingReport>
     } else {
         0.0
     };
+    let lever_m = match &cfg.plant.urdf {
+        // Each joint's pulse moves the tip by Δ times at most the links' lengths beyond it.
+        Some(u) => {
+            let c = &u.chain;
+            (0..c.dof())
+                .map(|i| {
+                    c.joints[i + 1..]
+                        .iter()
+                        .map(|j| j.origin_m.norm())
+                        .sum::<f64>()
+                        + c.tip_m.norm()
+                })
+                .sum()
+        }
+        None => l1 + l2 + 2.0 * l3,
+    };
     Some(TrackingReport {
         offset0_m,
         rms_from_theory_m,
         overshoot_m,
-        quantization_m: cfg.encoder.pulse_rad() * (l1 + l2 + 2.0 * l3),
+        quantization_m: cfg.encoder.pulse_rad() * lever_m,
         moving_rms_m,
+        rms_per_axis_m,
     })
 }

@@ -23,7 +23,8 @@ pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyh
     let case = Experiment::first(&name, &common.sets, &common.knobs)?;
     let plant = &case.cfg.plant;
     let chain = plant.chain();
-    let ranges = plant.chain_ranges_rad();
+    // The paper's arms' ranges are symmetric, ± the upper bound.
+    let ranges = plant.chain_ranges_rad().map(|[_, hi]| hi);
     let range = &ranges[..chain.dof()];
     check_writable(urdf)?;
     if let Some((_, out)) = states {

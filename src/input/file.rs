@@ -416,6 +416,17 @@ pub struct ArmSpec {
     pub rod_radius_m: f64,
     /// `dd3`: |axis 1's angle| allowed, rad.
     pub joint1_range_rad: f64,
+    /// `urdf`: the robot description, relative to the current directory or else the world
+    /// file's folder (docs/arms.md).
+    pub urdf: Option<String>,
+    /// `urdf`: the link the chain starts from (its frame is the world's).
+    pub base_link: Option<String>,
+    /// `urdf`: the link whose origin is the tip.
+    pub tip_link: Option<String>,
+    /// `urdf`: the joints the controller actuates, base first; they must be the moving joints
+    /// between base_link and tip_link (joints off that path — the Panda's fingers — are locked
+    /// at 0 and merged). Empty: all of them.
+    pub actuated: Vec<String>,
 }
 
 impl Default for ArmSpec {
@@ -424,6 +435,10 @@ impl Default for ArmSpec {
             kind: ArmKind::Dd2,
             rod_radius_m: 0.02,
             joint1_range_rad: std::f64::consts::PI,
+            urdf: None,
+            base_link: None,
+            tip_link: None,
+            actuated: Vec::new(),
         }
     }
 }
@@ -436,6 +451,19 @@ pub enum ArmKind {
     Dd2,
     /// Joints 1, 2 and 3, axis 1 vertical.
     Dd3,
+    /// A robot description (`arm.urdf`): the chain from `base_link` to `tip_link`.
+    Urdf,
+}
+
+/// `[plant.joints]` / `[model.joints]`: per-joint values a URDF lacks, base first (empty: the
+/// URDF's `<dynamics>`, 0 where it has none; docs/arms.md names the values used).
+#[derive(Clone, Debug, Deserialize, Default, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointsSpec {
+    /// Viscous friction per joint, N·m·s/rad.
+    pub viscous_nms_rad: Vec<f64>,
+    /// Coulomb friction per joint, N·m.
+    pub coulomb_nm: Vec<f64>,
 }
 
 /// `[plant]`: the arm as it really is (Tables 1–3 unless a key says otherwise).
@@ -455,6 +483,8 @@ pub struct PlantSpec {
     /// Each joint's range, as its encoder reads it (θ2, θ3 − θ2): |angle| beyond it stops the run.
     #[serde(deserialize_with = "pair")]
     pub joint_range_rad: [f64; 2],
+    /// A URDF arm's friction per joint (`arm.kind = "urdf"`).
+    pub joints: JointsSpec,
 }
 
 impl Default for PlantSpec {
@@ -466,6 +496,7 @@ impl Default for PlantSpec {
             link2: LinkSpec::default(),
             link3: LinkSpec::default(),
             joint_range_rad: [std::f64::consts::PI, std::f64::consts::PI],
+            joints: JointsSpec::default(),
         }
     }
 }
@@ -488,6 +519,11 @@ pub struct ModelSpec {
     pub inertia_scale: f64,
     /// Multiplies both links' viscous and Coulomb friction.
     pub friction_scale: f64,
+    /// A URDF arm: multiplies every link's mass and inertia tensor in the model (a payload or
+    /// a mass error the controller does not know of).
+    pub mass_scale: f64,
+    /// A URDF arm's friction per joint, as the controller believes it (empty: the plant's).
+    pub joints: JointsSpec,
 }
 
 impl Default for ModelSpec {
@@ -499,6 +535,8 @@ impl Default for ModelSpec {
             link3: LinkSpec::default(),
             inertia_scale: 1.0,
             friction_scale: 1.0,
+            mass_scale: 1.0,
+            joints: JointsSpec::default(),
         }
     }
 }
@@ -779,6 +817,81 @@ pub struct ControllerSpec {
     /// in relative coordinates (a check of the generic code on the paper's arm). Cartesian law
     /// on both links only.
     pub generic: bool,
+    /// A redundant URDF arm's null-space posture impedance about its initial joint angles.
+    pub posture: PostureSpec,
+    /// Collision detection on a joint-space residual, and the reaction (a URDF or 3-DOF arm).
+    pub collision: CollisionSpec,
+}
+
+/// `[controller.collision]`: collision detection from the motor torques and the encoders
+/// (controllers::collision) on the chain controller. Off while `thresholds_nm` is empty.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollisionSpec {
+    /// `model`: the chain's own model residual (27); `momentum`: a generalized-momentum
+    /// observer of bandwidth `momentum_hz`.
+    pub residual: ResidualKind,
+    /// The momentum observer's bandwidth, Hz.
+    pub momentum_hz: f64,
+    /// r_th per joint, N·m (one value for every joint, or one per joint).
+    pub thresholds_nm: Vec<f64>,
+    /// `none`: the collision is only reported; `gravity-damping`: the law gives way to
+    /// τ = g(q) − D_r q̇ once it is declared.
+    pub reaction: ReactionKind,
+    /// D_r per joint (one value, or one per joint), N·m·s/rad.
+    pub reaction_damping_nms_rad: Vec<f64>,
+    /// The window the recorded peak ratio max |r_i| / r_th,i is taken over, s.
+    pub window_s: f64,
+    /// The detector is armed this long after the start, s (the residual before the first
+    /// commands act is the whole gravity torque).
+    pub arm_after_s: f64,
+}
+
+impl Default for CollisionSpec {
+    fn default() -> Self {
+        Self {
+            residual: ResidualKind::Model,
+            momentum_hz: 20.0,
+            thresholds_nm: Vec::new(),
+            reaction: ReactionKind::None,
+            reaction_damping_nms_rad: Vec::new(),
+            window_s: 0.02,
+            arm_after_s: 0.1,
+        }
+    }
+}
+
+/// `controller.collision.residual`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResidualKind {
+    /// The model residual (27) on the chain's own estimate.
+    Model,
+    /// The generalized-momentum observer.
+    Momentum,
+}
+
+/// `controller.collision.reaction`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReactionKind {
+    /// Report only.
+    None,
+    /// Gravity compensation with joint damping.
+    GravityDamping,
+}
+
+/// `[controller.posture]`: on a redundant arm (more joints than the task's three axes), the
+/// null space's impedance τ_p = K_n (q_n − q) − B_n q̇ about the initial angles q_n, acting
+/// through the dynamically consistent projector (controllers::task_law). One value for every
+/// joint, or one per joint.
+#[derive(Clone, Debug, Deserialize, Default, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct PostureSpec {
+    /// K_n, N·m/rad.
+    pub stiffness_nm_rad: Vec<f64>,
+    /// B_n, N·m·s/rad.
+    pub damping_nms_rad: Vec<f64>,
 }
 
 impl Default for ControllerSpec {
@@ -793,6 +906,8 @@ impl Default for ControllerSpec {
             drive: DriveSpec::default(),
             fallback: FallbackSpec::default(),
             generic: false,
+            posture: PostureSpec::default(),
+            collision: CollisionSpec::default(),
         }
     }
 }

@@ -280,13 +280,11 @@ impl World {
         Ok(out)
     }
 
-    /// The model file `model.file` names, read and parsed (None when there is none).
-    pub fn model_file(&self) -> Result<Option<ModelFile>, WorldError> {
-        let Some(name) = self.spec.model.as_ref().and_then(|m| m.file.as_ref()) else {
-            return Ok(None);
-        };
+    /// A file the world names (`model.file`, `arm.urdf`): as given if it is absolute or exists
+    /// from the current directory, else from the world file's folder (if it is there).
+    pub fn beside(&self, name: &str) -> PathBuf {
         let given = PathBuf::from(name);
-        let path = if given.is_absolute() || given.is_file() {
+        if given.is_absolute() || given.is_file() {
             given
         } else {
             self.path
@@ -294,7 +292,15 @@ impl World {
                 .map(|d| d.join(&given))
                 .filter(|p| p.is_file())
                 .unwrap_or(given)
+        }
+    }
+
+    /// The model file `model.file` names, read and parsed (None when there is none).
+    pub fn model_file(&self) -> Result<Option<ModelFile>, WorldError> {
+        let Some(name) = self.spec.model.as_ref().and_then(|m| m.file.as_ref()) else {
+            return Ok(None);
         };
+        let path = self.beside(name);
         let text = std::fs::read_to_string(&path).map_err(|e| {
             self.invalid(
                 "model.file",

@@ -129,6 +129,38 @@ pub fn read_chain(
     chain_of(&file, &robot, base_link, tip_link, gravity_m_s2)
 }
 
+/// [`read_chain`] and each chain joint's range (lower, upper) from its `<limit>`: unbounded
+/// (±∞) for a continuous joint, or a revolute one whose limit gives no interval.
+pub fn read_arm(
+    path: &Path,
+    base_link: &str,
+    tip_link: &str,
+    gravity_m_s2: f64,
+) -> Result<(SerialChain, Vec<[f64; 2]>), UrdfError> {
+    let file = path.display().to_string();
+    let robot = urdf_rs::read_file(path).map_err(|e| UrdfError::Read {
+        file: file.clone(),
+        message: e.to_string(),
+    })?;
+    let chain = chain_of(&file, &robot, base_link, tip_link, gravity_m_s2)?;
+    let ranges = chain
+        .joints
+        .iter()
+        .map(|cj| {
+            let unbounded = [f64::NEG_INFINITY, f64::INFINITY];
+            robot
+                .joints
+                .iter()
+                .find(|j| j.name == cj.name)
+                .filter(|j| matches!(j.joint_type, urdf_rs::JointType::Revolute))
+                .map(|j| [j.limit.lower, j.limit.upper])
+                .filter(|[lo, hi]| lo < hi)
+                .unwrap_or(unbounded)
+        })
+        .collect();
+    Ok((chain, ranges))
+}
+
 /// A rigid body's mass, centre of mass and inertia about it, in one frame.
 #[derive(Clone, Copy, Debug)]
 struct Body {

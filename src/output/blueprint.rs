@@ -185,6 +185,12 @@ fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
             &every(&[channels::MEASURED_ENERGY_J, channels::THEORY_ENERGY_J]),
         ));
     }
+    if any(channels::COLLISION_RATIO) {
+        views.push(series(
+            "collision detection: max |r_i| / r_th,i (alarm above 1) and the latched flag, every case",
+            &every(&[channels::COLLISION_RATIO, channels::COLLISION_DETECTED]),
+        ));
+    }
     // The first motor: joint 2's on the planar arm, axis 1's on the 3-DOF arm.
     let first = if any(channels::TAU_CMD_NM.joint(1)) {
         1

@@ -70,7 +70,9 @@ struct Pendulum {
 #[derive(Clone, Copy, Debug)]
 pub struct ArmLink {
     pub body: RigidBodyHandle,
-    pub length_m: f64,
+    /// The link's far end (the next joint, or the tip) in its own frame, m: the paper's links
+    /// hang along −z, (0, 0, −L).
+    pub end_m: Vector,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -161,12 +163,25 @@ impl Contacts {
             };
             let n = links.len();
             for i in 0..n {
-                let ArmLink { body, length_m } = links[i];
-                let capsule = ColliderBuilder::capsule_z(0.5 * length_m, c.link_radius_m);
-                let h = world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body));
+                let ArmLink { body, end_m } = links[i];
+                // A capsule from the link's joint to its far end: down −z for the paper's links
+                // (built as they always were), between the two points for any other.
+                let h = if end_m.x == 0.0 && end_m.y == 0.0 && end_m.z < 0.0 {
+                    let length_m = -end_m.z;
+                    let capsule = ColliderBuilder::capsule_z(0.5 * length_m, c.link_radius_m);
+                    world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body))
+                } else {
+                    let capsule = ColliderBuilder::capsule_from_endpoints(
+                        Vector::ZERO,
+                        end_m,
+                        c.link_radius_m,
+                    );
+                    world.insert_collider(arm_part(capsule, 0.0), Some(body))
+                };
                 self.arm_colliders.push(h);
                 if i + 1 == n {
-                    let tip = arm_part(ColliderBuilder::ball(c.tip_radius_m), length_m);
+                    let tip =
+                        arm_part(ColliderBuilder::ball(c.tip_radius_m), 0.0).translation(end_m);
                     let h = world.insert_collider(tip, Some(body));
                     self.arm_colliders.push(h);
                 }

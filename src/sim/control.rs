@@ -1,7 +1,8 @@
 //! The controller the schedule calls at its seam: the 2-DOF [`Controller`]; with
 //! `controller.generic`, the N-joint [`ChainController`] running the same chain on the
-//! serial-chain model of the same arm; or, on the 3-DOF arm (`[arm] kind = "dd3"`), the chain
-//! controller on its three joints and the three world axes. Relative coordinates inside the
+//! serial-chain model of the same arm; or, on the 3-DOF arm (`[arm] kind = "dd3"`) and a URDF
+//! arm of 6 or 7 joints (`[arm] kind = "urdf"`), the chain controller on its joints and the
+//! three world axes. Relative coordinates inside the
 //! chain controller; the recording keeps the paper's angles (q1, then the absolute θ2, θ3)
 //! either way. Each answers as a [`ControlOut`].
 
@@ -32,6 +33,12 @@ pub struct ControlOut {
     pub x0_m: [f64; 3],
     /// The surface point recovered by (29)–(31) (planar arm only; NaN otherwise).
     pub surface_point_m: [f64; 3],
+    /// With collision detection: the residual compared, per joint, N·m.
+    pub residual_nm: Joints<f64>,
+    /// With collision detection: the window's peak ratio max |r_i| / r_th,i.
+    pub collision_ratio: f64,
+    /// With collision detection: declared (latched).
+    pub collision: bool,
 }
 
 impl Default for ControlOut {
@@ -43,6 +50,9 @@ impl Default for ControlOut {
             force_est_n: [0.0; 3],
             x0_m: [0.0; 3],
             surface_point_m: [0.0; 3],
+            residual_nm: [0.0; MAX_JOINTS],
+            collision_ratio: 0.0,
+            collision: false,
         }
     }
 }
@@ -62,12 +72,13 @@ impl ControlOut {
         out
     }
 
-    /// The chain controller's tick (relative estimates, joint 3 the last) with the force and
-    /// X0 already in the world.
+    /// The chain controller's tick (relative estimates; on the paper's arm joint 3 the last)
+    /// with the force and X0 already in the world.
     fn chain<const N: usize, const T: usize>(
         o: &ChainTick<N, T>,
         force_n: [f64; 3],
         x0_m: [f64; 3],
+        paper: bool,
     ) -> Self {
         let mut out = Self::default();
         for i in 0..N {
@@ -75,13 +86,16 @@ impl ControlOut {
             out.clamped[i] = o.clamped[i];
             out.estimate[i] = o.estimate[i];
         }
-        // θ3 = (θ3 − θ2) + θ2.
-        if N >= 2 {
+        // θ3 = (θ3 − θ2) + θ2 on the paper's arm; a URDF arm's estimates stay its joints'.
+        if paper && N >= 2 {
             out.estimate[N - 1] = o.estimate[N - 1] + o.estimate[N - 2];
         }
         out.force_est_n = force_n;
         out.x0_m = x0_m;
         out.surface_point_m = [f64::NAN; 3];
+        out.residual_nm[..N].copy_from_slice(&o.residual_nm);
+        out.collision_ratio = o.collision_ratio;
+        out.collision = o.collision;
         out
     }
 }
@@ -93,7 +107,11 @@ pub enum ArmControl {
     /// The chain controller on the 2-DOF arm, with the plan it follows.
     Chain(Box<GenericArm>),
     /// The chain controller on the 3-DOF arm.
-    Spatial(Box<SpatialArm>),
+    Spatial(Box<SpatialArm<3>>),
+    /// The chain controller on a 6-joint URDF arm (the UR5), x, y, z.
+    Six(Box<SpatialArm<6>>),
+    /// The chain controller on a 7-joint URDF arm (the Panda), x, y, z.
+    Seven(Box<SpatialArm<7>>),
     /// No control (the 3-DOF arm's `controller.law = "none"`): every command 0.
     Passive,
 }
@@ -113,12 +131,43 @@ pub struct GenericArm {
     ),
 }
 
-/// The chain controller on the 3-DOF arm and its plan.
-pub struct SpatialArm {
+/// The chain controller on N joints and the world's x, y, z (the 3-DOF arm, a URDF arm) and
+/// its plan.
+pub struct SpatialArm<const N: usize> {
     /// The controller.
-    controller: ChainController<3, 3>,
+    controller: ChainController<N, 3>,
     /// X0(t).
     plan: SpatialPlan,
+    /// The paper's 3-DOF arm (its recorded angles the paper's absolute θ2, θ3), not a URDF's.
+    paper: bool,
+}
+
+impl<const N: usize> SpatialArm<N> {
+    /// One tick, answered as the schedule takes it.
+    fn tick(
+        &mut self,
+        now_clock: u64,
+        samples: &[EncoderSample],
+        true_state: Option<&[JointEstimate]>,
+        force_sensor_n: Option<[f64; 3]>,
+    ) -> ControlOut {
+        let rel: [JointEstimate; N];
+        let measured = match true_state {
+            Some(states) if self.paper => {
+                rel = relative(states);
+                ChainMeasurements::TrueState(&rel)
+            }
+            Some(states) => ChainMeasurements::TrueState(states),
+            None => ChainMeasurements::Encoders(samples),
+        };
+        let plan = &self.plan;
+        let reference = |t_s: f64| plan.reference(t_s);
+        let o = self
+            .controller
+            .tick_sensed(now_clock, measured, &reference, force_sensor_n);
+        let x0 = o.reference.x0;
+        ControlOut::chain(&o, o.force_est_n, [x0[0], x0[1], x0[2]], self.paper)
+    }
 }
 
 /// X0 on the 3-DOF arm: a 2-D path in its plane.
@@ -192,22 +241,42 @@ impl ArmControl {
                 // The target is not used by the identification law.
                 SpatialLaw::Release(r) => (unit_target(), Some(r)),
             };
-            let mut settings = ChainControllerConfig::with_settings(
-                c,
-                s.chain(&c.model),
-                TaskAxes::SPATIAL,
-                target,
-            );
+            let chain = s.chain(&c.model);
+            let joints = chain.dof();
+            let mut settings =
+                ChainControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, target);
             settings.release = release;
-            return Ok(Self::Spatial(Box::new(SpatialArm {
-                controller: ChainController::new(settings)?,
-                plan: SpatialPlan {
-                    path: c.path.clone(),
-                    plane: s.plane,
-                    feed_forward: c.feed_forward,
-                    joint_space: release.is_some(),
-                },
-            })));
+            settings.posture = s.posture.clone();
+            settings.collision = s.collision.clone();
+            let plan = SpatialPlan {
+                path: c.path.clone(),
+                plane: s.plane,
+                feed_forward: c.feed_forward,
+                joint_space: release.is_some(),
+            };
+            let paper = cfg.plant.paper_arm();
+            return match joints {
+                3 => Ok(Self::Spatial(Box::new(SpatialArm {
+                    controller: ChainController::new(settings)?,
+                    plan,
+                    paper,
+                }))),
+                6 => Ok(Self::Six(Box::new(SpatialArm {
+                    controller: ChainController::new(settings)?,
+                    plan,
+                    paper,
+                }))),
+                7 => Ok(Self::Seven(Box::new(SpatialArm {
+                    controller: ChainController::new(settings)?,
+                    plan,
+                    paper,
+                }))),
+                n => Err(ControllerError::Invalid {
+                    field: "arm",
+                    requirement: "3, 6 or 7 joints for the chain controller on x, y, z",
+                    value: n as f64,
+                }),
+            };
         }
         if !cfg.generic_controller {
             return Ok(Self::Planar(Box::new(Controller::new(c.clone())?)));
@@ -247,6 +316,16 @@ impl ArmControl {
                     *o = j.coulomb_nm;
                 }
             }
+            Self::Six(s) => {
+                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
+                    *o = j.coulomb_nm;
+                }
+            }
+            Self::Seven(s) => {
+                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
+                    *o = j.coulomb_nm;
+                }
+            }
             Self::Passive => {}
         }
         out
@@ -277,21 +356,9 @@ impl ArmControl {
                 true_state,
                 force_sensor_n.map(|f| [f[1], f[2]]),
             )),
-            Self::Spatial(s) => {
-                let rel: [JointEstimate; 3];
-                let measured = match true_state {
-                    Some(states) => {
-                        rel = relative(states);
-                        ChainMeasurements::TrueState(&rel)
-                    }
-                    None => ChainMeasurements::Encoders(samples),
-                };
-                let SpatialArm { controller, plan } = &mut **s;
-                let reference = |t_s: f64| plan.reference(t_s);
-                let o = controller.tick_sensed(now_clock, measured, &reference, force_sensor_n);
-                let x0 = o.reference.x0;
-                ControlOut::chain(&o, o.force_est_n, [x0[0], x0[1], x0[2]])
-            }
+            Self::Spatial(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
+            Self::Six(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
+            Self::Seven(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
             Self::Passive => ControlOut::default(),
         }
     }

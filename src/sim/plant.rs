@@ -31,7 +31,6 @@ use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
 use super::multibody::{build_arm, set_joints};
 use crate::channels::Segment;
 use crate::params::{Body, Environment, ExternalForce, PlantParams, MAX_JOINTS};
-use controllers::LinkParams;
 use rapier3d_f64::prelude::*;
 
 /// A known load on the arm: the body, its point's distance along the link from the joint, and
@@ -65,8 +64,11 @@ const STICK_RAD_S: f64 = 7.85e-4;
 pub struct Link {
     pub body: RigidBodyHandle,
     pub joint: MultibodyJointHandle,
-    pub params: LinkParams,
+    /// The joint's sliding Coulomb friction, N·m (what stiction falls back to when it slides).
+    pub coulomb_nm: f64,
     pub axis: Vector,
+    /// The link's far end in its own frame: the next joint's origin, or the tip for the last.
+    pub end_m: Vector,
 }
 
 /// One value per joint, chain order.
@@ -116,9 +118,11 @@ pub struct Plant {
     /// True when every joint turns about world x (the planar arm): torques are applied about
     /// x without turning each axis into the world.
     planar: bool,
+    /// The paper's arm (its absolute angles recorded), not a URDF's.
+    paper: bool,
     torque_limit_nm: Joints<f64>,
-    /// Each joint's range as its encoder reads it (the watchdog's bound).
-    range_rad: Joints<f64>,
+    /// Each joint's range (lower, upper) as its encoder reads it (the watchdog's bound).
+    range_rad: Joints<[f64; 2]>,
     state: PlantState,
     dt_s: f64,
     contacts: Contacts,
@@ -177,22 +181,36 @@ impl Plant {
         // The arm from its chain description (`sim::multibody`), the one the model also has.
         let chain = p.chain();
         let arm = build_arm(&mut world, base, &chain)?;
+        let xyz = |v: &nalgebra::Vector3<f64>| Vector::new(v.x, v.y, v.z);
         let links: Vec<Link> = arm
             .bodies
             .iter()
             .zip(&arm.joints)
-            .zip(p.links().zip(&chain.joints))
-            .map(|((&body, &joint), (params, j))| Link {
+            .zip(&chain.joints)
+            .enumerate()
+            .map(|(i, ((&body, &joint), j))| Link {
                 body,
                 joint,
-                params,
-                axis: Vector::new(j.axis.x, j.axis.y, j.axis.z),
+                coulomb_nm: j.coulomb_nm,
+                axis: xyz(&j.axis),
+                end_m: chain
+                    .joints
+                    .get(i + 1)
+                    .map_or(xyz(&chain.tip_m), |next| xyz(&next.origin_m)),
             })
             .collect();
         let planar = links.iter().all(|l| l.axis == Vector::X);
+        // The paper's links 2 and 3 carry the colliders (link 1 is the column on axis 1); every
+        // link of a URDF arm does.
+        let collide_from = if p.paper_arm() {
+            2 - p.first_joint()
+        } else {
+            0
+        };
         let mut plant = Plant {
             world,
             links,
+            paper: p.paper_arm(),
             planar_offset: 2 - p.first_joint(),
             planar,
             torque_limit_nm: p.chain_torque_limits_nm(),
@@ -211,12 +229,11 @@ impl Plant {
             breakaway_nm: p.chain_breakaway_nm(),
         };
         set_joints(&mut plant.world, &arm, &chain, q0_rad);
-        // Links 2 and 3 carry the colliders (link 1 is the column on axis 1).
-        let arm: Vec<ArmLink> = plant.links[plant.planar_offset..]
+        let arm: Vec<ArmLink> = plant.links[collide_from..]
             .iter()
             .map(|l| ArmLink {
                 body: l.body,
-                length_m: l.params.length_m,
+                end_m: l.end_m,
             })
             .collect();
         plant.contacts = Contacts::build(&mut plant.world, plant.links[0].joint, &arm, env)?;
@@ -228,9 +245,10 @@ impl Plant {
         let mut s = PlantState::default();
         (s.q_rel_rad, s.qd_rel_rad_s) = self.joint_coords();
         (s.q_abs_rad, s.qd_abs_rad_s) = (s.q_rel_rad, s.qd_rel_rad_s);
-        // θ3 = θ2 + (θ3 − θ2): joint 3's absolute angle, when there is a joint 3.
+        // θ3 = θ2 + (θ3 − θ2): joint 3's absolute angle, when there is a joint 3 (the paper's
+        // arms; a URDF arm's angles are its joint coordinates).
         let j3 = self.planar_offset + 1;
-        if j3 < self.links.len() {
+        if self.paper && j3 < self.links.len() {
             s.q_abs_rad[j3] += s.q_rel_rad[j3 - 1];
             s.qd_abs_rad_s[j3] += s.qd_rel_rad_s[j3 - 1];
         }
@@ -242,7 +260,7 @@ impl Plant {
         let last = self.links[self.links.len() - 1];
         let tip = self.world.bodies[last.body]
             .position()
-            .transform_point(Vector::new(0.0, 0.0, -last.params.length_m));
+            .transform_point(last.end_m);
         s.tip_m = [tip.x, tip.y, tip.z];
         s.contact_point_m = [f64::NAN; 3];
         if prev.is_some() {
@@ -267,9 +285,9 @@ impl Plant {
         self.links.len()
     }
 
-    /// Each joint's range as its encoder reads it, rad (`plant.joint_range_rad`,
-    /// `arm.joint1_range_rad`).
-    pub fn range_rad(&self) -> &Joints<f64> {
+    /// Each joint's range (lower, upper) as its encoder reads it, rad (`plant.joint_range_rad`,
+    /// `arm.joint1_range_rad`, a URDF's limits).
+    pub fn range_rad(&self) -> &Joints<[f64; 2]> {
         &self.range_rad
     }
 
@@ -492,7 +510,7 @@ impl Plant {
             mb.frictions_mut()[id] = if rate[i].abs() < STICK_RAD_S {
                 breakaway
             } else {
-                link.params.coulomb_nm
+                link.coulomb_nm
             };
         }
     }

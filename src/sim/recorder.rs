@@ -127,6 +127,11 @@ impl Recorder {
             row.push(s.pendulum_angle_rad);
             row.push(s.pendulum_rate_rad_s);
         }
+        if self.layout.collision {
+            row.extend_from_slice(&o.residual_nm[..n]);
+            row.push(o.collision_ratio);
+            row.push(f64::from(u8::from(o.collision)));
+        }
         self.trace.push(t_ns, &row);
         self.row = row;
     }

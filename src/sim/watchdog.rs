@@ -77,11 +77,14 @@ impl Watch {
             && s.pendulum_angle_rad.is_finite();
         let kind = if !finite {
             FaultKind::NonFinite
-        } else if let Some(i) = (0..n).find(|&i| s.q_rel_rad[i].abs() > range_rad[i]) {
+        } else if let Some(i) = (0..n).find(|&i| {
+            let [lo, hi] = range_rad[i];
+            s.q_rel_rad[i] < lo || s.q_rel_rad[i] > hi
+        }) {
             FaultKind::JointRange {
                 joint: (p.first_joint() + i) as u8,
                 angle_rad: s.q_rel_rad[i],
-                limit_rad: range_rad[i],
+                range_rad: range_rad[i],
             }
         } else if energy_grew(excess, self.abs_input_j) {
             FaultKind::EnergyGrowth {

@@ -5,7 +5,7 @@
 use crate::input::check::finite_vec_any;
 use crate::input::file::Elbow;
 use crate::input::{World, WorldError};
-use crate::params::{PathPlane, PlantParams};
+use crate::params::{PathPlane, PlantParams, UrdfArm};
 use controllers::Path;
 use nalgebra::Vector2;
 
@@ -110,4 +110,34 @@ pub fn initial(
         }
     }
     Ok((q0_abs_rad, q1))
+}
+
+/// A URDF arm's initial joint coordinates: `initial.q_rad`, one per joint (the URDF's zero where
+/// it is absent), inside each joint's `<limit>`.
+pub fn initial_urdf(world: &World, arm: &UrdfArm) -> Result<Vec<f64>, WorldError> {
+    let s = &world.spec.initial;
+    let n = arm.chain.dof();
+    if s.tip_offset_m.is_some() || s.tip_offset_normal_m != 0.0 {
+        return Err(world.invalid(
+            "initial.tip_offset_m",
+            "a URDF arm starts from its joint angles: give initial.q_rad, one per joint",
+        ));
+    }
+    let q = match &s.q_rad {
+        Some(q) => finite_vec_any(world, "initial.q_rad", q, n)?,
+        None => vec![0.0; n],
+    };
+    for (i, (&qi, [lo, hi])) in q.iter().zip(&arm.range_rad).enumerate() {
+        if qi < *lo || qi > *hi {
+            return Err(world.invalid(
+                "initial.q_rad",
+                format!(
+                    "joint {} ({}) starts at {qi:.4} rad, outside its <limit> [{lo:.4}, {hi:.4}] rad",
+                    i + 1,
+                    arm.chain.joints[i].name
+                ),
+            ));
+        }
+    }
+    Ok(q)
 }

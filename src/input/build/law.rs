@@ -8,12 +8,13 @@ use crate::input::{World, WorldError};
 use crate::params::PlantParams;
 use crate::params::SpatialLaw;
 use controllers::chain_controller::JointRelease;
+use controllers::collision::{CollisionConfig, Reaction, Residual};
 use controllers::controller::CoulombAdaptation;
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
 use controllers::fallback::ContactFallback;
 use controllers::identify::{IdJoint, IdentifyTarget};
-use controllers::task_law::TaskTarget;
+use controllers::task_law::{Posture, TaskTarget};
 use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
 use nalgebra::{Vector2, Vector3};
 
@@ -204,6 +205,15 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
     let link3 = plant.link3;
     let c = &s.controller;
     let t = &c.target;
+    if plant.urdf.is_some() && !matches!(c.law, LawKind::None | LawKind::Cartesian) {
+        return Err(world.invalid(
+            "controller.law",
+            format!(
+                "a URDF arm runs `cartesian` or `none` (got `{}`)",
+                format!("{:?}", c.law).to_lowercase()
+            ),
+        ));
+    }
     Ok(match c.law {
         LawKind::None => Law::None,
         LawKind::Joint => {
@@ -259,7 +269,11 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                 ));
             }
             // On the 3-DOF arm the target has x, y, z: the planar law's settings take (y, z).
-            let n = if plant.link1.is_some() { 3 } else { 2 };
+            let n = if plant.link1.is_some() || plant.urdf.is_some() {
+                3
+            } else {
+                2
+            };
             let axes = target_mbk(world, t, n, crate::params::PAPER_REFERENCE_MASS_KG)?;
             let (y, z) = (axes[n - 2], axes[n - 1]);
             let target = CartesianTarget {
@@ -397,4 +411,113 @@ pub fn excitation(world: &World) -> Result<Excitation, WorldError> {
         joints: [joint("joint2", &e.joint2)?, joint("joint3", &e.joint3)?],
         start_s: check_nonneg(world, "identify.excitation.start_s", e.start_s)?,
     })
+}
+
+/// `[controller.posture]` on a URDF arm: None when it gives no stiffness; else K_n and B_n
+/// (one value, or one per joint; finite, ≥ 0) about the initial angles `q0`.
+pub fn posture(world: &World, q0: &[f64]) -> Result<Option<Posture>, WorldError> {
+    let p = &world.spec.controller.posture;
+    if p.stiffness_nm_rad.is_empty() && p.damping_nms_rad.is_empty() {
+        return Ok(None);
+    }
+    let n = q0.len();
+    let per_joint = |key: &str, v: &[f64]| -> Result<Vec<f64>, WorldError> {
+        let out = match v.len() {
+            0 => vec![0.0; n],
+            1 => vec![v[0]; n],
+            len if len == n => v.to_vec(),
+            len => {
+                return Err(world.invalid(
+                    key,
+                    format!("give one value, or one per joint ({n}); got {len}"),
+                ))
+            }
+        };
+        for &x in &out {
+            check_nonneg(world, key, x)?;
+        }
+        Ok(out)
+    };
+    Ok(Some(Posture {
+        q_rad: q0.to_vec(),
+        stiffness_nm_rad: per_joint("controller.posture.stiffness_nm_rad", &p.stiffness_nm_rad)?,
+        damping_nms_rad: per_joint("controller.posture.damping_nms_rad", &p.damping_nms_rad)?,
+    }))
+}
+
+/// `[controller.collision]` for a chain of `joints` joints at control period `period_s`: None
+/// while it gives no thresholds; refused on the 2-DOF arm (its controller has no detector).
+pub fn collision(
+    world: &World,
+    joints: usize,
+    chain_controller: bool,
+    period_s: f64,
+) -> Result<Option<CollisionConfig>, WorldError> {
+    use crate::input::file::{ReactionKind, ResidualKind};
+    let c = &world.spec.controller.collision;
+    if c.thresholds_nm.is_empty() {
+        if c.reaction != ReactionKind::None {
+            return Err(world.invalid(
+                "controller.collision.reaction",
+                "reacts to a detection that has no thresholds: give controller.collision.thresholds_nm",
+            ));
+        }
+        return Ok(None);
+    }
+    if !chain_controller {
+        return Err(world.invalid(
+            "controller.collision",
+            "collision detection runs on the chain controller: a URDF arm or arm.kind = \"dd3\"",
+        ));
+    }
+    let per_joint = |key: &str, v: &[f64], positive: bool| -> Result<Vec<f64>, WorldError> {
+        let out = match v.len() {
+            1 => vec![v[0]; joints],
+            n if n == joints => v.to_vec(),
+            n => {
+                return Err(world.invalid(
+                    key,
+                    format!("give one value, or one per joint ({joints}); got {n}"),
+                ))
+            }
+        };
+        for &x in &out {
+            if positive {
+                check_pos(world, key, x)?;
+            } else {
+                check_nonneg(world, key, x)?;
+            }
+        }
+        Ok(out)
+    };
+    let thresholds_nm = per_joint("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;
+    let residual = match c.residual {
+        ResidualKind::Model => Residual::Model,
+        ResidualKind::Momentum => Residual::Momentum {
+            hz: check_pos(world, "controller.collision.momentum_hz", c.momentum_hz)?,
+        },
+    };
+    let reaction = match c.reaction {
+        ReactionKind::None => None,
+        ReactionKind::GravityDamping => Some(Reaction::GravityDamping {
+            damping_nms_rad: per_joint(
+                "controller.collision.reaction_damping_nms_rad",
+                if c.reaction_damping_nms_rad.is_empty() {
+                    &[0.0]
+                } else {
+                    &c.reaction_damping_nms_rad
+                },
+                false,
+            )?,
+        }),
+    };
+    let window_s = check_pos(world, "controller.collision.window_s", c.window_s)?;
+    let arm_s = check_nonneg(world, "controller.collision.arm_after_s", c.arm_after_s)?;
+    Ok(Some(CollisionConfig {
+        residual,
+        thresholds_nm,
+        reaction,
+        window_ticks: ((window_s / period_s).round() as usize).max(1),
+        arm_after_ticks: (arm_s / period_s).round() as u64,
+    }))
 }

@@ -6,6 +6,12 @@ use crate::params::{Body, ExternalForce, PlantParams};
 pub fn loads(world: &World, plant: &PlantParams) -> Result<Vec<ExternalForce>, WorldError> {
     let s = &world.spec;
     let mut external = Vec::new();
+    if plant.urdf.is_some() && !s.external_force.is_empty() {
+        return Err(world.invalid(
+            "external_force",
+            "names the paper's links 2 and 3; a URDF arm takes no [[external_force]] yet: remove it",
+        ));
+    }
     for (i, f) in s.external_force.iter().enumerate() {
         let key = format!("external_force[{i}]");
         let (body, len) = match (f.body.as_str(), &plant.link3) {

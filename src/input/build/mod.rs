@@ -43,16 +43,23 @@ impl World {
         environment::check_soft_contact(world, &env, piece_s)?;
         let plane = path::plane(world, &plant)?;
         let path = path::path(world, &env, &law, &plant, &plane, r.duration_s)?;
-        let (q0_abs_rad, q0_axis1_rad) = initial::initial(world, &plant, &path, &plane)?;
-        let spatial = match model::model_link1(world, knobs, &plant)? {
-            Some(model_link1) => Some(SpatialControl {
-                model_link1,
-                rod_radius_m: plant.rod_radius_m,
-                law: law::spatial_law(world)?,
-                plane,
-            }),
-            None => None,
+        let (q0_abs_rad, q0_axis1_rad, q0_urdf_rad) = match &plant.urdf {
+            Some(u) => ([0.0; 2], 0.0, initial::initial_urdf(world, u)?),
+            None => {
+                let (q, q1) = initial::initial(world, &plant, &path, &plane)?;
+                (q, q1, Vec::new())
+            }
         };
+        let mut spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad)?;
+        let collision = law::collision(
+            world,
+            plant.joints(),
+            spatial.is_some(),
+            r.control_ns as f64 * 1e-9,
+        )?;
+        if let Some(sp) = spatial.as_mut() {
+            sp.collision = collision;
+        }
         // Ω's torque layer along the path is the planar arm's (analysis::space); the 3-DOF arm
         // is not checked against it.
         if !knobs.allow_saturation && spatial.is_none() {
@@ -118,6 +125,7 @@ impl World {
             contact_pieces: s.rates.contact_pieces as usize,
             q0_abs_rad,
             q0_axis1_rad,
+            q0_urdf_rad,
             spatial,
             external,
             env,
@@ -132,6 +140,47 @@ impl World {
             },
         })
     }
+}
+
+/// The chain controller's side of a 3-DOF or URDF arm (None on the 2-DOF arm): its model (link
+/// 1, or the URDF's chain under `[model]`), its law, the path's plane and a redundant arm's
+/// posture.
+fn spatial_control(
+    world: &World,
+    knobs: &Knobs,
+    plant: &crate::params::PlantParams,
+    model: &controllers::ArmModel,
+    plane: crate::params::PathPlane,
+    q0_urdf_rad: &[f64],
+) -> Result<Option<SpatialControl>, WorldError> {
+    Ok(
+        match (&plant.urdf, model::model_link1(world, knobs, plant)?) {
+            (Some(u), _) => Some(SpatialControl {
+                model_chain: Some(std::sync::Arc::new(model::model_chain(
+                    world,
+                    knobs,
+                    &u.chain,
+                    model.coulomb_band_rad_s,
+                )?)),
+                posture: law::posture(world, q0_urdf_rad)?,
+                collision: None,
+                model_link1: controllers::LinkParams::paper_link1(),
+                rod_radius_m: plant.rod_radius_m,
+                law: law::spatial_law(world)?,
+                plane,
+            }),
+            (None, Some(model_link1)) => Some(SpatialControl {
+                model_chain: None,
+                posture: None,
+                collision: None,
+                model_link1,
+                rod_radius_m: plant.rod_radius_m,
+                law: law::spatial_law(world)?,
+                plane,
+            }),
+            (None, None) => None,
+        },
+    )
 }
 
 /// `controller.generic`, checked: the chain controller must have every part the 2-DOF one is

@@ -112,3 +112,48 @@ fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
         ..l
     }
 }
+
+/// A URDF arm's model: the plant's chain (the same file) under `[model]` — `mass_scale` on every
+/// link's mass and inertia tensor, `inertia_scale` on the tensors, `friction_scale` and
+/// `[model.joints]` on the friction — with the estimator's Coulomb band. The plant's own chain
+/// with no `[model]` section (a perfect model, labelled as such).
+pub fn model_chain(
+    world: &World,
+    knobs: &Knobs,
+    plant: &controllers::chain::SerialChain,
+    coulomb_band_rad_s: f64,
+) -> Result<controllers::chain::SerialChain, WorldError> {
+    let mut chain = plant.clone();
+    chain.coulomb_band_rad_s = coulomb_band_rad_s;
+    let model = if knobs.perfect_model {
+        None
+    } else {
+        world.spec.model.as_ref()
+    };
+    let Some(m) = model else {
+        return Ok(chain);
+    };
+    if m.file.is_some() {
+        return Err(world.invalid(
+            "model.file",
+            "a URDF arm's model is its file's chain under [model]'s scales (identified model files are the paper's arms'): remove it",
+        ));
+    }
+    let mass = crate::input::check::check_pos(world, "model.mass_scale", m.mass_scale)?;
+    let inertia = crate::input::check::check_pos(world, "model.inertia_scale", m.inertia_scale)?;
+    let friction =
+        crate::input::check::check_nonneg(world, "model.friction_scale", m.friction_scale)?;
+    super::plant::apply_joints(world, "model.joints", &m.joints, &mut chain)?;
+    for j in &mut chain.joints {
+        j.mass_kg *= mass;
+        j.inertia_com_kgm2 *= mass * inertia;
+        j.viscous_nms_rad *= friction;
+        j.coulomb_nm *= friction;
+    }
+    if knobs.no_coulomb {
+        for j in &mut chain.joints {
+            j.coulomb_nm = 0.0;
+        }
+    }
+    Ok(chain)
+}

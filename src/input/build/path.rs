@@ -38,7 +38,7 @@ pub fn plane(world: &World, plant: &PlantParams) -> Result<PathPlane, WorldError
     let Some(p) = world.spec.x0.plane else {
         return Ok(PathPlane::VERTICAL);
     };
-    if plant.link1.is_none() {
+    if plant.link1.is_none() && plant.urdf.is_none() {
         return Err(world.invalid(
             "x0.plane",
             "the 2-DOF arm moves in its vertical plane only: remove [x0.plane], or set arm.kind = \"dd3\"",
@@ -102,7 +102,35 @@ pub fn path(
         move_duration_s: p.move_duration_s,
         plan,
     };
-    if matches!(law, Law::Cartesian(_)) {
+    if let (Some(u), true) = (&plant.urdf, matches!(law, Law::Cartesian(_))) {
+        // A URDF arm reaches no farther from its first joint than its links' lengths summed.
+        let c = &u.chain;
+        let reach: f64 = c
+            .joints
+            .iter()
+            .skip(1)
+            .map(|j| j.origin_m.norm())
+            .sum::<f64>()
+            + c.tip_m.norm();
+        let o = c
+            .joints
+            .first()
+            .map_or(nalgebra::Vector3::zeros(), |j| j.origin_m);
+        for i in 0..=200 {
+            let ts = duration_s * f64::from(i) / 200.0;
+            let x = path.at(ts).x0;
+            let w = nalgebra::Vector3::from(plane.point(x[0], x[1]));
+            if (w - o).norm() >= reach {
+                return Err(world.invalid(
+                    "x0",
+                    format!(
+                        "X0 = ({:.4}, {:.4}, {:.4}) m at t = {ts:.3} s is {:.4} m from joint 1, beyond the arm's reach {reach:.3} m",
+                        w[0], w[1], w[2], (w - o).norm()
+                    ),
+                ));
+            }
+        }
+    } else if matches!(law, Law::Cartesian(_)) {
         // Every planned X0 must be inside the arm's reach.
         let reach_hi = plant.link2.length_m + plant.link3.map_or(0.0, |l| l.length_m);
         let reach_lo = (plant.link2.length_m - plant.link3.map_or(0.0, |l| l.length_m)).abs();

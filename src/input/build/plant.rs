@@ -1,10 +1,11 @@
 //! `[plant]`: the true plant's links (Table 2/3 values where the file gives none), gravity and
-//! joint ranges.
+//! joint ranges; or a URDF arm's chain (`[arm] kind = "urdf"`) and its friction.
 
-use crate::input::check::{check_link, check_pos, checked_links};
-use crate::input::file::ArmKind;
+use crate::input::check::{check_link, check_nonneg, check_pos, checked_links};
+use crate::input::file::{ArmKind, JointsSpec};
+use crate::input::urdf::read_arm;
 use crate::input::{World, WorldError};
-use crate::params::{Knobs, PlantParams};
+use crate::params::{Knobs, PlantParams, UrdfArm, MAX_JOINTS};
 use controllers::LinkParams;
 
 pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
@@ -60,6 +61,7 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
             }
             None
         }
+        ArmKind::Urdf => None,
         ArmKind::Dd3 => {
             if link3.is_none() {
                 return Err(world.invalid(
@@ -92,5 +94,106 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
         gravity_m_s2: g,
         joint_range_rad: s.plant.joint_range_rad,
         breakaway_nm,
+        urdf: match s.arm.kind {
+            ArmKind::Urdf => Some(std::sync::Arc::new(urdf_arm(world, knobs, g)?)),
+            _ => None,
+        },
     })
+}
+
+/// `[arm] kind = "urdf"`: the chain from `arm.base_link` to `arm.tip_link` of `arm.urdf`, the
+/// actuated joints checked against it, the friction `[plant.joints]` gives over the file's.
+fn urdf_arm(world: &World, knobs: &Knobs, g: f64) -> Result<UrdfArm, WorldError> {
+    let s = &world.spec;
+    let a = &s.arm;
+    let need = |key: &str, v: &Option<String>| {
+        v.clone().ok_or_else(|| {
+            world.invalid(
+                key,
+                "arm.kind = \"urdf\" needs it (e.g. urdf = \"../arms/panda/panda.urdf\", base_link = \"panda_link0\", tip_link = \"panda_hand_tcp\")",
+            )
+        })
+    };
+    let file = need("arm.urdf", &a.urdf)?;
+    let base = need("arm.base_link", &a.base_link)?;
+    let tip = need("arm.tip_link", &a.tip_link)?;
+    for (key, given) in [
+        ("plant.link1", s.plant.link1.is_empty()),
+        ("plant.link2", s.plant.link2.is_empty()),
+        ("plant.link3", s.plant.link3.is_empty()),
+    ] {
+        if !given {
+            return Err(world.invalid(
+                key,
+                "a URDF arm's links are the file's: remove it (friction goes in [plant.joints])",
+            ));
+        }
+    }
+    let (mut chain, range_rad) = read_arm(&world.beside(&file), &base, &tip, g)
+        .map_err(|e| world.invalid("arm.urdf", e.to_string()))?;
+    let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+    if !a.actuated.is_empty() && a.actuated != names {
+        return Err(world.invalid(
+            "arm.actuated",
+            format!(
+                "must be the moving joints from {base} to {tip}, base first: {names:?} (got {:?}); joints off that path are locked at 0",
+                a.actuated
+            ),
+        ));
+    }
+    if chain.dof() > MAX_JOINTS {
+        return Err(world.invalid(
+            "arm.tip_link",
+            format!(
+                "the chain has {} joints; at most {MAX_JOINTS} are simulated",
+                chain.dof()
+            ),
+        ));
+    }
+    apply_joints(world, "plant.joints", &s.plant.joints, &mut chain)?;
+    if knobs.no_coulomb {
+        for j in &mut chain.joints {
+            j.coulomb_nm = 0.0;
+        }
+    }
+    Ok(UrdfArm {
+        file,
+        chain,
+        range_rad,
+    })
+}
+
+/// Per-joint friction from `spec` (at `key`) over `chain`'s: each list empty or one value per
+/// joint, every value finite and ≥ 0.
+pub fn apply_joints(
+    world: &World,
+    key: &str,
+    spec: &JointsSpec,
+    chain: &mut controllers::chain::SerialChain,
+) -> Result<(), WorldError> {
+    let n = chain.dof();
+    for (name, list) in [
+        ("viscous_nms_rad", &spec.viscous_nms_rad),
+        ("coulomb_nm", &spec.coulomb_nm),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let k = format!("{key}.{name}");
+        if list.len() != n {
+            return Err(world.invalid(
+                &k,
+                format!("give one value per joint, {n} (got {})", list.len()),
+            ));
+        }
+        for (j, &v) in chain.joints.iter_mut().zip(list) {
+            check_nonneg(world, &k, v)?;
+            if name == "coulomb_nm" {
+                j.coulomb_nm = v;
+            } else {
+                j.viscous_nms_rad = v;
+            }
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,167 @@
+//! Collision detection judged against the truth (issue 28): the true contact's start from the
+//! plant's contact force, the detector's declaration from its own flag, the delay between them,
+//! the contact force the arm pressed with before its reaction could act, and the false alarms —
+//! a declaration with no contact. The threshold curve rescales the thresholds by s: an alarm at
+//! s is a recorded detection ratio ρ = max_i |r_i| / r_th,i above s (each row's ρ the peak over the
+//! detector's window, so no tick's peak falls between rows), the detector re-armed
+//! [`REFRACTORY_S`] after each (a protective stop and its restart).
+
+use crate::channels::{self, Trace};
+use crate::outcome::RunOutput;
+use crate::params::RunConfig;
+
+/// Alarms less than this apart are one episode (a cobot's protective stop lasts longer).
+pub const REFRACTORY_S: f64 = 0.5;
+
+/// What a run's detection did, against the plant's contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectionReport {
+    /// The first row with a contact force on the arm, s (None: no contact).
+    pub contact_s: Option<f64>,
+    /// The first row the detector declares a collision, s (None: never).
+    pub detected_s: Option<f64>,
+    /// Declared before any contact: a false alarm.
+    pub false_alarm: bool,
+    /// The largest contact normal force from the contact's start to the detection plus the
+    /// controller's output delay (when its reaction can first act), N.
+    pub peak_force_before_reaction_n: f64,
+    /// The largest contact normal force of the run, N.
+    pub peak_force_n: f64,
+    /// The largest detection ratio before the contact (or over the run without one).
+    pub ratio_before_contact: f64,
+}
+
+impl DetectionReport {
+    /// Detection − contact, s (None without both).
+    pub fn delay_s(&self) -> Option<f64> {
+        Some(self.detected_s? - self.contact_s?)
+    }
+}
+
+/// The report of a run with collision detection (None without it).
+pub fn detection_report(cfg: &RunConfig, out: &RunOutput) -> Option<DetectionReport> {
+    let tr = &out.trace;
+    let flag = tr.channel(channels::COLLISION_DETECTED)?;
+    let ratio = tr.channel(channels::COLLISION_RATIO)?;
+    let normal = tr.channel(channels::CONTACT_NORMAL_N)?;
+    let t = tr.time_s();
+    let first_contact = normal.iter().position(|&f| f > 0.0);
+    let first_flag = flag.iter().position(|&f| f > 0.5);
+    let contact_s = first_contact.map(|k| t[k]);
+    let detected_s = first_flag.map(|k| t[k]);
+    let until = first_contact.unwrap_or(t.len());
+    let ratio_before_contact = ratio[..until].iter().copied().fold(0.0, f64::max);
+    let react_s = detected_s.map_or(f64::INFINITY, |d| d + cfg.controller.output_delay_s);
+    let peak_force_before_reaction_n = (0..t.len())
+        .filter(|&k| t[k] <= react_s)
+        .map(|k| normal[k])
+        .fold(0.0, f64::max);
+    Some(DetectionReport {
+        contact_s,
+        detected_s,
+        false_alarm: match (first_flag, first_contact) {
+            (Some(f), Some(c)) => f < c,
+            (Some(_), None) => true,
+            _ => false,
+        },
+        peak_force_before_reaction_n,
+        peak_force_n: normal.iter().copied().fold(0.0, f64::max),
+        ratio_before_contact,
+    })
+}
+
+/// The summary's detection lines.
+pub fn detection_summary(cfg: &RunConfig, r: &DetectionReport) -> String {
+    let residual = match cfg.spatial.as_ref().and_then(|s| s.collision.as_ref()) {
+        Some(c) => match c.residual {
+            controllers::collision::Residual::Model => "model residual (27)".to_string(),
+            controllers::collision::Residual::Momentum { hz } => {
+                format!("momentum observer at {hz} Hz")
+            }
+        },
+        None => return String::new(),
+    };
+    let at = |x: Option<f64>| x.map_or("never".to_string(), |v| format!("{v:.4} s"));
+    let delay = r
+        .delay_s()
+        .map_or("—".to_string(), |d| format!("{:.1} ms", 1e3 * d));
+    format!(
+        "detection  {residual}: contact {}, declared {} (delay {delay}{}); contact force before the reaction can act {:.2} N (peak of the run {:.2} N); largest |r|/r_th before contact {:.3}\n",
+        at(r.contact_s),
+        at(r.detected_s),
+        if r.false_alarm { ", A FALSE ALARM" } else { "" },
+        r.peak_force_before_reaction_n,
+        r.peak_force_n,
+        r.ratio_before_contact
+    )
+}
+
+/// Alarms at threshold scale `scale` in rows `[from, to)` of `trace`, as a cobot would stop on
+/// them: a row with ρ > `scale` is an alarm (a protective stop), after which the detector is
+/// re-armed [`REFRACTORY_S`] later — so a residual that stays above the threshold raises an
+/// alarm every [`REFRACTORY_S`].
+pub fn alarm_episodes(trace: &Trace, scale: f64, from: usize, to: usize) -> usize {
+    let (Some(ratio), t) = (trace.channel(channels::COLLISION_RATIO), trace.time_s()) else {
+        return 0;
+    };
+    let mut alarms = 0;
+    let mut rearmed_s = f64::NEG_INFINITY;
+    for k in from..to.min(ratio.len()) {
+        if ratio[k] > scale && t[k] >= rearmed_s {
+            alarms += 1;
+            rearmed_s = t[k] + REFRACTORY_S;
+        }
+    }
+    alarms
+}
+
+/// One point of the threshold curve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThresholdPoint {
+    /// The thresholds' scale s (1 = the world's).
+    pub scale: f64,
+    /// Detection delay after the true contact at s, s (None: not detected while the first
+    /// contact lasts).
+    pub delay_s: Option<f64>,
+    /// False alarms per hour of free motion at s.
+    pub false_alarms_per_h: f64,
+}
+
+/// The threshold curve: for each scale, the delay in the collision run `strike` (its first row
+/// with ρ > s while the first contact lasts; an alarm before the contact is the free run's
+/// business) and the false alarms per hour over the whole free run `free`.
+pub fn threshold_curve(strike: &Trace, free: &Trace, scales: &[f64]) -> Vec<ThresholdPoint> {
+    let t = strike.time_s();
+    let normal = strike.channel(channels::CONTACT_NORMAL_N);
+    let contact = normal.and_then(|n| {
+        let first = n.iter().position(|&f| f > 0.0)?;
+        let end = n[first..]
+            .iter()
+            .position(|&f| f <= 0.0)
+            .map_or(n.len(), |k| first + k);
+        Some((first, end))
+    });
+    let ratio = strike.channel(channels::COLLISION_RATIO);
+    let hours = free.time_s().last().copied().unwrap_or(0.0) / 3600.0;
+    scales
+        .iter()
+        .map(|&scale| {
+            let delay_s = match (contact, ratio) {
+                (Some((c, end)), Some(r)) => (c..end.min(r.len()))
+                    .find(|&k| r[k] > scale)
+                    .map(|k| t[k] - t[c]),
+                _ => None,
+            };
+            let alarms = alarm_episodes(free, scale, 0, free.len());
+            ThresholdPoint {
+                scale,
+                delay_s,
+                false_alarms_per_h: if hours > 0.0 {
+                    alarms as f64 / hours
+                } else {
+                    f64::NAN
+                },
+            }
+        })
+        .collect()
+}
