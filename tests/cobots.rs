@@ -56,6 +56,27 @@ fn jbar_t(chain: &SerialChain, q: &[f64]) -> (DMatrix<f64>, DMatrix<f64>) {
     (lambda * j * minv, j6.rows(3, 3).into_owned())
 }
 
+/// The plant's chain, the model's, the start, and J̄ᵀ and the rotational Jacobian there.
+fn at_start(
+    cfg: &RunConfig,
+) -> (
+    SerialChain,
+    SerialChain,
+    Vec<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+) {
+    let plant = cfg.plant.chain();
+    let model = cfg
+        .spatial
+        .as_ref()
+        .expect("spatial")
+        .chain(&cfg.controller.model);
+    let q0 = cfg.q0_joint_rad();
+    let (jbt, jw) = jbar_t(&plant, &q0);
+    (plant, model, q0, jbt, jw)
+}
+
 #[test]
 fn the_ur5_follows_13_to_21_within_its_model_error() {
     // Free of the model's error: the chains' own accuracy, two pulses at the tip.
@@ -81,14 +102,7 @@ fn the_ur5_follows_13_to_21_within_its_model_error() {
     // the static offset they explain at the start, |J̄ᵀ Δg| + Σ|J̄ᵀ| Cf over Kd per axis.
     let runs = run_cases_where("ur5-trajectory", &Knobs::default(), &[], |_| true);
     let (cfg, _) = case(&runs, "paper");
-    let plant = cfg.plant.chain();
-    let model = cfg
-        .spatial
-        .as_ref()
-        .expect("spatial")
-        .chain(&cfg.controller.model);
-    let q0 = cfg.q0_joint_rad();
-    let (jbt, _) = jbar_t(&plant, &q0);
+    let (plant, model, q0, jbt, _) = at_start(cfg);
     let g = |c: &SerialChain| DVector::from_column_slice(gravity(c, &mut c.data(), &q0).as_slice());
     let dg = g(&model) - g(&plant);
     let cf = DVector::from_iterator(6, plant.joints.iter().map(|j| j.coulomb_nm));
@@ -140,14 +154,7 @@ fn the_panda_presses_on_the_table_with_kz_times_depth() {
         // What the model's friction error (the plant's Cf less the model's) and the tip's
         // friction moment r μ Fn (about the sliding direction's normal, x) put on the tip along
         // z, through J̄ᵀ at the start.
-        let plant = cfg.plant.chain();
-        let model = cfg
-            .spatial
-            .as_ref()
-            .expect("spatial")
-            .chain(&cfg.controller.model);
-        let q0 = cfg.q0_joint_rad();
-        let (jbt, jw) = jbar_t(&plant, &q0);
+        let (plant, model, _, jbt, jw) = at_start(cfg);
         let dcf = DVector::from_iterator(
             7,
             plant

@@ -254,10 +254,9 @@ impl<const N: usize, const T: usize> NullSpace<N, T> {
     }
 }
 
-/// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`. On a
-/// redundant chain (N > T) with `posture`, the acceleration feedback is its task part and the
-/// posture impedance acts in the null space (module docs); `None` there if the split is
-/// singular.
+/// (12)/(A17): the joint torques for the measured (or estimated) acceleration `qdd`; on a
+/// redundant chain (N > T) the acceleration feedback is its task part (module docs), and
+/// [`cartesian_law_posture`] adds the posture.
 pub fn cartesian_law<const N: usize, const T: usize>(
     s: &ChainState<N, T>,
     target: &TaskTarget<T>,
@@ -268,7 +267,8 @@ pub fn cartesian_law<const N: usize, const T: usize>(
     cartesian_law_posture(s, target, acceleration_term, qdd, r, None)
 }
 
-/// [`cartesian_law`] with a null-space posture torque τ_p (used where N > T).
+/// [`cartesian_law`] with a null-space posture torque τ_p, acting where N > T (and the split
+/// is regular: where it is not, the square law's terms alone).
 pub fn cartesian_law_posture<const N: usize, const T: usize>(
     s: &ChainState<N, T>,
     target: &TaskTarget<T>,
@@ -332,13 +332,7 @@ pub fn cartesian_force_law_posture<const N: usize, const T: usize>(
     let j = &s.jacobian;
     if let Some(ns) = if N > T { NullSpace::at(s) } else { None } {
         let f_hat = ns.jbar.transpose() * q_ext;
-        let xd = j * s.qd_rad_s;
-        let acc = (f_hat
-            - target.damping_n_s_m.component_mul(&(xd - r.xd0))
-            - target.stiffness_n_m.component_mul(&(s.tip_m - r.x0)))
-        .component_div(&target.mass_kg)
-            + r.xdd0;
-        let qdd_cmd = ns.jbar * (acc - s.jdot_qd);
+        let qdd_cmd = ns.jbar * (target_acceleration(s, target, &f_hat, r) - s.jdot_qd);
         let mut out = s.mass_matrix * qdd_cmd + s.friction_nm + s.bias_nm - j.transpose() * f_hat;
         if let Some(tp) = posture_nm {
             out += ns.project(s, tp);
@@ -348,17 +342,28 @@ pub fn cartesian_force_law_posture<const N: usize, const T: usize>(
     let (qdd_cmd, _) = match pseudo_inverse(j) {
         Some((pinv, jjt_inv)) => {
             let f_hat = jjt_inv * (j * q_ext);
-            let xd = j * s.qd_rad_s;
-            let acc = (f_hat
-                - target.damping_n_s_m.component_mul(&(xd - r.xd0))
-                - target.stiffness_n_m.component_mul(&(s.tip_m - r.x0)))
-            .component_div(&target.mass_kg)
-                + r.xdd0;
+            let acc = target_acceleration(s, target, &f_hat, r);
             (pinv * (acc - s.jdot_qd), f_hat)
         }
         None => (SVector::zeros(), SVector::zeros()),
     };
     s.mass_matrix * qdd_cmd + s.friction_nm + s.bias_nm - q_ext
+}
+
+/// The target's acceleration under the force `f_hat`: Ẍ_cmd = M_d⁻¹ (F̂ − B_d (Ẋ − Ẋ0) −
+/// K_d (X − X0)) + Ẍ0, Ẋ = J q̇.
+fn target_acceleration<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    target: &TaskTarget<T>,
+    f_hat: &SVector<f64, T>,
+    r: &TaskReference<T>,
+) -> SVector<f64, T> {
+    let xd = s.jacobian * s.qd_rad_s;
+    (f_hat
+        - target.damping_n_s_m.component_mul(&(xd - r.xd0))
+        - target.stiffness_n_m.component_mul(&(s.tip_m - r.x0)))
+    .component_div(&target.mass_kg)
+        + r.xdd0
 }
 
 /// A diagonal joint-space target per joint: (28) for every joint.

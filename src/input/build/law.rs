@@ -421,28 +421,43 @@ pub fn posture(world: &World, q0: &[f64]) -> Result<Option<Posture>, WorldError>
         return Ok(None);
     }
     let n = q0.len();
-    let per_joint = |key: &str, v: &[f64]| -> Result<Vec<f64>, WorldError> {
-        let out = match v.len() {
-            0 => vec![0.0; n],
-            1 => vec![v[0]; n],
-            len if len == n => v.to_vec(),
-            len => {
-                return Err(world.invalid(
-                    key,
-                    format!("give one value, or one per joint ({n}); got {len}"),
-                ))
-            }
-        };
-        for &x in &out {
-            check_nonneg(world, key, x)?;
-        }
-        Ok(out)
+    let per = |key: &str, v: &[f64]| {
+        per_joint(world, key, if v.is_empty() { &[0.0] } else { v }, n, false)
     };
     Ok(Some(Posture {
         q_rad: q0.to_vec(),
-        stiffness_nm_rad: per_joint("controller.posture.stiffness_nm_rad", &p.stiffness_nm_rad)?,
-        damping_nms_rad: per_joint("controller.posture.damping_nms_rad", &p.damping_nms_rad)?,
+        stiffness_nm_rad: per("controller.posture.stiffness_nm_rad", &p.stiffness_nm_rad)?,
+        damping_nms_rad: per("controller.posture.damping_nms_rad", &p.damping_nms_rad)?,
     }))
+}
+
+/// One value for every one of `joints` joints, or one per joint, each finite and > 0
+/// (`positive`) or ≥ 0; else an error at `key` saying so.
+fn per_joint(
+    world: &World,
+    key: &str,
+    v: &[f64],
+    joints: usize,
+    positive: bool,
+) -> Result<Vec<f64>, WorldError> {
+    let out = match v.len() {
+        1 => vec![v[0]; joints],
+        n if n == joints => v.to_vec(),
+        n => {
+            return Err(world.invalid(
+                key,
+                format!("give one value, or one per joint ({joints}); got {n}"),
+            ))
+        }
+    };
+    for &x in &out {
+        if positive {
+            check_pos(world, key, x)?;
+        } else {
+            check_nonneg(world, key, x)?;
+        }
+    }
+    Ok(out)
 }
 
 /// `[controller.collision]` for a chain of `joints` joints at control period `period_s`: None
@@ -470,27 +485,8 @@ pub fn collision(
             "collision detection runs on the chain controller: a URDF arm or arm.kind = \"dd3\"",
         ));
     }
-    let per_joint = |key: &str, v: &[f64], positive: bool| -> Result<Vec<f64>, WorldError> {
-        let out = match v.len() {
-            1 => vec![v[0]; joints],
-            n if n == joints => v.to_vec(),
-            n => {
-                return Err(world.invalid(
-                    key,
-                    format!("give one value, or one per joint ({joints}); got {n}"),
-                ))
-            }
-        };
-        for &x in &out {
-            if positive {
-                check_pos(world, key, x)?;
-            } else {
-                check_nonneg(world, key, x)?;
-            }
-        }
-        Ok(out)
-    };
-    let thresholds_nm = per_joint("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;
+    let per = |key: &str, v: &[f64], positive: bool| per_joint(world, key, v, joints, positive);
+    let thresholds_nm = per("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;
     let residual = match c.residual {
         ResidualKind::Model => Residual::Model,
         ResidualKind::Momentum => Residual::Momentum {
@@ -500,7 +496,7 @@ pub fn collision(
     let reaction = match c.reaction {
         ReactionKind::None => None,
         ReactionKind::GravityDamping => Some(Reaction::GravityDamping {
-            damping_nms_rad: per_joint(
+            damping_nms_rad: per(
                 "controller.collision.reaction_damping_nms_rad",
                 if c.reaction_damping_nms_rad.is_empty() {
                     &[0.0]
