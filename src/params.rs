@@ -104,7 +104,8 @@ pub struct UrdfArm {
     pub file: String,
     /// The plant's chain from `arm.base_link` to `arm.tip_link`.
     pub chain: SerialChain,
-    /// Each joint's range, (lower, upper) rad: the URDF's `<limit>` (±π for a continuous joint).
+    /// Each joint's range, (lower, upper) rad: the URDF's `<limit>` (±∞ for a continuous joint,
+    /// or a revolute one whose limit gives no interval).
     pub range_rad: Vec<[f64; 2]>,
 }
 

@@ -4,7 +4,7 @@
 //! peak. (No false alarm over 600 s of the same path without the obstacle: the detection
 //! figure's check, tests/figures.rs.)
 
-use ddarm::analysis::detection::detection_report;
+use ddarm::analysis::detection::{contact_span, detection_report};
 use ddarm::{Experiment, Knobs};
 
 #[test]
@@ -50,10 +50,6 @@ fn case_contact(out: &ddarm::RunOutput) -> f64 {
         .channel(ddarm::channels::CONTACT_NORMAL_N)
         .expect("contact force");
     let t = out.trace.time_s();
-    let first = n.iter().position(|&f| f > 0.0).expect("a contact");
-    let end = n[first..]
-        .iter()
-        .position(|&f| f <= 0.0)
-        .map_or(n.len() - 1, |k| first + k);
-    t[end] - t[first]
+    let (first, end) = contact_span(n).expect("a contact");
+    t[end.unwrap_or(n.len() - 1)] - t[first]
 }

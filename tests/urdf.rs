@@ -159,9 +159,12 @@ fn writes_the_dynamics_tables_for_the_pinocchio_check() {
     }
 }
 
-/// The Rapier multibody of each arm released from a bent pose at rest, 2 s at 31.25 and
-/// 15.6 µs, for `tests/xcheck/mujoco_check.py` on the file itself (`strip_urdf.py` takes its
-/// meshes off and fixes the fingers).
+/// The Rapier multibody of each arm released from a bent pose at rest, 2 s, for
+/// `tests/xcheck/mujoco_check.py` on the file itself (`strip_urdf.py` takes its meshes off and
+/// fixes the fingers): each at 31.25 and 15.6 µs, and the criterion's releases — the UR5 at 7.8
+/// and 3.9 µs (its gap is first-order integration error, 7.5e-3 rad at 15.6 µs), the Panda with
+/// 1 N·m·s/rad of viscous damping on every joint (the slope at rest of Gaz et al.'s identified
+/// friction, docs/arms.md), which keeps its 2 s fall from the chaos of the undamped one.
 #[test]
 fn writes_the_passive_releases_for_the_mujoco_check() {
     let Some(dir) = std::env::var_os("DDARM_XCHECK_DIR") else {
@@ -169,54 +172,26 @@ fn writes_the_passive_releases_for_the_mujoco_check() {
     };
     let dir = PathBuf::from(dir);
     std::fs::create_dir_all(&dir).expect("xcheck dir");
-    for (rel, base, tip, name, q0) in [
-        (
-            "arms/panda/panda.urdf",
-            "panda_link0",
-            "panda_hand_tcp",
-            "panda",
-            &[0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.8][..],
-        ),
-        (
-            "arms/ur5/ur5_robot.urdf",
-            "base_link",
-            "tool0",
-            "ur5",
-            &[0.0, -1.0, 1.2, -0.8, 1.0, 0.0][..],
-        ),
+    let coarse = [(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")];
+    let fine = [(7.8125e-6, 128, "swing256"), (3.90625e-6, 256, "swing512")];
+    let panda = ("arms/panda/panda.urdf", "panda_link0", "panda_hand_tcp");
+    let ur5 = ("arms/ur5/ur5_robot.urdf", "base_link", "tool0");
+    let panda_q0 = &[0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.8][..];
+    let ur5_q0 = &[0.0, -1.0, 1.2, -0.8, 1.0, 0.0][..];
+    // (arm, name, start, viscous damping over the file's, steps)
+    for ((rel, base, tip), name, q0, viscous, steps) in [
+        (panda, "panda", panda_q0, None, &coarse),
+        (ur5, "ur5", ur5_q0, None, &coarse),
+        (ur5, "ur5", ur5_q0, None, &fine),
+        (panda, "panda-damped", panda_q0, Some(1.0), &coarse),
     ] {
-        let chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
-        common::write_swings(&dir, name, &chain, q0, &vec![0.0; chain.dof()]);
+        let mut chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
+        if let Some(d) = viscous {
+            for j in &mut chain.joints {
+                j.viscous_nms_rad = d;
+            }
+        }
+        let rest = vec![0.0; chain.dof()];
+        common::write_swings_at(&dir, name, &chain, q0, &rest, steps);
     }
-    // The criterion's releases: the UR5 at 7.8 and 3.9 µs (its gap is first-order integration
-    // error, 7.5e-3 rad at 15.6 µs); the Panda with 1 N·m·s/rad of viscous damping on every
-    // joint (the slope at rest of Gaz et al.'s identified friction, docs/arms.md), which keeps
-    // its 2 s fall from the chaos of the undamped one, at 31.25 and 15.6 µs.
-    let ur5 = read_chain(&arm("arms/ur5/ur5_robot.urdf"), "base_link", "tool0", 9.81).expect("ur5");
-    common::write_swings_at(
-        &dir,
-        "ur5",
-        &ur5,
-        &[0.0, -1.0, 1.2, -0.8, 1.0, 0.0],
-        &[0.0; 6],
-        &[(7.8125e-6, 128, "swing256"), (3.90625e-6, 256, "swing512")],
-    );
-    let mut panda = read_chain(
-        &arm("arms/panda/panda.urdf"),
-        "panda_link0",
-        "panda_hand_tcp",
-        9.81,
-    )
-    .expect("panda");
-    for j in &mut panda.joints {
-        j.viscous_nms_rad = 1.0;
-    }
-    common::write_swings_at(
-        &dir,
-        "panda-damped",
-        &panda,
-        &[0.0, 0.3, 0.0, -1.5, 0.0, 1.8, 0.8],
-        &[0.0; 7],
-        &[(3.125e-5, 32, "swing64"), (1.5625e-5, 64, "swing128")],
-    );
 }

@@ -469,8 +469,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     /// The reaction's torque once a collision is declared ([`Reaction`]) on the estimate.
     fn reaction(&mut self, est: &[JointEstimate; N]) -> Option<[f64; N]> {
         let (det, _) = self.detection.as_ref()?;
-        let Some(Reaction::GravityDamping { damping_nms_rad }) = det.config().reaction.clone()
-        else {
+        let Some(Reaction::GravityDamping { damping_nms_rad }) = &det.config().reaction else {
             return None;
         };
         let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);

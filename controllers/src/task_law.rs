@@ -159,6 +159,12 @@ fn cholesky_solve<const N: usize>(
     a: &SMatrix<f64, N, N>,
     b: &SVector<f64, N>,
 ) -> Option<SVector<f64, N>> {
+    Some(cholesky_substitute(&cholesky(a)?, b))
+}
+
+/// The lower-triangular L of A = L Lᵀ for a symmetric positive-definite A; `None` where A is
+/// not positive definite.
+fn cholesky<const N: usize>(a: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
     let mut l = SMatrix::<f64, N, N>::zeros();
     for j in 0..N {
         let mut d = a[(j, j)];
@@ -178,6 +184,14 @@ fn cholesky_solve<const N: usize>(
             l[(i, j)] = v / djj;
         }
     }
+    Some(l)
+}
+
+/// x of L Lᵀ x = b: the forward and the back substitution.
+fn cholesky_substitute<const N: usize>(
+    l: &SMatrix<f64, N, N>,
+    b: &SVector<f64, N>,
+) -> SVector<f64, N> {
     let mut y = *b;
     for i in 0..N {
         for k in 0..i {
@@ -191,7 +205,7 @@ fn cholesky_solve<const N: usize>(
         }
         y[i] /= l[(i, i)];
     }
-    Some(y)
+    y
 }
 
 /// A joint-space posture for a redundant arm's null space: τ_p = K_n (q_n − q) − B_n q̇, acting
@@ -235,11 +249,11 @@ impl<const N: usize, const T: usize> NullSpace<N, T> {
     /// The split at `s`; `None` where M or J M⁻¹ Jᵀ is singular.
     pub fn at(s: &ChainState<N, T>) -> Option<Self> {
         let j = &s.jacobian;
-        // M⁻¹ Jᵀ, column by column (Cholesky).
+        // M⁻¹ Jᵀ, column by column on one Cholesky factor of M.
+        let l = cholesky(&s.mass_matrix)?;
         let mut minv_jt = SMatrix::<f64, N, T>::zeros();
         for c in 0..T {
-            let col = cholesky_solve(&s.mass_matrix, &j.row(c).transpose())?;
-            minv_jt.set_column(c, &col);
+            minv_jt.set_column(c, &cholesky_substitute(&l, &j.row(c).transpose()));
         }
         let lambda = (j * minv_jt).try_inverse()?;
         Some(Self {

@@ -13,6 +13,17 @@ use crate::params::RunConfig;
 /// Alarms less than this apart are one episode (a cobot's protective stop lasts longer).
 pub const REFRACTORY_S: f64 = 0.5;
 
+/// The first contact in a contact-force series: the first row with a force on the arm, and
+/// the first row after it without one (None while the contact lasts to the end).
+pub fn contact_span(normal: &[f64]) -> Option<(usize, Option<usize>)> {
+    let first = normal.iter().position(|&f| f > 0.0)?;
+    let end = normal[first..]
+        .iter()
+        .position(|&f| f <= 0.0)
+        .map(|k| first + k);
+    Some((first, end))
+}
+
 /// What a run's detection did, against the plant's contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DetectionReport {
@@ -45,7 +56,7 @@ pub fn detection_report(cfg: &RunConfig, out: &RunOutput) -> Option<DetectionRep
     let ratio = tr.channel(channels::COLLISION_RATIO)?;
     let normal = tr.channel(channels::CONTACT_NORMAL_N)?;
     let t = tr.time_s();
-    let first_contact = normal.iter().position(|&f| f > 0.0);
+    let first_contact = contact_span(normal).map(|c| c.0);
     let first_flag = flag.iter().position(|&f| f > 0.5);
     let contact_s = first_contact.map(|k| t[k]);
     let detected_s = first_flag.map(|k| t[k]);
@@ -132,14 +143,9 @@ pub struct ThresholdPoint {
 /// business) and the false alarms per hour over the whole free run `free`.
 pub fn threshold_curve(strike: &Trace, free: &Trace, scales: &[f64]) -> Vec<ThresholdPoint> {
     let t = strike.time_s();
-    let normal = strike.channel(channels::CONTACT_NORMAL_N);
-    let contact = normal.and_then(|n| {
-        let first = n.iter().position(|&f| f > 0.0)?;
-        let end = n[first..]
-            .iter()
-            .position(|&f| f <= 0.0)
-            .map_or(n.len(), |k| first + k);
-        Some((first, end))
+    let contact = strike.channel(channels::CONTACT_NORMAL_N).and_then(|n| {
+        let (first, end) = contact_span(n)?;
+        Some((first, end.unwrap_or(n.len())))
     });
     let ratio = strike.channel(channels::COLLISION_RATIO);
     let hours = free.time_s().last().copied().unwrap_or(0.0) / 3600.0;

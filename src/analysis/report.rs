@@ -518,8 +518,8 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
         crate::params::PendulumAxis::Y => 0,
     };
     let tip_s = tr.channel(channels::TIP_POS_M.world_axis(stroke))?;
-    let first = normal.iter().position(|&f| f > 0.0)?;
-    let sep = first + normal[first..].iter().position(|&f| f <= 0.0)?;
+    let (first, sep) = super::detection::contact_span(normal)?;
+    let sep = sep?;
     let l = pd.rod_length_m;
     let i_pivot = pd.pivot_inertia_kgm2();
     let m_b = i_pivot / (l * l);

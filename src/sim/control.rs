@@ -143,6 +143,19 @@ pub struct SpatialArm<const N: usize> {
 }
 
 impl<const N: usize> SpatialArm<N> {
+    /// The chain controller from `settings`, following `plan`.
+    fn new(
+        settings: ChainControllerConfig<3>,
+        plan: SpatialPlan,
+        paper: bool,
+    ) -> Result<Box<Self>, ControllerError> {
+        Ok(Box::new(Self {
+            controller: ChainController::new(settings)?,
+            plan,
+            paper,
+        }))
+    }
+
     /// One tick, answered as the schedule takes it.
     fn tick(
         &mut self,
@@ -151,15 +164,8 @@ impl<const N: usize> SpatialArm<N> {
         true_state: Option<&[JointEstimate]>,
         force_sensor_n: Option<[f64; 3]>,
     ) -> ControlOut {
-        let rel: [JointEstimate; N];
-        let measured = match true_state {
-            Some(states) if self.paper => {
-                rel = relative(states);
-                ChainMeasurements::TrueState(&rel)
-            }
-            Some(states) => ChainMeasurements::TrueState(states),
-            None => ChainMeasurements::Encoders(samples),
-        };
+        let mut rel = [JointEstimate::default(); N];
+        let measured = measurements(samples, true_state, self.paper, &mut rel);
         let plan = &self.plan;
         let reference = |t_s: f64| plan.reference(t_s);
         let o = self
@@ -230,6 +236,25 @@ fn relative<const N: usize>(paper: &[JointEstimate]) -> [JointEstimate; N] {
     rel
 }
 
+/// What the chain controller measures: the encoder registers, or the plant's true state (the
+/// paper's angles turned into the chain's relative ones in `rel` on the paper's arms; a URDF
+/// arm's are relative already).
+fn measurements<'a, const N: usize>(
+    samples: &'a [EncoderSample],
+    true_state: Option<&'a [JointEstimate]>,
+    paper: bool,
+    rel: &'a mut [JointEstimate; N],
+) -> ChainMeasurements<'a> {
+    match true_state {
+        Some(states) if paper => {
+            *rel = relative(states);
+            ChainMeasurements::TrueState(&rel[..])
+        }
+        Some(states) => ChainMeasurements::TrueState(states),
+        None => ChainMeasurements::Encoders(samples),
+    }
+}
+
 impl ArmControl {
     /// The controller `cfg` asks for.
     pub fn new(cfg: &RunConfig) -> Result<Self, ControllerError> {
@@ -256,21 +281,9 @@ impl ArmControl {
             };
             let paper = cfg.plant.paper_arm();
             return match joints {
-                3 => Ok(Self::Spatial(Box::new(SpatialArm {
-                    controller: ChainController::new(settings)?,
-                    plan,
-                    paper,
-                }))),
-                6 => Ok(Self::Six(Box::new(SpatialArm {
-                    controller: ChainController::new(settings)?,
-                    plan,
-                    paper,
-                }))),
-                7 => Ok(Self::Seven(Box::new(SpatialArm {
-                    controller: ChainController::new(settings)?,
-                    plan,
-                    paper,
-                }))),
+                3 => Ok(Self::Spatial(SpatialArm::new(settings, plan, paper)?)),
+                6 => Ok(Self::Six(SpatialArm::new(settings, plan, paper)?)),
+                7 => Ok(Self::Seven(SpatialArm::new(settings, plan, paper)?)),
                 n => Err(ControllerError::Invalid {
                     field: "arm",
                     requirement: "3, 6 or 7 joints for the chain controller on x, y, z",
@@ -300,33 +313,21 @@ impl ArmControl {
     /// order.
     pub fn coulomb_nm(&self) -> Joints<f64> {
         let mut out = [0.0; MAX_JOINTS];
-        match self {
+        let chain = match self {
             Self::Planar(c) => {
                 let m = c.config().model;
                 out[0] = m.link2.coulomb_nm;
                 out[1] = m.link3.map_or(0.0, |l| l.coulomb_nm);
+                return out;
             }
-            Self::Chain(g) => {
-                for (o, j) in out.iter_mut().zip(&g.controller.chain().joints) {
-                    *o = j.coulomb_nm;
-                }
-            }
-            Self::Spatial(s) => {
-                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
-                    *o = j.coulomb_nm;
-                }
-            }
-            Self::Six(s) => {
-                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
-                    *o = j.coulomb_nm;
-                }
-            }
-            Self::Seven(s) => {
-                for (o, j) in out.iter_mut().zip(&s.controller.chain().joints) {
-                    *o = j.coulomb_nm;
-                }
-            }
-            Self::Passive => {}
+            Self::Passive => return out,
+            Self::Chain(g) => g.controller.chain(),
+            Self::Spatial(s) => s.controller.chain(),
+            Self::Six(s) => s.controller.chain(),
+            Self::Seven(s) => s.controller.chain(),
+        };
+        for (o, j) in out.iter_mut().zip(&chain.joints) {
+            *o = j.coulomb_nm;
         }
         out
     }
@@ -391,14 +392,8 @@ impl GenericArm {
                 },
             }
         };
-        let rel: [JointEstimate; 2];
-        let measured = match true_state {
-            Some(s) => {
-                rel = relative(s);
-                ChainMeasurements::TrueState(&rel)
-            }
-            None => ChainMeasurements::Encoders(samples),
-        };
+        let mut rel = [JointEstimate::default(); 2];
+        let measured = measurements(samples, true_state, true, &mut rel);
         let o = controller.tick_sensed(now_clock, measured, &plan, force_sensor_n);
         let r = o.reference;
         let reference = controllers::Reference {

@@ -153,34 +153,30 @@ fn spatial_control(
     plane: crate::params::PathPlane,
     q0_urdf_rad: &[f64],
 ) -> Result<Option<SpatialControl>, WorldError> {
-    Ok(
+    let (model_chain, posture, model_link1) =
         match (&plant.urdf, model::model_link1(world, knobs, plant)?) {
-            (Some(u), _) => Some(SpatialControl {
-                model_chain: Some(std::sync::Arc::new(model::model_chain(
-                    world,
-                    knobs,
-                    &u.chain,
-                    model.coulomb_band_rad_s,
-                )?)),
-                posture: law::posture(world, q0_urdf_rad)?,
-                collision: None,
-                model_link1: controllers::LinkParams::paper_link1(),
-                rod_radius_m: plant.rod_radius_m,
-                law: law::spatial_law(world)?,
-                plane,
-            }),
-            (None, Some(model_link1)) => Some(SpatialControl {
-                model_chain: None,
-                posture: None,
-                collision: None,
-                model_link1,
-                rod_radius_m: plant.rod_radius_m,
-                law: law::spatial_law(world)?,
-                plane,
-            }),
-            (None, None) => None,
-        },
-    )
+            (Some(u), _) => {
+                let band = model.coulomb_band_rad_s;
+                let chain = model::model_chain(world, knobs, &u.chain, band)?;
+                (
+                    Some(std::sync::Arc::new(chain)),
+                    law::posture(world, q0_urdf_rad)?,
+                    // Not used by a URDF arm's chain (SpatialControl::chain).
+                    controllers::LinkParams::paper_link1(),
+                )
+            }
+            (None, Some(link1)) => (None, None, link1),
+            (None, None) => return Ok(None),
+        };
+    Ok(Some(SpatialControl {
+        model_chain,
+        posture,
+        collision: None,
+        model_link1,
+        rod_radius_m: plant.rod_radius_m,
+        law: law::spatial_law(world)?,
+        plane,
+    }))
 }
 
 /// `controller.generic`, checked: the chain controller must have every part the 2-DOF one is

@@ -6,6 +6,7 @@ use crate::input::file::{ArmKind, JointsSpec};
 use crate::input::urdf::read_arm;
 use crate::input::{World, WorldError};
 use crate::params::{Knobs, PlantParams, UrdfArm, MAX_JOINTS};
+use controllers::chain::{ChainJoint, SerialChain};
 use controllers::LinkParams;
 
 pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
@@ -169,13 +170,16 @@ pub fn apply_joints(
     world: &World,
     key: &str,
     spec: &JointsSpec,
-    chain: &mut controllers::chain::SerialChain,
+    chain: &mut SerialChain,
 ) -> Result<(), WorldError> {
     let n = chain.dof();
-    for (name, list) in [
-        ("viscous_nms_rad", &spec.viscous_nms_rad),
-        ("coulomb_nm", &spec.coulomb_nm),
-    ] {
+    let fields: [(&str, &Vec<f64>, fn(&mut ChainJoint) -> &mut f64); 2] = [
+        ("viscous_nms_rad", &spec.viscous_nms_rad, |j| {
+            &mut j.viscous_nms_rad
+        }),
+        ("coulomb_nm", &spec.coulomb_nm, |j| &mut j.coulomb_nm),
+    ];
+    for (name, list, field) in fields {
         if list.is_empty() {
             continue;
         }
@@ -187,12 +191,7 @@ pub fn apply_joints(
             ));
         }
         for (j, &v) in chain.joints.iter_mut().zip(list) {
-            check_nonneg(world, &k, v)?;
-            if name == "coulomb_nm" {
-                j.coulomb_nm = v;
-            } else {
-                j.viscous_nms_rad = v;
-            }
+            *field(j) = check_nonneg(world, &k, v)?;
         }
     }
     Ok(())
