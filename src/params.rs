@@ -561,8 +561,6 @@ pub struct RunConfig {
     pub actuation: Actuation,
     /// Where the parameters came from.
     pub provenance: Provenance,
-    /// `controller.generic`: the chain controller runs `controller` on the serial-chain model.
-    pub generic_controller: bool,
     /// Axis 1's initial angle (with link 1), rad.
     pub q0_axis1_rad: f64,
     /// The 3-DOF arm's controller settings (with link 1; the chain controller runs it), and a

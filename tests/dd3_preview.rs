@@ -15,7 +15,9 @@
 //! ζ is 0.100 on every axis.
 
 use controllers::chain::SerialChain;
-use controllers::chain_controller::{ChainController, ChainControllerConfig, ChainMeasurements};
+use controllers::chain_controller::{
+    ChainController, ChainControllerConfig, ChainLaw, ChainMeasurements,
+};
 use controllers::chain_space::ChainSpace;
 use controllers::controller::{CoulombSign, Feedback};
 use controllers::edge_rate::EdgeRateBandwidth;
@@ -73,7 +75,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
     let cfg = ChainControllerConfig {
         chain: chain.clone(),
         axes: TaskAxes::SPATIAL,
-        target: target(xi_pct),
+        law: ChainLaw::Cartesian(target(xi_pct)),
         acceleration_term: true,
         feedback: if improved {
             Feedback::Force
@@ -104,7 +106,6 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         observer_hz: None,
         lead_s: 0.0,
         adapt_coulomb: None,
-        release: None,
         posture: None,
         collision: None,
     };

@@ -51,13 +51,17 @@ use crate::controller::CoulombAdaptation;
 use crate::controller::{CoulombSign, Feedback};
 use crate::edge_rate::EdgeRateBandwidth;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::excite::Excitation;
+use crate::impedance::JointTarget;
 use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
 use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
 use crate::momentum::MomentumCore;
 use crate::observer::AccelObserver;
 use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::task_law::{self, chain_state, ChainState, TaskAxes, TaskReference, TaskTarget};
-use crate::ControllerError;
+use crate::task_law::{
+    self, chain_state, ChainState, JointSpaceTarget, TaskAxes, TaskReference, TaskTarget,
+};
+use crate::error::ControllerError;
 use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
 
@@ -68,8 +72,8 @@ pub struct ChainControllerConfig<const T: usize> {
     pub chain: SerialChain,
     /// The task's axes.
     pub axes: TaskAxes<T>,
-    /// The target impedance on them.
-    pub target: TaskTarget<T>,
+    /// The law.
+    pub law: ChainLaw<T>,
     /// Use the law's acceleration term (off: the arm keeps its own inertia).
     pub acceleration_term: bool,
     /// The paper's acceleration feedback, or inertia shaping by the residual.
@@ -106,9 +110,6 @@ pub struct ChainControllerConfig<const T: usize> {
     pub lead_s: f64,
     /// `Some` (with the fallback): learn each joint's Coulomb friction online in free motion.
     pub adapt_coulomb: Option<CoulombAdaptation>,
-    /// `Some`: the identification law (23) per joint instead of the Cartesian law
-    /// ([`JointRelease`]).
-    pub release: Option<JointRelease>,
     /// `Some` on a redundant arm (more joints than task axes): the null space's posture
     /// impedance ([`task_law::Posture`], acting through the dynamically consistent projector).
     pub posture: Option<task_law::Posture>,
@@ -117,12 +118,35 @@ pub struct ChainControllerConfig<const T: usize> {
     pub collision: Option<CollisionConfig>,
 }
 
+/// Which law runs, on any chain.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ChainLaw<const T: usize> {
+    /// No torque at all (free swing).
+    None,
+    /// (8), (12)/(A17) on the task's axes (or inertia shaping by F̂, with [`Feedback::Force`]);
+    /// the plan is X0 on them. Needs at least as many joints as task axes.
+    Cartesian(TaskTarget<T>),
+    /// (28) per joint, one target per joint in chain order; the plan's first N coordinates are
+    /// the joints' references q0 (so N ≤ T). On link 2 alone, the paper's 1-DOF law.
+    Joint(Vec<JointTarget>),
+    /// (23), the identification's virtual-spring release ([`JointRelease`]).
+    Release(JointRelease),
+    /// The exciting motion of the least-squares identification, a PD servo per joint on its
+    /// encoder plus the model's gravity ([`crate::excite`]; two joints at most). It reads no
+    /// plan.
+    Excite(Excitation),
+}
+
 /// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
 /// spring K about θ0 (the reference's first coordinate), every other joint is held at 0 by a PD
-/// servo on its own encoder, and the model's gravity g(q) is cancelled on all of them:
+/// servo on its own encoder, and the model's gravity g(q) is cancelled on all of them. The
+/// spring acts between the swinging link and the base, so its reaction is carried by the
+/// joints inboard of it too and the holds see none of it:
 ///
-///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i  (i ≠ j).
+///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i − [i < j] K (q_j − θ0).
 ///
+/// On the paper's arm, joint 3's release is the 2-DOF law (23) of `crate::identify` (in
+/// absolute coordinates the spring is a torque on θ3 alone, θ2's PD holding θ2).
 /// With the others still, joint j obeys (24) with the inertia it sees at that pose: on the 3-DOF
 /// arm with links 2 and 3 hanging, axis 1's is Table 3's 0.72 kg·m².
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -145,12 +169,12 @@ impl<const T: usize> ChainControllerConfig<T> {
         c: &crate::controller::ControllerConfig,
         chain: SerialChain,
         axes: TaskAxes<T>,
-        target: TaskTarget<T>,
+        law: ChainLaw<T>,
     ) -> Self {
         Self {
             chain,
             axes,
-            target,
+            law,
             acceleration_term: c.acceleration_term,
             feedback: c.feedback,
             encoder: c.encoder,
@@ -168,7 +192,6 @@ impl<const T: usize> ChainControllerConfig<T> {
             observer_hz: c.observer_hz,
             lead_s: c.lead_s,
             adapt_coulomb: c.adapt_coulomb,
-            release: None,
             posture: None,
             collision: None,
         }
@@ -176,36 +199,37 @@ impl<const T: usize> ChainControllerConfig<T> {
 }
 
 impl ChainControllerConfig<2> {
-    /// The 2-DOF controller's settings as the chain controller's, on the chain of its model
-    /// ([`SerialChain::from_arm`]) and the planar task (y, z): what runs the same chain on the
-    /// generic code (`controller.generic` in a world). Refused, naming the setting, where the
-    /// chain controller has no counterpart: another law than the Cartesian one, link 2 alone.
+    /// The 2-DOF world's controller settings `c` as the chain controller's, on the chain of its
+    /// model ([`SerialChain::from_arm`]: one joint for link 2 alone, two with link 3) and the
+    /// planar task (y, z), with `c`'s law: the Cartesian law, (28) on link 2, (23) on joint 2
+    /// or 3, the excitation, or none.
     pub fn from_planar(c: &crate::controller::ControllerConfig) -> Result<Self, ControllerError> {
-        let refuse = |field: &'static str, value: f64| ControllerError::Invalid {
-            field,
-            requirement:
-                "off with controller.generic (the chain controller has no counterpart yet)",
-            value,
-        };
-        let crate::controller::Law::Cartesian(t) = c.law else {
-            return Err(refuse(
-                "controller.law (only `cartesian` with controller.generic)",
-                0.0,
-            ));
-        };
-        if c.model.link3.is_none() {
-            return Err(refuse("plant.with_link3", 0.0));
-        }
-        let target = TaskTarget {
-            mass_kg: t.mass_kg,
-            damping_n_s_m: t.damping_n_s_m,
-            stiffness_n_m: t.stiffness_n_m,
+        use crate::controller::Law;
+        use crate::identify::IdJoint;
+        let law = match c.law {
+            Law::None => ChainLaw::None,
+            Law::Cartesian(t) => ChainLaw::Cartesian(TaskTarget {
+                mass_kg: t.mass_kg,
+                damping_n_s_m: t.damping_n_s_m,
+                stiffness_n_m: t.stiffness_n_m,
+            }),
+            Law::Joint(t) => ChainLaw::Joint(vec![t]),
+            Law::Identify(t) => ChainLaw::Release(JointRelease {
+                joint: match t.joint {
+                    IdJoint::Two => 0,
+                    IdJoint::Three => 1,
+                },
+                spring_nm_rad: t.spring_nm_rad,
+                hold_kp_nm_rad: t.hold_kp_nm_rad,
+                hold_kd_nms_rad: t.hold_kd_nms_rad,
+            }),
+            Law::Excite(e) => ChainLaw::Excite(e),
         };
         Ok(Self::with_settings(
             c,
             SerialChain::from_arm(&c.model),
             TaskAxes::PLANAR,
-            target,
+            law,
         ))
     }
 }
@@ -272,6 +296,8 @@ pub struct ChainController<const N: usize, const T: usize> {
     last_qd_c: SVector<f64, N>,
     /// Collision detection, and its own momentum observer when that is its residual.
     detection: Option<(CollisionDetector, Option<MomentumCore<N>>)>,
+    /// (28)'s targets per joint, with [`ChainLaw::Joint`].
+    joint_target: Option<JointSpaceTarget<N>>,
 }
 
 impl<const N: usize, const T: usize> ChainController<N, T> {
@@ -285,14 +311,85 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 value: cfg.chain.dof() as f64,
             });
         }
-        if T > N {
+        let joint_target = match &cfg.law {
+            ChainLaw::Cartesian(_) if T > N => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "`joint` or `none` on an arm of fewer joints than task axes (the Cartesian law needs as many; link 2 alone has one)",
+                    value: N as f64,
+                });
+            }
+            ChainLaw::Joint(t) if t.len() != N || N > T => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.target",
+                    requirement: "one joint target per joint, on an arm of at most as many joints as the plan has coordinates",
+                    value: t.len() as f64,
+                });
+            }
+            ChainLaw::Joint(t) => Some(JointSpaceTarget {
+                inertia_kgm2: SVector::from_fn(|i, _| t[i].inertia_kgm2),
+                damping_nms_rad: SVector::from_fn(|i, _| t[i].damping_nms_rad),
+                stiffness_nm_rad: SVector::from_fn(|i, _| t[i].stiffness_nm_rad),
+            }),
+            ChainLaw::Excite(_) if N > 2 => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "not `excite` on an arm of more than two joints (its strokes are the 2-DOF arm's)",
+                    value: N as f64,
+                });
+            }
+            ChainLaw::Release(r) if r.joint >= N => {
+                return Err(ControllerError::Invalid {
+                    field: "identification joint",
+                    requirement: "a joint of the arm",
+                    value: r.joint as f64,
+                });
+            }
+            _ => None,
+        };
+        if cfg.posture.is_some() && !matches!(cfg.law, ChainLaw::Cartesian(_)) {
             return Err(ControllerError::Invalid {
-                field: "task axes",
-                requirement: "at most as many as the arm's joints",
-                value: T as f64,
+                field: "controller.posture",
+                requirement: "used with the Cartesian law only (it acts in the task's null space)",
+                value: 1.0,
             });
         }
-        crate::require_positive("control period_s", cfg.period_s)?;
+        if cfg.fallback.is_some()
+            && (cfg.kalman.is_none()
+                || cfg.feedback != Feedback::Force
+                || !matches!(cfg.law, ChainLaw::Cartesian(_) | ChainLaw::Joint(_)))
+        {
+            return Err(ControllerError::Invalid {
+                field: "controller.fallback.enabled",
+                requirement: "used with controller.feedback = 'force', estimator.acceleration = 'kalman' and the Cartesian or the joint law (it blends the force law with the paper's, on the filter's held joints)",
+                value: 1.0,
+            });
+        }
+        if let Some(b) = cfg.force_bandwidth {
+            crate::edge_rate::EdgeRateFilter::new(b, cfg.period_s, cfg.encoder.pulse_rad())?;
+        }
+        if !(cfg.lead_s.is_finite() && cfg.lead_s >= 0.0) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.lead_s",
+                requirement: "a finite number ≥ 0",
+                value: cfg.lead_s,
+            });
+        }
+        if !(cfg.force_cutoff_hz.is_finite() && cfg.force_cutoff_hz >= 0.0) {
+            return Err(ControllerError::Invalid {
+                field: "force_cutoff_hz",
+                requirement: "a finite number ≥ 0",
+                value: cfg.force_cutoff_hz,
+            });
+        }
+        if !(cfg.output_delay_s.is_finite() && (0.0..1.0).contains(&cfg.output_delay_s)) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.output_delay_s",
+                requirement: "≥ 0 and under 1 s",
+                value: cfg.output_delay_s,
+            });
+        }
+        crate::error::require_positive("control period_s", cfg.period_s)?;
         let estimators = (0..N)
             .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
             .collect::<Result<Vec<_>, _>>()?;
@@ -347,6 +444,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
             last_force: [0.0; T],
             edge_y: [0.0; N],
             now_clock: 0,
+            joint_target,
             cfg,
         })
     }
@@ -482,14 +580,20 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     /// The tip force while a contact holds the arm: the model residual on the mean torque
     /// `acted` of the period just ended, its inertia term kept only along the tip's motion
     /// (from the stencil's θ̈; a held contact stops the tip across it).
+    /// Under the joint law (every joint a direction of motion; link 2 alone moves along its one
+    /// direction) the whole residual.
     fn held_contact_force(
         &self,
         s: &ChainState<N, T>,
         acted: &SVector<f64, N>,
     ) -> Option<SVector<f64, T>> {
         let statics = s.friction_nm + s.bias_nm - acted;
+        let inertia = s.mass_matrix * SVector::from(self.stencil_qdd);
+        if matches!(self.cfg.law, ChainLaw::Joint(_)) {
+            return tip_force(s, &(inertia + statics));
+        }
         let f_static = tip_force(s, &statics)?;
-        let f_inertia = tip_force(s, &(s.mass_matrix * SVector::from(self.stencil_qdd)))?;
+        let f_inertia = tip_force(s, &inertia)?;
         let xd = s.jacobian * s.qd_rad_s;
         let speed = xd.norm();
         let along = if speed > 1e-6 {
@@ -506,6 +610,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     /// force law's weight.
     fn update_detector(
         &mut self,
+        est: &[JointEstimate; N],
         s: &ChainState<N, T>,
         q_ext: &SVector<f64, N>,
         r: &TaskReference<T>,
@@ -528,12 +633,27 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
                 x.force_n[a] = f[a];
             }
         }
-        let t = &self.cfg.target;
-        let spring = t.stiffness_n_m.component_mul(&(s.tip_m - r.x0))
-            + t.damping_n_s_m
-                .component_mul(&(s.jacobian * s.qd_rad_s - r.xd0));
-        for a in 0..T {
-            x.spring_n[a] = spring[a];
+        // The target's spring and damper at the tip; under the joint law, its joint torque
+        // K (q − q0) + B (q̇ − q̇0) as the tip force that balances it.
+        let spring = match (&self.cfg.law, &self.joint_target) {
+            (ChainLaw::Cartesian(t), _) => Some(
+                t.stiffness_n_m.component_mul(&(s.tip_m - r.x0))
+                    + t.damping_n_s_m
+                        .component_mul(&(s.jacobian * s.qd_rad_s - r.xd0)),
+            ),
+            (ChainLaw::Joint(_), Some(t)) => {
+                let (q0, qd0, _) = joint_reference(r);
+                let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+                let torque = t.stiffness_nm_rad.component_mul(&(q - q0))
+                    + t.damping_nms_rad.component_mul(&(s.qd_rad_s - qd0));
+                tip_force(s, &torque)
+            }
+            _ => None,
+        };
+        if let Some(spring) = spring {
+            for a in 0..T {
+                x.spring_n[a] = spring[a];
+            }
         }
         self.detector.as_mut().map_or(1.0, |d| d.update(&x))
     }
@@ -547,9 +667,18 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         let mut s = chain_state(chain, &mut self.data, &self.cfg.axes, &q, &qd, &qd);
         self.last_qd_c = qd;
         if self.cfg.coulomb_sign == CoulombSign::Planned {
-            let j = &s.jacobian;
-            if let Some(inv) = (j * j.transpose()).try_inverse() {
-                let plan = j.transpose() * (inv * r.xd0);
+            // The planned joint rates: J⁺ Ẋ0 under the Cartesian law, q̇0 under the joint law.
+            let plan = match self.cfg.law {
+                ChainLaw::Cartesian(_) => {
+                    let j = &s.jacobian;
+                    (j * j.transpose())
+                        .try_inverse()
+                        .map(|inv| j.transpose() * (inv * r.xd0))
+                }
+                ChainLaw::Joint(_) => Some(joint_reference(r).1),
+                _ => None,
+            };
+            if let Some(plan) = plan {
                 let band = chain.coulomb_band_rad_s;
                 let qd_c = SVector::<f64, N>::from_fn(|i, _| {
                     if qd[i].abs() > band || plan[i] == 0.0 {
@@ -597,26 +726,60 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         q_ext: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         let s = self.state_at(est, r);
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
-        let posture = self.cfg.posture.as_ref().map(|p| {
-            let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
-            p.torque(&q, &s.qd_rad_s)
-        });
-        let tp = posture.as_ref();
-        let target = &self.cfg.target;
-        if self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term {
-            let force = task_law::cartesian_force_law_posture(&s, target, q_ext, r, tp);
-            if self.weight < 1.0 {
-                // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
-                let qdd_p = SVector::from(self.stencil_qdd);
-                let paper = task_law::cartesian_law_posture(&s, target, true, &qdd_p, r, tp);
-                force * self.weight + paper * (1.0 - self.weight)
-            } else {
-                force
+        // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
+        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
+        let w = self.weight;
+        let stencil = SVector::from(self.stencil_qdd);
+        match &self.cfg.law {
+            ChainLaw::None => SVector::zeros(),
+            ChainLaw::Cartesian(target) => {
+                let posture = self.cfg.posture.as_ref().map(|p| p.torque(&q, &s.qd_rad_s));
+                let tp = posture.as_ref();
+                if force {
+                    let f = task_law::cartesian_force_law_posture(&s, target, q_ext, r, tp);
+                    if w < 1.0 {
+                        // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
+                        let paper =
+                            task_law::cartesian_law_posture(&s, target, true, &stencil, r, tp);
+                        f * w + paper * (1.0 - w)
+                    } else {
+                        f
+                    }
+                } else {
+                    let accel = self.cfg.acceleration_term;
+                    task_law::cartesian_law_posture(&s, target, accel, &qdd, r, tp)
+                }
             }
-        } else {
-            let accel = self.cfg.acceleration_term;
-            task_law::cartesian_law_posture(&s, target, accel, &qdd, r, tp)
+            ChainLaw::Joint(_) => {
+                let Some(t) = self.joint_target.as_ref() else {
+                    return SVector::zeros();
+                };
+                let (q0, qd0, qdd0) = joint_reference(r);
+                let refs = (&q0, &qd0, &qdd0);
+                if force {
+                    let f = task_law::joint_space_force_law(&s, &q, t, q_ext, refs);
+                    if w < 1.0 {
+                        // The fallback: the paper's law on the stencil's θ̈.
+                        let paper = task_law::joint_space_law(&s, &q, t, true, &stencil, refs);
+                        f * w + paper * (1.0 - w)
+                    } else {
+                        f
+                    }
+                } else {
+                    let accel = self.cfg.acceleration_term;
+                    task_law::joint_space_law(&s, &q, t, accel, &qdd, refs)
+                }
+            }
+            ChainLaw::Release(rel) => {
+                let rel = *rel;
+                SVector::from(self.release_law(&rel, est, r.x0[0]))
+            }
+            ChainLaw::Excite(ex) => {
+                let ex = *ex;
+                SVector::from(self.excite_law(&ex, est))
+            }
         }
     }
 
@@ -629,13 +792,33 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
     ) -> [f64; N] {
         let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
         let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        let spring = rel.spring_nm_rad * (est[rel.joint].q_rad - theta0);
         std::array::from_fn(|i| {
             let e = &est[i];
             if i == rel.joint {
-                g[i] - rel.spring_nm_rad * (e.q_rad - theta0)
+                g[i] - spring
             } else {
-                g[i] - rel.hold_kp_nm_rad * e.q_rad - rel.hold_kd_nms_rad * e.qd_rad_s
+                let hold = g[i] - rel.hold_kp_nm_rad * e.q_rad - rel.hold_kd_nms_rad * e.qd_rad_s;
+                if i < rel.joint {
+                    hold - spring
+                } else {
+                    hold
+                }
             }
+        })
+    }
+
+    /// The excitation's law ([`crate::excite`]): the model's gravity plus a PD servo per joint
+    /// on its own encoder coordinate toward the planned stroke at this tick,
+    /// τ = g(q) + Kp (q_d − q̂) + Kd (q̇_d − q̂̇).
+    fn excite_law(&mut self, ex: &Excitation, est: &[JointEstimate; N]) -> [f64; N] {
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        let plan = ex.at(self.now_clock as f64 * self.cfg.encoder.clock_s());
+        std::array::from_fn(|i| {
+            let j = &ex.joints[i];
+            g[i] + j.kp_nm_rad * (plan[i].0 - est[i].q_rad)
+                + j.kd_nms_rad * (plan[i].1 - est[i].qd_rad_s)
         })
     }
 
@@ -816,8 +999,6 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         };
         let tau: [f64; N] = if let Some(t) = react {
             t
-        } else if let Some(rel) = self.cfg.release {
-            self.release_law(&rel, &est, r.x0[0])
         } else if self.cfg.mid_hold {
             let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
             self.law_mid_hold(&est, &ahead, &q_ext)
@@ -855,7 +1036,7 @@ impl<const N: usize, const T: usize> ChainController<N, T> {
         }
         if self.detector.is_some() {
             // The weight for the next tick, from what this one saw.
-            self.weight = self.update_detector(&s, &q_ext, &r);
+            self.weight = self.update_detector(&est, &s, &q_ext, &r);
         }
         self.commands.push(now_clock, tau_cmd);
         self.last = Some((now_clock, est));
@@ -887,5 +1068,17 @@ fn tip_force<const N: usize, const T: usize>(
     if N > T {
         return task_law::NullSpace::at(s).map(|ns| ns.jbar.transpose() * q);
     }
+    if T > N {
+        // Fewer joints than axes (link 2 alone): the least force that makes Q, J (JᵀJ)⁻¹ Q.
+        return (j.transpose() * j).try_inverse().map(|inv| j * (inv * q));
+    }
     (j * j.transpose()).try_inverse().map(|inv| inv * (j * q))
+}
+
+/// The plan's first N coordinates as the joints' references (q0, q̇0, q̈0), for the joint law.
+fn joint_reference<const N: usize, const T: usize>(
+    r: &TaskReference<T>,
+) -> (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>) {
+    let pick = |v: &SVector<f64, T>| SVector::<f64, N>::from_fn(|i, _| if i < T { v[i] } else { 0.0 });
+    (pick(&r.x0), pick(&r.xd0), pick(&r.xdd0))
 }

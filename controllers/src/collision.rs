@@ -20,7 +20,7 @@
 //! alarms over a scale of the thresholds) is drawn from: an alarm at scale s is a tick with
 //! ρ > s.
 
-use crate::ControllerError;
+use crate::error::ControllerError;
 use std::collections::VecDeque;
 
 /// Which residual is compared with the thresholds.
@@ -84,10 +84,10 @@ impl CollisionDetector {
             });
         }
         for &t in &cfg.thresholds_nm {
-            crate::require_positive("collision thresholds_nm", t)?;
+            crate::error::require_positive("collision thresholds_nm", t)?;
         }
         if let Residual::Momentum { hz } = cfg.residual {
-            crate::require_positive("collision momentum_hz", hz)?;
+            crate::error::require_positive("collision momentum_hz", hz)?;
         }
         Ok(Self {
             recent: VecDeque::with_capacity(cfg.window_ticks.max(1)),

@@ -29,7 +29,7 @@ use crate::momentum::MomentumObserver;
 use crate::observer::AccelObserver;
 use crate::path::Path;
 use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::ControllerError;
+use crate::error::ControllerError;
 use nalgebra::{Matrix2, Vector2};
 
 /// Which velocity's sign the Coulomb compensation follows.

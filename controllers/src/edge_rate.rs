@@ -19,7 +19,7 @@
 //! joint creeping an edge every tens of ms are smoothed over as many.
 
 use crate::model::ArmModel;
-use crate::ControllerError;
+use crate::error::ControllerError;
 use nalgebra::Vector2;
 
 /// The filter's settings (world file `[estimator]`, `force_edge_share`, `force_min_hz`,
@@ -64,8 +64,8 @@ impl EdgeRateFilter {
         period_s: f64,
         pulse_rad: f64,
     ) -> Result<Self, ControllerError> {
-        crate::require_positive("estimator.force_edge_share", cfg.share)?;
-        crate::require_positive("estimator.force_min_hz", cfg.min_hz)?;
+        crate::error::require_positive("estimator.force_edge_share", cfg.share)?;
+        crate::error::require_positive("estimator.force_min_hz", cfg.min_hz)?;
         if !(cfg.max_hz.is_finite() && cfg.max_hz >= cfg.min_hz) {
             return Err(ControllerError::Invalid {
                 field: "estimator.force_max_hz",

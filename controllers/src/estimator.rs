@@ -25,7 +25,7 @@
 //! (f_c = 0 disables it).
 
 use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::ControllerError;
+use crate::error::ControllerError;
 use serde::{Deserialize, Serialize};
 
 /// How velocity is taken from pulse times.
@@ -170,10 +170,10 @@ impl JointEstimator {
         cfg: EstimatorConfig,
         period_s: f64,
     ) -> Result<Self, ControllerError> {
-        crate::require_positive("control period_s", period_s)?;
-        crate::require_positive("pulses_per_rev", f64::from(spec.pulses_per_rev))?;
-        crate::require_positive("clock_hz", spec.clock_hz as f64)?;
-        crate::require_positive("velocity_timeout_s", cfg.velocity_timeout_s)?;
+        crate::error::require_positive("control period_s", period_s)?;
+        crate::error::require_positive("pulses_per_rev", f64::from(spec.pulses_per_rev))?;
+        crate::error::require_positive("clock_hz", spec.clock_hz as f64)?;
+        crate::error::require_positive("velocity_timeout_s", cfg.velocity_timeout_s)?;
         if !(cfg.accel_cutoff_hz.is_finite() && cfg.accel_cutoff_hz >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "accel_cutoff_hz",

@@ -39,7 +39,7 @@
 //! torque (measured on `collision`: 6.46 N·m at 66 ms with the model's Cf 1 % low, where the
 //! paper's chain holds the arm with 4.27).
 
-use crate::ControllerError;
+use crate::error::ControllerError;
 
 /// The fallback's settings (world file `[controller.fallback]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -69,11 +69,11 @@ impl ContactFallback {
 
     /// Refuses non-positive settings, naming the key.
     pub fn check(&self) -> Result<(), ControllerError> {
-        crate::require_positive("controller.fallback.hold_s", self.hold_s)?;
-        crate::require_positive("controller.fallback.entry_n", self.entry_n)?;
-        crate::require_positive("controller.fallback.release_s", self.release_s)?;
-        crate::require_positive("controller.fallback.release_n", self.release_n)?;
-        crate::require_positive("controller.fallback.ramp_s", self.ramp_s)?;
+        crate::error::require_positive("controller.fallback.hold_s", self.hold_s)?;
+        crate::error::require_positive("controller.fallback.entry_n", self.entry_n)?;
+        crate::error::require_positive("controller.fallback.release_s", self.release_s)?;
+        crate::error::require_positive("controller.fallback.release_n", self.release_n)?;
+        crate::error::require_positive("controller.fallback.ramp_s", self.ramp_s)?;
         Ok(())
     }
 }

@@ -42,7 +42,7 @@
 //! disturbance torque, which the controller's residual force estimate then reads.
 
 use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::ControllerError;
+use crate::error::ControllerError;
 use nalgebra::{Matrix3, Vector3};
 
 /// The filter's tuning (world file `[estimator]`, `kalman_*`).
@@ -116,9 +116,9 @@ pub struct EdgeKalman {
 impl EdgeKalman {
     /// The filter for one encoder, refusing non-positive noise settings.
     pub fn new(spec: EncoderSpec, cfg: KalmanConfig) -> Result<Self, ControllerError> {
-        crate::require_positive("estimator.kalman_disturbance_psd", cfg.disturbance_psd)?;
-        crate::require_positive("estimator.kalman_edge_sigma_rad", cfg.edge_sigma_rad)?;
-        crate::require_positive("estimator.kalman_rate_relax_s", cfg.rate_relax_s)?;
+        crate::error::require_positive("estimator.kalman_disturbance_psd", cfg.disturbance_psd)?;
+        crate::error::require_positive("estimator.kalman_edge_sigma_rad", cfg.edge_sigma_rad)?;
+        crate::error::require_positive("estimator.kalman_rate_relax_s", cfg.rate_relax_s)?;
         if !(cfg.accel_psd.is_finite() && cfg.accel_psd >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "estimator.kalman_accel_psd",

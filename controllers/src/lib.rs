@@ -9,6 +9,7 @@
 //! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — docs/paper.md §2, eqs. (1), (A5)–(A7).
 //! - [`chain`]: a serial chain of revolute joints for any joint count — forward kinematics,
 //!   the tip Jacobian and J̇q̇, CRBA and RNEA (issue 27; the paper's arm is one such chain).
+//! - [`error`]: the error of a controller built with impossible parameters (every module's).
 //! - [`seeded`]: a seeded uniform generator for reproducible states.
 //! - [`sensor`]: the encoder interface (what the hardware latches).
 //! - [`estimator`]: velocity from pulse intervals, acceleration by a four-point differential and a
@@ -42,6 +43,7 @@ pub mod collision;
 pub mod command_log;
 pub mod controller;
 pub mod edge_rate;
+pub mod error;
 pub mod estimator;
 pub mod excite;
 pub mod fallback;
@@ -60,35 +62,9 @@ pub mod space;
 pub mod task_law;
 
 pub use controller::{Controller, ControllerConfig, Law, TickOutput};
+pub use error::ControllerError;
 pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};
 pub use impedance::{CartesianTarget, JointTarget, Reference};
 pub use model::{ArmModel, LinkParams};
 pub use path::{Geometry, Path, Plan, TimeLaw};
 pub use sensor::{EncoderSample, EncoderSpec};
-
-/// Errors from building a controller with impossible parameters.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum ControllerError {
-    /// A parameter outside its range.
-    #[error("`{field}` must be {requirement} (got {value})")]
-    Invalid {
-        /// The key that holds it.
-        field: &'static str,
-        /// What it must be.
-        requirement: &'static str,
-        /// What it was.
-        value: f64,
-    },
-}
-
-pub(crate) fn require_positive(field: &'static str, value: f64) -> Result<f64, ControllerError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(ControllerError::Invalid {
-            field,
-            requirement: "a finite number > 0",
-            value,
-        })
-    }
-}

@@ -240,7 +240,7 @@ impl ArmModel {
     /// link 2 alone. Zero where the inertia matrix cannot be inverted.
     pub fn predicted_acceleration(
         &self,
-        est: &[crate::JointEstimate; 2],
+        est: &[crate::estimator::JointEstimate; 2],
         tau_nm: [f64; 2],
         joints: usize,
     ) -> [f64; 2] {

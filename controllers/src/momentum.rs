@@ -24,7 +24,7 @@
 //! and İθ̇ by a forward difference of I along θ̇.
 
 use crate::model::ArmModel;
-use crate::ControllerError;
+use crate::error::ControllerError;
 use nalgebra::{SVector, Vector2};
 
 /// The observer's recursion for N joints, given each tick's momentum p and model part
@@ -43,8 +43,8 @@ pub struct MomentumCore<const N: usize> {
 impl<const N: usize> MomentumCore<N> {
     /// The observer of bandwidth `bandwidth_hz` (K_O = 2π f_O) at control period `period_s`.
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
-        crate::require_positive("estimator.momentum_hz", bandwidth_hz)?;
-        crate::require_positive("control period_s", period_s)?;
+        crate::error::require_positive("estimator.momentum_hz", bandwidth_hz)?;
+        crate::error::require_positive("control period_s", period_s)?;
         let pole = (-std::f64::consts::TAU * bandwidth_hz * period_s).exp();
         Ok(Self {
             gain_per_s: (1.0 - pole) / period_s,

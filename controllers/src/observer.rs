@@ -20,7 +20,7 @@
 //! θ̈̂ = a_m + d̂: only the disturbance part lags, and in free space it is nearly zero. The residual
 //! force estimate of [`crate::controller`] then reads J⁻ᵀ I d̂ — a disturbance observer.
 
-use crate::ControllerError;
+use crate::error::ControllerError;
 
 /// Observer on one joint's velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,8 +35,8 @@ pub struct AccelObserver {
 impl AccelObserver {
     /// The observer of bandwidth `bandwidth_hz` at control period `period_s`.
     pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
-        crate::require_positive("estimator.observer_hz", bandwidth_hz)?;
-        crate::require_positive("control period_s", period_s)?;
+        crate::error::require_positive("estimator.observer_hz", bandwidth_hz)?;
+        crate::error::require_positive("control period_s", period_s)?;
         let p = (-std::f64::consts::TAU * bandwidth_hz * period_s).exp();
         Ok(Self {
             l1: 1.0 - p * p,

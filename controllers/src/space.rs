@@ -178,7 +178,7 @@ impl<'a> Space<'a> {
     /// the plan leaves the reach of the `elbow` branch or meets a singular point.
     pub fn plan_energy_j(
         &self,
-        path: &crate::Path,
+        path: &crate::path::Path,
         elbow: f64,
         t0_s: f64,
         t1_s: f64,
@@ -279,7 +279,7 @@ mod tests {
         let j_inv = model.jacobian(q).try_inverse().unwrap();
         let qd = j_inv * xd;
         let qdd = j_inv * (xdd0 - model.jacobian_dot(q, qd) * qd);
-        let r = crate::Reference {
+        let r = crate::impedance::Reference {
             x0: model.tip(q),
             xd0: xd,
             xdd0,

@@ -393,8 +393,8 @@ pub struct JointSpaceTarget<const N: usize> {
 
 /// (28) per joint: τ = (M − M_d) q̈ + D q̇ + Cf s(q̇) + h − B_d q̇ + M_d q̈0 + B_d q̇0 + K_d (q0 − q)
 /// (without the acceleration term, no M terms), for the reference (q0, q̇0, q̈0).
-pub fn joint_space_law<const N: usize>(
-    s: &ChainState<N, 0>,
+pub fn joint_space_law<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
     q: &SVector<f64, N>,
     target: &JointSpaceTarget<N>,
     acceleration_term: bool,
@@ -410,4 +410,27 @@ pub fn joint_space_law<const N: usize>(
             + target.inertia_kgm2.component_mul(qdd0);
     }
     out
+}
+
+/// Inertia shaping in joint space by the estimated external joint force Q̂_ext ((28)'s
+/// counterpart of [`cartesian_force_law`]): each joint is commanded
+///
+///   q̈_cmd = M_d⁻¹ (Q̂_ext − B_d (q̇ − q̇0) − K_d (q − q0)) + q̈0,
+///
+/// and the model turns that into torques, τ = M q̈_cmd + D q̇ + Cf s(q̇) + h − Q̂_ext. On one
+/// joint it is the 1-DOF law I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − τ̂_ext.
+pub fn joint_space_force_law<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    q: &SVector<f64, N>,
+    target: &JointSpaceTarget<N>,
+    q_ext: &SVector<f64, N>,
+    reference: (&SVector<f64, N>, &SVector<f64, N>, &SVector<f64, N>),
+) -> SVector<f64, N> {
+    let (q0, qd0, qdd0) = reference;
+    let acc = (q_ext
+        - target.damping_nms_rad.component_mul(&(s.qd_rad_s - qd0))
+        - target.stiffness_nm_rad.component_mul(&(q - q0)))
+    .component_div(&target.inertia_kgm2)
+        + qdd0;
+    s.mass_matrix * acc + s.friction_nm + s.bias_nm - q_ext
 }

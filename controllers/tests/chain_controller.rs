@@ -8,7 +8,7 @@
 
 use controllers::chain::SerialChain;
 use controllers::chain_controller::{
-    ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
+    ChainController, ChainControllerConfig, ChainLaw, ChainMeasurements, ChainTick,
 };
 use controllers::controller::{ControllerConfig, CoulombSign, Feedback, Measurements};
 use controllers::edge_rate::EdgeRateBandwidth;
@@ -81,11 +81,11 @@ fn configs(
     let chain = ChainControllerConfig {
         chain: SerialChain::from_arm(model),
         axes: TaskAxes::PLANAR,
-        target: TaskTarget {
+        law: ChainLaw::Cartesian(TaskTarget {
             mass_kg: target.mass_kg,
             damping_n_s_m: target.damping_n_s_m,
             stiffness_n_m: target.stiffness_n_m,
-        },
+        }),
         acceleration_term: true,
         feedback,
         encoder: spec(),
@@ -103,7 +103,6 @@ fn configs(
         observer_hz: None,
         lead_s: 0.0,
         adapt_coulomb: None,
-        release: None,
         posture: None,
         collision: None,
     };
@@ -456,4 +455,124 @@ fn fed_the_same_true_state_it_commands_the_paper_chains_torques() {
 fn a_chain_of_another_joint_count_is_refused() {
     let (_, cc) = configs(&ArmModel::paper(), Feedback::Acceleration, 0.0015);
     assert!(ChainController::<3, 2>::new(cc).is_err());
+}
+
+/// Both controllers fed the same encoders along `motion` (joint 3's register unused on link 2
+/// alone), the chain controller built by `from_planar` from the 2-DOF settings, compared at
+/// every tick to `rel`.
+fn run_planar<const N: usize>(pc: ControllerConfig, ticks: usize, rel: f64) {
+    let cc = ChainControllerConfig::from_planar(&pc).expect("chain settings");
+    let mut paper = Controller::new(pc).expect("2-DOF controller");
+    let mut chain: ChainController<N, 2> = ChainController::new(cc).expect("chain");
+    let mut enc = Encoders::new(motion(0.0));
+    let per_tick = (PERIOD_S * CLOCK_HZ as f64) as u64;
+    let mut moved = 0.0f64;
+    for k in 0..ticks {
+        let now = k as u64 * per_tick;
+        if k > 0 {
+            for c in (now - per_tick + 1)..=now {
+                enc.advance(c, motion(c as f64 * 1e-6));
+            }
+        }
+        let p = paper.tick(now, Measurements::Encoders(&enc.sample));
+        let o = chain.tick(now, ChainMeasurements::Encoders(&enc.sample), &plan);
+        compare(&o.tau_cmd_nm, &p.tau_cmd_nm[..N], 1.0, "motor torques", k, rel);
+        assert_eq!(o.clamped[..], p.clamped[..N], "clamp at tick {k}");
+        compare(&o.force_est_n, &p.force_est_n, 1.0, "tip force", k, rel);
+        moved = moved.max(o.tau_cmd_nm.iter().fold(0.0, |m, t| m.max(t.abs())));
+    }
+    assert!(moved > 0.1, "the law commanded nothing to compare ({moved} N·m)");
+}
+
+/// The 2-DOF settings of `configs` with `law` on `model`.
+fn with_law(model: &ArmModel, law: Law, feedback: Feedback) -> ControllerConfig {
+    let (mut pc, _) = configs(model, feedback, 0.0015);
+    pc.law = law;
+    pc
+}
+
+/// Link 2 alone, as `link2-step` runs it.
+fn link2_model() -> ArmModel {
+    let mut m = ArmModel::paper();
+    m.link3 = None;
+    m
+}
+
+fn joint_target() -> controllers::JointTarget {
+    controllers::JointTarget {
+        inertia_kgm2: 0.2,
+        damping_nms_rad: 0.3,
+        stiffness_nm_rad: 30.0,
+    }
+}
+
+#[test]
+fn on_link_2_alone_the_chain_runs_the_paper_1dof_law() {
+    //! The 1-DOF law (28) on a one-joint chain gives the 2-DOF wing's torque, tip force and
+    //! clamp, with acceleration feedback and with inertia shaping.
+    for feedback in [Feedback::Acceleration, Feedback::Force] {
+        let pc = with_law(&link2_model(), Law::Joint(joint_target()), feedback);
+        run_planar::<1>(pc, 1500, 1e-12);
+    }
+}
+
+#[test]
+fn on_link_2_alone_the_improved_chain_runs_as_the_2dof_wing() {
+    // link2-step's improved chain: the Kalman filter, mid-hold, force feedback at the edge
+    // rate, the fallback and its held-contact window; rounding through the filter's recursion,
+    // judged as above.
+    let mut pc = with_law(&link2_model(), Law::Joint(joint_target()), Feedback::Force);
+    pc.model.coulomb_band_rad_s = 0.02;
+    pc.kalman = Some(improved_kalman());
+    pc.mid_hold = true;
+    pc.output_delay_s = 0.0013183;
+    pc.force_bandwidth = Some(EdgeRateBandwidth {
+        share: 0.15,
+        min_hz: 2.0,
+        max_hz: 80.0,
+    });
+    // The 2-DOF wing signed link 2's Coulomb term by its estimate whatever `coulomb_sign`
+    // said; the one controller signs it by the planned q̇0 where asked (a step's q̇0 is 0, so
+    // link2-step is unchanged), so the two are compared on the estimate's sign.
+    pc.coulomb_sign = CoulombSign::Estimate;
+    pc.fallback = Some(ContactFallback::DEFAULT);
+    pc.force_window_s = Some(0.02);
+    run_planar::<1>(pc.clone(), 1500, 1e-6);
+    pc.momentum_hz = Some(30.0);
+    run_planar::<1>(pc, 1500, 1e-6);
+}
+
+#[test]
+fn the_identification_laws_and_no_control_run_as_the_2dof_wing() {
+    use controllers::excite::{Excitation, JointExcitation};
+    use controllers::identify::{IdJoint, IdentifyTarget};
+    let id = |joint| {
+        Law::Identify(IdentifyTarget {
+            joint,
+            spring_nm_rad: 2.0,
+            hold_kp_nm_rad: 200.0,
+            hold_kd_nms_rad: 4.0,
+        })
+    };
+    run_planar::<1>(with_law(&link2_model(), id(IdJoint::Two), Feedback::Acceleration), 800, 1e-12);
+    run_planar::<2>(with_law(&ArmModel::paper(), id(IdJoint::Three), Feedback::Acceleration), 800, 1e-12);
+    let stroke = |c: f64, v: f64| JointExcitation {
+        center_rad: c,
+        half_stroke_rad: 0.3,
+        speeds_rad_s: [0.2, 1.0, 0.0, 0.0],
+        accel_rad_s2: 4.0,
+        kp_nm_rad: 40.0,
+        kd_nms_rad: 1.0 + v,
+    };
+    let ex = Law::Excite(Excitation {
+        joints: [stroke(0.3, 0.0), stroke(1.0, 0.5)],
+        start_s: 0.2,
+    });
+    run_planar::<2>(with_law(&ArmModel::paper(), ex, Feedback::Acceleration), 800, 1e-12);
+    // No control: both command nothing (compared as equal; nothing to move).
+    let pc = with_law(&ArmModel::paper(), Law::None, Feedback::Acceleration);
+    let cc = ChainControllerConfig::from_planar(&pc).expect("chain settings");
+    let mut chain: ChainController<2, 2> = ChainController::new(cc).expect("chain");
+    let o = chain.tick(0, ChainMeasurements::Encoders(&Encoders::new(motion(0.0)).sample), &plan);
+    assert_eq!(o.tau_cmd_nm, [0.0; 2]);
 }

@@ -22,6 +22,12 @@ pub const RENAMED: &[(&str, &str)] = &[
     ("rates.contact_substeps", "rates.contact_pieces"),
 ];
 
+/// Keys that no longer exist, each with what to do instead; refused by name.
+pub const REMOVED: &[(&str, &str)] = &[(
+    "controller.generic",
+    "every arm runs the one chain controller now (controllers::chain_controller): delete the key",
+)];
+
 /// A world file (`worlds/NAME.toml`) as written: every table and key, with its default.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -812,11 +818,6 @@ pub struct ControllerSpec {
     pub drive: DriveSpec,
     /// The improved chain's fallback to the paper's law in a held contact.
     pub fallback: FallbackSpec,
-    /// Run the N-joint chain controller (`controllers::chain_controller`) on this arm instead
-    /// of the 2-DOF one: the same law, estimators and chain, computed on the serial-chain model
-    /// in relative coordinates (a check of the generic code on the paper's arm). Cartesian law
-    /// on both links only.
-    pub generic: bool,
     /// A redundant URDF arm's null-space posture impedance about its initial joint angles.
     pub posture: PostureSpec,
     /// Collision detection on a joint-space residual, and the reaction (a URDF or 3-DOF arm).
@@ -905,7 +906,6 @@ impl Default for ControllerSpec {
             target: TargetSpec::default(),
             drive: DriveSpec::default(),
             fallback: FallbackSpec::default(),
-            generic: false,
             posture: PostureSpec::default(),
             collision: CollisionSpec::default(),
         }

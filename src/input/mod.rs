@@ -8,7 +8,7 @@ mod check;
 pub mod file;
 pub mod urdf;
 
-use file::{CaseSpec, ModelFile, WorldFile, RENAMED};
+use file::{CaseSpec, ModelFile, WorldFile, REMOVED, RENAMED};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -129,6 +129,12 @@ fn parse_override(arg: &str) -> Result<(Vec<String>, toml::Value), WorldError> {
         return Err(WorldError::Override {
             arg: arg.into(),
             problem: format!("`{}` was renamed: use `{new}`", path.join(".")),
+        });
+    }
+    if let Some((_, instead)) = REMOVED.iter().find(|(old, _)| *old == path.join(".")) {
+        return Err(WorldError::Override {
+            arg: arg.into(),
+            problem: format!("`{}` was removed: {instead}", path.join(".")),
         });
     }
     Ok((path, parsed))
@@ -356,7 +362,8 @@ pub fn readable_numbers(problem: &str) -> String {
     out
 }
 
-/// A key of [`RENAMED`] in the file is refused with the name to use now; so is the old
+/// A key of [`RENAMED`] in the file is refused with the name to use now, one of [`REMOVED`]
+/// with what to do instead; so is the old
 /// `expect_fault = true` of a case, with the form that names the fault.
 fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
     if let Some(cases) = table.get("case").and_then(toml::Value::as_array) {
@@ -370,7 +377,9 @@ fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
             }
         }
     }
-    for (old, new) in RENAMED {
+    let renamed = RENAMED.iter().map(|(old, new)| (old, format!("was renamed: use `{new}`")));
+    let removed = REMOVED.iter().map(|(old, instead)| (old, format!("was removed: {instead}")));
+    for (old, problem) in renamed.chain(removed) {
         let mut at = Some(table);
         let parts: Vec<&str> = old.split('.').collect();
         let (last, parents) = parts.split_last().unwrap_or((&"", &[]));
@@ -381,7 +390,7 @@ fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
             return Err(WorldError::Invalid {
                 file: file.to_string(),
                 key: old.to_string(),
-                problem: format!("was renamed: use `{new}`"),
+                problem,
             });
         }
     }

@@ -1,20 +1,17 @@
-//! The controller the schedule calls at its seam: the 2-DOF [`Controller`]; with
-//! `controller.generic`, the N-joint [`ChainController`] running the same chain on the
-//! serial-chain model of the same arm; or, on the 3-DOF arm (`[arm] kind = "dd3"`) and a URDF
-//! arm of 6 or 7 joints (`[arm] kind = "urdf"`), the chain controller on its joints and the
-//! three world axes. Relative coordinates inside the
-//! chain controller; the recording keeps the paper's angles (q1, then the absolute θ2, θ3)
-//! either way. Each answers as a [`ControlOut`].
+//! The controller the schedule calls at its seam: the one [`ChainController`] for every arm —
+//! on the paper's 2-DOF arm (or link 2 alone) on the plane's two axes (y, z), on the 3-DOF arm
+//! (`[arm] kind = "dd3"`) and a URDF arm of 6 or 7 joints (`[arm] kind = "urdf"`) on the three
+//! world axes. Relative coordinates inside the controller; the recording keeps the paper's
+//! angles (q1, then the absolute θ2, θ3). Each answers as a [`ControlOut`].
 
 use super::plant::Joints;
 use crate::params::{PathPlane, RunConfig, SpatialLaw, MAX_JOINTS};
 use controllers::chain_controller::{
-    ChainController, ChainControllerConfig, ChainMeasurements, ChainTick,
+    ChainController, ChainControllerConfig, ChainLaw, ChainMeasurements, ChainTick,
 };
-use controllers::controller::Measurements;
 use controllers::sensor::EncoderSample;
 use controllers::task_law::{TaskAxes, TaskReference};
-use controllers::{Controller, ControllerError, JointEstimate, Path, TickOutput};
+use controllers::{ControllerError, JointEstimate, Path};
 use nalgebra::{Vector2, Vector3};
 
 /// What one tick gave the schedule and the recording: per joint in chain order, vectors in
@@ -58,20 +55,6 @@ impl Default for ControlOut {
 }
 
 impl ControlOut {
-    /// The 2-DOF controller's tick.
-    fn planar(o: &TickOutput) -> Self {
-        let mut out = Self::default();
-        for i in 0..2 {
-            out.tau_cmd_nm[i] = o.tau_cmd_nm[i];
-            out.clamped[i] = o.clamped[i];
-            out.estimate[i] = o.estimate[i];
-        }
-        out.force_est_n = [0.0, o.force_est_n[0], o.force_est_n[1]];
-        out.x0_m = [0.0, o.reference.x0[0], o.reference.x0[1]];
-        out.surface_point_m = [0.0, o.surface_point_m[0], o.surface_point_m[1]];
-        out
-    }
-
     /// The chain controller's tick (relative estimates; on the paper's arm joint 3 the last)
     /// with the force and X0 already in the world.
     fn chain<const N: usize, const T: usize>(
@@ -102,10 +85,10 @@ impl ControlOut {
 
 /// One of the controllers.
 pub enum ArmControl {
-    /// The 2-DOF controller (`controllers::controller`).
-    Planar(Box<Controller>),
-    /// The chain controller on the 2-DOF arm, with the plan it follows.
-    Chain(Box<GenericArm>),
+    /// The chain controller on link 2 alone, y and z.
+    Link2(Box<PlanarArm<1>>),
+    /// The chain controller on the 2-DOF arm, y and z.
+    Planar(Box<PlanarArm<2>>),
     /// The chain controller on the 3-DOF arm.
     Spatial(Box<SpatialArm<3>>),
     /// The chain controller on a 6-joint URDF arm (the UR5), x, y, z.
@@ -116,19 +99,21 @@ pub enum ArmControl {
     Passive,
 }
 
-/// The chain controller and what the 2-DOF configuration gives it beside its own settings.
-pub struct GenericArm {
+/// The chain controller on the paper's planar arm (N = 1: link 2 alone, 2: links 2 and 3)
+/// and its plan on (y, z).
+pub struct PlanarArm<const N: usize> {
     /// The controller.
-    controller: ChainController<2, 2>,
-    /// X0(t), as the 2-DOF controller's configuration gives it.
+    controller: ChainController<N, 2>,
+    /// X0(t) (θ0(t) for a joint-space law).
     path: Path,
     /// Whether Ẍ0 is fed forward.
     feed_forward: bool,
-    /// The target and the method the surface path is recovered with, (29)–(31).
-    shape: (
+    /// Under the Cartesian law: the target and the method the surface path is recovered with,
+    /// (29)–(31).
+    shape: Option<(
         controllers::CartesianTarget,
         controllers::shape::ShapeMethod,
-    ),
+    )>,
 }
 
 /// The chain controller on N joints and the world's x, y, z (the 3-DOF arm, a URDF arm) and
@@ -214,15 +199,6 @@ impl SpatialPlan {
     }
 }
 
-/// A target of 1 kg, 1 N·s/m, 1 N/m on every axis, for a law that takes none.
-fn unit_target() -> controllers::task_law::TaskTarget<3> {
-    controllers::task_law::TaskTarget {
-        mass_kg: Vector3::repeat(1.0),
-        damping_n_s_m: Vector3::repeat(1.0),
-        stiffness_n_m: Vector3::repeat(1.0),
-    }
-}
-
 /// The paper's angles of the joints (q1 when active, then absolute θ2, θ3) as the chain's
 /// relative ones: joint 3's is θ3 − θ2.
 fn relative<const N: usize>(paper: &[JointEstimate]) -> [JointEstimate; N] {
@@ -260,24 +236,22 @@ impl ArmControl {
     pub fn new(cfg: &RunConfig) -> Result<Self, ControllerError> {
         let c = &cfg.controller;
         if let Some(s) = &cfg.spatial {
-            let (target, release) = match s.law {
+            let (law, joint_space) = match s.law {
                 SpatialLaw::None => return Ok(Self::Passive),
-                SpatialLaw::Cartesian(t) => (t, None),
-                // The target is not used by the identification law.
-                SpatialLaw::Release(r) => (unit_target(), Some(r)),
+                SpatialLaw::Cartesian(t) => (ChainLaw::Cartesian(t), false),
+                SpatialLaw::Release(r) => (ChainLaw::Release(r), true),
             };
             let chain = s.chain(&c.model);
             let joints = chain.dof();
             let mut settings =
-                ChainControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, target);
-            settings.release = release;
+                ChainControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, law);
             settings.posture = s.posture.clone();
             settings.collision = s.collision.clone();
             let plan = SpatialPlan {
                 path: c.path.clone(),
                 plane: s.plane,
                 feed_forward: c.feed_forward,
-                joint_space: release.is_some(),
+                joint_space,
             };
             let paper = cfg.plant.paper_arm();
             return match joints {
@@ -291,22 +265,26 @@ impl ArmControl {
                 }),
             };
         }
-        if !cfg.generic_controller {
-            return Ok(Self::Planar(Box::new(Controller::new(c.clone())?)));
-        }
-        let controllers::Law::Cartesian(target) = c.law else {
-            return Err(ControllerError::Invalid {
-                field: "controller.generic",
-                requirement: "the Cartesian law",
-                value: 0.0,
-            });
+        let settings = ChainControllerConfig::from_planar(c)?;
+        let shape = match c.law {
+            controllers::Law::Cartesian(t) => Some((t, c.shape)),
+            _ => None,
         };
-        Ok(Self::Chain(Box::new(GenericArm {
-            shape: (target, c.shape),
-            controller: ChainController::new(ChainControllerConfig::from_planar(c)?)?,
-            path: c.path.clone(),
-            feed_forward: c.feed_forward,
-        })))
+        let (path, feed_forward) = (c.path.clone(), c.feed_forward);
+        Ok(match settings.chain.dof() {
+            1 => Self::Link2(Box::new(PlanarArm {
+                controller: ChainController::new(settings)?,
+                path,
+                feed_forward,
+                shape,
+            })),
+            _ => Self::Planar(Box::new(PlanarArm {
+                controller: ChainController::new(settings)?,
+                path,
+                feed_forward,
+                shape,
+            })),
+        })
     }
 
     /// Each motor's Coulomb friction in the controller's model now (learnt, if adapting), chain
@@ -314,14 +292,9 @@ impl ArmControl {
     pub fn coulomb_nm(&self) -> Joints<f64> {
         let mut out = [0.0; MAX_JOINTS];
         let chain = match self {
-            Self::Planar(c) => {
-                let m = c.config().model;
-                out[0] = m.link2.coulomb_nm;
-                out[1] = m.link3.map_or(0.0, |l| l.coulomb_nm);
-                return out;
-            }
             Self::Passive => return out,
-            Self::Chain(g) => g.controller.chain(),
+            Self::Link2(g) => g.controller.chain(),
+            Self::Planar(g) => g.controller.chain(),
             Self::Spatial(s) => s.controller.chain(),
             Self::Six(s) => s.controller.chain(),
             Self::Seven(s) => s.controller.chain(),
@@ -343,20 +316,8 @@ impl ArmControl {
         force_sensor_n: Option<[f64; 3]>,
     ) -> ControlOut {
         match self {
-            Self::Planar(c) => {
-                let planar_force = force_sensor_n.map(|f| [f[1], f[2]]);
-                let o = match true_state {
-                    Some(states) => c.tick(now_clock, Measurements::TrueState(states)),
-                    None => c.tick_sensed(now_clock, Measurements::Encoders(samples), planar_force),
-                };
-                ControlOut::planar(&o)
-            }
-            Self::Chain(g) => ControlOut::planar(&g.tick(
-                now_clock,
-                samples,
-                true_state,
-                force_sensor_n.map(|f| [f[1], f[2]]),
-            )),
+            Self::Link2(g) => g.tick(now_clock, samples, true_state, force_sensor_n),
+            Self::Planar(g) => g.tick(now_clock, samples, true_state, force_sensor_n),
             Self::Spatial(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
             Self::Six(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
             Self::Seven(s) => s.tick(now_clock, samples, true_state, force_sensor_n),
@@ -365,16 +326,17 @@ impl ArmControl {
     }
 }
 
-impl GenericArm {
-    /// One tick of the chain controller on the planar arm, as the 2-DOF controller answers.
+impl<const N: usize> PlanarArm<N> {
+    /// One tick of the chain controller on the planar arm: the plan on (y, z), the surface
+    /// path recovered by (29)–(31) under the Cartesian law.
     fn tick(
         &mut self,
         now_clock: u64,
         samples: &[EncoderSample],
         true_state: Option<&[JointEstimate]>,
-        force_sensor_n: Option<[f64; 2]>,
-    ) -> TickOutput {
-        let GenericArm {
+        force_sensor_n: Option<[f64; 3]>,
+    ) -> ControlOut {
+        let PlanarArm {
             controller,
             path,
             feed_forward,
@@ -392,31 +354,32 @@ impl GenericArm {
                 },
             }
         };
-        let mut rel = [JointEstimate::default(); 2];
+        let mut rel = [JointEstimate::default(); N];
         let measured = measurements(samples, true_state, true, &mut rel);
-        let o = controller.tick_sensed(now_clock, measured, &plan, force_sensor_n);
+        let sensor = force_sensor_n.map(|f| [f[1], f[2]]);
+        let o = controller.tick_sensed(now_clock, measured, &plan, sensor);
         let r = o.reference;
-        let reference = controllers::Reference {
-            x0: r.x0,
-            xd0: r.xd0,
-            xdd0: r.xdd0,
+        let f = o.force_est_n;
+        let mut out = ControlOut::chain(&o, [0.0, f[0], f[1]], [0.0, r.x0[0], r.x0[1]], true);
+        out.surface_point_m = match shape {
+            Some((target, method)) => {
+                let reference = controllers::Reference {
+                    x0: r.x0,
+                    xd0: r.xd0,
+                    xdd0: r.xdd0,
+                };
+                let p = controllers::shape::recover(
+                    *method,
+                    target,
+                    &reference,
+                    Vector2::from(f),
+                    Vector2::from(o.tip_velocity_m_s),
+                    Vector2::from(o.tip_acceleration_m_s2),
+                );
+                [0.0, p[0], p[1]]
+            }
+            None => [0.0, f64::NAN, f64::NAN],
         };
-        let p = controllers::shape::recover(
-            shape.1,
-            &shape.0,
-            &reference,
-            Vector2::from(o.force_est_n),
-            Vector2::from(o.tip_velocity_m_s),
-            Vector2::from(o.tip_acceleration_m_s2),
-        );
-        let e = o.estimate;
-        TickOutput {
-            tau_cmd_nm: o.tau_cmd_nm,
-            clamped: o.clamped,
-            estimate: [e[0], e[1] + e[0]],
-            force_est_n: o.force_est_n,
-            reference,
-            surface_point_m: [p[0], p[1]],
-        }
+        out
     }
 }

@@ -15,9 +15,16 @@
 //! [`passive_release`] swings such a multibody with no actuation, for the cross-check against
 //! MuJoCo (tests/xcheck/mujoco_check.py).
 
-use super::plant::PlantError;
 use controllers::chain::{ChainJoint, SerialChain};
 use rapier3d_f64::prelude::*;
+
+/// Rapier refused to build the arm.
+#[derive(Debug, thiserror::Error)]
+pub enum MultibodyError {
+    /// Rapier refused a multibody joint (the chain joint's name).
+    #[error("Rapier refused the multibody joint for {0}")]
+    Joint(String),
+}
 
 /// The arm's bodies and joints in a Rapier world, base first.
 #[derive(Clone, Debug)]
@@ -60,7 +67,7 @@ pub fn build_arm(
     world: &mut PhysicsWorld,
     base: RigidBodyHandle,
     chain: &SerialChain,
-) -> Result<ArmBodies, PlantError> {
+) -> Result<ArmBodies, MultibodyError> {
     let mut arm = ArmBodies {
         bodies: Vec::with_capacity(chain.dof()),
         joints: Vec::with_capacity(chain.dof()),
@@ -101,7 +108,7 @@ pub fn build_arm(
         at = placed;
         let handle = world
             .insert_multibody_joint(parent, body, joint)
-            .ok_or_else(|| PlantError::Joint(j.name.clone()))?;
+            .ok_or_else(|| MultibodyError::Joint(j.name.clone()))?;
         arm.bodies.push(body);
         arm.joints.push(handle);
         parent = body;
@@ -173,7 +180,7 @@ pub fn passive_release(
     step_s: f64,
     duration_s: f64,
     every: usize,
-) -> Result<Vec<(f64, Vec<f64>)>, PlantError> {
+) -> Result<Vec<(f64, Vec<f64>)>, MultibodyError> {
     let mut world = PhysicsWorld::new();
     world.gravity = vector(&chain.gravity_m_s2);
     world.integration_parameters.dt = step_s;

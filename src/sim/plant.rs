@@ -28,7 +28,7 @@
 //! the ground-truth contact force — is built and evaluated in [`super::contact`].
 
 use super::contact::{ArmLink, ContactError, ContactSum, Contacts};
-use super::multibody::{build_arm, set_joints};
+use super::multibody::{build_arm, set_joints, MultibodyError};
 use crate::channels::Segment;
 use crate::params::{Body, Environment, ExternalForce, PlantParams, MAX_JOINTS};
 use rapier3d_f64::prelude::*;
@@ -149,9 +149,9 @@ pub struct Plant {
 /// Why the Rapier plant could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
-    /// Rapier refused a multibody joint (the chain joint's name).
-    #[error("Rapier refused the multibody joint for {0}")]
-    Joint(String),
+    /// Rapier refused the arm's multibody ([`MultibodyError`]).
+    #[error(transparent)]
+    Multibody(#[from] MultibodyError),
     /// A contact shape is impossible.
     #[error(transparent)]
     Contact(#[from] ContactError),

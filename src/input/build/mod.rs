@@ -108,7 +108,6 @@ impl World {
             force_window_s: law::force_window(world)?,
             adapt_coulomb: law::adapt_coulomb(world)?,
         };
-        let generic_controller = generic_controller(world, &controller)?;
         Ok(RunConfig {
             name: world.name.clone(),
             description: s.description.clone(),
@@ -130,7 +129,6 @@ impl World {
             external,
             env,
             actuation,
-            generic_controller,
             provenance: Provenance {
                 world_file: world.path.display().to_string(),
                 case: world.case.as_ref().map(|c| c.name.clone()),
@@ -177,25 +175,4 @@ fn spatial_control(
         law: law::spatial_law(world)?,
         plane,
     }))
-}
-
-/// `controller.generic`, checked: the chain controller must have every part the 2-DOF one is
-/// given (else the world names what it lacks).
-fn generic_controller(world: &World, controller: &ControllerConfig) -> Result<bool, WorldError> {
-    let s = &world.spec.controller;
-    if !s.generic {
-        return Ok(false);
-    }
-    if !matches!(controller.law, controllers::Law::Cartesian(_)) {
-        return Err(world.invalid(
-            "controller.generic",
-            format!(
-                "the chain controller runs the Cartesian law only; this world's `controller.law` is `{}` (set controller.generic = false, or law = \"cartesian\")",
-                format!("{:?}", s.law).to_lowercase()
-            ),
-        ));
-    }
-    controllers::chain_controller::ChainControllerConfig::from_planar(controller)
-        .map_err(|e| world.invalid("controller.generic", e.to_string()))?;
-    Ok(true)
 }
