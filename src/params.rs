@@ -1,6 +1,6 @@
 //! The checked parameters of one run ([`RunConfig`]): what `input` builds from a world file and
 //! what the simulation, the outputs and the analysis read. Every time is integer nanoseconds,
-//! every number has passed its range check, and the controller's model ([`ControllerConfig`])
+//! every number has passed its range check, and the controller's model ([`ControllerSettings`])
 //! is kept apart from the true plant ([`PlantParams`], [`Environment`]).
 //!
 //! The environment's sections ([`Contact`], [`Surface`], [`Obstacle`], [`Pendulum`]) are read
@@ -9,7 +9,7 @@
 
 use controllers::chain::SerialChain;
 use controllers::task_law::TaskTarget;
-use controllers::{ControllerConfig, EncoderSpec, LinkParams};
+use controllers::{ControllerSettings, EncoderSpec, LinkParams};
 use serde::Deserialize;
 
 /// The most joints a simulated arm has: the arrays the simulation keeps per joint are this
@@ -209,13 +209,13 @@ impl PlantParams {
     }
 
     /// The arm as a serial chain, relative joint coordinates: the paper's 2-DOF arm
-    /// ([`SerialChain::from_arm`]), with link 1 the 3-DOF arm ([`SerialChain::dd3`]), or the
+    /// ([`SerialChain::dd2`]), with link 1 the 3-DOF arm ([`SerialChain::dd3`]), or the
     /// URDF's.
     pub fn chain(&self) -> SerialChain {
         match (&self.urdf, &self.link1) {
             (Some(u), _) => u.chain.clone(),
             (None, Some(l1)) => SerialChain::dd3(&self.arm_model(), l1, self.rod_radius_m),
-            (None, None) => SerialChain::from_arm(&self.arm_model()),
+            (None, None) => SerialChain::dd2(&self.arm_model()),
         }
     }
 }
@@ -292,7 +292,7 @@ pub enum SpatialLaw {
     /// (12)/(A17) with the target impedance on x, y, z.
     Cartesian(TaskTarget<3>),
     /// The identification law (23) on one joint, the others held (`identify.swing` 1, 2 or 3).
-    Release(controllers::chain_controller::JointRelease),
+    Release(controllers::controller::JointRelease),
 }
 
 impl SpatialControl {
@@ -532,7 +532,7 @@ pub struct RunConfig {
     /// The true arm.
     pub plant: PlantParams,
     /// What the controller is told (its model, law and estimators).
-    pub controller: ControllerConfig,
+    pub controller: ControllerSettings,
     /// Where the controller's state comes from.
     pub sensing: Sensing,
     /// The plant's encoders.

@@ -15,16 +15,14 @@
 //! ζ is 0.100 on every axis.
 
 use controllers::chain::SerialChain;
-use controllers::chain_controller::{
-    ChainController, ChainControllerConfig, ChainLaw, ChainMeasurements,
-};
 use controllers::chain_space::ChainSpace;
-use controllers::controller::{CoulombSign, Feedback};
+use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::fallback::ContactFallback;
 use controllers::impedance::assign;
 use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::sensor::{EncoderSample, EncoderSpec};
+use controllers::settings::{CoulombSign, Feedback};
 use controllers::task_law::{
     chain_state, forward_dynamics, ChainState, TaskAxes, TaskReference, TaskTarget,
 };
@@ -72,7 +70,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         no_edge: NoEdge::Project,
         ..KalmanConfig::default()
     };
-    let cfg = ChainControllerConfig {
+    let cfg = ControllerConfig {
         chain: chain.clone(),
         axes: TaskAxes::SPATIAL,
         law: ChainLaw::Cartesian(target(xi_pct)),
@@ -109,7 +107,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         posture: None,
         collision: None,
     };
-    let mut ctl: ChainController<N, N> = ChainController::new(cfg).expect("controller");
+    let mut ctl: Controller<N, N> = Controller::new(cfg).expect("controller");
     let mut data = chain.data();
     let axes = TaskAxes::SPATIAL;
     let start = [Q0[0] + q1_offset_rad, Q0[1], Q0[2]];
@@ -135,7 +133,7 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         for (s, e) in samples.iter_mut().zip(&enc) {
             *s = e.sample();
         }
-        let o = ctl.tick_sensed(now, ChainMeasurements::Encoders(&samples), &plan, reading);
+        let o = ctl.tick_sensed(now, Measurements::Encoders(&samples), &plan, reading);
         for i in 0..N {
             let t = &mut torque[i];
             t.0 = t.0.max(o.tau_cmd_nm[i].abs());

@@ -29,7 +29,7 @@ fn attrs(xml: &str, tag: &str, attr: &str) -> Vec<f64> {
 #[test]
 fn the_urdf_carries_the_plants_numbers_exactly() {
     let cfg = common::config("collision", &Knobs::default(), &[]);
-    let chain = SerialChain::from_arm(&cfg.plant.arm_model());
+    let chain = SerialChain::dd2(&cfg.plant.arm_model());
     let xml = to_urdf(&chain, "dd2", &cfg.plant.joint_range_rad, "test");
     let links = [cfg.plant.link2, cfg.plant.link3.expect("link 3")];
     assert_eq!(

@@ -32,7 +32,7 @@
 //! softened inside ±`coulomb_band_rad_s` ([`crate::model::soft_sign`]). [`rnea`] is the rigid
 //! body alone (what Pinocchio's `rnea` computes); [`inverse_dynamics`] adds the friction.
 //!
-//! **The paper's arm.** [`SerialChain::from_arm`] builds the 2-DOF arm of [`ArmModel`]: axes
+//! **The paper's arm.** [`SerialChain::dd2`] builds the 2-DOF arm of [`ArmModel`]: axes
 //! along x, links hanging along −z, joint 3 at L2 down link 2. The paper's absolute angles
 //! θ = (θ2, θ3) map to relative ones by q = (θ2, θ3 − θ2) ([`relative_angles`]); the paper's
 //! (A5)–(A7) are then M = Tᵀ I(θ) T and τ = Tᵀ (I θ̈ + C) with θ = T q, T = [[1, 0], [1, 1]],
@@ -142,7 +142,7 @@ impl SerialChain {
     /// link's inertia about its centre of mass J0i − Mi li² about every axis (the plant's
     /// choice, `sim::plant`: only the x component acts in the plane). A one-link model gives a
     /// one-joint chain. The tip is at L3 down link 3 (L2 down link 2 alone).
-    pub fn from_arm(model: &ArmModel) -> Self {
+    pub fn dd2(model: &ArmModel) -> Self {
         let joint = |name: &str, origin: Vector3<f64>, p: &LinkParams| {
             let centroidal = p.inertia_kgm2 - p.mass_kg * p.com_m * p.com_m;
             ChainJoint {
@@ -173,7 +173,7 @@ impl SerialChain {
     }
 
     /// The paper's arm with axis 1 active (its future work; docs/paper.md §11): axis 1 vertical
-    /// (+z) at `L1` below joint 2, then links 2 and 3 of `model` as in [`SerialChain::from_arm`]
+    /// (+z) at `L1` below joint 2, then links 2 and 3 of `model` as in [`SerialChain::dd2`]
     /// (joint 2 at the world origin, so the tip's coordinates at q1 = 0 are the 2-DOF arm's),
     /// q = (q1, θ2, θ3 − θ2). Assumptions the paper does not print, each named:
     ///
@@ -185,7 +185,7 @@ impl SerialChain {
     ///   centre of mass is on axis 1, and its inertia about the horizontal axes (which never
     ///   turn it) is set equal to that.
     pub fn dd3(model: &ArmModel, link1: &LinkParams, rod_radius_m: f64) -> Self {
-        let mut chain = Self::from_arm(model);
+        let mut chain = Self::dd2(model);
         let rod = |j: &mut ChainJoint| {
             let about_rod = 0.5 * j.mass_kg * rod_radius_m * rod_radius_m;
             j.inertia_com_kgm2[(2, 2)] = about_rod;

@@ -1,225 +1,372 @@
-//! The control tick (sample, estimate, compute, hold) and the sensorless force estimate.
+//! The paper's chain for any serial arm (issue 27): the tick of [`crate::controller`] over
+//! [`crate::chain`]'s model, N joints and T task axes fixed at compile time.
 //!
-//! At each tick t_k the controller reads the encoder registers, updates its state estimates
-//! ([`crate::estimator`]), evaluates the impedance law ([`crate::impedance`]) on them, clamps
-//! each motor torque to its model's limit, and returns the torque to hold until t_{k+1}.
+//! Per tick: each joint's encoder registers give its relative angle, its rate from the pulse
+//! interval and its θ̈ from the four-point stencil and low-pass ([`JointEstimator`], the
+//! paper's estimator, one per joint); the model residual (27) in joint space,
 //!
-//! **Sensorless external force** — the residual of the model (1) on the estimated states:
+//!   Q̂_ext = M(q) q̈ + D q̇ + Cf s(q̇) + h(q, q̇) − τ_acting,
 //!
-//!   Jᵀ F̂e = I(θ̂) θ̂̈ + Dv θ̂̇ + C(θ̂, θ̂̇) − Q_held,
+//! τ_acting the command that acts now at the believed output delay ([`CommandLog`]); the tip
+//! force F̂ = (J Jᵀ)⁻¹ J Q̂_ext on the task's axes, low-passed; the law (12)/(A17)
+//! ([`task_law::cartesian_law`]) or inertia shaping by Q̂_ext ([`task_law::cartesian_force_law`]);
+//! the clamp at each motor's torque limit. Relative coordinates throughout, so the joint-space
+//! forces are the motor torques themselves.
 //!
-//! where Q_held is the generalized force of the torque held over the period that just ended.
-//! F̂e = J⁻ᵀ(…) for the 2-DOF arm; for link 2 alone, the force at link 2's end normal to it.
-//! Filtering: θ̂̈ is already low-passed by the acceleration filter; the residual force is passed
-//! through one more first-order low-pass at `force_cutoff_hz` (0 = none).
+//! With `kalman`, θ, θ̇ come from the edge Kalman filter per joint ([`crate::kalman`]), fed
+//! the model's acceleration ([`task_law::forward_dynamics`]) at the previous estimate under
+//! each torque that acted since the previous tick, and θ̈ = a_m + d̂ under the torque acting
+//! now — the improved chain's estimator.
+//!
+//! The improved chain's other parts, as [`crate::controller::Controller`] has them: with
+//! `mid_hold`, the law on the state predicted to the middle of the coming hold interval past
+//! the output delay, solved for the torque that drives the prediction (Newton, two steps);
+//! with `force_bandwidth`, Q̂_ext low-passed per joint at a share of its edge rate
+//! ([`crate::edge_rate`]); with [`CoulombSign::Planned`], the Coulomb term inside the band
+//! signed by the planned motion J⁺Ẋ0.
+//!
+//! With `fallback`, the law blends toward the paper's (on the stencil's θ̈) while the detector
+//! of [`crate::fallback`] holds a contact, and with `force_window_s` the recorded force there
+//! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
+//! their reasons).
+//!
+//! With `collision`, a joint-space residual — the model residual above, or a momentum observer
+//! of its own — is compared each tick with a threshold per joint ([`crate::collision`]); once
+//! a collision is declared, its reaction (gravity compensation with damping) replaces the law.
+//!
+//! With `momentum_hz`, the external force is the generalized-momentum observer's
+//! ([`crate::momentum`], Ṁq̇ by a forward difference of CRBA along q̇) in place of the residual.
+//!
+//! With `observer_hz`, θ̈ from the model-based observer per joint ([`crate::observer`]); with
+//! `lead_s`, the law on the estimate led that far; with `adapt_coulomb` (and the fallback),
+//! each joint's Coulomb friction learnt online while the arm moves free. Each tick also gives the tip's rates, from which a caller recovers the surface
+//! path (29)–(31) on a planar task. On the 2-DOF arm it gives the same torques as
+//! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
+//! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
+use crate::chain::{ChainData, SerialChain};
+use crate::collision::{CollisionConfig, CollisionDetector, Reaction, Residual};
 use crate::command_log::CommandLog;
-use crate::edge_rate::{EdgeRateBandwidth, EdgeRateFilter};
-use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
-use crate::excite::{excite_law, Excitation};
-use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
-use crate::identify::{identify_law, IdentifyTarget};
-use crate::impedance::{
-    cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
-    Reference,
-};
-use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
-use crate::model::ArmModel;
-use crate::momentum::MomentumObserver;
-use crate::observer::AccelObserver;
-use crate::path::Path;
-use crate::sensor::{EncoderSample, EncoderSpec};
+use crate::edge_rate::EdgeRateBandwidth;
 use crate::error::ControllerError;
-use nalgebra::{Matrix2, Vector2};
+use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::excite::Excitation;
+use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
+use crate::impedance::JointTarget;
+use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
+use crate::momentum::MomentumCore;
+use crate::observer::AccelObserver;
+use crate::sensor::{EncoderSample, EncoderSpec};
+use crate::settings::CoulombAdaptation;
+use crate::settings::{CoulombSign, Feedback};
+use crate::task_law::{
+    self, chain_state, ChainState, JointSpaceTarget, TaskAxes, TaskReference, TaskTarget,
+};
+use nalgebra::{SMatrix, SVector};
+use std::collections::VecDeque;
 
-/// Which velocity's sign the Coulomb compensation follows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CoulombSign {
-    /// The estimated joint velocity (the paper's C(θ, θ̇)).
-    #[default]
-    Estimate,
-    /// The estimate, or inside the Coulomb band the planned motion's direction.
-    Planned,
+/// What the chain controller is told.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerConfig<const T: usize> {
+    /// The controller's model of the arm.
+    pub chain: SerialChain,
+    /// The task's axes.
+    pub axes: TaskAxes<T>,
+    /// The law.
+    pub law: ChainLaw<T>,
+    /// Use the law's acceleration term (off: the arm keeps its own inertia).
+    pub acceleration_term: bool,
+    /// The paper's acceleration feedback, or inertia shaping by the residual.
+    pub feedback: Feedback,
+    /// The encoders' resolution and the counter clock.
+    pub encoder: EncoderSpec,
+    /// The paper's estimator, one per joint.
+    pub estimator: EstimatorConfig,
+    /// The control period, s.
+    pub period_s: f64,
+    /// Cut-off of the low-pass on the recorded tip force, Hz (0 = none).
+    pub force_cutoff_hz: f64,
+    /// The time from a tick to its torque acting, as the controller believes it, s.
+    pub output_delay_s: f64,
+    /// `Some`: θ, θ̇ from the edge Kalman filter per joint, θ̈ = a_m + d̂.
+    pub kalman: Option<KalmanConfig>,
+    /// The law on the state predicted to mid-hold, solved for its own torque.
+    pub mid_hold: bool,
+    /// `Some`: Q̂_ext low-passed per joint at a share of its edge rate.
+    pub force_bandwidth: Option<EdgeRateBandwidth>,
+    /// Which rate signs the Coulomb term.
+    pub coulomb_sign: CoulombSign,
+    /// `Some` (with force feedback and the Kalman filter): the paper's law while a contact
+    /// holds the arm.
+    pub fallback: Option<ContactFallback>,
+    /// `Some(W)` (with the fallback): the recorded force in a held contact is the mean of its
+    /// quasi-static residual over the last W.
+    pub force_window_s: Option<f64>,
+    /// `Some(f_O)`: the external force from the momentum observer of bandwidth f_O.
+    pub momentum_hz: Option<f64>,
+    /// `Some(f_o)`: θ̈ from the model-based observer of bandwidth f_o.
+    pub observer_hz: Option<f64>,
+    /// The law on the estimate led this far, θ + θ̇ τ + ½ θ̈ τ² (0 = off; not with mid-hold).
+    pub lead_s: f64,
+    /// `Some` (with the fallback): learn each joint's Coulomb friction online in free motion.
+    pub adapt_coulomb: Option<CoulombAdaptation>,
+    /// `Some` on a redundant arm (more joints than task axes): the null space's posture
+    /// impedance ([`task_law::Posture`], acting through the dynamically consistent projector).
+    pub posture: Option<task_law::Posture>,
+    /// `Some`: collision detection on a joint-space residual, and the reaction to one
+    /// ([`crate::collision`]).
+    pub collision: Option<CollisionConfig>,
 }
 
-/// Which law runs.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Law {
+/// Which law runs, on any chain.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ChainLaw<const T: usize> {
     /// No torque at all (free swing).
     None,
-    /// (28) on link 2 alone; the path's first component is θ0.
-    Joint(JointTarget),
-    /// (12)/(A17); the path is X0.
-    Cartesian(CartesianTarget),
-    /// (23), the virtual-spring pendulum of the identification; the path's first component is
-    /// the spring's equilibrium (θ2, or φ = θ3 − θ2 for joint 3), its second joint 2's hold angle.
-    Identify(IdentifyTarget),
-    /// The exciting motion of the least-squares identification ([`crate::excite`]), both joints
-    /// at once; it reads no path.
+    /// (8), (12)/(A17) on the task's axes (or inertia shaping by F̂, with [`Feedback::Force`]);
+    /// the plan is X0 on them. Needs at least as many joints as task axes.
+    Cartesian(TaskTarget<T>),
+    /// (28) per joint, one target per joint in chain order; the plan's first N coordinates are
+    /// the joints' references q0 (so N ≤ T). On link 2 alone, the paper's 1-DOF law.
+    Joint(Vec<JointTarget>),
+    /// (23), the identification's virtual-spring release ([`JointRelease`]).
+    Release(JointRelease),
+    /// The exciting motion of the least-squares identification, a PD servo per joint on its
+    /// encoder plus the model's gravity ([`crate::excite`]; two joints at most). It reads no
+    /// plan.
     Excite(Excitation),
 }
 
-/// What the controller is told: its model, its law, its sensors and estimators (world file `[controller]`, `[model]`, `[encoder]`, `[estimator]`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ControllerConfig {
-    /// The model of the arm the law and the estimators compute with (the model file, never the plant's numbers).
-    pub model: ArmModel,
-    /// The control law: the Cartesian or joint impedance, identification or excitation.
-    pub law: Law,
-    /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
-    pub acceleration_term: bool,
-    /// Feed the planned Ẍ0 forward (JᵀMẌ0 of (12)); off, the law is given Ẍ0 = 0.
-    pub feed_forward: bool,
-    /// The encoders' resolution and the counter's clock, as the controller's data sheet gives them.
-    pub encoder: EncoderSpec,
-    /// How θ, θ̇ and θ̈ are estimated from the encoder samples.
-    pub estimator: EstimatorConfig,
-    /// The control period T (the zero-order hold's interval), s.
-    pub period_s: f64,
-    /// Cut-off of the first-order low-pass on the recorded force estimate, Hz (0 = unfiltered).
-    pub force_cutoff_hz: f64,
-    /// The reference X0(t) (or θ0(t)) the law follows.
-    pub path: Path,
-    /// How the surface path is recovered from the force estimate.
-    pub shape: crate::shape::ShapeMethod,
-    /// Which velocity gives the sign of the Coulomb term in the law.
-    pub coulomb_sign: CoulombSign,
-    /// `Some(f_o)`: θ̈ from the model-based observer of [`crate::observer`] with bandwidth f_o
-    /// instead of the four-point stencil and low-pass.
-    pub observer_hz: Option<f64>,
-    /// Delay compensation: the law is evaluated on the state predicted this far ahead,
-    /// θ + θ̇ τ + ½ θ̈ τ², θ̇ + θ̈ τ (0 = off). Half the control period offsets the zero-order
-    /// hold's mean delay.
-    pub lead_s: f64,
-    /// `Some`: θ, θ̇ from the Kalman filter on the edges of [`crate::kalman`], θ̈ = a_m + d̂
-    /// (replaces the stencil and the observer).
-    pub kalman: Option<KalmanConfig>,
-    /// The time from a tick to the moment its torque starts to act (computation, D/A, the
-    /// amplifier's lag), as the controller knows it. The Kalman filter's and the momentum
-    /// observer's torque input and the mid-hold prediction use it.
-    pub output_delay_s: f64,
-    /// Evaluate the law on the state predicted to the middle of the coming hold interval,
-    /// t + delay + T/2, under the model — with the torque being computed solved for, since it
-    /// drives the last T/2 of the prediction (and θ̈ there). Replaces `lead_s`.
-    pub mid_hold: bool,
-    /// Which force the law feeds back: the paper's model residual or a force sensor's reading.
-    pub feedback: Feedback,
-    /// `Some(f_O)`: the external force from the momentum observer of [`crate::momentum`] of
-    /// bandwidth f_O instead of the model residual.
-    pub momentum_hz: Option<f64>,
-    /// `Some`: the force estimate low-passed per joint at a share of its edge rate
-    /// ([`crate::edge_rate`]).
-    pub force_bandwidth: Option<EdgeRateBandwidth>,
-    /// `Some` (with [`Feedback::Force`] and the Kalman filter): fall back to the paper's law
-    /// while a contact holds the arm ([`crate::fallback`]).
-    pub fallback: Option<ContactFallback>,
-    /// `Some(W)` (acts with the fallback only): while its detector holds the arm in contact, the recorded
-    /// force estimate is the mean over the last W of the quasi-static residual — the model's
-    /// g + Dv θ̇ + C + Coulomb less the torque that acted, without the inertia term, which a
-    /// held contact keeps at zero (the same assumption as the fallback's law) and which
-    /// otherwise only adds the θ̈ estimate's noise. Blended by the fallback's weight; the law's
-    /// own force estimate is not changed.
-    pub force_window_s: Option<f64>,
-    /// `Some` (acts with the fallback only): learn each joint's Coulomb friction online while
-    /// the arm moves free ([`CoulombAdaptation`]).
-    pub adapt_coulomb: Option<CoulombAdaptation>,
-}
-
-/// Online Coulomb friction (beyond the paper; issue 25): while no contact is held (the
-/// fallback's detector) and a joint moves faster than `min_speed_rad_s`, the model residual in
-/// that motor's coordinate is, in free space, (Cf_model − Cf_true) sgn θ̇ plus noise — a
-/// friction error is the one model error that flips with the motion — so
+/// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
+/// spring K about θ0 (the reference's first coordinate), every other joint is held at 0 by a PD
+/// servo on its own encoder, and the model's gravity g(q) is cancelled on all of them. The
+/// spring acts between the swinging link and the base, so its reaction is carried by the
+/// joints inboard of it too and the holds see none of it:
 ///
-///   Cf_i ← max(0, Cf_i − (T/τ) ρ_i sgn θ̇_i),   ρ = motor_torques(residual),
+///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i − [i < j] K (q_j − θ0).
 ///
-/// a first-order estimate of time constant τ = `time_constant_s`. Frozen in a held contact,
-/// where the residual is the contact force; the model's other numbers are not touched.
+/// On the paper's arm, joint 3's release is the 2-DOF law (23) of `crate::identify` (in
+/// absolute coordinates the spring is a torque on θ3 alone, θ2's PD holding θ2).
+/// With the others still, joint j obeys (24) with the inertia it sees at that pose: on the 3-DOF
+/// arm with links 2 and 3 hanging, axis 1's is Table 3's 0.72 kg·m².
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CoulombAdaptation {
-    /// τ, the estimate's time constant, s.
-    pub time_constant_s: f64,
-    /// Below this joint speed (rad/s) the friction's sign is unsure and the joint is not adapted.
-    pub min_speed_rad_s: f64,
+pub struct JointRelease {
+    /// The joint that swings (index in the chain).
+    pub joint: usize,
+    /// The virtual spring K, N·m/rad.
+    pub spring_nm_rad: f64,
+    /// The hold's proportional gain, N·m/rad.
+    pub hold_kp_nm_rad: f64,
+    /// The hold's derivative gain, N·m·s/rad.
+    pub hold_kd_nms_rad: f64,
 }
 
-/// How the law realises the target inertia.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Feedback {
-    /// The paper's: the estimated acceleration fed back through (I − JᵀMJ), (12)/(28).
-    #[default]
-    Acceleration,
-    /// Inertia shaping by the estimated external force F̂: the tip is commanded
-    /// Ẍ = M⁻¹(F̂ − B(Ẋ − Ẋ0) − K(X − X0)) + Ẍ0 and the model turns that into torques,
-    /// Q = I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − JᵀF̂ with θ̈_cmd = J⁻¹(Ẍ − J̇θ̇).
-    Force,
+impl<const T: usize> ControllerConfig<T> {
+    /// The 2-DOF controller's estimator, filter and chain settings `c` for the law on another
+    /// arm and task: `chain` (the controller's model), `target` on `axes`. `c`'s own model, law
+    /// and path are not used.
+    pub fn with_settings(
+        c: &crate::settings::ControllerSettings,
+        chain: SerialChain,
+        axes: TaskAxes<T>,
+        law: ChainLaw<T>,
+    ) -> Self {
+        Self {
+            chain,
+            axes,
+            law,
+            acceleration_term: c.acceleration_term,
+            feedback: c.feedback,
+            encoder: c.encoder,
+            estimator: c.estimator,
+            period_s: c.period_s,
+            force_cutoff_hz: c.force_cutoff_hz,
+            output_delay_s: c.output_delay_s,
+            kalman: c.kalman,
+            mid_hold: c.mid_hold,
+            force_bandwidth: c.force_bandwidth,
+            coulomb_sign: c.coulomb_sign,
+            fallback: c.fallback,
+            force_window_s: c.force_window_s,
+            momentum_hz: c.momentum_hz,
+            observer_hz: c.observer_hz,
+            lead_s: c.lead_s,
+            adapt_coulomb: c.adapt_coulomb,
+            posture: None,
+            collision: None,
+        }
+    }
 }
 
-/// What the controller is fed at a tick.
+impl ControllerConfig<2> {
+    /// The 2-DOF world's controller settings `c` as the chain controller's, on the chain of its
+    /// model ([`SerialChain::dd2`]: one joint for link 2 alone, two with link 3) and the
+    /// planar task (y, z), with `c`'s law: the Cartesian law, (28) on link 2, (23) on joint 2
+    /// or 3, the excitation, or none.
+    pub fn planar(c: &crate::settings::ControllerSettings) -> Result<Self, ControllerError> {
+        use crate::identify::IdJoint;
+        use crate::settings::Law;
+        let law = match c.law {
+            Law::None => ChainLaw::None,
+            Law::Cartesian(t) => ChainLaw::Cartesian(TaskTarget {
+                mass_kg: t.mass_kg,
+                damping_n_s_m: t.damping_n_s_m,
+                stiffness_n_m: t.stiffness_n_m,
+            }),
+            Law::Joint(t) => ChainLaw::Joint(vec![t]),
+            Law::Identify(t) => ChainLaw::Release(JointRelease {
+                joint: match t.joint {
+                    IdJoint::Two => 0,
+                    IdJoint::Three => 1,
+                },
+                spring_nm_rad: t.spring_nm_rad,
+                hold_kp_nm_rad: t.hold_kp_nm_rad,
+                hold_kd_nms_rad: t.hold_kd_nms_rad,
+            }),
+            Law::Excite(e) => ChainLaw::Excite(e),
+        };
+        Ok(Self::with_settings(
+            c,
+            SerialChain::dd2(&c.model),
+            TaskAxes::PLANAR,
+            law,
+        ))
+    }
+}
+
+/// What a measurement is: the encoders' registers, or a labelled true state.
 #[derive(Clone, Copy, Debug)]
 pub enum Measurements<'a> {
-    /// Encoder registers, one per joint (joint 3's reads θ3 − θ2).
+    /// One sample per joint, each of its own (relative) angle.
     Encoders(&'a [EncoderSample]),
-    /// A labelled reference for checking the law: absolute angles, velocities and
-    /// accelerations supplied from outside (in the testbed, the plant's true state).
+    /// The plant's relative angles, rates and accelerations (a labelled reference).
     TrueState(&'a [JointEstimate]),
 }
 
-/// Everything the tick computed.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TickOutput {
-    /// Motor torques to hold until the next tick (τa2, τa3), after the controller's clamp.
-    pub tau_cmd_nm: [f64; 2],
-    /// Whether the law asked for more than the model's torque limit on each motor, so that the
-    /// command is the clamp's, not the law's.
-    pub clamped: [bool; 2],
-    /// Absolute-angle estimates (θ2, θ3), their rates and accelerations.
-    pub estimate: [JointEstimate; 2],
-    /// Sensorless external force on the arm at the tip, (Fy, Fz).
-    pub force_est_n: [f64; 2],
-    /// The reference at this tick.
-    pub reference: Reference,
-    /// The tip path recovered from the force estimate and the target impedance, (29)–(31)
-    /// (Cartesian law only; NaN otherwise).
-    pub surface_point_m: [f64; 2],
+/// Everything one tick computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TickOutput<const N: usize, const T: usize> {
+    /// The motor torques to hold until the next tick, after the clamp, N·m.
+    pub tau_cmd_nm: [f64; N],
+    /// Whether the clamp cut the law's torque, per motor.
+    pub clamped: [bool; N],
+    /// Each joint's relative angle, rate and acceleration estimate.
+    pub estimate: [JointEstimate; N],
+    /// The sensorless force on the tip, on the task's axes (low-passed), N.
+    pub force_est_n: [f64; T],
+    /// The reference this tick followed.
+    pub reference: TaskReference<T>,
+    /// The tip's velocity from the estimate, J q̇, on the task's axes, m/s.
+    pub tip_velocity_m_s: [f64; T],
+    /// The tip's acceleration from the estimate, J q̈ + J̇q̇, on the task's axes, m/s².
+    pub tip_acceleration_m_s2: [f64; T],
+    /// With collision detection: the residual compared with the thresholds, N·m (else 0).
+    pub residual_nm: [f64; N],
+    /// With collision detection: the largest ratio |r_i| / r_th,i over its window (else 0).
+    pub collision_ratio: f64,
+    /// With collision detection: whether a collision has been declared (latched).
+    pub collision: bool,
 }
 
-/// The controller's state between ticks: estimators, filters, observers and its command history.
-pub struct Controller {
-    cfg: ControllerConfig,
+/// The controller's state between ticks.
+pub struct Controller<const N: usize, const T: usize> {
+    cfg: ControllerConfig<T>,
+    data: ChainData,
     estimators: Vec<JointEstimator>,
-    /// The commands still acting or about to act ([`CommandLog`]).
-    commands: CommandLog<2>,
+    kalmans: Option<Vec<EdgeKalman>>,
+    commands: CommandLog<N>,
+    /// The previous tick's clock value and estimate.
+    last: Option<(u64, [JointEstimate; N])>,
+    force_lp: [LowPass; T],
+    last_force: [f64; T],
+    /// The edge-rate filter's state, per joint (motor coordinates).
+    edge_y: [f64; N],
     /// The clock value of the tick being computed.
     now_clock: u64,
-    force_lp: [LowPass; 2],
-    last_force: [f64; 2],
-    observers: Option<[AccelObserver; 2]>,
-    kalmans: Option<Vec<EdgeKalman>>,
-    momentum: Option<MomentumObserver>,
-    edge_filter: Option<EdgeRateFilter>,
     detector: Option<ContactDetector>,
-    /// The stencil's θ̈ (absolute) beside the Kalman filter, for the fallback's paper law.
-    stencil_qdd: [f64; 2],
     /// The force law's weight in the blend with the paper's law (1 without the fallback).
     weight: f64,
-    /// The quasi-static residual of each of the last ticks in `force_window_s`, oldest first.
-    qs_window: std::collections::VecDeque<Vector2<f64>>,
-    /// The previous tick's clock value and state estimate (before any prediction).
-    last: Option<(u64, [JointEstimate; 2])>,
+    /// The stencil's θ̈ beside the Kalman filter, for the fallback's paper law.
+    stencil_qdd: [f64; N],
+    /// The held-contact force of each of the last ticks in `force_window_s`, oldest first.
+    window: VecDeque<SVector<f64, T>>,
+    momentum: Option<MomentumCore<N>>,
+    observers: Option<[AccelObserver; N]>,
+    /// The rates the Coulomb term was last signed by ([`Controller::state_at`]).
+    last_qd_c: SVector<f64, N>,
+    /// Collision detection, and its own momentum observer when that is its residual.
+    detection: Option<(CollisionDetector, Option<MomentumCore<N>>)>,
+    /// (28)'s targets per joint, with [`ChainLaw::Joint`].
+    joint_target: Option<JointSpaceTarget<N>>,
 }
 
-impl Controller {
-    /// Builds the controller, refusing impossible settings with the key that holds them.
-    pub fn new(cfg: ControllerConfig) -> Result<Self, ControllerError> {
-        let n = if cfg.model.link3.is_some() { 2 } else { 1 };
-        if matches!(cfg.law, Law::Cartesian(_)) && n == 1 {
+impl<const N: usize, const T: usize> Controller<N, T> {
+    /// The controller, refusing a chain of another joint count than N, a task of more axes than
+    /// joints, or impossible settings.
+    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, ControllerError> {
+        if cfg.chain.dof() != N {
             return Err(ControllerError::Invalid {
-                field: "controller.law",
-                requirement: "`joint` or `none` for link 2 alone (the Cartesian law needs link 3)",
+                field: "arm",
+                requirement: "a chain with as many joints as the controller is built for",
+                value: cfg.chain.dof() as f64,
+            });
+        }
+        let joint_target = match &cfg.law {
+            ChainLaw::Cartesian(_) if T > N => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "`joint` or `none` on an arm of fewer joints than task axes (the Cartesian law needs as many; link 2 alone has one)",
+                    value: N as f64,
+                });
+            }
+            ChainLaw::Joint(t) if t.len() != N || N > T => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.target",
+                    requirement: "one joint target per joint, on an arm of at most as many joints as the plan has coordinates",
+                    value: t.len() as f64,
+                });
+            }
+            ChainLaw::Joint(t) => Some(JointSpaceTarget {
+                inertia_kgm2: SVector::from_fn(|i, _| t[i].inertia_kgm2),
+                damping_nms_rad: SVector::from_fn(|i, _| t[i].damping_nms_rad),
+                stiffness_nm_rad: SVector::from_fn(|i, _| t[i].stiffness_nm_rad),
+            }),
+            ChainLaw::Excite(_) if N > 2 => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "not `excite` on an arm of more than two joints (its strokes are the 2-DOF arm's)",
+                    value: N as f64,
+                });
+            }
+            ChainLaw::Release(r) if r.joint >= N => {
+                return Err(ControllerError::Invalid {
+                    field: "identification joint",
+                    requirement: "a joint of the arm",
+                    value: r.joint as f64,
+                });
+            }
+            _ => None,
+        };
+        if cfg.posture.is_some() && !matches!(cfg.law, ChainLaw::Cartesian(_)) {
+            return Err(ControllerError::Invalid {
+                field: "controller.posture",
+                requirement: "used with the Cartesian law only (it acts in the task's null space)",
                 value: 1.0,
             });
+        }
+        if cfg.fallback.is_some()
+            && (cfg.kalman.is_none()
+                || cfg.feedback != Feedback::Force
+                || !matches!(cfg.law, ChainLaw::Cartesian(_) | ChainLaw::Joint(_)))
+        {
+            return Err(ControllerError::Invalid {
+                field: "controller.fallback.enabled",
+                requirement: "used with controller.feedback = 'force', estimator.acceleration = 'kalman' and the Cartesian or the joint law (it blends the force law with the paper's, on the filter's held joints)",
+                value: 1.0,
+            });
+        }
+        if let Some(b) = cfg.force_bandwidth {
+            b.validate()?;
         }
         if !(cfg.lead_s.is_finite() && cfg.lead_s >= 0.0) {
             return Err(ControllerError::Invalid {
@@ -235,17 +382,6 @@ impl Controller {
                 value: cfg.force_cutoff_hz,
             });
         }
-        let estimators = (0..n)
-            .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
-            .collect::<Result<Vec<_>, _>>()?;
-        let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
-        let observers = match cfg.observer_hz {
-            Some(f) => {
-                let o = AccelObserver::new(f, cfg.period_s)?;
-                Some([o, o])
-            }
-            None => None,
-        };
         if !(cfg.output_delay_s.is_finite() && (0.0..1.0).contains(&cfg.output_delay_s)) {
             return Err(ControllerError::Invalid {
                 field: "estimator.output_delay_s",
@@ -253,213 +389,450 @@ impl Controller {
                 value: cfg.output_delay_s,
             });
         }
+        crate::error::require_positive("control period_s", cfg.period_s)?;
+        let estimators = (0..N)
+            .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
+            .collect::<Result<Vec<_>, _>>()?;
         let kalmans = match cfg.kalman {
             Some(k) => Some(
-                (0..n)
+                (0..N)
                     .map(|_| EdgeKalman::new(cfg.encoder, k))
                     .collect::<Result<Vec<_>, _>>()?,
             ),
             None => None,
         };
-        let edge_filter = match cfg.force_bandwidth {
-            Some(b) => Some(EdgeRateFilter::new(
-                b,
-                cfg.period_s,
-                cfg.encoder.pulse_rad(),
-            )?),
-            None => None,
-        };
-        let detector = match cfg.fallback {
-            Some(f) => {
-                if cfg.kalman.is_none() || cfg.feedback != Feedback::Force {
-                    return Err(ControllerError::Invalid {
-                        field: "controller.fallback.enabled",
-                        requirement: "used with controller.feedback = 'force' and estimator.acceleration = 'kalman' (it blends the force law with the paper's, on the filter's held joints)",
-                        value: 1.0,
-                    });
-                }
-                Some(ContactDetector::new(f, cfg.period_s, n)?)
-            }
-            None => None,
-        };
         let clock_hz = cfg.encoder.clock_hz as f64;
-        let delay_clock = (cfg.output_delay_s * clock_hz).round() as u64;
-        let period_clock = (cfg.period_s * clock_hz) as u64;
-        let momentum = match cfg.momentum_hz {
-            Some(f) => Some(MomentumObserver::new(f, cfg.period_s)?),
+        let commands = CommandLog::new(
+            (cfg.output_delay_s * clock_hz).round() as u64,
+            (cfg.period_s * clock_hz) as u64,
+        );
+        let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
+        let detector = match cfg.fallback {
+            Some(f) => Some(ContactDetector::new(f, cfg.period_s, N)?),
             None => None,
         };
         Ok(Self {
-            cfg,
-            estimators,
-            commands: CommandLog::new(delay_clock, period_clock),
-            now_clock: 0,
-            force_lp: [lp, lp],
-            last_force: [0.0; 2],
-            observers,
-            kalmans,
-            momentum,
-            edge_filter,
-            detector,
-            stencil_qdd: [0.0; 2],
             weight: detector.map_or(1.0, |d| d.weight()),
-            qs_window: std::collections::VecDeque::new(),
+            detector,
+            stencil_qdd: [0.0; N],
+            window: VecDeque::new(),
+            momentum: match cfg.momentum_hz {
+                Some(f) => Some(MomentumCore::new(f, cfg.period_s)?),
+                None => None,
+            },
+            observers: match cfg.observer_hz {
+                Some(f) => Some([AccelObserver::new(f, cfg.period_s)?; N]),
+                None => None,
+            },
+            last_qd_c: SVector::zeros(),
+            detection: match &cfg.collision {
+                Some(c) => Some((
+                    CollisionDetector::new(c.clone(), N)?,
+                    match c.residual {
+                        Residual::Momentum { hz } => Some(MomentumCore::new(hz, cfg.period_s)?),
+                        Residual::Model => None,
+                    },
+                )),
+                None => None,
+            },
+            data: cfg.chain.data(),
+            estimators,
+            kalmans,
+            commands,
             last: None,
+            force_lp: [lp; T],
+            last_force: [0.0; T],
+            edge_y: [0.0; N],
+            now_clock: 0,
+            joint_target,
+            cfg,
         })
     }
 
-    /// The settings the controller was built from.
-    pub fn config(&self) -> &ControllerConfig {
+    /// The force law's weight in the blend with the paper's law (1 without the fallback).
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// The settings it was built from.
+    pub fn config(&self) -> &ControllerConfig<T> {
         &self.cfg
     }
 
-    /// Number of joints this controller drives.
-    pub fn joints(&self) -> usize {
-        self.estimators.len()
+    /// The model's acceleration at the estimate `est` under the joint torques `tau`.
+    fn predicted(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> SVector<f64, N> {
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+        let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
+        let s: ChainState<N, 0> =
+            chain_state(&self.cfg.chain, &mut self.data, &TaskAxes([]), &q, &qd, &qd);
+        task_law::forward_dynamics(&s, &SVector::from(tau))
     }
 
-    /// The velocity whose sign the Coulomb term compensates (absolute coordinates). With
-    /// [`CoulombSign::Planned`], a joint whose estimated relative speed is inside the model's
-    /// Coulomb band takes the direction of the planned motion, θ̇_plan = J⁻¹ Ẋ0, instead:
-    /// friction is compensated from the moment the plan moves rather than after the joint has
-    /// broken away by itself.
-    fn coulomb_velocity(&self, q: Vector2<f64>, qd: Vector2<f64>, r: &Reference) -> Vector2<f64> {
-        if self.cfg.coulomb_sign == CoulombSign::Estimate {
-            return qd;
-        }
-        let Some(plan) = self.cfg.model.jacobian(q).lu().solve(&r.xd0) else {
-            return qd;
-        };
-        let band = self.cfg.model.coulomb_band_rad_s;
-        let rel_est = [qd[0], qd[1] - qd[0]];
-        let rel_plan = [plan[0], plan[1] - plan[0]];
-        let pick = |i: usize| {
-            if rel_est[i].abs() > band || rel_plan[i] == 0.0 {
-                rel_est[i]
-            } else {
-                rel_plan[i].signum() * band
-            }
-        };
-        let (r2, r3) = (pick(0), pick(1));
-        Vector2::new(r2, r2 + r3)
-    }
-
-    /// The Kalman filters' update: per encoder coordinate, the model's acceleration under the
-    /// torques that acted since the previous tick (the one before the last command until the
-    /// switch, the last command after), evaluated at the previous estimate.
-    fn kalman_estimate(&mut self, now_clock: u64, samples: &[EncoderSample]) -> [JointEstimate; 2] {
-        let n = self.joints();
-        let model = &self.cfg.model;
-        // The model's acceleration, at the previous estimate, under each torque that acted.
-        let pieces: Vec<(u64, [f64; 2])> = match self.last {
+    /// The Kalman filters' update: per joint, the model's acceleration at the previous
+    /// estimate under each torque that acted since the previous tick; θ̈ = a_m + d̂ under the
+    /// torque acting now.
+    fn kalman_estimate(&mut self, now_clock: u64, samples: &[EncoderSample]) -> [JointEstimate; N] {
+        let pieces: Vec<(u64, SVector<f64, N>)> = match self.last {
             Some((t_prev, prev)) => self
                 .commands
                 .acting_pieces(t_prev, now_clock)
                 .into_iter()
-                .map(|(until, tau)| (until, model.predicted_acceleration(&prev, tau, n)))
+                .map(|(until, tau)| (until, self.predicted(&prev, tau)))
                 .collect(),
-            None => vec![(now_clock, [0.0; 2])],
+            None => vec![(now_clock, SVector::zeros())],
         };
-        // Joint 3's encoder reads θ3 − θ2.
-        let coord = |a: [f64; 2], i: usize| if i == 0 { a[0] } else { a[1] - a[0] };
-        let mut x = [[0.0; 3]; 2];
+        let mut x = [[0.0; 3]; N];
         if let Some(kf) = self.kalmans.as_mut() {
+            let last = pieces.len() - 1;
             for (i, k) in kf.iter_mut().enumerate() {
-                let last = pieces.len() - 1;
                 let segments: Vec<AccelSegment> = pieces
                     .iter()
                     .enumerate()
                     .map(|(j, (until, a))| AccelSegment {
                         until_clock: if j == last { u64::MAX } else { *until },
-                        accel_rad_s2: coord(*a, i),
+                        accel_rad_s2: a[i],
                     })
                     .collect();
                 x[i] = k.update(now_clock, &samples[i], &segments);
             }
         }
-        let mut est = [JointEstimate::default(); 2];
-        for i in 0..n {
-            let base = if i == 0 { [0.0; 3] } else { x[0] };
-            est[i].q_rad = x[i][0] + base[0];
-            est[i].qd_rad_s = x[i][1] + base[1];
+        let mut est = [JointEstimate::default(); N];
+        for i in 0..N {
+            est[i].q_rad = x[i][0];
+            est[i].qd_rad_s = x[i][1];
         }
-        // θ̈ = a_m + d̂ under the torque acting now.
-        let a_now = model.predicted_acceleration(&est, self.commands.acting_at(now_clock), n);
-        for i in 0..n {
-            let d = if i == 0 { x[0][2] } else { x[1][2] + x[0][2] };
-            est[i].qdd_rad_s2 = a_now[i] + d;
+        let a_now = self.predicted(&est, self.commands.acting_at(now_clock));
+        for i in 0..N {
+            est[i].qdd_rad_s2 = a_now[i] + x[i][2];
         }
         est
     }
 
-    /// The state estimates at `now_clock` (absolute angles), from the encoders or given: the
-    /// Kalman filter's or the observer's θ̈ if there is one.
-    fn estimate(&mut self, now_clock: u64, measured: Measurements<'_>) -> [JointEstimate; 2] {
-        let n = self.joints();
-        let mut est = [JointEstimate::default(); 2];
-        match measured {
-            Measurements::Encoders(samples) if self.kalmans.is_some() => {
-                est = self.kalman_estimate(now_clock, samples);
-                if self.detector.is_some() {
-                    // The paper's stencil beside the filter: the fallback's θ̈, measured, so
-                    // zero where a rigid contact holds the arm.
-                    let mut p = [JointEstimate::default(); 2];
-                    for (i, e) in self.estimators.iter_mut().enumerate() {
-                        p[i] = e.update(now_clock, &samples[i]);
-                    }
-                    if n == 2 {
-                        p[1].qdd_rad_s2 += p[0].qdd_rad_s2;
-                    }
-                    self.stencil_qdd = [p[0].qdd_rad_s2, p[1].qdd_rad_s2];
-                }
-            }
-            Measurements::Encoders(samples) => {
-                for (i, e) in self.estimators.iter_mut().enumerate() {
-                    est[i] = e.update(now_clock, &samples[i]);
-                }
-                if n == 2 {
-                    // Joint 3's encoder reads θ3 − θ2.
-                    est[1] = est[1] + est[0];
-                }
-            }
-            Measurements::TrueState(states) => est[..n].copy_from_slice(&states[..n]),
+    /// The momentum observer's tick: p = M q̇ and ṗ's model part Ṁq̇ − D q̇ − Cf s(q̇_c) − h at
+    /// the estimate (Ṁq̇ by a forward difference of M along q̇), the mean torque `acted` of the
+    /// period just ended. Returns r ≈ Q̂_ext.
+    fn momentum_update(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+        acted: SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let (p, model_part) = self.momentum_terms(est, s);
+        match self.momentum.as_mut() {
+            Some(m) => m.update(p, model_part, acted),
+            None => SVector::zeros(),
         }
-        let held = self.commands.held();
-        if let Some(obs) = self.observers.as_mut() {
-            let a_m = self.cfg.model.predicted_acceleration(&est, held, n);
-            for i in 0..n {
-                est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
-            }
-        }
-        est
     }
 
-    /// `est` predicted `lead_s` ahead with its own θ̈ (the simple delay compensation).
-    fn lead(&self, mut est: [JointEstimate; 2]) -> [JointEstimate; 2] {
-        let lead = self.cfg.lead_s;
-        if lead > 0.0 {
-            for e in est.iter_mut().take(self.joints()) {
-                e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
-                e.qd_rad_s += e.qdd_rad_s2 * lead;
+    /// p = M q̇ and ṗ's model part Ṁq̇ − D q̇ − Cf s(q̇_c) − h at the estimate (Ṁq̇ by a forward
+    /// difference of M along q̇).
+    fn momentum_terms(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+    ) -> (SVector<f64, N>, SVector<f64, N>) {
+        let eps = 1e-6;
+        let shifted: [f64; N] = std::array::from_fn(|i| est[i].q_rad + est[i].qd_rad_s * eps);
+        let m1 = crate::chain::crba(&self.cfg.chain, &mut self.data, &shifted);
+        let m_dot =
+            SMatrix::<f64, N, N>::from_fn(|i, j| (m1[(i, j)] - s.mass_matrix[(i, j)]) / eps);
+        let qd = s.qd_rad_s;
+        (s.mass_matrix * qd, m_dot * qd - s.friction_nm - s.bias_nm)
+    }
+
+    /// The detector's tick: its residual (the chain's own `model_residual`, or its momentum
+    /// observer's on the mean torque `acted`), compared with the thresholds. Returns the
+    /// residual, the window's peak ratio and whether a collision is declared.
+    fn detect(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+        acted: SVector<f64, N>,
+        model_residual: &SVector<f64, N>,
+    ) -> Option<([f64; N], f64, bool)> {
+        let observer = self.detection.as_ref()?.1.is_some();
+        let r = if observer {
+            let (p, model_part) = self.momentum_terms(est, s);
+            let core = self.detection.as_mut()?.1.as_mut()?;
+            core.update(p, model_part, acted)
+        } else {
+            *model_residual
+        };
+        let r: [f64; N] = r.into();
+        let (det, _) = self.detection.as_mut()?;
+        let (_, declared) = det.update(self.now_clock, &r);
+        Some((r, det.window_peak(), declared))
+    }
+
+    /// The reaction's torque once a collision is declared ([`Reaction`]) on the estimate.
+    fn reaction(&mut self, est: &[JointEstimate; N]) -> Option<[f64; N]> {
+        let (det, _) = self.detection.as_ref()?;
+        let Some(Reaction::GravityDamping { damping_nms_rad }) = &det.config().reaction else {
+            return None;
+        };
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        Some(std::array::from_fn(|i| {
+            g[i] - damping_nms_rad.get(i).copied().unwrap_or(0.0) * est[i].qd_rad_s
+        }))
+    }
+
+    /// The tip force while a contact holds the arm: the model residual on the mean torque
+    /// `acted` of the period just ended, its inertia term kept only along the tip's motion
+    /// (from the stencil's θ̈; a held contact stops the tip across it).
+    /// Under the joint law (every joint a direction of motion; link 2 alone moves along its one
+    /// direction) the whole residual.
+    fn held_contact_force(
+        &self,
+        s: &ChainState<N, T>,
+        acted: &SVector<f64, N>,
+    ) -> Option<SVector<f64, T>> {
+        let statics = s.friction_nm + s.bias_nm - acted;
+        let inertia = s.mass_matrix * SVector::from(self.stencil_qdd);
+        if matches!(self.cfg.law, ChainLaw::Joint(_)) {
+            return tip_force(s, &(inertia + statics));
+        }
+        let f_static = tip_force(s, &statics)?;
+        let f_inertia = tip_force(s, &inertia)?;
+        let xd = s.jacobian * s.qd_rad_s;
+        let speed = xd.norm();
+        let along = if speed > 1e-6 {
+            let t = xd / speed;
+            t * f_inertia.dot(&t)
+        } else {
+            SVector::zeros()
+        };
+        Some(f_static + along)
+    }
+
+    /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
+    /// torque holding them, the force estimate and the target's spring at the tip. Returns the
+    /// force law's weight.
+    fn update_detector(
+        &mut self,
+        est: &[JointEstimate; N],
+        s: &ChainState<N, T>,
+        q_ext: &SVector<f64, N>,
+        r: &TaskReference<T>,
+    ) -> f64 {
+        let mut x = ContactInputs::default();
+        let mut push = SVector::<f64, N>::zeros();
+        if let Some(kf) = self.kalmans.as_ref() {
+            for (i, k) in kf.iter().enumerate() {
+                x.held[i] = k.held();
+                push[i] = k.push_rad_s2();
             }
         }
-        est
+        let hold = s.mass_matrix * push;
+        for i in 0..N {
+            x.hold_torque_nm[i] = hold[i].abs();
+            x.coulomb_nm[i] = self.cfg.chain.joints[i].coulomb_nm;
+        }
+        if let Some(f) = tip_force(s, q_ext) {
+            for a in 0..T {
+                x.force_n[a] = f[a];
+            }
+        }
+        // The target's spring and damper at the tip; under the joint law, its joint torque
+        // K (q − q0) + B (q̇ − q̇0) as the tip force that balances it.
+        let spring = match (&self.cfg.law, &self.joint_target) {
+            (ChainLaw::Cartesian(t), _) => Some(
+                t.stiffness_n_m.component_mul(&(s.tip_m - r.x0))
+                    + t.damping_n_s_m
+                        .component_mul(&(s.jacobian * s.qd_rad_s - r.xd0)),
+            ),
+            (ChainLaw::Joint(_), Some(t)) => {
+                let (q0, qd0, _) = joint_reference(r);
+                let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+                let torque = t.stiffness_nm_rad.component_mul(&(q - q0))
+                    + t.damping_nms_rad.component_mul(&(s.qd_rad_s - qd0));
+                tip_force(s, &torque)
+            }
+            _ => None,
+        };
+        if let Some(spring) = spring {
+            for a in 0..T {
+                x.spring_n[a] = spring[a];
+            }
+        }
+        self.detector.as_mut().map_or(1.0, |d| d.update(&x))
+    }
+
+    /// The chain's quantities at the estimate, the Coulomb term signed as configured: with
+    /// [`CoulombSign::Planned`], a joint inside the band takes the planned motion's direction.
+    fn state_at(&mut self, est: &[JointEstimate; N], r: &TaskReference<T>) -> ChainState<N, T> {
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+        let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
+        let chain = &self.cfg.chain;
+        let mut s = chain_state(chain, &mut self.data, &self.cfg.axes, &q, &qd, &qd);
+        self.last_qd_c = qd;
+        if self.cfg.coulomb_sign == CoulombSign::Planned {
+            // The planned joint rates: J⁺ Ẋ0 under the Cartesian law, q̇0 under the joint law.
+            let plan = match self.cfg.law {
+                ChainLaw::Cartesian(_) => {
+                    let j = &s.jacobian;
+                    (j * j.transpose())
+                        .try_inverse()
+                        .map(|inv| j.transpose() * (inv * r.xd0))
+                }
+                ChainLaw::Joint(_) => Some(joint_reference(r).1),
+                _ => None,
+            };
+            if let Some(plan) = plan {
+                let band = chain.coulomb_band_rad_s;
+                let qd_c = SVector::<f64, N>::from_fn(|i, _| {
+                    if qd[i].abs() > band || plan[i] == 0.0 {
+                        qd[i]
+                    } else {
+                        plan[i].signum() * band
+                    }
+                });
+                task_law::set_coulomb_sign(chain, &mut s, &qd_c);
+                self.last_qd_c = qd_c;
+            }
+        }
+        s
+    }
+
+    /// The online Coulomb friction: while no contact is held and a joint moves faster than
+    /// the threshold, Cf_i ← max(0, Cf_i − (T/τ) ρ_i sgn q̇_i), ρ the model residual.
+    fn adapt_coulomb(&mut self, est: &[JointEstimate; N], residual: &SVector<f64, N>) {
+        let (Some(a), Some(d)) = (self.cfg.adapt_coulomb, self.detector) else {
+            return;
+        };
+        if d.in_contact() || self.weight < 1.0 {
+            return;
+        }
+        let gain = self.cfg.period_s / a.time_constant_s;
+        for (i, j) in self.cfg.chain.joints.iter_mut().enumerate() {
+            let rate = est[i].qd_rad_s;
+            if rate.abs() < a.min_speed_rad_s || !residual[i].is_finite() {
+                continue;
+            }
+            j.coulomb_nm = (j.coulomb_nm - gain * residual[i] * rate.signum()).max(0.0);
+        }
+    }
+
+    /// The controller's model of the arm now (its Coulomb friction as learnt, if adapting).
+    pub fn chain(&self) -> &SerialChain {
+        &self.cfg.chain
+    }
+
+    /// The law's joint torques on the state `est` toward `r`, given Q̂_ext (inertia shaping).
+    fn law(
+        &mut self,
+        est: &[JointEstimate; N],
+        r: &TaskReference<T>,
+        q_ext: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let s = self.state_at(est, r);
+        let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
+        let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
+        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
+        let w = self.weight;
+        let stencil = SVector::from(self.stencil_qdd);
+        match &self.cfg.law {
+            ChainLaw::None => SVector::zeros(),
+            ChainLaw::Cartesian(target) => {
+                let posture = self.cfg.posture.as_ref().map(|p| p.torque(&q, &s.qd_rad_s));
+                let tp = posture.as_ref();
+                if force {
+                    let f = task_law::cartesian_force_law_posture(&s, target, q_ext, r, tp);
+                    if w < 1.0 {
+                        // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
+                        let paper =
+                            task_law::cartesian_law_posture(&s, target, true, &stencil, r, tp);
+                        f * w + paper * (1.0 - w)
+                    } else {
+                        f
+                    }
+                } else {
+                    let accel = self.cfg.acceleration_term;
+                    task_law::cartesian_law_posture(&s, target, accel, &qdd, r, tp)
+                }
+            }
+            ChainLaw::Joint(_) => {
+                let Some(t) = self.joint_target.as_ref() else {
+                    return SVector::zeros();
+                };
+                let (q0, qd0, qdd0) = joint_reference(r);
+                let refs = (&q0, &qd0, &qdd0);
+                if force {
+                    let f = task_law::joint_space_force_law(&s, &q, t, q_ext, refs);
+                    if w < 1.0 {
+                        // The fallback: the paper's law on the stencil's θ̈.
+                        let paper = task_law::joint_space_law(&s, &q, t, true, &stencil, refs);
+                        f * w + paper * (1.0 - w)
+                    } else {
+                        f
+                    }
+                } else {
+                    let accel = self.cfg.acceleration_term;
+                    task_law::joint_space_law(&s, &q, t, accel, &qdd, refs)
+                }
+            }
+            ChainLaw::Release(rel) => {
+                let rel = *rel;
+                SVector::from(self.release_law(&rel, est, r.x0[0]))
+            }
+            ChainLaw::Excite(ex) => {
+                let ex = *ex;
+                SVector::from(self.excite_law(&ex, est))
+            }
+        }
+    }
+
+    /// The identification law (23) ([`JointRelease`]) on the state `est`, spring about `theta0`.
+    fn release_law(
+        &mut self,
+        rel: &JointRelease,
+        est: &[JointEstimate; N],
+        theta0: f64,
+    ) -> [f64; N] {
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        let spring = rel.spring_nm_rad * (est[rel.joint].q_rad - theta0);
+        std::array::from_fn(|i| {
+            let e = &est[i];
+            if i == rel.joint {
+                g[i] - spring
+            } else {
+                let hold = g[i] - rel.hold_kp_nm_rad * e.q_rad - rel.hold_kd_nms_rad * e.qd_rad_s;
+                if i < rel.joint {
+                    hold - spring
+                } else {
+                    hold
+                }
+            }
+        })
+    }
+
+    /// The excitation's law ([`crate::excite`]): the model's gravity plus a PD servo per joint
+    /// on its own encoder coordinate toward the planned stroke at this tick,
+    /// τ = g(q) + Kp (q_d − q̂) + Kd (q̇_d − q̂̇).
+    fn excite_law(&mut self, ex: &Excitation, est: &[JointEstimate; N]) -> [f64; N] {
+        let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
+        let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
+        let plan = ex.at(self.now_clock as f64 * self.cfg.encoder.clock_s());
+        std::array::from_fn(|i| {
+            let j = &ex.joints[i];
+            g[i] + j.kp_nm_rad * (plan[i].0 - est[i].q_rad)
+                + j.kd_nms_rad * (plan[i].1 - est[i].qd_rad_s)
+        })
     }
 
     /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
-    /// carried over the output delay under the commands already issued that act then, then
-    /// T/2 under `tau` — each by the model's acceleration plus the disturbance
-    /// d̂ = θ̈ − a_m(acting now) the estimate implies; θ̈ there is the last acceleration.
-    fn predicted(&self, est: &[JointEstimate; 2], tau: [f64; 2]) -> [JointEstimate; 2] {
-        let n = self.joints();
-        let model = &self.cfg.model;
+    /// carried over the output delay under the commands that act then, then T/2 under `tau`,
+    /// each by the model's acceleration plus the disturbance d̂ = θ̈ − a_m(acting now).
+    fn predicted_state(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> [JointEstimate; N] {
         let now = self.now_clock;
-        let a_acting = model.predicted_acceleration(est, self.commands.acting_at(now), n);
+        let a_acting = self.predicted(est, self.commands.acting_at(now));
         let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
-        let advance = |x: &mut [JointEstimate; 2], torque: [f64; 2], h: f64| {
-            let a_m = model.predicted_acceleration(x, torque, n);
-            for i in 0..n {
+        let advance = |this: &mut Self, x: &mut [JointEstimate; N], torque: [f64; N], h: f64| {
+            let a_m = this.predicted(x, torque);
+            for i in 0..N {
                 let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
                 x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
                 x[i].qd_rad_s += a * h;
@@ -467,485 +840,246 @@ impl Controller {
             }
         };
         let mut start = now;
-        for (until, torque) in self
+        let pieces = self
             .commands
-            .acting_pieces(now, now + self.commands.delay_clock())
-        {
-            advance(&mut x, torque, (until - start) as f64 * clock_s);
+            .acting_pieces(now, now + self.commands.delay_clock());
+        for (until, torque) in pieces {
+            advance(self, &mut x, torque, (until - start) as f64 * clock_s);
             start = until;
         }
-        advance(&mut x, tau, 0.5 * self.cfg.period_s);
+        advance(self, &mut x, tau, 0.5 * self.cfg.period_s);
         x
     }
 
-    /// One step of [`CoulombAdaptation`] on this tick's residual (motor coordinates).
-    fn adapt_coulomb(&mut self, est: &[JointEstimate; 2], residual: Vector2<f64>) {
-        let (Some(a), Some(d)) = (self.cfg.adapt_coulomb, self.detector) else {
-            return;
-        };
-        if d.in_contact() || self.weight < 1.0 {
-            return;
-        }
-        let n = self.joints();
-        let rho = if n == 1 {
-            residual
-        } else {
-            ArmModel::motor_torques(residual)
-        };
-        let rates = encoder_rates(est);
-        let gain = self.cfg.period_s / a.time_constant_s;
-        let model = &mut self.cfg.model;
-        for i in 0..n {
-            if rates[i].abs() < a.min_speed_rad_s || !rho[i].is_finite() {
-                continue;
-            }
-            let link = if i == 0 {
-                &mut model.link2
-            } else if let Some(l) = model.link3.as_mut() {
-                l
-            } else {
-                continue;
-            };
-            link.coulomb_nm = (link.coulomb_nm - gain * rho[i] * rates[i].signum()).max(0.0);
-        }
-    }
-
-    /// The mean motor torque that acted over the period just ended (each command by its share
-    /// of it, at the believed output delay); at the first tick, the one acting now.
-    fn acted_mean(&self, now_clock: u64) -> Vector2<f64> {
-        match self.last {
-            Some((t_prev, _)) => Vector2::from(self.commands.mean_over(t_prev, now_clock)),
-            None => Vector2::from(self.commands.acting_at(now_clock)),
-        }
-    }
-
-    /// The tip force while a contact holds the arm (`force_window_s`): the model residual on
-    /// the mean torque `acted` of the period just ended, with its inertia term kept only along
-    /// the tip's motion. A held contact stops the tip across its motion (the same assumption
-    /// as the fallback's law, θ̈ held at zero), so there the inertia term would add only the θ̈
-    /// estimate's noise; along the motion (sliding) it is real and kept, from the four-point
-    /// stencil's θ̈. With the tip at rest, no inertia term at all. Link 2 alone moves along its
-    /// one direction: the whole residual.
-    fn held_contact_force(
-        &self,
-        est: &[JointEstimate; 2],
-        reference: &Reference,
-        acted: Vector2<f64>,
-    ) -> Option<[f64; 2]> {
-        let model = &self.cfg.model;
-        if self.joints() == 1 {
-            let (q, qd) = (est[0].q_rad, est[0].qd_rad_s);
-            let a = model.link2;
-            let r = a.inertia_kgm2 * self.stencil_qdd[0]
-                + a.viscous_nms_rad * qd
-                + model.c_terms_1dof(q, qd)
-                - acted[0];
-            return self.tip_force(est, Vector2::new(r, 0.0));
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-        let qd_c = self.coulomb_velocity(q, qd, reference);
-        let statics =
-            model.viscous() * qd + model.coriolis(q, qd) + model.gravity(q) + model.coulomb(qd_c)
-                - ArmModel::generalized_force(acted);
-        let jt = model.jacobian(q).transpose();
-        let f_static = jt.lu().solve(&statics)?;
-        let f_inertia = jt
-            .lu()
-            .solve(&(model.inertia(q) * Vector2::from(self.stencil_qdd)))?;
-        let xd = model.jacobian(q) * qd;
-        let speed = xd.norm();
-        let along = if speed > 1e-6 {
-            let t = xd / speed;
-            t * f_inertia.dot(&t)
-        } else {
-            Vector2::zeros()
-        };
-        let f = f_static + along;
-        Some([f[0], f[1]])
-    }
-
-    /// The model residual on the estimate: the generalized external force
-    /// Q_ext = I θ̈ + Dv θ̇ + C(θ, θ̇) − Q_held (for link 2 alone, its first component).
-    fn residual(&self, est: &[JointEstimate; 2], reference: &Reference) -> Vector2<f64> {
-        let model = &self.cfg.model;
-        if self.joints() == 1 {
-            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
-            let a = model.link2;
-            let r = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd)
-                - self.commands.acting_at(self.now_clock)[0];
-            return Vector2::new(r, 0.0);
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-        let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
-        let qd_c = self.coulomb_velocity(q, qd, reference);
-        model.inertia(q) * qdd
-            + model.viscous() * qd
-            + model.coriolis(q, qd)
-            + model.gravity(q)
-            + model.coulomb(qd_c)
-            - ArmModel::generalized_force(Vector2::from(self.commands.acting_at(self.now_clock)))
-    }
-
-    /// The contact detector's tick ([`crate::fallback`]): the filters' held joints and the
-    /// torque holding them, the force estimate and the target's spring at the tip (for link 2
-    /// alone, at its end). Returns the force law's weight.
-    fn update_detector(
-        &mut self,
-        est: &[JointEstimate; 2],
-        q_ext: Vector2<f64>,
-        r: &Reference,
-    ) -> f64 {
-        let n = self.joints();
-        let model = &self.cfg.model;
-        let mut x = ContactInputs::default();
-        x.coulomb_nm[0] = model.link2.coulomb_nm;
-        x.coulomb_nm[1] = model.link3.map_or(0.0, |l| l.coulomb_nm);
-        let mut push = Vector2::zeros();
-        if let Some(kf) = self.kalmans.as_ref() {
-            for (i, k) in kf.iter().enumerate() {
-                x.held[i] = k.held();
-                push[i] = k.push_rad_s2();
-            }
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-        match (n, self.cfg.law) {
-            (1, Law::Joint(t)) => {
-                let l = model.link2.length_m;
-                x.hold_torque_nm[0] = (model.link2.inertia_kgm2 * push[0]).abs();
-                x.force_n[0] = q_ext[0] / l;
-                let spring =
-                    t.stiffness_nm_rad * (q[0] - r.x0[0]) + t.damping_nms_rad * (qd[0] - r.xd0[0]);
-                x.spring_n[0] = spring / l;
-            }
-            (2, Law::Cartesian(t)) => {
-                let a = Matrix2::new(1.0, 0.0, 1.0, 1.0);
-                let hold = a.transpose() * model.inertia(q) * a * push;
-                (x.hold_torque_nm[0], x.hold_torque_nm[1]) = (hold[0].abs(), hold[1].abs());
-                if let Some(f) = self.tip_force(est, q_ext) {
-                    (x.force_n[0], x.force_n[1]) = (f[0], f[1]);
-                }
-                let j = model.jacobian(q);
-                let spring = t.stiffness_n_m.component_mul(&(model.tip(q) - r.x0))
-                    + t.damping_n_s_m.component_mul(&(j * qd - r.xd0));
-                (x.spring_n[0], x.spring_n[1]) = (spring[0], spring[1]);
-            }
-            _ => return 1.0,
-        }
-        self.detector.as_mut().map_or(1.0, |d| d.update(&x))
-    }
-
-    /// The external force at the tip from a generalized force (None where Jᵀ is singular);
-    /// for link 2 alone, the force at link 2's end normal to it.
-    fn tip_force(&self, est: &[JointEstimate; 2], q_ext: Vector2<f64>) -> Option<[f64; 2]> {
-        let model = &self.cfg.model;
-        if self.joints() == 1 {
-            let q = est[0].q_rad;
-            let f = q_ext[0] / model.link2.length_m;
-            return Some([f * q.cos(), f * q.sin()]);
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let f = model.jacobian(q).transpose().lu().solve(&q_ext)?;
-        Some([f[0], f[1]])
-    }
-
-    /// The law's motor torques on the state `est`, the generalized external force `q_ext`
-    /// (used by [`Feedback::Force`]), and for the Cartesian law the target with the tip's rates
-    /// Ẋ, Ẍ.
-    fn law(
-        &self,
-        est: &[JointEstimate; 2],
-        reference: &Reference,
-        q_ext: Vector2<f64>,
-    ) -> (
-        [f64; 2],
-        Option<(CartesianTarget, Vector2<f64>, Vector2<f64>)>,
-    ) {
-        let model = &self.cfg.model;
-        // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
-        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
-        if self.joints() == 1 {
-            let (q, qd, qdd) = (est[0].q_rad, est[0].qd_rad_s, est[0].qdd_rad_s2);
-            let (q0, qd0, qdd0) = (reference.x0[0], reference.xd0[0], reference.xdd0[0]);
-            let tau = match self.cfg.law {
-                Law::Joint(t) if force => {
-                    let tf = joint_force_law(model, &t, q, qd, q_ext[0], q0, qd0, qdd0);
-                    if self.weight < 1.0 {
-                        // The fallback: the paper's law on the stencil's θ̈.
-                        let qdd_p = self.stencil_qdd[0];
-                        let tp = joint_law(model, &t, true, q, qd, qdd_p, q0, qd0, qdd0);
-                        self.weight * tf + (1.0 - self.weight) * tp
-                    } else {
-                        tf
-                    }
-                }
-                Law::Joint(t) => joint_law(
-                    model,
-                    &t,
-                    self.cfg.acceleration_term,
-                    q,
-                    qd,
-                    qdd,
-                    q0,
-                    qd0,
-                    qdd0,
-                ),
-                Law::Identify(t) => identify_law(
-                    model,
-                    &t,
-                    Vector2::new(q, 0.0),
-                    Vector2::new(qd, 0.0),
-                    q0,
-                    0.0,
-                )[0],
-                Law::Cartesian(_) | Law::None | Law::Excite(_) => 0.0,
-            };
-            return ([tau, 0.0], None);
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-        let qdd = Vector2::new(est[0].qdd_rad_s2, est[1].qdd_rad_s2);
-        let qd_c = self.coulomb_velocity(q, qd, reference);
-        let mut tip_rates = None;
-        let q_gen = match self.cfg.law {
-            Law::Cartesian(t) => {
-                let j = model.jacobian(q);
-                tip_rates = Some((t, j * qd, j * qdd + model.jacobian_dot(q, qd) * qd));
-                if force && self.weight < 1.0 {
-                    // The fallback: the force law and the paper's (on the stencil's θ̈), weighted.
-                    let qf = cartesian_force_law(model, &t, q, qd, qd_c, q_ext, reference);
-                    let qdd_p = Vector2::from(self.stencil_qdd);
-                    let qp = cartesian_law(model, &t, true, q, qd, qdd_p, qd_c, reference);
-                    self.weight * qf + (1.0 - self.weight) * qp
-                } else if force {
-                    cartesian_force_law(model, &t, q, qd, qd_c, q_ext, reference)
-                } else {
-                    cartesian_law(
-                        model,
-                        &t,
-                        self.cfg.acceleration_term,
-                        q,
-                        qd,
-                        qdd,
-                        qd_c,
-                        reference,
-                    )
-                }
-            }
-            Law::Identify(t) => ArmModel::generalized_force(Vector2::from(identify_law(
-                model,
-                &t,
-                q,
-                qd,
-                reference.x0[0],
-                reference.x0[1],
-            ))),
-            Law::Excite(ex) => ArmModel::generalized_force(Vector2::from(excite_law(
-                model,
-                &ex,
-                q,
-                qd,
-                self.now_clock as f64 * self.cfg.encoder.clock_s(),
-            ))),
-            Law::Joint(_) | Law::None => Vector2::zeros(),
-        };
-        let tau = ArmModel::motor_torques(q_gen);
-        ([tau[0], tau[1]], tip_rates)
-    }
-
-    /// The law's torque on the state predicted to mid-hold, solved for the torque that drives
-    /// the prediction: τ = law(x̂(τ)) by Newton's method on τ − law(x̂(τ)) = 0, the Jacobian by
-    /// differences (the map is affine in τ up to the state-dependence of C and J, so two steps
-    /// reach round-off).
+    /// The law on the state predicted to mid-hold, τ = law(x̂(τ)), by Newton's method on
+    /// τ − law(x̂(τ)) = 0 from the held torque, the Jacobian by differences (two steps reach
+    /// round-off: the map is affine in τ up to the state-dependence of C and J).
     fn law_mid_hold(
-        &self,
-        est: &[JointEstimate; 2],
-        reference: &Reference,
-        q_ext: Vector2<f64>,
-    ) -> [f64; 2] {
-        let n = self.joints();
-        let g = |tau: [f64; 2]| -> Vector2<f64> {
-            let out = self.law(&self.predicted(est, tau), reference, q_ext).0;
-            Vector2::new(tau[0] - out[0], tau[1] - out[1])
+        &mut self,
+        est: &[JointEstimate; N],
+        ahead: &TaskReference<T>,
+        q_ext: &SVector<f64, N>,
+    ) -> [f64; N] {
+        let g = |this: &mut Self, tau: [f64; N]| -> SVector<f64, N> {
+            let x = this.predicted_state(est, tau);
+            SVector::from(tau) - this.law(&x, ahead, q_ext)
         };
         let mut tau = self.commands.held();
+        let start = g(self, tau).norm();
         for _ in 0..2 {
-            let g0 = g(tau);
+            let g0 = g(self, tau);
             let eps = 1e-3;
-            let mut jac = nalgebra::Matrix2::identity();
-            for j in 0..n {
+            let mut jac = nalgebra::SMatrix::<f64, N, N>::identity();
+            for j in 0..N {
                 let mut t = tau;
                 t[j] += eps;
-                let col = (g(t) - g0) / eps;
+                let col = (g(self, t) - g0) / eps;
                 jac.set_column(j, &col);
             }
-            let step = if n == 1 {
-                Vector2::new(g0[0] / jac[(0, 0)], 0.0)
-            } else {
-                match jac.lu().solve(&g0) {
-                    Some(s) => s,
-                    None => break,
-                }
+            let Some(inv) = jac.try_inverse() else {
+                break;
             };
-            tau = [tau[0] - step[0], tau[1] - step[1]];
-            if !(tau[0].is_finite() && tau[1].is_finite()) {
+            let step = inv * g0;
+            for i in 0..N {
+                tau[i] -= step[i];
+            }
+            if !tau.iter().all(|t| t.is_finite()) {
                 return self.commands.held();
             }
+        }
+        // A joint the law barely moves (a URDF wrist at rest in its Coulomb band: a tiny
+        // inertia, the friction's sign switching inside the prediction) can send Newton astray;
+        // where the solve left τ − law(x̂(τ)) larger than it found it, the law on the estimate
+        // itself, unpredicted.
+        let end = g(self, tau).norm();
+        if end.is_nan() || end > start {
+            return self.law(est, ahead, q_ext).into();
         }
         tau
     }
 
-    /// The planned reference at `t_s`, Ẍ0 dropped when it is not fed forward.
-    fn reference_at(&self, t_s: f64) -> Reference {
-        let mut r = self.cfg.path.at(t_s);
-        if !self.cfg.feed_forward {
-            r.xdd0 = Vector2::zeros();
+    /// The tick's joint estimates from the measurement: the paper's estimator per joint, or the
+    /// Kalman filters (with the stencil beside them for the fallback), or the labelled true
+    /// state; then the observer's θ̈ and the lead, if configured.
+    fn estimate(&mut self, now_clock: u64, measured: Measurements<'_>) -> [JointEstimate; N] {
+        let mut est = [JointEstimate::default(); N];
+        match measured {
+            Measurements::Encoders(samples) if self.kalmans.is_some() => {
+                est = self.kalman_estimate(now_clock, samples);
+                if self.detector.is_some() {
+                    // The paper's stencil beside the filter: the fallback's θ̈, measured, so
+                    // zero where a rigid contact holds the arm.
+                    for (i, e) in self.estimators.iter_mut().enumerate() {
+                        self.stencil_qdd[i] = e.update(now_clock, &samples[i]).qdd_rad_s2;
+                    }
+                }
+            }
+            Measurements::Encoders(samples) => {
+                for (i, e) in self.estimators.iter_mut().enumerate() {
+                    est[i] = e.update(now_clock, &samples[i]);
+                }
+            }
+            Measurements::TrueState(states) => est.copy_from_slice(&states[..N]),
         }
-        r
+        if self.observers.is_some() {
+            let a_m = self.predicted(&est, self.commands.held());
+            if let Some(obs) = self.observers.as_mut() {
+                for i in 0..N {
+                    est[i].qdd_rad_s2 = obs[i].update(a_m[i], est[i].qd_rad_s);
+                }
+            }
+        }
+        let lead = self.cfg.lead_s;
+        if !self.cfg.mid_hold && lead > 0.0 {
+            for e in est.iter_mut() {
+                e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
+                e.qd_rad_s += e.qdd_rad_s2 * lead;
+            }
+        }
+        est
     }
 
-    /// One control tick at counter-clock value `now_clock`: estimate, evaluate the law, update
-    /// the force estimate and the recovered surface point, clamp and hold the torque.
-    pub fn tick(&mut self, now_clock: u64, measured: Measurements<'_>) -> TickOutput {
-        self.tick_sensed(now_clock, measured, None)
+    /// One control tick at counter-clock value `now_clock`, toward the plan `reference(t_s)`.
+    pub fn tick(
+        &mut self,
+        now_clock: u64,
+        measured: Measurements<'_>,
+        reference: &dyn Fn(f64) -> TaskReference<T>,
+    ) -> TickOutput<N, T> {
+        self.tick_sensed(now_clock, measured, reference, None)
     }
 
-    /// [`Controller::tick`] with a force sensor's reading at the tip, (Fy, Fz) on the arm, as
-    /// the law's F̂ instead of the estimate (a bound on what a sensorless F̂ could reach; the
-    /// recorded force estimate stays the sensorless one).
+    /// [`Controller::tick`] with a force sensor's reading at the tip (on the task's axes,
+    /// on the arm) as the law's F̂ instead of the estimate — a labelled bound; the recorded
+    /// force estimate stays the sensorless one.
     pub fn tick_sensed(
         &mut self,
         now_clock: u64,
         measured: Measurements<'_>,
-        force_sensor_n: Option<[f64; 2]>,
-    ) -> TickOutput {
-        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
-        let n = self.joints();
+        reference: &dyn Fn(f64) -> TaskReference<T>,
+        force_sensor_n: Option<[f64; T]>,
+    ) -> TickOutput<N, T> {
         self.now_clock = now_clock;
+        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
+        let r = reference(t_s);
         let est = self.estimate(now_clock, measured);
-        // Without the mid-hold prediction, everything runs on the estimate led by `lead_s`.
-        let est = if self.cfg.mid_hold {
-            est
-        } else {
-            self.lead(est)
+        let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        let acted = match self.last {
+            Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
+            None => self.commands.acting_at(now_clock),
         };
-        let reference = self.reference_at(t_s);
-        // The external force: the model residual, or the momentum observer's.
-        let residual = self.residual(&est, &reference);
-        self.adapt_coulomb(&est, residual);
-        let acted = self.acted_mean(now_clock);
-        let q_ext = match self.momentum {
-            Some(mut m) => {
-                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-                let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-                let gen = if n == 1 {
-                    acted
-                } else {
-                    ArmModel::generalized_force(acted)
-                };
-                let qd_c = if n == 1 {
-                    qd
-                } else {
-                    self.coulomb_velocity(q, qd, &reference)
-                };
-                let r = m.update(&self.cfg.model, q, qd, qd_c, gen, n);
-                self.momentum = Some(m);
-                r
+        let mut s = self.state_at(&est, &r);
+        // (27): the model residual, the generalized external force.
+        let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
+        let mut q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
+        if self.cfg.adapt_coulomb.is_some() {
+            self.adapt_coulomb(&est, &q_ext);
+            let qd_c = self.last_qd_c;
+            task_law::set_coulomb_sign(&self.cfg.chain, &mut s, &qd_c);
+        }
+        if self.momentum.is_some() {
+            q_ext = self.momentum_update(&est, &s, SVector::from(acted));
+        }
+        if let Some(b) = self.cfg.force_bandwidth {
+            let pulse = self.cfg.encoder.pulse_rad();
+            for i in 0..N {
+                let g = b.gain(est[i].qd_rad_s, pulse, self.cfg.period_s);
+                self.edge_y[i] += g * (q_ext[i] - self.edge_y[i]);
             }
-            None => residual,
-        };
-        // Low-passed at what the edges carry (the improved chain's force path).
-        let q_ext = match self.edge_filter.as_mut() {
-            Some(f) => {
-                let rates = encoder_rates(&est);
-                f.update(q_ext, rates, n)
-            }
-            None => q_ext,
-        };
+            q_ext = SVector::from(self.edge_y);
+        }
         let sensorless = q_ext;
-        let q_ext = match force_sensor_n {
-            Some(f) if n == 1 => {
-                let q = est[0].q_rad;
-                let l = self.cfg.model.link2.length_m;
-                Vector2::new(l * (f[0] * q.cos() + f[1] * q.sin()), 0.0)
-            }
-            Some(f) => {
-                let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-                self.cfg.model.jacobian(q).transpose() * Vector2::from(f)
-            }
-            None => q_ext,
+        let detected = self.detect(&est, &s, SVector::from(acted), &sensorless);
+        if let Some(f) = force_sensor_n {
+            q_ext = s.jacobian.transpose() * SVector::from(f);
+        }
+        let react = match detected {
+            Some((_, _, true)) => self.reaction(&est),
+            _ => None,
         };
-        let (tau, tip_rates) = if self.cfg.mid_hold {
-            // The recorded estimate and the tip rates stay the current ones.
-            // The state is predicted to t + δ + T/2: so is the reference it is compared with.
-            let rates = self.law(&est, &reference, q_ext).1;
-            let ahead = self.reference_at(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
-            (self.law_mid_hold(&est, &ahead, q_ext), rates)
+        let tau: [f64; N] = if let Some(t) = react {
+            t
+        } else if self.cfg.mid_hold {
+            let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
+            self.law_mid_hold(&est, &ahead, &q_ext)
         } else {
-            self.law(&est, &reference, q_ext)
+            self.law(&est, &r, &q_ext).into()
         };
-        if let Some(f) = self
-            .tip_force(&est, sensorless)
-            .filter(|f| f.iter().all(|v| v.is_finite()))
-        {
-            self.last_force = [self.force_lp[0].update(f[0]), self.force_lp[1].update(f[1])];
+        if let Some(f) = tip_force(&s, &sensorless).filter(|f| f.iter().all(|v| v.is_finite())) {
+            for a in 0..T {
+                self.last_force[a] = self.force_lp[a].update(f[a]);
+            }
         }
         if let (Some(window_s), true) = (self.cfg.force_window_s, self.detector.is_some()) {
-            // In a held contact: the held-contact estimate's mean over the window.
             if let Some(f) = self
-                .held_contact_force(&est, &reference, acted)
+                .held_contact_force(&s, &SVector::from(acted))
                 .filter(|f| f.iter().all(|v| v.is_finite()))
             {
-                self.qs_window.push_back(Vector2::from(f));
+                self.window.push_back(f);
                 let keep = ((window_s / self.cfg.period_s).round() as usize).max(1);
-                while self.qs_window.len() > keep {
-                    self.qs_window.pop_front();
+                while self.window.len() > keep {
+                    self.window.pop_front();
                 }
-                let fq = self.qs_window.iter().sum::<Vector2<f64>>() / self.qs_window.len() as f64;
+                let fq = self.window.iter().sum::<SVector<f64, T>>() / self.window.len() as f64;
                 let w = self.weight;
-                self.last_force = [0, 1].map(|i| w * self.last_force[i] + (1.0 - w) * fq[i]);
+                for a in 0..T {
+                    self.last_force[a] = w * self.last_force[a] + (1.0 - w) * fq[a];
+                }
             }
         }
-        let surface_point_m = match tip_rates {
-            Some((t, xd, xdd)) => {
-                let f = Vector2::from(self.last_force);
-                let p = crate::shape::recover(self.cfg.shape, &t, &reference, f, xd, xdd);
-                [p[0], p[1]]
-            }
-            None => [f64::NAN; 2],
-        };
-        let model = &self.cfg.model;
-        let limits = [
-            model.link2.torque_limit_nm,
-            model.link3.map_or(0.0, |l| l.torque_limit_nm),
-        ];
-        let mut tau_cmd = [0.0; 2];
-        let mut clamped = [false; 2];
-        for i in 0..n {
-            tau_cmd[i] = tau[i].clamp(-limits[i], limits[i]);
+        let mut tau_cmd = [0.0; N];
+        let mut clamped = [false; N];
+        for i in 0..N {
+            let limit = self.cfg.chain.joints[i].torque_limit_nm;
+            tau_cmd[i] = tau[i].clamp(-limit, limit);
             clamped[i] = tau_cmd[i] != tau[i];
         }
         if self.detector.is_some() {
             // The weight for the next tick, from what this one saw.
-            self.weight = self.update_detector(&est, q_ext, &reference);
+            self.weight = self.update_detector(&est, &s, &q_ext, &r);
         }
         self.commands.push(now_clock, tau_cmd);
         self.last = Some((now_clock, est));
+        let xd = s.jacobian * s.qd_rad_s;
+        let xdd = s.jacobian * qdd + s.jdot_qd;
         TickOutput {
             tau_cmd_nm: tau_cmd,
             clamped,
             estimate: est,
             force_est_n: self.last_force,
-            reference,
-            surface_point_m,
+            reference: r,
+            tip_velocity_m_s: xd.into(),
+            tip_acceleration_m_s2: xdd.into(),
+            residual_nm: detected.map_or([0.0; N], |d| d.0),
+            collision_ratio: detected.map_or(0.0, |d| d.1),
+            collision: detected.is_some_and(|d| d.2),
         }
     }
 }
 
-/// Each joint's rate in its own encoder coordinate (θ̇2, φ̇ = θ̇3 − θ̇2) from the absolute
-/// estimates.
-fn encoder_rates(est: &[JointEstimate; 2]) -> [f64; 2] {
-    [est[0].qd_rad_s, est[1].qd_rad_s - est[0].qd_rad_s]
+/// The tip force of a joint-space force: F = (J Jᵀ)⁻¹ J Q (J⁻ᵀ Q where J is square), on a
+/// redundant chain the dynamically consistent F = J̄ᵀ Q (both F itself for Q = Jᵀ F); `None`
+/// where the inverse is singular.
+fn tip_force<const N: usize, const T: usize>(
+    s: &ChainState<N, T>,
+    q: &SVector<f64, N>,
+) -> Option<SVector<f64, T>> {
+    let j = &s.jacobian;
+    if N > T {
+        return task_law::NullSpace::at(s).map(|ns| ns.jbar.transpose() * q);
+    }
+    if T > N {
+        // Fewer joints than axes (link 2 alone): the least force that makes Q, J (JᵀJ)⁻¹ Q.
+        return (j.transpose() * j).try_inverse().map(|inv| j * (inv * q));
+    }
+    (j * j.transpose()).try_inverse().map(|inv| inv * (j * q))
+}
+
+/// The plan's first N coordinates as the joints' references (q0, q̇0, q̈0), for the joint law.
+fn joint_reference<const N: usize, const T: usize>(
+    r: &TaskReference<T>,
+) -> (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>) {
+    let pick =
+        |v: &SVector<f64, T>| SVector::<f64, N>::from_fn(|i, _| if i < T { v[i] } else { 0.0 });
+    (pick(&r.x0), pick(&r.xd0), pick(&r.xdd0))
 }

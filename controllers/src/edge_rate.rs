@@ -18,9 +18,7 @@
 //! it falls to f_min. An impact on a moving arm is seen at full speed; the slow corrections of a
 //! joint creeping an edge every tens of ms are smoothed over as many.
 
-use crate::model::ArmModel;
 use crate::error::ControllerError;
-use nalgebra::Vector2;
 
 /// The filter's settings (world file `[estimator]`, `force_edge_share`, `force_min_hz`,
 /// `force_max_hz`).
@@ -35,6 +33,20 @@ pub struct EdgeRateBandwidth {
 }
 
 impl EdgeRateBandwidth {
+    /// The settings, refused with their key unless κ > 0 and 0 < f_min ≤ f_max < ∞.
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        crate::error::require_positive("estimator.force_edge_share", self.share)?;
+        crate::error::require_positive("estimator.force_min_hz", self.min_hz)?;
+        if !(self.max_hz.is_finite() && self.max_hz >= self.min_hz) {
+            return Err(ControllerError::Invalid {
+                field: "estimator.force_max_hz",
+                requirement: "finite and ≥ estimator.force_min_hz",
+                value: self.max_hz,
+            });
+        }
+        Ok(())
+    }
+
     /// The bandwidth at a joint's encoder rate `rate_rad_s` for pulses of `pulse_rad`:
     /// κ|φ̇|/Δ between the bounds, Hz.
     pub fn bandwidth_hz(&self, rate_rad_s: f64, pulse_rad: f64) -> f64 {
@@ -48,93 +60,31 @@ impl EdgeRateBandwidth {
     }
 }
 
-/// The filter's state: the generalized force estimate filtered in the motors' coordinates.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EdgeRateFilter {
-    cfg: EdgeRateBandwidth,
-    period_s: f64,
-    pulse_rad: f64,
-    y: Vector2<f64>,
-}
-
-impl EdgeRateFilter {
-    /// The filter at control period `period_s` for an encoder of pulse angle `pulse_rad`.
-    pub fn new(
-        cfg: EdgeRateBandwidth,
-        period_s: f64,
-        pulse_rad: f64,
-    ) -> Result<Self, ControllerError> {
-        crate::error::require_positive("estimator.force_edge_share", cfg.share)?;
-        crate::error::require_positive("estimator.force_min_hz", cfg.min_hz)?;
-        if !(cfg.max_hz.is_finite() && cfg.max_hz >= cfg.min_hz) {
-            return Err(ControllerError::Invalid {
-                field: "estimator.force_max_hz",
-                requirement: "finite and ≥ estimator.force_min_hz",
-                value: cfg.max_hz,
-            });
-        }
-        Ok(Self {
-            cfg,
-            period_s,
-            pulse_rad,
-            y: Vector2::zeros(),
-        })
-    }
-
-    /// The bandwidth of encoder coordinate i at its rate `rate_rad_s`, Hz.
-    pub fn bandwidth_hz(&self, rate_rad_s: f64) -> f64 {
-        self.cfg.bandwidth_hz(rate_rad_s, self.pulse_rad)
-    }
-
-    /// One tick: the generalized force estimate `q_ext` (absolute coordinates), the encoder
-    /// coordinates' rates; `joints` = 1 for link 2 alone. Returns the filtered estimate.
-    pub fn update(
-        &mut self,
-        q_ext: Vector2<f64>,
-        rates_rad_s: [f64; 2],
-        joints: usize,
-    ) -> Vector2<f64> {
-        let x = if joints == 1 {
-            Vector2::new(q_ext[0], 0.0)
-        } else {
-            ArmModel::motor_torques(q_ext)
-        };
-        for i in 0..joints.min(2) {
-            let g = self.cfg.gain(rates_rad_s[i], self.pulse_rad, self.period_s);
-            self.y[i] += g * (x[i] - self.y[i]);
-        }
-        if joints == 1 {
-            Vector2::new(self.y[0], 0.0)
-        } else {
-            ArmModel::generalized_force(self.y)
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const PULSE: f64 = std::f64::consts::TAU / 8000.0;
 
-    fn filter() -> EdgeRateFilter {
+    fn filter() -> EdgeRateBandwidth {
         let cfg = EdgeRateBandwidth {
             share: 0.15,
             min_hz: 2.0,
             max_hz: 80.0,
         };
-        EdgeRateFilter::new(cfg, 0.002, PULSE).unwrap()
+        cfg.validate().unwrap();
+        cfg
     }
 
     /// The bandwidth follows the edge rate between its bounds: κ|φ̇|/Δ.
     #[test]
     fn bandwidth_is_a_share_of_the_edge_rate() {
         let f = filter();
-        assert_eq!(f.bandwidth_hz(0.0), 2.0);
-        assert_eq!(f.bandwidth_hz(10.0), 80.0);
+        assert_eq!(f.bandwidth_hz(0.0, PULSE), 2.0);
+        assert_eq!(f.bandwidth_hz(10.0, PULSE), 80.0);
         // 0.1 rad/s: 127.3 edges/s, 15 % of it.
         let want = 0.15 * 0.1 / PULSE;
-        assert!((f.bandwidth_hz(-0.1) - want).abs() < 1e-9);
+        assert!((f.bandwidth_hz(-0.1, PULSE) - want).abs() < 1e-9);
     }
 
     /// A step of external torque at a fast joint is followed as a first-order lag at f_max; at
@@ -142,10 +92,10 @@ mod tests {
     #[test]
     fn a_step_is_followed_at_the_joint_s_bandwidth() {
         for (rate, hz) in [(5.0, 80.0), (0.0, 2.0)] {
-            let mut f = filter();
+            let f = filter();
             let mut y = 0.0;
             for _ in 0..10 {
-                y = f.update(Vector2::new(1.0, 0.0), [rate, 0.0], 1)[0];
+                y += f.gain(rate, PULSE, 0.002) * (1.0 - y);
             }
             let want = 1.0 - (-std::f64::consts::TAU * hz * 0.002 * 10.0).exp();
             assert!((y - want).abs() < 1e-12, "{rate} rad/s: {y} vs {want}");
@@ -159,6 +109,6 @@ mod tests {
             min_hz: 5.0,
             max_hz: 2.0,
         };
-        assert!(EdgeRateFilter::new(bad, 0.002, PULSE).is_err());
+        assert!(bad.validate().is_err());
     }
 }

@@ -24,8 +24,8 @@
 //! then a first-order low-pass y_k = y_{k−1} + α (x_k − y_{k−1}), α = 1 − exp(−2π f_c T)
 //! (f_c = 0 disables it).
 
-use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::error::ControllerError;
+use crate::sensor::{EncoderSample, EncoderSpec};
 use serde::{Deserialize, Serialize};
 
 /// How velocity is taken from pulse times.

@@ -41,8 +41,8 @@
 //! The estimate handed on is (θ̂, ω̂, a_m + d̂) at the tick; d̂ times the inertia is the
 //! disturbance torque, which the controller's residual force estimate then reads.
 
-use crate::sensor::{EncoderSample, EncoderSpec};
 use crate::error::ControllerError;
+use crate::sensor::{EncoderSample, EncoderSpec};
 use nalgebra::{Matrix3, Vector3};
 
 /// The filter's tuning (world file `[estimator]`, `kalman_*`).

@@ -30,14 +30,14 @@
 //! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
 //! - [`task_law`]: the same laws for any chain — (12)/(A17) in task space, inertia shaping by
 //!   F̂, (28) per joint — in relative coordinates, sizes fixed at compile time (issue 27).
-//! - [`chain_controller`]: the paper's chain for any serial arm, N joints and T task axes
-//!   (issue 27; the 2-DOF `controller` gives the same torques as the paper's chain).
 //! - [`chain_space`]: Appendix 5's Ω (its torque and stability layers) for any square chain.
 //! - [`command_log`]: the controller's log of its commands and the torque they make when.
-//! - [`controller`]: the tick — sample, estimate, compute, hold.
+//! - [`settings`]: the world's controller sections as read (the settings every arm shares; the
+//!   paper's arm's model, law and plan).
+//! - [`controller`]: the one controller, for any serial chain of N joints on T task axes — the
+//!   tick: sample, estimate, compute, hold.
 
 pub mod chain;
-pub mod chain_controller;
 pub mod chain_space;
 pub mod collision;
 pub mod command_log;
@@ -57,14 +57,16 @@ pub mod observer;
 pub mod path;
 pub mod seeded;
 pub mod sensor;
+pub mod settings;
 pub mod shape;
 pub mod space;
 pub mod task_law;
 
-pub use controller::{Controller, ControllerConfig, Law, TickOutput};
+pub use controller::{ChainLaw, Controller, ControllerConfig, Measurements, TickOutput};
 pub use error::ControllerError;
 pub use estimator::{AccelStencil, EstimatorConfig, JointEstimate, VelocityMethod};
 pub use impedance::{CartesianTarget, JointTarget, Reference};
 pub use model::{ArmModel, LinkParams};
 pub use path::{Geometry, Path, Plan, TimeLaw};
 pub use sensor::{EncoderSample, EncoderSpec};
+pub use settings::{ControllerSettings, Law};

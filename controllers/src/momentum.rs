@@ -23,9 +23,8 @@
 //! (known to the controller: its commands and its output delay), the velocity the estimator's,
 //! and İθ̇ by a forward difference of I along θ̇.
 
-use crate::model::ArmModel;
 use crate::error::ControllerError;
-use nalgebra::{SVector, Vector2};
+use nalgebra::SVector;
 
 /// The observer's recursion for N joints, given each tick's momentum p and model part
 /// ṗ_model = Ṁq̇ − D q̇ − c − g − f of ṗ: what every arm's observer shares.
@@ -78,56 +77,10 @@ impl<const N: usize> MomentumCore<N> {
     }
 }
 
-/// The generalized-momentum observer of the 2-DOF arm: r → the external torque at bandwidth K_O.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MomentumObserver {
-    core: MomentumCore<2>,
-}
-
-impl MomentumObserver {
-    /// The observer of bandwidth `bandwidth_hz` (K_O = 2π f_O) at control period `period_s`.
-    pub fn new(bandwidth_hz: f64, period_s: f64) -> Result<Self, ControllerError> {
-        Ok(Self {
-            core: MomentumCore::new(bandwidth_hz, period_s)?,
-        })
-    }
-
-    /// One tick with the state (θ, θ̇) now, the velocity whose sign the model's Coulomb term
-    /// follows (the controller's choice, as in its residual), and the generalized force
-    /// `q_acted` that acted over the period that just ended; `joints` = 1 for link 2 alone.
-    /// Returns r ≈ Q_ext.
-    pub fn update(
-        &mut self,
-        model: &ArmModel,
-        q: Vector2<f64>,
-        qd: Vector2<f64>,
-        qd_coulomb: Vector2<f64>,
-        q_acted: Vector2<f64>,
-        joints: usize,
-    ) -> Vector2<f64> {
-        let (p, model_part) = if joints == 1 {
-            let a = model.link2;
-            let p = Vector2::new(a.inertia_kgm2 * qd[0], 0.0);
-            let m = -a.viscous_nms_rad * qd[0] - model.c_terms_1dof(q[0], qd[0]);
-            (p, Vector2::new(m, 0.0))
-        } else {
-            let inertia = model.inertia(q);
-            let eps = 1e-6;
-            let idot = (model.inertia(q + qd * eps) - inertia) / eps;
-            let m = idot * qd
-                - model.viscous() * qd
-                - model.coriolis(q, qd)
-                - model.gravity(q)
-                - model.coulomb(qd_coulomb);
-            (inertia * qd, m)
-        };
-        self.core.update(p, model_part, q_acted)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::ArmModel;
 
     /// Link 2 alone driven by a known torque plus an unknown constant 0.3 N·m: integrated
     /// finely, the observer's output rises to 0.3 N·m as 1 − e^{−K_O T k}.
@@ -138,7 +91,7 @@ mod tests {
         model.link2.coulomb_nm = 0.0;
         let a = model.link2;
         let (dt, t_ctrl) = (1e-5, 0.001);
-        let mut obs = MomentumObserver::new(10.0, t_ctrl).unwrap();
+        let mut obs = MomentumCore::<1>::new(10.0, t_ctrl).unwrap();
         let (mut q, mut qd) = (0.1, 0.0);
         let steps = (t_ctrl / dt).round() as usize;
         let tau_ext = 0.3;
@@ -153,8 +106,10 @@ mod tests {
                     q += qd * dt;
                 }
             }
-            let (qv, qdv) = (Vector2::new(q, 0.0), Vector2::new(qd, 0.0));
-            r = obs.update(&model, qv, qdv, qdv, Vector2::new(tau, 0.0), 1)[0];
+            // p = I θ̇, and ṗ's model part −Dv θ̇ − C(θ, θ̇) (link 2 alone: no İ).
+            let p = SVector::from([a.inertia_kgm2 * qd]);
+            let model_part = SVector::from([-a.viscous_nms_rad * qd - model.c_terms_1dof(q, qd)]);
+            r = obs.update(p, model_part, SVector::from([tau]))[0];
             tau = 0.5 * (k as f64 * 0.01).sin();
             let t = k as f64 * t_ctrl;
             let pole = (-std::f64::consts::TAU * 10.0 * t_ctrl).exp();

@@ -23,7 +23,7 @@ fn t() -> Matrix2<f64> {
 fn the_paper_arm_as_a_chain_equals_a5_to_a7() {
     let mut arm = ArmModel::paper();
     arm.coulomb_band_rad_s = 0.02;
-    let model = SerialChain::from_arm(&arm);
+    let model = SerialChain::dd2(&arm);
     let mut data = model.data();
     let mut rng = Uniform(27);
     for _ in 0..100 {
@@ -101,7 +101,7 @@ fn the_paper_arm_as_a_chain_equals_a5_to_a7() {
 fn link2_alone_is_the_pendulum_22() {
     let mut arm = ArmModel::paper();
     arm.link3 = None;
-    let model = SerialChain::from_arm(&arm);
+    let model = SerialChain::dd2(&arm);
     assert_eq!(model.dof(), 1);
     let mut data = model.data();
     let mut rng = Uniform(22);
@@ -274,7 +274,7 @@ fn the_dd3_arm_has_table_3s_inertia_about_axis_1_hanging() {
     // At q1 = 0 the plane's dynamics are the 2-DOF arm's: the lower 2 × 2 block and the tip.
     let q = [0.0, 0.4, -0.9];
     let m = crba(&model, &mut data, &q).clone();
-    let planar = SerialChain::from_arm(&arm);
+    let planar = SerialChain::dd2(&arm);
     let mut pd = planar.data();
     let m2 = crba(&planar, &mut pd, &q[1..]).clone();
     for i in 0..2 {

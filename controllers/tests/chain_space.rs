@@ -28,7 +28,7 @@ fn on_the_2dof_arm_omegas_layers_are_spaces() {
     let arm = ArmModel::paper();
     let target = CartesianTarget::from_ratios(4.727, [10.0, 5.0], [1.0, 1.0], [0.5, 0.5]);
     let planar = Space::new(&arm, &target, true);
-    let chain = SerialChain::from_arm(&arm);
+    let chain = SerialChain::dd2(&arm);
     let tt = task(&target);
     let generic = ChainSpace {
         chain: &chain,
@@ -84,7 +84,7 @@ fn generic_kappa(chain: &SerialChain, q: &Vector2<f64>) -> f64 {
 fn on_the_3dof_arm_an_in_plane_demand_is_the_2dof_arms() {
     let arm = ArmModel::paper();
     let dd3 = SerialChain::dd3(&arm, &LinkParams::paper_link1(), 0.02);
-    let dd2 = SerialChain::from_arm(&arm);
+    let dd2 = SerialChain::dd2(&arm);
     let t3 = TaskTarget {
         mass_kg: Vector3::new(0.5, 0.5, 0.5),
         damping_n_s_m: Vector3::new(5.0, 5.0, 5.0),

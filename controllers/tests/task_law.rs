@@ -28,7 +28,7 @@ fn t() -> Matrix2<f64> {
 fn on_the_2dof_arm_the_chain_laws_are_a17_and_inertia_shaping() {
     let mut arm = ArmModel::paper();
     arm.coulomb_band_rad_s = 0.02;
-    let chain = SerialChain::from_arm(&arm);
+    let chain = SerialChain::dd2(&arm);
     let mut data = chain.data();
     let target = CartesianTarget::from_ratios(4.727, [20.0, 75.0], [1.0, 2.0], [0.1, 0.3]);
     let task = TaskTarget {
@@ -78,7 +78,7 @@ fn on_the_2dof_arm_the_chain_laws_are_a17_and_inertia_shaping() {
 fn per_joint_28_is_the_1dof_law_on_link2_alone() {
     let mut arm = ArmModel::paper();
     arm.link3 = None;
-    let chain = SerialChain::from_arm(&arm);
+    let chain = SerialChain::dd2(&arm);
     let mut data = chain.data();
     let (m, b, k) = assign(arm.link2.inertia_kgm2, 70.0, 2.0, 0.1);
     let target = JointTarget {
@@ -185,7 +185,7 @@ fn on_the_3dof_arm_the_tip_obeys_the_target_on_every_axis() {
 fn forward_dynamics_is_the_2dof_models_predicted_acceleration() {
     let mut arm = ArmModel::paper();
     arm.coulomb_band_rad_s = 0.02;
-    let chain = SerialChain::from_arm(&arm);
+    let chain = SerialChain::dd2(&arm);
     let mut data = chain.data();
     let mut rng = Uniform(41);
     for _ in 0..100 {

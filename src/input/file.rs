@@ -9,8 +9,8 @@
 //! encoders on a 1 MHz clock, a 2 ms control period.
 
 use crate::params::{Contact, Obstacle, Pendulum, Sensing, Surface};
-use controllers::controller::{CoulombSign, Feedback};
 use controllers::kalman::{KalmanConfig, NoEdge};
+use controllers::settings::{CoulombSign, Feedback};
 use controllers::shape::ShapeMethod;
 use controllers::{AccelStencil, EstimatorConfig, LinkParams, VelocityMethod};
 use serde::Deserialize;

@@ -377,8 +377,12 @@ fn refuse_renamed(table: &toml::Table, file: &str) -> Result<(), WorldError> {
             }
         }
     }
-    let renamed = RENAMED.iter().map(|(old, new)| (old, format!("was renamed: use `{new}`")));
-    let removed = REMOVED.iter().map(|(old, instead)| (old, format!("was removed: {instead}")));
+    let renamed = RENAMED
+        .iter()
+        .map(|(old, new)| (old, format!("was renamed: use `{new}`")));
+    let removed = REMOVED
+        .iter()
+        .map(|(old, instead)| (old, format!("was removed: {instead}")));
     for (old, problem) in renamed.chain(removed) {
         let mut at = Some(table);
         let parts: Vec<&str> = old.split('.').collect();

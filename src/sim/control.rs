@@ -1,4 +1,4 @@
-//! The controller the schedule calls at its seam: the one [`ChainController`] for every arm —
+//! The controller the schedule calls at its seam: the one [`Controller`] for every arm —
 //! on the paper's 2-DOF arm (or link 2 alone) on the plane's two axes (y, z), on the 3-DOF arm
 //! (`[arm] kind = "dd3"`) and a URDF arm of 6 or 7 joints (`[arm] kind = "urdf"`) on the three
 //! world axes. Relative coordinates inside the controller; the recording keeps the paper's
@@ -6,9 +6,7 @@
 
 use super::plant::Joints;
 use crate::params::{PathPlane, RunConfig, SpatialLaw, MAX_JOINTS};
-use controllers::chain_controller::{
-    ChainController, ChainControllerConfig, ChainLaw, ChainMeasurements, ChainTick,
-};
+use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements, TickOutput};
 use controllers::sensor::EncoderSample;
 use controllers::task_law::{TaskAxes, TaskReference};
 use controllers::{ControllerError, JointEstimate, Path};
@@ -58,7 +56,7 @@ impl ControlOut {
     /// The chain controller's tick (relative estimates; on the paper's arm joint 3 the last)
     /// with the force and X0 already in the world.
     fn chain<const N: usize, const T: usize>(
-        o: &ChainTick<N, T>,
+        o: &TickOutput<N, T>,
         force_n: [f64; 3],
         x0_m: [f64; 3],
         paper: bool,
@@ -103,7 +101,7 @@ pub enum ArmControl {
 /// and its plan on (y, z).
 pub struct PlanarArm<const N: usize> {
     /// The controller.
-    controller: ChainController<N, 2>,
+    controller: Controller<N, 2>,
     /// X0(t) (θ0(t) for a joint-space law).
     path: Path,
     /// Whether Ẍ0 is fed forward.
@@ -120,7 +118,7 @@ pub struct PlanarArm<const N: usize> {
 /// its plan.
 pub struct SpatialArm<const N: usize> {
     /// The controller.
-    controller: ChainController<N, 3>,
+    controller: Controller<N, 3>,
     /// X0(t).
     plan: SpatialPlan,
     /// The paper's 3-DOF arm (its recorded angles the paper's absolute θ2, θ3), not a URDF's.
@@ -130,12 +128,12 @@ pub struct SpatialArm<const N: usize> {
 impl<const N: usize> SpatialArm<N> {
     /// The chain controller from `settings`, following `plan`.
     fn new(
-        settings: ChainControllerConfig<3>,
+        settings: ControllerConfig<3>,
         plan: SpatialPlan,
         paper: bool,
     ) -> Result<Box<Self>, ControllerError> {
         Ok(Box::new(Self {
-            controller: ChainController::new(settings)?,
+            controller: Controller::new(settings)?,
             plan,
             paper,
         }))
@@ -220,14 +218,14 @@ fn measurements<'a, const N: usize>(
     true_state: Option<&'a [JointEstimate]>,
     paper: bool,
     rel: &'a mut [JointEstimate; N],
-) -> ChainMeasurements<'a> {
+) -> Measurements<'a> {
     match true_state {
         Some(states) if paper => {
             *rel = relative(states);
-            ChainMeasurements::TrueState(&rel[..])
+            Measurements::TrueState(&rel[..])
         }
-        Some(states) => ChainMeasurements::TrueState(states),
-        None => ChainMeasurements::Encoders(samples),
+        Some(states) => Measurements::TrueState(states),
+        None => Measurements::Encoders(samples),
     }
 }
 
@@ -243,8 +241,7 @@ impl ArmControl {
             };
             let chain = s.chain(&c.model);
             let joints = chain.dof();
-            let mut settings =
-                ChainControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, law);
+            let mut settings = ControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, law);
             settings.posture = s.posture.clone();
             settings.collision = s.collision.clone();
             let plan = SpatialPlan {
@@ -265,7 +262,7 @@ impl ArmControl {
                 }),
             };
         }
-        let settings = ChainControllerConfig::from_planar(c)?;
+        let settings = ControllerConfig::planar(c)?;
         let shape = match c.law {
             controllers::Law::Cartesian(t) => Some((t, c.shape)),
             _ => None,
@@ -273,13 +270,13 @@ impl ArmControl {
         let (path, feed_forward) = (c.path.clone(), c.feed_forward);
         Ok(match settings.chain.dof() {
             1 => Self::Link2(Box::new(PlanarArm {
-                controller: ChainController::new(settings)?,
+                controller: Controller::new(settings)?,
                 path,
                 feed_forward,
                 shape,
             })),
             _ => Self::Planar(Box::new(PlanarArm {
-                controller: ChainController::new(settings)?,
+                controller: Controller::new(settings)?,
                 path,
                 feed_forward,
                 shape,

@@ -7,13 +7,13 @@ use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
 use crate::params::SpatialLaw;
-use controllers::chain_controller::JointRelease;
 use controllers::collision::{CollisionConfig, Reaction, Residual};
-use controllers::controller::CoulombAdaptation;
+use controllers::controller::JointRelease;
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
 use controllers::fallback::ContactFallback;
 use controllers::identify::{IdJoint, IdentifyTarget};
+use controllers::settings::CoulombAdaptation;
 use controllers::task_law::{Posture, TaskTarget};
 use controllers::{ArmModel, CartesianTarget, EstimatorConfig, JointTarget, Law};
 use nalgebra::{Vector2, Vector3};
@@ -107,7 +107,7 @@ pub fn fallback(world: &World) -> Result<Option<ContactFallback>, WorldError> {
         }
     }
     let s = &world.spec;
-    if s.controller.feedback != controllers::controller::Feedback::Force
+    if s.controller.feedback != controllers::settings::Feedback::Force
         || s.estimator.acceleration != crate::input::file::AccelSource::Kalman
     {
         return Err(world.invalid(

@@ -18,7 +18,7 @@ use super::file::{AccelSource, ForceSource, Predict};
 use super::{World, WorldError};
 use crate::params::{Knobs, Provenance, RunConfig, SpatialControl};
 use controllers::kalman::KalmanConfig;
-use controllers::ControllerConfig;
+use controllers::ControllerSettings;
 
 impl World {
     /// The controller's belief of the delay from a tick to its torque acting: `[estimator]
@@ -78,7 +78,7 @@ impl World {
         let actuation = actuation::actuation(world)?;
         let est = &s.estimator;
         let c = &s.controller;
-        let controller = ControllerConfig {
+        let controller = ControllerSettings {
             model,
             law,
             acceleration_term: c.acceleration_term,
