@@ -301,16 +301,9 @@ pub struct Controller<const N: usize, const T: usize> {
 }
 
 impl<const N: usize, const T: usize> Controller<N, T> {
-    /// The controller, refusing a chain of another joint count than N, a task of more axes than
-    /// joints, or impossible settings.
-    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, ControllerError> {
-        if cfg.chain.dof() != N {
-            return Err(ControllerError::Invalid {
-                field: "arm",
-                requirement: "a chain with as many joints as the controller is built for",
-                value: cfg.chain.dof() as f64,
-            });
-        }
+    /// The settings' checks, each refused with its key; (28)'s targets per joint under the
+    /// joint law.
+    fn validate(cfg: &ControllerConfig<T>) -> Result<Option<JointSpaceTarget<N>>, ControllerError> {
         let joint_target = match &cfg.law {
             ChainLaw::Cartesian(_) if T > N => {
                 return Err(ControllerError::Invalid {
@@ -389,6 +382,20 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 value: cfg.output_delay_s,
             });
         }
+        Ok(joint_target)
+    }
+
+    /// The controller, refusing a chain of another joint count than N, a task of more axes than
+    /// joints, or impossible settings.
+    pub fn new(cfg: ControllerConfig<T>) -> Result<Self, ControllerError> {
+        if cfg.chain.dof() != N {
+            return Err(ControllerError::Invalid {
+                field: "arm",
+                requirement: "a chain with as many joints as the controller is built for",
+                value: cfg.chain.dof() as f64,
+            });
+        }
+        let joint_target = Self::validate(&cfg)?;
         crate::error::require_positive("control period_s", cfg.period_s)?;
         let estimators = (0..N)
             .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
@@ -726,6 +733,19 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         q_ext: &SVector<f64, N>,
     ) -> SVector<f64, N> {
         let s = self.state_at(est, r);
+        self.law_at(&s, est, r, q_ext)
+    }
+
+    /// [`Self::law`] with the chain's quantities at `est` already computed (`s`, from
+    /// [`Self::state_at`]).
+    fn law_at(
+        &mut self,
+        s: &ChainState<N, T>,
+        est: &[JointEstimate; N],
+        r: &TaskReference<T>,
+        q_ext: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        let s = *s;
         let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
         // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
@@ -822,33 +842,52 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         })
     }
 
-    /// The state at the middle of the coming hold interval if `tau` is commanded now: `est`
-    /// carried over the output delay under the commands that act then, then T/2 under `tau`,
-    /// each by the model's acceleration plus the disturbance d̂ = θ̈ − a_m(acting now).
-    fn predicted_state(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> [JointEstimate; N] {
+    /// The first part of the mid-hold prediction, the same whatever is commanded now: `est`
+    /// carried over the output delay under the commands that act then, by the model's
+    /// acceleration plus the disturbance d̂ = θ̈ − a_m(acting now). Returns the state there and
+    /// a_m(acting now).
+    fn predicted_delay(
+        &mut self,
+        est: &[JointEstimate; N],
+    ) -> ([JointEstimate; N], SVector<f64, N>) {
         let now = self.now_clock;
         let a_acting = self.predicted(est, self.commands.acting_at(now));
         let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
-        let advance = |this: &mut Self, x: &mut [JointEstimate; N], torque: [f64; N], h: f64| {
-            let a_m = this.predicted(x, torque);
-            for i in 0..N {
-                let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
-                x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
-                x[i].qd_rad_s += a * h;
-                x[i].qdd_rad_s2 = a;
-            }
-        };
         let mut start = now;
         let pieces = self
             .commands
             .acting_pieces(now, now + self.commands.delay_clock());
         for (until, torque) in pieces {
-            advance(self, &mut x, torque, (until - start) as f64 * clock_s);
+            self.advance(
+                &mut x,
+                est,
+                &a_acting,
+                torque,
+                (until - start) as f64 * clock_s,
+            );
             start = until;
         }
-        advance(self, &mut x, tau, 0.5 * self.cfg.period_s);
-        x
+        (x, a_acting)
+    }
+
+    /// `x` advanced by `h` under the joint torques `torque`: the model's acceleration at `x`
+    /// plus the disturbance d̂ = θ̈(est) − a_acting, held over `h`.
+    fn advance(
+        &mut self,
+        x: &mut [JointEstimate; N],
+        est: &[JointEstimate; N],
+        a_acting: &SVector<f64, N>,
+        torque: [f64; N],
+        h: f64,
+    ) {
+        let a_m = self.predicted(x, torque);
+        for i in 0..N {
+            let a = a_m[i] + (est[i].qdd_rad_s2 - a_acting[i]);
+            x[i].q_rad += x[i].qd_rad_s * h + 0.5 * a * h * h;
+            x[i].qd_rad_s += a * h;
+            x[i].qdd_rad_s2 = a;
+        }
     }
 
     /// The law on the state predicted to mid-hold, τ = law(x̂(τ)), by Newton's method on
@@ -860,14 +899,22 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         ahead: &TaskReference<T>,
         q_ext: &SVector<f64, N>,
     ) -> [f64; N] {
+        // The state at the middle of the coming hold interval if τ is commanded now: the
+        // delay's part (the same for every τ) once, then T/2 under τ.
+        let (delayed, a_acting) = self.predicted_delay(est);
+        let half = 0.5 * self.cfg.period_s;
         let g = |this: &mut Self, tau: [f64; N]| -> SVector<f64, N> {
-            let x = this.predicted_state(est, tau);
+            let mut x = delayed;
+            this.advance(&mut x, est, &a_acting, tau, half);
             SVector::from(tau) - this.law(&x, ahead, q_ext)
         };
         let mut tau = self.commands.held();
-        let start = g(self, tau).norm();
-        for _ in 0..2 {
-            let g0 = g(self, tau);
+        let mut g0 = g(self, tau);
+        let start = g0.norm();
+        for step in 0..2 {
+            if step > 0 {
+                g0 = g(self, tau);
+            }
             let eps = 1e-3;
             let mut jac = nalgebra::SMatrix::<f64, N, N>::identity();
             for j in 0..N {
@@ -964,7 +1011,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let r = reference(t_s);
         let est = self.estimate(now_clock, measured);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
+        // The mean torque of the period just ended: for the momentum observers and the
+        // held-contact force only (nothing else reads it).
+        let needs_acted = self.momentum.is_some()
+            || self.detection.is_some()
+            || (self.cfg.force_window_s.is_some() && self.detector.is_some());
         let acted = match self.last {
+            _ if !needs_acted => [0.0; N],
             Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
             None => self.commands.acting_at(now_clock),
         };
@@ -1003,7 +1056,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
             self.law_mid_hold(&est, &ahead, &q_ext)
         } else {
-            self.law(&est, &r, &q_ext).into()
+            // The tick's own state: computed once, shared with the law.
+            self.law_at(&s, &est, &r, &q_ext).into()
         };
         if let Some(f) = tip_force(&s, &sensorless).filter(|f| f.iter().all(|v| v.is_finite())) {
             for a in 0..T {
