@@ -1,5 +1,6 @@
-//! The paper's chain for any serial arm (issue 27): the tick of [`crate::controller`] over
-//! [`crate::chain`]'s model, N joints and T task axes fixed at compile time.
+//! The one controller, for every arm (issues 27, 35): the tick — sample, estimate, compute,
+//! hold — over [`crate::chain`]'s model, N joints and T task axes fixed at compile time. The
+//! paper's arm is the chain [`SerialChain::dd2`] (link 2 alone a chain of one joint).
 //!
 //! Per tick: each joint's encoder registers give its relative angle, its rate from the pulse
 //! interval and its θ̈ from the four-point stencil and low-pass ([`JointEstimator`], the
@@ -18,7 +19,7 @@
 //! each torque that acted since the previous tick, and θ̈ = a_m + d̂ under the torque acting
 //! now — the improved chain's estimator.
 //!
-//! The improved chain's other parts, as [`crate::controller::Controller`] has them: with
+//! The improved chain's other parts: with
 //! `mid_hold`, the law on the state predicted to the middle of the coming hold interval past
 //! the output delay, solved for the torque that drives the prediction (Newton, two steps);
 //! with `force_bandwidth`, Q̂_ext low-passed per joint at a share of its edge rate
@@ -40,8 +41,8 @@
 //! With `observer_hz`, θ̈ from the model-based observer per joint ([`crate::observer`]); with
 //! `lead_s`, the law on the estimate led that far; with `adapt_coulomb` (and the fallback),
 //! each joint's Coulomb friction learnt online while the arm moves free. Each tick also gives the tip's rates, from which a caller recovers the surface
-//! path (29)–(31) on a planar task. On the 2-DOF arm it gives the same torques as
-//! `Controller` configured alike (tests/chain_controller.rs). The reference comes from the
+//! path (29)–(31) on a planar task. On the paper's arm it commands the closed forms of
+//! [`crate::impedance`], [`crate::identify`] and [`crate::excite`] (tests/controller.rs). The reference comes from the
 //! caller's plan on the task's axes, asked at any time (the mid-hold prediction asks ahead).
 
 use crate::chain::{ChainData, SerialChain};
@@ -65,7 +66,7 @@ use crate::task_law::{
 use nalgebra::{SMatrix, SVector};
 use std::collections::VecDeque;
 
-/// What the chain controller is told.
+/// What the controller is told: its chain, task axes and law, and the settings every arm shares.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerConfig<const T: usize> {
     /// The controller's model of the arm.
@@ -162,7 +163,7 @@ pub struct JointRelease {
 }
 
 impl<const T: usize> ControllerConfig<T> {
-    /// The 2-DOF controller's estimator, filter and chain settings `c` for the law on another
+    /// The world's estimator, filter and chain settings `c` for the law on another
     /// arm and task: `chain` (the controller's model), `target` on `axes`. `c`'s own model, law
     /// and path are not used.
     pub fn with_settings(
@@ -199,7 +200,7 @@ impl<const T: usize> ControllerConfig<T> {
 }
 
 impl ControllerConfig<2> {
-    /// The 2-DOF world's controller settings `c` as the chain controller's, on the chain of its
+    /// The 2-DOF world's controller settings `c` as the one controller's, on the chain of its
     /// model ([`SerialChain::dd2`]: one joint for link 2 alone, two with link 3) and the
     /// planar task (y, z), with `c`'s law: the Cartesian law, (28) on link 2, (23) on joint 2
     /// or 3, the excitation, or none.

@@ -25,7 +25,7 @@ pub const RENAMED: &[(&str, &str)] = &[
 /// Keys that no longer exist, each with what to do instead; refused by name.
 pub const REMOVED: &[(&str, &str)] = &[(
     "controller.generic",
-    "every arm runs the one chain controller now (controllers::chain_controller): delete the key",
+    "every arm runs the one controller now (controllers::controller): delete the key",
 )];
 
 /// A world file (`worlds/NAME.toml`) as written: every table and key, with its default.

@@ -461,7 +461,8 @@ fn per_joint(
 }
 
 /// `[controller.collision]` for a chain of `joints` joints at control period `period_s`: None
-/// while it gives no thresholds; refused on the 2-DOF arm (its controller has no detector).
+/// while it gives no thresholds; refused on the paper's 2-DOF arm (the one controller has the
+/// detector, but `sim/control.rs`'s planar path does not give it one yet: issue 35's remainder).
 pub fn collision(
     world: &World,
     joints: usize,
