@@ -221,7 +221,7 @@ impl Layout {
             joints: cfg.plant.joints(),
             spatial: cfg.spatial.is_some(),
             pendulum: cfg.env.pendulum.is_some(),
-            collision: cfg.spatial.as_ref().is_some_and(|s| s.collision.is_some()),
+            collision: cfg.collision.is_some(),
         }
     }
 

@@ -272,8 +272,6 @@ pub struct SpatialControl {
     pub model_chain: Option<std::sync::Arc<SerialChain>>,
     /// A redundant arm's posture impedance (`[controller.posture]`), else None.
     pub posture: Option<controllers::task_law::Posture>,
-    /// Collision detection and its reaction (`[controller.collision]`), else None.
-    pub collision: Option<controllers::collision::CollisionConfig>,
     /// The controller's model of link 1.
     pub model_link1: LinkParams,
     /// The radius of links 2 and 3 as the model takes them about their axes, m.
@@ -566,6 +564,8 @@ pub struct RunConfig {
     /// The 3-DOF arm's controller settings (with link 1; the chain controller runs it), and a
     /// URDF arm's.
     pub spatial: Option<SpatialControl>,
+    /// Collision detection and its reaction (`[controller.collision]`), on any arm; else None.
+    pub collision: Option<controllers::collision::CollisionConfig>,
     /// A URDF arm's initial joint coordinates (the URDF's), at rest; empty on the paper's arms.
     pub q0_urdf_rad: Vec<f64>,
 }

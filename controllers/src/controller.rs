@@ -299,6 +299,22 @@ pub struct Controller<const N: usize, const T: usize> {
     detection: Option<(CollisionDetector, Option<MomentumCore<N>>)>,
     /// (28)'s targets per joint, with [`ChainLaw::Joint`].
     joint_target: Option<JointSpaceTarget<N>>,
+    /// The last few states the chain's quantities were computed at ([`Self::dynamics`]),
+    /// round-robin: the tick, the Kalman filter's predictions and the mid-hold solve ask for
+    /// the same (q, q̇) several times.
+    memo: [Option<Memo<N, T>>; MEMO],
+    memo_next: usize,
+}
+
+/// How many states [`Controller::dynamics`] remembers.
+const MEMO: usize = 4;
+
+/// One remembered state: (q, q̇) bit for bit, and the chain's quantities there.
+#[derive(Clone, Copy)]
+struct Memo<const N: usize, const T: usize> {
+    q: SVector<f64, N>,
+    qd: SVector<f64, N>,
+    state: ChainState<N, T>,
 }
 
 impl<const N: usize, const T: usize> Controller<N, T> {
@@ -433,6 +449,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 None => None,
             },
             last_qd_c: SVector::zeros(),
+            memo: [None; MEMO],
+            memo_next: 0,
             detection: match &cfg.collision {
                 Some(c) => Some((
                     CollisionDetector::new(c.clone(), N)?,
@@ -467,12 +485,41 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         &self.cfg
     }
 
+    /// The chain's quantities at (q, q̇), the Coulomb term signed by q̇ ([`chain_state`]),
+    /// computed once per distinct state: M, h, J, J̇q̇ and the tip depend on (q, q̇) alone, and
+    /// the friction is signed afresh from the chain as it is now (its Coulomb friction may be
+    /// learnt), so a remembered state is bit for bit what [`chain_state`] would give.
+    fn dynamics(&mut self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> ChainState<N, T> {
+        let same = |a: &SVector<f64, N>, b: &SVector<f64, N>| {
+            a.iter()
+                .zip(b.iter())
+                .all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        let hit = self
+            .memo
+            .iter()
+            .flatten()
+            .find(|m| same(&m.q, q) && same(&m.qd, qd))
+            .map(|m| m.state);
+        if let Some(mut s) = hit {
+            task_law::set_coulomb_sign(&self.cfg.chain, &mut s, qd);
+            return s;
+        }
+        let s = chain_state(&self.cfg.chain, &mut self.data, &self.cfg.axes, q, qd, qd);
+        self.memo[self.memo_next] = Some(Memo {
+            q: *q,
+            qd: *qd,
+            state: s,
+        });
+        self.memo_next = (self.memo_next + 1) % MEMO;
+        s
+    }
+
     /// The model's acceleration at the estimate `est` under the joint torques `tau`.
     fn predicted(&mut self, est: &[JointEstimate; N], tau: [f64; N]) -> SVector<f64, N> {
         let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
-        let s: ChainState<N, 0> =
-            chain_state(&self.cfg.chain, &mut self.data, &TaskAxes([]), &q, &qd, &qd);
+        let s = self.dynamics(&q, &qd);
         task_law::forward_dynamics(&s, &SVector::from(tau))
     }
 
@@ -671,8 +718,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     fn state_at(&mut self, est: &[JointEstimate; N], r: &TaskReference<T>) -> ChainState<N, T> {
         let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
+        let mut s = self.dynamics(&q, &qd);
         let chain = &self.cfg.chain;
-        let mut s = chain_state(chain, &mut self.data, &self.cfg.axes, &q, &qd, &qd);
         self.last_qd_c = qd;
         if self.cfg.coulomb_sign == CoulombSign::Planned {
             // The planned joint rates: J⁺ Ẋ0 under the Cartesian law, q̇0 under the joint law.

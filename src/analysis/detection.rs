@@ -83,7 +83,7 @@ pub fn detection_report(cfg: &RunConfig, out: &RunOutput) -> Option<DetectionRep
 
 /// The summary's detection lines.
 pub fn detection_summary(cfg: &RunConfig, r: &DetectionReport) -> String {
-    let residual = match cfg.spatial.as_ref().and_then(|s| s.collision.as_ref()) {
+    let residual = match cfg.collision.as_ref() {
         Some(c) => match c.residual {
             controllers::collision::Residual::Model => "model residual (27)".to_string(),
             controllers::collision::Residual::Momentum { hz } => {

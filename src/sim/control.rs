@@ -243,7 +243,7 @@ impl ArmControl {
             let joints = chain.dof();
             let mut settings = ControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, law);
             settings.posture = s.posture.clone();
-            settings.collision = s.collision.clone();
+            settings.collision = cfg.collision.clone();
             let plan = SpatialPlan {
                 path: c.path.clone(),
                 plane: s.plane,
@@ -262,7 +262,8 @@ impl ArmControl {
                 }),
             };
         }
-        let settings = ControllerConfig::planar(c)?;
+        let mut settings = ControllerConfig::planar(c)?;
+        settings.collision = cfg.collision.clone();
         let shape = match c.law {
             controllers::Law::Cartesian(t) => Some((t, c.shape)),
             _ => None,

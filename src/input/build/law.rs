@@ -461,12 +461,10 @@ fn per_joint(
 }
 
 /// `[controller.collision]` for a chain of `joints` joints at control period `period_s`: None
-/// while it gives no thresholds; refused on the paper's 2-DOF arm (the one controller has the
-/// detector, but `sim/control.rs`'s planar path does not give it one yet: issue 35's remainder).
+/// while it gives no thresholds. Every arm's (the one controller's detector).
 pub fn collision(
     world: &World,
     joints: usize,
-    chain_controller: bool,
     period_s: f64,
 ) -> Result<Option<CollisionConfig>, WorldError> {
     use crate::input::file::{ReactionKind, ResidualKind};
@@ -479,12 +477,6 @@ pub fn collision(
             ));
         }
         return Ok(None);
-    }
-    if !chain_controller {
-        return Err(world.invalid(
-            "controller.collision",
-            "collision detection runs on the chain controller: a URDF arm or arm.kind = \"dd3\"",
-        ));
     }
     let per = |key: &str, v: &[f64], positive: bool| per_joint(world, key, v, joints, positive);
     let thresholds_nm = per("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;

@@ -50,16 +50,8 @@ impl World {
                 (q, q1, Vec::new())
             }
         };
-        let mut spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad)?;
-        let collision = law::collision(
-            world,
-            plant.joints(),
-            spatial.is_some(),
-            r.control_ns as f64 * 1e-9,
-        )?;
-        if let Some(sp) = spatial.as_mut() {
-            sp.collision = collision;
-        }
+        let spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad)?;
+        let collision = law::collision(world, plant.joints(), r.control_ns as f64 * 1e-9)?;
         // Ω's torque layer along the path is the planar arm's (analysis::space); the 3-DOF arm
         // is not checked against it.
         if !knobs.allow_saturation && spatial.is_none() {
@@ -126,6 +118,7 @@ impl World {
             q0_axis1_rad,
             q0_urdf_rad,
             spatial,
+            collision,
             external,
             env,
             actuation,
@@ -169,7 +162,6 @@ fn spatial_control(
     Ok(Some(SpatialControl {
         model_chain,
         posture,
-        collision: None,
         model_link1,
         rod_radius_m: plant.rod_radius_m,
         law: law::spatial_law(world)?,
