@@ -261,7 +261,14 @@ pub fn forward_kinematics(model: &SerialChain, data: &mut ChainData, q: &[f64]) 
     let mut p_prev = Vector3::zeros();
     for (i, j) in model.joints.iter().enumerate() {
         let p = p_prev + r_prev * j.origin_m;
-        let r = r_prev * j.rotation.matrix() * Rotation3::from_axis_angle(&j.axis, q[i]).matrix();
+        // A joint frame aligned with its parent's (every joint of the paper's arms) skips the
+        // product with the identity; a joint about a coordinate axis turns two columns.
+        let frame = if *j.rotation.matrix() == Matrix3::identity() {
+            r_prev
+        } else {
+            r_prev * j.rotation.matrix()
+        };
+        let r = turned(&frame, &j.axis, q[i]);
         data.rotation[i] = r;
         data.origin_m[i] = p;
         data.axis[i] = r * j.axis.into_inner();
@@ -271,6 +278,34 @@ pub fn forward_kinematics(model: &SerialChain, data: &mut ChainData, q: &[f64]) 
         p_prev = p;
     }
     data.tip_m = p_prev + r_prev * model.tip_m;
+}
+
+/// `frame` turned by `angle` about `axis` (in the frame's own axes): frame · R(axis, angle).
+/// About a coordinate axis only the other two columns change, by the same products and sums
+/// the full product makes with R's exact zeros and ones dropped (x·1 = x, x + 0 = x): bit for
+/// bit the same matrix.
+fn turned(frame: &Matrix3<f64>, axis: &Unit<Vector3<f64>>, angle: f64) -> Matrix3<f64> {
+    let a = axis.as_ref();
+    let which = match (a.x, a.y, a.z) {
+        (x, y, z) if x == 1.0 && y == 0.0 && z == 0.0 => Some((1, 2)),
+        (x, y, z) if x == 0.0 && y == 1.0 && z == 0.0 => Some((2, 0)),
+        (x, y, z) if x == 0.0 && y == 0.0 && z == 1.0 => Some((0, 1)),
+        _ => None,
+    };
+    let Some((u, v)) = which.filter(|_| angle != 0.0) else {
+        return frame * Rotation3::from_axis_angle(axis, angle).matrix();
+    };
+    let (sin, cos) = angle.sin_cos();
+    let mut out = *frame;
+    for row in 0..3 {
+        let (fu, fv) = (frame[(row, u)], frame[(row, v)]);
+        // R's column u is cos e_u + sin e_v, its column v −sin e_u + cos e_v (a sum of two
+        // products is the same in either order).
+        let (cu, cv) = (fu * cos + fv * sin, fu * (-sin) + fv * cos);
+        out[(row, u)] = cu;
+        out[(row, v)] = cv;
+    }
+    out
 }
 
 /// The velocity recursion with base acceleration `base_accel` (−g for dynamics, 0 for the
