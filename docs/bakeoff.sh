@@ -59,7 +59,7 @@ variants=(
   --variant "improved/measure: $imp estimator.kalman_no_edge='measure'"
   --variant "improved/momentum: $imp estimator.force='momentum' estimator.momentum_hz=80.0"
   --variant "improved/full-rate: $imp estimator.force_edge_share=0.0"
-  --variant "improved/no-fallback: $imp controller.fallback.enabled=false"
+  --variant "improved/no-fallback: $imp controller.fallback.enabled=false estimator.force_window_s=0"
   --variant "improved/delay×0.5: $imp actuation.compute_delay_s=0.0005 actuation.amplifier_bandwidth_hz=1000.0"
   --variant "improved/delay×1.5: $imp actuation.compute_delay_s=0.0015 actuation.amplifier_bandwidth_hz=333.3333333333333"
   --variant "improved/inertia×1.1: $imp model.inertia_scale=1.1"

@@ -79,6 +79,16 @@ impl Case {
 
     fn new(world: World, knobs: &Knobs) -> Result<Self, WorldError> {
         let cfg = world.config(knobs)?;
+        // The controller's own checks, at load time and naming the file: a setting that would
+        // act on nothing on this arm, or an impossible one, is refused before anything runs.
+        if let Err(controllers::ControllerError::Invalid {
+            field,
+            requirement,
+            value,
+        }) = crate::sim::ArmControl::new(&cfg)
+        {
+            return Err(world.invalid(field, format!("must be {requirement} (got {value})")));
+        }
         let (name, description) = match &world.case {
             Some(c) => (Some(c.name.clone()), c.description.clone()),
             None => (None, String::new()),

@@ -19,8 +19,9 @@ fn press_ratio(xi_pct: f64) -> (f64, (f64, f64)) {
         &[
             target.as_str(),
             "controller.sensing='force-sensor'",
-            // The law's own limit: inertia shaping alone.
+            // The law's own limit: inertia shaping alone (the fallback's window with it).
             "controller.fallback.enabled=false",
+            "estimator.force_window_s=0",
         ],
         |c| c == "improved",
     );
@@ -63,7 +64,10 @@ fn the_improved_chain_falls_back_where_inertia_shaping_cannot_hold_the_surface()
     let (_, pcfg, pout) = paper.first().expect("the paper case");
     let paper_ratio = ddarm::analysis::contact::press_ratio(pcfg, pout).expect("in contact");
     let (with, clamped) = improved_press(&[]);
-    let (without, _) = improved_press(&["controller.fallback.enabled=false"]);
+    let (without, _) = improved_press(&[
+        "controller.fallback.enabled=false",
+        "estimator.force_window_s=0",
+    ]);
     println!(
         "press over Kz·depth: paper chain {paper_ratio:.3}, improved {with:.3} ({clamped} clamped ticks), improved without the fallback {without:.1}"
     );

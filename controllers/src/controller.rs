@@ -378,6 +378,21 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         if let Some(b) = cfg.force_bandwidth {
             b.validate()?;
         }
+        // Settings that would act on nothing are refused, not ignored.
+        if cfg.mid_hold && cfg.lead_s != 0.0 {
+            return Err(ControllerError::Invalid {
+                field: "estimator.lead_s",
+                requirement: "0 with estimator.predict = 'mid-hold' (the mid-hold prediction replaces the lead)",
+                value: cfg.lead_s,
+            });
+        }
+        if cfg.force_window_s.is_some() && cfg.fallback.is_none() {
+            return Err(ControllerError::Invalid {
+                field: "estimator.force_window_s",
+                requirement: "0 without controller.fallback.enabled = true (the window acts only while the fallback's detector holds a contact)",
+                value: cfg.force_window_s.unwrap_or(0.0),
+            });
+        }
         if !(cfg.lead_s.is_finite() && cfg.lead_s >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "estimator.lead_s",

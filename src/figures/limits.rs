@@ -149,7 +149,9 @@ pub(super) fn limit_contact(dir: &Path) -> Result<Figure, FigureError> {
     let path = crate::input::World::resolve("obstacle")?;
     let improved = case_sets(&path, "improved", F)?;
     let mut alone = improved.clone();
+    // Without the fallback its held-contact window has nothing to act in: off too.
     alone.push("controller.fallback.enabled=false".into());
+    alone.push("estimator.force_window_s=0".into());
     let sensor = with_force_sensor(&alone);
     let chains = [case_sets(&path, "paper-numbers", F)?, improved, sensor];
     // (ξy, ξz) in %: equal on both axes, and the paper's own pair last.

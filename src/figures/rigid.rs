@@ -168,7 +168,9 @@ pub(super) fn limit_rigid(dir: &Path) -> Result<Figure, FigureError> {
 fn rigid_chains(path: &Path) -> Result<[(&'static str, Vec<String>); 4], FigureError> {
     let improved = case_sets(path, "improved", F)?;
     let mut alone = improved.clone();
+    // Without the fallback its held-contact window has nothing to act in: off too.
     alone.push("controller.fallback.enabled=false".into());
+    alone.push("estimator.force_window_s=0".into());
     let sensor = with_force_sensor(&alone);
     Ok([
         ("paper chain", case_sets(path, "paper", F)?),

@@ -30,7 +30,7 @@ use crate::outcome::RunOutput;
 use crate::params::RunConfig;
 use actuation::OutputChain;
 use bevy_ecs::prelude::*;
-use control::ArmControl;
+pub use control::ArmControl;
 use control::ControlOut;
 use controllers::ControllerError;
 use encoder::Encoder;
@@ -49,8 +49,8 @@ pub enum SimError {
     /// The plant could not be built.
     #[error(transparent)]
     Plant(#[from] PlantError),
-    /// The controller refused its settings.
-    #[error("controller: {0}")]
+    /// The controller refused its settings (the message names the key).
+    #[error(transparent)]
     Controller(#[from] ControllerError),
 }
 

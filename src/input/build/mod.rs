@@ -144,6 +144,13 @@ fn spatial_control(
     plane: crate::params::PathPlane,
     q0_urdf_rad: &[f64],
 ) -> Result<Option<SpatialControl>, WorldError> {
+    let p = &world.spec.controller.posture;
+    if plant.urdf.is_none() && !(p.stiffness_nm_rad.is_empty() && p.damping_nms_rad.is_empty()) {
+        return Err(world.invalid(
+            "controller.posture",
+            "acts in the null space of a redundant arm (a URDF arm with more joints than the task's three axes); the paper's arms have none: delete the section",
+        ));
+    }
     let (model_chain, posture, model_link1) =
         match (&plant.urdf, model::model_link1(world, knobs, plant)?) {
             (Some(u), _) => {
