@@ -28,8 +28,8 @@
 //!
 //! With `fallback`, the law blends toward the paper's (on the stencil's θ̈) while the detector
 //! of [`crate::fallback`] holds a contact, and with `force_window_s` the recorded force there
-//! is the held contact's quasi-static residual, averaged ([`crate::controller`] gives both
-//! their reasons).
+//! is the held contact's quasi-static residual, averaged ([`crate::settings::ControllerSettings`]
+//! gives both their reasons).
 //!
 //! With `collision`, a joint-space residual — the model residual above, or a momentum observer
 //! of its own — is compared each tick with a threshold per joint ([`crate::collision`]); once
@@ -204,7 +204,7 @@ impl ControllerConfig<2> {
     /// model ([`SerialChain::dd2`]: one joint for link 2 alone, two with link 3) and the
     /// planar task (y, z), with `c`'s law: the Cartesian law, (28) on link 2, (23) on joint 2
     /// or 3, the excitation, or none.
-    pub fn planar(c: &crate::settings::ControllerSettings) -> Result<Self, ControllerError> {
+    pub fn planar(c: &crate::settings::ControllerSettings) -> Self {
         use crate::identify::IdJoint;
         use crate::settings::Law;
         let law = match c.law {
@@ -226,12 +226,7 @@ impl ControllerConfig<2> {
             }),
             Law::Excite(e) => ChainLaw::Excite(e),
         };
-        Ok(Self::with_settings(
-            c,
-            SerialChain::dd2(&c.model),
-            TaskAxes::PLANAR,
-            law,
-        ))
+        Self::with_settings(c, SerialChain::dd2(&c.model), TaskAxes::PLANAR, law)
     }
 }
 
@@ -972,12 +967,10 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             SVector::from(tau) - this.law(&x, ahead, q_ext)
         };
         let mut tau = self.commands.held();
+        // g0 is g at the current τ throughout: at the held torque, then after each step.
         let mut g0 = g(self, tau);
         let start = g0.norm();
-        for step in 0..2 {
-            if step > 0 {
-                g0 = g(self, tau);
-            }
+        for _ in 0..2 {
             let eps = 1e-3;
             let mut jac = nalgebra::SMatrix::<f64, N, N>::identity();
             for j in 0..N {
@@ -996,12 +989,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             if !tau.iter().all(|t| t.is_finite()) {
                 return self.commands.held();
             }
+            g0 = g(self, tau);
         }
         // A joint the law barely moves (a URDF wrist at rest in its Coulomb band: a tiny
         // inertia, the friction's sign switching inside the prediction) can send Newton astray;
         // where the solve left τ − law(x̂(τ)) larger than it found it, the law on the estimate
         // itself, unpredicted.
-        let end = g(self, tau).norm();
+        let end = g0.norm();
         if end.is_nan() || end > start {
             return self.law(est, ahead, q_ext).into();
         }

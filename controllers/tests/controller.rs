@@ -117,7 +117,7 @@ fn tick<const N: usize>(
     est: &[JointEstimate],
     t_s: f64,
 ) -> ([f64; N], [f64; 2]) {
-    let cfg = ControllerConfig::planar(s).expect("the chain's settings");
+    let cfg = ControllerConfig::planar(s);
     let mut c: Controller<N, 2> = Controller::new(cfg).expect("controller");
     let now = (t_s * 1e6).round() as u64;
     let o = c.tick(now, Measurements::TrueState(&est[..N]), &plan);
@@ -312,7 +312,7 @@ fn a_chain_of_another_joint_count_or_an_impossible_law_is_refused() {
         Feedback::Acceleration,
         true,
     );
-    let cfg = ControllerConfig::planar(&s).expect("settings");
+    let cfg = ControllerConfig::planar(&s);
     assert!(Controller::<3, 2>::new(cfg.clone()).is_err());
     // The Cartesian law on a one-joint chain (link 2 alone has one joint for two task axes).
     let mut one = cfg.clone();

@@ -262,7 +262,7 @@ impl ArmControl {
                 }),
             };
         }
-        let mut settings = ControllerConfig::planar(c)?;
+        let mut settings = ControllerConfig::planar(c);
         settings.collision = cfg.collision.clone();
         let shape = match c.law {
             controllers::Law::Cartesian(t) => Some((t, c.shape)),
