@@ -9,6 +9,8 @@
 //! fallback — have no closed form: commit 826765d compared them tick by tick with the 2-DOF
 //! controller this one replaced, and the goldens hold them at the world level.)
 
+mod common;
+
 use controllers::chain::SerialChain;
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::excite::{excite_law, Excitation, JointExcitation};
@@ -18,10 +20,9 @@ use controllers::impedance::{
     Reference,
 };
 use controllers::seeded::Uniform;
-use controllers::settings::{ControllerSettings, CoulombSign, Feedback};
-use controllers::shape::ShapeMethod;
+use controllers::settings::{ControllerSettings, Feedback};
 use controllers::task_law::{TaskAxes, TaskReference};
-use controllers::{ArmModel, EstimatorConfig, JointEstimate, Law, Path};
+use controllers::{ArmModel, JointEstimate, Law, Path};
 use nalgebra::{Matrix2, Vector2};
 
 const PERIOD_S: f64 = 0.002;
@@ -39,28 +40,10 @@ fn settings(model: &ArmModel, law: Law, feedback: Feedback, accel: bool) -> Cont
         model,
         law,
         acceleration_term: accel,
-        feed_forward: true,
-        encoder: controllers::EncoderSpec {
-            pulses_per_rev: 8000,
-            clock_hz: 1_000_000,
-        },
-        estimator: EstimatorConfig::default(),
-        period_s: PERIOD_S,
-        force_cutoff_hz: 0.0,
         path: path(),
-        shape: ShapeMethod::Paper,
-        coulomb_sign: CoulombSign::Estimate,
-        observer_hz: None,
-        lead_s: 0.0,
-        kalman: None,
         output_delay_s: 0.0015,
-        mid_hold: false,
         feedback,
-        momentum_hz: None,
-        force_bandwidth: None,
-        fallback: None,
-        force_window_s: None,
-        adapt_coulomb: None,
+        ..common::paper_settings(PERIOD_S)
     }
 }
 

@@ -7,57 +7,14 @@
 //! acceleration feedback acts on the θ̈ of the hold just ended, a delay the target's ξ = 20 %
 //! amplifies fivefold.)
 
-use controllers::chain::SerialChain;
+mod common;
+
+use common::{dd3_unclamped, paper_settings, spatial_target};
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::impedance::{assign, JointTarget};
-use controllers::settings::{ControllerSettings, CoulombSign, Feedback};
-use controllers::shape::ShapeMethod;
-use controllers::task_law::{
-    chain_state, forward_dynamics, ChainState, TaskAxes, TaskReference, TaskTarget,
-};
-use controllers::{ArmModel, EstimatorConfig, JointEstimate, Law, LinkParams, Path};
+use controllers::task_law::{chain_state, forward_dynamics, ChainState, TaskAxes, TaskReference};
+use controllers::JointEstimate;
 use nalgebra::{SVector, Vector3};
-
-/// The shared settings: the paper's estimator (unused: the state is given), no delay, no
-/// filters, period `period_s`.
-fn settings(period_s: f64) -> ControllerSettings {
-    ControllerSettings {
-        model: ArmModel::paper(),
-        law: Law::None,
-        acceleration_term: true,
-        feed_forward: true,
-        encoder: controllers::EncoderSpec {
-            pulses_per_rev: 8000,
-            clock_hz: 1_000_000,
-        },
-        estimator: EstimatorConfig::default(),
-        period_s,
-        force_cutoff_hz: 0.0,
-        path: Path::default(),
-        shape: ShapeMethod::Paper,
-        coulomb_sign: CoulombSign::Estimate,
-        observer_hz: None,
-        lead_s: 0.0,
-        kalman: None,
-        output_delay_s: 0.0,
-        mid_hold: false,
-        feedback: Feedback::Acceleration,
-        momentum_hz: None,
-        force_bandwidth: None,
-        fallback: None,
-        force_window_s: None,
-        adapt_coulomb: None,
-    }
-}
-
-fn chain() -> SerialChain {
-    let mut c = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
-    // The clamp out of the way: the law's own torque is judged.
-    for j in c.joints.iter_mut() {
-        j.torque_limit_nm = 1e6;
-    }
-    c
-}
 
 /// The arm from rest at `q_start` under the one controller with `law` toward the fixed
 /// reference `x0` (tip position, or the joints' q0), sampled every `period_us`, the plant the
@@ -72,9 +29,9 @@ fn run(
     error: &dyn Fn(&ChainState<3, 3>, &SVector<f64, 3>) -> Vector3<f64>,
     target: &dyn Fn(Vector3<f64>, Vector3<f64>) -> Vector3<f64>,
 ) -> f64 {
-    let chain = chain();
+    let chain = dd3_unclamped();
     let cfg = ControllerConfig::with_settings(
-        &settings(period_us as f64 * 1e-6),
+        &paper_settings(period_us as f64 * 1e-6),
         chain.clone(),
         TaskAxes::SPATIAL,
         law,
@@ -144,16 +101,9 @@ fn judge(what: &str, gaps: (f64, f64), swing: f64) {
 
 #[test]
 fn on_the_3dof_arm_8_makes_the_tip_obey_the_target_on_x_y_z() {
-    // ξ 20 / 50 / 30 % of 4.727 kg at 1, 1.5, 2 Hz, ζ 0.2.
-    let axis = |xi, f| assign(4.727, xi, f, 0.2);
-    let (ax, ay, az) = (axis(20.0, 1.0), axis(50.0, 1.5), axis(30.0, 2.0));
-    let task = TaskTarget {
-        mass_kg: Vector3::new(ax.0, ay.0, az.0),
-        damping_n_s_m: Vector3::new(ax.1, ay.1, az.1),
-        stiffness_n_m: Vector3::new(ax.2, ay.2, az.2),
-    };
+    let task = spatial_target();
     let q_start = SVector::<f64, 3>::new(0.3, 0.5, 0.9);
-    let chain = chain();
+    let chain = dd3_unclamped();
     let mut data = chain.data();
     let z = SVector::<f64, 3>::zeros();
     let start: ChainState<3, 3> =

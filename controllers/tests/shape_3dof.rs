@@ -7,53 +7,20 @@
 //! of the pad's compliance F / k_pad RMS: the recovery resolves how far the tip sinks into the
 //! pad, which it reports as the surface.
 
-use controllers::chain::SerialChain;
+mod common;
+
+use common::{dd3_unclamped, paper_settings};
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::impedance::assign;
-use controllers::settings::{ControllerSettings, CoulombSign, Feedback};
-use controllers::shape::ShapeMethod;
 use controllers::task_law::{
     chain_state, forward_dynamics, ChainState, TaskAxes, TaskReference, TaskTarget,
 };
-use controllers::{ArmModel, EstimatorConfig, JointEstimate, Law, LinkParams, Path};
+use controllers::JointEstimate;
 use nalgebra::{SVector, Vector3};
-
-fn settings() -> ControllerSettings {
-    ControllerSettings {
-        model: ArmModel::paper(),
-        law: Law::None,
-        acceleration_term: true,
-        feed_forward: true,
-        encoder: controllers::EncoderSpec {
-            pulses_per_rev: 8000,
-            clock_hz: 1_000_000,
-        },
-        estimator: EstimatorConfig::default(),
-        period_s: 0.002,
-        force_cutoff_hz: 0.0,
-        path: Path::default(),
-        shape: ShapeMethod::Paper,
-        coulomb_sign: CoulombSign::Estimate,
-        observer_hz: None,
-        lead_s: 0.0,
-        kalman: None,
-        output_delay_s: 0.0,
-        mid_hold: false,
-        feedback: Feedback::Acceleration,
-        momentum_hz: None,
-        force_bandwidth: None,
-        fallback: None,
-        force_window_s: None,
-        adapt_coulomb: None,
-    }
-}
 
 #[test]
 fn on_the_3dof_arm_31_recovers_the_pressed_surface() {
-    let mut chain = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
-    for j in chain.joints.iter_mut() {
-        j.torque_limit_nm = 1e6;
-    }
+    let chain = dd3_unclamped();
     // ξ 30 % of 4.727 kg at 2 Hz, ζ 0.7 on every axis.
     let (m, b, k) = assign(4.727, 30.0, 2.0, 0.7);
     let task = TaskTarget {
@@ -62,7 +29,7 @@ fn on_the_3dof_arm_31_recovers_the_pressed_surface() {
         stiffness_n_m: Vector3::repeat(k),
     };
     let cfg = ControllerConfig::with_settings(
-        &settings(),
+        &paper_settings(0.002),
         chain.clone(),
         TaskAxes::SPATIAL,
         ChainLaw::Cartesian(task),

@@ -121,14 +121,7 @@ fn per_joint_28_is_the_1dof_law_on_link2_alone() {
 fn tip_against_target(h: f64) -> f64 {
     let chain = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
     let mut data = chain.data();
-    // ξ 20 / 50 / 30 % of 4.727 kg at 1, 1.5, 2 Hz, ζ 0.2 (the paper's Fig. 8 form, per axis).
-    let axis = |xi, f| assign(4.727, xi, f, 0.2);
-    let (ax, ay, az) = (axis(20.0, 1.0), axis(50.0, 1.5), axis(30.0, 2.0));
-    let task = TaskTarget {
-        mass_kg: Vector3::new(ax.0, ay.0, az.0),
-        damping_n_s_m: Vector3::new(ax.1, ay.1, az.1),
-        stiffness_n_m: Vector3::new(ax.2, ay.2, az.2),
-    };
+    let task = spatial_target();
     // X0 fixed; the arm starts at rest at a pose whose tip is off X0 on every axis.
     let mut q = SVector::<f64, 3>::new(0.3, 0.5, 0.9);
     let mut qd = SVector::<f64, 3>::zeros();

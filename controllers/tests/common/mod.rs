@@ -23,3 +23,66 @@ pub fn close_k(what: &str, a: &[f64], b: &[f64], scale: f64, kappa: f64) {
 pub fn close(what: &str, a: &[f64], b: &[f64], scale: f64) {
     close_k(what, a, b, scale, 1.0);
 }
+
+use controllers::chain::SerialChain;
+use controllers::impedance::assign;
+use controllers::settings::{ControllerSettings, CoulombSign, Feedback};
+use controllers::shape::ShapeMethod;
+use controllers::task_law::TaskTarget;
+use controllers::{ArmModel, EstimatorConfig, Law, LinkParams, Path};
+use nalgebra::Vector3;
+
+/// The paper's chain with no lag to compensate: the paper's estimator (unused where the state
+/// is given), 8000 p/r on a 1 MHz clock, no output delay, no filters, no law, period
+/// `period_s`.
+pub fn paper_settings(period_s: f64) -> ControllerSettings {
+    ControllerSettings {
+        model: ArmModel::paper(),
+        law: Law::None,
+        acceleration_term: true,
+        feed_forward: true,
+        encoder: controllers::EncoderSpec {
+            pulses_per_rev: 8000,
+            clock_hz: 1_000_000,
+        },
+        estimator: EstimatorConfig::default(),
+        period_s,
+        force_cutoff_hz: 0.0,
+        path: Path::default(),
+        shape: ShapeMethod::Paper,
+        coulomb_sign: CoulombSign::Estimate,
+        observer_hz: None,
+        lead_s: 0.0,
+        kalman: None,
+        output_delay_s: 0.0,
+        mid_hold: false,
+        feedback: Feedback::Acceleration,
+        momentum_hz: None,
+        force_bandwidth: None,
+        fallback: None,
+        force_window_s: None,
+        adapt_coulomb: None,
+    }
+}
+
+/// The paper's 3-DOF arm (links 2 and 3 rods of 2 cm radius) with the clamp out of the way, so
+/// that the law's own torque is judged.
+pub fn dd3_unclamped() -> SerialChain {
+    let mut c = SerialChain::dd3(&ArmModel::paper(), &LinkParams::paper_link1(), 0.02);
+    for j in c.joints.iter_mut() {
+        j.torque_limit_nm = 1e6;
+    }
+    c
+}
+
+/// ξ 20 / 50 / 30 % of 4.727 kg at 1, 1.5, 2 Hz, ζ 0.2 on x, y, z (the paper's Fig. 8 form,
+/// per axis).
+pub fn spatial_target() -> TaskTarget<3> {
+    let axis = |xi, f| assign(4.727, xi, f, 0.2);
+    let (ax, ay, az) = (axis(20.0, 1.0), axis(50.0, 1.5), axis(30.0, 2.0));
+    TaskTarget {
+        mass_kg: Vector3::new(ax.0, ay.0, az.0),
+        damping_n_s_m: Vector3::new(ax.1, ay.1, az.1),
+        stiffness_n_m: Vector3::new(ax.2, ay.2, az.2),
+    }
+}
