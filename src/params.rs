@@ -609,22 +609,6 @@ impl RunConfig {
         }
     }
 
-    /// Appendix 5's Ω (`controllers::space`) for `target` on the controller's model, with the
-    /// world's actuator ratings as the limits.
-    pub fn space<'a>(
-        &'a self,
-        target: &'a controllers::CartesianTarget,
-    ) -> controllers::space::Space<'a> {
-        controllers::space::Space {
-            limits_nm: nalgebra::Vector2::from(self.plant.torque_limits_nm()),
-            ..controllers::space::Space::new(
-                &self.controller.model,
-                target,
-                self.controller.acceleration_term,
-            )
-        }
-    }
-
     /// A URDF arm's model as the provenance gives it: the file, its joints and mass, the
     /// model's mass and friction beside the plant's (None on the paper's arms).
     pub fn urdf_numbers(&self) -> Option<String> {

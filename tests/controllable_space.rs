@@ -72,18 +72,18 @@ fn the_map_predicts_which_points_clip() {
     let mut inner: Vec<_> = m
         .cells
         .iter()
-        .filter(|c| (0.25..0.41).contains(&c.y_m.hypot(c.z_m)))
+        .filter(|c| (0.25..0.41).contains(&c.ab_m[0].hypot(c.ab_m[1])))
         .collect();
-    inner.sort_by(|a, b| a.worst.ratio.total_cmp(&b.worst.ratio));
+    inner.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
     let low: Vec<Cell> = inner
         .iter()
-        .filter(|c| c.worst.ratio < 0.8)
-        .map(|c| **c)
+        .filter(|c| c.ratio < 0.8)
+        .map(|c| (*c).clone())
         .collect();
     let high: Vec<Cell> = inner
         .iter()
-        .filter(|c| c.worst.ratio > 1.2)
-        .map(|c| **c)
+        .filter(|c| c.ratio > 1.2)
+        .map(|c| (*c).clone())
         .collect();
     assert!(
         low.len() >= 3 && high.len() >= 3,
@@ -91,26 +91,26 @@ fn the_map_predicts_which_points_clip() {
         low.len(),
         high.len()
     );
-    let pick = |v: &[Cell]| vec![v[0], v[v.len() / 2], v[v.len() - 1]];
+    let pick = |v: &[Cell]| vec![v[0].clone(), v[v.len() / 2].clone(), v[v.len() - 1].clone()];
     let mut failures = Vec::new();
     for (i, c) in pick(&low).into_iter().chain(pick(&high)).enumerate() {
-        let f = c.worst.force_n;
-        let w = hold_world(&dir, &format!("p{i}"), [c.y_m, c.z_m], [f[0], f[1]]);
+        let f = c.force_n;
+        let w = hold_world(&dir, &format!("p{i}"), [c.ab_m[0], c.ab_m[1]], [f[0], f[1]]);
         let case = Experiment::open(w.to_str().unwrap(), &[], &knobs).expect("world");
         let out = case.cases[0].simulate().expect("runs");
         let clipped = out.clipped();
         println!(
             "({:.2}, {:.2}) m, F = ({:.1}, {:.1}) N: ratio {:.3} (motor {}), clipped {clipped} (actuator steps {:?}, controller ticks {:?})",
-            c.y_m,
-            c.z_m,
+            c.ab_m[0],
+            c.ab_m[1],
             f[0],
             f[1],
-            c.worst.ratio,
-            c.worst.joint + 2,
+            c.ratio,
+            c.joint + 2,
             out.saturated_steps,
             out.clamped_ticks()
         );
-        let wrong = if c.worst.ratio < 0.8 {
+        let wrong = if c.ratio < 0.8 {
             clipped > 0
         } else {
             clipped == 0
@@ -118,7 +118,7 @@ fn the_map_predicts_which_points_clip() {
         if wrong {
             failures.push(format!(
                 "({:.2}, {:.2}) ratio {:.3}: {clipped} clipped steps",
-                c.y_m, c.z_m, c.worst.ratio
+                c.ab_m[0], c.ab_m[1], c.ratio
             ));
         }
     }
@@ -207,7 +207,7 @@ fn the_path_check_predicts_clipping_along_the_circle() {
         .check
         .expect("a moving path")
         .peak
-        .ratio;
+        .0;
     let limits = case.cfg.plant.torque_limits_nm();
     for want in [0.7, 1.3] {
         let f = peak / want;
@@ -218,11 +218,7 @@ fn the_path_check_predicts_clipping_along_the_circle() {
         let clipped = |sensing| {
             let case = open(&sets, sensing);
             let check = map(&case, &cli).expect("map").check.expect("a moving path");
-            assert!(
-                (check.peak.ratio - want).abs() < 1e-6,
-                "{}",
-                check.peak.ratio
-            );
+            assert!((check.peak.0 - want).abs() < 1e-6, "{}", check.peak.0);
             let out = case.simulate().expect("runs");
             out.clipped()
         };

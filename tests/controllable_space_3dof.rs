@@ -1,10 +1,9 @@
-//! Appendix 5's Ω on the 3-DOF arm (`analysis::space_spatial`): on the vertical plane through
+//! Appendix 5's Ω on the 3-DOF arm (`analysis::space`): on the vertical plane through
 //! axis 1 (q1 = 0) axis 1 decouples, so the map's y and z layers — ξ and ζ_eff per axis — are
 //! the 2-DOF arm's map of the same target to 1e-9; along x, axis 1's inertia makes the stability
 //! layer the thinnest of the three (ζ_eff,x below y's and z's at most points).
 
 use ddarm::analysis::space::{map, SpaceCli};
-use ddarm::analysis::space_spatial::map_spatial;
 use ddarm::{Experiment, Knobs};
 
 #[test]
@@ -39,7 +38,7 @@ fn the_vertical_plane_is_the_2dof_map_and_x_is_thinner() {
         ..SpaceCli::default()
     };
     let m2 = map(&two, &cli).expect("2-DOF map");
-    let m3 = map_spatial(&three, &cli).expect("3-DOF map");
+    let m3 = map(&three, &cli).expect("3-DOF map");
     assert!(
         (m2.lag_s - m3.lag_s).abs() < 1e-15,
         "{} vs {}",
@@ -52,11 +51,9 @@ fn the_vertical_plane_is_the_2dof_map_and_x_is_thinner() {
     // arm: the comparison is over y > 0, q1 = 0.
     for c3 in m3.cells.iter().filter(|c| c.ab_m[0] > 0.0) {
         // The 2-DOF map's point at the same (y, z) (it has no x).
-        let Some(c2) = m2
-            .cells
-            .iter()
-            .find(|c| (c.y_m - c3.ab_m[0]).abs() < 1e-9 && (c.z_m - c3.ab_m[1]).abs() < 1e-9)
-        else {
+        let Some(c2) = m2.cells.iter().find(|c| {
+            (c.ab_m[0] - c3.ab_m[0]).abs() < 1e-9 && (c.ab_m[1] - c3.ab_m[1]).abs() < 1e-9
+        }) else {
             continue;
         };
         for (a, b) in [

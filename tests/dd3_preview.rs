@@ -4,7 +4,7 @@
 //! latched at its crossing time on the 1 MHz clock) and a 2 ms controller, the tip
 //! released 2 cm off X0 on every axis (ξ 20 %, 1 Hz, ζ 0.1 per axis). The paper's chain
 //! diverges along x, the direction axis 1 moves the tip, where the arm's own inertia is ten
-//! times the target's: Ω's stability layer (`chain_space`) predicts ζ_eff < 0 there and > 0 on
+//! times the target's: Ω's stability layer (`controllers::space`) predicts ζ_eff < 0 there and > 0 on
 //! y and z. The improved chain (as every world runs it) stays stable on every axis without
 //! clamping — but not well along x: over seven starts 1e-9 rad apart its ζ there is about three
 //! quarters of the target's (0.076), and motor 1's command is the roughest (tick-to-tick RMS
@@ -15,7 +15,6 @@
 //! ζ is 0.100 on every axis.
 
 use controllers::chain::SerialChain;
-use controllers::chain_space::ChainSpace;
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::fallback::ContactFallback;
@@ -23,6 +22,7 @@ use controllers::impedance::assign;
 use controllers::kalman::{KalmanConfig, NoEdge};
 use controllers::sensor::{EncoderSample, EncoderSpec};
 use controllers::settings::{CoulombSign, Feedback};
+use controllers::space::Space;
 use controllers::task_law::{
     chain_state, forward_dynamics, ChainState, TaskAxes, TaskReference, TaskTarget,
 };
@@ -172,15 +172,8 @@ const LAG_S: f64 = 2.0 * PERIOD_S + 1.0 / (std::f64::consts::TAU * 50.0);
 /// Ω's stability layer at the start pose for the target of `xi_pct`: ζ_eff per axis with the
 /// paper chain's lag, and the tip's own inertia Λ per axis.
 fn omega_at_start(xi_pct: f64) -> (SVector<f64, N>, SVector<f64, N>) {
-    let chain = arm();
-    let t = target(xi_pct);
-    let space = ChainSpace {
-        chain: &chain,
-        axes: TaskAxes::SPATIAL,
-        target: &t,
-        acceleration_term: true,
-    };
-    let mut data = chain.data();
+    let space = Space::new(arm(), TaskAxes::SPATIAL, target(xi_pct), true).expect("square");
+    let mut data = space.data();
     let q0 = SVector::<f64, N>::from(Q0);
     let zeta_eff = space
         .effective_zeta(&mut data, &q0, LAG_S)

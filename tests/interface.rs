@@ -153,6 +153,29 @@ fn unknown_world_lists_the_available_ones() {
     );
 }
 
+/// Appendix 5's Ω and the least-energy planner refuse, by file and reason, the arms they do not
+/// apply to (a redundant URDF arm; the 3-DOF arm for the (y, z) planner) instead of computing
+/// on the first joints.
+#[test]
+fn omega_refuses_the_arms_it_does_not_apply_to() {
+    let out = std::env::temp_dir().join(format!("ddarm-omega-{}", std::process::id()));
+    let out = out.to_str().expect("utf-8");
+    let err = cli_error(&[
+        "controllable-space",
+        "--world",
+        "panda-surface",
+        "--out",
+        out,
+    ]);
+    assert!(
+        err.contains("panda-surface.toml") && err.contains("7 joints on 3 task axes"),
+        "{err}"
+    );
+    let err = cli_error(&["least-energy", "--world", "dd3-trajectory"]);
+    assert!(err.contains("dd3-trajectory.toml"), "{err}");
+    assert!(!std::path::Path::new(out).exists(), "nothing written");
+}
+
 #[test]
 fn an_unknown_case_lists_the_worlds_cases() {
     let err = cli_error(&["bench", "collision:no-such-case", "--repeat", "1"]);

@@ -97,11 +97,7 @@ fn the_least_energy_path_saves_energy_and_the_model_predicts_it() {
 fn the_world_carries_the_planners_path() {
     let exp = Experiment::open("least-energy", &[], &Knobs::default()).expect("world");
     let case = &exp.cases[0];
-    let ddarm_target = match case.cfg.controller.law {
-        controllers::Law::Cartesian(t) => t,
-        _ => panic!("cartesian"),
-    };
-    let task = Task::new(case, &ddarm_target).expect("task");
+    let task = Task::new(case).expect("task");
     let found = optimise(&task, 3, 600).expect("optimises");
     assert!(found.found_j < found.straight_j);
     let shipped = match &exp.cases[1].cfg.controller.path.plan {

@@ -209,11 +209,7 @@ impl ControllerConfig<2> {
         use crate::settings::Law;
         let law = match c.law {
             Law::None => ChainLaw::None,
-            Law::Cartesian(t) => ChainLaw::Cartesian(TaskTarget {
-                mass_kg: t.mass_kg,
-                damping_n_s_m: t.damping_n_s_m,
-                stiffness_n_m: t.stiffness_n_m,
-            }),
+            Law::Cartesian(t) => ChainLaw::Cartesian(TaskTarget::from(&t)),
             Law::Joint(t) => ChainLaw::Joint(vec![t]),
             Law::Identify(t) => ChainLaw::Release(JointRelease {
                 joint: match t.joint {

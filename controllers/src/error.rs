@@ -14,6 +14,18 @@ pub enum ControllerError {
         /// What it was.
         value: f64,
     },
+    /// A computation asked of an arm it does not apply to.
+    #[error("{what} needs {needs}: this arm has {joints} joints on {axes} task axes")]
+    NotApplicable {
+        /// The computation.
+        what: &'static str,
+        /// What it needs of the arm.
+        needs: &'static str,
+        /// The arm's joint count.
+        joints: usize,
+        /// The task's axis count.
+        axes: usize,
+    },
 }
 
 /// `value` if it is finite and > 0; else the error naming `field`.

@@ -27,10 +27,10 @@
 //! - [`path`]: the planned X0(t) with exact Ẋ0, Ẍ0 (the ramp; waypoints, circle, figure-eight
 //!   under quintic or trapezoidal time laws).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).
-//! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers).
+//! - [`space`]: the impedance-controllable space Ω of Appendix 5 (torque and stability layers,
+//!   the plan's energy) for any chain with as many joints as task axes.
 //! - [`task_law`]: the same laws for any chain — (12)/(A17) in task space, inertia shaping by
 //!   F̂, (28) per joint — in relative coordinates, sizes fixed at compile time (issue 27).
-//! - [`chain_space`]: Appendix 5's Ω (its torque and stability layers) for any square chain.
 //! - [`command_log`]: the controller's log of its commands and the torque they make when.
 //! - [`settings`]: the world's controller sections as read (the settings every arm shares; the
 //!   paper's arm's model, law and plan).
@@ -38,7 +38,6 @@
 //!   tick: sample, estimate, compute, hold.
 
 pub mod chain;
-pub mod chain_space;
 pub mod collision;
 pub mod command_log;
 pub mod controller;

@@ -1,34 +1,41 @@
-//! The impedance-controllable space Ω(P, ξ, Fr, ζ, R) of Appendix 5: the points of the
-//! workspace where, under the target impedance, a motion and a contact force, every actuator
-//! stays within its limit — and, as a second layer, where the target's inertia is not so far
-//! below the arm's own that the estimator's lag takes all its damping.
+//! The impedance-controllable space Ω(P, ξ, Fr, ζ, R) of Appendix 5, for any serial chain whose
+//! task has as many axes as it has joints (the paper's arm on (y, z), its 3-DOF form on
+//! (x, y, z)): the points of the workspace where, under the target impedance, a motion and a
+//! contact force, every actuator stays within its limit — and, as a second layer, where the
+//! target's inertia is not so far below the arm's own that the estimator's lag takes all its
+//! damping. A redundant arm (more joints than axes: the Panda, the UR5 on a 3-D task) is
+//! refused by name ([`Space::new`]): its torques on a plan depend on the null-space posture,
+//! which Ω's inputs do not fix.
 //!
 //! **Torque layer.** With the tip on its plan (X = X0, Ẋ = Ẋ0, Ẍ = Ẍ0: e = 0 in (11)) and held
-//! there against a steady contact force Fe on the arm, the joints move at θ̇ = J⁻¹Ẋ,
-//! θ̈ = J⁻¹(Ẍ − J̇θ̇), and the law (12) fed that state commands
+//! there against a steady contact force Fe on the arm, the joints move at q̇ = J⁻¹Ẋ,
+//! q̈ = J⁻¹(Ẍ0 − J̇q̇), and the law (12) fed that state commands
 //!
-//!   Q = (I − JᵀMJ)θ̈ + (Dv − JᵀMJ̇)θ̇ + JᵀMẌ0 + C(θ, θ̇) − JᵀFe = Iθ̈ + Dvθ̇ + C(θ, θ̇) − JᵀFe
+//!   τ = (M − JᵀMtJ) q̈ + (D − JᵀMtJ̇) q̇ + JᵀMtẌ0 + Cf s(q̇) + h − JᵀFe = M q̈ + D q̇ + Cf s(q̇) + h − JᵀFe
 //!
-//! (the target's M, B and K drop out on the plan; the force is quasi-static — the torque a
-//! force's onset costs through the target's small M depends on how fast it rises, and is not
-//! in this layer). The point's ratio is max_i |τ_i| / τ_max,i over the motor torques
-//! τ = (Q2 + Q3, Q3), and over every demand of a set: speeds up to |Ẋ| ≤ v, accelerations
-//! |Ẍ0| ≤ a and forces |Fe| ≤ F in every direction (the torque is affine in Ẍ0 and Fe, so their
-//! bounding circles suffice; in Ẋ it is quadratic, so 0, v/2 and v are tried), or the states of
-//! a planned path.
+//! (the target's Mt, B and K drop out on the plan; the force is quasi-static — the torque a
+//! force's onset costs through the target's small Mt depends on how fast it rises, and is not
+//! in this layer). q is the chain's relative coordinates, so τ is the motor torques (on the
+//! paper's arm, its (Q2 + Q3, Q3)). The point's ratio is max_i |τ_i| / τ_max,i over every demand
+//! of a set: speeds up to |Ẋ| ≤ v, accelerations |Ẍ0| ≤ a and forces |Fe| ≤ F in every
+//! direction (the torque is affine in Ẍ0 and Fe, so their bounding circle or sphere suffices; in
+//! Ẋ it is quadratic, so 0, v/2 and v are tried), or the states of a planned path.
 //!
-//! **Stability layer.** The tip's own inertia on axis i at the point is Λ_ii, Λ = J⁻ᵀ I J⁻¹;
-//! the target's inertia ratio there is ξ_i = M_i / Λ_ii. An effective lag τ of the acceleration
-//! estimate fed back through (I − JᵀMJ) leaves the damping ratio
+//! **Stability layer.** The tip's own inertia on axis i at the point is Λ_ii, Λ = J⁻ᵀ M J⁻¹;
+//! the target's inertia ratio there is ξ_i = Mt_i / Λ_ii. An effective lag τ of the acceleration
+//! estimate fed back through (M − JᵀMtJ) leaves the damping ratio
 //!
 //!   ζ_eff,i ≈ ζ_i − (1 − ξ_i)/(2ξ_i) · ω_i τ          (ξ_i < 1; no loss for ξ_i ≥ 1),
 //!
 //! the boundary the 1-DOF step's limit figure measures. Where ζ_eff ≤ 0 the target oscillates
 //! (the paper's warning): those points are outside Ω whatever the torques.
+//!
+//! The paper's closed forms of the same layers are the test oracle (controllers/tests/space.rs).
 
-use crate::impedance::CartesianTarget;
-use crate::model::ArmModel;
-use nalgebra::{Matrix2, Vector2};
+use crate::chain::{ChainData, SerialChain};
+use crate::error::ControllerError;
+use crate::task_law::{chain_state, ChainState, TaskAxes, TaskTarget};
+use nalgebra::{SMatrix, SVector};
 use std::f64::consts::TAU;
 
 /// The motion and contact a point of Ω must allow.
@@ -42,144 +49,197 @@ pub struct Demand {
     pub force_n: f64,
 }
 
-/// The largest torque ratio at a point and which motor sets it.
+/// The largest torque ratio of a state (or of a set of demands) and which joint sets it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TorqueRatio {
+pub struct TorqueRatio<const N: usize> {
     /// max_i |τ_i| / τ_max,i.
     pub ratio: f64,
-    /// 0 = motor 2, 1 = motor 3.
+    /// The joint (index into the chain) that sets it.
     pub joint: usize,
-    /// The motor torques of the worst demand.
-    pub tau_nm: Vector2<f64>,
+    /// The motor torques of the worst demand, N·m.
+    pub tau_nm: SVector<f64, N>,
     /// The worst demand's contact force on the tip, N.
-    pub force_n: Vector2<f64>,
+    pub force_n: SVector<f64, N>,
 }
 
-impl TorqueRatio {
-    fn worse(self, other: TorqueRatio) -> TorqueRatio {
-        if other.ratio > self.ratio {
-            other
-        } else {
-            self
-        }
-    }
-}
-
-/// Ω's inputs: the controller's model, the target, whether the law uses its acceleration
-/// term (the stability layer's lag acts through it), and each motor's torque limit.
-#[derive(Clone, Copy, Debug)]
-pub struct Space<'a> {
+/// Ω's inputs: the controller's model as a chain, the task's axes (as many as joints), the
+/// target on them, whether the law uses its acceleration term (the stability layer's lag acts
+/// through it), and each motor's torque limit.
+#[derive(Clone, Debug)]
+pub struct Space<const N: usize> {
     /// The controller's model.
-    pub model: &'a ArmModel,
-    /// The target impedance.
-    pub target: &'a CartesianTarget,
+    pub chain: SerialChain,
+    /// The task's axes.
+    pub axes: TaskAxes<N>,
+    /// The target impedance on them.
+    pub target: TaskTarget<N>,
     /// Whether the law uses its acceleration term.
     pub acceleration_term: bool,
     /// Each motor's torque limit, N·m.
-    pub limits_nm: Vector2<f64>,
+    pub limits_nm: SVector<f64, N>,
 }
 
-impl<'a> Space<'a> {
-    /// Ω with the model's own torque limits.
-    pub fn new(model: &'a ArmModel, target: &'a CartesianTarget, acceleration_term: bool) -> Self {
-        Self {
-            model,
+impl<const N: usize> Space<N> {
+    /// Ω of `chain` on `axes` with the chain's own torque limits; refused unless the chain has
+    /// exactly N joints (module doc: a redundant arm's Ω is not defined by these inputs).
+    pub fn new(
+        chain: SerialChain,
+        axes: TaskAxes<N>,
+        target: TaskTarget<N>,
+        acceleration_term: bool,
+    ) -> Result<Self, ControllerError> {
+        if chain.dof() != N {
+            return Err(ControllerError::NotApplicable {
+                what: "Appendix 5's Ω",
+                needs: "as many joints as task axes (a redundant arm's torques on a plan depend on its null-space posture)",
+                joints: chain.dof(),
+                axes: N,
+            });
+        }
+        let limits_nm = SVector::from_fn(|i, _| chain.joints[i].torque_limit_nm);
+        Ok(Self {
+            chain,
+            axes,
             target,
             acceleration_term,
-            limits_nm: Vector2::new(
-                model.link2.torque_limit_nm,
-                model.link3.map_or(f64::INFINITY, |l| l.torque_limit_nm),
-            ),
-        }
-    }
-
-    /// The motor torques the arm needs with the tip at joint angles `q` moving at `xd` and
-    /// accelerating at `xdd0` (the plan's), a steady force `fe` on the tip (module doc).
-    pub fn torque(
-        &self,
-        q: Vector2<f64>,
-        xd: Vector2<f64>,
-        xdd0: Vector2<f64>,
-        fe: Vector2<f64>,
-    ) -> Option<Vector2<f64>> {
-        let m = self.model;
-        let j = m.jacobian(q);
-        let j_inv = j.try_inverse()?;
-        let qd = j_inv * xd;
-        let qdd = j_inv * (xdd0 - m.jacobian_dot(q, qd) * qd);
-        let q_gen = m.inertia(q) * qdd + m.viscous() * qd + m.c_terms(q, qd) - j.transpose() * fe;
-        Some(ArmModel::motor_torques(q_gen))
-    }
-
-    /// The ratio of one state.
-    pub fn ratio(
-        &self,
-        q: Vector2<f64>,
-        xd: Vector2<f64>,
-        xdd0: Vector2<f64>,
-        fe: Vector2<f64>,
-    ) -> Option<TorqueRatio> {
-        let tau = self.torque(q, xd, xdd0, fe)?;
-        let r = tau.abs().component_div(&self.limits_nm);
-        let joint = usize::from(r[1] > r[0]);
-        Some(TorqueRatio {
-            ratio: r[joint],
-            joint,
-            tau_nm: tau,
-            force_n: fe,
+            limits_nm,
         })
     }
 
-    /// The worst ratio over every demand of `d` at `q`, each direction tried every 2π/`dirs`.
-    /// `None` at a singular point.
-    pub fn worst(&self, q: Vector2<f64>, d: &Demand, dirs: usize) -> Option<TorqueRatio> {
-        let mut speeds = vec![Vector2::zeros()];
+    /// A workspace for [`Space`]'s computations.
+    pub fn data(&self) -> ChainData {
+        self.chain.data()
+    }
+
+    fn state(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> ChainState<N, N> {
+        chain_state(&self.chain, data, &self.axes, q, qd, qd)
+    }
+
+    /// The motor torques the arm needs at joint angles `q` with the tip moving at `xd`,
+    /// accelerating at `xdd0` (the plan's) and a steady force `fe` on it (module doc), and the
+    /// joint rates q̇ = J⁻¹ẋ; `None` at a singular point.
+    pub fn motion(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        xdd0: &SVector<f64, N>,
+        fe: &SVector<f64, N>,
+    ) -> Option<(SVector<f64, N>, SVector<f64, N>)> {
+        let s0 = self.state(data, q, &SVector::zeros());
+        let j_inv = s0.jacobian.try_inverse()?;
+        let qd = j_inv * xd;
+        let s = self.state(data, q, &qd);
+        let qdd = j_inv * (xdd0 - s.jdot_qd);
+        let tau = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - s.jacobian.transpose() * fe;
+        Some((tau, qd))
+    }
+
+    /// The motor torques of [`Space::motion`] alone.
+    pub fn torque(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        xdd0: &SVector<f64, N>,
+        fe: &SVector<f64, N>,
+    ) -> Option<SVector<f64, N>> {
+        self.motion(data, q, xd, xdd0, fe).map(|(tau, _)| tau)
+    }
+
+    /// The torque ratio of torques `tau` under force `fe` (the first joint wins a tie).
+    fn ratio_of(&self, tau: SVector<f64, N>, fe: SVector<f64, N>) -> TorqueRatio<N> {
+        let (mut ratio, mut joint) = (0.0, 0);
+        for i in 0..N {
+            let r = tau[i].abs() / self.limits_nm[i];
+            if r > ratio {
+                (ratio, joint) = (r, i);
+            }
+        }
+        TorqueRatio {
+            ratio,
+            joint,
+            tau_nm: tau,
+            force_n: fe,
+        }
+    }
+
+    /// The torque ratio of one state.
+    pub fn ratio(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        xd: &SVector<f64, N>,
+        xdd0: &SVector<f64, N>,
+        fe: &SVector<f64, N>,
+    ) -> Option<TorqueRatio<N>> {
+        Some(self.ratio_of(self.torque(data, q, xd, xdd0, fe)?, *fe))
+    }
+
+    /// The worst ratio over every demand of `d` at `q`, each magnitude in every direction of
+    /// `dirs` (unit vectors on the task's axes). `None` at a singular point.
+    pub fn worst(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        d: &Demand,
+        dirs: &[SVector<f64, N>],
+    ) -> Option<TorqueRatio<N>> {
+        let mut speeds = vec![SVector::zeros()];
         if d.speed_m_s > 0.0 {
-            speeds.extend(circle(0.5 * d.speed_m_s, dirs));
-            speeds.extend(circle(d.speed_m_s, dirs));
+            speeds.extend(spread(0.5 * d.speed_m_s, dirs));
+            speeds.extend(spread(d.speed_m_s, dirs));
         }
         self.worst_of(
+            data,
             q,
             &speeds,
-            &circle(d.accel_m_s2, dirs),
-            &circle(d.force_n, dirs),
+            &spread(d.accel_m_s2, dirs),
+            &spread(d.force_n, dirs),
         )
     }
 
     /// The worst ratio at `q` over every combination of the tip velocities, plan accelerations
-    /// and contact forces given. `None` at a singular point (or with an empty set).
+    /// and contact forces given (the first met wins a tie). `None` at a singular point (or with
+    /// an empty set).
     pub fn worst_of(
         &self,
-        q: Vector2<f64>,
-        speeds: &[Vector2<f64>],
-        accels: &[Vector2<f64>],
-        forces: &[Vector2<f64>],
-    ) -> Option<TorqueRatio> {
-        let mut worst: Option<TorqueRatio> = None;
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        speeds: &[SVector<f64, N>],
+        accels: &[SVector<f64, N>],
+        forces: &[SVector<f64, N>],
+    ) -> Option<TorqueRatio<N>> {
+        let mut worst: Option<TorqueRatio<N>> = None;
         for xd in speeds {
             for a in accels {
                 for f in forces {
-                    let r = self.ratio(q, *xd, *a, *f)?;
-                    worst = Some(match worst {
-                        Some(w) => w.worse(r),
-                        None => r,
-                    });
+                    let r = self.ratio(data, q, xd, a, f)?;
+                    if worst.is_none_or(|w| r.ratio > w.ratio) {
+                        worst = Some(r);
+                    }
                 }
             }
         }
         worst
     }
 
-    /// The model's actuator energy along a plan, ∫ Σ_i |P_i| dt with P_i the power of motor i,
-    /// P2 = τ2 θ̇2, P3 = τ3 (θ̇3 − θ̇2) (motor 3 turns the relative angle): each motor's output
-    /// counted on its own, as the paper's P = (p1, …, pm) lists them (no motor is credited with
-    /// power another gives back). The tip on the plan with no contact force; the
-    /// midpoint rule every `dt_s` over [t0, t1], and the largest torque ratio met. `None` where
-    /// the plan leaves the reach of the `elbow` branch or meets a singular point.
+    /// The model's actuator energy along a plan, ∫ Σ_i |τ_i q̇_i| dt: each motor's output on its
+    /// own joint's (relative) rate, as the paper's P = (p1, …, pm) lists them (no motor is
+    /// credited with power another gives back; on the paper's arm P3 = τ3 (θ̇3 − θ̇2)). The tip on
+    /// the plan with no contact force: `at(t)` gives the joint angles and the tip's planned
+    /// velocity and acceleration on the task's axes at t. The midpoint rule every `dt_s` over
+    /// [t0, t1], and the largest torque ratio met. `None` where `at` finds no angles or the plan
+    /// meets a singular point.
     pub fn plan_energy_j(
         &self,
-        path: &crate::path::Path,
-        elbow: f64,
+        data: &mut ChainData,
+        at: impl Fn(f64) -> Option<PlanState<N>>,
         t0_s: f64,
         t1_s: f64,
         dt_s: f64,
@@ -187,127 +247,103 @@ impl<'a> Space<'a> {
         let n = ((t1_s - t0_s) / dt_s).ceil().max(1.0) as usize;
         let h = (t1_s - t0_s) / n as f64;
         let (mut e, mut peak) = (0.0, 0.0f64);
+        let zero = SVector::zeros();
         for k in 0..n {
-            let r = path.at(t0_s + (k as f64 + 0.5) * h);
-            let q = self.model.inverse_kinematics(r.x0, elbow)?;
-            let worst = self.ratio(q, r.xd0, r.xdd0, Vector2::zeros())?;
-            let (tau, qd) = (worst.tau_nm, self.model.jacobian(q).try_inverse()? * r.xd0);
-            e += ((tau[0] * qd[0]).abs() + (tau[1] * (qd[1] - qd[0])).abs()) * h;
-            peak = peak.max(worst.ratio);
+            let p = at(t0_s + (k as f64 + 0.5) * h)?;
+            let (tau, qd) = self.motion(data, &p.q_rad, &p.xd_m_s, &p.xdd_m_s2, &zero)?;
+            e += tau.component_mul(&qd).abs().sum() * h;
+            peak = peak.max(self.ratio_of(tau, zero).ratio);
         }
         Some((e, peak))
     }
 
-    /// The tip's own inertia per axis at `q`: the diagonal of Λ = J⁻ᵀ I J⁻¹.
-    pub fn tip_inertia_kg(&self, q: Vector2<f64>) -> Option<Vector2<f64>> {
-        let m = self.model;
-        let j_inv = m.jacobian(q).try_inverse()?;
-        let lambda: Matrix2<f64> = j_inv.transpose() * m.inertia(q) * j_inv;
+    /// The tip's own inertia per task axis at `q`: the diagonal of Λ = J⁻ᵀ M J⁻¹.
+    pub fn tip_inertia_kg(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+    ) -> Option<SVector<f64, N>> {
+        let s = self.state(data, q, &SVector::zeros());
+        let j_inv = s.jacobian.try_inverse()?;
+        let lambda: SMatrix<f64, N, N> = j_inv.transpose() * s.mass_matrix * j_inv;
         Some(lambda.diagonal())
     }
 
     /// ζ_eff per axis at `q` for an effective lag `lag_s` of the acceleration estimate (module
     /// doc); the assigned ζ where ξ ≥ 1 or without the acceleration term.
-    pub fn effective_zeta(&self, q: Vector2<f64>, lag_s: f64) -> Option<Vector2<f64>> {
-        let lambda = self.tip_inertia_kg(q)?;
-        let t = self.target;
-        let (w, z) = (t.natural_frequency_hz() * TAU, t.damping_ratio());
-        Some(Vector2::from_fn(|i, _| {
-            let xi = t.mass_kg[i] / lambda[i];
+    pub fn effective_zeta(
+        &self,
+        data: &mut ChainData,
+        q: &SVector<f64, N>,
+        lag_s: f64,
+    ) -> Option<SVector<f64, N>> {
+        let lambda = self.tip_inertia_kg(data, q)?;
+        let t = &self.target;
+        Some(SVector::<f64, N>::from_fn(|i, _| {
+            let (m, k, b) = (t.mass_kg[i], t.stiffness_n_m[i], t.damping_n_s_m[i]);
+            let z = b / (2.0 * (k * m).sqrt());
+            let xi = m / lambda[i];
             if !self.acceleration_term || xi >= 1.0 {
-                z[i]
+                z
             } else {
-                zeta_with_lag(z[i], xi, w[i] / TAU, lag_s)
+                zeta_with_lag(z, xi, (k / m).sqrt() / TAU, lag_s)
             }
         }))
     }
 }
 
-/// `dirs` vectors of length `mag` spread evenly over the circle (the zero vector alone for
-/// `mag` = 0).
-pub fn circle(mag: f64, dirs: usize) -> Vec<Vector2<f64>> {
+/// One state of a plan as [`Space::plan_energy_j`] takes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanState<const N: usize> {
+    /// The joint angles with the tip on X0, rad (the chain's coordinates).
+    pub q_rad: SVector<f64, N>,
+    /// Ẋ0 on the task's axes, m/s.
+    pub xd_m_s: SVector<f64, N>,
+    /// Ẍ0 on the task's axes, m/s².
+    pub xdd_m_s2: SVector<f64, N>,
+}
+
+/// `mag` times each of `dirs` (the zero vector alone for `mag` = 0).
+pub fn spread<const N: usize>(mag: f64, dirs: &[SVector<f64, N>]) -> Vec<SVector<f64, N>> {
     if mag == 0.0 {
-        return vec![Vector2::zeros()];
+        return vec![SVector::zeros()];
     }
-    let dirs = dirs.max(1);
-    (0..dirs)
+    dirs.iter().map(|d| d * mag).collect()
+}
+
+/// `n` unit vectors spread evenly over the circle, from +y (the planar arm's demand directions).
+pub fn circle(n: usize) -> Vec<SVector<f64, 2>> {
+    let n = n.max(1);
+    (0..n)
         .map(|i| {
-            let a = TAU * i as f64 / dirs as f64;
-            Vector2::new(a.cos(), a.sin()) * mag
+            let a = TAU * i as f64 / n as f64;
+            SVector::<f64, 2>::new(a.cos(), a.sin())
         })
         .collect()
 }
 
-/// ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ: the damping a lag τ of θ̈ in the (I − JᵀMJ)θ̈ term leaves a
+/// The 14 unit directions of a 3-D task: ±x, ±y, ±z and the cube's diagonals.
+pub fn sphere() -> Vec<SVector<f64, 3>> {
+    let mut d = Vec::with_capacity(14);
+    for i in 0..3 {
+        for s in [1.0, -1.0] {
+            let mut v = SVector::<f64, 3>::zeros();
+            v[i] = s;
+            d.push(v);
+        }
+    }
+    for sx in [1.0, -1.0] {
+        for sy in [1.0, -1.0] {
+            for sz in [1.0, -1.0] {
+                d.push(SVector::<f64, 3>::new(sx, sy, sz) / 3f64.sqrt());
+            }
+        }
+    }
+    d
+}
+
+/// ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ: the damping a lag τ of θ̈ in the (M − JᵀMtJ)q̈ term leaves a
 /// target of inertia ratio ξ (a fraction) and natural frequency fn.
 pub fn zeta_with_lag(zeta: f64, xi: f64, fn_hz: f64, lag_s: f64) -> f64 {
     zeta - (1.0 - xi) / (2.0 * xi) * TAU * fn_hz * lag_s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn target() -> CartesianTarget {
-        CartesianTarget::from_ratios(4.727, [30.0, 30.0], [2.0, 2.0], [1.0, 1.0])
-    }
-
-    /// At rest with no force the ratio is gravity's (plus nothing else) against the limits.
-    #[test]
-    fn at_rest_the_ratio_is_gravitys() {
-        let model = ArmModel::paper();
-        let t = target();
-        let s = Space::new(&model, &t, true);
-        let q = Vector2::new(0.4, -0.3);
-        let r = s.worst(q, &Demand::default(), 12).unwrap();
-        let g = ArmModel::motor_torques(model.gravity(q));
-        let want = (g[0].abs() / model.link2.torque_limit_nm)
-            .max(g[1].abs() / model.link3.unwrap().torque_limit_nm);
-        assert!((r.ratio - want).abs() < 1e-9, "{} vs {want}", r.ratio);
-    }
-
-    /// On the plan the law's torque is the inverse dynamics: the law (12) fed the state that
-    /// realises the target with Fe = 0 commands exactly what `torque` says.
-    #[test]
-    fn on_the_plan_the_torque_is_the_laws() {
-        let model = ArmModel::paper();
-        let t = target();
-        let s = Space::new(&model, &t, true);
-        let q = Vector2::new(0.4, -0.3);
-        let (xd, xdd0) = (Vector2::new(0.2, -0.1), Vector2::new(-1.0, 0.7));
-        let tau = s.torque(q, xd, xdd0, Vector2::zeros()).unwrap();
-        let j_inv = model.jacobian(q).try_inverse().unwrap();
-        let qd = j_inv * xd;
-        let qdd = j_inv * (xdd0 - model.jacobian_dot(q, qd) * qd);
-        let r = crate::impedance::Reference {
-            x0: model.tip(q),
-            xd0: xd,
-            xdd0,
-        };
-        let law = crate::impedance::cartesian_law(&model, &t, true, q, qd, qdd, qd, &r);
-        assert!((tau - ArmModel::motor_torques(law)).norm() < 1e-9);
-        // A force on the tip is taken by −JᵀFe.
-        let fe = Vector2::new(2.0, -1.0);
-        let with = s.torque(q, xd, xdd0, fe).unwrap();
-        let want = ArmModel::motor_torques(-model.jacobian(q).transpose() * fe);
-        assert!((with - tau - want).norm() < 1e-9);
-    }
-
-    #[test]
-    fn the_stability_layer_follows_the_lag_boundary() {
-        let model = ArmModel::paper();
-        // ξ 5 % of 4.727 kg: below the tip's own inertia on both axes.
-        let t = CartesianTarget::from_ratios(4.727, [5.0, 5.0], [2.0, 2.0], [1.0, 1.0]);
-        let s = Space::new(&model, &t, true);
-        let q = Vector2::new(0.4, -0.3);
-        assert_eq!(s.effective_zeta(q, 0.0).unwrap(), t.damping_ratio());
-        let z = s.effective_zeta(q, 0.01).unwrap();
-        let lambda = s.tip_inertia_kg(q).unwrap();
-        for i in 0..2 {
-            let xi = t.mass_kg[i] / lambda[i];
-            assert!(xi < 1.0, "ξ {xi} on axis {i}");
-            let want = 1.0 - (1.0 - xi) / (2.0 * xi) * TAU * 2.0 * 0.01;
-            assert!((z[i] - want).abs() < 1e-12);
-        }
-    }
 }

@@ -40,6 +40,7 @@
 //! quantities at the state are gathered once per tick into a [`ChainState`].
 
 use crate::chain::{terms, ChainData, SerialChain};
+use crate::impedance::CartesianTarget;
 use crate::model::soft_sign;
 use nalgebra::{SMatrix, SVector};
 
@@ -66,6 +67,17 @@ pub struct TaskTarget<const T: usize> {
     pub damping_n_s_m: SVector<f64, T>,
     /// Target stiffness per axis, N/m.
     pub stiffness_n_m: SVector<f64, T>,
+}
+
+impl From<&CartesianTarget> for TaskTarget<2> {
+    /// The paper's Cartesian target on the planar task (y, z).
+    fn from(t: &CartesianTarget) -> Self {
+        Self {
+            mass_kg: t.mass_kg,
+            damping_n_s_m: t.damping_n_s_m,
+            stiffness_n_m: t.stiffness_n_m,
+        }
+    }
 }
 
 /// X0 and its derivatives on the task's axes.

@@ -8,11 +8,12 @@
 //!   (rectangle rule);
 //! - **predicted**, `theory/actuators/energy_j`: the controller's model along the plan with the
 //!   tip on it (`controllers::space::Space::plan_energy_j`), accumulated at the same rows — what
-//!   the least-energy planner minimises.
+//!   the least-energy planner minimises. On the 2-DOF arm and the 3-DOF arm (its path on its
+//!   plane); a URDF arm has no prediction (`analysis::space`: more joints than task axes).
 
+use crate::analysis::space::{task_of, AnyTask, PlaneTask};
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
-use controllers::Law;
 
 /// The measured energy up to each row, J: every motor's |τ q̇| on its own joint's rate (axis
 /// 1's q̇1 on the 3-DOF arm, θ̇2, and θ̇3 − θ̇2).
@@ -46,31 +47,35 @@ pub fn measured_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
     Some(out)
 }
 
-/// Whether a run gets the energy channels: the Cartesian law on the 2-DOF arm with a planned path
-/// (`[x0.path]`). Not the 3-DOF arm: the model's prediction along the plan is the planar
-/// arm's (`controllers::space`).
+/// Whether a run gets the energy channels: the Cartesian law on the 2-DOF or the 3-DOF arm (a
+/// task with as many axes as joints, `analysis::space`) with a planned path (`[x0.path]`).
 pub fn applies(cfg: &RunConfig) -> bool {
-    matches!(cfg.controller.law, Law::Cartesian(_))
-        && cfg.plant.link3.is_some()
-        && cfg.spatial.is_none()
-        && cfg.controller.path.plan.is_some()
+    cfg.controller.path.plan.is_some() && task_of(cfg, "", "").is_ok()
 }
 
 /// The model's energy along the plan up to each row, J, where [`applies`].
 pub fn predicted_j(cfg: &RunConfig, trace: &Trace) -> Option<Vec<f64>> {
-    let (Law::Cartesian(target), true) = (cfg.controller.law, applies(cfg)) else {
-        return None;
-    };
-    let space = cfg.space(&target);
-    let elbow = cfg.elbow_sign();
+    cfg.controller.path.plan.as_ref()?;
+    match task_of(cfg, "", "").ok()? {
+        AnyTask::Planar(t) => predicted_on(cfg, &t, trace),
+        AnyTask::Spatial(t) => predicted_on(cfg, &t, trace),
+    }
+}
+
+fn predicted_on<const N: usize>(
+    cfg: &RunConfig,
+    task: &PlaneTask<N>,
+    trace: &Trace,
+) -> Option<Vec<f64>> {
     let time = trace.time_s();
+    let mut data = task.space.data();
     let mut e = 0.0;
     let mut out = Vec::with_capacity(time.len());
     for k in 0..time.len() {
         if k > 0 {
-            let (de, _) = space.plan_energy_j(
+            let (de, _) = task.plan_energy_j(
+                &mut data,
                 &cfg.controller.path,
-                elbow,
                 time[k - 1],
                 time[k],
                 time[k] - time[k - 1],

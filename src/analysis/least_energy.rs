@@ -2,11 +2,11 @@
 //! actuators' energy ∫ Σ_i |P_i| dt on the controller's model ([`optimise`] over a sine series:
 //! the method is described in `commands::energy`). The command and tests/least_energy.rs use it.
 
+use crate::analysis::space::{task_of, AnyTask, PlaneTask};
 use crate::experiment::Case;
 use anyhow::{bail, Context, Result};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use controllers::space::Space;
 use controllers::{Geometry, Path};
 use nalgebra::Vector2;
 
@@ -15,14 +15,11 @@ pub const MARK: &str =
     "# least-energy: written by `cargo run -- least-energy --world least-energy --write`";
 
 /// The task and the model it is planned on.
-#[derive(Clone, Copy)]
 pub struct Task<'a> {
     /// The world's case whose X0 is a sine-series path.
     pub case: &'a Case,
-    /// The model, the target and the torque limits the energy is computed with.
-    pub space: Space<'a>,
-    /// The elbow branch's sign.
-    pub elbow: f64,
+    /// The model, the target and the torque limits the energy is computed with, on (y, z).
+    pub task: PlaneTask<2>,
     /// When the path starts, s.
     pub t0_s: f64,
     /// When it ends, s.
@@ -30,23 +27,23 @@ pub struct Task<'a> {
 }
 
 impl<'a> Task<'a> {
-    /// From a world's case whose X0 is a sine-series path.
-    pub fn new(case: &'a Case, target: &'a controllers::CartesianTarget) -> Result<Self> {
+    /// From a world's case on the 2-DOF arm whose X0 is a sine-series path (its coefficients
+    /// are (y, z) pairs: a 3-DOF world's plane would need its own, and is refused by name).
+    pub fn new(case: &'a Case) -> Result<Self> {
         let cfg = &case.cfg;
-        let file = case.world.path.display();
+        let file = case.world.path.display().to_string();
         let Some(plan) = &cfg.controller.path.plan else {
             bail!("{file}: least-energy needs [x0.path] with shape = \"sine-series\" (the task: x0.start to end_m in duration_s)");
         };
         if !matches!(plan.geometry, Geometry::SineSeries { .. }) {
             bail!("{file}: least-energy needs x0.path.shape = \"sine-series\"");
         }
-        if cfg.plant.link3.is_none() {
-            bail!("{file}: least-energy needs link 3 (plant.with_link3 = true)");
-        }
+        let AnyTask::Planar(task) = task_of(cfg, &file, "least-energy")? else {
+            bail!("{file}: least-energy plans on the 2-DOF arm's (y, z) (arm.kind = \"dd2\"); this world's arm turns axis 1");
+        };
         Ok(Self {
             case,
-            space: cfg.space(target),
-            elbow: cfg.elbow_sign(),
+            task,
             t0_s: plan.start_s,
             t1_s: plan.end_s(),
         })
@@ -65,16 +62,20 @@ impl<'a> Task<'a> {
 
     /// The model's energy of the path with coefficients `c`, and its peak torque ratio.
     pub fn energy(&self, c: &[f64]) -> Option<(f64, f64)> {
-        self.space
-            .plan_energy_j(&self.path(c), self.elbow, self.t0_s, self.t1_s, 0.002)
+        let mut data = self.task.space.data();
+        self.task
+            .plan_energy_j(&mut data, &self.path(c), self.t0_s, self.t1_s, 0.002)
     }
 }
 
-impl CostFunction for Task<'_> {
+/// The optimiser's cost: the energy, plus a penalty over the torque limits.
+struct Cost<'t, 'a>(&'t Task<'a>);
+
+impl CostFunction for Cost<'_, '_> {
     type Param = Vec<f64>;
     type Output = f64;
     fn cost(&self, c: &Self::Param) -> Result<f64, argmin::core::Error> {
-        Ok(match self.energy(c) {
+        Ok(match self.0.energy(c) {
             Some((e, peak)) => e + 100.0 * (peak - 1.0).max(0.0),
             None => 1000.0,
         })
@@ -106,7 +107,7 @@ pub fn optimise(task: &Task<'_>, modes: usize, max_iters: u64) -> Result<Found> 
         simplex.push(v);
     }
     let solver = NelderMead::new(simplex).with_sd_tolerance(1e-7)?;
-    let res = Executor::new(*task, solver)
+    let res = Executor::new(Cost(task), solver)
         .configure(|s| s.max_iters(max_iters))
         .run()?;
     let state = res.state();

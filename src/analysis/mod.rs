@@ -15,7 +15,6 @@ pub mod golden;
 pub mod least_energy;
 pub mod report;
 pub mod space;
-pub mod space_spatial;
 pub mod theory;
 pub mod torque;
 pub mod tracking;

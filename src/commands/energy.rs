@@ -40,8 +40,7 @@ pub fn run(common: &Common, cli: &EnergyCli) -> Result<()> {
     };
     let exp = Experiment::open(name, &common.sets, &common.knobs)?;
     let case = exp.cases.first().context("the world has no runs")?;
-    let target = ddarm::analysis::space::target_of(case, "least-energy")?;
-    let task = Task::new(case, &target)?;
+    let task = Task::new(case)?;
     let f = optimise(&task, cli.modes as usize, cli.max_iters)?;
     println!(
         "least-energy {}: {} → {} in {:.2} s",

@@ -8,20 +8,19 @@
 //! The dynamics are the controller's model's (what a planner on the arm's computer knows); the
 //! limits are the world's actuator ratings (`plant.link*.torque_limit_nm`).
 //!
-//! On a 3-DOF world the map is on its path's plane (`analysis::space_spatial`): every motor and
-//! every world axis, the plane's (a, b) in place of (y, z).
+//! On a 3-DOF world the map is on its path's plane (one path, `analysis::space`): every motor and
+//! every world axis, the plane's (a, b) in place of (y, z). A URDF arm is refused by name (more
+//! joints than task axes).
 //!
 //! Writes, in DIR: `space.csv` (`y_m, z_m, ratio, joint`, then the worst demand's torques and
-//! contact force, the inertia ratios, ζ_eff and `stable`; on a 3-DOF world `a_m, b_m, …`), `space.png` (the heat map with the boundary ratio = 1
-//! and the path) and `space.rrd` (the same map for the viewer).
+//! contact force, the inertia ratios, ζ_eff and `stable`; on a 3-DOF world `a_m, b_m, …`),
+//! `space.png` (the heat map with the boundary ratio = 1 and the path) and `space.rrd` (the same
+//! map for the viewer).
 
 use super::Common;
 use anyhow::{bail, Context, Result};
 pub use ddarm::analysis::space::SpaceCli;
 use ddarm::analysis::space::{map, map_of, map_title, report, SpaceMap};
-use ddarm::analysis::space_spatial::{
-    map_of_spatial, map_spatial, map_title_spatial, report_spatial, SpatialMap,
-};
 use ddarm::experiment::Experiment;
 use ddarm::output::plot;
 use ddarm::output::space_map::{self};
@@ -29,72 +28,31 @@ use ddarm::output::{check_writable, tmp_path};
 use ddarm::params::Knobs;
 use std::path::{Path, PathBuf};
 
-/// `space.csv` of a 2-DOF world.
+/// `space.csv`: the point's (a, b) (`y_m, z_m` on the 2-DOF arm), its ratio and motor, the
+/// worst demand's motor torques and contact force, ξ and ζ_eff per task axis, `stable`.
 fn write_csv(path: &Path, m: &SpaceMap) -> Result<()> {
     write_rows(path, |w| {
-        w.write_record([
-            "y_m",
-            "z_m",
-            "ratio",
-            "joint",
-            "tau2_nm",
-            "tau3_nm",
-            "fy_n",
-            "fz_n",
-            "xi_y",
-            "xi_z",
-            "zeta_eff_y",
-            "zeta_eff_z",
-            "stable",
-        ])?;
-        for c in &m.cells {
-            w.write_record([
-                format!("{:.4}", c.y_m),
-                format!("{:.4}", c.z_m),
-                format!("{:.5}", c.worst.ratio),
-                format!("{}", c.worst.joint + 2),
-                format!("{:.5}", c.worst.tau_nm[0]),
-                format!("{:.5}", c.worst.tau_nm[1]),
-                format!("{:.4}", c.worst.force_n[0]),
-                format!("{:.4}", c.worst.force_n[1]),
-                format!("{:.4}", c.xi[0]),
-                format!("{:.4}", c.xi[1]),
-                format!("{:.4}", c.zeta_eff[0]),
-                format!("{:.4}", c.zeta_eff[1]),
-                format!("{}", u8::from(c.stable())),
-            ])?;
-        }
-        Ok(())
-    })
-}
-
-/// `space.csv` of a 3-DOF world: the plane's (a, b), the three motors, the three world axes.
-fn write_csv_spatial(path: &Path, m: &SpatialMap) -> Result<()> {
-    write_rows(path, |w| {
-        w.write_record([
-            "a_m",
-            "b_m",
-            "ratio",
-            "joint",
-            "tau1_nm",
-            "tau2_nm",
-            "tau3_nm",
-            "xi_x",
-            "xi_y",
-            "xi_z",
-            "zeta_eff_x",
-            "zeta_eff_y",
-            "zeta_eff_z",
-            "stable",
-        ])?;
+        let mut head: Vec<String> = match m.plane {
+            Some(_) => vec!["a_m".into(), "b_m".into()],
+            None => vec!["y_m".into(), "z_m".into()],
+        };
+        head.extend(["ratio".into(), "joint".into()]);
+        let motors = m.axes.len();
+        head.extend((0..motors).map(|i| format!("tau{}_nm", i + m.first_motor)));
+        head.extend(m.axes.iter().map(|a| format!("f{a}_n")));
+        head.extend(m.axes.iter().map(|a| format!("xi_{a}")));
+        head.extend(m.axes.iter().map(|a| format!("zeta_eff_{a}")));
+        head.push("stable".into());
+        w.write_record(&head)?;
         for c in &m.cells {
             let mut row = vec![
                 format!("{:.4}", c.ab_m[0]),
                 format!("{:.4}", c.ab_m[1]),
                 format!("{:.5}", c.ratio),
-                format!("{}", c.joint + 1),
+                format!("{}", c.joint + m.first_motor),
             ];
             row.extend(c.tau_nm.iter().map(|v| format!("{v:.5}")));
+            row.extend(c.force_n.iter().map(|v| format!("{v:.4}")));
             row.extend(c.xi.iter().map(|v| format!("{v:.4}")));
             row.extend(c.zeta_eff.iter().map(|v| format!("{v:.4}")));
             row.push(format!("{}", u8::from(c.stable())));
@@ -161,22 +119,13 @@ pub fn run(common: &Common, cli: &SpaceCli) -> Result<()> {
         dir.join("space.png"),
         dir.join("space.rrd"),
     );
+    // The map first: a world it does not apply to is refused before anything is created.
+    let m = map(case, cli)?;
     for p in [&csv, &png, &rrd] {
         check_writable(p)?;
     }
-    let (title, data, text) = if case.cfg.spatial.is_some() {
-        let m = map_spatial(case, cli)?;
-        write_csv_spatial(&csv, &m)?;
-        (
-            map_title_spatial(&m),
-            map_of_spatial(&m),
-            report_spatial(&m),
-        )
-    } else {
-        let m = map(case, cli)?;
-        write_csv(&csv, &m)?;
-        (map_title(&m), map_of(&m), report(&m))
-    };
+    write_csv(&csv, &m)?;
+    let (title, data, text) = (map_title(&m), map_of(&m), report(&m));
     plot::write_map(&png, &title, &data)?;
     space_map::write(&rrd, &exp.name, &title, &data)?;
     print!("{text}");

@@ -3,7 +3,9 @@
 
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
+use controllers::chain::{relative_angles, SerialChain};
 use controllers::space::Space;
+use controllers::task_law::{TaskAxes, TaskTarget};
 use controllers::Path;
 use controllers::{ArmModel, Law};
 use nalgebra::Vector2;
@@ -29,20 +31,37 @@ pub fn check_actuators(
         plant.link3.map_or(f64::INFINITY, |l| l.torque_limit_nm),
     ];
     let elbow = if q0[1] - q0[0] >= 0.0 { 1.0 } else { -1.0 };
+    let space = match law {
+        Law::Cartesian(target) if model.link3.is_some() => {
+            let space = Space::new(
+                SerialChain::dd2(model),
+                TaskAxes::PLANAR,
+                TaskTarget::from(target),
+                acceleration_term,
+            );
+            // Two links on (y, z): square by construction.
+            space.ok().map(|s| Space {
+                limits_nm: Vector2::from(limits),
+                ..s
+            })
+        }
+        _ => None,
+    };
+    let mut data = space.as_ref().map(Space::data);
     let steps = duration_ns / 10_000_000;
     for k in 0..=steps {
         let t = k as f64 * 0.01;
         let r = path.at(t);
         let (tau, what) = match law {
-            Law::Cartesian(target) => {
+            Law::Cartesian(_) => {
+                let (Some(space), Some(data)) = (&space, &mut data) else {
+                    return Ok(()); // a one-link arm has no Cartesian task
+                };
                 let Some(q) = model.inverse_kinematics(r.x0, elbow) else {
                     continue; // the reach check has its own message
                 };
-                let space = Space {
-                    limits_nm: Vector2::from(limits),
-                    ..Space::new(model, target, acceleration_term)
-                };
-                let Some(tau) = space.torque(q, r.xd0, r.xdd0, Vector2::zeros()) else {
+                let q = relative_angles(q);
+                let Some(tau) = space.torque(data, &q, &r.xd0, &r.xdd0, &Vector2::zeros()) else {
                     continue; // singular: the reach check has its own message
                 };
                 (
