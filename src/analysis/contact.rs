@@ -3,15 +3,18 @@
 //! target's Kz × depth ([`press_ratio`]). `limit_rigid.png` and tests/rigid_contact.rs use both.
 
 use super::report::contact_share;
-use super::theory::kz_depth_n;
+use super::theory::{kz_depth_n, planar_jacobian};
 use crate::params::RunConfig;
-use nalgebra::Vector2;
+use controllers::chain::{self, relative_angles, SerialChain};
+use nalgebra::{Matrix2, Vector2};
 
 /// The range of ξ_crit = Λ_z / (2 m_ref) along the world's X0 stroke, the tip resting on the
 /// surface, on the controller's model.
 pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f64)> {
     let (surface, contact) = (cfg.env.surface?, cfg.env.contact?);
     let model = cfg.controller.model;
+    let chain = SerialChain::dd2(&model);
+    let mut data = chain.data();
     let z = surface.height_m + contact.tip_radius_m;
     let path = &cfg.controller.path;
     let (y0, y1) = (
@@ -21,9 +24,12 @@ pub fn xi_crit_range(cfg: &RunConfig, reference_mass_kg: f64) -> Option<(f64, f6
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for i in 0..=50 {
         let y = y0 + (y1 - y0) * i as f64 / 50.0;
-        let q = model.inverse_kinematics(Vector2::new(y, z), cfg.elbow_sign())?;
-        let j_inv = model.jacobian(q).try_inverse()?;
-        let lambda = j_inv.transpose() * model.inertia(q) * j_inv;
+        let th = model.inverse_kinematics(Vector2::new(y, z), cfg.elbow_sign())?;
+        let j_inv = planar_jacobian(&chain, &mut data, th).try_inverse()?;
+        let q = relative_angles(th);
+        let m = chain::crba(&chain, &mut data, q.as_slice());
+        let m = Matrix2::new(m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+        let lambda = j_inv.transpose() * m * j_inv;
         let xi = lambda[(1, 1)] / (2.0 * reference_mass_kg);
         lo = lo.min(xi);
         hi = hi.max(xi);

@@ -564,20 +564,13 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
 }
 
 /// The arm's own inertia at the tip along world axis `axis` at row `row`, 1 / (e J M⁻¹ Jᵀ e)
-/// with the plant's true numbers: the closed forms on the planar arm, the chain on the 3-DOF
-/// arm (its recorded q1, θ2, θ3 as relative coordinates).
+/// with the plant's true numbers, on the plant's chain (the recorded absolute θ2, θ3 of the
+/// paper's arms as relative coordinates).
 fn own_inertia_along(cfg: &RunConfig, tr: &Trace, row: usize, axis: usize) -> Option<f64> {
     let layout = channels::Layout::of(cfg);
     let q: Vec<f64> = (0..layout.joints)
         .map(|i| tr.channel(layout.joint(channels::Q_RAD, i)).map(|c| c[row]))
         .collect::<Option<_>>()?;
-    if cfg.spatial.is_none() {
-        let model = cfg.plant.arm_model();
-        let q = nalgebra::Vector2::new(q[0], *q.get(1)?);
-        let j = model.jacobian(q);
-        let lambda_inv = j * model.inertia(q).try_inverse()? * j.transpose();
-        return Some(1.0 / lambda_inv[(axis - 1, axis - 1)]);
-    }
     let chain = cfg.plant.chain();
     let mut rel = q.clone();
     if cfg.plant.paper_arm() {

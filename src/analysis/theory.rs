@@ -4,8 +4,23 @@
 
 use crate::channels::{self, Trace};
 use crate::params::RunConfig;
-use controllers::{ArmModel, Law};
-use nalgebra::Vector2;
+use controllers::chain::{self, relative_angles, ChainData, SerialChain};
+use controllers::model::soft_sign;
+use controllers::Law;
+use nalgebra::{Matrix2, Vector2};
+
+/// The paper's planar arm `chain` at the recorded absolute angles θ = (θ2, θ3): its (y, z) tip
+/// Jacobian in the chain's relative coordinates q = (θ2, θ3 − θ2), whose transpose maps a tip
+/// force to the motor torques (and the tip left in `data.tip_m`).
+pub(crate) fn planar_jacobian(
+    chain: &SerialChain,
+    data: &mut ChainData,
+    theta: Vector2<f64>,
+) -> Matrix2<f64> {
+    let q = relative_angles(theta);
+    let j = chain::tip_jacobian(chain, data, q.as_slice());
+    Matrix2::new(j[(1, 0)], j[(1, 1)], j[(2, 0)], j[(2, 1)])
+}
 
 /// The channels computed after the run: the tip's free-space theory, the actuators' energy
 /// ([`super::energy`]), and for the 1-DOF law its ideal step response.
@@ -175,9 +190,11 @@ pub fn traced_height(cfg: &RunConfig, y: f64) -> Option<f64> {
 
 /// The force the controller's error in Coulomb friction makes the arm push its environment
 /// with, per sample: the model compensates its identified Cf, the plant has the true one, and the
-/// difference ΔCf, in the direction each joint moves, is an extra torque ΔQ = (ΔCf2 s2 − ΔCf3 s3,
-/// ΔCf3 s3) (s the sign of each joint's own rate) that the environment takes up, F = −J⁻ᵀ ΔQ.
-/// Zero on a perfect model. (Fy, Fz) per row, for the 2-DOF arm.
+/// difference ΔCf, in the direction each joint moves, is an extra motor torque Δτ = (ΔCf2 s2,
+/// ΔCf3 s3) (s the sign of each joint's own rate) that the environment takes up, F = −J⁻ᵀ Δτ
+/// (J the chain's, of the relative angles: in the paper's absolute angles ΔQ = (ΔCf2 s2 −
+/// ΔCf3 s3, ΔCf3 s3) and J_θ, the same F). Zero on a perfect model. (Fy, Fz) per row, for the
+/// 2-DOF arm.
 pub fn friction_error_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
     if !cfg.plant.paper_arm() {
         return None;
@@ -193,16 +210,17 @@ pub fn friction_error_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 
         trace.channel(channels::QD_RAD_S.at(0))?,
         trace.channel(channels::QD_RAD_S.at(1))?,
     );
+    let chain = SerialChain::dd2(&m);
+    let mut data = chain.data();
     let mut out = Vec::with_capacity(q2.len());
     for k in 0..q2.len() {
-        let q = Vector2::new(q2[k], q3[k]);
         let (s2, s3) = (w2[k].signum(), (w3[k] - w2[k]).signum());
-        let dq = Vector2::new(d2 * s2 - d3 * s3, d3 * s3);
-        let f = m
-            .jacobian(q)
+        // The motor torques ΔCf s; J of the relative angles maps them: J⁻ᵀ τ = J_θ⁻ᵀ ΔQ.
+        let dtau = Vector2::new(d2 * s2, d3 * s3);
+        let f = planar_jacobian(&chain, &mut data, Vector2::new(q2[k], q3[k]))
             .transpose()
             .try_inverse()
-            .map_or(Vector2::zeros(), |jit| jit * dq);
+            .map_or(Vector2::zeros(), |jit| jit * dtau);
         out.push([-f[0], -f[1]]);
     }
     Some(out)
@@ -261,22 +279,26 @@ pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
 /// The motor torques the target's own motion needs the instant after a release from rest, on
 /// the plant's true numbers, at the run's first sample: the target accelerates the tip by
 /// ẍ = M⁻¹(−K (X − X0)) (ẋ = 0: no damper, Coriolis or J̇θ̇ term), so
-/// Q = I(θ) J⁻¹ ẍ + g(θ) + f, with f each joint's sliding Coulomb friction opposing the motion
-/// that θ̈ = J⁻¹ẍ starts (stiction, where the plant has it, would add to it). Any chain that
-/// makes the tip follow the target commands at least |τ| = |motor_torques(Q)| there; the
-/// torque to *hold* the arm at rest instead is only g(θ) and whatever friction spares.
+/// τ = M(q) J⁻¹ ẍ + g(q) + f on the plant's chain (relative coordinates: the motor torques),
+/// with f each joint's sliding Coulomb friction opposing the motion that q̈ = J⁻¹ẍ starts
+/// (stiction, where the plant has it, would add to it). Any chain that makes the tip follow the
+/// target commands at least |τ| there; the torque to *hold* the arm at rest instead is only g(q)
+/// and whatever friction spares.
 /// (None for a run without the Cartesian law or a 2-DOF arm.)
 pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
     let Law::Cartesian(t) = cfg.controller.law else {
         return None;
     };
     cfg.plant.link3?;
-    let arm = cfg.plant.arm_model();
-    let q = Vector2::new(
+    let chain = SerialChain::dd2(&cfg.plant.arm_model());
+    let mut data = chain.data();
+    let th = Vector2::new(
         *trace.channel(channels::Q_RAD.at(0))?.first()?,
         *trace.channel(channels::Q_RAD.at(1))?.first()?,
     );
-    let x = arm.tip(q);
+    let q = relative_angles(th);
+    let jac = planar_jacobian(&chain, &mut data, th);
+    let x = Vector2::new(data.tip_m[1], data.tip_m[2]);
     let x0 = Vector2::new(
         *trace.channel(channels::X0_M.axis(0))?.first()?,
         *trace.channel(channels::X0_M.axis(1))?.first()?,
@@ -286,11 +308,16 @@ pub fn release_torque_nm(cfg: &RunConfig, trace: &Trace) -> Option<[f64; 2]> {
         -t.stiffness_n_m[0] * e[0] / t.mass_kg[0],
         -t.stiffness_n_m[1] * e[1] / t.mass_kg[1],
     );
-    let qdd = arm.jacobian(q).lu().solve(&xdd)?;
-    // The joints start to move the way θ̈ points: friction opposes that, on each joint's own
-    // relative rate (arm.coulomb takes absolute rates).
-    let q_gen = arm.inertia(q) * qdd + arm.gravity(q) + arm.coulomb(qdd);
-    let tau = ArmModel::motor_torques(q_gen);
+    let qdd = jac.lu().solve(&xdd)?;
+    // The joints start to move the way q̈ points: friction opposes that, on each joint's own
+    // (relative) rate.
+    let m = chain::crba(&chain, &mut data, q.as_slice()).clone();
+    let g = chain::gravity(&chain, &mut data, q.as_slice()).clone();
+    let tau = Vector2::from_fn(|i, _| {
+        (0..2).map(|j| m[(i, j)] * qdd[j]).sum::<f64>()
+            + g[i]
+            + chain.joints[i].coulomb_nm * soft_sign(qdd[i], chain.coulomb_band_rad_s)
+    });
     Some([tau[0], tau[1]])
 }
 
@@ -309,8 +336,9 @@ pub fn kz_depth_n(cfg: &RunConfig) -> Option<f64> {
 /// What the surface's friction pushes the tip into the surface with, per sample: the contact
 /// force acts at the contact point, a tip radius r below the tip centre the arm's kinematics
 /// end at, so the tangential (friction) force F_t adds a moment M = r F_t about the tip
-/// centre, which link 3 takes up: Q = (0, M) in absolute coordinates. Held by the law's
-/// spring, the contact force changes by ΔF = −J⁻ᵀ (0, M) — the paper's point-contact
+/// centre, which link 3 takes up: τ = (M, M) on the motors (link 3's angle is q2 + q3; (0, M) in
+/// the paper's absolute angles). Held by the law's spring, the contact force changes by
+/// ΔF = −J⁻ᵀ τ — the paper's point-contact
 /// F_z = K_z × depth leaves it out. (Fy, Fz) per row, from the plant's true tangential force;
 /// None without a surface or link 3.
 pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[f64; 2]>> {
@@ -321,7 +349,8 @@ pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[
     if !cfg.plant.paper_arm() {
         return None;
     }
-    let arm = cfg.plant.arm_model();
+    let chain = SerialChain::dd2(&cfg.plant.arm_model());
+    let mut data = chain.data();
     let (q2, q3) = (
         trace.channel(channels::Q_RAD.at(0))?,
         trace.channel(channels::Q_RAD.at(1))?,
@@ -329,10 +358,9 @@ pub fn tip_friction_moment_force(cfg: &RunConfig, trace: &Trace) -> Option<Vec<[
     let ft = trace.channel(channels::FORCE_TRUE_N.y)?;
     let mut out = Vec::with_capacity(q2.len());
     for k in 0..q2.len() {
-        let q = Vector2::new(q2[k], q3[k]);
-        let m = Vector2::new(0.0, r * ft[k]);
-        let f = arm
-            .jacobian(q)
+        // A moment on link 3 turns both motors' coordinates: τ = (M, M).
+        let m = Vector2::new(r * ft[k], r * ft[k]);
+        let f = planar_jacobian(&chain, &mut data, Vector2::new(q2[k], q3[k]))
             .transpose()
             .try_inverse()
             .map_or(Vector2::zeros(), |jit| -(jit * m));
