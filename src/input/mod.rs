@@ -7,6 +7,7 @@ mod build;
 mod check;
 pub mod file;
 pub mod urdf;
+pub mod urdf_check;
 
 use file::{CaseSpec, ModelFile, WorldFile, REMOVED, RENAMED};
 use serde::Deserialize;

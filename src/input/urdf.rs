@@ -101,6 +101,60 @@ pub enum UrdfError {
         /// The tensor's eigenvalues, as text.
         eigenvalues: String,
     },
+    /// A number out of its range, or not a number at all.
+    #[error("{file}: {element}: {attribute} = \"{value}\": {fix}")]
+    Value {
+        /// The file.
+        file: String,
+        /// The link or joint and the element inside it.
+        element: String,
+        /// The attribute.
+        attribute: String,
+        /// What it held.
+        value: String,
+        /// What to give instead.
+        fix: String,
+    },
+    /// A link or joint name given twice.
+    #[error("{file}: two {kind}s are named `{name}`: each {kind} needs its own name")]
+    Duplicate {
+        /// The file.
+        file: String,
+        /// `link` or `joint`.
+        kind: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// A joint whose parent or child is not a link of the file.
+    #[error("{file}: joint `{joint}`: its {role} link `{link}` is not a link of the file: name one of its <link>s")]
+    UnknownLink {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The name it gives.
+        link: String,
+    },
+    /// Joints that lead back to where they start.
+    #[error("{file}: the joints make a cycle through links {links}: a URDF is a tree")]
+    Cycle {
+        /// The file.
+        file: String,
+        /// The links of the cycle, in order.
+        links: String,
+    },
+    /// A mimic joint between the base and the tip.
+    #[error("{file}: joint `{joint}` between the base and the tip mimics `{of}`: the chain's joints are independent (a coupled joint is not modelled); lock it off the path or remove the <mimic>")]
+    Mimic {
+        /// The file.
+        file: String,
+        /// The joint.
+        joint: String,
+        /// The joint it follows.
+        of: String,
+    },
     /// A joint's axis of zero length.
     #[error(
         "{file}: joint `{joint}` has an axis of zero length: give <axis xyz=\"…\"/> a direction"
@@ -122,11 +176,29 @@ pub fn read_chain(
     gravity_m_s2: f64,
 ) -> Result<SerialChain, UrdfError> {
     let file = path.display().to_string();
-    let robot = urdf_rs::read_file(path).map_err(|e| UrdfError::Read {
+    let robot = read_robot(path)?;
+    chain_of(&file, &robot, base_link, tip_link, gravity_m_s2)
+}
+
+/// The robot of the URDF at `path`, every number and name checked ([`super::urdf_check`]).
+pub fn read_robot(path: &Path) -> Result<urdf_rs::Robot, UrdfError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| UrdfError::Read {
         file: file.clone(),
         message: e.to_string(),
     })?;
-    chain_of(&file, &robot, base_link, tip_link, gravity_m_s2)
+    robot_of(&file, &text)
+}
+
+/// The robot of URDF text `text` (read from `file`), every number and name checked.
+pub fn robot_of(file: &str, text: &str) -> Result<urdf_rs::Robot, UrdfError> {
+    super::urdf_check::scan(file, text)?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| UrdfError::Read {
+        file: file.into(),
+        message: e.to_string(),
+    })?;
+    super::urdf_check::check(file, &robot)?;
+    Ok(robot)
 }
 
 /// [`read_chain`] and each chain joint's range (lower, upper) from its `<limit>`: unbounded
@@ -138,10 +210,7 @@ pub fn read_arm(
     gravity_m_s2: f64,
 ) -> Result<(SerialChain, Vec<[f64; 2]>), UrdfError> {
     let file = path.display().to_string();
-    let robot = urdf_rs::read_file(path).map_err(|e| UrdfError::Read {
-        file: file.clone(),
-        message: e.to_string(),
-    })?;
+    let robot = read_robot(path)?;
     let chain = chain_of(&file, &robot, base_link, tip_link, gravity_m_s2)?;
     let ranges = chain
         .joints
@@ -303,6 +372,13 @@ pub fn chain_of(
                 since = t;
             }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                if let Some(m) = &j.mimic {
+                    return Err(UrdfError::Mimic {
+                        file: file.into(),
+                        joint: j.name.clone(),
+                        of: m.joint.clone(),
+                    });
+                }
                 let t = since * isometry(&j.origin);
                 joints.push(moving_joint(file, j, &t, link_body(child))?);
                 since = Isometry3::identity();
