@@ -46,6 +46,25 @@ pub fn check_coord(world: &World, key: &str, v: f64) -> Result<f64, WorldError> 
     )
 }
 
+/// The heaviest body a world may hold, kg: a tonne (a 1e300 kg bob passed `> 0` and made the
+/// plant's state non-finite at 2 ms).
+pub const MAX_MASS_KG: f64 = 1e3;
+
+/// The largest joint friction, viscous (N·m·s/rad) or Coulomb (N·m).
+pub const MAX_FRICTION: f64 = 1e4;
+
+/// A mass: 0 < m ≤ [`MAX_MASS_KG`].
+pub fn check_mass(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
+    let passes = v.is_finite() && v > 0.0 && v <= MAX_MASS_KG;
+    check(
+        world,
+        key,
+        v,
+        passes,
+        format_args!("a mass > 0 and ≤ {MAX_MASS_KG} kg"),
+    )
+}
+
 pub fn check_pos(world: &World, key: &str, v: f64) -> Result<f64, WorldError> {
     let passes = v.is_finite() && v > 0.0;
     check(world, key, v, passes, format_args!("finite and > 0"))
@@ -78,7 +97,11 @@ pub fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
 /// A link's values, each in range, and its inertia about the joint at least M l².
 pub fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldError> {
     let checks: [(&str, f64, bool); 7] = [
-        ("mass_kg", l.mass_kg, l.mass_kg > 0.0 && l.mass_kg <= 1e3),
+        (
+            "mass_kg",
+            l.mass_kg,
+            l.mass_kg > 0.0 && l.mass_kg <= MAX_MASS_KG,
+        ),
         (
             "length_m",
             l.length_m,
@@ -89,9 +112,13 @@ pub fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldE
         (
             "viscous_nms_rad",
             l.viscous_nms_rad,
-            l.viscous_nms_rad >= 0.0,
+            (0.0..=MAX_FRICTION).contains(&l.viscous_nms_rad),
         ),
-        ("coulomb_nm", l.coulomb_nm, l.coulomb_nm >= 0.0),
+        (
+            "coulomb_nm",
+            l.coulomb_nm,
+            (0.0..=MAX_FRICTION).contains(&l.coulomb_nm),
+        ),
         (
             "torque_limit_nm",
             l.torque_limit_nm,
@@ -102,7 +129,7 @@ pub fn check_link(world: &World, key: &str, l: &LinkParams) -> Result<(), WorldE
         if !v.is_finite() || !ok {
             let need = match k {
                 "com_m" => "between 0 and length_m",
-                "viscous_nms_rad" | "coulomb_nm" => "finite and ≥ 0",
+                "viscous_nms_rad" | "coulomb_nm" => "≥ 0 and ≤ 10000",
                 "mass_kg" => "> 0 and ≤ 1000 kg",
                 "length_m" => "> 0 and ≤ 10 m",
                 _ => "finite and > 0",

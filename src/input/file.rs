@@ -431,8 +431,9 @@ pub struct ArmSpec {
     pub tip_link: Option<String>,
     /// `urdf`: the joints the controller actuates, base first; they must be the moving joints
     /// between base_link and tip_link (joints off that path — the Panda's fingers — are locked
-    /// at 0 and merged). Empty: all of them.
-    pub actuated: Vec<String>,
+    /// at 0 and merged). Absent: all of them; an empty list is refused (it would actuate
+    /// nothing, or mean "all" by accident).
+    pub actuated: Option<Vec<String>>,
 }
 
 impl Default for ArmSpec {
@@ -444,7 +445,7 @@ impl Default for ArmSpec {
             urdf: None,
             base_link: None,
             tip_link: None,
-            actuated: Vec::new(),
+            actuated: None,
         }
     }
 }
@@ -461,15 +462,16 @@ pub enum ArmKind {
     Urdf,
 }
 
-/// `[plant.joints]` / `[model.joints]`: per-joint values a URDF lacks, base first (empty: the
-/// URDF's `<dynamics>`, 0 where it has none; docs/arms.md names the values used).
+/// `[plant.joints]` / `[model.joints]`: per-joint values a URDF lacks, base first (absent: the
+/// URDF's `<dynamics>`, 0 where it has none; an empty list is refused; docs/arms.md names the
+/// values used).
 #[derive(Clone, Debug, Deserialize, Default, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct JointsSpec {
     /// Viscous friction per joint, N·m·s/rad.
-    pub viscous_nms_rad: Vec<f64>,
+    pub viscous_nms_rad: Option<Vec<f64>>,
     /// Coulomb friction per joint, N·m.
-    pub coulomb_nm: Vec<f64>,
+    pub coulomb_nm: Option<Vec<f64>>,
 }
 
 /// `[plant]`: the arm as it really is (Tables 1–3 unless a key says otherwise).

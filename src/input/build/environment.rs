@@ -1,7 +1,9 @@
 //! `[contact]`, `[surface]`, `[obstacle]`, `[pendulum]`: what the arm can touch (the plant
 //! side only), and the stability bound of the explicit soft contacts at the physics step.
 
-use crate::input::check::{check_coord, check_finite, check_nonneg, check_pos, check_size};
+use crate::input::check::{
+    check_coord, check_finite, check_mass, check_nonneg, check_pos, check_size,
+};
 use crate::input::{World, WorldError};
 use crate::params::{Contact, Environment, Obstacle, Pendulum, Surface};
 
@@ -77,7 +79,7 @@ pub fn environment(world: &World) -> Result<Environment, WorldError> {
                     check_coord(world, "pendulum.pivot_m", p.pivot_m[1])?,
                 ],
                 rod_length_m: check_size(world, "pendulum.rod_length_m", p.rod_length_m)?,
-                bob_mass_kg: check_pos(world, "pendulum.bob_mass_kg", p.bob_mass_kg)?,
+                bob_mass_kg: check_mass(world, "pendulum.bob_mass_kg", p.bob_mass_kg)?,
                 bob_radius_m: check_size(world, "pendulum.bob_radius_m", p.bob_radius_m)?,
                 pad_stiffness_n_m: check_pos(
                     world,

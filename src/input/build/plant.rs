@@ -84,7 +84,17 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
             Some(l1)
         }
     };
-    let rod_radius_m = check_pos(world, "arm.rod_radius_m", s.arm.rod_radius_m)?;
+    // A rod is longer than it is thick: its radius at most the shorter link's length (a
+    // 1e12 m radius passed `> 0` and made the plant's state non-finite at 3 ms).
+    let shortest = link3.map_or(link2.length_m, |l| l.length_m.min(link2.length_m));
+    let r = s.arm.rod_radius_m;
+    let rod_radius_m = crate::input::check::check(
+        world,
+        "arm.rod_radius_m",
+        r,
+        r.is_finite() && r > 0.0 && r <= shortest,
+        format_args!("> 0 and at most the shorter link's length, {shortest} m (a rod)"),
+    )?;
     let joint1_range_rad = check_pos(world, "arm.joint1_range_rad", s.arm.joint1_range_rad)?;
     Ok(PlantParams {
         link1,
@@ -133,12 +143,17 @@ fn urdf_arm(world: &World, knobs: &Knobs, g: f64) -> Result<UrdfArm, WorldError>
     let (mut chain, range_rad) = read_arm(&world.beside(&file), &base, &tip, g)
         .map_err(|e| world.invalid("arm.urdf", e.to_string()))?;
     let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
-    if !a.actuated.is_empty() && a.actuated != names {
+    if a.actuated.as_ref().is_some_and(Vec::is_empty) {
+        return Err(world.invalid(
+            "arm.actuated",
+            format!("an empty list actuates nothing: remove the key to actuate every moving joint from {base} to {tip}, or list them: {names:?}"),
+        ));
+    }
+    if let Some(actuated) = a.actuated.as_ref().filter(|v| **v != names) {
         return Err(world.invalid(
             "arm.actuated",
             format!(
-                "must be the moving joints from {base} to {tip}, base first: {names:?} (got {:?}); joints off that path are locked at 0",
-                a.actuated
+                "must be the moving joints from {base} to {tip}, base first: {names:?} (got {actuated:?}); joints off that path are locked at 0"
             ),
         ));
     }
@@ -173,17 +188,23 @@ pub fn apply_joints(
     chain: &mut SerialChain,
 ) -> Result<(), WorldError> {
     let n = chain.dof();
-    let fields: [(&str, &Vec<f64>, fn(&mut ChainJoint) -> &mut f64); 2] = [
+    let fields: [(&str, &Option<Vec<f64>>, fn(&mut ChainJoint) -> &mut f64); 2] = [
         ("viscous_nms_rad", &spec.viscous_nms_rad, |j| {
             &mut j.viscous_nms_rad
         }),
         ("coulomb_nm", &spec.coulomb_nm, |j| &mut j.coulomb_nm),
     ];
     for (name, list, field) in fields {
-        if list.is_empty() {
-            continue;
-        }
+        let Some(list) = list else {
+            continue; // absent: the URDF's <dynamics>
+        };
         let k = format!("{key}.{name}");
+        if list.is_empty() {
+            return Err(world.invalid(
+                &k,
+                format!("an empty list sets no joint: remove the key to keep the URDF's <dynamics> values, or give one value per joint ({n})"),
+            ));
+        }
         if list.len() != n {
             return Err(world.invalid(
                 &k,
