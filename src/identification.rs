@@ -302,6 +302,29 @@ fn ls_overrides(world: &World, user: &[String]) -> Vec<String> {
     v
 }
 
+/// The exciting run steps the physics `identify.excitation.steps_per_control` times per control
+/// period of the world: refused, in the identification's words and naming both settings, where
+/// that count does not divide the world's period into whole nanoseconds (the run would fail
+/// on a `rates.steps_per_control` the world never set).
+fn check_excitation_rates(world: &World, user: &[String]) -> Result<(), IdentifyError> {
+    let steps = world.spec.identify.excitation.steps_per_control;
+    let period_s = world.spec.rates.control_period_s;
+    let period_ns = (period_s * 1e9).round();
+    let overridden = user
+        .iter()
+        .any(|s| s.starts_with("rates.steps_per_control"));
+    if overridden || steps == 0 || !period_ns.is_finite() || period_ns % f64::from(steps) == 0.0 {
+        return Ok(());
+    }
+    Err(IdentifyError::World(world.invalid(
+        "identify.excitation.steps_per_control",
+        format!(
+            "identify's exciting run takes {steps} physics steps per control period, and this world's rates.control_period_s = {period_s} s ({period_ns} ns) does not split into {steps} steps of whole nanoseconds: set identify.excitation.steps_per_control to a divisor of {period_ns} (the world's own rates.steps_per_control = {} is one), or run identify on a world with a 2 ms period",
+            world.spec.rates.steps_per_control
+        ),
+    )))
+}
+
 /// Runs the exciting motion on the plant of the world file at `path` and fits its log.
 pub fn identify_least_squares(
     path: &Path,
@@ -309,6 +332,7 @@ pub fn identify_least_squares(
     knobs: &Knobs,
 ) -> Result<LsRun, IdentifyError> {
     let base = World::load(path, user_sets)?;
+    check_excitation_rates(&base, user_sets)?;
     let sets = ls_overrides(&base, user_sets);
     let case = Experiment::base(path, &sets, knobs)?;
     let out = case.simulate()?;

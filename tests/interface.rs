@@ -176,6 +176,26 @@ fn omega_refuses_the_arms_it_does_not_apply_to() {
     assert!(!std::path::Path::new(out).exists(), "nothing written");
 }
 
+/// `identify` on a world whose control period its exciting run cannot split names its own
+/// setting and the world's, not a key the world never set.
+#[test]
+fn identify_names_the_rate_it_cannot_use() {
+    let out = std::env::temp_dir().join(format!("ddarm-id-rates-{}.rrd", std::process::id()));
+    let err = cli_error(&[
+        "identify",
+        "--world",
+        "link2-step",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        err.contains("key `identify.excitation.steps_per_control`")
+            && err.contains("rates.control_period_s = 0.003"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+}
+
 #[test]
 fn an_unknown_case_lists_the_worlds_cases() {
     let err = cli_error(&["bench", "collision:no-such-case", "--repeat", "1"]);
