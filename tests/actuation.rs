@@ -59,6 +59,62 @@ fn the_applied_torque_lags_the_command_by_exactly_the_delay() {
     );
 }
 
+/// The plant feels the command exactly `compute_delay_s` after it is written: on link2-step's
+/// step in θ0 (a torque step of a few N·m) with a 1 ms delay, the onset of the step's
+/// acceleration in the plant's true angle, q(t) = q_lin(t) + ½ a (t − t_on)² after it, is the
+/// command's time + 1.000 ms to within a quarter of a physics step (h / 4 = 62.5 µs: a plant
+/// one step, or half a step, late would be 0.25 or 0.125 ms off). The applied-torque channel's
+/// first full-value row is a step later than its half-value one (the step carries the span
+/// centred on its start, the test above): that reads as 1.25 ms, not as a late plant.
+#[test]
+fn the_plants_motion_feels_the_command_exactly_the_delay_later() {
+    let knobs = Knobs {
+        no_coulomb: true, // no break-away to wait for: the onset is the torque's alone
+        ..Knobs::default()
+    };
+    let (cfg, out) = run(
+        "link2-step",
+        &knobs,
+        &[
+            IDEAL_OUTPUT[1],
+            IDEAL_OUTPUT[2],
+            "actuation.compute_delay_s=0.001",
+            "rates.record_period_s=0.00025",
+        ],
+    );
+    let h = cfg.physics_step_ns as f64 * 1e-9;
+    assert_eq!(cfg.record_ns, cfg.physics_step_ns, "a row per physics step");
+    let t = out.trace.time_s();
+    let (cmd, q) = (ch(&out, chn::TAU_CMD_NM.at(0)), ch(&out, chn::Q_RAD.at(0)));
+    let j = (1..cmd.len())
+        .max_by(|&a, &b| {
+            (cmd[a] - cmd[a - 1])
+                .abs()
+                .total_cmp(&(cmd[b] - cmd[b - 1]).abs())
+        })
+        .expect("rows");
+    assert!((cmd[j] - cmd[j - 1]).abs() > 1.0, "a torque step");
+    // The motion before the step, a line through the four rows before the command.
+    let v0 = (q[j] - q[j - 4]) / (t[j] - t[j - 4]);
+    for k in j + 6..j + 10 {
+        let a = (q[k + 1] - 2.0 * q[k] + q[k - 1]) / (h * h);
+        let dev = q[k] - (q[j] + v0 * (t[k] - t[j]));
+        let onset = t[k] - (2.0 * dev / a).sqrt();
+        let lag = onset - t[j];
+        println!(
+            "row {:.4} s: onset {:.6} s, {:.4} ms after the command",
+            t[k],
+            onset,
+            1e3 * lag
+        );
+        assert!(
+            (lag - 1e-3).abs() <= 0.25 * h,
+            "the plant felt the torque {:.4} ms after the command, not 1.000",
+            1e3 * lag
+        );
+    }
+}
+
 #[test]
 fn dac_output_is_a_whole_number_of_steps() {
     let (cfg, out) = run(
