@@ -8,7 +8,10 @@
 //! collision detection over 600 s of the Panda's path without the obstacle, at the world's
 //! thresholds) is within its tolerance.
 
+/// Minutes of simulated motion (190 s wall on 2 cores): a long validation, run by `.ci/run`
+/// (`cargo test --test figures -- --ignored`), not by the two-minute `cargo test`.
 #[test]
+#[ignore = "every figure: minutes of simulated motion; .ci/run runs it"]
 fn every_figure_is_written_as_a_png() {
     let dir = std::env::temp_dir().join(format!("ddarm-figures-{}", std::process::id()));
     let figs = ddarm::figures::write_all(&dir).expect("figures");
