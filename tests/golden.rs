@@ -149,6 +149,7 @@ fn a_real_change_fails_on_the_channels_it_moves() {
 
 /// Determinism: every world, run twice in one process, gives bit-identical traces.
 #[test]
+#[ignore = "every world run twice (39 s wall): .ci/run runs it"]
 fn every_world_twice_is_bit_identical() {
     for (world, _) in list_worlds() {
         let a = full_runs(&world, &[]);

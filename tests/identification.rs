@@ -102,6 +102,7 @@ fn least_squares_recovers_table3_within_its_intervals() {
 /// A wrong belief of the drive's delay is found, not absorbed: told 1.1 ms for the plant's
 /// 1 ms, ε comes out −0.1 ms within its interval and the arm's parameters stay put.
 #[test]
+#[ignore = "a 60 s identification run (34 s wall): .ci/run runs it"]
 fn a_wrong_delay_belief_is_measured_as_the_delay_error() {
     let path = World::resolve("free-swing-friction").expect("world");
     // A shorter run suffices for ε (its interval is ~1 µs).
@@ -132,6 +133,7 @@ fn a_wrong_delay_belief_is_measured_as_the_delay_error() {
 /// The model files the worlds name are what `identify` writes for the committed world: the
 /// least-squares method's `models/identified.toml` and the paper's `models/identified-paper.toml`.
 #[test]
+#[ignore = "two 60 s identification runs (68 s wall): .ci/run runs it"]
 fn the_committed_model_files_are_what_identify_writes() {
     let dir = std::env::temp_dir().join(format!("ddarm-id-files-{}", std::process::id()));
     let path = World::resolve("free-swing-friction").expect("world");
