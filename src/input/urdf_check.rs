@@ -275,25 +275,29 @@ pub fn check(file: &str, robot: &urdf_rs::Robot) -> Result<(), UrdfError> {
 }
 
 fn check_origin(file: &str, element: &str, pose: &urdf_rs::Pose) -> Result<(), UrdfError> {
-    let xyz = pose.xyz.0;
-    if xyz.iter().any(|v| v.abs() > MAX_LENGTH_M) {
-        return Err(invalid(
-            file,
-            format!("{element} <origin>"),
+    for (attr, v, bound, fix) in [
+        (
             "xyz",
-            &format!("{} {} {}", xyz[0], xyz[1], xyz[2]),
+            pose.xyz.0,
+            MAX_LENGTH_M,
             format!("a robot's offsets are within {MAX_LENGTH_M} m: give the offset in metres"),
-        ));
-    }
-    let rpy = pose.rpy.0;
-    if rpy.iter().any(|v| v.abs() > MAX_ANGLE_RAD) {
-        return Err(invalid(
-            file,
-            format!("{element} <origin>"),
+        ),
+        (
             "rpy",
-            &format!("{} {} {}", rpy[0], rpy[1], rpy[2]),
+            pose.rpy.0,
+            MAX_ANGLE_RAD,
             format!("give the angles in radians, each within ±{MAX_ANGLE_RAD}"),
-        ));
+        ),
+    ] {
+        if v.iter().any(|x| x.abs() > bound) {
+            return Err(invalid(
+                file,
+                format!("{element} <origin>"),
+                attr,
+                &format!("{} {} {}", v[0], v[1], v[2]),
+                fix,
+            ));
+        }
     }
     Ok(())
 }
