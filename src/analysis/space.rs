@@ -325,18 +325,12 @@ pub fn map(case: &Case, cli: &SpaceCli) -> Result<SpaceMap> {
     let task = task_of(&case.cfg, &file, "controllable-space")?;
     check_options(cli)?;
     Ok(match &task {
-        AnyTask::Planar(t) => map_on(case, cli, t, None, vec!["y", "z"]),
-        AnyTask::Spatial(t) => map_on(case, cli, t, Some(t.plane), vec!["x", "y", "z"]),
+        AnyTask::Planar(t) => map_on(case, cli, t),
+        AnyTask::Spatial(t) => map_on(case, cli, t),
     })
 }
 
-fn map_on<const N: usize>(
-    case: &Case,
-    cli: &SpaceCli,
-    task: &PlaneTask<N>,
-    plane: Option<PathPlane>,
-    axes: Vec<&'static str>,
-) -> SpaceMap {
+fn map_on<const N: usize>(case: &Case, cli: &SpaceCli, task: &PlaneTask<N>) -> SpaceMap {
     let cfg = &case.cfg;
     let Plan {
         states,
@@ -422,8 +416,15 @@ fn map_on<const N: usize>(
     }
     SpaceMap {
         world: case.label(),
-        plane,
-        axes,
+        // The 2-DOF arm's plane is (y, z) itself: named in the report only for the 3-DOF arm.
+        plane: task.axis1.then_some(task.plane),
+        axes: task
+            .space
+            .axes
+            .0
+            .iter()
+            .map(|&a| ["x", "y", "z"][a])
+            .collect(),
         first_motor: task.first_motor,
         cells,
         grid_m: cli.grid_m,

@@ -79,8 +79,16 @@ struct Place {
 }
 
 impl Place {
+    /// `link `NAME` <inertial><origin>`: the owner in words, then the elements inside it (the
+    /// robot's and the owner's own tags left out).
     fn element(&self) -> String {
-        let path: String = self.inside.iter().map(|e| format!("<{e}>")).collect();
+        let skip = usize::from(self.owner.is_some()) + 1;
+        let path: String = self
+            .inside
+            .iter()
+            .skip(skip)
+            .map(|e| format!("<{e}>"))
+            .collect();
         match &self.owner {
             Some((kind, name)) => format!("{kind} `{name}` {path}"),
             None => path,
@@ -177,7 +185,7 @@ fn open(
             };
             return Err(invalid(
                 file,
-                owned_element(place),
+                place.element(),
                 key,
                 value,
                 format!("give {what}"),
@@ -185,21 +193,6 @@ fn open(
         }
     }
     Ok(())
-}
-
-/// The element path without the owner's own tag (the owner is named in words).
-fn owned_element(place: &Place) -> String {
-    let skip = usize::from(place.owner.is_some()) + 1;
-    let path: String = place
-        .inside
-        .iter()
-        .skip(skip)
-        .map(|e| format!("<{e}>"))
-        .collect();
-    match &place.owner {
-        Some((kind, name)) => format!("{kind} `{name}` {path}"),
-        None => path,
-    }
 }
 
 fn close(place: &mut Place, owner_depth: &mut Option<usize>) {
@@ -329,43 +322,33 @@ fn check_link(file: &str, l: &urdf_rs::Link) -> Result<(), UrdfError> {
         "ixx {} ixy {} ixz {} iyy {} iyz {} izz {}",
         i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
     );
-    let at = format!("{element} <inertial><inertia>");
-    if e[0] <= 0.0 {
-        return Err(invalid(
+    let refuse = |fix: String| {
+        Err(invalid(
             file,
-            at,
+            format!("{element} <inertial><inertia>"),
             "ixx…izz",
             &text,
-            format!(
+            fix,
+        ))
+    };
+    if e[0] <= 0.0 {
+        return refuse(format!(
                 "not positive definite (principal moments {:.3e}, {:.3e}, {:.3e} kg·m²): give a real body's tensor",
-                e[0], e[1], e[2]
-            ),
+            e[0], e[1], e[2]
         ));
     }
     // Rounding of the eigen-solve: a few ulps of the trace.
     if e[2] > (e[0] + e[1]) + 1e-12 * (e[0] + e[1] + e[2]) {
-        return Err(invalid(
-            file,
-            at,
-            "ixx…izz",
-            &text,
-            format!(
+        return refuse(format!(
                 "its principal moments {:.4e}, {:.4e}, {:.4e} kg·m² break the triangle inequality (the largest exceeds the sum of the other two, which no body's can): give a real body's tensor",
-                e[0], e[1], e[2]
-            ),
+            e[0], e[1], e[2]
         ));
     }
     let most = m * MAX_LENGTH_M * MAX_LENGTH_M;
     if e[2] > most {
-        return Err(invalid(
-            file,
-            at,
-            "ixx…izz",
-            &text,
-            format!(
+        return refuse(format!(
                 "a principal moment {:.3e} kg·m² is more than mass × ({MAX_LENGTH_M} m)² = {most:.3e}: give the tensor in kg·m² about the centre of mass",
-                e[2]
-            ),
+            e[2]
         ));
     }
     Ok(())
