@@ -3,8 +3,8 @@
 //! (identified model, output chain, 8000 p/r encoders, Table 3 friction): Fig. 6 at 3 ms within
 //! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the damped oscillation (a) at 2 ms,
 //! Coulomb off, within 10 % of ζ = 0.1 on each axis; the collision's momentum implies at
-//! most 0.71 kg for the 0.47 kg target, near the force-sensor bound, with a smaller swing than the
-//! paper chain's.
+//! most 1.6 × the 0.47 kg target (0.757 kg: its run-to-run spread is 0.685–0.723 kg), near the
+//! force-sensor bound, with a smaller swing than the paper chain's.
 
 mod common;
 use common::*;
