@@ -44,7 +44,7 @@ kal="estimator.acceleration='kalman'"
 v1="$kal $mid controller.feedback='force' estimator.force='momentum' estimator.momentum_hz=80.0"
 # The improved chain: the overrides a world's case gets from `chain = "improved"`
 # (IMPROVED_CHAIN in src/input/file.rs); a sweep variant takes overrides, so they are spelled out.
-imp="$kal estimator.kalman_no_edge='project' estimator.kalman_disturbance_psd=1e5 $mid controller.feedback='force' estimator.force='residual' estimator.force_edge_share=0.15 estimator.coulomb_sign='planned' controller.fallback.enabled=true estimator.force_window_s=0.02"
+imp="$kal estimator.kalman_no_edge='project' estimator.kalman_disturbance_psd=1e5 $mid controller.feedback='force' estimator.force='residual' estimator.force_edge_share=0.15 estimator.coulomb_sign='planned' controller.fallback.enabled=true estimator.force_window_s=0.02 controller.drive.quantize_commands=true"
 # The paper method's model file (identify --method paper) in place of the least-squares one.
 pm="model.file='../models/identified-paper.toml'"
 # The plant's own numbers (Table 3) as the controller's model, as docs/effects-sweep.sh gives them.

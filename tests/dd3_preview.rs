@@ -85,6 +85,8 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         period_s: PERIOD_S,
         force_cutoff_hz: 20.0,
         output_delay_s: 0.0,
+        // No output chain in this plant: no D/A to write codes to.
+        dac_bits: 0,
         kalman: improved.then_some(kalman),
         mid_hold: improved,
         // The improved chain as every world runs it (input::file::IMPROVED_CHAIN).

@@ -3,8 +3,9 @@
 //! (identified model, output chain, 8000 p/r encoders, Table 3 friction): Fig. 6 at 3 ms within
 //! 10 % of ζ = 0.1 and 2 % of fn = 2.0 Hz at ξ 70 % and 50 %; the damped oscillation (a) at 2 ms,
 //! Coulomb off, within 10 % of ζ = 0.1 on each axis; the collision's momentum implies at
-//! most 1.6 × the 0.47 kg target (0.757 kg: its run-to-run spread is 0.685–0.723 kg), near the
-//! force-sensor bound, with a smaller swing than the paper chain's.
+//! most 1.6 × the 0.47 kg target (0.757 kg; 0.707 kg measured, 0.707–0.722 kg when the model's
+//! Cf2 moves by 1e-5 … 1e-2 of itself), near the force-sensor bound, with a smaller swing than
+//! the paper chain's.
 
 mod common;
 use common::*;
@@ -90,12 +91,12 @@ fn collision_improved_comes_within_60_percent_of_the_target_mass() {
         paper.measured_mass_kg, improved.measured_mass_kg, sensor.measured_mass_kg,
         improved.apparent_mass_kg, paper.peak_swing_rad, improved.peak_swing_rad, sensor.peak_swing_rad
     );
-    // The improved chain's implied mass is sensitive at the 1e-9 level of its inputs: the
-    // model's Cf2 changed by 1e-9 to 1.2e-8 of itself gives 0.685–0.723 kg (13 runs: 0.710 ±
-    // 0.010 kg, 1.50 ± 0.02 × the target), while the paper chain and the force-sensor bound
-    // (the same chain on a sensor's F̂) stay at 1.595 and 0.610 kg to the printed digit: the
-    // sensitivity comes with the sensorless F̂ at the impact. So the claim is within 60 % of the target, 1.6 × 0.473 = 0.757 kg, five
-    // standard deviations above that mean — not the 50 % its mean sits on.
+    // 0.707 kg, and unmoved by a 1e-9 change of a model number (tests/continuity.rs, which holds
+    // the issue's ≤ 0.71 kg there). A change that flips one D/A code (Cf2 by 1e-5 … 1e-2 of
+    // itself) moves it over 0.707–0.722 kg, as it moves the paper chain's 1.595 kg over
+    // 1.552–1.595 kg: an encoder edge then lands on the other side of a tick, and a sensorless
+    // θ̈ fed back ×(1 − ξ) carries the count's step (the force-sensor bound moves by 0.001 kg).
+    // So the claim is within 60 % of the target, 1.6 × 0.473 = 0.757 kg, above that spread.
     assert!(improved.measured_mass_kg <= 1.6 * improved.apparent_mass_kg);
     assert!(improved.peak_swing_rad < paper.peak_swing_rad);
     // The bound, a force sensor's F̂, is no better than 50 % either: the period and the

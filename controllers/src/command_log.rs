@@ -5,6 +5,23 @@
 
 use std::collections::VecDeque;
 
+/// The torque a bipolar D/A of `bits` over ±`range_nm` makes of a command: the nearest of its
+/// 2^bits levels, lsb = 2 range / 2^bits, τ_out = round(τ / lsb) · lsb clamped to the range
+/// (`bits` = 0: no converter, the command itself; a range of 0, no output). The controller writes this code, so the
+/// torque it logs is the one the D/A puts out: a command change below one lsb changes nothing
+/// the arm feels, and a log of the unquantized command would have the model predict motion
+/// the arm never makes, read back as an external force (issue 39).
+pub fn dac_output_nm(tau_nm: f64, range_nm: f64, bits: u32) -> f64 {
+    if bits == 0 {
+        return tau_nm;
+    }
+    if range_nm <= 0.0 {
+        return 0.0;
+    }
+    let lsb = 2.0 * range_nm / f64::from(1u32 << bits.min(31));
+    ((tau_nm / lsb).round() * lsb).clamp(-range_nm, range_nm)
+}
+
 /// The commands still acting or about to act, oldest first, for `N` motors.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CommandLog<const N: usize> {
@@ -92,5 +109,27 @@ impl<const N: usize> CommandLog<N> {
         while self.history.len() > keep {
             self.history.pop_front();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::dac_output_nm;
+
+    #[test]
+    fn a_dac_code_is_the_nearest_level_and_writing_it_again_changes_nothing() {
+        let (range, bits) = (15.2, 12);
+        let lsb = 2.0 * range / 4096.0;
+        for k in 0..2000 {
+            let tau = -16.0 + 32.0 * k as f64 / 1999.0;
+            let out = dac_output_nm(tau, range, bits);
+            // The nearest level inside the range, and a fixed point of the converter (the
+            // plant's D/A rewrites the same code).
+            assert!((out - tau.clamp(-range, range)).abs() <= 0.5 * lsb * (1.0 + 1e-12));
+            assert_eq!(dac_output_nm(out, range, bits), out);
+            assert_eq!((out / lsb).round() * lsb, out);
+        }
+        assert_eq!(dac_output_nm(0.123, range, 0), 0.123);
+        assert_eq!(dac_output_nm(0.123, 0.0, bits), 0.0);
     }
 }

@@ -47,7 +47,7 @@
 
 use crate::chain::{ChainData, SerialChain};
 use crate::collision::{CollisionConfig, CollisionDetector, Reaction, Residual};
-use crate::command_log::CommandLog;
+use crate::command_log::{dac_output_nm, CommandLog};
 use crate::edge_rate::EdgeRateBandwidth;
 use crate::error::ControllerError;
 use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
@@ -89,6 +89,9 @@ pub struct ControllerConfig<const T: usize> {
     pub force_cutoff_hz: f64,
     /// The time from a tick to its torque acting, as the controller believes it, s.
     pub output_delay_s: f64,
+    /// Its D/A's resolution over each motor's ±τ_max, the model's torque limit (0 = none):
+    /// the torque commanded and logged is the code's ([`crate::command_log::dac_output_nm`]).
+    pub dac_bits: u32,
     /// `Some`: θ, θ̇ from the edge Kalman filter per joint, θ̈ = a_m + d̂.
     pub kalman: Option<KalmanConfig>,
     /// The law on the state predicted to mid-hold, solved for its own torque.
@@ -183,6 +186,7 @@ impl<const T: usize> ControllerConfig<T> {
             period_s: c.period_s,
             force_cutoff_hz: c.force_cutoff_hz,
             output_delay_s: c.output_delay_s,
+            dac_bits: c.dac_bits,
             kalman: c.kalman,
             mid_hold: c.mid_hold,
             force_bandwidth: c.force_bandwidth,
@@ -1140,6 +1144,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             let limit = self.cfg.chain.joints[i].torque_limit_nm;
             tau_cmd[i] = tau[i].clamp(-limit, limit);
             clamped[i] = tau_cmd[i] != tau[i];
+            tau_cmd[i] = dac_output_nm(tau_cmd[i], limit, self.cfg.dac_bits);
         }
         if self.detector.is_some() {
             // The weight for the next tick, from what this one saw.

@@ -36,6 +36,7 @@
 //! autocorrelation-consistent covariance (Newey & West 1987: consecutive windows share their
 //! boundary's rate estimate, so their errors are correlated), reported as 95 % intervals.
 
+use crate::command_log::dac_output_nm;
 use crate::model::ArmModel;
 use crate::sensor::{EncoderSample, EncoderSpec};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
@@ -67,19 +68,7 @@ pub struct DriveBelief {
 
 impl DriveBelief {
     fn quantize(&self, cmd: [f64; 2]) -> [f64; 2] {
-        if self.dac_bits == 0 {
-            return cmd;
-        }
-        let levels = f64::from(1u32 << self.dac_bits.min(31));
-        let mut out = [0.0; 2];
-        for i in 0..2 {
-            let r = self.range_nm[i];
-            if r > 0.0 {
-                let lsb = 2.0 * r / levels;
-                out[i] = ((cmd[i] / lsb).round() * lsb).clamp(-r, r);
-            }
-        }
-        out
+        std::array::from_fn(|i| dac_output_nm(cmd[i], self.range_nm[i], self.dac_bits))
     }
 }
 

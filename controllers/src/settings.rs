@@ -82,6 +82,9 @@ pub struct ControllerSettings {
     /// amplifier's lag), as the controller knows it. The Kalman filter's and the momentum
     /// observer's torque input and the mid-hold prediction use it.
     pub output_delay_s: f64,
+    /// Its D/A's resolution over each motor's ±τ_max (0 = none): each command is the code the
+    /// D/A is written ([`crate::command_log::dac_output_nm`]).
+    pub dac_bits: u32,
     /// Evaluate the law on the state predicted to the middle of the coming hold interval,
     /// t + delay + T/2, under the model — with the torque being computed solved for, since it
     /// drives the last T/2 of the prediction (and θ̈ there). Replaces `lead_s`.

@@ -42,6 +42,7 @@ fn settings(model: &ArmModel, law: Law, feedback: Feedback, accel: bool) -> Cont
         acceleration_term: accel,
         path: path(),
         output_delay_s: 0.0015,
+        dac_bits: 0,
         feedback,
         ..common::paper_settings(PERIOD_S)
     }

@@ -137,7 +137,7 @@ pub fn summary_provenance(cfg: &RunConfig) -> Vec<(&'static str, String)> {
     if let Some(u) = cfg.urdf_numbers() {
         numbers = u;
     }
-    // The improved chain's ten keys, named as the world names them (the recording keeps them).
+    // The improved chain's eleven keys, named as the world names them (the recording keeps them).
     let chain = crate::input::file::IMPROVED_CHAIN.join(" ");
     for f in &mut fields {
         match f.0 {
@@ -145,7 +145,7 @@ pub fn summary_provenance(cfg: &RunConfig) -> Vec<(&'static str, String)> {
             "overrides" if f.1.contains(&chain) => {
                 f.1 = f.1.replace(
                     &chain,
-                    "chain='improved' (its 10 keys: input::file::IMPROVED_CHAIN)",
+                    "chain='improved' (its 11 keys: input::file::IMPROVED_CHAIN)",
                 );
             }
             _ => {}

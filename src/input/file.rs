@@ -344,8 +344,11 @@ pub enum ChainPreset {
 /// - the fallback to the paper's law while a contact holds the arm (controllers::fallback),
 ///   and there the recorded force estimate is the held contact's: the residual without its
 ///   inertia across the tip's motion, its mean over the last 20 ms (`force_window_s`; the
-///   law's own estimate is unchanged).
-pub const IMPROVED_CHAIN: [&str; 10] = [
+///   law's own estimate is unchanged);
+/// - its commands written as the D/A's codes, and logged so (`controller.drive.quantize_commands`):
+///   without it a change below one level feeds back through the model, and the run's figures
+///   jump under a 1e-9 change of a model number (issue 39).
+pub const IMPROVED_CHAIN: [&str; 11] = [
     "estimator.acceleration='kalman'",
     "estimator.kalman_no_edge='project'",
     "estimator.kalman_disturbance_psd=1e5",
@@ -356,6 +359,7 @@ pub const IMPROVED_CHAIN: [&str; 10] = [
     "estimator.coulomb_sign='planned'",
     "controller.fallback.enabled=true",
     "estimator.force_window_s=0.02",
+    "controller.drive.quantize_commands=true",
 ];
 
 impl ChainPreset {
@@ -965,6 +969,13 @@ pub struct DriveSpec {
     /// Its D/A's resolution over each motor's ±τ_max (0 = none); the least-squares
     /// identification reconstructs the torque its commands became with it.
     pub dac_bits: u32,
+    /// Command the D/A's code (the torque its nearest level puts out) and log that as what
+    /// acts, instead of the computed torque, which the D/A rounds without the controller
+    /// knowing (the paper's, false). The improved chain's (issue 39): its model predicts from
+    /// its log, and a log of the computed torque has it predict motion a change below one
+    /// level never makes, which the Kalman filter's disturbance reads as a force and inertia
+    /// shaping feeds back ×(M/M_d − 1).
+    pub quantize_commands: bool,
 }
 
 impl Default for DriveSpec {
@@ -973,6 +984,7 @@ impl Default for DriveSpec {
             compute_delay_s: 0.001,
             amplifier_bandwidth_hz: 500.0,
             dac_bits: 12,
+            quantize_commands: false,
         }
     }
 }

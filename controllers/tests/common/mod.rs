@@ -55,6 +55,7 @@ pub fn paper_settings(period_s: f64) -> ControllerSettings {
         lead_s: 0.0,
         kalman: None,
         output_delay_s: 0.0,
+        dac_bits: 0,
         mid_hold: false,
         feedback: Feedback::Acceleration,
         momentum_hz: None,

@@ -200,6 +200,29 @@ pub fn output_delay_s(world: &World) -> Result<f64, WorldError> {
     Ok(delay)
 }
 
+/// The D/A resolution the controller writes its commands at: `[controller.drive] dac_bits`
+/// with `quantize_commands`, else 0 (it commands the computed torque and the D/A rounds it).
+/// It never reads the plant's `[actuation]`.
+pub fn command_dac_bits(world: &World) -> Result<u32, WorldError> {
+    let d = &world.spec.controller.drive;
+    if d.dac_bits > 24 {
+        return Err(world.invalid(
+            "controller.drive.dac_bits",
+            format!(
+                "must be 0 (a D/A the controller takes as ideal) to 24 (got {})",
+                d.dac_bits
+            ),
+        ));
+    }
+    if d.quantize_commands && d.dac_bits == 0 {
+        return Err(world.invalid(
+            "controller.drive.quantize_commands",
+            "needs the D/A's resolution, controller.drive.dac_bits > 0 (or set it false)",
+        ));
+    }
+    Ok(if d.quantize_commands { d.dac_bits } else { 0 })
+}
+
 pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, WorldError> {
     let s = &world.spec;
     let link3 = plant.link3;

@@ -92,6 +92,7 @@ impl World {
                 rate_relax_s: est.kalman_rate_relax_s,
             }),
             output_delay_s: law::output_delay_s(world)?,
+            dac_bits: law::command_dac_bits(world)?,
             mid_hold: est.predict == Predict::MidHold,
             feedback: c.feedback,
             momentum_hz: (est.force == ForceSource::Momentum).then_some(est.momentum_hz),
