@@ -64,26 +64,30 @@ impl<const N: usize> CommandLog<N> {
             .map_or([0.0; N], |(_, tau)| *tau)
     }
 
-    /// [from, to) cut where the acting torque changes: (end of the piece, torque over it).
-    pub fn acting_pieces(&self, from: u64, to: u64) -> Vec<(u64, [f64; N])> {
+    /// [from, to) cut where the acting torque changes: (end of the piece, torque over it),
+    /// in time order, without allocating (the log is in the order of issue, so its start
+    /// times t_j + δ are already sorted; a repeated one cuts nothing).
+    pub fn acting_pieces(&self, from: u64, to: u64) -> impl Iterator<Item = (u64, [f64; N])> + '_ {
         let d = self.delay_clock;
-        let mut cuts: Vec<u64> = self
+        let mut last_cut = from;
+        let cuts = self
             .history
             .iter()
-            .map(|(ti, _)| ti + d)
-            .filter(|&c| c > from && c < to)
-            .collect();
-        cuts.sort_unstable();
-        cuts.dedup();
-        cuts.push(to);
-        let mut start = from;
-        cuts.into_iter()
-            .map(|c| {
-                let piece = (c, self.acting_at(start));
-                start = c;
-                piece
+            .map(move |(ti, _)| ti + d)
+            .filter(move |&c| {
+                let new = c > from && c < to && c > last_cut;
+                if new {
+                    last_cut = c;
+                }
+                new
             })
-            .collect()
+            .chain(std::iter::once(to));
+        let mut start = from;
+        cuts.map(move |c| {
+            let piece = (c, self.acting_at(start));
+            start = c;
+            piece
+        })
     }
 
     /// The mean torque that acted over [from, to).
@@ -104,6 +108,7 @@ impl<const N: usize> CommandLog<N> {
     /// Logs the command issued at `now_clock`, keeping those that act over the coming period
     /// and the one before it.
     pub fn push(&mut self, now_clock: u64, tau: [f64; N]) {
+        debug_assert!(self.history.back().is_none_or(|(t, _)| *t < now_clock));
         self.history.push_back((now_clock, tau));
         let keep = (self.delay_clock / self.period_clock.max(1)) as usize + 3;
         while self.history.len() > keep {

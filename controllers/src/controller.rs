@@ -298,6 +298,10 @@ pub struct Controller<const N: usize, const T: usize> {
     /// round-robin: the tick, the Kalman filter's predictions and the mid-hold solve ask for
     /// the same (q, q̇) several times.
     memo: [Option<Memo<N, T>>; MEMO],
+    /// The Kalman update's workspaces: the acting pieces since the last tick with the model's
+    /// acceleration on each, and one joint's segments of them.
+    pieces: Vec<(u64, SVector<f64, N>)>,
+    segments: Vec<AccelSegment>,
     memo_next: usize,
 }
 
@@ -461,6 +465,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             last_qd_c: SVector::zeros(),
             memo: [None; MEMO],
             memo_next: 0,
+            pieces: Vec::new(),
+            segments: Vec::new(),
             detection: match &cfg.collision {
                 Some(c) => Some((
                     CollisionDetector::new(c.clone(), N)?,
@@ -537,30 +543,42 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     /// estimate under each torque that acted since the previous tick; θ̈ = a_m + d̂ under the
     /// torque acting now.
     fn kalman_estimate(&mut self, now_clock: u64, samples: &[EncoderSample]) -> [JointEstimate; N] {
-        let pieces: Vec<(u64, SVector<f64, N>)> = match self.last {
-            Some((t_prev, prev)) => self
-                .commands
-                .acting_pieces(t_prev, now_clock)
-                .into_iter()
-                .map(|(until, tau)| (until, self.predicted(&prev, tau)))
-                .collect(),
-            None => vec![(now_clock, SVector::zeros())],
-        };
+        // The workspaces are the controller's, reused: no allocation per tick.
+        let mut pieces = std::mem::take(&mut self.pieces);
+        pieces.clear();
+        match self.last {
+            Some((t_prev, prev)) => {
+                // The pieces first (the log is borrowed), then the model's acceleration on each.
+                pieces.extend(
+                    self.commands
+                        .acting_pieces(t_prev, now_clock)
+                        .map(|(until, tau)| (until, SVector::from(tau))),
+                );
+                for p in pieces.iter_mut() {
+                    p.1 = self.predicted(&prev, p.1.into());
+                }
+            }
+            None => pieces.push((now_clock, SVector::zeros())),
+        }
         let mut x = [[0.0; 3]; N];
         if let Some(kf) = self.kalmans.as_mut() {
             let last = pieces.len() - 1;
+            let segments = &mut self.segments;
             for (i, k) in kf.iter_mut().enumerate() {
-                let segments: Vec<AccelSegment> = pieces
-                    .iter()
-                    .enumerate()
-                    .map(|(j, (until, a))| AccelSegment {
-                        until_clock: if j == last { u64::MAX } else { *until },
-                        accel_rad_s2: a[i],
-                    })
-                    .collect();
-                x[i] = k.update(now_clock, &samples[i], &segments);
+                segments.clear();
+                segments.extend(
+                    pieces
+                        .iter()
+                        .enumerate()
+                        .map(|(j, (until, a))| AccelSegment {
+                            until_clock: if j == last { u64::MAX } else { *until },
+                            accel_rad_s2: a[i],
+                        }),
+                );
+                x[i] = k.update(now_clock, &samples[i], segments);
             }
         }
+        self.pieces = pieces;
         let mut est = [JointEstimate::default(); N];
         for i in 0..N {
             est[i].q_rad = x[i][0];
@@ -913,19 +931,19 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let clock_s = self.cfg.encoder.clock_s();
         let mut x = *est;
         let mut start = now;
-        let pieces = self
-            .commands
-            .acting_pieces(now, now + self.commands.delay_clock());
-        for (until, torque) in pieces {
-            self.advance(
-                &mut x,
-                est,
-                &a_acting,
-                torque,
-                (until - start) as f64 * clock_s,
-            );
-            start = until;
+        let mut pieces = std::mem::take(&mut self.pieces);
+        pieces.clear();
+        pieces.extend(
+            self.commands
+                .acting_pieces(now, now + self.commands.delay_clock())
+                .map(|(until, tau)| (until, SVector::from(tau))),
+        );
+        for (until, torque) in &pieces {
+            let h = (*until - start) as f64 * clock_s;
+            self.advance(&mut x, est, &a_acting, (*torque).into(), h);
+            start = *until;
         }
+        self.pieces = pieces;
         (x, a_acting)
     }
 

@@ -228,7 +228,8 @@ impl EdgeKalman {
             return self.state();
         }
         // The new edges, oldest first: the one before the latest, then the latest.
-        let mut edges: Vec<(u64, f64)> = Vec::with_capacity(2);
+        let mut edges = [(0u64, 0.0f64); 2];
+        let mut n_edges = 0;
         if let (Some(t_last), Some(a_last)) = (s.last_edge_clock, s.angle_at_last_edge(&self.spec))
         {
             let seen = |t: u64| self.last_edge.is_some_and(|l| t <= l);
@@ -239,15 +240,18 @@ impl EdgeKalman {
                     } else {
                         a_last
                     };
-                    edges.push((t_prev, a_prev));
+                    edges[n_edges] = (t_prev, a_prev);
+                    n_edges += 1;
                 }
             }
             if !seen(t_last) {
-                edges.push((t_last, a_last));
+                edges[n_edges] = (t_last, a_last);
+                n_edges += 1;
             }
         }
         let t_state = self.t_clock.unwrap_or(now_clock);
-        for (t_e, angle) in &edges {
+        let edges = &edges[..n_edges];
+        for (t_e, angle) in edges {
             if *t_e < t_state {
                 // An edge older than the state (it came within the last tick's clock count): taken
                 // as measured now, with the angle it implies having moved since.
