@@ -99,8 +99,9 @@ pub struct ChainData {
     omega: Vec<Vector3<f64>>,
     omega_dot: Vec<Vector3<f64>>,
     accel: Vec<Vector3<f64>>,
-    force: Vec<Vector3<f64>>,
-    moment: Vec<Vector3<f64>>,
+    /// Whether link i's inertia is c 1 (each link of the paper's planar arm): then I v = c v in
+    /// every frame, and ω × I ω = 0.
+    isotropic: Vec<bool>,
     /// The joint torques of the last [`rnea`] or [`inverse_dynamics`], N·m.
     pub tau_nm: DVector<f64>,
     /// The mass matrix of the last [`crba`], kg·m².
@@ -129,9 +130,8 @@ impl SerialChain {
             tip_m: Vector3::zeros(),
             omega: v.clone(),
             omega_dot: v.clone(),
-            accel: v.clone(),
-            force: v.clone(),
-            moment: v,
+            accel: v,
+            isotropic: vec![false; n],
             tau_nm: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             jacobian: Matrix6xX::zeros(n),
@@ -273,11 +273,29 @@ pub fn forward_kinematics(model: &SerialChain, data: &mut ChainData, q: &[f64]) 
         data.origin_m[i] = p;
         data.axis[i] = r * j.axis.into_inner();
         data.com_m[i] = p + r * j.com_m;
-        data.inertia_kgm2[i] = r * j.inertia_com_kgm2 * r.transpose();
+        // An inertia the same about every axis (each link of the paper's planar arm) is the
+        // same in every frame, R (c 1) Rᵀ = c 1: no product.
+        let inertia = &j.inertia_com_kgm2;
+        data.isotropic[i] = is_isotropic(inertia);
+        data.inertia_kgm2[i] = if data.isotropic[i] {
+            *inertia
+        } else {
+            r * inertia * r.transpose()
+        };
         r_prev = r;
         p_prev = p;
     }
     data.tip_m = p_prev + r_prev * model.tip_m;
+}
+
+/// Whether `m` is c 1 for some c.
+fn is_isotropic(m: &Matrix3<f64>) -> bool {
+    let c = m[(0, 0)];
+    m[(1, 1)] == c
+        && m[(2, 2)] == c
+        && [(0, 1), (0, 2), (1, 0), (1, 2), (2, 0), (2, 1)]
+            .iter()
+            .all(|&ij| m[ij] == 0.0)
 }
 
 /// `frame` turned by `angle` about `axis` (in the frame's own axes): frame · R(axis, angle).
@@ -346,7 +364,11 @@ fn backward(model: &SerialChain, data: &mut ChainData) {
         let r = data.com_m[i] - data.origin_m[i];
         let inertia = data.inertia_kgm2[i];
         let f_link = j.mass_kg * (data.accel[i] + wd.cross(&r) + w.cross(&w.cross(&r)));
-        let n_link = inertia * wd + w.cross(&(inertia * w));
+        let n_link = if data.isotropic[i] {
+            inertia[(0, 0)] * wd
+        } else {
+            inertia * wd + w.cross(&(inertia * w))
+        };
         let lever = if i + 1 < n {
             p_next - data.origin_m[i]
         } else {
@@ -354,8 +376,6 @@ fn backward(model: &SerialChain, data: &mut ChainData) {
         };
         let f = f_link + f_next;
         let moment = n_link + r.cross(&f_link) + n_next + lever.cross(&f_next);
-        data.force[i] = f;
-        data.moment[i] = moment;
         data.tau_nm[i] = data.axis[i].dot(&moment);
         f_next = f;
         n_next = moment;
@@ -415,38 +435,35 @@ pub fn crba<'a>(model: &SerialChain, data: &'a mut ChainData, q: &[f64]) -> &'a 
     &data.mass_matrix
 }
 
-/// CRBA on the kinematics already in `data`.
+/// CRBA on the kinematics already in `data`. The subtree of links i..n turned about z_i at
+/// unit acceleration needs, about p_i, n = Σ_k [I_k z_i + m_k ((r_k·r_k) z_i − r_k (r_k·z_i))]
+/// with r_k = c_k − p_i (each link's inertia moved to p_i, applied to z_i: the same n as the
+/// composite body's I_C z + (c_C − p_i) × f, without forming I_C), and
+/// f = z_i × Σ_k m_k r_k.
 fn crba_on_kinematics(model: &SerialChain, data: &mut ChainData) {
     let n = model.dof();
-    // The composite body of links i..n: mass, centre, inertia about the centre.
-    let (mut m_c, mut c_c, mut i_c) = (0.0, Vector3::zeros(), Matrix3::zeros());
     for i in (0..n).rev() {
-        let m_i = model.joints[i].mass_kg;
-        let c_i = data.com_m[i];
-        let m_new = m_c + m_i;
-        let c_new = if m_new > 0.0 {
-            (c_c * m_c + c_i * m_i) / m_new
-        } else {
-            c_i
-        };
-        i_c = shifted(i_c, m_c, c_c - c_new) + shifted(data.inertia_kgm2[i], m_i, c_i - c_new);
-        (m_c, c_c) = (m_new, c_new);
         let z = data.axis[i];
         let p = data.origin_m[i];
-        let f = m_c * z.cross(&(c_c - p));
-        let moment = i_c * z + (c_c - p).cross(&f);
+        let (mut moment, mut first) = (Vector3::zeros(), Vector3::zeros());
+        for k in i..n {
+            let m_k = model.joints[k].mass_kg;
+            let r = data.com_m[k] - p;
+            let i_z = if data.isotropic[k] {
+                data.inertia_kgm2[k][(0, 0)] * z
+            } else {
+                data.inertia_kgm2[k] * z
+            };
+            moment += i_z + m_k * (r.dot(&r) * z - r * r.dot(&z));
+            first += m_k * r;
+        }
+        let f = z.cross(&first);
         for j in 0..=i {
             let mji = data.axis[j].dot(&(moment + (p - data.origin_m[j]).cross(&f)));
             data.mass_matrix[(j, i)] = mji;
             data.mass_matrix[(i, j)] = mji;
         }
     }
-}
-
-/// An inertia about a body's centre moved to a point `d` away from it (parallel axes):
-/// I + m ((d·d) 1 − d dᵀ).
-fn shifted(inertia: Matrix3<f64>, mass: f64, d: Vector3<f64>) -> Matrix3<f64> {
-    inertia + mass * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
 }
 
 /// The tip's geometric Jacobian at `q`, into [`ChainData::jacobian`]: column i is

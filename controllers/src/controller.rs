@@ -746,7 +746,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     fn state_at(&mut self, est: &[JointEstimate; N], r: &TaskReference<T>) -> ChainState<N, T> {
         let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qd = SVector::<f64, N>::from_fn(|i, _| est[i].qd_rad_s);
-        let mut s = self.dynamics(&q, &qd);
+        let s = self.dynamics(&q, &qd);
+        self.signed(s, r)
+    }
+
+    /// `s` (its friction signed by its own q̇) with the Coulomb term signed as configured.
+    fn signed(&mut self, mut s: ChainState<N, T>, r: &TaskReference<T>) -> ChainState<N, T> {
+        let qd = s.qd_rad_s;
         let chain = &self.cfg.chain;
         self.last_qd_c = qd;
         if self.cfg.coulomb_sign == CoulombSign::Planned {
@@ -979,14 +985,32 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         // delay's part (the same for every τ) once, then T/2 under τ.
         let (delayed, a_acting) = self.predicted_delay(est);
         let half = 0.5 * self.cfg.period_s;
-        let g = |this: &mut Self, tau: [f64; N]| -> SVector<f64, N> {
+        // g(τ) = τ − law(x̂(τ)), with the chain's quantities at x̂(τ) (returned beside it), or
+        // with M, h, J, J̇q̇ and the tip of `frozen` and only q̇ (so the friction and its sign),
+        // q and θ̈ moved: the difference quotient's ε = 1e-3 N·m moves x̂ by ~1e-9 rad and
+        // ~1e-6 rad/s, which changes those quantities by less than the quotient's own error, and
+        // a step's Jacobian then costs one evaluation of the chain instead of 1 + N.
+        let g = |this: &mut Self,
+                 tau: [f64; N],
+                 frozen: Option<&ChainState<N, T>>|
+         -> (SVector<f64, N>, ChainState<N, T>) {
             let mut x = delayed;
             this.advance(&mut x, est, &a_acting, tau, half);
-            SVector::from(tau) - this.law(&x, ahead, q_ext)
+            let s = match frozen {
+                None => this.state_at(&x, ahead),
+                Some(f) => {
+                    let mut s = *f;
+                    s.qd_rad_s = SVector::from_fn(|i, _| x[i].qd_rad_s);
+                    let qd = s.qd_rad_s;
+                    task_law::set_coulomb_sign(&this.cfg.chain, &mut s, &qd);
+                    this.signed(s, ahead)
+                }
+            };
+            (SVector::from(tau) - this.law_at(&s, &x, ahead, q_ext), s)
         };
         let mut tau = self.commands.held();
         // g0 is g at the current τ throughout: at the held torque, then after each step.
-        let mut g0 = g(self, tau);
+        let (mut g0, mut s0) = g(self, tau, None);
         let start = g0.norm();
         for _ in 0..2 {
             let eps = 1e-3;
@@ -994,7 +1018,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             for j in 0..N {
                 let mut t = tau;
                 t[j] += eps;
-                let col = (g(self, t) - g0) / eps;
+                let col = (g(self, t, Some(&s0)).0 - g0) / eps;
                 jac.set_column(j, &col);
             }
             let Some(inv) = jac.try_inverse() else {
@@ -1007,7 +1031,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             if !tau.iter().all(|t| t.is_finite()) {
                 return self.commands.held();
             }
-            g0 = g(self, tau);
+            (g0, s0) = g(self, tau, None);
         }
         // A joint the law barely moves (a URDF wrist at rest in its Coulomb band: a tiny
         // inertia, the friction's sign switching inside the prediction) can send Newton astray;
