@@ -23,7 +23,8 @@
 //! - [`momentum`]: the generalized-momentum observer of the external force (beyond the paper).
 //! - [`edge_rate`]: the force estimate low-passed at a share of each joint's edge rate.
 //! - [`fallback`]: the improved chain's fallback to the paper's law while a contact holds the arm.
-//! - [`impedance`]: the 1-DOF law (28), the Cartesian law (12)/(A17), target assignment (A13).
+//! - [`impedance`]: the target impedances, their assignment (A13) and the plan's reference
+//!   (the laws themselves run on the chain: [`task_law`]).
 //! - [`path`]: the planned X0(t) with exact Ẋ0, Ẍ0 (the ramp; waypoints, circle, figure-eight
 //!   under quintic or trapezoidal time laws).
 //! - [`shape`]: the surface path recovered from the force estimate, (29)–(31).

@@ -11,14 +11,12 @@
 
 mod common;
 
+use common::paper_laws::{cartesian_force_law, cartesian_law, joint_force_law, joint_law};
 use controllers::chain::SerialChain;
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::excite::{excite_law, Excitation, JointExcitation};
 use controllers::identify::{identify_law, IdJoint, IdentifyTarget};
-use controllers::impedance::{
-    cartesian_force_law, cartesian_law, joint_force_law, joint_law, CartesianTarget, JointTarget,
-    Reference,
-};
+use controllers::impedance::{CartesianTarget, JointTarget, Reference};
 use controllers::seeded::Uniform;
 use controllers::settings::{ControllerSettings, Feedback};
 use controllers::task_law::{TaskAxes, TaskReference};

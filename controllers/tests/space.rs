@@ -6,9 +6,10 @@
 
 mod common;
 
+use common::paper_laws::cartesian_law;
 use common::*;
 use controllers::chain::{absolute_angles, relative_angles, SerialChain};
-use controllers::impedance::{cartesian_law, CartesianTarget, Reference};
+use controllers::impedance::{CartesianTarget, Reference};
 use controllers::seeded::Uniform;
 use controllers::space::{circle, zeta_with_lag, Demand, PlanState, Space};
 use controllers::task_law::{TaskAxes, TaskTarget};

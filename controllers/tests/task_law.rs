@@ -5,12 +5,10 @@
 
 mod common;
 
+use common::paper_laws::{cartesian_force_law as force_2dof, cartesian_law as law_2dof, joint_law};
 use common::*;
 use controllers::chain::{absolute_angles, SerialChain};
-use controllers::impedance::{
-    assign, cartesian_force_law as force_2dof, cartesian_law as law_2dof,
-};
-use controllers::impedance::{joint_law, CartesianTarget, JointTarget, Reference};
+use controllers::impedance::{assign, CartesianTarget, JointTarget, Reference};
 use controllers::seeded::Uniform;
 use controllers::task_law::{
     cartesian_force_law, cartesian_law, chain_state, joint_space_law, ChainState, JointSpaceTarget,

@@ -1,6 +1,8 @@
 //! Shared helpers of the controller crate's tests.
 #![allow(dead_code)]
 
+pub mod paper_laws;
+
 /// ‖a − b‖ ≤ 1e-12 κ ‖b‖, the norm floored at `scale` (a quantity's size on the arm) so that a
 /// value near zero is judged against its size, not against itself; κ = 1 where no system is
 /// solved, the Jacobian's condition number where one is (rounding grows with it).
