@@ -19,10 +19,8 @@
 //!
 //! and nothing of the inertia or friction being identified, so the excitation does not lean
 //! on the numbers it is meant to find. The identification uses the motion the arm actually
-//! made, not the plan: tracking errors cost nothing but excitation.
-
-use crate::model::ArmModel;
-use nalgebra::Vector2;
+//! made, not the plan: tracking errors cost nothing but excitation. The law runs on the chain
+//! (`ChainLaw::Excite` in [`crate::controller`]); its closed form is the tests' oracle.
 
 /// The most plateau speeds a joint's cycle has.
 pub const MAX_SPEEDS: usize = 4;
@@ -124,27 +122,6 @@ impl Excitation {
         let t = t_s - self.start_s;
         [self.joints[0].at(t), self.joints[1].at(t)]
     }
-}
-
-/// The law: gravity from the model plus a PD servo per motor on its encoder coordinate, for
-/// absolute angles `q` and rates `qd` (the estimates) at `t_s`. Motor torques (τa2, τa3).
-pub fn excite_law(
-    model: &ArmModel,
-    ex: &Excitation,
-    q: Vector2<f64>,
-    qd: Vector2<f64>,
-    t_s: f64,
-) -> [f64; 2] {
-    let plan = ex.at(t_s);
-    let g = ArmModel::motor_torques(model.gravity(q));
-    let enc = [q[0], q[1] - q[0]];
-    let enc_d = [qd[0], qd[1] - qd[0]];
-    let mut tau = [g[0], g[1]];
-    for i in 0..2 {
-        let j = &ex.joints[i];
-        tau[i] += j.kp_nm_rad * (plan[i].0 - enc[i]) + j.kd_nms_rad * (plan[i].1 - enc_d[i]);
-    }
-    tau
 }
 
 #[cfg(test)]

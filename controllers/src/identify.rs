@@ -19,9 +19,9 @@
 //! so a least-squares line X_k = a X_{k+1} + b gives ζ = ln a / √(π² + ln² a) and
 //! Δ = b / (2 (1 + a)); the mean half-period gives the damped frequency, fn = f_d / √(1 − ζ²).
 //! Then (A11): I = K / (2π fn)², D = 2ζ √(K I), Cf = Δ K.
-
-use crate::model::ArmModel;
-use nalgebra::Vector2;
+//!
+//! The law runs on the serial chain (`ChainLaw::Release` in [`crate::controller`], for any
+//! joint of any chain); its closed form on the 2-DOF model is the tests' oracle.
 
 /// Which joint swings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,36 +43,6 @@ pub struct IdentifyTarget {
     pub hold_kp_nm_rad: f64,
     /// The hold's derivative gain, N·m·s/rad.
     pub hold_kd_nms_rad: f64,
-}
-
-/// (23): motor torques (τa2, τa3) for absolute angles `q`, rates `qd`, spring equilibrium
-/// `theta0` (θ2 for joint 2, φ = θ3 − θ2 for joint 3) and the joint-2 hold angle `hold_q2`.
-pub fn identify_law(
-    model: &ArmModel,
-    t: &IdentifyTarget,
-    q: Vector2<f64>,
-    qd: Vector2<f64>,
-    theta0: f64,
-    hold_q2: f64,
-) -> [f64; 2] {
-    let g = model.gravity_m_s2;
-    match (t.joint, model.link3) {
-        (IdJoint::Two, _) => {
-            let a = model.link2;
-            [
-                a.mass_kg * g * a.com_m * q[0].sin() - t.spring_nm_rad * (q[0] - theta0),
-                0.0,
-            ]
-        }
-        (IdJoint::Three, Some(_)) => {
-            let grav = model.gravity(q);
-            let q3 = grav[1] - t.spring_nm_rad * (q[1] - q[0] - theta0);
-            let q2 = grav[0] + t.hold_kp_nm_rad * (hold_q2 - q[0]) - t.hold_kd_nms_rad * qd[0];
-            let tau = ArmModel::motor_torques(Vector2::new(q2, q3));
-            [tau[0], tau[1]]
-        }
-        (IdJoint::Three, None) => [0.0, 0.0],
-    }
 }
 
 /// The identified parameters of one joint, and the data they came from.

@@ -12,10 +12,11 @@
 mod common;
 
 use common::paper_laws::{cartesian_force_law, cartesian_law, joint_force_law, joint_law};
+use common::paper_laws::{excite_law, identify_law};
 use controllers::chain::SerialChain;
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
-use controllers::excite::{excite_law, Excitation, JointExcitation};
-use controllers::identify::{identify_law, IdJoint, IdentifyTarget};
+use controllers::excite::{Excitation, JointExcitation};
+use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::impedance::{CartesianTarget, JointTarget, Reference};
 use controllers::seeded::Uniform;
 use controllers::settings::{ControllerSettings, Feedback};

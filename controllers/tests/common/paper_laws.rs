@@ -8,6 +8,8 @@
 //! and inertia shaping, Q = I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − Jᵀ F̂ with
 //! θ̈_cmd = J⁻¹ (M⁻¹ (F̂ − B (Ẋ − Ẋ0) − K (X − X0)) + Ẍ0 − J̇ θ̇).
 
+use controllers::excite::Excitation;
+use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::impedance::{CartesianTarget, JointTarget, Reference};
 use controllers::ArmModel;
 use nalgebra::{Matrix2, Vector2};
@@ -121,4 +123,55 @@ pub fn joint_force_law(
         / target.inertia_kgm2
         + qdd0;
     a.inertia_kgm2 * acc + a.viscous_nms_rad * qd + model.c_terms_1dof(q, qd) - tau_ext
+}
+
+/// (23): motor torques (τa2, τa3) for absolute angles `q`, rates `qd`, spring equilibrium
+/// `theta0` (θ2 for joint 2, φ = θ3 − θ2 for joint 3) and the joint-2 hold angle `hold_q2`.
+pub fn identify_law(
+    model: &ArmModel,
+    t: &IdentifyTarget,
+    q: Vector2<f64>,
+    qd: Vector2<f64>,
+    theta0: f64,
+    hold_q2: f64,
+) -> [f64; 2] {
+    let g = model.gravity_m_s2;
+    match (t.joint, model.link3) {
+        (IdJoint::Two, _) => {
+            let a = model.link2;
+            [
+                a.mass_kg * g * a.com_m * q[0].sin() - t.spring_nm_rad * (q[0] - theta0),
+                0.0,
+            ]
+        }
+        (IdJoint::Three, Some(_)) => {
+            let grav = model.gravity(q);
+            let q3 = grav[1] - t.spring_nm_rad * (q[1] - q[0] - theta0);
+            let q2 = grav[0] + t.hold_kp_nm_rad * (hold_q2 - q[0]) - t.hold_kd_nms_rad * qd[0];
+            let tau = ArmModel::motor_torques(Vector2::new(q2, q3));
+            [tau[0], tau[1]]
+        }
+        (IdJoint::Three, None) => [0.0, 0.0],
+    }
+}
+
+/// The law: gravity from the model plus a PD servo per motor on its encoder coordinate, for
+/// absolute angles `q` and rates `qd` (the estimates) at `t_s`. Motor torques (τa2, τa3).
+pub fn excite_law(
+    model: &ArmModel,
+    ex: &Excitation,
+    q: Vector2<f64>,
+    qd: Vector2<f64>,
+    t_s: f64,
+) -> [f64; 2] {
+    let plan = ex.at(t_s);
+    let g = ArmModel::motor_torques(model.gravity(q));
+    let enc = [q[0], q[1] - q[0]];
+    let enc_d = [qd[0], qd[1] - qd[0]];
+    let mut tau = [g[0], g[1]];
+    for i in 0..2 {
+        let j = &ex.joints[i];
+        tau[i] += j.kp_nm_rad * (plan[i].0 - enc[i]) + j.kd_nms_rad * (plan[i].1 - enc_d[i]);
+    }
+    tau
 }
