@@ -11,12 +11,7 @@ use nalgebra::{Matrix2, Vector2};
 /// Tip force that the joints' Coulomb friction can hold at absolute angles q, per axis:
 /// generalized friction Q = (a − b, b) with |a| ≤ Cf2, |b| ≤ Cf3, mapped by J⁻ᵀ.
 fn friction_band(l2: f64, l3: f64, cf2: f64, cf3: f64, q: [f64; 2]) -> [f64; 2] {
-    let j = Matrix2::new(
-        l2 * q[0].cos(),
-        l3 * q[1].cos(),
-        l2 * q[0].sin(),
-        l3 * q[1].sin(),
-    );
+    let j = jacobian(l2, l3, q);
     let jit = j.transpose().try_inverse().expect("not singular");
     let a = jit * Vector2::new(1.0, 0.0);
     let b = jit * Vector2::new(-1.0, 1.0);
@@ -24,6 +19,16 @@ fn friction_band(l2: f64, l3: f64, cf2: f64, cf3: f64, q: [f64; 2]) -> [f64; 2] 
         a[0].abs() * cf2 + b[0].abs() * cf3,
         a[1].abs() * cf2 + b[1].abs() * cf3,
     ]
+}
+
+/// The tip Jacobian J = ∂L/∂θ of the 2-DOF arm in absolute angles.
+fn jacobian(l2: f64, l3: f64, q: [f64; 2]) -> Matrix2<f64> {
+    Matrix2::new(
+        l2 * q[0].cos(),
+        l3 * q[1].cos(),
+        l2 * q[0].sin(),
+        l3 * q[1].sin(),
+    )
 }
 
 /// One sample of a hold: the tip spring K·(X − X0), the applied and estimated force, the angles.
@@ -128,7 +133,8 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
     let samples = holds(&cfg, &out);
     for h in &samples {
         let q = Vector2::new(h.q[0], h.q[1]);
-        let j = model.jacobian(q);
+        let l3 = model.link3.expect("the 2-DOF arm").length_m;
+        let j = jacobian(model.link2.length_m, l3, h.q);
         // Two pulses on each joint: the tip moves by at most 2 |J| Δ per axis.
         let tip_pulse = [
             2.0 * (j[(0, 0)].abs() + j[(0, 1)].abs()) * pulse,

@@ -147,7 +147,7 @@ pub enum ChainLaw<const T: usize> {
 /// spring acts between the swinging link and the base, so its reaction is carried by the
 /// joints inboard of it too and the holds see none of it:
 ///
-///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i − [i < j] K (q_j − θ0).
+///   τ_j = g_j(q) − K (q_j − θ0),   τ_i = g_i(q) − kp q_i − kd q̇_i − \[i < j\] K (q_j − θ0).
 ///
 /// On the paper's arm, joint 3's release is the 2-DOF law (23) of `crate::identify` (in
 /// absolute coordinates the spring is a torque on θ3 alone, θ2's PD holding θ2).

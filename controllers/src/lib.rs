@@ -6,7 +6,8 @@
 //! what a real controller sees: [`sensor::EncoderSample`]s latched on a counter clock, and its
 //! output is a torque command per motor. Angles are radians, SI units throughout.
 //!
-//! - [`model`]: I(θ), Dv, C(θ, θ̇), L(θ), J, J̇ — docs/paper.md §2, eqs. (1), (A5)–(A7).
+//! - [`model`]: the paper's arm's parameters, I(θ) and G(θ) of (A5)–(A7), the tip L(θ) and its
+//!   inverse kinematics — docs/paper.md §2 (the rest of the closed forms are the tests' oracle).
 //! - [`chain`]: a serial chain of revolute joints for any joint count — forward kinematics,
 //!   the tip Jacobian and J̇q̇, CRBA and RNEA (issue 27; the paper's arm is one such chain).
 //! - [`error`]: the error of a controller built with impossible parameters (every module's).

@@ -17,6 +17,11 @@
 //! when that band is non-zero (a model choice, since an estimated velocity is never exactly 0).
 //!
 //! With link 3 absent the model is the 1-DOF pendulum (22): J02 θ̈ + D2 θ̇ + Cf2 s(θ̇) + M2 g l2 sin θ.
+//!
+//! Kept here: the parameters, I(θ), G(θ), the tip and its inverse kinematics, which the
+//! least-squares identification and the worlds' set-up read. The controller computes on the
+//! serial chain (`crate::chain`); Dv, C, J, J̇ and the predicted acceleration in these closed
+//! forms are the tests' oracle (`controllers/tests/common/closed_forms.rs`).
 
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
@@ -146,12 +151,6 @@ impl ArmModel {
         )
     }
 
-    /// Viscous friction matrix Dv in absolute coordinates.
-    pub fn viscous(&self) -> Matrix2<f64> {
-        let (d2, d3) = (self.link2.viscous_nms_rad, self.l3().viscous_nms_rad);
-        Matrix2::new(d2 + d3, -d3, -d3, d3)
-    }
-
     /// Gravity torque G(θ) (part of C).
     pub fn gravity(&self, q: Vector2<f64>) -> Vector2<f64> {
         let (a, b, g) = (self.link2, self.l3(), self.gravity_m_s2);
@@ -161,60 +160,12 @@ impl ArmModel {
         )
     }
 
-    /// Coriolis/centrifugal terms of (A6)–(A7).
-    pub fn coriolis(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Vector2<f64> {
-        let (a, b) = (self.link2, self.l3());
-        let h = b.mass_kg * a.length_m * b.com_m * (q[0] - q[1]).sin();
-        Vector2::new(h * qd[1] * qd[1], -h * qd[0] * qd[0])
-    }
-
-    /// Coulomb friction in absolute coordinates, on each joint's relative velocity.
-    pub fn coulomb(&self, qd: Vector2<f64>) -> Vector2<f64> {
-        let band = self.coulomb_band_rad_s;
-        let f2 = self.link2.coulomb_nm * soft_sign(qd[0], band);
-        let f3 = self.l3().coulomb_nm * soft_sign(qd[1] - qd[0], band);
-        Vector2::new(f2 - f3, f3)
-    }
-
-    /// C(θ, θ̇) = Coriolis/centrifugal + gravity + Coulomb.
-    pub fn c_terms(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Vector2<f64> {
-        self.coriolis(q, qd) + self.gravity(q) + self.coulomb(qd)
-    }
-
     /// Tip position L(θ) = (y, z).
     pub fn tip(&self, q: Vector2<f64>) -> Vector2<f64> {
         let (l2, l3) = (self.link2.length_m, self.l3().length_m);
         Vector2::new(
             l2 * q[0].sin() + l3 * q[1].sin(),
             -(l2 * q[0].cos() + l3 * q[1].cos()),
-        )
-    }
-
-    /// Elbow (joint 3) position.
-    pub fn elbow(&self, q: Vector2<f64>) -> Vector2<f64> {
-        let l2 = self.link2.length_m;
-        Vector2::new(l2 * q[0].sin(), -l2 * q[0].cos())
-    }
-
-    /// J = ∂L/∂θ.
-    pub fn jacobian(&self, q: Vector2<f64>) -> Matrix2<f64> {
-        let (l2, l3) = (self.link2.length_m, self.l3().length_m);
-        Matrix2::new(
-            l2 * q[0].cos(),
-            l3 * q[1].cos(),
-            l2 * q[0].sin(),
-            l3 * q[1].sin(),
-        )
-    }
-
-    /// J̇ = dJ/dt.
-    pub fn jacobian_dot(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Matrix2<f64> {
-        let (l2, l3) = (self.link2.length_m, self.l3().length_m);
-        Matrix2::new(
-            -l2 * q[0].sin() * qd[0],
-            -l3 * q[1].sin() * qd[1],
-            l2 * q[0].cos() * qd[0],
-            l3 * q[1].cos() * qd[1],
         )
     }
 
@@ -233,35 +184,6 @@ impl ArmModel {
         let a = self.link2;
         a.mass_kg * self.gravity_m_s2 * a.com_m * q.sin()
             + a.coulomb_nm * soft_sign(qd, self.coulomb_band_rad_s)
-    }
-
-    /// The acceleration (1) predicts for motor torques `tau_nm` held at the estimated state, with
-    /// no external force: I⁻¹ (Q − Dv θ̇ − C(θ, θ̇)), absolute coordinates; `joints` = 1 for
-    /// link 2 alone. Zero where the inertia matrix cannot be inverted.
-    pub fn predicted_acceleration(
-        &self,
-        est: &[crate::estimator::JointEstimate; 2],
-        tau_nm: [f64; 2],
-        joints: usize,
-    ) -> [f64; 2] {
-        if joints == 1 {
-            let (q, qd) = (est[0].q_rad, est[0].qd_rad_s);
-            let a = self.link2;
-            let acc =
-                (tau_nm[0] - a.viscous_nms_rad * qd - self.c_terms_1dof(q, qd)) / a.inertia_kgm2;
-            return [acc, 0.0];
-        }
-        let q = Vector2::new(est[0].q_rad, est[1].q_rad);
-        let qd = Vector2::new(est[0].qd_rad_s, est[1].qd_rad_s);
-        let rhs = Self::generalized_force(Vector2::from(tau_nm))
-            - self.viscous() * qd
-            - self.coriolis(q, qd)
-            - self.gravity(q)
-            - self.coulomb(qd);
-        self.inertia(q)
-            .lu()
-            .solve(&rhs)
-            .map_or([0.0; 2], |a| [a[0], a[1]])
     }
 
     /// Inverse kinematics: absolute angles that put the tip at `x`; `elbow_sign` chooses the
@@ -314,23 +236,6 @@ mod tests {
         assert!(close(g[0], 2.872_13, 1e-4));
         // 0.473·0.0625·9.81·sin(−0.2) = −0.0576…
         assert!(close(g[1], 0.473 * 0.0625 * 9.81 * (-0.198_669_33), 1e-9));
-    }
-
-    #[test]
-    fn jacobian_matches_finite_difference() {
-        let m = ArmModel::paper();
-        let q = Vector2::new(0.4, 1.1);
-        let j = m.jacobian(q);
-        let h = 1e-6;
-        for c in 0..2 {
-            let mut dq = Vector2::zeros();
-            dq[c] = h;
-            let fd = (m.tip(q + dq) - m.tip(q - dq)) / (2.0 * h);
-            assert!((fd - j.column(c)).norm() < 1e-8);
-        }
-        let qd = Vector2::new(0.7, -1.3);
-        let fd = (m.jacobian(q + qd * h) - m.jacobian(q - qd * h)) / (2.0 * h);
-        assert!((fd - m.jacobian_dot(q, qd)).norm() < 1e-8);
     }
 
     #[test]

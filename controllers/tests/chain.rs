@@ -286,3 +286,21 @@ fn the_dd3_arm_has_table_3s_inertia_about_axis_1_hanging() {
     forward_kinematics(&planar, &mut pd, &q[1..]);
     assert!((data.tip_m - pd.tip_m).norm() <= 1e-15);
 }
+
+/// The closed-form J and J̇ of the oracle are the tip's derivatives.
+#[test]
+fn closed_form_jacobian_matches_finite_difference() {
+    let m = ArmModel::paper();
+    let q = Vector2::new(0.4, 1.1);
+    let j = m.jacobian(q);
+    let h = 1e-6;
+    for c in 0..2 {
+        let mut dq = Vector2::zeros();
+        dq[c] = h;
+        let fd = (m.tip(q + dq) - m.tip(q - dq)) / (2.0 * h);
+        assert!((fd - j.column(c)).norm() < 1e-8);
+    }
+    let qd = Vector2::new(0.7, -1.3);
+    let fd = (m.jacobian(q + qd * h) - m.jacobian(q - qd * h)) / (2.0 * h);
+    assert!((fd - m.jacobian_dot(q, qd)).norm() < 1e-8);
+}

@@ -13,6 +13,7 @@ mod common;
 
 use common::paper_laws::{cartesian_force_law, cartesian_law, joint_force_law, joint_law};
 use common::paper_laws::{excite_law, identify_law};
+use common::ClosedForms;
 use controllers::chain::SerialChain;
 use controllers::controller::{ChainLaw, Controller, ControllerConfig, Measurements};
 use controllers::excite::{Excitation, JointExcitation};

@@ -5,6 +5,7 @@
 mod common;
 
 use common::paper_laws::{cartesian_law, joint_law};
+use common::ClosedForms;
 use controllers::impedance::{assign, CartesianTarget, JointTarget, Reference};
 use controllers::ArmModel;
 use nalgebra::{Matrix2, Vector2};

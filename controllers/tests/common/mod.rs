@@ -1,7 +1,11 @@
 //! Shared helpers of the controller crate's tests.
 #![allow(dead_code)]
 
+pub mod closed_forms;
 pub mod paper_laws;
+
+#[allow(unused_imports)]
+pub use closed_forms::ClosedForms;
 
 /// ‖a − b‖ ≤ 1e-12 κ ‖b‖, the norm floored at `scale` (a quantity's size on the arm) so that a
 /// value near zero is judged against its size, not against itself; κ = 1 where no system is

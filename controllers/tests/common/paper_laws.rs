@@ -8,6 +8,7 @@
 //! and inertia shaping, Q = I θ̈_cmd + Dv θ̇ + C(θ, θ̇) − Jᵀ F̂ with
 //! θ̈_cmd = J⁻¹ (M⁻¹ (F̂ − B (Ẋ − Ẋ0) − K (X − X0)) + Ẍ0 − J̇ θ̇).
 
+use super::closed_forms::ClosedForms;
 use controllers::excite::Excitation;
 use controllers::identify::{IdJoint, IdentifyTarget};
 use controllers::impedance::{CartesianTarget, JointTarget, Reference};
