@@ -126,8 +126,8 @@ impl ArmModel {
         }
     }
 
-    fn l3(&self) -> LinkParams {
-        // Only called on 2-DOF paths; a 1-DOF model has a massless, zero-length link 3.
+    /// Link 3, or on a 1-DOF model a massless, zero-length one (for the 2-DOF closed forms).
+    pub fn l3(&self) -> LinkParams {
         self.link3.unwrap_or(LinkParams {
             mass_kg: 0.0,
             length_m: 0.0,

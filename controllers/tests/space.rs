@@ -173,6 +173,25 @@ fn the_stability_layer_follows_the_lag_boundary() {
     }
 }
 
+/// The plan's energy and peak torque ratio over its first second at 2 ms steps, the plan given
+/// as (q, Ẋ0, Ẍ0) at t.
+fn energy_over_the_plan<const N: usize>(
+    space: &Space<N>,
+    plan: impl Fn(f64) -> (SVector<f64, N>, SVector<f64, N>, SVector<f64, N>),
+) -> (f64, f64) {
+    let at = |t| {
+        let (q_rad, xd_m_s, xdd_m_s2) = plan(t);
+        Some(PlanState {
+            q_rad,
+            xd_m_s,
+            xdd_m_s2,
+        })
+    };
+    space
+        .plan_energy_j(&mut space.data(), at, 0.0, 1.0, 0.002)
+        .expect("regular")
+}
+
 /// The plan's energy ∫ Σ|τ_i q̇_i| dt is the closed forms' |τ2 θ̇2| + |τ3 (θ̇3 − θ̇2)| along a
 /// circle, by the same midpoint rule.
 #[test]
@@ -180,7 +199,6 @@ fn the_plans_energy_is_the_closed_forms() {
     let arm = ArmModel::paper();
     let t = CartesianTarget::from_ratios(4.727, [30.0, 30.0], [2.0, 2.0], [1.0, 1.0]);
     let space = planar(&arm, &t);
-    let mut data = space.data();
     let (c, r, w) = (Vector2::new(0.1, -0.35), 0.08, TAU * 0.7);
     let plan = |t: f64| {
         let (s, k) = (w * t).sin_cos();
@@ -189,22 +207,10 @@ fn the_plans_energy_is_the_closed_forms() {
         let xdd = -r * w * w * Vector2::new(k, s);
         (arm.inverse_kinematics(x, 1.0).expect("in reach"), xd, xdd)
     };
-    let (e, peak) = space
-        .plan_energy_j(
-            &mut data,
-            |t| {
-                let (th, xd, xdd) = plan(t);
-                Some(PlanState {
-                    q_rad: relative_angles(th),
-                    xd_m_s: xd,
-                    xdd_m_s2: xdd,
-                })
-            },
-            0.0,
-            1.0,
-            0.002,
-        )
-        .expect("regular");
+    let (e, peak) = energy_over_the_plan(&space, |t| {
+        let (th, xd, xdd) = plan(t);
+        (relative_angles(th), xd, xdd)
+    });
     let (mut want, mut want_peak) = (0.0, 0.0f64);
     let limits = Vector2::new(
         arm.link2.torque_limit_nm,
@@ -321,39 +327,12 @@ fn on_the_3dof_arm_an_in_plane_plan_costs_the_2dof_arms_energy() {
             -r * w * w * Vector2::new(k, s),
         )
     };
-    let (e2, p2) = s2
-        .plan_energy_j(
-            &mut s2.data(),
-            |t| {
-                let (q, xd, xdd) = plan(t);
-                Some(PlanState {
-                    q_rad: q,
-                    xd_m_s: xd,
-                    xdd_m_s2: xdd,
-                })
-            },
-            0.0,
-            1.0,
-            0.002,
-        )
-        .expect("regular");
+    let (e2, p2) = energy_over_the_plan(&s2, plan);
     let lift = |v: Vector2<f64>| Vector3::new(0.0, v[0], v[1]);
-    let (e3, p3) = s3
-        .plan_energy_j(
-            &mut s3.data(),
-            |t| {
-                let (q, xd, xdd) = plan(t);
-                Some(PlanState {
-                    q_rad: Vector3::new(0.0, q[0], q[1]),
-                    xd_m_s: lift(xd),
-                    xdd_m_s2: lift(xdd),
-                })
-            },
-            0.0,
-            1.0,
-            0.002,
-        )
-        .expect("regular");
+    let (e3, p3) = energy_over_the_plan(&s3, |t| {
+        let (q, xd, xdd) = plan(t);
+        (Vector3::new(0.0, q[0], q[1]), lift(xd), lift(xdd))
+    });
     assert!(e2 > 0.01, "a moving plan costs energy: {e2} J");
     close_k("energy", &[e3], &[e2], 1e-3, 1e3);
     // Axis 1's limit differs from joint 2's, but axis 1 needs no torque: the same peak.

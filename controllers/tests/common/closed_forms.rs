@@ -4,7 +4,7 @@
 //! (I(θ), G(θ), the tip and the inverse kinematics stay in `controllers::model`, which the
 //! least-squares identification and the worlds' set-up still read.)
 
-use controllers::model::{soft_sign, ArmModel, LinkParams};
+use controllers::model::{soft_sign, ArmModel};
 use controllers::JointEstimate;
 use nalgebra::{Matrix2, Vector2};
 
@@ -24,29 +24,16 @@ pub trait ClosedForms {
     ) -> [f64; 2];
 }
 
-/// Link 3, or a massless zero-length one on a 1-DOF model.
-fn l3(m: &ArmModel) -> LinkParams {
-    m.link3.unwrap_or(LinkParams {
-        mass_kg: 0.0,
-        length_m: 0.0,
-        com_m: 0.0,
-        inertia_kgm2: 0.0,
-        viscous_nms_rad: 0.0,
-        coulomb_nm: 0.0,
-        torque_limit_nm: 0.0,
-    })
-}
-
 impl ClosedForms for ArmModel {
     /// Viscous friction matrix Dv in absolute coordinates.
     fn viscous(&self) -> Matrix2<f64> {
-        let (d2, d3) = (self.link2.viscous_nms_rad, l3(self).viscous_nms_rad);
+        let (d2, d3) = (self.link2.viscous_nms_rad, self.l3().viscous_nms_rad);
         Matrix2::new(d2 + d3, -d3, -d3, d3)
     }
 
     /// Coriolis/centrifugal terms of (A6)–(A7).
     fn coriolis(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Vector2<f64> {
-        let (a, b) = (self.link2, l3(self));
+        let (a, b) = (self.link2, self.l3());
         let h = b.mass_kg * a.length_m * b.com_m * (q[0] - q[1]).sin();
         Vector2::new(h * qd[1] * qd[1], -h * qd[0] * qd[0])
     }
@@ -55,7 +42,7 @@ impl ClosedForms for ArmModel {
     fn coulomb(&self, qd: Vector2<f64>) -> Vector2<f64> {
         let band = self.coulomb_band_rad_s;
         let f2 = self.link2.coulomb_nm * soft_sign(qd[0], band);
-        let f3 = l3(self).coulomb_nm * soft_sign(qd[1] - qd[0], band);
+        let f3 = self.l3().coulomb_nm * soft_sign(qd[1] - qd[0], band);
         Vector2::new(f2 - f3, f3)
     }
 
@@ -66,7 +53,7 @@ impl ClosedForms for ArmModel {
 
     /// J = ∂L/∂θ.
     fn jacobian(&self, q: Vector2<f64>) -> Matrix2<f64> {
-        let (l2, l3) = (self.link2.length_m, l3(self).length_m);
+        let (l2, l3) = (self.link2.length_m, self.l3().length_m);
         Matrix2::new(
             l2 * q[0].cos(),
             l3 * q[1].cos(),
@@ -77,7 +64,7 @@ impl ClosedForms for ArmModel {
 
     /// J̇ = dJ/dt.
     fn jacobian_dot(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Matrix2<f64> {
-        let (l2, l3) = (self.link2.length_m, l3(self).length_m);
+        let (l2, l3) = (self.link2.length_m, self.l3().length_m);
         Matrix2::new(
             -l2 * q[0].sin() * qd[0],
             -l3 * q[1].sin() * qd[1],
