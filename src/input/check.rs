@@ -79,6 +79,20 @@ pub fn check_finite(world: &World, key: &str, v: f64) -> Result<f64, WorldError>
     check(world, key, v, v.is_finite(), format_args!("finite"))
 }
 
+/// The finest D/A resolution a world may give, bits.
+pub const MAX_DAC_BITS: u32 = 24;
+
+/// A D/A resolution: 0 (what 0 means, `zero`) to [`MAX_DAC_BITS`].
+pub fn check_dac_bits(world: &World, key: &str, bits: u32, zero: &str) -> Result<u32, WorldError> {
+    if bits > MAX_DAC_BITS {
+        return Err(world.invalid(
+            key,
+            format!("must be 0 ({zero}) to {MAX_DAC_BITS} (got {bits})"),
+        ));
+    }
+    Ok(bits)
+}
+
 /// A time in seconds as whole nanoseconds.
 pub fn ns_of(world: &World, key: &str, s: f64) -> Result<u64, WorldError> {
     if !(s.is_finite() && s > 0.0) {

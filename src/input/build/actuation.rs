@@ -1,6 +1,6 @@
 //! `[actuation]`: the output chain's three stages, each checked (0 = off).
 
-use crate::input::check::ns_of;
+use crate::input::check::{check_dac_bits, ns_of};
 use crate::input::{World, WorldError};
 use crate::params::Actuation;
 
@@ -11,12 +11,7 @@ pub fn actuation(world: &World) -> Result<Actuation, WorldError> {
     } else {
         ns_of(world, "actuation.compute_delay_s", a.compute_delay_s)?
     };
-    if a.dac_bits > 24 {
-        return Err(world.invalid(
-            "actuation.dac_bits",
-            format!("must be 0 (an ideal D/A) to 24 (got {})", a.dac_bits),
-        ));
-    }
+    check_dac_bits(world, "actuation.dac_bits", a.dac_bits, "an ideal D/A")?;
     let f = a.amplifier_bandwidth_hz;
     if !(f.is_finite() && f >= 0.0) {
         return Err(world.invalid(

@@ -2,7 +2,7 @@
 //! impedance, (28) for the joint law, (12)/(A17) for the Cartesian law, (23) for the
 //! identification; the target from (A13) or given directly.
 
-use crate::input::check::{check_finite, check_nonneg, check_pos, finite_vec};
+use crate::input::check::{check_dac_bits, check_finite, check_nonneg, check_pos, finite_vec};
 use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
@@ -205,15 +205,8 @@ pub fn output_delay_s(world: &World) -> Result<f64, WorldError> {
 /// It never reads the plant's `[actuation]`.
 pub fn command_dac_bits(world: &World) -> Result<u32, WorldError> {
     let d = &world.spec.controller.drive;
-    if d.dac_bits > 24 {
-        return Err(world.invalid(
-            "controller.drive.dac_bits",
-            format!(
-                "must be 0 (a D/A the controller takes as ideal) to 24 (got {})",
-                d.dac_bits
-            ),
-        ));
-    }
+    let ideal = "a D/A the controller takes as ideal";
+    check_dac_bits(world, "controller.drive.dac_bits", d.dac_bits, ideal)?;
     if d.quantize_commands && d.dac_bits == 0 {
         return Err(world.invalid(
             "controller.drive.quantize_commands",
