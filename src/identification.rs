@@ -366,7 +366,7 @@ pub fn identify_least_squares(
             tau_cmd_nm: [c.tau_nm[0], c.tau_nm[1]],
         })
         .collect();
-    let fit = identify_ls(&m, &log, &cfg.controller.encoder, &drive, &opts)?;
+    let fit = identify_ls(&m, &log, &cfg.controller.control.encoder, &drive, &opts)?;
     let truth = [cfg.plant.link2, cfg.plant.link3.unwrap_or(cfg.plant.link2)];
     let delay_error_s = cfg.actuation.compute_delay_ns as f64 * 1e-9 - d.compute_delay_s;
     let axis1 = if base.spec.arm.kind == crate::input::file::ArmKind::Dd3 {

@@ -74,40 +74,42 @@ fn run(improved: bool, q1_offset_rad: f64, sensor: bool, xi_pct: f64) -> (Vec<[f
         chain: chain.clone(),
         axes: TaskAxes::SPATIAL,
         law: ChainLaw::Cartesian(target(xi_pct)),
-        acceleration_term: true,
-        feedback: if improved {
-            Feedback::Force
-        } else {
-            Feedback::Acceleration
-        },
-        encoder: spec,
-        estimator: EstimatorConfig::default(),
-        period_s: PERIOD_S,
-        force_cutoff_hz: 20.0,
-        output_delay_s: 0.0,
-        // No output chain in this plant: no D/A to write codes to.
-        dac_bits: 0,
-        kalman: improved.then_some(kalman),
-        mid_hold: improved,
-        // The improved chain as every world runs it (input::file::IMPROVED_CHAIN).
-        force_bandwidth: improved.then_some(EdgeRateBandwidth {
-            share: 0.15,
-            min_hz: 2.0,
-            max_hz: 80.0,
-        }),
-        coulomb_sign: if improved {
-            CoulombSign::Planned
-        } else {
-            CoulombSign::Estimate
-        },
-        fallback: improved.then_some(ContactFallback::DEFAULT),
-        force_window_s: improved.then_some(0.02),
-        momentum_hz: None,
-        observer_hz: None,
-        lead_s: 0.0,
-        adapt_coulomb: None,
         posture: None,
         collision: None,
+        control: controllers::ControlSettings {
+            acceleration_term: true,
+            feedback: if improved {
+                Feedback::Force
+            } else {
+                Feedback::Acceleration
+            },
+            encoder: spec,
+            estimator: EstimatorConfig::default(),
+            period_s: PERIOD_S,
+            force_cutoff_hz: 20.0,
+            output_delay_s: 0.0,
+            // No output chain in this plant: no D/A to write codes to.
+            dac_bits: 0,
+            kalman: improved.then_some(kalman),
+            mid_hold: improved,
+            // The improved chain as every world runs it (input::file::IMPROVED_CHAIN).
+            force_bandwidth: improved.then_some(EdgeRateBandwidth {
+                share: 0.15,
+                min_hz: 2.0,
+                max_hz: 80.0,
+            }),
+            coulomb_sign: if improved {
+                CoulombSign::Planned
+            } else {
+                CoulombSign::Estimate
+            },
+            fallback: improved.then_some(ContactFallback::DEFAULT),
+            force_window_s: improved.then_some(0.02),
+            momentum_hz: None,
+            observer_hz: None,
+            lead_s: 0.0,
+            adapt_coulomb: None,
+        },
     };
     let mut ctl: Controller<N, N> = Controller::new(cfg).expect("controller");
     let mut data = chain.data();

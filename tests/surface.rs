@@ -201,7 +201,7 @@ fn on_the_identified_model_the_surface_goals_hold() {
     let (share, touching) = contact_share(&pout.trace).expect("in contact");
     // One pulse of joint 2 at the tip (|J| ≤ the arm's reach, 0.35 m) through Kz.
     let (kz, _, _) = kz_depth(pcfg);
-    let pulse = std::f64::consts::TAU / f64::from(pcfg.controller.encoder.pulses_per_rev);
+    let pulse = std::f64::consts::TAU / f64::from(pcfg.controller.control.encoder.pulses_per_rev);
     let one_pulse_n = kz * pulse * 0.35;
     let (_, icfg, iout) = get("improved");
     let (inormal, err) = force_vs_window_truth(icfg, &iout.trace, 20_000_000).expect("in contact");

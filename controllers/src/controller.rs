@@ -48,18 +48,16 @@
 use crate::chain::{ChainData, SerialChain};
 use crate::collision::{CollisionConfig, CollisionDetector, Reaction, Residual};
 use crate::command_log::{dac_output_nm, CommandLog};
-use crate::edge_rate::EdgeRateBandwidth;
 use crate::error::ControllerError;
-use crate::estimator::{EstimatorConfig, JointEstimate, JointEstimator, LowPass};
+use crate::estimator::{JointEstimate, JointEstimator, LowPass};
 use crate::excite::Excitation;
-use crate::fallback::{ContactDetector, ContactFallback, ContactInputs};
+use crate::fallback::{ContactDetector, ContactInputs};
 use crate::impedance::JointTarget;
-use crate::kalman::{AccelSegment, EdgeKalman, KalmanConfig};
+use crate::kalman::{AccelSegment, EdgeKalman};
 use crate::momentum::MomentumCore;
 use crate::observer::AccelObserver;
-use crate::sensor::{EncoderSample, EncoderSpec};
-use crate::settings::CoulombAdaptation;
-use crate::settings::{CoulombSign, Feedback};
+use crate::sensor::EncoderSample;
+use crate::settings::{ControlSettings, CoulombSign, Feedback};
 use crate::task_law::{
     self, chain_state, ChainState, JointSpaceTarget, TaskAxes, TaskReference, TaskTarget,
 };
@@ -75,45 +73,8 @@ pub struct ControllerConfig<const T: usize> {
     pub axes: TaskAxes<T>,
     /// The law.
     pub law: ChainLaw<T>,
-    /// Use the law's acceleration term (off: the arm keeps its own inertia).
-    pub acceleration_term: bool,
-    /// The paper's acceleration feedback, or inertia shaping by the residual.
-    pub feedback: Feedback,
-    /// The encoders' resolution and the counter clock.
-    pub encoder: EncoderSpec,
-    /// The paper's estimator, one per joint.
-    pub estimator: EstimatorConfig,
-    /// The control period, s.
-    pub period_s: f64,
-    /// Cut-off of the low-pass on the recorded tip force, Hz (0 = none).
-    pub force_cutoff_hz: f64,
-    /// The time from a tick to its torque acting, as the controller believes it, s.
-    pub output_delay_s: f64,
-    /// Its D/A's resolution over each motor's ±τ_max, the model's torque limit (0 = none):
-    /// the torque commanded and logged is the code's ([`crate::command_log::dac_output_nm`]).
-    pub dac_bits: u32,
-    /// `Some`: θ, θ̇ from the edge Kalman filter per joint, θ̈ = a_m + d̂.
-    pub kalman: Option<KalmanConfig>,
-    /// The law on the state predicted to mid-hold, solved for its own torque.
-    pub mid_hold: bool,
-    /// `Some`: Q̂_ext low-passed per joint at a share of its edge rate.
-    pub force_bandwidth: Option<EdgeRateBandwidth>,
-    /// Which rate signs the Coulomb term.
-    pub coulomb_sign: CoulombSign,
-    /// `Some` (with force feedback and the Kalman filter): the paper's law while a contact
-    /// holds the arm.
-    pub fallback: Option<ContactFallback>,
-    /// `Some(W)` (with the fallback): the recorded force in a held contact is the mean of its
-    /// quasi-static residual over the last W.
-    pub force_window_s: Option<f64>,
-    /// `Some(f_O)`: the external force from the momentum observer of bandwidth f_O.
-    pub momentum_hz: Option<f64>,
-    /// `Some(f_o)`: θ̈ from the model-based observer of bandwidth f_o.
-    pub observer_hz: Option<f64>,
-    /// The law on the estimate led this far, θ + θ̇ τ + ½ θ̈ τ² (0 = off; not with mid-hold).
-    pub lead_s: f64,
-    /// `Some` (with the fallback): learn each joint's Coulomb friction online in free motion.
-    pub adapt_coulomb: Option<CoulombAdaptation>,
+    /// How the tick estimates, computes and holds, as on every arm.
+    pub control: ControlSettings,
     /// `Some` on a redundant arm (more joints than task axes): the null space's posture
     /// impedance ([`task_law::Posture`], acting through the dynamically consistent projector).
     pub posture: Option<task_law::Posture>,
@@ -166,11 +127,10 @@ pub struct JointRelease {
 }
 
 impl<const T: usize> ControllerConfig<T> {
-    /// The world's estimator, filter and chain settings `c` for the law on another
-    /// arm and task: `chain` (the controller's model), `target` on `axes`. `c`'s own model, law
-    /// and path are not used.
+    /// The settings every arm shares, `control`, for `law` on `chain` (the controller's model)
+    /// and `axes`; no posture impedance, no collision detection.
     pub fn with_settings(
-        c: &crate::settings::ControllerSettings,
+        control: &ControlSettings,
         chain: SerialChain,
         axes: TaskAxes<T>,
         law: ChainLaw<T>,
@@ -179,24 +139,7 @@ impl<const T: usize> ControllerConfig<T> {
             chain,
             axes,
             law,
-            acceleration_term: c.acceleration_term,
-            feedback: c.feedback,
-            encoder: c.encoder,
-            estimator: c.estimator,
-            period_s: c.period_s,
-            force_cutoff_hz: c.force_cutoff_hz,
-            output_delay_s: c.output_delay_s,
-            dac_bits: c.dac_bits,
-            kalman: c.kalman,
-            mid_hold: c.mid_hold,
-            force_bandwidth: c.force_bandwidth,
-            coulomb_sign: c.coulomb_sign,
-            fallback: c.fallback,
-            force_window_s: c.force_window_s,
-            momentum_hz: c.momentum_hz,
-            observer_hz: c.observer_hz,
-            lead_s: c.lead_s,
-            adapt_coulomb: c.adapt_coulomb,
+            control: *control,
             posture: None,
             collision: None,
         }
@@ -226,7 +169,12 @@ impl ControllerConfig<2> {
             }),
             Law::Excite(e) => ChainLaw::Excite(e),
         };
-        Self::with_settings(c, SerialChain::dd2(&c.model), TaskAxes::PLANAR, law)
+        Self::with_settings(
+            &c.control,
+            SerialChain::dd2(&c.model),
+            TaskAxes::PLANAR,
+            law,
+        )
     }
 }
 
@@ -363,9 +311,9 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 value: 1.0,
             });
         }
-        if cfg.fallback.is_some()
-            && (cfg.kalman.is_none()
-                || cfg.feedback != Feedback::Force
+        if cfg.control.fallback.is_some()
+            && (cfg.control.kalman.is_none()
+                || cfg.control.feedback != Feedback::Force
                 || !matches!(cfg.law, ChainLaw::Cartesian(_) | ChainLaw::Joint(_)))
         {
             return Err(ControllerError::Invalid {
@@ -374,43 +322,45 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 value: 1.0,
             });
         }
-        if let Some(b) = cfg.force_bandwidth {
+        if let Some(b) = cfg.control.force_bandwidth {
             b.validate()?;
         }
         // Settings that would act on nothing are refused, not ignored.
-        if cfg.mid_hold && cfg.lead_s != 0.0 {
+        if cfg.control.mid_hold && cfg.control.lead_s != 0.0 {
             return Err(ControllerError::Invalid {
                 field: "estimator.lead_s",
                 requirement: "0 with estimator.predict = 'mid-hold' (the mid-hold prediction replaces the lead)",
-                value: cfg.lead_s,
+                value: cfg.control.lead_s,
             });
         }
-        if cfg.force_window_s.is_some() && cfg.fallback.is_none() {
+        if cfg.control.force_window_s.is_some() && cfg.control.fallback.is_none() {
             return Err(ControllerError::Invalid {
                 field: "estimator.force_window_s",
                 requirement: "0 without controller.fallback.enabled = true (the window acts only while the fallback's detector holds a contact)",
-                value: cfg.force_window_s.unwrap_or(0.0),
+                value: cfg.control.force_window_s.unwrap_or(0.0),
             });
         }
-        if !(cfg.lead_s.is_finite() && cfg.lead_s >= 0.0) {
+        if !(cfg.control.lead_s.is_finite() && cfg.control.lead_s >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "estimator.lead_s",
                 requirement: "a finite number ≥ 0",
-                value: cfg.lead_s,
+                value: cfg.control.lead_s,
             });
         }
-        if !(cfg.force_cutoff_hz.is_finite() && cfg.force_cutoff_hz >= 0.0) {
+        if !(cfg.control.force_cutoff_hz.is_finite() && cfg.control.force_cutoff_hz >= 0.0) {
             return Err(ControllerError::Invalid {
                 field: "force_cutoff_hz",
                 requirement: "a finite number ≥ 0",
-                value: cfg.force_cutoff_hz,
+                value: cfg.control.force_cutoff_hz,
             });
         }
-        if !(cfg.output_delay_s.is_finite() && (0.0..1.0).contains(&cfg.output_delay_s)) {
+        if !(cfg.control.output_delay_s.is_finite()
+            && (0.0..1.0).contains(&cfg.control.output_delay_s))
+        {
             return Err(ControllerError::Invalid {
                 field: "estimator.output_delay_s",
                 requirement: "≥ 0 and under 1 s",
-                value: cfg.output_delay_s,
+                value: cfg.control.output_delay_s,
             });
         }
         Ok(joint_target)
@@ -427,26 +377,32 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             });
         }
         let joint_target = Self::validate(&cfg)?;
-        crate::error::require_positive("control period_s", cfg.period_s)?;
+        crate::error::require_positive("control period_s", cfg.control.period_s)?;
         let estimators = (0..N)
-            .map(|_| JointEstimator::new(cfg.encoder, cfg.estimator, cfg.period_s))
+            .map(|_| {
+                JointEstimator::new(
+                    cfg.control.encoder,
+                    cfg.control.estimator,
+                    cfg.control.period_s,
+                )
+            })
             .collect::<Result<Vec<_>, _>>()?;
-        let kalmans = match cfg.kalman {
+        let kalmans = match cfg.control.kalman {
             Some(k) => Some(
                 (0..N)
-                    .map(|_| EdgeKalman::new(cfg.encoder, k))
+                    .map(|_| EdgeKalman::new(cfg.control.encoder, k))
                     .collect::<Result<Vec<_>, _>>()?,
             ),
             None => None,
         };
-        let clock_hz = cfg.encoder.clock_hz as f64;
+        let clock_hz = cfg.control.encoder.clock_hz as f64;
         let commands = CommandLog::new(
-            (cfg.output_delay_s * clock_hz).round() as u64,
-            (cfg.period_s * clock_hz) as u64,
+            (cfg.control.output_delay_s * clock_hz).round() as u64,
+            (cfg.control.period_s * clock_hz) as u64,
         );
-        let lp = LowPass::new(cfg.force_cutoff_hz, cfg.period_s);
-        let detector = match cfg.fallback {
-            Some(f) => Some(ContactDetector::new(f, cfg.period_s, N)?),
+        let lp = LowPass::new(cfg.control.force_cutoff_hz, cfg.control.period_s);
+        let detector = match cfg.control.fallback {
+            Some(f) => Some(ContactDetector::new(f, cfg.control.period_s, N)?),
             None => None,
         };
         Ok(Self {
@@ -454,12 +410,12 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             detector,
             stencil_qdd: [0.0; N],
             window: VecDeque::new(),
-            momentum: match cfg.momentum_hz {
-                Some(f) => Some(MomentumCore::new(f, cfg.period_s)?),
+            momentum: match cfg.control.momentum_hz {
+                Some(f) => Some(MomentumCore::new(f, cfg.control.period_s)?),
                 None => None,
             },
-            observers: match cfg.observer_hz {
-                Some(f) => Some([AccelObserver::new(f, cfg.period_s)?; N]),
+            observers: match cfg.control.observer_hz {
+                Some(f) => Some([AccelObserver::new(f, cfg.control.period_s)?; N]),
                 None => None,
             },
             last_qd_c: SVector::zeros(),
@@ -471,7 +427,9 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 Some(c) => Some((
                     CollisionDetector::new(c.clone(), N)?,
                     match c.residual {
-                        Residual::Momentum { hz } => Some(MomentumCore::new(hz, cfg.period_s)?),
+                        Residual::Momentum { hz } => {
+                            Some(MomentumCore::new(hz, cfg.control.period_s)?)
+                        }
                         Residual::Model => None,
                     },
                 )),
@@ -755,7 +713,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let qd = s.qd_rad_s;
         let chain = &self.cfg.chain;
         self.last_qd_c = qd;
-        if self.cfg.coulomb_sign == CoulombSign::Planned {
+        if self.cfg.control.coulomb_sign == CoulombSign::Planned {
             // The planned joint rates: J⁺ Ẋ0 under the Cartesian law, q̇0 under the joint law.
             let plan = match self.cfg.law {
                 ChainLaw::Cartesian(_) => {
@@ -786,13 +744,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     /// The online Coulomb friction: while no contact is held and a joint moves faster than
     /// the threshold, Cf_i ← max(0, Cf_i − (T/τ) ρ_i sgn q̇_i), ρ the model residual.
     fn adapt_coulomb(&mut self, est: &[JointEstimate; N], residual: &SVector<f64, N>) {
-        let (Some(a), Some(d)) = (self.cfg.adapt_coulomb, self.detector) else {
+        let (Some(a), Some(d)) = (self.cfg.control.adapt_coulomb, self.detector) else {
             return;
         };
         if d.in_contact() || self.weight < 1.0 {
             return;
         }
-        let gain = self.cfg.period_s / a.time_constant_s;
+        let gain = self.cfg.control.period_s / a.time_constant_s;
         for (i, j) in self.cfg.chain.joints.iter_mut().enumerate() {
             let rate = est[i].qd_rad_s;
             if rate.abs() < a.min_speed_rad_s || !residual[i].is_finite() {
@@ -831,7 +789,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let q = SVector::<f64, N>::from_fn(|i, _| est[i].q_rad);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
         // With the acceleration term off the arm keeps its own inertia: the paper's law without M.
-        let force = self.cfg.feedback == Feedback::Force && self.cfg.acceleration_term;
+        let force =
+            self.cfg.control.feedback == Feedback::Force && self.cfg.control.acceleration_term;
         let w = self.weight;
         let stencil = SVector::from(self.stencil_qdd);
         match &self.cfg.law {
@@ -850,7 +809,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                         f
                     }
                 } else {
-                    let accel = self.cfg.acceleration_term;
+                    let accel = self.cfg.control.acceleration_term;
                     task_law::cartesian_law_posture(&s, target, accel, &qdd, r, tp)
                 }
             }
@@ -870,7 +829,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                         f
                     }
                 } else {
-                    let accel = self.cfg.acceleration_term;
+                    let accel = self.cfg.control.acceleration_term;
                     task_law::joint_space_law(&s, &q, t, accel, &qdd, refs)
                 }
             }
@@ -916,7 +875,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     fn excite_law(&mut self, ex: &Excitation, est: &[JointEstimate; N]) -> [f64; N] {
         let q: [f64; N] = std::array::from_fn(|i| est[i].q_rad);
         let g = crate::chain::gravity(&self.cfg.chain, &mut self.data, &q);
-        let plan = ex.at(self.now_clock as f64 * self.cfg.encoder.clock_s());
+        let plan = ex.at(self.now_clock as f64 * self.cfg.control.encoder.clock_s());
         std::array::from_fn(|i| {
             let j = &ex.joints[i];
             g[i] + j.kp_nm_rad * (plan[i].0 - est[i].q_rad)
@@ -934,7 +893,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     ) -> ([JointEstimate; N], SVector<f64, N>) {
         let now = self.now_clock;
         let a_acting = self.predicted(est, self.commands.acting_at(now));
-        let clock_s = self.cfg.encoder.clock_s();
+        let clock_s = self.cfg.control.encoder.clock_s();
         let mut x = *est;
         let mut start = now;
         let mut pieces = std::mem::take(&mut self.pieces);
@@ -984,7 +943,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         // The state at the middle of the coming hold interval if τ is commanded now: the
         // delay's part (the same for every τ) once, then T/2 under τ.
         let (delayed, a_acting) = self.predicted_delay(est);
-        let half = 0.5 * self.cfg.period_s;
+        let half = 0.5 * self.cfg.control.period_s;
         // g(τ) = τ − law(x̂(τ)), with the chain's quantities at x̂(τ) (returned beside it), or
         // with M, h, J, J̇q̇ and the tip of `frozen` and only q̇ (so the friction and its sign),
         // q and θ̈ moved: the difference quotient's ε = 1e-3 N·m moves x̂ by ~1e-9 rad and
@@ -1075,8 +1034,8 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 }
             }
         }
-        let lead = self.cfg.lead_s;
-        if !self.cfg.mid_hold && lead > 0.0 {
+        let lead = self.cfg.control.lead_s;
+        if !self.cfg.control.mid_hold && lead > 0.0 {
             for e in est.iter_mut() {
                 e.q_rad += e.qd_rad_s * lead + 0.5 * e.qdd_rad_s2 * lead * lead;
                 e.qd_rad_s += e.qdd_rad_s2 * lead;
@@ -1106,7 +1065,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         force_sensor_n: Option<[f64; T]>,
     ) -> TickOutput<N, T> {
         self.now_clock = now_clock;
-        let t_s = now_clock as f64 * self.cfg.encoder.clock_s();
+        let t_s = now_clock as f64 * self.cfg.control.encoder.clock_s();
         let r = reference(t_s);
         let est = self.estimate(now_clock, measured);
         let qdd = SVector::<f64, N>::from_fn(|i, _| est[i].qdd_rad_s2);
@@ -1114,7 +1073,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         // held-contact force only (nothing else reads it).
         let needs_acted = self.momentum.is_some()
             || self.detection.is_some()
-            || (self.cfg.force_window_s.is_some() && self.detector.is_some());
+            || (self.cfg.control.force_window_s.is_some() && self.detector.is_some());
         let acted = match self.last {
             _ if !needs_acted => [0.0; N],
             Some((t_prev, _)) => self.commands.mean_over(t_prev, now_clock),
@@ -1124,7 +1083,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         // (27): the model residual, the generalized external force.
         let acting = SVector::<f64, N>::from(self.commands.acting_at(now_clock));
         let mut q_ext = s.mass_matrix * qdd + s.friction_nm + s.bias_nm - acting;
-        if self.cfg.adapt_coulomb.is_some() {
+        if self.cfg.control.adapt_coulomb.is_some() {
             self.adapt_coulomb(&est, &q_ext);
             let qd_c = self.last_qd_c;
             task_law::set_coulomb_sign(&self.cfg.chain, &mut s, &qd_c);
@@ -1132,10 +1091,10 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         if self.momentum.is_some() {
             q_ext = self.momentum_update(&est, &s, SVector::from(acted));
         }
-        if let Some(b) = self.cfg.force_bandwidth {
-            let pulse = self.cfg.encoder.pulse_rad();
+        if let Some(b) = self.cfg.control.force_bandwidth {
+            let pulse = self.cfg.control.encoder.pulse_rad();
             for i in 0..N {
-                let g = b.gain(est[i].qd_rad_s, pulse, self.cfg.period_s);
+                let g = b.gain(est[i].qd_rad_s, pulse, self.cfg.control.period_s);
                 self.edge_y[i] += g * (q_ext[i] - self.edge_y[i]);
             }
             q_ext = SVector::from(self.edge_y);
@@ -1151,8 +1110,9 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         };
         let tau: [f64; N] = if let Some(t) = react {
             t
-        } else if self.cfg.mid_hold {
-            let ahead = reference(t_s + self.cfg.output_delay_s + 0.5 * self.cfg.period_s);
+        } else if self.cfg.control.mid_hold {
+            let ahead =
+                reference(t_s + self.cfg.control.output_delay_s + 0.5 * self.cfg.control.period_s);
             self.law_mid_hold(&est, &ahead, &q_ext)
         } else {
             // The tick's own state: computed once, shared with the law.
@@ -1163,13 +1123,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 self.last_force[a] = self.force_lp[a].update(f[a]);
             }
         }
-        if let (Some(window_s), true) = (self.cfg.force_window_s, self.detector.is_some()) {
+        if let (Some(window_s), true) = (self.cfg.control.force_window_s, self.detector.is_some()) {
             if let Some(f) = self
                 .held_contact_force(&s, &SVector::from(acted))
                 .filter(|f| f.iter().all(|v| v.is_finite()))
             {
                 self.window.push_back(f);
-                let keep = ((window_s / self.cfg.period_s).round() as usize).max(1);
+                let keep = ((window_s / self.cfg.control.period_s).round() as usize).max(1);
                 while self.window.len() > keep {
                     self.window.pop_front();
                 }
@@ -1186,7 +1146,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             let limit = self.cfg.chain.joints[i].torque_limit_nm;
             tau_cmd[i] = tau[i].clamp(-limit, limit);
             clamped[i] = tau_cmd[i] != tau[i];
-            tau_cmd[i] = dac_output_nm(tau_cmd[i], limit, self.cfg.dac_bits);
+            tau_cmd[i] = dac_output_nm(tau_cmd[i], limit, self.cfg.control.dac_bits);
         }
         if self.detector.is_some() {
             // The weight for the next tick, from what this one saw.

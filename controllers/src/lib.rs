@@ -70,4 +70,4 @@ pub use impedance::{CartesianTarget, JointTarget, Reference};
 pub use model::{ArmModel, LinkParams};
 pub use path::{Geometry, Path, Plan, TimeLaw};
 pub use sensor::{EncoderSample, EncoderSpec};
-pub use settings::{ControllerSettings, Law};
+pub use settings::{ControlSettings, ControllerSettings, Law};

@@ -1,6 +1,7 @@
 //! The world file's controller sections as read (`[controller]`, `[model]`, `[encoder]`,
-//! `[estimator]`): the estimator, filter and chain settings every arm shares, and for the paper's
-//! arm its model, law and plan. [`crate::controller::ControllerConfig::planar`] and
+//! `[estimator]`): [`ControlSettings`], the estimator, filter and drive settings every arm shares,
+//! and for the paper's arm [`ControllerSettings`], its model, law and plan beside them.
+//! [`crate::controller::ControllerConfig::planar`] and
 //! [`crate::controller::ControllerConfig::with_settings`] turn them into the one controller's
 //! configuration.
 
@@ -43,17 +44,32 @@ pub enum Law {
     Excite(Excitation),
 }
 
-/// What the controller is told: its model, its law, its sensors and estimators (world file `[controller]`, `[model]`, `[encoder]`, `[estimator]`).
+/// The paper's 2-DOF arm's controller as the world file gives it (`[controller]`, `[model]`,
+/// `[encoder]`, `[estimator]`): its model, law and plan, and the settings every arm shares.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ControllerSettings {
     /// The model of the arm the law and the estimators compute with (the model file, never the plant's numbers).
     pub model: ArmModel,
     /// The control law: the Cartesian or joint impedance, identification or excitation.
     pub law: Law,
-    /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
-    pub acceleration_term: bool,
     /// Feed the planned Ẍ0 forward (JᵀMẌ0 of (12)); off, the law is given Ẍ0 = 0.
     pub feed_forward: bool,
+    /// The reference X0(t) (or θ0(t)) the law follows.
+    pub path: Path,
+    /// How the surface path is recovered from the force estimate.
+    pub shape: crate::shape::ShapeMethod,
+    /// How the tick estimates, computes and holds: the same settings on every arm.
+    pub control: ControlSettings,
+}
+
+/// How the one controller's tick estimates, computes and holds (world file `[controller]`,
+/// `[encoder]`, `[estimator]`, `[controller.drive]`, `[controller.fallback]`): each setting means
+/// the same on every arm ([`crate::controller::ControllerConfig`] carries it beside the arm's
+/// chain, task and law).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlSettings {
+    /// Use the (I − JᵀMJ) θ̈ term (and every other M term); off = the arm keeps its own inertia.
+    pub acceleration_term: bool,
     /// The encoders' resolution and the counter's clock, as the controller's data sheet gives them.
     pub encoder: EncoderSpec,
     /// How θ, θ̇ and θ̈ are estimated from the encoder samples.
@@ -62,10 +78,6 @@ pub struct ControllerSettings {
     pub period_s: f64,
     /// Cut-off of the first-order low-pass on the recorded force estimate, Hz (0 = unfiltered).
     pub force_cutoff_hz: f64,
-    /// The reference X0(t) (or θ0(t)) the law follows.
-    pub path: Path,
-    /// How the surface path is recovered from the force estimate.
-    pub shape: crate::shape::ShapeMethod,
     /// Which velocity gives the sign of the Coulomb term in the law.
     pub coulomb_sign: CoulombSign,
     /// `Some(f_o)`: θ̈ from the model-based observer of [`crate::observer`] with bandwidth f_o

@@ -36,15 +36,19 @@ fn settings(model: &ArmModel, law: Law, feedback: Feedback, accel: bool) -> Cont
     if let Some(l3) = model.link3.as_mut() {
         l3.torque_limit_nm = 1e6;
     }
+    let base = common::paper_settings(PERIOD_S);
     ControllerSettings {
         model,
         law,
-        acceleration_term: accel,
         path: path(),
-        output_delay_s: 0.0015,
-        dac_bits: 0,
-        feedback,
-        ..common::paper_settings(PERIOD_S)
+        control: controllers::ControlSettings {
+            acceleration_term: accel,
+            output_delay_s: 0.0015,
+            dac_bits: 0,
+            feedback,
+            ..base.control
+        },
+        ..base
     }
 }
 

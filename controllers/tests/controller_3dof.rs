@@ -31,7 +31,7 @@ fn run(
 ) -> f64 {
     let chain = dd3_unclamped();
     let cfg = ControllerConfig::with_settings(
-        &paper_settings(period_us as f64 * 1e-6),
+        &paper_settings(period_us as f64 * 1e-6).control,
         chain.clone(),
         TaskAxes::SPATIAL,
         law,

@@ -29,7 +29,7 @@ fn on_the_3dof_arm_31_recovers_the_pressed_surface() {
         stiffness_n_m: Vector3::repeat(k),
     };
     let cfg = ControllerConfig::with_settings(
-        &paper_settings(0.002),
+        &paper_settings(0.002).control,
         chain.clone(),
         TaskAxes::SPATIAL,
         ChainLaw::Cartesian(task),

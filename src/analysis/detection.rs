@@ -62,7 +62,7 @@ pub fn detection_report(cfg: &RunConfig, out: &RunOutput) -> Option<DetectionRep
     let detected_s = first_flag.map(|k| t[k]);
     let until = first_contact.unwrap_or(t.len());
     let ratio_before_contact = ratio[..until].iter().copied().fold(0.0, f64::max);
-    let react_s = detected_s.map_or(f64::INFINITY, |d| d + cfg.controller.output_delay_s);
+    let react_s = detected_s.map_or(f64::INFINITY, |d| d + cfg.controller.control.output_delay_s);
     let peak_force_before_reaction_n = (0..t.len())
         .filter(|&k| t[k] <= react_s)
         .map(|k| normal[k])

@@ -227,7 +227,7 @@ fn run_lines(s: &mut String, cfg: &RunConfig, out: &RunOutput) {
             out.saturated_steps[i]
         );
     }
-    if cfg.controller.adapt_coulomb.is_some() {
+    if cfg.controller.control.adapt_coulomb.is_some() {
         let m = cfg.controller.model;
         let _ = writeln!(
             s,
@@ -529,10 +529,12 @@ pub fn collision_report(cfg: &RunConfig, out: &RunOutput) -> Option<CollisionRep
     let k0 = first.saturating_sub(2);
     let approach = (tip_s[first] - tip_s[k0]) / (t[first] - t[k0]).max(1e-12);
     let m_a = match (cfg.controller.law, &cfg.spatial) {
-        (Law::Cartesian(_), Some(sp)) if cfg.controller.acceleration_term => {
+        (Law::Cartesian(_), Some(sp)) if cfg.controller.control.acceleration_term => {
             sp.target()?.mass_kg[stroke]
         }
-        (Law::Cartesian(target), None) if cfg.controller.acceleration_term => target.mass_kg[0],
+        (Law::Cartesian(target), None) if cfg.controller.control.acceleration_term => {
+            target.mass_kg[0]
+        }
         _ => own_inertia_along(cfg, tr, first, stroke)?,
     };
     let m_red = m_a * m_b / (m_a + m_b);

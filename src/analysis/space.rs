@@ -152,7 +152,7 @@ pub fn task_of(cfg: &RunConfig, file: &str, command: &str) -> Result<AnyTask> {
             SerialChain::dd2(model),
             TaskAxes::PLANAR,
             TaskTarget::from(&t),
-            cfg.controller.acceleration_term,
+            cfg.controller.control.acceleration_term,
         )?;
         space.limits_nm = Vector2::from(cfg.plant.torque_limits_nm());
         let (model, range) = (*model, cfg.plant.joint_range_rad);
@@ -174,7 +174,7 @@ pub fn task_of(cfg: &RunConfig, file: &str, command: &str) -> Result<AnyTask> {
         sp.chain(model),
         TaskAxes::SPATIAL,
         target,
-        cfg.controller.acceleration_term,
+        cfg.controller.control.acceleration_term,
     )
     .map_err(|e| anyhow!("{file}: {command}: {e}"))?;
     let (model, ranges) = (*model, cfg.plant.chain_ranges_rad());
@@ -305,10 +305,10 @@ fn plan(cfg: &RunConfig, cli: &SpaceCli) -> Plan {
         force_n: cli.force_n,
     };
     let lag_s = cli.lag_s.unwrap_or_else(|| {
-        if cfg.controller.mid_hold {
+        if cfg.controller.control.mid_hold {
             0.0
         } else {
-            paper_chain_lag_s(cfg.controller.period_s, cfg)
+            paper_chain_lag_s(cfg.controller.control.period_s, cfg)
         }
     });
     Plan {

@@ -261,7 +261,7 @@ pub fn impedance_terms_rms_m(cfg: &RunConfig, trace: &Trace) -> Option<f64> {
 /// centre 1.5 T, its first-order low-pass 1/(2π f_c), the hold's mean T/2, and the output delay
 /// (computation + the amplifier's 1/(2π f_a)). docs/results.md, "Where the limit lies".
 pub fn paper_chain_lag_s(period_s: f64, cfg: &RunConfig) -> f64 {
-    let fc = cfg.controller.estimator.accel_cutoff_hz;
+    let fc = cfg.controller.control.estimator.accel_cutoff_hz;
     let lp = if fc > 0.0 {
         1.0 / (std::f64::consts::TAU * fc)
     } else {

@@ -296,7 +296,7 @@ pub(super) fn fig9(d: &Drawing<'_>) -> Result<Figure, FigureError> {
     let tr = &r.out.trace;
     let t = tr.time_s();
     let h = r.cfg.record_ns as f64 * 1e-9;
-    let fc = r.cfg.controller.force_cutoff_hz;
+    let fc = r.cfg.controller.control.force_cutoff_hz;
     let x0y = ch(tr, chn::X0_M.y, F)?;
     let x0z = ch(tr, chn::X0_M.z, F)?;
     let kz = target.stiffness_n_m[1];
@@ -456,7 +456,7 @@ pub(super) fn fig10_11(d: &Drawing<'_>) -> Result<Vec<Figure>, FigureError> {
                 Style::Sim(0),
                 xy(
                     &t[from..],
-                    &low_pass(normal, h, r.cfg.controller.force_cutoff_hz)[from..],
+                    &low_pass(normal, h, r.cfg.controller.control.force_cutoff_hz)[from..],
                 ),
             ),
             Series::new(

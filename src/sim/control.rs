@@ -241,7 +241,8 @@ impl ArmControl {
             };
             let chain = s.chain(&c.model);
             let joints = chain.dof();
-            let mut settings = ControllerConfig::with_settings(c, chain, TaskAxes::SPATIAL, law);
+            let mut settings =
+                ControllerConfig::with_settings(&c.control, chain, TaskAxes::SPATIAL, law);
             settings.posture = s.posture.clone();
             settings.collision = cfg.collision.clone();
             let plan = SpatialPlan {
