@@ -5,6 +5,7 @@
 use ddarm::channels as chn;
 mod common;
 use common::*;
+use controllers::chain;
 use ddarm::Knobs;
 use nalgebra::{Matrix2, Vector2};
 
@@ -131,6 +132,8 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
     let model = cfg.controller.model;
     let pulse = cfg.encoder.pulse_rad();
     let samples = holds(&cfg, &out);
+    let arm = chain::SerialChain::dd2(&model);
+    let mut data = arm.data();
     for h in &samples {
         let q = Vector2::new(h.q[0], h.q[1]);
         let l3 = model.link3.expect("the 2-DOF arm").length_m;
@@ -140,11 +143,16 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
             2.0 * (j[(0, 0)].abs() + j[(0, 1)].abs()) * pulse,
             2.0 * (j[(1, 0)].abs() + j[(1, 1)].abs()) * pulse,
         ];
-        // …and the model's gravity torque by ∂G/∂θ Δ, which the estimate maps by J⁻ᵀ.
-        let dg = |i: usize| {
+        // …and the model's gravity torque by ∂G/∂θ Δ, which the estimate maps by J⁻ᵀ (G on
+        // the model's chain, in relative angles, as the generalized force of θ: T⁻ᵀ G_rel).
+        let mut g_abs = |th: Vector2<f64>| {
+            let g = chain::gravity(&arm, &mut data, chain::relative_angles(th).as_slice());
+            Vector2::new(g[0] - g[1], g[1])
+        };
+        let mut dg = |i: usize| {
             let mut dq = Vector2::zeros();
             dq[i] = pulse;
-            model.gravity(q + dq) - model.gravity(q)
+            g_abs(q + dq) - g_abs(q)
         };
         let jit = j.transpose().try_inverse().expect("not singular");
         let g_err = jit.abs() * (dg(0).abs() + dg(1).abs());

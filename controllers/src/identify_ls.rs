@@ -36,6 +36,7 @@
 //! autocorrelation-consistent covariance (Newey & West 1987: consecutive windows share their
 //! boundary's rate estimate, so their errors are correlated), reported as 95 % intervals.
 
+use crate::chain::{crba, gravity, relative_angles, ChainData, SerialChain};
 use crate::command_log::dac_output_nm;
 use crate::model::ArmModel;
 use crate::sensor::{EncoderSample, EncoderSpec};
@@ -375,17 +376,39 @@ fn known(model: &ArmModel) -> ArmModel {
     m
 }
 
-/// ½ q̇ᵀ ∂I/∂q_r q̇ per row, by central differences of the model's I(q).
-fn kinetic_gradient(model: &ArmModel, q: Vector2<f64>, qd: Vector2<f64>) -> Vector2<f64> {
+/// The known part's momentum p0 = I0(q) q̇ and force terms g(q) − ½ q̇ᵀ ∂I0/∂q q̇ in the
+/// absolute angles q of the rows, computed on the serial chain of the known model
+/// ([`SerialChain::dd2`], CRBA and RNEA) in its relative angles r = (θ2, θ3 − θ2). With
+/// q = T r, T = [[1, 0], [1, 1]], the momentum and every generalized force map as
+/// v_abs = T⁻ᵀ v_rel = (v_rel,1 − v_rel,2, v_rel,2); ½ ṙᵀ ∂M/∂r_k ṙ by central differences of
+/// the chain's M(r).
+fn known_terms(
+    chain: &SerialChain,
+    data: &mut ChainData,
+    q: Vector2<f64>,
+    qd: Vector2<f64>,
+) -> (Vector2<f64>, Vector2<f64>) {
+    let (r, rd) = (relative_angles(q), relative_angles(qd));
+    let to_abs = |v: Vector2<f64>| Vector2::new(v[0] - v[1], v[1]);
+    let m: Matrix2<f64> = crba(chain, data, r.as_slice())
+        .fixed_view::<2, 2>(0, 0)
+        .into();
+    let p_rel = m * rd;
+    let g_rel = Vector2::from_column_slice(gravity(chain, data, r.as_slice()).as_slice());
     let eps = 1e-6;
-    let mut out = Vector2::zeros();
-    for r in 0..2 {
+    let mut kappa = Vector2::zeros();
+    for k in 0..2 {
         let mut e = Vector2::zeros();
-        e[r] = eps;
-        let d: Matrix2<f64> = (model.inertia(q + e) - model.inertia(q - e)) / (2.0 * eps);
-        out[r] = 0.5 * (qd.transpose() * d * qd)[0];
+        e[k] = eps;
+        let hi: Matrix2<f64> = crba(chain, data, (r + e).as_slice())
+            .fixed_view::<2, 2>(0, 0)
+            .into();
+        let lo: Matrix2<f64> = crba(chain, data, (r - e).as_slice())
+            .fixed_view::<2, 2>(0, 0)
+            .into();
+        kappa[k] = 0.5 * (rd.transpose() * ((hi - lo) / (2.0 * eps)) * rd)[0];
     }
-    out
+    (to_abs(p_rel), to_abs(g_rel - kappa))
 }
 
 /// The identification: windows of `opts.window_s` from `opts.from_s`, each kept where both
@@ -397,7 +420,10 @@ pub fn identify_ls(
     drive: &DriveBelief,
     opts: &LsOptions,
 ) -> Result<LsFit, LsError> {
-    let m0 = known(model);
+    let chain = SerialChain::dd2(&known(&ArmModel {
+        link3: Some(model.l3()),
+        ..*model
+    }));
     let tracks = [
         EdgeTrack::from_log(log, 0, enc),
         EdgeTrack::from_log(log, 1, enc),
@@ -432,6 +458,7 @@ pub fn identify_ls(
     // ∫ p0 (both rows), ∫ θ2, ∫ φ, and ∫ K (g − κ) (both rows) with K rising from 0 to 1
     // (the first half) or falling from 1 to 0 (the second).
     let half = |t0: f64, rising: bool| -> Option<[f64; 6]> {
+        let mut data = chain.data();
         let mut acc = [0.0; 6];
         for k in 0..=n {
             let wgt = if k == 0 || k == n {
@@ -443,9 +470,9 @@ pub fn identify_ls(
             };
             let x = k as f64 * h;
             let (q, qd) = state(t0 + x)?;
-            let p0 = m0.inertia(q) * qd;
+            let (p0, force) = known_terms(&chain, &mut data, q, qd);
             let kern = if rising { x / len } else { 1.0 - x / len };
-            let gk = kern * (m0.gravity(q) - kinetic_gradient(&m0, q, qd));
+            let gk = kern * force;
             let v = [p0[0], p0[1], q[0], q[1] - q[0], gk[0], gk[1]];
             for i in 0..6 {
                 acc[i] += wgt * v[i];

@@ -18,12 +18,12 @@
 //!
 //! With link 3 absent the model is the 1-DOF pendulum (22): J02 θ̈ + D2 θ̇ + Cf2 s(θ̇) + M2 g l2 sin θ.
 //!
-//! Kept here: the parameters, I(θ), G(θ), the tip and its inverse kinematics, which the
-//! least-squares identification and the worlds' set-up read. The controller computes on the
-//! serial chain (`crate::chain`); Dv, C, J, J̇ and the predicted acceleration in these closed
-//! forms are the tests' oracle (`controllers/tests/common/closed_forms.rs`).
+//! Kept here: the parameters, the tip and its inverse kinematics, which the worlds' set-up
+//! reads. The controller and the identification compute on the serial chain (`crate::chain`);
+//! I, Dv, C, G, J, J̇ and the predicted acceleration in these closed forms are the tests' oracle
+//! (`controllers/tests/common/closed_forms.rs`).
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 /// One link's identified parameters (Tables 2–3; l2 derived, l3 assumed — docs/paper.md §3).
@@ -139,27 +139,6 @@ impl ArmModel {
         })
     }
 
-    /// (A5) mass matrix I(θ).
-    pub fn inertia(&self, q: Vector2<f64>) -> Matrix2<f64> {
-        let (a, b) = (self.link2, self.l3());
-        let m12 = b.mass_kg * a.length_m * b.com_m * (q[0] - q[1]).cos();
-        Matrix2::new(
-            a.inertia_kgm2 + b.mass_kg * a.length_m * a.length_m,
-            m12,
-            m12,
-            b.inertia_kgm2,
-        )
-    }
-
-    /// Gravity torque G(θ) (part of C).
-    pub fn gravity(&self, q: Vector2<f64>) -> Vector2<f64> {
-        let (a, b, g) = (self.link2, self.l3(), self.gravity_m_s2);
-        Vector2::new(
-            (a.mass_kg * a.com_m + b.mass_kg * a.length_m) * g * q[0].sin(),
-            b.mass_kg * b.com_m * g * q[1].sin(),
-        )
-    }
-
     /// Tip position L(θ) = (y, z).
     pub fn tip(&self, q: Vector2<f64>) -> Vector2<f64> {
         let (l2, l3) = (self.link2.length_m, self.l3().length_m);
@@ -207,36 +186,6 @@ impl ArmModel {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn close(a: f64, b: f64, tol: f64) -> bool {
-        (a - b).abs() <= tol
-    }
-
-    #[test]
-    fn mass_matrix_by_hand() {
-        // θ2 = 0.3, θ3 = 0.9: cos(−0.6) = 0.825336
-        let m = ArmModel::paper();
-        let i = m.inertia(Vector2::new(0.3, 0.9));
-        // J02 + M3 L2² = 0.1871 + 0.473·0.1024 = 0.2355352
-        assert!(close(i[(0, 0)], 0.235_535_2, 1e-9));
-        // M3 L2 l3 cos = 0.473·0.32·0.0625·0.825336 = 0.0078076…
-        assert!(close(i[(0, 1)], 0.473 * 0.32 * 0.0625 * 0.825_335_6, 1e-9));
-        assert!(close(i[(0, 1)], 0.007_807_67, 1e-7));
-        assert_eq!(i[(0, 1)], i[(1, 0)]);
-        assert!(close(i[(1, 1)], 0.0351, 1e-12));
-    }
-
-    #[test]
-    fn gravity_torque_by_hand() {
-        let m = ArmModel::paper();
-        let g = m.gravity(Vector2::new(0.5, -0.2));
-        // (4.321·0.1063 + 0.473·0.32)·9.81·sin 0.5 = (0.4593223 + 0.15136)·9.81·0.4794255
-        let g2 = (4.321 * 0.1063 + 0.473 * 0.32) * 9.81 * 0.479_425_54;
-        assert!(close(g[0], g2, 1e-7));
-        assert!(close(g[0], 2.872_13, 1e-4));
-        // 0.473·0.0625·9.81·sin(−0.2) = −0.0576…
-        assert!(close(g[1], 0.473 * 0.0625 * 9.81 * (-0.198_669_33), 1e-9));
-    }
 
     #[test]
     fn inverse_kinematics_round_trip() {

@@ -304,3 +304,42 @@ fn closed_form_jacobian_matches_finite_difference() {
     let fd = (m.jacobian(q + qd * h) - m.jacobian(q - qd * h)) / (2.0 * h);
     assert!((fd - m.jacobian_dot(q, qd)).norm() < 1e-8);
 }
+
+fn close_to(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol
+}
+
+/// The oracle itself, by hand: (A5)'s I(θ) and G(θ) at one state.
+#[test]
+fn mass_matrix_by_hand() {
+    // θ2 = 0.3, θ3 = 0.9: cos(−0.6) = 0.825336
+    let m = ArmModel::paper();
+    let i = m.inertia(Vector2::new(0.3, 0.9));
+    // J02 + M3 L2² = 0.1871 + 0.473·0.1024 = 0.2355352
+    assert!(close_to(i[(0, 0)], 0.235_535_2, 1e-9));
+    // M3 L2 l3 cos = 0.473·0.32·0.0625·0.825336 = 0.0078076…
+    assert!(close_to(
+        i[(0, 1)],
+        0.473 * 0.32 * 0.0625 * 0.825_335_6,
+        1e-9
+    ));
+    assert!(close_to(i[(0, 1)], 0.007_807_67, 1e-7));
+    assert_eq!(i[(0, 1)], i[(1, 0)]);
+    assert!(close_to(i[(1, 1)], 0.0351, 1e-12));
+}
+
+#[test]
+fn gravity_torque_by_hand() {
+    let m = ArmModel::paper();
+    let g = m.gravity(Vector2::new(0.5, -0.2));
+    // (4.321·0.1063 + 0.473·0.32)·9.81·sin 0.5 = (0.4593223 + 0.15136)·9.81·0.4794255
+    let g2 = (4.321 * 0.1063 + 0.473 * 0.32) * 9.81 * 0.479_425_54;
+    assert!(close_to(g[0], g2, 1e-7));
+    assert!(close_to(g[0], 2.872_13, 1e-4));
+    // 0.473·0.0625·9.81·sin(−0.2) = −0.0576…
+    assert!(close_to(
+        g[1],
+        0.473 * 0.0625 * 9.81 * (-0.198_669_33),
+        1e-9
+    ));
+}

@@ -1,8 +1,8 @@
-//! The 2-DOF model's closed forms of (1), (A5)–(A7) that the controller no longer runs — Dv,
-//! the Coriolis and Coulomb terms, C, J, J̇ and the acceleration (1) predicts — as the tests'
-//! oracle: the serial chain (`controllers::chain`) is compared with them at random states.
-//! (I(θ), G(θ), the tip and the inverse kinematics stay in `controllers::model`, which the
-//! least-squares identification and the worlds' set-up still read.)
+//! The 2-DOF model's closed forms of (1), (A5)–(A7) that neither the controller nor the
+//! identification runs — I, Dv, the Coriolis and Coulomb terms, G, C, J, J̇ and the acceleration
+//! (1) predicts — as the tests' oracle: the serial chain (`controllers::chain`) is compared with
+//! them at random states. (The tip and the inverse kinematics stay in `controllers::model`,
+//! which the worlds' set-up reads.)
 
 use controllers::model::{soft_sign, ArmModel};
 use controllers::JointEstimate;
@@ -10,6 +10,8 @@ use nalgebra::{Matrix2, Vector2};
 
 /// The closed forms, as methods of the 2-DOF model.
 pub trait ClosedForms {
+    fn inertia(&self, q: Vector2<f64>) -> Matrix2<f64>;
+    fn gravity(&self, q: Vector2<f64>) -> Vector2<f64>;
     fn viscous(&self) -> Matrix2<f64>;
     fn coriolis(&self, q: Vector2<f64>, qd: Vector2<f64>) -> Vector2<f64>;
     fn coulomb(&self, qd: Vector2<f64>) -> Vector2<f64>;
@@ -25,6 +27,27 @@ pub trait ClosedForms {
 }
 
 impl ClosedForms for ArmModel {
+    /// (A5) mass matrix I(θ).
+    fn inertia(&self, q: Vector2<f64>) -> Matrix2<f64> {
+        let (a, b) = (self.link2, self.l3());
+        let m12 = b.mass_kg * a.length_m * b.com_m * (q[0] - q[1]).cos();
+        Matrix2::new(
+            a.inertia_kgm2 + b.mass_kg * a.length_m * a.length_m,
+            m12,
+            m12,
+            b.inertia_kgm2,
+        )
+    }
+
+    /// Gravity torque G(θ) (part of C).
+    fn gravity(&self, q: Vector2<f64>) -> Vector2<f64> {
+        let (a, b, g) = (self.link2, self.l3(), self.gravity_m_s2);
+        Vector2::new(
+            (a.mass_kg * a.com_m + b.mass_kg * a.length_m) * g * q[0].sin(),
+            b.mass_kg * b.com_m * g * q[1].sin(),
+        )
+    }
+
     /// Viscous friction matrix Dv in absolute coordinates.
     fn viscous(&self) -> Matrix2<f64> {
         let (d2, d3) = (self.link2.viscous_nms_rad, self.l3().viscous_nms_rad);
