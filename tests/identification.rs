@@ -72,10 +72,28 @@ fn within_the_papers_tolerances(runs: &[identify::JointRun]) {
 }
 
 /// The precision (I 0.5 %, D 2 %, Cf 0.3 %, both joints), and every 95 % interval —
-/// the drive's delay error ε included — holding the plant's value.
+/// the drive's delay error ε included — holding the plant's value, on the committed world's
+/// full 60 s excitation.
 #[test]
+#[ignore = "a 60 s identification run (25 s wall): .ci/run runs it"]
 fn least_squares_recovers_table3_within_its_intervals() {
-    let r = least_squares();
+    recovers_table3(least_squares(), 200);
+}
+
+/// The same claim on a third of the excitation (20 s, 12 s wall), as `cargo test` checks it:
+/// the intervals widen by about √3 and still hold the plant's values, the precision still
+/// holds, and a third of the 60 s run's 200 windows still carry the fit.
+#[test]
+fn least_squares_on_a_third_of_the_excitation_recovers_table3() {
+    let path = World::resolve("free-swing-friction").expect("world");
+    let sets = ["identify.excitation.duration_s=20.0".to_string()];
+    let r = identify::identify_least_squares(&path, &sets, &Knobs::default()).expect("identify");
+    recovers_table3(&r, 200 / 3);
+}
+
+/// Every interval holds the plant's value, each arm parameter within the precision,
+/// from more than `min_windows` windows.
+fn recovers_table3(r: &LsRun, min_windows: usize) {
     print!("{}", identify::report_ls(r));
     let limits = [0.005, 0.02, 0.003, 0.005, 0.02, 0.003];
     for (i, (p, t)) in r.fit.params.iter().zip(r.truths()).enumerate() {
@@ -96,7 +114,11 @@ fn least_squares_recovers_table3_within_its_intervals() {
         }
     }
     // Enough windows that the intervals mean something.
-    assert!(r.fit.windows_used > 200, "{} windows", r.fit.windows_used);
+    assert!(
+        r.fit.windows_used > min_windows,
+        "{} windows",
+        r.fit.windows_used
+    );
 }
 
 /// A wrong belief of the drive's delay is found, not absorbed: told 1.1 ms for the plant's
@@ -220,12 +242,25 @@ fn the_model_file_round_trips() {
 
 /// Every world with a controller runs on the committed least-squares model
 /// (`models/identified.toml`), the plant it names is the plant that model was identified
-/// from, and its links are exactly the fresh identification's (a URDF arm, not identified yet,
-/// on its file's chain under a named `[model]` perturbation).
+/// from, and its links are exactly the file's (a URDF arm, not identified yet, on its file's
+/// chain under a named `[model]` perturbation). That the file is what a fresh identification
+/// writes is `the_committed_model_files_are_what_identify_writes`'s.
 #[test]
 fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
-    let fresh = least_squares();
-    let [l2, l3] = fresh.links();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let text = std::fs::read_to_string(format!("{root}/models/identified.toml")).expect("file");
+    let file: toml::Table = toml::from_str(&text).expect("toml");
+    let link = |name: &str, key: &str| file[name][key].as_float().expect("a number");
+    // The plant the identification ran on: free-swing-friction's, with link 3 (ls_overrides).
+    let id_world = World::load(
+        &World::resolve("free-swing-friction").expect("world"),
+        &[
+            "plant.with_link3=true".to_string(),
+            "initial.q_rad=[0.0, 0.0]".to_string(),
+        ],
+    )
+    .expect("load");
+    let id_plant = id_world.config(&Knobs::default()).expect("valid").plant;
     for (world, _) in ddarm::input::list_worlds() {
         for case in ddarm::Experiment::open(&world, &[], &Knobs::default())
             .expect("world")
@@ -263,19 +298,20 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
             );
             // Its plant is the identified one: the Table 3 links identify ran on.
             let (p, m) = (&cfg.plant, cfg.controller.model);
-            assert_eq!(p.link2, fresh.truth[0], "{}: link 2", case.label());
+            assert_eq!(p.link2, id_plant.link2, "{}: link 2", case.label());
             if let Some(p3) = p.link3 {
-                assert_eq!(p3, fresh.truth[1], "{}: link 3", case.label());
+                assert_eq!(Some(p3), id_plant.link3, "{}: link 3", case.label());
             }
-            for (got, want, j) in [(m.link2, l2, 2)]
+            for (got, name, j) in [(m.link2, "link2", 2)]
                 .into_iter()
-                .chain(m.link3.map(|g| (g, l3, 3)))
+                .chain(m.link3.map(|g| (g, "link3", 3)))
             {
-                for (a, b, what) in [
-                    (got.inertia_kgm2, want.inertia_kgm2, "I"),
-                    (got.viscous_nms_rad, want.viscous_nms_rad, "D"),
-                    (got.coulomb_nm, want.coulomb_nm, "Cf"),
+                for (a, key, what) in [
+                    (got.inertia_kgm2, "inertia_kgm2", "I"),
+                    (got.viscous_nms_rad, "viscous_nms_rad", "D"),
+                    (got.coulomb_nm, "coulomb_nm", "Cf"),
                 ] {
+                    let b = link(name, key);
                     assert_eq!(a, b, "{}: joint {j} {what}", case.label());
                 }
             }
