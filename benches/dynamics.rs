@@ -1,4 +1,4 @@
-//! `cargo bench --bench dynamics`: the controller's model on the Panda (arms/panda/panda.urdf,
+//! `cargo bench -p ddarm-benches --bench dynamics`: the controller's model on the Panda (arms/panda/panda.urdf,
 //! panda_link0 → panda_hand_tcp, fingers locked): the mass matrix M(q) by CRBA, inverse dynamics
 //! by RNEA, and both in one call as a control tick needs them (`controllers::chain::terms`
 //! computes M, h and the Jacobian together), at 64 seeded states. `benches/vs_pinocchio.sh`
@@ -23,7 +23,7 @@ fn states(n: usize) -> Vec<[Vec<f64>; 3]> {
 }
 
 fn dynamics(c: &mut Criterion) {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("arms/panda/panda.urdf");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../arms/panda/panda.urdf");
     let chain = ddarm::input::urdf::read_chain(&path, "panda_link0", "panda_hand_tcp", 9.81)
         .expect("the Panda's URDF");
     let mut data = chain.data();

@@ -11,7 +11,7 @@ export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$HOME/.cache/ddarm-target}"
 venv="${RERUN_VENV:-$HOME/.cache/rerun-0.36.3-venv}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cargo bench --bench dynamics 2>/dev/null | grep -E '^panda|time:' | paste - - | sed 's/  */ /g'
+cargo bench -p ddarm-benches --bench dynamics 2>/dev/null | grep -E '^panda|time:' | paste - - | sed 's/  */ /g'
 "$venv/bin/python" tests/xcheck/pinocchio_speed.py arms/panda/panda.urdf
 "$venv/bin/python" tests/xcheck/strip_urdf.py arms/panda/panda.urdf "$tmp/panda.urdf" panda_finger_joint1 panda_finger_joint2
 "$venv/bin/python" tests/xcheck/mujoco_speed.py "$tmp/panda.urdf" 0.00025 9.0 1.5707963267948966,0.2,0,-2.2,0,2.4,0.7853981633974483
