@@ -8,6 +8,7 @@
 //! velocity and acceleration (and the pendulum, the plots, the ideal responses where there are).
 //! A world without cases is that one case's layout alone.
 
+use super::rerun;
 use super::RunRecording;
 use crate::channels::{self, scene, PerJoint};
 use rerun::blueprint::{

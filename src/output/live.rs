@@ -8,6 +8,7 @@
 //! wall time has caught up with simulated time, so the viewer shows the run at 1× speed. The
 //! recording file is written as without a stream.
 
+use super::rerun;
 use super::rrd as record;
 use super::stream::{self, Stream};
 use super::RunRecording;

@@ -13,6 +13,7 @@ pub mod csv;
 pub mod dynamics_table;
 pub mod live;
 pub mod plot;
+pub mod rerun;
 mod rrd;
 pub mod space_map;
 pub mod stream;

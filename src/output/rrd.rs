@@ -11,6 +11,7 @@
 //! The default layout is in [`super::blueprint`]; the writer thread that calls these is
 //! [`super::stream`].
 
+use super::rerun;
 use super::{Plot2D, RecordError, RunRecording};
 use crate::channels::{self, scene, SceneFrame, Trace};
 use crate::params::Environment;

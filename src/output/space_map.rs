@@ -5,6 +5,7 @@
 //!
 //! Written to `PATH.tmp` and renamed once complete, like every recording.
 
+use super::rerun;
 use super::{tmp_path, RecordError};
 use rerun::blueprint::{Blueprint, Spatial2DView, TextDocumentView, Vertical};
 use std::path::Path;

@@ -14,6 +14,7 @@
 //! the writer has flushed and closed it; a stream dropped unfinished (an error on the way)
 //! removes it, so no half-written recording is ever left under the final name.
 
+use super::rerun;
 use super::rrd as record;
 use super::RunRecording;
 use super::{tmp_path, RecordError};
