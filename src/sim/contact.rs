@@ -1,5 +1,6 @@
-//! Contact (when the world has `[contact]`): each link is a capsule along its axis and the end
-//! effector a sphere on the last link's tip, all massless (density 0: the link's mass properties
+//! Contact (when the world has `[contact]`): each link is a capsule along its axis (the last
+//! one ending r_tip short of the tip) and the end effector a sphere on the last link's tip,
+//! all massless (density 0: the link's mass properties
 //! stay the world's), in collision group ARM, which meets only the environment group ENV.
 //! Self-contacts of the multibody are off. The flat surface is a fixed cuboid; the semicircular
 //! obstacle is a cylinder with its axis along x lying in the surface's top face, so only its
@@ -165,21 +166,34 @@ impl Contacts {
             for i in 0..n {
                 let ArmLink { body, end_m } = links[i];
                 // A capsule from the link's joint to its far end: down −z for the paper's links
-                // (built as they always were), between the two points for any other.
+                // (built as they always were), between the two points for any other. The last
+                // link's stops where the tip's sphere begins along its axis, r_tip short of the
+                // tip: ended at the tip, its end cap would lie inside the sphere, touch what the
+                // sphere touches and, against a compliant surface, push a second time (with
+                // r_link = r_tip, the same push at the same point: the surface twice as stiff).
+                let length_m = end_m.length();
+                let end_m = if i + 1 == n && length_m > 0.0 {
+                    end_m * ((length_m - c.tip_radius_m).max(0.0) / length_m)
+                } else {
+                    end_m
+                };
                 let h = if end_m.x == 0.0 && end_m.y == 0.0 && end_m.z < 0.0 {
                     let length_m = -end_m.z;
                     let capsule = ColliderBuilder::capsule_z(0.5 * length_m, c.link_radius_m);
-                    world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body))
-                } else {
+                    Some(world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body)))
+                } else if end_m.length() > 0.0 {
                     let capsule = ColliderBuilder::capsule_from_endpoints(
                         Vector::ZERO,
                         end_m,
                         c.link_radius_m,
                     );
-                    world.insert_collider(arm_part(capsule, 0.0), Some(body))
+                    Some(world.insert_collider(arm_part(capsule, 0.0), Some(body)))
+                } else {
+                    None
                 };
-                self.arm_colliders.push(h);
+                self.arm_colliders.extend(h);
                 if i + 1 == n {
+                    let end_m = links[i].end_m;
                     let tip =
                         arm_part(ColliderBuilder::ball(c.tip_radius_m), 0.0).translation(end_m);
                     let h = world.insert_collider(tip, Some(body));
@@ -468,4 +482,57 @@ fn build_pendulum(world: &mut PhysicsWorld, pp: PendulumParams) -> Result<Pendul
         p: pp,
         ball: Ball::new(pp.bob_radius_m),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{Contact, Surface};
+
+    /// A compliant surface pressed by the tip alone pushes once, at its stiffness: the last
+    /// link's capsule, as thick as the tip's sphere, does not push a second time at the same
+    /// point (it did when it ended at the tip: 2 k δ).
+    #[test]
+    fn the_tip_alone_presses_a_compliant_surface_once() {
+        for (tip_radius_m, end_m) in [
+            (0.01, Vector::new(0.0, 0.0, -0.1)),
+            (0.01, Vector::new(0.0, 0.06, -0.08)),
+        ] {
+            let (k, depth_m) = (20_000.0, 0.001);
+            let mut world = PhysicsWorld::new();
+            // The link hangs from a fixed body so that the sphere's lowest point is `depth_m`
+            // below the surface's top face (z = 0).
+            let z0 = -end_m.z + tip_radius_m - depth_m;
+            let body = world.insert_body(
+                RigidBodyBuilder::fixed().translation(Vector::new(-end_m.x, -end_m.y, z0)),
+            );
+            let env = Environment {
+                contact: Some(Contact {
+                    tip_radius_m,
+                    link_radius_m: tip_radius_m,
+                }),
+                surface: Some(Surface {
+                    height_m: 0.0,
+                    friction: 0.0,
+                    length_m: 0.6,
+                    y_m: 0.0,
+                    stiffness_n_m: Some(k),
+                    damping_n_s_m: Some(0.0),
+                    slip_speed_m_s: 0.002,
+                }),
+                obstacle: None,
+                pendulum: None,
+            };
+            let links = [ArmLink { body, end_m }];
+            let c = Contacts::build(&mut world, MultibodyJointHandle::invalid(), &links, &env)
+                .expect("contacts");
+            let sum = c.apply_soft_env(&mut world);
+            assert!(
+                (sum.normal - k * depth_m).abs() < 1e-9 * k * depth_m,
+                "normal force {} N for k δ = {} N",
+                sum.normal,
+                k * depth_m
+            );
+        }
+    }
 }
