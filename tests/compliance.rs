@@ -5,7 +5,7 @@
 use ddarm::channels as chn;
 mod common;
 use common::*;
-use controllers::chain;
+use controllers::{chain, ArmModel};
 use ddarm::Knobs;
 use nalgebra::{Matrix2, Vector2};
 
@@ -147,7 +147,7 @@ fn without_friction_holds_match_applied_force_to_two_pulses() {
         // the model's chain, in relative angles, as the generalized force of θ: T⁻ᵀ G_rel).
         let mut g_abs = |th: Vector2<f64>| {
             let g = chain::gravity(&arm, &mut data, chain::relative_angles(th).as_slice());
-            Vector2::new(g[0] - g[1], g[1])
+            ArmModel::generalized_force(Vector2::new(g[0], g[1]))
         };
         let mut dg = |i: usize| {
             let mut dq = Vector2::zeros();

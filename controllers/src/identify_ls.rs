@@ -380,8 +380,9 @@ fn known(model: &ArmModel) -> ArmModel {
 /// absolute angles q of the rows, computed on the serial chain of the known model
 /// ([`SerialChain::dd2`], CRBA and RNEA) in its relative angles r = (θ2, θ3 − θ2). With
 /// q = T r, T = [[1, 0], [1, 1]], the momentum and every generalized force map as
-/// v_abs = T⁻ᵀ v_rel = (v_rel,1 − v_rel,2, v_rel,2); ½ ṙᵀ ∂M/∂r_k ṙ by central differences of
-/// the chain's M(r).
+/// v_abs = T⁻ᵀ v_rel = (v_rel,1 − v_rel,2, v_rel,2), [`ArmModel::generalized_force`] (relative
+/// coordinates' forces are the motor torques); ½ ṙᵀ ∂M/∂r_k ṙ by central differences of the
+/// chain's M(r).
 fn known_terms(
     chain: &SerialChain,
     data: &mut ChainData,
@@ -389,7 +390,6 @@ fn known_terms(
     qd: Vector2<f64>,
 ) -> (Vector2<f64>, Vector2<f64>) {
     let (r, rd) = (relative_angles(q), relative_angles(qd));
-    let to_abs = |v: Vector2<f64>| Vector2::new(v[0] - v[1], v[1]);
     let m: Matrix2<f64> = crba(chain, data, r.as_slice())
         .fixed_view::<2, 2>(0, 0)
         .into();
@@ -408,7 +408,11 @@ fn known_terms(
             .into();
         kappa[k] = 0.5 * (rd.transpose() * ((hi - lo) / (2.0 * eps)) * rd)[0];
     }
-    (to_abs(p_rel), to_abs(g_rel - kappa))
+    // In relative angles the generalized forces are the motor torques.
+    (
+        ArmModel::generalized_force(p_rel),
+        ArmModel::generalized_force(g_rel - kappa),
+    )
 }
 
 /// The identification: windows of `opts.window_s` from `opts.from_s`, each kept where both

@@ -172,28 +172,25 @@ impl Contacts {
                 // sphere touches and, against a compliant surface, push a second time (with
                 // r_link = r_tip, the same push at the same point: the surface twice as stiff).
                 let length_m = end_m.length();
-                let end_m = if i + 1 == n && length_m > 0.0 {
+                let capsule_end_m = if i + 1 == n && length_m > 0.0 {
                     end_m * ((length_m - c.tip_radius_m).max(0.0) / length_m)
                 } else {
                     end_m
                 };
-                let h = if end_m.x == 0.0 && end_m.y == 0.0 && end_m.z < 0.0 {
-                    let length_m = -end_m.z;
+                let e = capsule_end_m;
+                let h = if e.x == 0.0 && e.y == 0.0 && e.z < 0.0 {
+                    let length_m = -e.z;
                     let capsule = ColliderBuilder::capsule_z(0.5 * length_m, c.link_radius_m);
                     Some(world.insert_collider(arm_part(capsule, 0.5 * length_m), Some(body)))
-                } else if end_m.length() > 0.0 {
-                    let capsule = ColliderBuilder::capsule_from_endpoints(
-                        Vector::ZERO,
-                        end_m,
-                        c.link_radius_m,
-                    );
+                } else if e.length() > 0.0 {
+                    let capsule =
+                        ColliderBuilder::capsule_from_endpoints(Vector::ZERO, e, c.link_radius_m);
                     Some(world.insert_collider(arm_part(capsule, 0.0), Some(body)))
                 } else {
                     None
                 };
                 self.arm_colliders.extend(h);
                 if i + 1 == n {
-                    let end_m = links[i].end_m;
                     let tip =
                         arm_part(ColliderBuilder::ball(c.tip_radius_m), 0.0).translation(end_m);
                     let h = world.insert_collider(tip, Some(body));
