@@ -54,6 +54,9 @@ const ENV: Group = Group::GROUP_2;
 struct SoftShape {
     pose: Pose,
     shape: SharedShape,
+    /// Its bounding box grown by [`PREDICT_M`]: an arm collider whose box misses it is out of
+    /// reach, and skips the exact query.
+    reach: Aabb,
     stiffness_n_m: f64,
     damping_n_s_m: f64,
     friction: f64,
@@ -231,6 +234,7 @@ impl Contacts {
                 match (sf.stiffness_n_m, sf.damping_n_s_m) {
                     (Some(k), Some(c)) => self.soft_env.push(SoftShape {
                         pose: Pose::new(at, rot),
+                        reach: shape.compute_aabb(&Pose::new(at, rot)).loosened(PREDICT_M),
                         shape,
                         stiffness_n_m: k,
                         damping_n_s_m: c,
@@ -259,10 +263,14 @@ impl Contacts {
         let ball = pd.ball;
         world.bodies[bob].reset_forces(false);
         let bob_pose = *world.bodies[bob].position();
+        let reach = ball.compute_aabb(&bob_pose).loosened(PREDICT_M);
         let mut pushes = Vec::new();
         for &ch in &self.arm_colliders {
             let col = &world.colliders[ch];
             let Some(parent) = col.parent() else { continue };
+            if !reach.intersects(&col.compute_aabb()) {
+                continue;
+            }
             let Ok(Some(c)) =
                 query::contact(&bob_pose, &ball, col.position(), col.shape(), PREDICT_M)
             else {
@@ -298,6 +306,9 @@ impl Contacts {
             for &ch in &self.arm_colliders {
                 let col = &world.colliders[ch];
                 let Some(parent) = col.parent() else { continue };
+                if !s.reach.intersects(&col.compute_aabb()) {
+                    continue;
+                }
                 let Ok(Some(c)) = query::contact(
                     &s.pose,
                     s.shape.as_ref(),
@@ -374,9 +385,13 @@ impl Contacts {
         let mut worst = 0.0_f64;
         let mut check =
             |pose: &Pose, shape: &dyn Shape, k: f64, other_v: &dyn Fn(Vector) -> Vector| {
+                let reach = shape.compute_aabb(pose).loosened(PREDICT_M);
                 for &ch in &self.arm_colliders {
                     let col = &world.colliders[ch];
                     let Some(parent) = col.parent() else { continue };
+                    if !reach.intersects(&col.compute_aabb()) {
+                        continue;
+                    }
                     if let Ok(Some(c)) =
                         query::contact(pose, shape, col.position(), col.shape(), PREDICT_M)
                     {
