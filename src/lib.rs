@@ -4,8 +4,9 @@
 //!
 //! - the commands a user runs (a world, the benchmark, a sweep, the identification, the figures)
 //!   are the binary's (`src/main.rs`, `src/commands/`): each parses, calls this library, prints.
-//! - [`figures`] (the paper's figures and the limit figures, drawn with their theory) and
-//!   [`identification`] (the identification runs and fits), above:
+//! - [`figures`] (the paper's figures and the limit figures, drawn with their theory),
+//!   [`identification`] (the identification runs and fits) and [`accuracy`] (the plant open
+//!   loop over a grid of steps, for the accuracy-against-cost curve), above:
 //! - [`experiment`]: the one path from a world name plus overrides to its checked cases and
 //!   their simulated runs.
 //! - [`input`] (world files → checked parameters), [`sim`] (the Rapier plant, the encoders,
@@ -17,6 +18,7 @@
 //! The controller itself is the `controllers` crate: it knows nothing of Rapier, bevy or
 //! rerun, and meets the plant only at encoder registers and torque commands.
 
+pub mod accuracy;
 pub mod analysis;
 pub mod channels;
 pub mod experiment;

@@ -134,6 +134,18 @@ enum Command {
     /// Appendix 5 (2): the path between a world's two points, in its time, that needs the least
     /// actuator energy (Nelder–Mead on a sine series); --write puts it in the world file.
     LeastEnergy(commands::energy::EnergyCli),
+    /// The world's plant integrated open loop (no contacts, no dry friction) over a grid of
+    /// physics steps and solver substeps, passive and under the world's own torques, for
+    /// tests/xcheck/accuracy.py (MuJoCo on the same arm; docs/performance.md). --duration sets
+    /// the simulated seconds (default 10).
+    Accuracy {
+        /// Where arm.urdf, sequence.csv and rapier.csv go.
+        #[arg(long, default_value = "recordings/accuracy")]
+        out_dir: PathBuf,
+        /// Steps from the control period down to control period / 2^K.
+        #[arg(long, default_value_t = 6)]
+        halvings: u32,
+    },
     /// Write the world's plant arm as URDF (inertials, limits, damping and friction), and with
     /// --states N the model's M, RNEA, gravity and tip Jacobian at N random states (JSON).
     Export {
@@ -209,6 +221,9 @@ fn real_main() -> Result<()> {
             let out = states_out.unwrap_or_else(|| urdf.with_extension("states.json"));
             let states = states.map(|n| (n as usize, out.as_path()));
             commands::export::run(&common, &urdf, states)
+        }
+        Some(Command::Accuracy { out_dir, halvings }) => {
+            commands::accuracy::run(&common, &out_dir, halvings)
         }
         Some(Command::Identify { method, model_out }) => {
             commands::identify::run(&common, method, model_out.as_deref())

@@ -1,8 +1,10 @@
 //! The commands a user runs: a world ([`run`]), the benchmark ([`bench`]), a sweep
 //! ([`sweep`], here or as a Slurm job array: [`slurm`]), the identification ([`identify`])
-//! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]), the arm as URDF for other tools ([`export`]) and the paper's figures ([`figures`], drawn by
-//! [`plot`]). Each goes through [`ddarm::experiment`]; `main.rs` only parses the command line.
+//! the impedance-controllable space ([`space`]), the least-energy path ([`energy`]), the arm as URDF for other tools ([`export`]), the
+//! integration accuracy against cost ([`accuracy`]) and the paper's figures ([`figures`], drawn
+//! by [`plot`]). Each goes through [`ddarm::experiment`]; `main.rs` only parses the command line.
 
+pub mod accuracy;
 pub mod bench;
 pub mod energy;
 pub mod export;

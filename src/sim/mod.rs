@@ -2,7 +2,8 @@
 //! [`multibody`], driven by [`plant`]), what it touches
 //! ([`contact`]), the encoders ([`encoder`]), the watchdog ([`watchdog`]), the in-memory
 //! recording ([`recorder`]), and the bevy_ecs schedule that runs them with the controller at
-//! their rates ([`schedule`]). Time is integer nanoseconds, single-threaded.
+//! their rates ([`schedule`]); [`open_loop`] integrates the plant alone under a torque
+//! sequence. Time is integer nanoseconds, single-threaded.
 //!
 //! [`Simulation`] is the driver, in MuJoCo's split: the checked configuration is immutable
 //! (`schedule::Config`), the changing state lives in the ECS world's resources, and the
@@ -14,12 +15,14 @@ mod contact;
 mod control;
 pub mod encoder;
 pub mod multibody;
+mod open_loop;
 mod plant;
 mod recorder;
 mod schedule;
 mod timing;
 mod watchdog;
 
+pub use open_loop::{open_loop, OpenLoop, OpenLoopError, Stepping};
 pub use plant::PlantError;
 pub use schedule::Phase;
 pub use timing::proc_status_kib;
