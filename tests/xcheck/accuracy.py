@@ -153,6 +153,29 @@ def table(points):
     return "\n".join(out)
 
 
+def equal_accuracy(points):
+    """For each arm, case and horizon: the world's own Rapier run, and the cheapest MuJoCo run
+    at least as accurate, with the ratio of their costs (MuJoCo's over Rapier's: the speed of
+    the plant at equal accuracy, as a fraction of MuJoCo's)."""
+    out = ["| arm | case | to | the world's step: error, wall s per sim s | cheapest MuJoCo run as accurate | plant speed as a fraction of MuJoCo's |",
+           "| --- | --- | --- | --- | --- | --- |"]
+    for p in points:
+        if not p["world"]:
+            continue
+        for hi, h in enumerate(HORIZONS_S):
+            if p["ref"][hi] > 1e-3 * max(p["err"][hi], 1e-300):
+                continue  # the reference has not converged this far: no reading
+            rivals = [r for r in points if r["arm"] == p["arm"] and r["case"] == p["case"] and r["who"].startswith("MuJoCo")
+                      and r["err"][hi] <= p["err"][hi]]
+            if not rivals:
+                out.append(f"| {p['arm']} | {p['case']} | {h:.0f} s | {p['err'][hi]:.1e} rad, {p['cost']:.2e} | none on the grid | — |")
+                continue
+            best = min(rivals, key=lambda r: r["cost"])
+            out.append(f"| {p['arm']} | {p['case']} | {h:.0f} s | {p['err'][hi]:.1e} rad, {p['cost']:.2e} | {best['who']} at "
+                       f"{best['step_s'] * 1e6:.0f} µs: {best['err'][hi]:.1e} rad, {best['cost']:.2e} | {best['cost'] / p['cost']:.3f} |")
+    return "\n".join(out)
+
+
 def figure(points, png):
     import matplotlib
 
@@ -177,7 +200,11 @@ def figure(points, png):
                     if p["world"]:
                         ax.loglog([p["cost"]], [max(p["err"][hi], 1e-12)], marker="*", color="k", ms=14, ls="none",
                                   label="the world's step")
-            ax.axhline(max(sel[0]["ref"][hi], 1e-12), color="grey", ls=":", lw=1, label="reference's own error")
+            ref = sel[0]["ref"][hi]
+            if ref > 1e-3:
+                ax.text(0.5, 0.5, f"no converged reference:\nRK4 at twice its step\ndiffers by {ref:.1e} rad\n(chaotic motion)",
+                        transform=ax.transAxes, ha="center", va="center", fontsize=9)
+            ax.axhline(max(ref, 1e-12), color="grey", ls=":", lw=1, label="reference's own error")
             ax.axhline(2e-3, color="grey", ls="--", lw=1, label="2e-3 rad")
             ax.set_title(f"{a}: {case}, to {HORIZONS_S[hi]:.0f} s", fontsize=10)
             ax.set_xlabel("wall s per simulated s")
@@ -204,7 +231,7 @@ def main(args):
         else:
             dirs.append(Path(a))
     points = [p for d in dirs for p in arm(d)]
-    text = table(points)
+    text = table(points) + "\n\n" + equal_accuracy(points)
     print(text)
     if md:
         Path(md).write_text(text + "\n")
