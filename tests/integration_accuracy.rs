@@ -24,7 +24,13 @@ fn qdd(chain: &SerialChain, q: &[f64], qd: &[f64], tau: &[f64]) -> DVector<f64> 
 }
 
 /// RK4 on the chain from (q0, 0) with each hold's torque over `div` steps: q after each hold.
-fn rk4(chain: &SerialChain, q0: &[f64], tau: &[Vec<f64>], hold_s: f64, div: usize) -> Vec<Vec<f64>> {
+fn rk4(
+    chain: &SerialChain,
+    q0: &[f64],
+    tau: &[Vec<f64>],
+    hold_s: f64,
+    div: usize,
+) -> Vec<Vec<f64>> {
     let n = q0.len();
     let (mut q, mut v) = (DVector::from_column_slice(q0), DVector::zeros(n));
     let h = hold_s / div as f64;

@@ -96,9 +96,9 @@ pub struct ChainData {
     pub inertia_kgm2: Vec<Matrix3<f64>>,
     /// The tip in the world, m (after [`forward_kinematics`]).
     pub tip_m: Vector3<f64>,
-    omega: Vec<Vector3<f64>>,
-    omega_dot: Vec<Vector3<f64>>,
-    accel: Vec<Vector3<f64>>,
+    pub(crate) omega: Vec<Vector3<f64>>,
+    pub(crate) omega_dot: Vec<Vector3<f64>>,
+    pub(crate) accel: Vec<Vector3<f64>>,
     /// Whether link i's inertia is c 1 (each link of the paper's planar arm): then I v = c v in
     /// every frame, and ω × I ω = 0.
     isotropic: Vec<bool>,
@@ -106,6 +106,9 @@ pub struct ChainData {
     pub tau_nm: DVector<f64>,
     /// The mass matrix of the last [`crba`], kg·m².
     pub mass_matrix: DMatrix<f64>,
+    /// The joint-torque regressor of the last [`crate::regressor::joint_torque_regressor`]:
+    /// n × 10 n.
+    pub regressor: DMatrix<f64>,
     /// The tip's geometric Jacobian of the last [`tip_jacobian`]: rows (v_x, v_y, v_z, ω_x,
     /// ω_y, ω_z) in world axes, the tip point's velocity and the last link's angular velocity.
     pub jacobian: Matrix6xX<f64>,
@@ -134,6 +137,7 @@ impl SerialChain {
             isotropic: vec![false; n],
             tau_nm: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
+            regressor: DMatrix::zeros(n, 10 * n),
             jacobian: Matrix6xX::zeros(n),
         }
     }
@@ -329,7 +333,7 @@ fn turned(frame: &Matrix3<f64>, axis: &Unit<Vector3<f64>>, angle: f64) -> Matrix
 /// The velocity recursion with base acceleration `base_accel` (−g for dynamics, 0 for the
 /// tip's J̇q̇): each link's ω, ω̇ and origin acceleration; `None` rates are zero. Kinematics must
 /// be current.
-fn velocities(
+pub(crate) fn velocities(
     model: &SerialChain,
     data: &mut ChainData,
     qd: Option<&[f64]>,

@@ -56,6 +56,7 @@ pub mod model;
 pub mod momentum;
 pub mod observer;
 pub mod path;
+pub mod regressor;
 pub mod seeded;
 pub mod sensor;
 pub mod settings;

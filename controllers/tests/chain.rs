@@ -343,3 +343,30 @@ fn gravity_torque_by_hand() {
         1e-9
     ));
 }
+
+/// The regressor is the RNEA, linear in each link's ten parameters: Y(q, q̇, q̈) π = RNEA(q, q̇,
+/// q̈) on the general chain at random states (Pinocchio's regressor is checked against the
+/// exported arms in `.ci/run`, tests/xcheck/pinocchio_check.py).
+#[test]
+fn the_regressor_times_the_standard_parameters_is_rnea_on_a_general_chain() {
+    use controllers::regressor::{joint_torque_regressor, standard_parameters};
+    let mut rng = Uniform(38);
+    let model = skew_chain(&mut rng);
+    let n = model.dof();
+    let mut data = model.data();
+    let pi = standard_parameters(&model);
+    for _ in 0..50 {
+        let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+        let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+        let y = joint_torque_regressor(&model, &mut data, &q, &qd, &qdd).clone();
+        let tau = rnea(&model, &mut data, &q, &qd, &qdd).clone();
+        close("Y π", (&y * &pi).as_slice(), tau.as_slice(), 0.01);
+        // Block (j, i) is zero for a link i inboard of joint j.
+        for j in 0..n {
+            for i in 0..j {
+                assert_eq!(y.view((j, 10 * i), (1, 10)).amax(), 0.0, "Y[{j}, link {i}]");
+            }
+        }
+    }
+}

@@ -3,9 +3,11 @@
 //! within the joints' ranges, ±3 rad/s, ±10 rad/s²): M(q) by CRBA, the rigid-body RNEA(q, q̇, q̈)
 //! (no friction, as Pinocchio's `rnea`), the gravity torques g(q) and the tip's geometric
 //! Jacobian (rows v_x, v_y, v_z, ω_x, ω_y, ω_z in world axes), each in relative joint
-//! coordinates. `tests/xcheck/pinocchio_check.py` compares them with Pinocchio.
+//! coordinates, and the joint-torque regressor Y(q, q̇, q̈) (n × 10 n, Pinocchio's parameter order:
+//! `controllers::regressor`). `tests/xcheck/pinocchio_check.py` compares them with Pinocchio.
 
 use controllers::chain::{crba, gravity, rnea, tip_jacobian, SerialChain};
+use controllers::regressor::joint_torque_regressor;
 use controllers::seeded::Uniform;
 use serde::Serialize;
 
@@ -19,6 +21,7 @@ struct Row {
     rnea: Vec<f64>,
     gravity: Vec<f64>,
     tip_jacobian: Vec<Vec<f64>>,
+    regressor: Vec<Vec<f64>>,
 }
 
 /// The file: the gravity the model used, then the rows.
@@ -53,6 +56,8 @@ pub fn dynamics_table(chain: &SerialChain, range_rad: &[f64], n: usize, seed: u6
             let g = gravity(chain, &mut data, &q).iter().copied().collect();
             let j = tip_jacobian(chain, &mut data, &q);
             let tip_jacobian = j.row_iter().map(|r| r.iter().copied().collect()).collect();
+            let y = joint_torque_regressor(chain, &mut data, &q, &qd, &qdd);
+            let regressor = y.row_iter().map(|r| r.iter().copied().collect()).collect();
             Row {
                 q,
                 qd,
@@ -61,6 +66,7 @@ pub fn dynamics_table(chain: &SerialChain, range_rad: &[f64], n: usize, seed: u6
                 rnea: tau,
                 gravity: g,
                 tip_jacobian,
+                regressor,
             }
         })
         .collect();

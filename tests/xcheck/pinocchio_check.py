@@ -8,8 +8,10 @@ testbed's chain (the Panda's fingers) are locked at their neutral 0 by
 
 Pinocchio (PyPI `pin`) builds its model from the URDF that `ddarm export` wrote; at every state
 of the JSON table that the same command wrote, it computes M(q) (crba), RNEA(q, q̇, q̈), the
-gravity torques and the tip frame's Jacobian (LOCAL_WORLD_ALIGNED: the tip point's velocity and
-the link's angular velocity in world axes), and compares each with the table: the largest
+gravity torques, the tip frame's Jacobian (LOCAL_WORLD_ALIGNED: the tip point's velocity and
+the link's angular velocity in world axes) and the joint-torque regressor
+(`computeJointTorqueRegressor`, each body's ten parameters in its joint's frame; issue 38), and
+compares each with the table: the largest
 relative error ‖ours − Pinocchio's‖ / max(‖Pinocchio's‖, floor) over the states must be ≤ 1e-9
 (issue 27). The floor is a quantity's size on the arm (1 % of its largest value over the
 states), so that a value near zero is judged against its size, not against itself. Exits 1 on
@@ -38,7 +40,7 @@ def main(urdf_path: str, table_path: str, tip_frame: str = "tip", locked=()) -> 
     if model.nq != len(rows[0]["q"]):
         print(f"{urdf_path}: Pinocchio reads {model.nq} joints, the table has {len(rows[0]['q'])}")
         return 1
-    pairs = {"mass matrix": [], "rnea": [], "gravity": [], "tip jacobian": []}
+    pairs = {"mass matrix": [], "rnea": [], "gravity": [], "tip jacobian": [], "regressor": []}
     for r in rows:
         q, v, a = (np.array(r[k]) for k in ("q", "qd", "qdd"))
         pairs["mass matrix"].append((np.array(r["mass_matrix"]), pin.crba(model, data, q)))
@@ -50,8 +52,15 @@ def main(urdf_path: str, table_path: str, tip_frame: str = "tip", locked=()) -> 
         pin.updateFramePlacements(model, data)
         jac = pin.getFrameJacobian(model, data, tip, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         pairs["tip jacobian"].append((np.array(r["tip_jacobian"]), jac.copy()))
+        if "regressor" in r:
+            y = pin.computeJointTorqueRegressor(model, data, q, v, a)
+            pairs["regressor"].append((np.array(r["regressor"]), y.copy()))
     failed = False
     for name, ps in pairs.items():
+        if not ps:
+            print(f"{table_path}: no {name} in the table")
+            failed = True
+            continue
         floor = 0.01 * max(np.linalg.norm(p) for _, p in ps)
         errs = [np.linalg.norm(o - p) / max(np.linalg.norm(p), floor) for o, p in ps]
         worst = int(np.argmax(errs))

@@ -1,0 +1,125 @@
+//! The joint-torque regressor of a serial chain (issue 38): the rigid-body torques are linear in
+//! each link's ten standard inertial parameters, τ = Y(q, q̇, q̈) π, which is what an
+//! identification fits.
+//!
+//! **Parameters**, in Pinocchio's order and frame (`pinocchio.computeJointTorqueRegressor`,
+//! `Inertia.toDynamicParameters`): for link i, in its own frame (its joint's frame, as
+//! [`crate::chain`]),
+//! π_i = (m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz),
+//! with c the centre of mass and I the inertia about the frame's *origin*, I = I_c + m (|c|² 1 −
+//! c cᵀ) ([`standard_parameters`]).
+//!
+//! **The regressor** ([`joint_torque_regressor`]) is [`crate::chain::rnea`]'s recursion with each
+//! link's wrench written linear in π_i. With R_i, p_i, ω_i, ω̇_i and a_i (the origin's
+//! acceleration, gravity included) from the forward pass, h_i = m c (link frame) and ι_i the six
+//! inertia entries, link i's force and its moment about p_i are
+//!
+//! - F_i = a_i m + (S(ω̇_i) + S(ω_i)²) R_i h_i,
+//! - N_i = R_i (L(ω̇ᵢˡ) + S(ωᵢˡ) L(ωᵢˡ)) ι_i − S(a_i) R_i h_i,
+//!
+//! where S(v) is the cross-product matrix, ωˡ = Rᵀ ω the rate in the link's frame, and L(v) the
+//! 3 × 6 matrix with I v = L(v) ι. Joint j carries every link outboard of it:
+//! τ_j = z_jᵀ Σ_{i ≥ j} (N_i + S(p_i − p_j) F_i), so Y's block (j, i) is z_jᵀ [N_i | F_i]'s
+//! columns moved to p_j, and zero for i < j. Friction is not in it (it is per joint, fitted
+//! beside π).
+
+use crate::chain::{forward_kinematics, velocities, ChainData, SerialChain};
+use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
+
+/// Standard inertial parameters per link.
+pub const PARAMS_PER_LINK: usize = 10;
+
+/// L(v): the 3 × 6 matrix with I v = L(v) (I_xx, I_xy, I_yy, I_xz, I_yz, I_zz) for a symmetric I.
+fn inertia_map(v: &Vector3<f64>) -> SMatrix<f64, 3, 6> {
+    SMatrix::<f64, 3, 6>::new(
+        v.x, v.y, 0.0, v.z, 0.0, 0.0, //
+        0.0, v.x, v.y, 0.0, v.z, 0.0, //
+        0.0, 0.0, 0.0, v.x, v.y, v.z,
+    )
+}
+
+/// The chain's standard parameters π (10 per link, base first), in the order above.
+pub fn standard_parameters(model: &SerialChain) -> DVector<f64> {
+    let mut pi = DVector::zeros(PARAMS_PER_LINK * model.dof());
+    for (i, j) in model.joints.iter().enumerate() {
+        let (m, c) = (j.mass_kg, j.com_m);
+        let origin = j.inertia_com_kgm2 + m * (c.dot(&c) * Matrix3::identity() - c * c.transpose());
+        let values = [
+            m,
+            m * c.x,
+            m * c.y,
+            m * c.z,
+            origin[(0, 0)],
+            origin[(0, 1)],
+            origin[(1, 1)],
+            origin[(0, 2)],
+            origin[(1, 2)],
+            origin[(2, 2)],
+        ];
+        for (k, v) in values.into_iter().enumerate() {
+            pi[PARAMS_PER_LINK * i + k] = v;
+        }
+    }
+    pi
+}
+
+/// Y(q, q̇, q̈), n × 10 n, into [`ChainData::regressor`]: Y π is [`crate::chain::rnea`] for the
+/// chain's own π ([`standard_parameters`]).
+pub fn joint_torque_regressor<'a>(
+    model: &SerialChain,
+    data: &'a mut ChainData,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> &'a DMatrix<f64> {
+    forward_kinematics(model, data, q);
+    velocities(model, data, Some(qd), Some(qdd), -model.gravity_m_s2);
+    data.regressor.fill(0.0);
+    for i in 0..model.dof() {
+        let r = data.rotation[i];
+        let (w, wd, a) = (data.omega[i], data.omega_dot[i], data.accel[i]);
+        let (wl, wdl) = (r.transpose() * w, r.transpose() * wd);
+        let sw = w.cross_matrix();
+        // Link i's force and moment per unit of each parameter: columns m, h (3), ι (6).
+        let mut force = SMatrix::<f64, 3, 10>::zeros();
+        let mut moment = SMatrix::<f64, 3, 10>::zeros();
+        force.set_column(0, &a);
+        force
+            .fixed_view_mut::<3, 3>(0, 1)
+            .copy_from(&((wd.cross_matrix() + sw * sw) * r));
+        moment
+            .fixed_view_mut::<3, 3>(0, 1)
+            .copy_from(&(-a.cross_matrix() * r));
+        moment
+            .fixed_view_mut::<3, 6>(0, 4)
+            .copy_from(&(r * (inertia_map(&wdl) + wl.cross_matrix() * inertia_map(&wl))));
+        for j in 0..=i {
+            let lever = data.origin_m[i] - data.origin_m[j];
+            let about_j = moment + lever.cross_matrix() * force;
+            let row = data.axis[j].transpose() * about_j;
+            data.regressor
+                .view_mut((j, PARAMS_PER_LINK * i), (1, PARAMS_PER_LINK))
+                .copy_from(&row);
+        }
+    }
+    &data.regressor
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::rnea;
+    use crate::model::ArmModel;
+
+    #[test]
+    fn the_regressor_times_the_paper_arms_parameters_is_its_rnea() {
+        let chain = SerialChain::dd2(&ArmModel::paper());
+        let mut data = chain.data();
+        let pi = standard_parameters(&chain);
+        let (q, qd, qdd) = ([0.3, 1.1], [0.7, -1.9], [2.0, -4.0]);
+        let y = joint_torque_regressor(&chain, &mut data, &q, &qd, &qdd).clone();
+        let tau = rnea(&chain, &mut data, &q, &qd, &qdd).clone();
+        let err = (&y * &pi - &tau).amax();
+        assert!(err <= 1e-12 * (1.0 + tau.amax()), "Y π − τ = {err:e}");
+    }
+}
