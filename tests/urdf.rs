@@ -3,7 +3,8 @@
 //! six from `base_link` to `tool0`, every moving link's mass kept (fixed links merged, the Panda's
 //! fingers locked at 0 and merged into its hand), and a bad URDF refused with the element named.
 //! With `DDARM_XCHECK_DIR` set (`.ci/run`), the model's dynamics at 100 seeded states are written
-//! for `tests/xcheck/pinocchio_check.py` to compare with Pinocchio on the same files.
+//! for `tests/xcheck/pinocchio_check.py` to compare with Pinocchio on the same files; and their
+//! base parameters reproduce their torques.
 
 mod common;
 
@@ -193,5 +194,47 @@ fn writes_the_passive_releases_for_the_mujoco_check() {
         }
         let rest = vec![0.0; chain.dof()];
         common::write_swings_at(&dir, name, &chain, q0, &rest, steps);
+    }
+}
+
+/// The Panda's and the UR5's torques depend on fewer combinations of their 70 and 60 standard
+/// parameters (Gautier's base parameters, `controllers::regressor::BaseParameters`): Y_b π_b =
+/// Y π at states the base was not computed on.
+#[test]
+fn the_cobots_base_parameters_reproduce_their_torques() {
+    use controllers::regressor::{joint_torque_regressor, standard_parameters, BaseParameters};
+    use controllers::seeded::Uniform;
+    for (rel, base, tip) in [
+        ("arms/panda/panda.urdf", "panda_link0", "panda_hand_tcp"),
+        ("arms/ur5/ur5_robot.urdf", "base_link", "tool0"),
+    ] {
+        let chain = read_chain(&arm(rel), base, tip, 9.81).expect("chain");
+        let n = chain.dof();
+        let b = BaseParameters::of_chain(&chain, 60, 3);
+        let (pi, mut data, mut rng) = (standard_parameters(&chain), chain.data(), Uniform(4));
+        let pi_b = b.project(&pi);
+        let mut w = nalgebra::DMatrix::zeros(30 * n, 10 * n);
+        let mut worst = 0.0_f64;
+        for k in 0..30 {
+            let mut draw = |r: f64| (0..n).map(|_| rng.next(-r, r)).collect::<Vec<f64>>();
+            let (q, qd, qdd) = (draw(2.5), draw(3.0), draw(10.0));
+            let y = joint_torque_regressor(&chain, &mut data, &q, &qd, &qdd).clone();
+            let (full, reduced) = (&y * &pi, b.columns(&y) * &pi_b);
+            worst = worst.max((full - reduced).amax() / (1.0 + (&y * &pi).amax()));
+            w.view_mut((k * n, 0), (n, 10 * n)).copy_from(&y);
+        }
+        let sv = w.singular_values();
+        let rank = sv.iter().filter(|&&s| s > 1e-10 * sv.max()).count();
+        let mut s: Vec<f64> = sv.iter().map(|&x| x / sv.max()).collect();
+        s.sort_by(|a, c| c.total_cmp(a));
+        println!(
+            "{rel}: {} base parameters of {}; Y_b π_b against Y π {worst:.1e}; singular values / σ₁ at the cut {:.1e} | {:.1e}",
+            b.len(),
+            10 * n,
+            s[rank - 1],
+            s.get(rank).copied().unwrap_or(0.0)
+        );
+        assert!(worst <= 1e-10, "{rel}: Y_b π_b off Y π by {worst:e}");
+        assert_eq!(b.len(), rank, "{rel}: QR's base against the SVD's rank");
     }
 }

@@ -105,6 +105,93 @@ pub fn joint_torque_regressor<'a>(
     &data.regressor
 }
 
+/// The base parameters of a chain (Gautier 1990): the combinations of π that the torques
+/// depend on. Some standard parameters never reach a torque (link 1's inertia about axes
+/// other than its joint's) and others only in fixed sums (a link's mass and the next link's
+/// first moment along a shared axis), so Y has fewer independent columns than 10 n. A
+/// column-pivoted QR of Y stacked over random states, W P = Q R, picks r independent columns I
+/// (the first r pivots, |R_kk| above 1e-10 |R_11|) and writes the others as W_D = W_I β with
+/// β = R_II⁻¹ R_ID; then Y π = Y_I π_b for π_b = π_I + β π_D at every state.
+#[derive(Clone, Debug)]
+pub struct BaseParameters {
+    /// The independent columns of Y (indices into π), in pivot order.
+    pub independent: Vec<usize>,
+    /// The other columns.
+    pub dependent: Vec<usize>,
+    /// How each dependent column is made of the independent ones: r × (10 n − r).
+    pub beta: DMatrix<f64>,
+}
+
+/// |R_kk| below this share of |R_11| counts as zero. The gap is wide: W's structural zeros come
+/// out at rounding (singular values 1e-16 of σ₁), its smallest true singular values at 0.13 σ₁
+/// on a general 4-joint chain and 0.36 σ₁ on the paper's arm (controllers/tests/chain.rs
+/// prints them), 7.3e-2 σ₁ on the Panda and 9.2e-2 σ₁ on the UR5 (tests/urdf.rs).
+const RANK_TOL: f64 = 1e-10;
+
+impl BaseParameters {
+    /// The base of `model`, from Y at `states` random states drawn with `seed` (q within ±π,
+    /// q̇ within ±3 rad/s, q̈ within ±10 rad/s²).
+    pub fn of_chain(model: &SerialChain, states: usize, seed: u64) -> Self {
+        let n = model.dof();
+        let cols = PARAMS_PER_LINK * n;
+        let mut data = model.data();
+        let mut rng = crate::seeded::Uniform(seed);
+        let mut w = DMatrix::zeros(states * n, cols);
+        for k in 0..states {
+            let mut draw = |lo: f64, hi: f64| (0..n).map(|_| rng.next(lo, hi)).collect::<Vec<_>>();
+            let (q, qd, qdd) = (
+                draw(-std::f64::consts::PI, std::f64::consts::PI),
+                draw(-3.0, 3.0),
+                draw(-10.0, 10.0),
+            );
+            let y = joint_torque_regressor(model, &mut data, &q, &qd, &qdd);
+            w.view_mut((k * n, 0), (n, cols)).copy_from(y);
+        }
+        let qr = w.col_piv_qr();
+        let r = qr.r();
+        let mut order = DMatrix::from_fn(1, cols, |_, j| j as f64);
+        qr.p().permute_columns(&mut order);
+        let order: Vec<usize> = order.iter().map(|&x| x as usize).collect();
+        let first = r[(0, 0)].abs();
+        let rank = (0..cols.min(r.nrows()))
+            .take_while(|&k| r[(k, k)].abs() > RANK_TOL * first)
+            .count();
+        let r_ii = r.view((0, 0), (rank, rank)).into_owned();
+        let r_id = r.view((0, rank), (rank, cols - rank)).into_owned();
+        let beta = r_ii
+            .solve_upper_triangular(&r_id)
+            .unwrap_or_else(|| DMatrix::zeros(rank, cols - rank));
+        Self {
+            independent: order[..rank].to_vec(),
+            dependent: order[rank..].to_vec(),
+            beta,
+        }
+    }
+
+    /// The number of base parameters.
+    pub fn len(&self) -> usize {
+        self.independent.len()
+    }
+
+    /// Whether there are none (a chain of no joints).
+    pub fn is_empty(&self) -> bool {
+        self.independent.is_empty()
+    }
+
+    /// π_b = π_I + β π_D: the base parameters of the standard ones `pi`.
+    pub fn project(&self, pi: &DVector<f64>) -> DVector<f64> {
+        let pi_i = DVector::from_iterator(self.len(), self.independent.iter().map(|&k| pi[k]));
+        let pi_d =
+            DVector::from_iterator(self.dependent.len(), self.dependent.iter().map(|&k| pi[k]));
+        pi_i + &self.beta * pi_d
+    }
+
+    /// Y_I: the independent columns of a regressor `y`.
+    pub fn columns(&self, y: &DMatrix<f64>) -> DMatrix<f64> {
+        y.select_columns(self.independent.iter())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

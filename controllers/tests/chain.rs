@@ -370,3 +370,48 @@ fn the_regressor_times_the_standard_parameters_is_rnea_on_a_general_chain() {
         }
     }
 }
+
+/// The base parameters carry every torque: Y_b π_b = Y π at states the base was not computed
+/// on, with fewer parameters than the standard ten per link (Gautier's reduction by QR).
+#[test]
+fn the_base_parameters_reproduce_every_torque_with_fewer_columns() {
+    use controllers::regressor::{joint_torque_regressor, standard_parameters, BaseParameters};
+    let mut rng = Uniform(39);
+    for model in [skew_chain(&mut rng), SerialChain::dd2(&ArmModel::paper())] {
+        let n = model.dof();
+        let base = BaseParameters::of_chain(&model, 40, 5);
+        let pi = standard_parameters(&model);
+        let pi_b = base.project(&pi);
+        assert!(
+            base.len() < 10 * n,
+            "{} base parameters of {}",
+            base.len(),
+            10 * n
+        );
+        let mut data = model.data();
+        let mut w = DMatrix::zeros(30 * n, 10 * n);
+        for k in 0..30 {
+            let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+            let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+            let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+            let y = joint_torque_regressor(&model, &mut data, &q, &qd, &qdd).clone();
+            let full = &y * &pi;
+            let reduced = base.columns(&y) * &pi_b;
+            close("Y_b π_b", reduced.as_slice(), full.as_slice(), 0.01);
+            w.view_mut((k * n, 0), (n, 10 * n)).copy_from(&y);
+        }
+        // The count is the rank of Y stacked over these other states, by its SVD.
+        let sv = w.singular_values();
+        let rank = sv.iter().filter(|&&s| s > 1e-10 * sv.max()).count();
+        assert_eq!(base.len(), rank, "QR's base against the SVD's rank");
+        let mut sorted: Vec<f64> = sv.iter().map(|&s| s / sv.max()).collect();
+        sorted.sort_by(|a, b| b.total_cmp(a));
+        println!(
+            "{n} joints: {} base parameters of {}; singular values / σ₁ at the cut {:.1e} | {:.1e}",
+            base.len(),
+            10 * n,
+            sorted[rank - 1],
+            sorted.get(rank).copied().unwrap_or(0.0)
+        );
+    }
+}
