@@ -147,7 +147,8 @@ enum Command {
         halvings: u32,
     },
     /// Write the world's plant arm as URDF (inertials, limits, damping and friction), and with
-    /// --states N the model's M, RNEA, gravity and tip Jacobian at N random states (JSON).
+    /// --states N the model's M, RNEA, gravity, tip Jacobian and regressor at N random states
+    /// (JSON).
     Export {
         /// The URDF file to write.
         #[arg(long)]

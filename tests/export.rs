@@ -128,6 +128,7 @@ fn spatial_chain() -> SerialChain {
             viscous_nms_rad: 0.01,
             coulomb_nm: 0.1,
             torque_limit_nm: 40.0,
+            armature_kgm2: 0.0,
         }
     };
     SerialChain {

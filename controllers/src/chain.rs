@@ -28,6 +28,9 @@
 //! turned about z_i at unit acceleration, needs f = m_C z_i × (c_C − p_i) and, about p_i,
 //! n = I_C z_i + (c_C − p_i) × f; then M_ji = M_ij = z_j · (n + (p_i − p_j) × f) for j ≤ i.
 //!
+//! **Armature** (a rotor's inertia reflected through its gear, `ChainJoint::armature_kgm2`)
+//! adds J_a to M_ii and J_a q̈_i to τ_i, in [`crba`] and [`rnea`] alike, as Pinocchio does.
+//!
 //! **Friction** acts on each joint's own (relative) rate: D_i q̇_i + Cf_i s(q̇_i), s the sign
 //! softened inside ±`coulomb_band_rad_s` ([`crate::model::soft_sign`]). [`rnea`] is the rigid
 //! body alone (what Pinocchio's `rnea` computes); [`inverse_dynamics`] adds the friction.
@@ -65,6 +68,10 @@ pub struct ChainJoint {
     pub coulomb_nm: f64,
     /// The actuator's torque limit, N·m.
     pub torque_limit_nm: f64,
+    /// The rotor's inertia reflected to the joint (armature: gear ratio² × rotor inertia),
+    /// kg·m²: it adds to M's diagonal and to the joint's torque as J_a q̈ (as Pinocchio's and
+    /// MuJoCo's `armature`, Rapier's `Multibody::armature`).
+    pub armature_kgm2: f64,
 }
 
 /// The model: the joints from the base out, the tip in the last link's frame, gravity.
@@ -160,6 +167,7 @@ impl SerialChain {
                 viscous_nms_rad: p.viscous_nms_rad,
                 coulomb_nm: p.coulomb_nm,
                 torque_limit_nm: p.torque_limit_nm,
+                armature_kgm2: 0.0,
             }
         };
         let mut joints = vec![joint("joint2", Vector3::zeros(), &model.link2)];
@@ -208,6 +216,7 @@ impl SerialChain {
             viscous_nms_rad: link1.viscous_nms_rad,
             coulomb_nm: link1.coulomb_nm,
             torque_limit_nm: link1.torque_limit_nm,
+            armature_kgm2: 0.0,
         };
         chain.joints[0].origin_m = Vector3::new(0.0, 0.0, link1.length_m);
         chain.joints.insert(0, joint1);
@@ -399,7 +408,17 @@ pub fn rnea<'a>(
     forward_kinematics(model, data, q);
     velocities(model, data, Some(qd), Some(qdd), -model.gravity_m_s2);
     backward(model, data);
+    add_armature(model, qdd, &mut data.tau_nm);
     &data.tau_nm
+}
+
+/// Each joint's armature torque J_a q̈, added to `tau` (nothing where J_a = 0).
+fn add_armature(model: &SerialChain, qdd: &[f64], tau: &mut DVector<f64>) {
+    for (i, j) in model.joints.iter().enumerate() {
+        if j.armature_kgm2 != 0.0 {
+            tau[i] += j.armature_kgm2 * qdd[i];
+        }
+    }
 }
 
 /// The joint friction D q̇ + Cf s(q̇), added to `tau`.
@@ -466,6 +485,10 @@ fn crba_on_kinematics(model: &SerialChain, data: &mut ChainData) {
             let mji = data.axis[j].dot(&(moment + (p - data.origin_m[j]).cross(&f)));
             data.mass_matrix[(j, i)] = mji;
             data.mass_matrix[(i, j)] = mji;
+        }
+        let armature = model.joints[i].armature_kgm2;
+        if armature != 0.0 {
+            data.mass_matrix[(i, i)] += armature;
         }
     }
 }

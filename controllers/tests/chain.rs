@@ -143,6 +143,7 @@ fn skew_chain(rng: &mut Uniform) -> SerialChain {
                 viscous_nms_rad: 0.1,
                 coulomb_nm: 0.2,
                 torque_limit_nm: 50.0,
+                armature_kgm2: 0.0,
             }
         })
         .collect();

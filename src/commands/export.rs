@@ -32,7 +32,7 @@ pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyh
     }
     let robot = format!("ddarm-{}", case.world.name);
     let comment = format!(
-        "written by ddarm export, world {name}: the plant's arm of {} ({} joints, relative coordinates q = ({}θ2, θ3 − θ2), {}axes 2 and 3 along x, links along −z); link inertias about the centre of mass J0i − Mi li² about {}, as the simulator's plant; gravity {} m/s² along −z; the plant's stiction and output chain are not in URDF",
+        "written by ddarm export, world {name}: the plant's arm of {} ({} joints, relative coordinates q = ({}θ2, θ3 − θ2), {}axes 2 and 3 along x, links along −z); link inertias about the centre of mass J0i − Mi li² about {}, as the simulator's plant; gravity {} m/s² along −z; the plant's stiction, armature and output chain are not in URDF",
         case.world.path.display(),
         chain.dof(),
         if plant.link1.is_some() { "q1, " } else { "" },
@@ -57,7 +57,7 @@ pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyh
     if let Some((n, out)) = states {
         write_text(out, &dynamics_table(&chain, range, n, 27))?;
         println!(
-            "states     {} ({n} states: M, RNEA, gravity, tip Jacobian)",
+            "states     {} ({n} states: M, RNEA, gravity, tip Jacobian, regressor)",
             out.display()
         );
     }

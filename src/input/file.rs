@@ -476,6 +476,9 @@ pub struct JointsSpec {
     pub viscous_nms_rad: Option<Vec<f64>>,
     /// Coulomb friction per joint, N·m.
     pub coulomb_nm: Option<Vec<f64>>,
+    /// Armature per joint (the rotor's inertia reflected to the joint), kg·m² (absent: 0; URDF
+    /// has no element for it).
+    pub armature_kgm2: Option<Vec<f64>>,
 }
 
 /// `[plant]`: the arm as it really is (Tables 1–3 unless a key says otherwise).

@@ -486,6 +486,7 @@ fn moving_joint(
         viscous_nms_rad: damping,
         coulomb_nm: friction,
         torque_limit_nm: effort,
+        armature_kgm2: 0.0,
     })
 }
 

@@ -24,10 +24,12 @@ struct Row {
     regressor: Vec<Vec<f64>>,
 }
 
-/// The file: the gravity the model used, then the rows.
+/// The file: the gravity the model used, each joint's armature (URDF has no element for it,
+/// so the reader sets it from here), then the rows.
 #[derive(Serialize)]
 struct Table {
     gravity_m_s2: [f64; 3],
+    armature_kgm2: Vec<f64>,
     rows: Vec<Row>,
 }
 
@@ -73,6 +75,7 @@ pub fn dynamics_table(chain: &SerialChain, range_rad: &[f64], n: usize, seed: u6
     let g = chain.gravity_m_s2;
     let table = Table {
         gravity_m_s2: [g.x, g.y, g.z],
+        armature_kgm2: chain.joints.iter().map(|j| j.armature_kgm2).collect(),
         rows,
     };
     serde_json::to_string_pretty(&table).unwrap_or_default()

@@ -116,8 +116,8 @@ pub fn build_arm(
     Ok(arm)
 }
 
-/// Sets each joint's viscous and Coulomb friction (per DoF) and displaces the arm to the
-/// relative joint angles `q_rad`, at rest.
+/// Sets each joint's viscous and Coulomb friction and its armature (per DoF) and displaces the
+/// arm to the relative joint angles `q_rad`, at rest.
 pub fn set_joints(world: &mut PhysicsWorld, arm: &ArmBodies, chain: &SerialChain, q_rad: &[f64]) {
     set_joints_moving(world, arm, chain, q_rad, &[]);
 }
@@ -141,6 +141,9 @@ pub fn set_joints_moving(
         if let Some(id) = mb.link(i + 1).map(|l| l.assembly_id()) {
             mb.damping_mut()[id] = j.viscous_nms_rad;
             mb.frictions_mut()[id] = j.coulomb_nm;
+            if j.armature_kgm2 != 0.0 {
+                mb.armature_mut()[id] = j.armature_kgm2;
+            }
             disp[id] = q_rad.get(i).copied().unwrap_or(0.0);
         }
     }

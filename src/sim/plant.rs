@@ -66,6 +66,8 @@ pub struct Link {
     pub joint: MultibodyJointHandle,
     /// The joint's sliding Coulomb friction, N·m (what stiction falls back to when it slides).
     pub coulomb_nm: f64,
+    /// The joint's armature (rotor inertia reflected to it), kg·m².
+    pub armature_kgm2: f64,
     pub axis: Vector,
     /// The link's far end in its own frame: the next joint's origin, or the tip for the last.
     pub end_m: Vector,
@@ -192,6 +194,7 @@ impl Plant {
                 body,
                 joint,
                 coulomb_nm: j.coulomb_nm,
+                armature_kgm2: j.armature_kgm2,
                 axis: xyz(&j.axis),
                 end_m: chain
                     .joints
@@ -312,8 +315,24 @@ impl Plant {
     }
 
     /// Kinetic plus gravitational energy of the arm's links and the pendulum's bob, from
-    /// Rapier's bodies (J).
+    /// Rapier's bodies, and the rotors' ½ J_a q̇² of the joints with an armature (J).
     pub fn mechanical_energy_j(&self) -> f64 {
+        let bodies = self.bodies_energy_j();
+        if self.links.iter().all(|l| l.armature_kgm2 == 0.0) {
+            return bodies;
+        }
+        let (_, rate) = self.joint_coords();
+        let rotors: f64 = self
+            .links
+            .iter()
+            .zip(rate)
+            .map(|(l, v)| 0.5 * l.armature_kgm2 * v * v)
+            .sum();
+        bodies + rotors
+    }
+
+    /// Kinetic plus gravitational energy of Rapier's bodies: the links and the bob (J).
+    fn bodies_energy_j(&self) -> f64 {
         let g = self.world.gravity;
         let bodies = self
             .links

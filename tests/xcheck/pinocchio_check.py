@@ -32,8 +32,11 @@ def main(urdf_path: str, table_path: str, tip_frame: str = "tip", locked=()) -> 
     if locked:
         ids = [model.getJointId(n) for n in locked]
         model = pin.buildReducedModel(model, ids, pin.neutral(model))
-    data = model.createData()
     table = json.load(open(table_path))
+    # URDF has no armature: the table gives it (0 unless the world sets `[plant.joints]
+    # armature_kgm2`), and Pinocchio adds it in crba and rnea as the chain does.
+    model.armature[:] = np.array(table.get("armature_kgm2", [0.0] * model.nv))
+    data = model.createData()
     model.gravity.linear = np.array(table["gravity_m_s2"])
     tip = model.getFrameId(tip_frame)
     rows = table["rows"]

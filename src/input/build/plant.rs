@@ -188,15 +188,18 @@ pub fn apply_joints(
     chain: &mut SerialChain,
 ) -> Result<(), WorldError> {
     let n = chain.dof();
-    let fields: [(&str, &Option<Vec<f64>>, fn(&mut ChainJoint) -> &mut f64); 2] = [
+    let fields: [(&str, &Option<Vec<f64>>, fn(&mut ChainJoint) -> &mut f64); 3] = [
         ("viscous_nms_rad", &spec.viscous_nms_rad, |j| {
             &mut j.viscous_nms_rad
         }),
         ("coulomb_nm", &spec.coulomb_nm, |j| &mut j.coulomb_nm),
+        ("armature_kgm2", &spec.armature_kgm2, |j| {
+            &mut j.armature_kgm2
+        }),
     ];
     for (name, list, field) in fields {
         let Some(list) = list else {
-            continue; // absent: the URDF's <dynamics>
+            continue; // absent: the URDF's <dynamics> (armature: 0)
         };
         let k = format!("{key}.{name}");
         if list.is_empty() {
