@@ -155,6 +155,14 @@ fn skew_chain(rng: &mut Uniform) -> SerialChain {
     }
 }
 
+/// A random state of `n` joints: q and q̇ within ±3 (rad, rad/s), q̈ within ±10 rad/s².
+fn random_state(rng: &mut Uniform, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let q = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+    let qd = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
+    let qdd = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+    (q, qd, qdd)
+}
+
 #[test]
 fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
     let mut rng = Uniform(7);
@@ -162,9 +170,7 @@ fn crba_rnea_and_the_jacobian_agree_on_a_general_chain() {
     let n = model.dof();
     let mut data = model.data();
     for _ in 0..50 {
-        let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-        let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-        let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+        let (q, qd, qdd) = random_state(&mut rng, n);
         let m = crba(&model, &mut data, &q).clone();
         assert!(m.clone().cholesky().is_some(), "M is not positive definite");
         // M's columns are RNEA at rest with a unit acceleration, less gravity.
@@ -357,9 +363,7 @@ fn the_regressor_times_the_standard_parameters_is_rnea_on_a_general_chain() {
     let mut data = model.data();
     let pi = standard_parameters(&model);
     for _ in 0..50 {
-        let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-        let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-        let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+        let (q, qd, qdd) = random_state(&mut rng, n);
         let y = joint_torque_regressor(&model, &mut data, &q, &qd, &qdd).clone();
         let tau = rnea(&model, &mut data, &q, &qd, &qdd).clone();
         close("Y π", (&y * &pi).as_slice(), tau.as_slice(), 0.01);
@@ -392,9 +396,7 @@ fn the_base_parameters_reproduce_every_torque_with_fewer_columns() {
         let mut data = model.data();
         let mut w = DMatrix::zeros(30 * n, 10 * n);
         for k in 0..30 {
-            let q: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-            let qd: Vec<f64> = (0..n).map(|_| rng.next(-3.0, 3.0)).collect();
-            let qdd: Vec<f64> = (0..n).map(|_| rng.next(-10.0, 10.0)).collect();
+            let (q, qd, qdd) = random_state(&mut rng, n);
             let y = joint_torque_regressor(&model, &mut data, &q, &qd, &qdd).clone();
             let full = &y * &pi;
             let reduced = base.columns(&y) * &pi_b;

@@ -250,6 +250,22 @@ impl Contacts {
         }
     }
 
+    /// The arm's colliders, with their bodies, whose bounding boxes meet `reach` (a shape's box
+    /// grown by [`PREDICT_M`]): the only ones an exact query within [`PREDICT_M`] can find.
+    fn in_reach<'a>(
+        &'a self,
+        world: &'a PhysicsWorld,
+        reach: Aabb,
+    ) -> impl Iterator<Item = (&'a Collider, RigidBodyHandle)> + 'a {
+        self.arm_colliders.iter().filter_map(move |&ch| {
+            let col = &world.colliders[ch];
+            let parent = col.parent()?;
+            reach
+                .intersects(&col.compute_aabb())
+                .then_some((col, parent))
+        })
+    }
+
     /// The padding's Kelvin–Voigt force between the bob and every arm collider, applied to both
     /// bodies for the coming step; returns its sum on the arm.
     pub fn apply_pad(&self, world: &mut PhysicsWorld) -> ContactSum {
@@ -265,12 +281,7 @@ impl Contacts {
         let bob_pose = *world.bodies[bob].position();
         let reach = ball.compute_aabb(&bob_pose).loosened(PREDICT_M);
         let mut pushes = Vec::new();
-        for &ch in &self.arm_colliders {
-            let col = &world.colliders[ch];
-            let Some(parent) = col.parent() else { continue };
-            if !reach.intersects(&col.compute_aabb()) {
-                continue;
-            }
+        for (col, parent) in self.in_reach(world, reach) {
             let Ok(Some(c)) =
                 query::contact(&bob_pose, &ball, col.position(), col.shape(), PREDICT_M)
             else {
@@ -303,12 +314,7 @@ impl Contacts {
         let mut sum = ContactSum::default();
         let mut pushes = Vec::new();
         for s in &self.soft_env {
-            for &ch in &self.arm_colliders {
-                let col = &world.colliders[ch];
-                let Some(parent) = col.parent() else { continue };
-                if !s.reach.intersects(&col.compute_aabb()) {
-                    continue;
-                }
+            for (col, parent) in self.in_reach(world, s.reach) {
                 let Ok(Some(c)) = query::contact(
                     &s.pose,
                     s.shape.as_ref(),
@@ -386,12 +392,7 @@ impl Contacts {
         let mut check =
             |pose: &Pose, shape: &dyn Shape, k: f64, other_v: &dyn Fn(Vector) -> Vector| {
                 let reach = shape.compute_aabb(pose).loosened(PREDICT_M);
-                for &ch in &self.arm_colliders {
-                    let col = &world.colliders[ch];
-                    let Some(parent) = col.parent() else { continue };
-                    if !reach.intersects(&col.compute_aabb()) {
-                        continue;
-                    }
+                for (col, parent) in self.in_reach(world, reach) {
                     if let Ok(Some(c)) =
                         query::contact(pose, shape, col.position(), col.shape(), PREDICT_M)
                     {

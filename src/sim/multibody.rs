@@ -141,9 +141,7 @@ pub fn set_joints_moving(
         if let Some(id) = mb.link(i + 1).map(|l| l.assembly_id()) {
             mb.damping_mut()[id] = j.viscous_nms_rad;
             mb.frictions_mut()[id] = j.coulomb_nm;
-            if j.armature_kgm2 != 0.0 {
-                mb.armature_mut()[id] = j.armature_kgm2;
-            }
+            mb.armature_mut()[id] = j.armature_kgm2;
             disp[id] = q_rad.get(i).copied().unwrap_or(0.0);
         }
     }
