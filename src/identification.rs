@@ -210,17 +210,40 @@ pub enum Method {
     /// Least squares on the rigid-body dynamics in integral form over an exciting trajectory
     /// of both joints (controllers::identify_ls).
     LeastSquares,
+    /// A 3-DOF or URDF arm's base parameters, armature and friction on a designed Fourier
+    /// excitation (controllers::identify_chain; [`crate::chain_identification`]).
+    Chain,
 }
 
 impl Method {
-    /// The model file each method writes unless told otherwise, for the 2-DOF arm's plant or
-    /// (`dd3`) the 3-DOF arm's.
-    pub fn default_model_file(self, dd3: bool) -> &'static str {
-        match (self, dd3) {
-            (Method::Paper, false) => "models/identified-paper.toml",
-            (Method::LeastSquares, false) => "models/identified.toml",
-            (Method::Paper, true) => "models/identified-dd3-paper.toml",
-            (Method::LeastSquares, true) => "models/identified-dd3.toml",
+    /// The model file each method writes unless told otherwise, for the arm `arm` (the URDF
+    /// arm's named by its file's stem: `models/identified-panda.toml`).
+    pub fn default_model_file(self, arm: &crate::input::file::ArmSpec) -> String {
+        use crate::input::file::ArmKind;
+        match (self, arm.kind) {
+            (Method::Paper, ArmKind::Dd3) => "models/identified-dd3-paper.toml".into(),
+            (Method::Paper, _) => "models/identified-paper.toml".into(),
+            (Method::LeastSquares, ArmKind::Dd3) => "models/identified-dd3-ls.toml".into(),
+            (Method::LeastSquares, _) => "models/identified.toml".into(),
+            (Method::Chain, ArmKind::Dd3) => "models/identified-dd3.toml".into(),
+            (Method::Chain, _) => {
+                let stem = arm
+                    .urdf
+                    .as_deref()
+                    .and_then(|u| Path::new(u).file_stem())
+                    .map_or_else(|| "urdf".to_string(), |s| s.to_string_lossy().into_owned());
+                let short = stem.split('_').next().unwrap_or(&stem).to_string();
+                format!("models/identified-{short}.toml")
+            }
+        }
+    }
+
+    /// The method a world's arm is identified by unless told: the chain identification on the
+    /// 3-DOF and URDF arms, least squares on the 2-DOF arm.
+    pub fn default_for(arm: crate::input::file::ArmKind) -> Self {
+        match arm {
+            crate::input::file::ArmKind::Dd2 => Method::LeastSquares,
+            _ => Method::Chain,
         }
     }
 
@@ -229,6 +252,7 @@ impl Method {
         match self {
             Method::Paper => "paper",
             Method::LeastSquares => "least-squares",
+            Method::Chain => "chain",
         }
     }
 }

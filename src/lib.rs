@@ -23,6 +23,7 @@ pub mod analysis;
 pub mod channels;
 pub mod experiment;
 pub mod figures;
+pub mod chain_identification;
 pub mod identification;
 pub mod input;
 pub mod outcome;

@@ -83,12 +83,16 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Identify the plant of a world and write the model file a world can name as
-    /// `model.file`: by least squares on an exciting trajectory (the default), or the paper's
-    /// way (virtual-spring releases, (A10)/(A11)).
+    /// `model.file`: on a 3-DOF or URDF arm its base parameters, armature and friction on a
+    /// designed Fourier excitation (`chain`, their default); on the 2-DOF arm by least squares on
+    /// an exciting trajectory (its default), or the paper's way (virtual-spring releases,
+    /// (A10)/(A11)).
     Identify {
-        /// `least-squares` (writes models/identified.toml) or `paper` (models/identified-paper.toml).
-        #[arg(long, value_enum, default_value = "least-squares")]
-        method: commands::identify::Method,
+        /// `chain` (models/identified-dd3.toml, models/identified-<urdf>.toml), `least-squares`
+        /// (models/identified.toml) or `paper` (models/identified-paper.toml); default: the
+        /// arm's (`chain` on a 3-DOF or URDF arm, `least-squares` on the 2-DOF arm).
+        #[arg(long, value_enum)]
+        method: Option<commands::identify::Method>,
         /// Model file to write (default: the method's own, above).
         #[arg(long)]
         model_out: Option<PathBuf>,

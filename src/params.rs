@@ -102,8 +102,12 @@ pub struct PlantParams {
 pub struct UrdfArm {
     /// The file, as the world names it.
     pub file: String,
-    /// The plant's chain from `arm.base_link` to `arm.tip_link`.
+    /// The plant's chain from `arm.base_link` to `arm.tip_link`: the file's numbers under
+    /// `[plant.joints]` and `[plant.deviation]` (the robot as it is).
     pub chain: SerialChain,
+    /// The same chain as described: the file's numbers under `[plant.joints]`, no deviation
+    /// (the data sheet; the controller's prior).
+    pub nominal: SerialChain,
     /// Each joint's range, (lower, upper) rad: the URDF's `<limit>` (±∞ for a continuous joint,
     /// or a revolute one whose limit gives no interval).
     pub range_rad: Vec<[f64; 2]>,
@@ -282,7 +286,9 @@ pub struct SpatialControl {
     pub plane: PathPlane,
 }
 
-/// The 3-DOF arm's law.
+/// The 3-DOF arm's law. (A configuration, built once per run: the excitation's fixed-size
+/// series make it large.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SpatialLaw {
     /// No control: the motors command nothing.
@@ -291,6 +297,24 @@ pub enum SpatialLaw {
     Cartesian(TaskTarget<3>),
     /// The identification law (23) on one joint, the others held (`identify.swing` 1, 2 or 3).
     Release(controllers::controller::JointRelease),
+    /// The chain identification's exciting motion (`law = "excite"`, `[identify.fourier]`),
+    /// designed on the controller's model, and what the design scored.
+    Excite(controllers::fourier::FourierExcitation, ExciteDesign),
+}
+
+/// What the exciting trajectory's design scored (controllers::fourier::Design).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExciteDesign {
+    /// cond(W_b) over one period, unit-norm columns.
+    pub condition: f64,
+    /// The best random draw's, before the refinement.
+    pub condition_first: f64,
+    /// The largest share of a joint's range reached.
+    pub range_share: f64,
+    /// Of a top speed.
+    pub speed_share: f64,
+    /// Of a torque limit (the model's torque).
+    pub torque_share: f64,
 }
 
 impl SpatialControl {
@@ -518,6 +542,8 @@ pub struct Provenance {
     /// True when the controller's model is the plant's own numbers, unchanged: no `[model]`
     /// section (a perfect-model run).
     pub perfect_model: bool,
+    /// How a URDF arm's plant differs from its description (`[plant.deviation]`), if it does.
+    pub plant_deviation: Option<String>,
 }
 
 /// One run, checked.
@@ -651,7 +677,13 @@ impl RunConfig {
                 "the plant's own numbers (a perfect model: --perfect-model, instead of {f})"
             ),
             (_, true) => "the plant's own numbers (a perfect model)".to_string(),
+            (Some(f), false) if self.plant.urdf.is_some() => {
+                format!("model file {f}, over the URDF's description")
+            }
             (Some(f), false) => format!("model file {f}, over the plant's numbers"),
+            (None, false) if self.plant.urdf.is_some() => {
+                "the URDF's description (no deviation) under the world's [model] values".to_string()
+            }
             (None, false) => "the plant's numbers under the world's [model] values".to_string(),
         };
         let m = &self.controller.model;
@@ -691,6 +723,12 @@ impl RunConfig {
             ("model", model),
             ("model_numbers", numbers),
             ("actuation", actuation),
+            (
+                "plant",
+                p.plant_deviation
+                    .clone()
+                    .unwrap_or_else(|| "as described (no [plant.deviation])".to_string()),
+            ),
             ("overrides", p.overrides.join(" ")),
             ("build_commit", BUILD_COMMIT.to_string()),
         ]

@@ -173,23 +173,24 @@ fn the_committed_model_files_are_what_identify_writes() {
     let paper3 = dir.join("paper3.toml");
     identify::write_model(&paper3, "dd3-identify", &runs3).expect("write");
     let root = env!("CARGO_MANIFEST_DIR");
-    for (written, committed, method, dd3) in [
-        (&ls, "models/identified.toml", Method::LeastSquares, false),
-        (&paper, "models/identified-paper.toml", Method::Paper, false),
+    let arm = |p: &std::path::Path| ddarm::input::World::load(p, &[]).expect("world").spec.arm;
+    for (written, committed, method, world) in [
+        (&ls, "models/identified.toml", Method::LeastSquares, &path),
+        (&paper, "models/identified-paper.toml", Method::Paper, &path),
         (
             &ls3,
-            "models/identified-dd3.toml",
+            "models/identified-dd3-ls.toml",
             Method::LeastSquares,
-            true,
+            &path3,
         ),
         (
             &paper3,
             "models/identified-dd3-paper.toml",
             Method::Paper,
-            true,
+            &path3,
         ),
     ] {
-        assert_eq!(method.default_model_file(dd3), committed);
+        assert_eq!(method.default_model_file(&arm(world)), committed);
         let a = std::fs::read_to_string(written).expect("written");
         let b = std::fs::read_to_string(format!("{root}/{committed}")).expect("committed");
         assert!(
@@ -271,21 +272,21 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
                 continue;
             }
             let file = cfg.provenance.model_file.clone().unwrap_or_default();
-            if cfg.plant.urdf.is_some() {
-                // A URDF arm is not identified yet: its model is the file's chain under a named
-                // `[model]` perturbation, never the plant's own numbers unlabelled.
-                assert!(
-                    !cfg.provenance.perfect_model,
-                    "{}: a URDF arm runs on the plant's own numbers",
-                    case.label()
-                );
-                continue;
-            }
             if cfg.spatial.is_some() {
-                // The 3-DOF arm's: what `identify --world dd3-identify` writes (the test
-                // above), links 1, 2 and 3.
+                // A chain's (the 3-DOF arm, a URDF arm): what `identify` writes for its arm
+                // (tests/chain_identification.rs holds the files to it, and the plants of the
+                // worlds that name a file to the plant it was identified on). An
+                // identification world excites the arm on its prior, and a case may name the
+                // description alone (`model.file = ""`), labelled in its name.
+                if cfg.name.ends_with("-identify") || case.label().contains("assumed") {
+                    continue;
+                }
+                let arm = cfg.plant.urdf.as_ref().map_or("dd3".to_string(), |u| {
+                    let stem = std::path::Path::new(&u.file).file_stem().unwrap().to_string_lossy().into_owned();
+                    stem.split('_').next().unwrap().to_string()
+                });
                 assert!(
-                    file.ends_with("models/identified-dd3.toml") && !cfg.provenance.perfect_model,
+                    file.ends_with(&format!("models/identified-{arm}.toml")) && !cfg.provenance.perfect_model,
                     "{}: controls with `{file}`",
                     case.label()
                 );

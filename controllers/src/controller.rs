@@ -83,7 +83,9 @@ pub struct ControllerConfig<const T: usize> {
     pub collision: Option<CollisionConfig>,
 }
 
-/// Which law runs, on any chain.
+/// Which law runs, on any chain. (A configuration, built once per run: the excitation's
+/// fixed-size series make it large, and nothing copies it per tick.)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum ChainLaw<const T: usize> {
     /// No torque at all (free swing).
@@ -100,6 +102,10 @@ pub enum ChainLaw<const T: usize> {
     /// encoder plus the model's gravity ([`crate::excite`]; two joints at most). It reads no
     /// plan.
     Excite(Excitation),
+    /// The chain identification's exciting motion ([`crate::fourier`]): the model's inverse
+    /// dynamics along the Fourier series plus a PD servo per joint on its encoder. It reads no
+    /// plan.
+    Fourier(crate::fourier::FourierExcitation),
 }
 
 /// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
@@ -293,6 +299,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                     field: "controller.law",
                     requirement: "not `excite` on an arm of more than two joints (its strokes are the 2-DOF arm's)",
                     value: N as f64,
+                });
+            }
+            ChainLaw::Fourier(f) if f.joints != N => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "an exciting trajectory with one series per joint of the arm",
+                    value: f.joints as f64,
                 });
             }
             ChainLaw::Release(r) if r.joint >= N => {
@@ -841,7 +854,33 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 let ex = *ex;
                 SVector::from(self.excite_law(&ex, est))
             }
+            ChainLaw::Fourier(ex) => {
+                let ex = *ex;
+                SVector::from(self.fourier_law(&ex, est))
+            }
         }
+    }
+
+    /// The chain identification's law ([`crate::fourier`]): the model's inverse dynamics
+    /// (armature and friction included) along the planned motion at this tick plus a PD servo
+    /// per joint, τ = ID_model(q_d, q̇_d, q̈_d) + Kp (q_d − q̂) + Kd (q̇_d − q̂̇).
+    fn fourier_law(
+        &mut self,
+        ex: &crate::fourier::FourierExcitation,
+        est: &[JointEstimate; N],
+    ) -> [f64; N] {
+        let t = self.now_clock as f64 * self.cfg.control.encoder.clock_s();
+        let plan: [(f64, f64, f64); N] = std::array::from_fn(|i| ex.at(i, t));
+        let (q, qd, qdd): ([f64; N], [f64; N], [f64; N]) = (
+            std::array::from_fn(|i| plan[i].0),
+            std::array::from_fn(|i| plan[i].1),
+            std::array::from_fn(|i| plan[i].2),
+        );
+        let ff = crate::chain::inverse_dynamics(&self.cfg.chain, &mut self.data, &q, &qd, &qdd);
+        std::array::from_fn(|i| {
+            let s = &ex.series[i];
+            ff[i] + s.kp_nm_rad * (q[i] - est[i].q_rad) + s.kd_nms_rad * (qd[i] - est[i].qd_rad_s)
+        })
     }
 
     /// The identification law (23) ([`JointRelease`]) on the state `est`, spring about `theta0`.

@@ -67,16 +67,10 @@ pub struct DriveBelief {
     pub range_nm: [f64; 2],
 }
 
-impl DriveBelief {
-    fn quantize(&self, cmd: [f64; 2]) -> [f64; 2] {
-        std::array::from_fn(|i| dac_output_nm(cmd[i], self.range_nm[i], self.dac_bits))
-    }
-}
-
-/// The applied motor torque as the controller reconstructs it: the D/A's level held from each
+/// One motor's applied torque as the controller reconstructs it: the D/A's level held from each
 /// write, through a first-order amplifier, in closed form — with its first and second time
 /// integrals C(t) = ∫τ and S(t) = ∫C, which the regression's rows are made of.
-pub struct AppliedTorque {
+pub struct MotorTorque {
     /// Per piece: start time, the D/A level held over it, the amplifier's output at its start,
     /// and C and S at its start (from the first piece's start).
     pieces: Vec<Piece>,
@@ -86,31 +80,36 @@ pub struct AppliedTorque {
 #[derive(Clone, Copy)]
 struct Piece {
     t0: f64,
-    u: [f64; 2],
-    y0: [f64; 2],
-    c0: [f64; 2],
-    s0: [f64; 2],
+    u: f64,
+    y0: f64,
+    c0: f64,
+    s0: f64,
 }
 
-impl AppliedTorque {
-    /// The torque that acted, reconstructed from the logged commands and what the drive is believed to do.
-    pub fn new(log: &[LoggedTick], drive: &DriveBelief, enc: &EncoderSpec) -> Self {
+impl MotorTorque {
+    /// The torque that acted, from the commands `(clock, command)` in time order, through a
+    /// D/A of full scale ±`range_nm` and the drive the controller believes in.
+    pub fn new(
+        commands: impl Iterator<Item = (u64, f64)>,
+        range_nm: f64,
+        drive: &DriveBelief,
+        enc: &EncoderSpec,
+    ) -> Self {
         let tc_s = if drive.amplifier_bandwidth_hz > 0.0 {
             1.0 / (std::f64::consts::TAU * drive.amplifier_bandwidth_hz)
         } else {
             0.0
         };
-        let mut pieces = Vec::with_capacity(log.len() + 1);
         let mut p = Piece {
             t0: 0.0,
-            u: [0.0; 2],
-            y0: [0.0; 2],
-            c0: [0.0; 2],
-            s0: [0.0; 2],
+            u: 0.0,
+            y0: 0.0,
+            c0: 0.0,
+            s0: 0.0,
         };
-        pieces.push(p);
-        for t in log {
-            let w = t.clock as f64 * enc.clock_s() + drive.compute_delay_s;
+        let mut pieces = vec![p];
+        for (clock, cmd) in commands {
+            let w = clock as f64 * enc.clock_s() + drive.compute_delay_s;
             let h = w - p.t0;
             if h < 0.0 {
                 continue;
@@ -118,7 +117,7 @@ impl AppliedTorque {
             let (y, c, s) = Self::advance(tc_s, &p, h);
             p = Piece {
                 t0: w,
-                u: drive.quantize(t.tau_cmd_nm),
+                u: dac_output_nm(cmd, range_nm, drive.dac_bits),
                 y0: y,
                 c0: c,
                 s0: s,
@@ -131,44 +130,67 @@ impl AppliedTorque {
     /// The amplifier `h` into piece `p`: its output, C and S there. With x the time into the
     /// piece, y = u + (y0 − u) e^{−x/T}, so ∫₀ˣ y = u x + (y0 − u) T (1 − e^{−x/T}) and
     /// ∫₀ʰ∫₀ˣ y = u h²/2 + (y0 − u) T (h − T (1 − e^{−h/T})).
-    fn advance(tc: f64, p: &Piece, h: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
-        let (mut y, mut c, mut s) = ([0.0; 2], [0.0; 2], [0.0; 2]);
-        for i in 0..2 {
-            let (u, d) = (p.u[i], p.y0[i] - p.u[i]);
-            let (yi, int, dint) = if tc > 0.0 {
-                let g = 1.0 - (-h / tc).exp();
-                (
-                    u + d * (1.0 - g),
-                    u * h + d * tc * g,
-                    0.5 * u * h * h + d * tc * (h - tc * g),
-                )
-            } else {
-                (u, u * h, 0.5 * u * h * h)
-            };
-            y[i] = yi;
-            c[i] = p.c0[i] + int;
-            s[i] = p.s0[i] + p.c0[i] * h + dint;
-        }
-        (y, c, s)
+    fn advance(tc: f64, p: &Piece, h: f64) -> (f64, f64, f64) {
+        let (u, d) = (p.u, p.y0 - p.u);
+        let (y, int, dint) = if tc > 0.0 {
+            let g = 1.0 - (-h / tc).exp();
+            (
+                u + d * (1.0 - g),
+                u * h + d * tc * g,
+                0.5 * u * h * h + d * tc * (h - tc * g),
+            )
+        } else {
+            (u, u * h, 0.5 * u * h * h)
+        };
+        (y, p.c0 + int, p.s0 + p.c0 * h + dint)
     }
 
-    fn at(&self, t: f64) -> ([f64; 2], [f64; 2]) {
+    fn at(&self, t: f64) -> (f64, f64) {
         let k = self.pieces.partition_point(|p| p.t0 <= t).saturating_sub(1);
         let p = &self.pieces[k];
         let (_, c, s) = Self::advance(self.tc_s, p, (t - p.t0).max(0.0));
         (c, s)
     }
 
+    /// ∫_{t_a}^{t_b} τ dt.
+    pub fn integral(&self, t_a: f64, t_b: f64) -> f64 {
+        self.at(t_b).0 - self.at(t_a).0
+    }
+
+    /// ∫_{t_a}^{t_b} C dt, C(t) = ∫τ.
+    pub fn double_integral(&self, t_a: f64, t_b: f64) -> f64 {
+        self.at(t_b).1 - self.at(t_a).1
+    }
+}
+
+/// Both motors' applied torque ([`MotorTorque`]).
+pub struct AppliedTorque {
+    motors: [MotorTorque; 2],
+}
+
+impl AppliedTorque {
+    /// The torque that acted, reconstructed from the logged commands and what the drive is believed to do.
+    pub fn new(log: &[LoggedTick], drive: &DriveBelief, enc: &EncoderSpec) -> Self {
+        Self {
+            motors: [0, 1].map(|i| {
+                MotorTorque::new(
+                    log.iter().map(|t| (t.clock, t.tau_cmd_nm[i])),
+                    drive.range_nm[i],
+                    drive,
+                    enc,
+                )
+            }),
+        }
+    }
+
     /// ∫_{t_a}^{t_b} τ dt per motor.
     pub fn integral(&self, t_a: f64, t_b: f64) -> [f64; 2] {
-        let (a, b) = (self.at(t_a).0, self.at(t_b).0);
-        [b[0] - a[0], b[1] - a[1]]
+        [0, 1].map(|i| self.motors[i].integral(t_a, t_b))
     }
 
     /// ∫_{t_a}^{t_b} C dt per motor, C(t) = ∫τ.
     pub fn double_integral(&self, t_a: f64, t_b: f64) -> [f64; 2] {
-        let (a, b) = (self.at(t_a).1, self.at(t_b).1);
-        [b[0] - a[0], b[1] - a[1]]
+        [0, 1].map(|i| self.motors[i].double_integral(t_a, t_b))
     }
 }
 
@@ -182,10 +204,14 @@ pub struct EdgeTrack {
 impl EdgeTrack {
     /// The distinct edges among the latest two that each tick's registers hold.
     pub fn from_log(log: &[LoggedTick], joint: usize, enc: &EncoderSpec) -> Self {
+        Self::from_samples(log.iter().map(|l| l.samples[joint]), enc)
+    }
+
+    /// The same from one joint's registers, tick by tick.
+    pub fn from_samples(samples: impl Iterator<Item = EncoderSample>, enc: &EncoderSpec) -> Self {
         let (pulse, clock_s) = (enc.pulse_rad(), enc.clock_s());
         let mut edges: Vec<(u64, i64, i8)> = Vec::new();
-        for l in log {
-            let s = l.samples[joint];
+        for s in samples {
             let (Some(last), true) = (s.last_edge_clock, s.last_edge_dir != 0) else {
                 continue;
             };

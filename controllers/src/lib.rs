@@ -49,6 +49,8 @@ pub mod estimator;
 pub mod excite;
 pub mod fallback;
 pub mod identify;
+pub mod fourier;
+pub mod identify_chain;
 pub mod identify_ls;
 pub mod impedance;
 pub mod kalman;

@@ -192,6 +192,218 @@ impl BaseParameters {
     }
 }
 
+/// Per joint, after the ten inertial parameters of every link: armature J_a, viscous D and
+/// Coulomb Cf friction ([`IdentBase`]'s extra columns, in that order, joint by joint).
+pub const EXTRA_PER_JOINT: usize = 3;
+
+/// The names of the identification's parameters, link by link then joint by joint (1-based):
+/// `m3`, `mcx3`, …, `Izz3`; `Ja3`, `D3`, `Cf3`.
+pub fn parameter_names(dof: usize) -> Vec<String> {
+    const INERTIAL: [&str; PARAMS_PER_LINK] =
+        ["m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz"];
+    let mut v = Vec::new();
+    for i in 1..=dof {
+        v.extend(INERTIAL.iter().map(|n| format!("{n}{i}")));
+    }
+    for i in 1..=dof {
+        v.extend(["Ja", "D", "Cf"].iter().map(|n| format!("{n}{i}")));
+    }
+    v
+}
+
+/// The identification's full parameter vector x of a chain: π ([`standard_parameters`]), then
+/// per joint (J_a, D, Cf).
+pub fn identification_parameters(model: &SerialChain) -> DVector<f64> {
+    let n = model.dof();
+    let pi = standard_parameters(model);
+    let mut x = DVector::zeros((PARAMS_PER_LINK + EXTRA_PER_JOINT) * n);
+    x.rows_mut(0, PARAMS_PER_LINK * n).copy_from(&pi);
+    for (i, j) in model.joints.iter().enumerate() {
+        let k = PARAMS_PER_LINK * n + EXTRA_PER_JOINT * i;
+        x[k] = j.armature_kgm2;
+        x[k + 1] = j.viscous_nms_rad;
+        x[k + 2] = j.coulomb_nm;
+    }
+    x
+}
+
+/// The full torque-form row of the identification, n × 13 n: [Y(q, q̇, q̈) | per joint q̈_i,
+/// q̇_i, sgn q̇_i on row i] (sgn with the chain's Coulomb band), so that row · x is
+/// [`crate::chain::inverse_dynamics`] with the armature.
+pub fn identification_row(
+    model: &SerialChain,
+    data: &mut ChainData,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> DMatrix<f64> {
+    let n = model.dof();
+    let mut w = DMatrix::zeros(n, (PARAMS_PER_LINK + EXTRA_PER_JOINT) * n);
+    let y = joint_torque_regressor(model, data, q, qd, qdd);
+    w.view_mut((0, 0), (n, PARAMS_PER_LINK * n)).copy_from(y);
+    for i in 0..n {
+        let k = PARAMS_PER_LINK * n + EXTRA_PER_JOINT * i;
+        w[(i, k)] = qdd[i];
+        w[(i, k + 1)] = qd[i];
+        w[(i, k + 2)] = crate::model::soft_sign(qd[i], model.coulomb_band_rad_s);
+    }
+    w
+}
+
+/// The base of the identification's parameters x ([`identification_parameters`]): the rigid
+/// body's base parameters ([`BaseParameters::of_chain`]), then each joint's armature, viscous
+/// and Coulomb friction — each its own parameter where its column is independent of those
+/// before it, else grouped into them (joint 1's armature on a vertical first axis adds to the
+/// base parameter of link 1's I_zz: both only ever multiply q̈₁ on row 1).
+#[derive(Clone, Debug)]
+pub struct IdentBase {
+    /// The base over x's columns.
+    pub base: BaseParameters,
+    /// The chain's joint count.
+    pub dof: usize,
+    /// Each extra parameter (armature, viscous, Coulomb per joint) that is not its own base
+    /// parameter: its index in x.
+    pub grouped_extras: Vec<usize>,
+}
+
+/// An extra column whose least-squares residual on the base columns before it is below this
+/// share of its norm counts as in their span (structurally in it: the residual is at
+/// rounding, 1e-15; independent columns leave 1e-2 or more).
+const SPAN_TOL: f64 = 1e-8;
+
+impl IdentBase {
+    /// The base of `model`'s identification, from its rows at `states` random states (as
+    /// [`BaseParameters::of_chain`]).
+    pub fn of_chain(model: &SerialChain, states: usize, seed: u64) -> Self {
+        let n = model.dof();
+        let inertial = BaseParameters::of_chain(model, states, seed);
+        let cols = (PARAMS_PER_LINK + EXTRA_PER_JOINT) * n;
+        let mut data = model.data();
+        let mut rng = crate::seeded::Uniform(seed ^ 0x9e37_79b9_7f4a_7c15);
+        let mut w = DMatrix::zeros(states * n, cols);
+        for k in 0..states {
+            let mut draw = |lo: f64, hi: f64| (0..n).map(|_| rng.next(lo, hi)).collect::<Vec<_>>();
+            let (q, qd, qdd) = (
+                draw(-std::f64::consts::PI, std::f64::consts::PI),
+                draw(-3.0, 3.0),
+                draw(-10.0, 10.0),
+            );
+            let row = identification_row(model, &mut data, &q, &qd, &qdd);
+            w.view_mut((k * n, 0), (n, cols)).copy_from(&row);
+        }
+        let mut independent = inertial.independent.clone();
+        let mut dependent = inertial.dependent.clone();
+        // Coefficients of each dependent column on the independent ones, by column.
+        let mut coeffs: Vec<DVector<f64>> = (0..dependent.len())
+            .map(|d| inertial.beta.column(d).into_owned())
+            .collect();
+        let mut grouped = Vec::new();
+        for e in PARAMS_PER_LINK * n..cols {
+            let wi = w.select_columns(independent.iter());
+            let col = w.column(e).into_owned();
+            let qr = wi.clone().qr();
+            let c = qr
+                .r()
+                .solve_upper_triangular(&(qr.q().transpose() * &col))
+                .unwrap_or_else(|| DVector::zeros(independent.len()));
+            let resid = (&col - &wi * &c).norm();
+            if resid <= SPAN_TOL * col.norm() {
+                dependent.push(e);
+                coeffs.push(c);
+                grouped.push(e);
+            } else {
+                independent.push(e);
+            }
+        }
+        let r = independent.len();
+        let mut beta = DMatrix::zeros(r, dependent.len());
+        for (d, c) in coeffs.iter().enumerate() {
+            beta.view_mut((0, d), (c.len(), 1)).copy_from(c);
+        }
+        Self {
+            base: BaseParameters {
+                independent,
+                dependent,
+                beta,
+            },
+            dof: n,
+            grouped_extras: grouped,
+        }
+    }
+
+    /// The number of base parameters.
+    pub fn len(&self) -> usize {
+        self.base.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.base.is_empty()
+    }
+
+    /// The base parameters of the full vector `x`.
+    pub fn project(&self, x: &DVector<f64>) -> DVector<f64> {
+        self.base.project(x)
+    }
+
+    /// The base regressor's row at a state, n × r.
+    pub fn regressor_row(
+        &self,
+        model: &SerialChain,
+        data: &mut ChainData,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> DMatrix<f64> {
+        self.base
+            .columns(&identification_row(model, data, q, qd, qdd))
+    }
+
+    /// The r × 13 n map P with π_b = P x.
+    pub fn map(&self) -> DMatrix<f64> {
+        let cols = self.base.independent.len() + self.base.dependent.len();
+        let mut p = DMatrix::zeros(self.len(), cols);
+        for (k, &i) in self.base.independent.iter().enumerate() {
+            p[(k, i)] = 1.0;
+        }
+        for (d, &j) in self.base.dependent.iter().enumerate() {
+            for k in 0..self.len() {
+                p[(k, j)] = self.base.beta[(k, d)];
+            }
+        }
+        p
+    }
+
+    /// Each base parameter written out: its own column's name, then every grouped column with
+    /// a coefficient above 1e-9 (`Izz1 + 1·Ja1`).
+    pub fn names(&self) -> Vec<String> {
+        let names = parameter_names(self.dof);
+        self.base
+            .independent
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| {
+                let mut s = names[i].clone();
+                for (d, &j) in self.base.dependent.iter().enumerate() {
+                    let b = self.base.beta[(k, d)];
+                    if b.abs() > 1e-9 {
+                        s.push_str(&format!(" {} {:.4}·{}", if b < 0.0 { "−" } else { "+" }, b.abs(), names[j]));
+                    }
+                }
+                s
+            })
+            .collect()
+    }
+
+    /// Where extra parameter `e` (an index into x) is its own base parameter: its position in
+    /// the base.
+    pub fn own(&self, e: usize) -> Option<usize> {
+        let k = self.base.independent.iter().position(|&i| i == e)?;
+        let alone = (0..self.base.dependent.len()).all(|d| self.base.beta[(k, d)].abs() <= 1e-12);
+        alone.then_some(k)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

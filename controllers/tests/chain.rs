@@ -8,11 +8,11 @@ mod common;
 use common::*;
 use controllers::chain::{
     self, absolute_angles, crba, forward_kinematics, gravity, inverse_dynamics, rnea, tip_jacobian,
-    tip_jacobian_dot_qd, ChainJoint, SerialChain,
+    tip_jacobian_dot_qd, SerialChain,
 };
 use controllers::seeded::Uniform;
 use controllers::ArmModel;
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Rotation3, Unit, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 
 /// T of θ = T q.
 fn t() -> Matrix2<f64> {
@@ -115,43 +115,6 @@ fn link2_alone_is_the_pendulum_22() {
         let a = arm.link2;
         let expected = a.inertia_kgm2 * qdd + a.viscous_nms_rad * qd + arm.c_terms_1dof(q, qd);
         close("(22)", &[tau], &[expected], 0.01);
-    }
-}
-
-/// A chain no closed form covers: four joints on skew axes, offset origins, turned frames and
-/// full inertia tensors.
-fn skew_chain(rng: &mut Uniform) -> SerialChain {
-    let joints = (0..4)
-        .map(|i| {
-            let axis = Unit::new_normalize(Vector3::new(
-                rng.next(-1.0, 1.0),
-                rng.next(-1.0, 1.0),
-                rng.next(-1.0, 1.0),
-            ));
-            // A positive-definite tensor: Rᵀ diag Rᵀ with principal moments that satisfy the
-            // triangle inequality.
-            let r = Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), rng.next(-1.0, 1.0), 0.3));
-            let d = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, rng.next(0.015, 0.045)));
-            ChainJoint {
-                name: format!("j{i}"),
-                origin_m: Vector3::new(rng.next(-0.2, 0.2), rng.next(-0.2, 0.2), 0.3),
-                rotation: Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), 0.2, 0.1)),
-                axis,
-                mass_kg: rng.next(0.5, 3.0),
-                com_m: Vector3::new(rng.next(-0.1, 0.1), 0.02, rng.next(0.0, 0.2)),
-                inertia_com_kgm2: r.matrix() * d * r.matrix().transpose(),
-                viscous_nms_rad: 0.1,
-                coulomb_nm: 0.2,
-                torque_limit_nm: 50.0,
-                armature_kgm2: 0.0,
-            }
-        })
-        .collect();
-    SerialChain {
-        joints,
-        tip_m: Vector3::new(0.05, 0.0, 0.1),
-        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
-        coulomb_band_rad_s: 0.0,
     }
 }
 

@@ -8,6 +8,7 @@ use ddarm::identification::{
     identify, identify_least_squares, report, report_ls, write_model, write_model_ls, JointRun,
     LsRun,
 };
+use ddarm::chain_identification::{identify_chain, report_chain, write_model_chain, ChainRun};
 use ddarm::input::World;
 use ddarm::output::check_writable;
 use ddarm::output::stream::write_rrd;
@@ -18,7 +19,7 @@ use std::time::Instant;
 /// `ddarm identify`: identifies the plant of `common.world` (default `free-swing-friction`)
 /// by `method`, prints the fit against the truth, writes the model file (the method's own
 /// default unless `model_out` names one) and a recording of the runs.
-pub fn run(common: &Common, method: Method, model_out: Option<&Path>) -> anyhow::Result<()> {
+pub fn run(common: &Common, method: Option<Method>, model_out: Option<&Path>) -> anyhow::Result<()> {
     let name = common
         .world
         .clone()
@@ -28,9 +29,10 @@ pub fn run(common: &Common, method: Method, model_out: Option<&Path>) -> anyhow:
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let dd3 = World::load(&path, &common.sets)?.spec.arm.kind == ddarm::input::file::ArmKind::Dd3;
+    let arm = World::load(&path, &common.sets)?.spec.arm;
+    let method = method.unwrap_or_else(|| Method::default_for(arm.kind));
     let model_out = model_out.map_or_else(
-        || PathBuf::from(method.default_model_file(dd3)),
+        || PathBuf::from(method.default_model_file(&arm)),
         Path::to_path_buf,
     );
     let out_path = common.out.clone().unwrap_or_else(|| {
@@ -64,6 +66,18 @@ pub fn run(common: &Common, method: Method, model_out: Option<&Path>) -> anyhow:
             print!("{}", report_ls(&r));
             write_ls_recording(&out_path, &world_name, &r)?;
             write_model_ls(&model_out, &world_name, &r)?;
+        }
+        Method::Chain => {
+            let r = identify_chain(&path, &common.sets, &common.knobs)?;
+            println!(
+                "identify   plant of {} on its chain — 2 × {:.0} s simulated (fit, validation) in {:.2} s wall",
+                path.display(),
+                r.fitted.cfg.duration_ns as f64 * 1e-9,
+                t0.elapsed().as_secs_f64()
+            );
+            print!("{}", report_chain(&r));
+            write_chain_recording(&out_path, &world_name, &r)?;
+            write_model_chain(&model_out, &world_name, &r)?;
         }
     }
     println!("model      {}", model_out.display());
@@ -148,6 +162,39 @@ fn write_ls_recording(out_path: &Path, world_name: &str, r: &LsRun) -> anyhow::R
         &std::iter::once(rec)
             .chain(r.axis1.as_ref().map(|a| recording(&a.cfg, "joint1/", &a.out.trace, &a.out.scene)))
             .collect::<Vec<_>>(),
+    )?;
+    Ok(())
+}
+
+/// The chain identification's recording: the exciting run and the validation run side by
+/// side, and per joint the validation's window-mean torque against the identified model's
+/// prediction (`identify/jointN/validation`: points are (applied, predicted), the line y = x).
+fn write_chain_recording(out_path: &Path, world_name: &str, r: &ChainRun) -> anyhow::Result<()> {
+    let mut fitted = recording(&r.fitted.cfg, "excitation/", &r.fitted.out.trace, &r.fitted.out.scene);
+    let val = recording(&r.validation.cfg, "validation/", &r.validation.out.trace, &r.validation.out.scene);
+    let rows = &r.validation.rows;
+    let x = controllers::regressor::identification_parameters(&r.identified);
+    let pred = &rows.a * &x;
+    let n = rows.dof;
+    fitted.plots = (0..n)
+        .map(|j| {
+            let pts: Vec<[f32; 2]> = (j..rows.b.len())
+                .step_by(n)
+                .map(|i| [(rows.b[i] / rows.half_s) as f32, (pred[i] / rows.half_s) as f32])
+                .collect();
+            let m = pts.iter().fold(0.0f32, |a, p| a.max(p[0].abs()));
+            Plot2D {
+                entity: format!("identify/joint{}/validation", j + 1),
+                points: pts,
+                line: vec![[-m, -m], [m, m]],
+            }
+        })
+        .collect();
+    write_rrd(
+        out_path,
+        &format!("identify-{world_name}"),
+        "Chain identification: the exciting run (fitted) and the validation run (another trajectory, never fitted); identify/jointN/validation plots each validation window's applied mean torque against the identified model's prediction, with y = x",
+        &[fitted, val],
     )?;
     Ok(())
 }

@@ -116,6 +116,99 @@ pub struct IdentifySpec {
     pub hold_kd_nms_rad: f64,
     /// The least-squares identification's exciting motion and regression.
     pub excitation: ExcitationSpec,
+    /// The chain identification's (a 3-DOF or URDF arm): the Fourier series, its design and
+    /// the regression (controllers::fourier, controllers::identify_chain).
+    pub fourier: FourierSpec,
+}
+
+/// `[identify.fourier]`: the exciting trajectory of `identify` on a chain (Swevers et al. 1997),
+/// what its design must respect, and the regression's windows. Per-joint lists in chain order.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct FourierSpec {
+    /// The base frequency f_f, Hz (the period 1/f_f).
+    pub base_hz: f64,
+    /// Harmonics per joint (1 to 8).
+    pub harmonics: usize,
+    /// The blend from rest into the periodic motion, s.
+    pub ramp_s: f64,
+    /// When the motion starts (held at the start pose before), s.
+    pub start_s: f64,
+    /// The run's length, s.
+    pub duration_s: f64,
+    /// The design's seed (the identification run's trajectory).
+    pub seed: u64,
+    /// The validation run's seed (another trajectory, never fitted).
+    pub validation_seed: u64,
+    /// Each joint's range (lower, upper), rad; absent: the URDF's limits (a 3-DOF arm must give
+    /// them).
+    pub range_rad: Option<Vec<[f64; 2]>>,
+    /// Kept clear of each end of the range, rad.
+    pub range_margin_rad: f64,
+    /// Each joint's top speed, rad/s.
+    pub max_speed_rad_s: Vec<f64>,
+    /// The share of each actuator's limit the model's torque may use.
+    pub torque_share: f64,
+    /// A plane every link stays above (the table's top, the floor), m; absent: none.
+    pub keep_above_z_m: Option<f64>,
+    /// The links' radius for the collision checks, m.
+    pub link_radius_m: f64,
+    /// The servo's proportional gains, N·m/rad.
+    pub kp_nm_rad: Vec<f64>,
+    /// Its derivative gains, N·m·s/rad.
+    pub kd_nms_rad: Vec<f64>,
+    /// Random draws the design scores.
+    pub candidates: usize,
+    /// Refining perturbations of the best draw.
+    pub refinements: usize,
+    /// Samples per period for the design's constraints and score.
+    pub samples: usize,
+    /// The regression's half-window ℓ, s.
+    pub window_s: f64,
+    /// The longest gap between a joint's edges inside a window, s.
+    pub max_gap_s: f64,
+    /// Edges on each side of a rate fit.
+    pub fit_half_edges: usize,
+    /// Newey–West lags of the intervals.
+    pub hac_lags: usize,
+    /// The slowest rate of any joint at a window's ends and middle, rad/s.
+    pub min_speed_rad_s: f64,
+    /// Physics steps per control period in the identification's runs (0: the world's).
+    pub steps_per_control: u32,
+    /// Rapier's solver substeps per physics step in them (0: the world's).
+    pub solver_substeps: u32,
+}
+
+impl Default for FourierSpec {
+    fn default() -> Self {
+        Self {
+            base_hz: 0.1,
+            harmonics: 5,
+            ramp_s: 2.0,
+            start_s: 0.5,
+            duration_s: 52.5,
+            seed: 1,
+            validation_seed: 2,
+            range_rad: None,
+            range_margin_rad: 0.1,
+            max_speed_rad_s: Vec::new(),
+            torque_share: 0.6,
+            keep_above_z_m: None,
+            link_radius_m: 0.05,
+            kp_nm_rad: Vec::new(),
+            kd_nms_rad: Vec::new(),
+            candidates: 40,
+            refinements: 80,
+            samples: 80,
+            window_s: 0.05,
+            max_gap_s: 0.01,
+            fit_half_edges: 4,
+            hac_lags: 4,
+            min_speed_rad_s: 0.05,
+            steps_per_control: 0,
+            solver_substeps: 0,
+        }
+    }
 }
 
 /// One joint's exciting motion (controllers::excite), in its encoder coordinate (θ2; θ3 − θ2).
@@ -237,6 +330,7 @@ impl Default for IdentifySpec {
             hold_kp_nm_rad: 200.0,
             hold_kd_nms_rad: 5.0,
             excitation: ExcitationSpec::default(),
+            fourier: FourierSpec::default(),
         }
     }
 }
@@ -500,6 +594,47 @@ pub struct PlantSpec {
     pub joint_range_rad: [f64; 2],
     /// A URDF arm's friction per joint (`arm.kind = "urdf"`).
     pub joints: JointsSpec,
+    /// How the real arm differs from its description (`arm.kind = "urdf"`): seeded deviations
+    /// of every link's inertial values and every joint's armature and friction.
+    pub deviation: Option<DeviationSpec>,
+}
+
+/// `[plant.deviation]`: a real robot is not its URDF. Each link's mass, centre of mass and
+/// inertia, each joint's armature and friction, are drawn once from `seed`, uniform within ±
+/// the stated spread, over the file's numbers and `[plant.joints]` (the data sheet's, which the
+/// controller's prior keeps).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct DeviationSpec {
+    /// The draws' seed.
+    pub seed: u64,
+    /// Each link's mass, ± %.
+    pub mass_pct: f64,
+    /// Each link's centre of mass, ± mm on each axis of its frame.
+    pub com_mm: f64,
+    /// Each link's inertia about its centre of mass: its three principal second moments
+    /// (Σ_k = (λ_i + λ_j − λ_k)/2, which a physical body has ≥ 0), each ± %.
+    pub inertia_pct: f64,
+    /// Each joint's armature, ± %.
+    pub armature_pct: f64,
+    /// Each joint's viscous and Coulomb friction, ± % each.
+    pub friction_pct: f64,
+    /// Where the spreads come from (recorded with the run).
+    pub source: String,
+}
+
+impl Default for DeviationSpec {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            mass_pct: 0.0,
+            com_mm: 0.0,
+            inertia_pct: 0.0,
+            armature_pct: 0.0,
+            friction_pct: 0.0,
+            source: String::new(),
+        }
+    }
 }
 
 impl Default for PlantSpec {
@@ -512,6 +647,7 @@ impl Default for PlantSpec {
             link3: LinkSpec::default(),
             joint_range_rad: [std::f64::consts::PI, std::f64::consts::PI],
             joints: JointsSpec::default(),
+            deviation: None,
         }
     }
 }
@@ -520,9 +656,11 @@ impl Default for PlantSpec {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModelSpec {
-    /// A model file (as `ddarm identify` writes: `[link2]`, `[link3]` tables of link values) over
-    /// the plant's numbers, under the values below. A relative path is taken from the current
-    /// directory, else from the world file's folder.
+    /// A model file (as `ddarm identify` writes: `[link2]`, `[link3]` tables of link values on
+    /// the 2-DOF arm, `[[joint]]` tables on a chain) over the plant's numbers (a URDF arm: over
+    /// its description), under the values below. A relative path is taken from the current
+    /// directory, else from the world file's folder; `""` names none (a case's way back to the
+    /// description).
     pub file: Option<String>,
     /// Link 1's values over the file's and the plant's (`arm.kind = "dd3"`).
     pub link1: LinkSpec,
@@ -569,6 +707,33 @@ pub struct ModelFile {
     /// Link 3's identified values.
     #[serde(default)]
     pub link3: LinkSpec,
+    /// Where a chain's file came from (`ddarm identify` on a chain): not read by the model.
+    #[serde(default)]
+    pub source: Option<toml::Table>,
+    /// A chain's identified values, joint by joint (`ddarm identify` on a URDF or 3-DOF arm).
+    #[serde(default)]
+    pub joint: Vec<ChainJointFile>,
+}
+
+/// One joint of an identified chain's model file: its link's inertial values in its frame and
+/// the joint's armature and friction.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ChainJointFile {
+    /// The joint's name (the URDF's, or `joint1` … on the 3-DOF arm).
+    pub name: String,
+    /// The link's mass, kg.
+    pub mass_kg: f64,
+    /// Its centre of mass in its frame, m.
+    pub com_m: [f64; 3],
+    /// Its inertia about the centre of mass, in its frame: xx, xy, yy, xz, yz, zz, kg·m².
+    pub inertia_kgm2: [f64; 6],
+    /// The rotor's reflected inertia, kg·m².
+    pub armature_kgm2: f64,
+    /// Viscous friction, N·m·s/rad.
+    pub viscous_nms_rad: f64,
+    /// Coulomb friction, N·m.
+    pub coulomb_nm: f64,
 }
 
 /// `[sensors]`: the optical encoders and the pulse-interval counter.

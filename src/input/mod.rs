@@ -304,7 +304,14 @@ impl World {
 
     /// The model file `model.file` names, read and parsed (None when there is none).
     pub fn model_file(&self) -> Result<Option<ModelFile>, WorldError> {
-        let Some(name) = self.spec.model.as_ref().and_then(|m| m.file.as_ref()) else {
+        // `model.file = ""` names no file (a case's way back to the description alone).
+        let Some(name) = self
+            .spec
+            .model
+            .as_ref()
+            .and_then(|m| m.file.as_ref())
+            .filter(|f| !f.is_empty())
+        else {
             return Ok(None);
         };
         let path = self.beside(name);

@@ -238,6 +238,7 @@ impl ArmControl {
                 SpatialLaw::None => return Ok(Self::Passive),
                 SpatialLaw::Cartesian(t) => (ChainLaw::Cartesian(t), false),
                 SpatialLaw::Release(r) => (ChainLaw::Release(r), true),
+                SpatialLaw::Excite(e, _) => (ChainLaw::Fourier(e), true),
             };
             let chain = s.chain(&c.model);
             let joints = chain.dof();

@@ -95,3 +95,43 @@ pub fn spatial_target() -> TaskTarget<3> {
         stiffness_n_m: Vector3::new(ax.2, ay.2, az.2),
     }
 }
+
+/// A chain no closed form covers: four joints on skew axes, offset origins, turned frames and
+/// full inertia tensors.
+pub fn skew_chain(rng: &mut controllers::seeded::Uniform) -> controllers::chain::SerialChain {
+    use controllers::chain::{ChainJoint, SerialChain};
+    use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
+    let joints = (0..4)
+        .map(|i| {
+            let axis = Unit::new_normalize(Vector3::new(
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+                rng.next(-1.0, 1.0),
+            ));
+            // A positive-definite tensor: Rᵀ diag Rᵀ with principal moments that satisfy the
+            // triangle inequality.
+            let r = Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), rng.next(-1.0, 1.0), 0.3));
+            let d = Matrix3::from_diagonal(&Vector3::new(0.02, 0.03, rng.next(0.015, 0.045)));
+            ChainJoint {
+                name: format!("j{i}"),
+                origin_m: Vector3::new(rng.next(-0.2, 0.2), rng.next(-0.2, 0.2), 0.3),
+                rotation: Rotation3::new(Vector3::new(rng.next(-1.0, 1.0), 0.2, 0.1)),
+                axis,
+                mass_kg: rng.next(0.5, 3.0),
+                com_m: Vector3::new(rng.next(-0.1, 0.1), 0.02, rng.next(0.0, 0.2)),
+                inertia_com_kgm2: r.matrix() * d * r.matrix().transpose(),
+                viscous_nms_rad: 0.1,
+                coulomb_nm: 0.2,
+                torque_limit_nm: 50.0,
+                armature_kgm2: 0.0,
+            }
+        })
+        .collect();
+    SerialChain {
+        joints,
+        tip_m: Vector3::new(0.05, 0.0, 0.1),
+        gravity_m_s2: Vector3::new(0.0, 0.0, -9.81),
+        coulomb_band_rad_s: 0.0,
+    }
+}
+

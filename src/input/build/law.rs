@@ -221,11 +221,11 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
     let link3 = plant.link3;
     let c = &s.controller;
     let t = &c.target;
-    if plant.urdf.is_some() && !matches!(c.law, LawKind::None | LawKind::Cartesian) {
+    if plant.urdf.is_some() && !matches!(c.law, LawKind::None | LawKind::Cartesian | LawKind::Excite) {
         return Err(world.invalid(
             "controller.law",
             format!(
-                "a URDF arm runs `cartesian` or `none` (got `{}`)",
+                "a URDF arm runs `cartesian`, `excite` or `none` (got `{}`)",
                 format!("{:?}", c.law).to_lowercase()
             ),
         ));
@@ -268,6 +268,9 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
                 hold_kd_nms_rad,
             })
         }
+        // The 3-DOF and URDF arms' excitation is the chain's Fourier series (`excite_chain`),
+        // run by the chain controller: the planar settings carry no law.
+        LawKind::Excite if plant.link1.is_some() || plant.urdf.is_some() => Law::None,
         LawKind::Excite => {
             if link3.is_none() {
                 return Err(world.invalid(
@@ -356,11 +359,120 @@ pub fn spatial_law(world: &World) -> Result<SpatialLaw, WorldError> {
         other => Err(world.invalid(
             "controller.law",
             format!(
-                "the 3-DOF arm (arm.kind = \"dd3\") runs `cartesian`, `identify` or `none` (got `{}`)",
+                "the 3-DOF arm (arm.kind = \"dd3\") runs `cartesian`, `identify`, `excite` or `none` (got `{}`)",
                 format!("{other:?}").to_lowercase()
             ),
         )),
     }
+}
+
+/// The chain identification's exciting trajectory (`law = "excite"` on a 3-DOF or URDF arm):
+/// `[identify.fourier]` checked, then designed on the controller's model `chain` from the
+/// start pose `start` ([`controllers::fourier::design`]) — within each joint's range (the
+/// section's `range_rad`, else the URDF's limits `urdf_range`) less the margin, its top speed,
+/// the torque share of its limit, the keep-out plane and the links' own clearance.
+pub fn excite_chain(
+    world: &World,
+    chain: &controllers::chain::SerialChain,
+    start: &[f64],
+    urdf_range: Option<&[[f64; 2]]>,
+) -> Result<SpatialLaw, WorldError> {
+    use controllers::fourier::{design, DesignSpec};
+    let f = &world.spec.identify.fourier;
+    let n = chain.dof();
+    let per_joint = |key: &str, v: &[f64]| -> Result<Vec<f64>, WorldError> {
+        if v.len() != n {
+            return Err(world.invalid(
+                &format!("identify.fourier.{key}"),
+                format!("give one value per joint, {n} (got {})", v.len()),
+            ));
+        }
+        for &x in v {
+            check_pos(world, &format!("identify.fourier.{key}"), x)?;
+        }
+        Ok(v.to_vec())
+    };
+    let max_speed = per_joint("max_speed_rad_s", &f.max_speed_rad_s)?;
+    let kp = per_joint("kp_nm_rad", &f.kp_nm_rad)?;
+    let kd = per_joint("kd_nms_rad", &f.kd_nms_rad)?;
+    let margin = check_nonneg(world, "identify.fourier.range_margin_rad", f.range_margin_rad)?;
+    let ranges: Vec<[f64; 2]> = match (&f.range_rad, urdf_range) {
+        (Some(r), _) => {
+            if r.len() != n {
+                return Err(world.invalid(
+                    "identify.fourier.range_rad",
+                    format!("give one [lower, upper] per joint, {n} (got {})", r.len()),
+                ));
+            }
+            r.clone()
+        }
+        (None, Some(u)) => u.to_vec(),
+        (None, None) => {
+            return Err(world.invalid(
+                "identify.fourier.range_rad",
+                format!("the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"),
+            ))
+        }
+    };
+    let mut narrowed = Vec::with_capacity(n);
+    for (i, [lo, hi]) in ranges.iter().copied().enumerate() {
+        // A continuous joint (±∞) gets ±π about its start.
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            (lo, hi)
+        } else {
+            (start[i] - std::f64::consts::PI, start[i] + std::f64::consts::PI)
+        };
+        if hi - lo <= 2.0 * margin {
+            return Err(world.invalid(
+                "identify.fourier.range_margin_rad",
+                format!("joint {} has a range of {} rad: nothing is left inside a margin of {margin} rad at each end", i + 1, hi - lo),
+            ));
+        }
+        narrowed.push([lo + margin, hi - margin]);
+    }
+    let share = f.torque_share;
+    crate::input::check::check(
+        world,
+        "identify.fourier.torque_share",
+        share,
+        share.is_finite() && share > 0.0 && share <= 1.0,
+        format_args!("a share of the torque limit, in (0, 1]"),
+    )?;
+    let spec = DesignSpec {
+        base_hz: check_pos(world, "identify.fourier.base_hz", f.base_hz)?,
+        harmonics: f.harmonics,
+        ramp_s: check_nonneg(world, "identify.fourier.ramp_s", f.ramp_s)?,
+        range_rad: narrowed,
+        max_speed_rad_s: max_speed,
+        torque_share: share,
+        keep_above_z_m: f.keep_above_z_m,
+        link_radius_m: check_nonneg(world, "identify.fourier.link_radius_m", f.link_radius_m)?,
+        kp_nm_rad: kp,
+        kd_nms_rad: kd,
+        candidates: f.candidates.max(1),
+        refinements: f.refinements,
+        samples: f.samples.max(8),
+        seed: f.seed,
+    };
+    let base = controllers::regressor::IdentBase::of_chain(chain, 200, 38);
+    let start_s = check_nonneg(world, "identify.fourier.start_s", f.start_s)?;
+    let d = design(chain, &base, start, start_s, &spec).map_err(|e| {
+        let key = match e {
+            controllers::fourier::DesignError::Spec(_) => "identify.fourier.harmonics",
+            controllers::fourier::DesignError::Infeasible(_) => "identify.fourier",
+        };
+        world.invalid(key, e.to_string())
+    })?;
+    Ok(SpatialLaw::Excite(
+        d.excitation,
+        crate::params::ExciteDesign {
+            condition: d.condition,
+            condition_first: d.condition_first,
+            range_share: d.range_share,
+            speed_share: d.speed_share,
+            torque_share: d.torque_share,
+        },
+    ))
 }
 
 /// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default

@@ -50,7 +50,13 @@ impl World {
                 (q, q1, Vec::new())
             }
         };
-        let spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad)?;
+        let q0_chain: Vec<f64> = if plant.urdf.is_some() {
+            q0_urdf_rad.clone()
+        } else {
+            let [t2, t3] = q0_abs_rad;
+            std::iter::once(q0_axis1_rad).chain([t2, t3 - t2]).collect()
+        };
+        let spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad, &q0_chain)?;
         let collision = law::collision(world, plant.joints(), r.control_ns as f64 * 1e-9)?;
         // Ω's torque layer along the path is the planar arm's (analysis::space); the 3-DOF arm
         // is not checked against it.
@@ -129,8 +135,14 @@ impl World {
                 world_file: world.path.display().to_string(),
                 case: world.case.as_ref().map(|c| c.name.clone()),
                 overrides: world.overrides.clone(),
-                model_file: s.model.as_ref().and_then(|m| m.file.clone()),
+                model_file: s.model.as_ref().and_then(|m| m.file.clone()).filter(|f| !f.is_empty()),
                 perfect_model: s.model.is_none() || knobs.perfect_model,
+                plant_deviation: s.plant.deviation.as_ref().filter(|_| s.arm.kind == crate::input::file::ArmKind::Urdf).map(|d| {
+                    format!(
+                        "the URDF under [plant.deviation] seed {}: mass ±{} %, centre of mass ±{} mm, principal second moments ±{} %, armature ±{} %, friction ±{} % ({})",
+                        d.seed, d.mass_pct, d.com_mm, d.inertia_pct, d.armature_pct, d.friction_pct, d.source
+                    )
+                }),
             },
         })
     }
@@ -146,6 +158,7 @@ fn spatial_control(
     model: &controllers::ArmModel,
     plane: crate::params::PathPlane,
     q0_urdf_rad: &[f64],
+    q0_chain: &[f64],
 ) -> Result<Option<SpatialControl>, WorldError> {
     let p = &world.spec.controller.posture;
     if plant.urdf.is_none() && !(p.stiffness_nm_rad.is_empty() && p.damping_nms_rad.is_empty()) {
@@ -158,7 +171,7 @@ fn spatial_control(
         match (&plant.urdf, model::model_link1(world, knobs, plant)?) {
             (Some(u), _) => {
                 let band = model.coulomb_band_rad_s;
-                let chain = model::model_chain(world, knobs, &u.chain, band)?;
+                let chain = model::model_chain(world, knobs, u, band)?;
                 (
                     Some(std::sync::Arc::new(chain)),
                     law::posture(world, q0_urdf_rad)?,
@@ -166,15 +179,42 @@ fn spatial_control(
                     controllers::LinkParams::paper_link1(),
                 )
             }
-            (None, Some(link1)) => (None, None, link1),
+            (None, Some(link1)) => {
+                // An identified chain file (`[[joint]]` tables) is the 3-DOF arm's model over
+                // its chain; link tables are the paper's.
+                let file = if knobs.perfect_model {
+                    None
+                } else {
+                    world.model_file()?.filter(|f| !f.joint.is_empty())
+                };
+                let chain = match file {
+                    Some(f) => {
+                        let mut c = controllers::chain::SerialChain::dd3(model, &link1, plant.rod_radius_m);
+                        model::apply_chain_file(world, &f, &mut c)?;
+                        Some(std::sync::Arc::new(c))
+                    }
+                    None => None,
+                };
+                (chain, None, link1)
+            }
             (None, None) => return Ok(None),
         };
+    let law = if world.spec.controller.law == crate::input::file::LawKind::Excite {
+        let chain = match &model_chain {
+            Some(c) => (**c).clone(),
+            None => controllers::chain::SerialChain::dd3(model, &model_link1, plant.rod_radius_m),
+        };
+        let urdf_range = plant.urdf.as_ref().map(|u| u.range_rad.as_slice());
+        law::excite_chain(world, &chain, q0_chain, urdf_range)?
+    } else {
+        law::spatial_law(world)?
+    };
     Ok(Some(SpatialControl {
         model_chain,
         posture,
         model_link1,
         rod_radius_m: plant.rod_radius_m,
-        law: law::spatial_law(world)?,
+        law,
         plane,
     }))
 }

@@ -26,6 +26,12 @@ pub fn model(world: &World, knobs: &Knobs, plant: &PlantParams) -> Result<ArmMod
                 }
             }
             let file = world.model_file()?.unwrap_or_default();
+            if !file.joint.is_empty() && plant.link1.is_none() && plant.urdf.is_none() {
+                return Err(world.invalid(
+                    "model.file",
+                    "is a chain's model file ([[joint]] tables, from `identify` on a 3-DOF or URDF arm); the 2-DOF arm's model takes link tables ([link2], [link3]), as `identify --method least-squares` writes them",
+                ));
+            }
             for (key, link) in [
                 ("model.link2.static_coulomb_nm", &m.link2),
                 ("model.link3.static_coulomb_nm", &m.link3),
@@ -113,31 +119,32 @@ fn scale_model(l: LinkParams, inertia: f64, friction: f64) -> LinkParams {
     }
 }
 
-/// A URDF arm's model: the plant's chain (the same file) under `[model]` — `mass_scale` on every
-/// link's mass and inertia tensor, `inertia_scale` on the tensors, `friction_scale` and
-/// `[model.joints]` on the friction — with the estimator's Coulomb band. The plant's own chain
-/// with no `[model]` section (a perfect model, labelled as such).
+/// A URDF arm's model: the chain as described (the file's numbers under `[plant.joints]`, not
+/// the plant's deviations: the controller's prior), under an identified chain file
+/// (`model.file`, as `ddarm identify` writes one), under `[model]`'s scales — `mass_scale` on
+/// every link's mass and inertia tensor, `inertia_scale` on the tensors, `friction_scale` and
+/// `[model.joints]` on the friction — with the estimator's Coulomb band. With no `[model]`
+/// section, or `--perfect-model`, the plant's own chain (a perfect model, labelled as such).
 pub fn model_chain(
     world: &World,
     knobs: &Knobs,
-    plant: &controllers::chain::SerialChain,
+    arm: &crate::params::UrdfArm,
     coulomb_band_rad_s: f64,
 ) -> Result<controllers::chain::SerialChain, WorldError> {
-    let mut chain = plant.clone();
-    chain.coulomb_band_rad_s = coulomb_band_rad_s;
     let model = if knobs.perfect_model {
         None
     } else {
         world.spec.model.as_ref()
     };
     let Some(m) = model else {
+        let mut chain = arm.chain.clone();
+        chain.coulomb_band_rad_s = coulomb_band_rad_s;
         return Ok(chain);
     };
-    if m.file.is_some() {
-        return Err(world.invalid(
-            "model.file",
-            "a URDF arm's model is its file's chain under [model]'s scales (identified model files are the paper's arms'): remove it",
-        ));
+    let mut chain = arm.nominal.clone();
+    chain.coulomb_band_rad_s = coulomb_band_rad_s;
+    if let Some(file) = world.model_file()? {
+        apply_chain_file(world, &file, &mut chain)?;
     }
     let mass = crate::input::check::check_pos(world, "model.mass_scale", m.mass_scale)?;
     let inertia = crate::input::check::check_pos(world, "model.inertia_scale", m.inertia_scale)?;
@@ -156,4 +163,57 @@ pub fn model_chain(
         }
     }
     Ok(chain)
+}
+
+/// An identified chain file's `[[joint]]` tables over `chain`: one per joint, by name and in
+/// order, each value finite, masses > 0, the inertia about the centre of mass positive
+/// definite; a file of link tables (the paper's arm's) refused by name.
+pub fn apply_chain_file(
+    world: &World,
+    file: &crate::input::file::ModelFile,
+    chain: &mut controllers::chain::SerialChain,
+) -> Result<(), WorldError> {
+    let names: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+    if file.joint.is_empty() {
+        return Err(world.invalid(
+            "model.file",
+            format!("has no [[joint]] tables: this arm's model file is a chain's, one table per joint ({names:?}), as `ddarm identify` writes for it (link tables are the paper's 2-DOF arm's)"),
+        ));
+    }
+    let given: Vec<&str> = file.joint.iter().map(|j| j.name.as_str()).collect();
+    if given != names {
+        return Err(world.invalid(
+            "model.file",
+            format!("its [[joint]] tables name {given:?}; this arm's joints are {names:?}, base first: identify this arm (`ddarm identify --world NAME`)"),
+        ));
+    }
+    for (j, f) in chain.joints.iter_mut().zip(&file.joint) {
+        let key = format!("model.file: joint {}", f.name);
+        let numbers = f
+            .com_m
+            .iter()
+            .chain(&f.inertia_kgm2)
+            .chain([&f.mass_kg, &f.armature_kgm2, &f.viscous_nms_rad, &f.coulomb_nm]);
+        if numbers.into_iter().any(|v| !v.is_finite()) {
+            return Err(world.invalid(&key, "every value must be a finite number"));
+        }
+        let [xx, xy, yy, xz, yz, zz] = f.inertia_kgm2;
+        let inertia = nalgebra::Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        if f.mass_kg <= 0.0 || inertia.cholesky().is_none() {
+            return Err(world.invalid(
+                &key,
+                format!("mass_kg must be > 0 and inertia_kgm2 positive definite (got {} kg, {:?})", f.mass_kg, f.inertia_kgm2),
+            ));
+        }
+        if f.armature_kgm2 < 0.0 || f.viscous_nms_rad < 0.0 || f.coulomb_nm < 0.0 {
+            return Err(world.invalid(&key, "armature_kgm2, viscous_nms_rad and coulomb_nm must be ≥ 0"));
+        }
+        j.mass_kg = f.mass_kg;
+        j.com_m = nalgebra::Vector3::from(f.com_m);
+        j.inertia_com_kgm2 = inertia;
+        j.armature_kgm2 = f.armature_kgm2;
+        j.viscous_nms_rad = f.viscous_nms_rad;
+        j.coulomb_nm = f.coulomb_nm;
+    }
+    Ok(())
 }

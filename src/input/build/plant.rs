@@ -18,6 +18,12 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
             format!("must be finite and ≥ 0 (got {g})"),
         ));
     }
+    if s.plant.deviation.is_some() && s.arm.kind != ArmKind::Urdf {
+        return Err(world.invalid(
+            "plant.deviation",
+            "deviates a URDF arm from its file (arm.kind = \"urdf\"); the paper's arms' plant is its [plant.linkN] values: give them there",
+        ));
+    }
     let link2 = s.plant.link2.over(&LinkParams::paper_link2());
     let link3 = s
         .plant
@@ -172,11 +178,64 @@ fn urdf_arm(world: &World, knobs: &Knobs, g: f64) -> Result<UrdfArm, WorldError>
             j.coulomb_nm = 0.0;
         }
     }
+    let nominal = chain.clone();
+    if let Some(d) = &s.plant.deviation {
+        deviate(world, d, &mut chain)?;
+    }
     Ok(UrdfArm {
         file,
         chain,
+        nominal,
         range_rad,
     })
+}
+
+/// `[plant.deviation]` on `chain`, in place: per link, in chain order, ten draws from the seed
+/// — mass, the centre of mass's x, y, z, the three principal second moments, armature,
+/// viscous and Coulomb friction — each uniform on ±1 times its spread. The second moments
+/// Σ_k = (λ_i + λ_j − λ_k)/2 of the inertia's principal moments λ are scaled and mapped back
+/// (λ_k = Σ_i + Σ_j) on the same principal axes: a physical body stays physical (Σ ≥ 0 is the
+/// triangle inequality).
+fn deviate(
+    world: &World,
+    d: &crate::input::file::DeviationSpec,
+    chain: &mut SerialChain,
+) -> Result<(), WorldError> {
+    for (key, v, max) in [
+        ("plant.deviation.mass_pct", d.mass_pct, 50.0),
+        ("plant.deviation.com_mm", d.com_mm, 100.0),
+        ("plant.deviation.inertia_pct", d.inertia_pct, 50.0),
+        ("plant.deviation.armature_pct", d.armature_pct, 50.0),
+        ("plant.deviation.friction_pct", d.friction_pct, 50.0),
+    ] {
+        crate::input::check::check(
+            world,
+            key,
+            v,
+            v.is_finite() && (0.0..=max).contains(&v),
+            format_args!("a spread from 0 to {max} (a deviation, not a different robot)"),
+        )?;
+    }
+    let mut rng = controllers::seeded::Uniform(d.seed);
+    for j in &mut chain.joints {
+        let mut u = || rng.next(-1.0, 1.0);
+        j.mass_kg *= 1.0 + 0.01 * d.mass_pct * u();
+        let dc = nalgebra::Vector3::new(u(), u(), u()) * (1e-3 * d.com_mm);
+        j.com_m += dc;
+        let eig = nalgebra::SymmetricEigen::new(j.inertia_com_kgm2);
+        let l = eig.eigenvalues;
+        let mut sigma = [0usize, 1, 2].map(|k| 0.5 * (l[(k + 1) % 3] + l[(k + 2) % 3] - l[k]).max(0.0));
+        for s in &mut sigma {
+            *s *= 1.0 + 0.01 * d.inertia_pct * u();
+        }
+        let lam = nalgebra::Vector3::from_fn(|k, _| sigma[(k + 1) % 3] + sigma[(k + 2) % 3]);
+        j.inertia_com_kgm2 =
+            eig.eigenvectors * nalgebra::Matrix3::from_diagonal(&lam) * eig.eigenvectors.transpose();
+        j.armature_kgm2 *= 1.0 + 0.01 * d.armature_pct * u();
+        j.viscous_nms_rad *= 1.0 + 0.01 * d.friction_pct * u();
+        j.coulomb_nm *= 1.0 + 0.01 * d.friction_pct * u();
+    }
+    Ok(())
 }
 
 /// Per-joint friction from `spec` (at `key`) over `chain`'s: each list empty or one value per
