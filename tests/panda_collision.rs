@@ -1,12 +1,13 @@
 //! A Panda striking a padded pendulum (panda-collision) is told from its motor torques and
-//! encoders alone by the paper's chain: its model residual crosses its thresholds during the
-//! contact and never before it, and the reaction (gravity compensation with damping) lowers the
-//! contact force's peak. Neither chain raises an alarm before the contact. (No false alarm over
-//! 600 s of the same path without the obstacle: the detection figure's check, tests/figures.rs.)
+//! encoders alone by both chains: each residual crosses its thresholds during the contact and
+//! never before it, and the reaction (gravity compensation with damping) lowers the contact
+//! force's peak. (No false alarm over 600 s of the same path without the obstacle: the
+//! detection figure's check, tests/figures.rs.)
 //!
-//! The improved chain's momentum observer does not detect the first strike at the pad's stated
-//! stiffness: its thresholds, 1.5 × its free-motion residual, sit above what the strike raises
-//! (docs/results.md; issue 39). The test prints its report and asserts no more of it.
+//! On the URDF's description with an assumed error the improved chain's momentum observer missed
+//! the strike: its thresholds, 1.5 × its free-motion residual, sat on that model's error floor
+//! (24.5 N·m on joint 1). On the identified model (models/identified-panda.toml) they are 2.9
+//! N·m and it detects it (docs/results.md).
 
 use ddarm::analysis::detection::{contact_span, detection_report};
 use ddarm::{Experiment, Knobs};
@@ -29,9 +30,6 @@ fn the_strike_is_detected_during_the_contact_and_the_reaction_lowers_its_force()
         println!("{name}: {d:?}, delay {:?}", d.delay_s());
         let contact = case_contact(&out);
         assert!(!d.false_alarm, "{name}: declared before the contact");
-        if !name.starts_with("paper") {
-            continue;
-        }
         let delay = d
             .delay_s()
             .unwrap_or_else(|| panic!("{name}: never detected"));
@@ -41,11 +39,13 @@ fn the_strike_is_detected_during_the_contact_and_the_reaction_lowers_its_force()
         );
         peak.insert(name, d.peak_force_n);
     }
-    let (free, react) = (peak["paper"], peak["paper-react"]);
-    assert!(
-        react < free,
-        "paper: peak contact force with the reaction {react:.2} N, without {free:.2} N"
-    );
+    for chain in ["paper", "improved"] {
+        let (free, react) = (peak[chain], peak[&format!("{chain}-react")]);
+        assert!(
+            react < free,
+            "{chain}: peak contact force with the reaction {react:.2} N, without {free:.2} N"
+        );
+    }
 }
 
 /// How long the first contact lasts, s.
