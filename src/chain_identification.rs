@@ -21,7 +21,9 @@ use controllers::identify_chain::{
     ChainFit, ChainLsOptions, ChainTick, LinkCheck, Rows,
 };
 use controllers::identify_ls::DriveBelief;
-use controllers::regressor::{identification_parameters, IdentBase, EXTRA_PER_JOINT, PARAMS_PER_LINK};
+use controllers::regressor::{
+    identification_parameters, IdentBase, EXTRA_PER_JOINT, PARAMS_PER_LINK,
+};
 use nalgebra::DVector;
 use std::fmt::Write;
 use std::path::Path;
@@ -101,12 +103,22 @@ fn overrides(world: &World, seed: u64, user: &[String]) -> Vec<String> {
 }
 
 /// Runs the exciting motion of `seed` on the plant of `path` and cuts its log into rows.
-fn excite(path: &Path, world: &World, seed: u64, user: &[String], knobs: &Knobs) -> Result<ExcitedRun, IdentifyError> {
+fn excite(
+    path: &Path,
+    world: &World,
+    seed: u64,
+    user: &[String],
+    knobs: &Knobs,
+) -> Result<ExcitedRun, IdentifyError> {
     let sets = overrides(world, seed, user);
     let case = Experiment::base(path, &sets, knobs)?;
     let design = match case.cfg.spatial.as_ref().map(|s| s.law) {
         Some(SpatialLaw::Excite(_, d)) => d,
-        _ => return Err(refuse("the exciting run did not get the chain's excitation law")),
+        _ => {
+            return Err(refuse(
+                "the exciting run did not get the chain's excitation law",
+            ))
+        }
     };
     let out = case.simulate()?;
     let cfg = case.cfg;
@@ -138,8 +150,15 @@ fn excite(path: &Path, world: &World, seed: u64, user: &[String], knobs: &Knobs)
         min_speed_rad_s: f.min_speed_rad_s,
         from_s: f.start_s + f.ramp_s,
     };
-    let rows = rows(&prior, &log, &cfg.controller.control.encoder, &drive, &range, &opts)
-        .map_err(|e| refuse(e.to_string()))?;
+    let rows = rows(
+        &prior,
+        &log,
+        &cfg.controller.control.encoder,
+        &drive,
+        &range,
+        &opts,
+    )
+    .map_err(|e| refuse(e.to_string()))?;
     let contact_peak_n = out
         .trace
         .channel(crate::channels::CONTACT_NORMAL_N)
@@ -155,9 +174,10 @@ fn excite(path: &Path, world: &World, seed: u64, user: &[String], knobs: &Knobs)
 
 /// The controller's model chain of a run (its prior in an identification run).
 pub fn prior_chain(cfg: &RunConfig) -> SerialChain {
-    cfg.spatial
-        .as_ref()
-        .map_or_else(|| SerialChain::dd2(&cfg.controller.model), |s| s.chain(&cfg.controller.model))
+    cfg.spatial.as_ref().map_or_else(
+        || SerialChain::dd2(&cfg.controller.model),
+        |s| s.chain(&cfg.controller.model),
+    )
 }
 
 /// The plant's own chain of a run.
@@ -170,7 +190,11 @@ pub fn plant_chain(cfg: &RunConfig) -> SerialChain {
 
 /// Identifies the chain of the world at `path`: the exciting run, the fit, the consistent
 /// model, the validation run.
-pub fn identify_chain(path: &Path, user_sets: &[String], knobs: &Knobs) -> Result<ChainRun, IdentifyError> {
+pub fn identify_chain(
+    path: &Path,
+    user_sets: &[String],
+    knobs: &Knobs,
+) -> Result<ChainRun, IdentifyError> {
     let t0 = std::time::Instant::now();
     let world = World::load(path, user_sets)?;
     if world.spec.arm.kind == ArmKind::Dd2 {
@@ -278,34 +302,7 @@ pub fn report_chain(r: &ChainRun) -> String {
         r.fit.base.len(),
         (PARAMS_PER_LINK + EXTRA_PER_JOINT) * r.prior.dof()
     );
-    let _ = writeln!(
-        s,
-        "{:<44} {:>13} {:>10} {:>13} {:>9} {:>8}  holds",
-        "base parameter", "estimate", "± 95 %", "plant", "error", "± %"
-    );
-    let scale = r.truth.amax();
-    for ((name, e), t) in r.fit.base.names().iter().zip(&r.fit.estimates).zip(r.truth.iter()) {
-        let short: String = name.chars().take(44).collect();
-        // A parameter that is 0 in the plant (a symmetric link's product of inertia): its
-        // error as a share means nothing; its interval says whether 0 is found.
-        let (err, width) = if t.abs() > 1e-9 * scale {
-            (
-                format!("{:>+8.3}%", 100.0 * (e.value - t) / t.abs()),
-                format!("{:>7.3}%", 100.0 * e.half_width / e.value.abs().max(1e-300)),
-            )
-        } else {
-            (format!("{:>9}", "(0)"), format!("{:>8}", "—"))
-        };
-        let _ = writeln!(
-            s,
-            "{:<44} {:>13.6e} {:>10.2e} {:>13.6e} {err} {width}  {}",
-            short,
-            e.value,
-            e.half_width,
-            t,
-            if e.contains(*t) { "yes" } else { "NO" }
-        );
-    }
+    s.push_str(&parameter_table(r));
     let holds = r
         .fit
         .estimates
@@ -350,7 +347,11 @@ pub fn report_chain(r: &ChainRun) -> String {
         .map(|&e| controllers::regressor::parameter_names(r.prior.dof())[e].clone())
         .collect();
     if !grouped.is_empty() {
-        let _ = writeln!(s, "grouped    {} (not separable from the rigid body's base parameters)", grouped.join(", "));
+        let _ = writeln!(
+            s,
+            "grouped    {} (not separable from the rigid body's base parameters)",
+            grouped.join(", ")
+        );
     }
     let c = &r.consistent;
     let bad: Vec<String> = r
@@ -366,12 +367,66 @@ pub fn report_chain(r: &ChainRun) -> String {
     } else {
         let _ = writeln!(s, "consistent every link, after {} projections the base parameters off the estimate by at most {:.2} × their 95 % half-width (no consistent set reproduces the estimate exactly: it lies just outside the consistent set)", c.iterations, c.off_base);
     }
-    let pct = |v: &[f64]| v.iter().map(|x| format!("{:.2}", 100.0 * x)).collect::<Vec<_>>().join(" ");
+    let pct = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{:.2}", 100.0 * x))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     let _ = writeln!(s, "validation another trajectory (seed {}), never fitted: the window-mean torque's RMS error / its RMS, % per joint", r.validation.cfg_seed());
     let _ = writeln!(s, "  identified  {}", pct(&r.validation_error[0]));
     let _ = writeln!(s, "  prior       {}", pct(&r.validation_error[1]));
-    let _ = writeln!(s, "  plant       {}   (the plant's own parameters: the floor of the motion's reconstruction)", pct(&r.validation_error[2]));
-    let _ = writeln!(s, "cost       {:.1} s wall for both runs, the fit and the validation", r.wall_s);
+    let _ = writeln!(
+        s,
+        "  plant       {}   (the plant's own parameters: the floor of the motion's reconstruction)",
+        pct(&r.validation_error[2])
+    );
+    let _ = writeln!(
+        s,
+        "cost       {:.1} s wall for both runs, the fit and the validation",
+        r.wall_s
+    );
+    s
+}
+
+/// The base parameters against the plant's, one line each.
+fn parameter_table(r: &ChainRun) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<44} {:>13} {:>10} {:>13} {:>9} {:>8}  holds",
+        "base parameter", "estimate", "± 95 %", "plant", "error", "± %"
+    );
+    let scale = r.truth.amax();
+    for ((name, e), t) in r
+        .fit
+        .base
+        .names()
+        .iter()
+        .zip(&r.fit.estimates)
+        .zip(r.truth.iter())
+    {
+        let short: String = name.chars().take(44).collect();
+        // A parameter that is 0 in the plant (a symmetric link's product of inertia): its
+        // error as a share means nothing; its interval says whether 0 is found.
+        let (err, width) = if t.abs() > 1e-9 * scale {
+            (
+                format!("{:>+8.3}%", 100.0 * (e.value - t) / t.abs()),
+                format!("{:>7.3}%", 100.0 * e.half_width / e.value.abs().max(1e-300)),
+            )
+        } else {
+            (format!("{:>9}", "(0)"), format!("{:>8}", "—"))
+        };
+        let _ = writeln!(
+            s,
+            "{:<44} {:>13.6e} {:>10.2e} {:>13.6e} {err} {width}  {}",
+            short,
+            e.value,
+            e.half_width,
+            t,
+            if e.contains(*t) { "yes" } else { "NO" }
+        );
+    }
     s
 }
 
@@ -382,7 +437,10 @@ impl ExcitedRun {
             .provenance
             .overrides
             .iter()
-            .find_map(|o| o.strip_prefix("identify.fourier.seed=").and_then(|v| v.parse().ok()))
+            .find_map(|o| {
+                o.strip_prefix("identify.fourier.seed=")
+                    .and_then(|v| v.parse().ok())
+            })
             .unwrap_or(0)
     }
 }

@@ -20,10 +20,10 @@
 
 pub mod accuracy;
 pub mod analysis;
+pub mod chain_identification;
 pub mod channels;
 pub mod experiment;
 pub mod figures;
-pub mod chain_identification;
 pub mod identification;
 pub mod input;
 pub mod outcome;

@@ -100,7 +100,9 @@ fn the_ur5_follows_13_to_21_within_its_model_error() {
     }
     // With the world's model (2 % heavy, friction 10 % low) and the plant's Coulomb friction:
     // the static offset they explain at the start, |J̄ᵀ Δg| + Σ|J̄ᵀ| Cf over Kd per axis.
-    let runs = run_cases_where("ur5-trajectory", &Knobs::default(), &[], |c| c == "paper" || c == "improved");
+    let runs = run_cases_where("ur5-trajectory", &Knobs::default(), &[], |c| {
+        c == "paper" || c == "improved"
+    });
     let (cfg, _) = case(&runs, "paper");
     let (plant, model, q0, jbt, _) = at_start(cfg);
     let g = |c: &SerialChain| DVector::from_column_slice(gravity(c, &mut c.data(), &q0).as_slice());
@@ -131,7 +133,9 @@ fn the_ur5_follows_13_to_21_within_its_model_error() {
 
 #[test]
 fn the_panda_presses_on_the_table_with_kz_times_depth() {
-    let runs = run_cases_where("panda-surface", &Knobs::default(), &[], |c| c == "paper" || c == "improved");
+    let runs = run_cases_where("panda-surface", &Knobs::default(), &[], |c| {
+        c == "paper" || c == "improved"
+    });
     for name in ["paper", "improved"] {
         let (cfg, out) = case(&runs, name);
         assert_eq!(out.joints, 7);

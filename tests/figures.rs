@@ -1,5 +1,5 @@
-//! `figures` runs the experiments and writes the sixteen PNGs (Figs. 6–11, 13, the four limit
-//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path, the identification's fit,
+//! `figures` runs the experiments and writes the seventeen PNGs (Figs. 6–11, 13, the four limit
+//! figures, the free-space tracking and Appendix 5's controllable space and least-energy path, the identification's fit, each chain's identification against its plant,
 //! the Panda's collision-detection threshold curve),
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
@@ -37,6 +37,7 @@ fn every_figure_is_written_as_a_png() {
             "controllable_space.png",
             "least_energy.png",
             "identification.png",
+            "chain-identification.png",
             "detection.png"
         ]
     );
@@ -83,6 +84,7 @@ fn every_figure_is_written_as_a_png() {
             "trajectory.png",
             "least_energy.png",
             "identification.png",
+            "chain-identification.png",
             "detection.png"
         ]
     );

@@ -282,11 +282,16 @@ fn every_controlled_world_runs_on_the_model_identified_from_its_plant() {
                     continue;
                 }
                 let arm = cfg.plant.urdf.as_ref().map_or("dd3".to_string(), |u| {
-                    let stem = std::path::Path::new(&u.file).file_stem().unwrap().to_string_lossy().into_owned();
+                    let stem = std::path::Path::new(&u.file)
+                        .file_stem()
+                        .unwrap()
+                        .to_string_lossy()
+                        .into_owned();
                     stem.split('_').next().unwrap().to_string()
                 });
                 assert!(
-                    file.ends_with(&format!("models/identified-{arm}.toml")) && !cfg.provenance.perfect_model,
+                    file.ends_with(&format!("models/identified-{arm}.toml"))
+                        && !cfg.provenance.perfect_model,
                     "{}: controls with `{file}`",
                     case.label()
                 );

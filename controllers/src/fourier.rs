@@ -198,7 +198,10 @@ pub struct Design {
 
 /// The links as segments between successive joint origins and the tip, after
 /// [`forward_kinematics`].
-fn segments(model: &SerialChain, data: &crate::chain::ChainData) -> Vec<(Vector3<f64>, Vector3<f64>)> {
+fn segments(
+    model: &SerialChain,
+    data: &crate::chain::ChainData,
+) -> Vec<(Vector3<f64>, Vector3<f64>)> {
     let n = model.dof();
     (0..n)
         .map(|i| {
@@ -214,7 +217,12 @@ fn segments(model: &SerialChain, data: &crate::chain::ChainData) -> Vec<(Vector3
 
 /// The distance between segments [p1, q1] and [p2, q2] (Ericson, *Real-Time Collision
 /// Detection*, 2005, §5.1.9).
-pub fn segment_distance(p1: Vector3<f64>, q1: Vector3<f64>, p2: Vector3<f64>, q2: Vector3<f64>) -> f64 {
+pub fn segment_distance(
+    p1: Vector3<f64>,
+    q1: Vector3<f64>,
+    p2: Vector3<f64>,
+    q2: Vector3<f64>,
+) -> f64 {
     let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
     let (a, e, f) = (d1.dot(&d1), d2.dot(&d2), d2.dot(&r));
     let eps = 1e-18;
@@ -274,7 +282,10 @@ impl<'a> Limits<'a> {
         }
         let plane_checked = segs
             .iter()
-            .map(|s| spec.keep_above_z_m.is_some_and(|z| s.1.z > z + spec.link_radius_m))
+            .map(|s| {
+                spec.keep_above_z_m
+                    .is_some_and(|z| s.1.z > z + spec.link_radius_m)
+            })
             .collect();
         Self {
             model,
@@ -290,7 +301,8 @@ impl<'a> Limits<'a> {
     fn worst(&self, ex: &FourierExcitation, data: &mut crate::chain::ChainData) -> [f64; 4] {
         let n = self.model.dof();
         let total = ex.ramp_s + ex.period_s();
-        let steps = self.spec.samples + (self.spec.samples as f64 * ex.ramp_s * ex.base_hz).ceil() as usize;
+        let steps =
+            self.spec.samples + (self.spec.samples as f64 * ex.ramp_s * ex.base_hz).ceil() as usize;
         let (mut range, mut speed, mut torque, mut geometry) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for k in 0..=steps {
             let t = ex.start_s + total * k as f64 / steps as f64;
@@ -319,7 +331,12 @@ impl<'a> Limits<'a> {
                 }
             }
         }
-        [range.max(speed).max(torque).max(geometry), range, speed, torque]
+        [
+            range.max(speed).max(torque).max(geometry),
+            range,
+            speed,
+            torque,
+        ]
     }
 }
 
@@ -350,7 +367,9 @@ pub fn condition(
         }
     }
     let sv = w.singular_values();
-    let (max, min) = sv.iter().fold((0.0f64, f64::INFINITY), |(a, b), &s| (a.max(s), b.min(s)));
+    let (max, min) = sv
+        .iter()
+        .fold((0.0f64, f64::INFINITY), |(a, b), &s| (a.max(s), b.min(s)));
     if min > 0.0 {
         max / min
     } else {
@@ -360,7 +379,11 @@ pub fn condition(
 
 /// The design: the coefficient direction `c` scaled by the largest factor (bisection, 12 steps)
 /// that keeps it within every limit, or None where even a twentieth of it breaks one.
-fn scaled(limits: &Limits, base: &FourierExcitation, data: &mut crate::chain::ChainData) -> Option<(FourierExcitation, [f64; 4])> {
+fn scaled(
+    limits: &Limits,
+    base: &FourierExcitation,
+    data: &mut crate::chain::ChainData,
+) -> Option<(FourierExcitation, [f64; 4])> {
     let at = |alpha: f64| {
         let mut e = *base;
         for s in e.series.iter_mut().take(e.joints) {
@@ -540,7 +563,10 @@ mod tests {
             v += xdd * h;
             t += h;
             let (xp, vp, _) = e.at(0, t);
-            assert!((x - xp).abs() < 1e-6 && (v - vp).abs() < 1e-6, "at {t}: {x} {xp} {v} {vp}");
+            assert!(
+                (x - xp).abs() < 1e-6 && (v - vp).abs() < 1e-6,
+                "at {t}: {x} {xp} {v} {vp}"
+            );
         }
         // Periodic after the blend.
         let (a, b) = (e.at(0, 3.5), e.at(0, 8.5));
@@ -552,13 +578,33 @@ mod tests {
     #[test]
     fn segment_distances() {
         let v = Vector3::new;
-        let d = segment_distance(v(-1.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, -1.0, 0.0), v(0.0, 1.0, 0.0));
+        let d = segment_distance(
+            v(-1.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(0.0, -1.0, 0.0),
+            v(0.0, 1.0, 0.0),
+        );
         assert!(d.abs() < 1e-15);
-        let d = segment_distance(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, 0.5, 0.0), v(1.0, 0.5, 0.0));
+        let d = segment_distance(
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(0.0, 0.5, 0.0),
+            v(1.0, 0.5, 0.0),
+        );
         assert!((d - 0.5).abs() < 1e-15);
-        let d = segment_distance(v(-1.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(0.0, -1.0, 0.3), v(0.0, 1.0, 0.3));
+        let d = segment_distance(
+            v(-1.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(0.0, -1.0, 0.3),
+            v(0.0, 1.0, 0.3),
+        );
         assert!((d - 0.3).abs() < 1e-15);
-        let d = segment_distance(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), v(2.0, 0.0, 0.0), v(3.0, 0.0, 0.0));
+        let d = segment_distance(
+            v(0.0, 0.0, 0.0),
+            v(1.0, 0.0, 0.0),
+            v(2.0, 0.0, 0.0),
+            v(3.0, 0.0, 0.0),
+        );
         assert!((d - 1.0).abs() < 1e-15);
     }
 }

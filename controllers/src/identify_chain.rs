@@ -50,8 +50,7 @@
 use crate::chain::SerialChain;
 use crate::identify_ls::{DriveBelief, EdgeTrack, Estimate, MotorTorque};
 use crate::regressor::{
-    identification_parameters, joint_torque_regressor, IdentBase, EXTRA_PER_JOINT,
-    PARAMS_PER_LINK,
+    identification_parameters, joint_torque_regressor, IdentBase, EXTRA_PER_JOINT, PARAMS_PER_LINK,
 };
 use crate::sensor::{EncoderSample, EncoderSpec};
 use nalgebra::{DMatrix, DVector, Matrix3, SymmetricEigen, Vector3};
@@ -146,7 +145,8 @@ fn rigid_terms(
     let yp = joint_torque_regressor(free, data, q, &zero, qd).clone();
     let vmax = qd.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(1e-3);
     let eps = 1e-5 / vmax;
-    let shifted = |sign: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, v)| a + sign * eps * v).collect() };
+    let shifted =
+        |sign: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, v)| a + sign * eps * v).collect() };
     let hi = joint_torque_regressor(free, data, &shifted(1.0), &zero, qd).clone();
     let lo = joint_torque_regressor(free, data, &shifted(-1.0), &zero, qd).clone();
     let yv = joint_torque_regressor(model, data, q, qd, &zero);
@@ -224,7 +224,10 @@ pub fn rows(
     opts: &ChainLsOptions,
 ) -> Result<Rows, ChainLsError> {
     let n = model.dof();
-    if let Some(t) = log.iter().find(|t| t.samples.len() != n || t.tau_cmd_nm.len() != n) {
+    if let Some(t) = log
+        .iter()
+        .find(|t| t.samples.len() != n || t.tau_cmd_nm.len() != n)
+    {
         return Err(ChainLsError::Joints {
             got: t.samples.len().min(t.tau_cmd_nm.len()),
             dof: n,
@@ -281,7 +284,9 @@ pub fn rows(
             }
             let slowest = [t_a, t_b, t_c]
                 .iter()
-                .map(|&t| state(t).map(|(_, v)| v.iter().fold(f64::INFINITY, |a, v| a.min(v.abs()))))
+                .map(|&t| {
+                    state(t).map(|(_, v)| v.iter().fold(f64::INFINITY, |a, v| a.min(v.abs())))
+                })
                 .try_fold(f64::INFINITY, |a, v| v.map(|v| a.min(v)))?;
             if slowest < opts.min_speed_rad_s {
                 return None;
@@ -354,7 +359,9 @@ pub fn fit(rows: &Rows, base: &IdentBase, hac_lags: usize) -> Result<ChainFit, C
     };
     let (x0, ..) = solve(&vec![1.0; n]).ok_or(ChainLsError::Singular)?;
     let resid_of = |x: &DVector<f64>| -> Vec<f64> {
-        let pred = DVector::from_fn(m, |i, _| (0..r).map(|j| a[(i, j)] / scale[j] * x[j]).sum::<f64>());
+        let pred = DVector::from_fn(m, |i, _| {
+            (0..r).map(|j| a[(i, j)] / scale[j] * x[j]).sum::<f64>()
+        });
         let e = &rows.b - pred;
         (0..n)
             .map(|k| {
@@ -429,7 +436,12 @@ pub fn prediction_error(rows: &Rows, x: &DVector<f64>) -> Vec<f64> {
     let n = rows.dof;
     let err = residual_per_joint(rows, &(&rows.a * x));
     (0..n)
-        .map(|k| err[k] / rms((k..rows.b.len()).step_by(n).map(|i| rows.b[i] / rows.half_s)))
+        .map(|k| {
+            err[k]
+                / rms((k..rows.b.len())
+                    .step_by(n)
+                    .map(|i| rows.b[i] / rows.half_s))
+        })
         .collect()
 }
 
@@ -493,7 +505,9 @@ fn metric_inverse(prior: &SerialChain, x0: &DVector<f64>) -> DMatrix<f64> {
     let mut w = DMatrix::zeros(cols, cols);
     for i in 0..n {
         let k = PARAMS_PER_LINK * i;
-        let size = pseudo_inertia(&x0.as_slice()[k..k + PARAMS_PER_LINK]).norm_squared().max(1e-12);
+        let size = pseudo_inertia(&x0.as_slice()[k..k + PARAMS_PER_LINK])
+            .norm_squared()
+            .max(1e-12);
         // Q_i = Lᵀ L, L: π_i ↦ vec J (linear).
         let mut l = DMatrix::zeros(16, PARAMS_PER_LINK);
         for c in 0..PARAMS_PER_LINK {
@@ -505,8 +519,11 @@ fn metric_inverse(prior: &SerialChain, x0: &DVector<f64>) -> DMatrix<f64> {
             }
         }
         let q = l.transpose() * l / size;
-        let qi = q.try_inverse().unwrap_or_else(|| DMatrix::identity(PARAMS_PER_LINK, PARAMS_PER_LINK));
-        w.view_mut((k, k), (PARAMS_PER_LINK, PARAMS_PER_LINK)).copy_from(&qi);
+        let qi = q
+            .try_inverse()
+            .unwrap_or_else(|| DMatrix::identity(PARAMS_PER_LINK, PARAMS_PER_LINK));
+        w.view_mut((k, k), (PARAMS_PER_LINK, PARAMS_PER_LINK))
+            .copy_from(&qi);
     }
     for e in PARAMS_PER_LINK * n..cols {
         w[(e, e)] = scales[e] * scales[e];
@@ -653,9 +670,15 @@ pub fn with_parameters(model: &SerialChain, x: &DVector<f64>) -> SerialChain {
         let h = Vector3::new(x[k + 1], x[k + 2], x[k + 3]);
         let com = if m != 0.0 { h / m } else { Vector3::zeros() };
         let io = Matrix3::new(
-            x[k + 4], x[k + 5], x[k + 7], //
-            x[k + 5], x[k + 6], x[k + 8], //
-            x[k + 7], x[k + 8], x[k + 9],
+            x[k + 4],
+            x[k + 5],
+            x[k + 7], //
+            x[k + 5],
+            x[k + 6],
+            x[k + 8], //
+            x[k + 7],
+            x[k + 8],
+            x[k + 9],
         );
         j.mass_kg = m;
         j.com_m = com;

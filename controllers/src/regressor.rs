@@ -199,8 +199,9 @@ pub const EXTRA_PER_JOINT: usize = 3;
 /// The names of the identification's parameters, link by link then joint by joint (1-based):
 /// `m3`, `mcx3`, …, `Izz3`; `Ja3`, `D3`, `Cf3`.
 pub fn parameter_names(dof: usize) -> Vec<String> {
-    const INERTIAL: [&str; PARAMS_PER_LINK] =
-        ["m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz"];
+    const INERTIAL: [&str; PARAMS_PER_LINK] = [
+        "m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+    ];
     let mut v = Vec::new();
     for i in 1..=dof {
         v.extend(INERTIAL.iter().map(|n| format!("{n}{i}")));
@@ -387,7 +388,12 @@ impl IdentBase {
                 for (d, &j) in self.base.dependent.iter().enumerate() {
                     let b = self.base.beta[(k, d)];
                     if b.abs() > 1e-9 {
-                        s.push_str(&format!(" {} {:.4}·{}", if b < 0.0 { "−" } else { "+" }, b.abs(), names[j]));
+                        s.push_str(&format!(
+                            " {} {:.4}·{}",
+                            if b < 0.0 { "−" } else { "+" },
+                            b.abs(),
+                            names[j]
+                        ));
                     }
                 }
                 s

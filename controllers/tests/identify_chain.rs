@@ -7,7 +7,8 @@ use common::skew_chain;
 use controllers::chain::SerialChain;
 use controllers::fourier::{FourierExcitation, FourierJoint, MAX_JOINTS};
 use controllers::identify_chain::{
-    consistency, consistent_from_base, fit, prior_scales, standard_from_base, window, with_parameters, Rows,
+    consistency, consistent_from_base, fit, prior_scales, standard_from_base, window,
+    with_parameters, Rows,
 };
 use controllers::regressor::{identification_parameters, identification_row, IdentBase};
 use controllers::seeded::Uniform;
@@ -47,14 +48,27 @@ fn motion(n: usize, seed: u64) -> FourierExcitation {
 
 /// ∫K τ over [t_a, t_a + 2ℓ] of the exact torque (inverse dynamics, armature, friction) along
 /// the motion, by Simpson's rule on a grid 50 times finer than the rows'.
-fn kernel_torque(model: &SerialChain, ex: &FourierExcitation, x: &DVector<f64>, t_a: f64, len: f64) -> DVector<f64> {
+fn kernel_torque(
+    model: &SerialChain,
+    ex: &FourierExcitation,
+    x: &DVector<f64>,
+    t_a: f64,
+    len: f64,
+) -> DVector<f64> {
     let mut data = model.data();
     let steps = 2000;
     let h = 2.0 * len / steps as f64;
     let mut acc = DVector::zeros(model.dof());
     for k in 0..=steps {
         let t = t_a + k as f64 * h;
-        let w = if k == 0 || k == steps { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 } * h / 3.0;
+        let w = if k == 0 || k == steps {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        } * h
+            / 3.0;
         let kern = 1.0 - ((t - t_a) / len - 1.0).abs();
         let (q, qd, qdd) = ex.plan(t);
         acc += (w * kern) * (identification_row(model, &mut data, &q, &qd, &qdd) * x);
@@ -80,7 +94,9 @@ fn exact_rows(model: &SerialChain, ex: &FourierExcitation, x: &DVector<f64>, len
         let one_way = (0..=20).all(|k| {
             let (_, v0, _) = ex.plan(t_a);
             let (_, v, _) = ex.plan(t_a + 2.0 * len * k as f64 / 20.0);
-            v.iter().zip(&v0).all(|(v, v0)| v * v0 > 0.0 && v.abs() > 0.05)
+            v.iter()
+                .zip(&v0)
+                .all(|(v, v0)| v * v0 > 0.0 && v.abs() > 0.05)
         });
         if one_way {
             a.push(window(model, &free, &mut data, &state, t_a, len, 20).unwrap());
@@ -96,7 +112,14 @@ fn exact_rows(model: &SerialChain, ex: &FourierExcitation, x: &DVector<f64>, len
         am.view_mut((w * n, 0), (n, cols)).copy_from(&a[w]);
         bm.rows_mut(w * n, n).copy_from(&b[w]);
     }
-    Rows { a: am, b: bm, dof: n, used, total, half_s: len }
+    Rows {
+        a: am,
+        b: bm,
+        dof: n,
+        used,
+        total,
+        half_s: len,
+    }
 }
 
 /// The rows' equation A x = ∫K τ holds on the exact motion to Simpson's error: the momentum
@@ -127,7 +150,13 @@ fn the_fit_recovers_the_base_parameters() {
     let truth = base.project(&x);
     for (k, (e, t)) in f.estimates.iter().zip(truth.iter()).enumerate() {
         let scale = truth.amax() * 1e-6 + t.abs() * 1e-5;
-        assert!((e.value - t).abs() <= scale, "{}: {} vs {}", base.names()[k], e.value, t);
+        assert!(
+            (e.value - t).abs() <= scale,
+            "{}: {} vs {}",
+            base.names()[k],
+            e.value,
+            t
+        );
     }
     // The skew chain's first axis is general: its armature groups with link 1's inertia about
     // it; every other joint's is its own.
@@ -147,12 +176,28 @@ fn the_fit_recovers_the_base_parameters() {
     let pi_b = DVector::from_iterator(base.len(), f.estimates.iter().map(|e| e.value));
     // The nearest set in a diagonal metric puts link 1's grouped armature into its inertia
     // about axis 1 and breaks its triangle inequality; the alternating projections do not.
-    let near = standard_from_base(&base, &pi_b, &identification_parameters(&prior), &prior_scales(&prior)).unwrap();
+    let near = standard_from_base(
+        &base,
+        &pi_b,
+        &identification_parameters(&prior),
+        &prior_scales(&prior),
+    )
+    .unwrap();
     assert!((base.project(&near) - &pi_b).amax() <= 1e-9 * pi_b.amax());
-    let widths = DVector::from_iterator(base.len(), f.estimates.iter().map(|e| e.half_width.max(1e-12)));
+    let widths = DVector::from_iterator(
+        base.len(),
+        f.estimates.iter().map(|e| e.half_width.max(1e-12)),
+    );
     let c = consistent_from_base(&base, &pi_b, &widths, &prior, 500);
-    assert!(c.exact, "no consistent set reproducing the base in 500 iterations");
+    assert!(
+        c.exact,
+        "no consistent set reproducing the base in 500 iterations"
+    );
     assert!((base.project(&c.x) - &pi_b).amax() <= 1e-9 * pi_b.amax());
     let checks = consistency(&with_parameters(&model, &c.x));
-    assert!(checks.iter().all(|c| c.failures.is_empty()), "{checks:?} after {}", c.iterations);
+    assert!(
+        checks.iter().all(|c| c.failures.is_empty()),
+        "{checks:?} after {}",
+        c.iterations
+    );
 }

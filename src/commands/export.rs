@@ -47,6 +47,22 @@ pub fn run(common: &Common, urdf: &Path, states: Option<(usize, &Path)>) -> anyh
         },
         plant.gravity_m_s2
     );
+    // A URDF arm's plant is its file under [plant.joints] and [plant.deviation]: the chain as
+    // the simulator runs it, which its file alone is not.
+    let comment = match &plant.urdf {
+        Some(u) => format!(
+            "written by ddarm export, world {name}: the plant's own chain of {} ({} joints) as the simulator runs it — the file's links under [plant.deviation] and [plant.joints] ({}); gravity {} m/s² along −z; the plant's armature and output chain are not in URDF",
+            u.file,
+            chain.dof(),
+            case.cfg
+                .provenance
+                .plant_deviation
+                .as_deref()
+                .unwrap_or("no deviation"),
+            plant.gravity_m_s2
+        ),
+        None => comment,
+    };
     write_text(urdf, &to_urdf(&chain, &robot, range, &comment))?;
     println!(
         "urdf       {} ({} joints, {:.4} kg)",

@@ -2,13 +2,13 @@
 //! parameter against the plant's, writes the model file and a recording of the runs and the fit.
 
 use super::Common;
+use ddarm::chain_identification::{identify_chain, report_chain, write_model_chain, ChainRun};
 use ddarm::experiment::recording;
 pub use ddarm::identification::Method;
 use ddarm::identification::{
     identify, identify_least_squares, report, report_ls, write_model, write_model_ls, JointRun,
     LsRun,
 };
-use ddarm::chain_identification::{identify_chain, report_chain, write_model_chain, ChainRun};
 use ddarm::input::World;
 use ddarm::output::check_writable;
 use ddarm::output::stream::write_rrd;
@@ -19,7 +19,11 @@ use std::time::Instant;
 /// `ddarm identify`: identifies the plant of `common.world` (default `free-swing-friction`)
 /// by `method`, prints the fit against the truth, writes the model file (the method's own
 /// default unless `model_out` names one) and a recording of the runs.
-pub fn run(common: &Common, method: Option<Method>, model_out: Option<&Path>) -> anyhow::Result<()> {
+pub fn run(
+    common: &Common,
+    method: Option<Method>,
+    model_out: Option<&Path>,
+) -> anyhow::Result<()> {
     let name = common
         .world
         .clone()
@@ -170,8 +174,18 @@ fn write_ls_recording(out_path: &Path, world_name: &str, r: &LsRun) -> anyhow::R
 /// side, and per joint the validation's window-mean torque against the identified model's
 /// prediction (`identify/jointN/validation`: points are (applied, predicted), the line y = x).
 fn write_chain_recording(out_path: &Path, world_name: &str, r: &ChainRun) -> anyhow::Result<()> {
-    let mut fitted = recording(&r.fitted.cfg, "excitation/", &r.fitted.out.trace, &r.fitted.out.scene);
-    let val = recording(&r.validation.cfg, "validation/", &r.validation.out.trace, &r.validation.out.scene);
+    let mut fitted = recording(
+        &r.fitted.cfg,
+        "excitation/",
+        &r.fitted.out.trace,
+        &r.fitted.out.scene,
+    );
+    let val = recording(
+        &r.validation.cfg,
+        "validation/",
+        &r.validation.out.trace,
+        &r.validation.out.scene,
+    );
     let rows = &r.validation.rows;
     let x = controllers::regressor::identification_parameters(&r.identified);
     let pred = &rows.a * &x;
@@ -180,7 +194,12 @@ fn write_chain_recording(out_path: &Path, world_name: &str, r: &ChainRun) -> any
         .map(|j| {
             let pts: Vec<[f32; 2]> = (j..rows.b.len())
                 .step_by(n)
-                .map(|i| [(rows.b[i] / rows.half_s) as f32, (pred[i] / rows.half_s) as f32])
+                .map(|i| {
+                    [
+                        (rows.b[i] / rows.half_s) as f32,
+                        (pred[i] / rows.half_s) as f32,
+                    ]
+                })
                 .collect();
             let m = pts.iter().fold(0.0f32, |a, p| a.max(p[0].abs()));
             Plot2D {

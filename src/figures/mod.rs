@@ -12,6 +12,7 @@
 //! | 13 | `collision` | pendulum angle, every case | free swing after the impact model's momentum p = (1+e) m_red v |
 //! | limit | `link2-step` over ξ × T, paper and improved chain | realised ζ | ζ_eff ≈ ζ − (1 − ξ)/(2ξ)·ωτ, τ the paper chain's lag |
 //! | limit, contact | `obstacle` on the paper's numbers over surface stiffness × ξ, both chains and the force-sensor bound | longest gap in contact | contact kept: no gap over 50 ms |
+//! | chain-identification | `panda-identify`, `ur5-identify`, `dd3-identify` (`identify` on each) | base parameters against the plant's with their intervals; a validation run's window-mean torque, identified model and prior | the plant's values (the bounds: 1 % on the sharp parameters, 1 % RMS on the validation torque) |
 //! | detection | `panda-collision`, its strike and 600 s of its path with no obstacle, both chains | delay after the true contact and false alarms per hour, over a scale of the thresholds | none (the world's claim at × 1: no false alarm) |
 //! | limit, rigid | `surface` over ξ: paper chain, improved chain, improved law with a force sensor | mean normal force / Kz × depth | M > Λ/2 ([`crate::analysis::contact`]) |
 //!
@@ -20,6 +21,7 @@
 //! θ̇₀ = p L / I_pivot, ω = √(m g L / I_pivot).
 
 mod app5;
+mod chain_identification;
 mod coulomb;
 pub mod detection;
 mod figure;
@@ -36,7 +38,7 @@ type Draw = fn(&Drawing<'_>) -> Result<Vec<Figure>, FigureError>;
 
 /// Every figure `figures` draws, in order: its name (`--only`), whether it draws the cases of
 /// its worlds (so that `--case` applies to it; the others sweep a grid or identify), and how.
-pub const FIGURES: [(&str, bool, Draw); 15] = [
+pub const FIGURES: [(&str, bool, Draw); 16] = [
     ("fig6", true, |d| Ok(vec![paper::fig6(d)?])),
     ("fig7", true, |d| Ok(vec![paper::fig7(d)?])),
     ("fig8", true, |d| Ok(vec![paper::fig8(d)?])),
@@ -62,6 +64,9 @@ pub const FIGURES: [(&str, bool, Draw); 15] = [
     ("least-energy", true, |d| Ok(vec![app5::least_energy(d)?])),
     ("identification", false, |d| {
         Ok(vec![identification::identification(d.dir)?])
+    }),
+    ("chain-identification", false, |d| {
+        Ok(vec![chain_identification::chain_identification(d.dir)?])
     }),
     ("detection", false, |d| {
         Ok(vec![detection::detection(d.dir)?])

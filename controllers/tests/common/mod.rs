@@ -134,4 +134,3 @@ pub fn skew_chain(rng: &mut controllers::seeded::Uniform) -> controllers::chain:
         coulomb_band_rad_s: 0.0,
     }
 }
-

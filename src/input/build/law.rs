@@ -221,7 +221,9 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
     let link3 = plant.link3;
     let c = &s.controller;
     let t = &c.target;
-    if plant.urdf.is_some() && !matches!(c.law, LawKind::None | LawKind::Cartesian | LawKind::Excite) {
+    if plant.urdf.is_some()
+        && !matches!(c.law, LawKind::None | LawKind::Cartesian | LawKind::Excite)
+    {
         return Err(world.invalid(
             "controller.law",
             format!(
@@ -395,7 +397,11 @@ pub fn excite_chain(
     let max_speed = per_joint("max_speed_rad_s", &f.max_speed_rad_s)?;
     let kp = per_joint("kp_nm_rad", &f.kp_nm_rad)?;
     let kd = per_joint("kd_nms_rad", &f.kd_nms_rad)?;
-    let margin = check_nonneg(world, "identify.fourier.range_margin_rad", f.range_margin_rad)?;
+    let margin = check_nonneg(
+        world,
+        "identify.fourier.range_margin_rad",
+        f.range_margin_rad,
+    )?;
     let ranges: Vec<[f64; 2]> = match (&f.range_rad, urdf_range) {
         (Some(r), _) => {
             if r.len() != n {
@@ -410,7 +416,9 @@ pub fn excite_chain(
         (None, None) => {
             return Err(world.invalid(
                 "identify.fourier.range_rad",
-                format!("the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"),
+                format!(
+                    "the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"
+                ),
             ))
         }
     };
@@ -420,7 +428,10 @@ pub fn excite_chain(
         let (lo, hi) = if lo.is_finite() && hi.is_finite() {
             (lo, hi)
         } else {
-            (start[i] - std::f64::consts::PI, start[i] + std::f64::consts::PI)
+            (
+                start[i] - std::f64::consts::PI,
+                start[i] + std::f64::consts::PI,
+            )
         };
         if hi - lo <= 2.0 * margin {
             return Err(world.invalid(

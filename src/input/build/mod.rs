@@ -56,7 +56,8 @@ impl World {
             let [t2, t3] = q0_abs_rad;
             std::iter::once(q0_axis1_rad).chain([t2, t3 - t2]).collect()
         };
-        let spatial = spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad, &q0_chain)?;
+        let spatial =
+            spatial_control(world, knobs, &plant, &model, plane, &q0_urdf_rad, &q0_chain)?;
         let collision = law::collision(world, plant.joints(), r.control_ns as f64 * 1e-9)?;
         // Ω's torque layer along the path is the planar arm's (analysis::space); the 3-DOF arm
         // is not checked against it.
@@ -189,7 +190,8 @@ fn spatial_control(
                 };
                 let chain = match file {
                     Some(f) => {
-                        let mut c = controllers::chain::SerialChain::dd3(model, &link1, plant.rod_radius_m);
+                        let mut c =
+                            controllers::chain::SerialChain::dd3(model, &link1, plant.rod_radius_m);
                         model::apply_chain_file(world, &f, &mut c)?;
                         Some(std::sync::Arc::new(c))
                     }

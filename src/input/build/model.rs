@@ -189,11 +189,12 @@ pub fn apply_chain_file(
     }
     for (j, f) in chain.joints.iter_mut().zip(&file.joint) {
         let key = format!("model.file: joint {}", f.name);
-        let numbers = f
-            .com_m
-            .iter()
-            .chain(&f.inertia_kgm2)
-            .chain([&f.mass_kg, &f.armature_kgm2, &f.viscous_nms_rad, &f.coulomb_nm]);
+        let numbers = f.com_m.iter().chain(&f.inertia_kgm2).chain([
+            &f.mass_kg,
+            &f.armature_kgm2,
+            &f.viscous_nms_rad,
+            &f.coulomb_nm,
+        ]);
         if numbers.into_iter().any(|v| !v.is_finite()) {
             return Err(world.invalid(&key, "every value must be a finite number"));
         }
@@ -202,11 +203,17 @@ pub fn apply_chain_file(
         if f.mass_kg <= 0.0 || inertia.cholesky().is_none() {
             return Err(world.invalid(
                 &key,
-                format!("mass_kg must be > 0 and inertia_kgm2 positive definite (got {} kg, {:?})", f.mass_kg, f.inertia_kgm2),
+                format!(
+                    "mass_kg must be > 0 and inertia_kgm2 positive definite (got {} kg, {:?})",
+                    f.mass_kg, f.inertia_kgm2
+                ),
             ));
         }
         if f.armature_kgm2 < 0.0 || f.viscous_nms_rad < 0.0 || f.coulomb_nm < 0.0 {
-            return Err(world.invalid(&key, "armature_kgm2, viscous_nms_rad and coulomb_nm must be ≥ 0"));
+            return Err(world.invalid(
+                &key,
+                "armature_kgm2, viscous_nms_rad and coulomb_nm must be ≥ 0",
+            ));
         }
         j.mass_kg = f.mass_kg;
         j.com_m = nalgebra::Vector3::from(f.com_m);

@@ -224,13 +224,15 @@ fn deviate(
         j.com_m += dc;
         let eig = nalgebra::SymmetricEigen::new(j.inertia_com_kgm2);
         let l = eig.eigenvalues;
-        let mut sigma = [0usize, 1, 2].map(|k| 0.5 * (l[(k + 1) % 3] + l[(k + 2) % 3] - l[k]).max(0.0));
+        let mut sigma =
+            [0usize, 1, 2].map(|k| 0.5 * (l[(k + 1) % 3] + l[(k + 2) % 3] - l[k]).max(0.0));
         for s in &mut sigma {
             *s *= 1.0 + 0.01 * d.inertia_pct * u();
         }
         let lam = nalgebra::Vector3::from_fn(|k, _| sigma[(k + 1) % 3] + sigma[(k + 2) % 3]);
-        j.inertia_com_kgm2 =
-            eig.eigenvectors * nalgebra::Matrix3::from_diagonal(&lam) * eig.eigenvectors.transpose();
+        j.inertia_com_kgm2 = eig.eigenvectors
+            * nalgebra::Matrix3::from_diagonal(&lam)
+            * eig.eigenvectors.transpose();
         j.armature_kgm2 *= 1.0 + 0.01 * d.armature_pct * u();
         j.viscous_nms_rad *= 1.0 + 0.01 * d.friction_pct * u();
         j.coulomb_nm *= 1.0 + 0.01 * d.friction_pct * u();
