@@ -150,6 +150,38 @@ fn comparison_tab(runs: &[RunRecording<'_>]) -> ContainerLike {
     };
     let any = |c: &str| runs.iter().any(|r| has(r, c));
     let mut views = Vec::new();
+    // An identification's recording: its fit's plots first (the chain identification's
+    // validation per joint, the releases' (A10) lines, the friction against rate), then its
+    // runs' torques; it has no X0 to follow or contact to judge.
+    if runs.iter().any(|r| !r.plots.is_empty()) {
+        for r in runs {
+            for plot in &r.plots {
+                let entity = format!("/{}{}", r.prefix, plot.entity);
+                views.push(
+                    Spatial2DView::new(plot.entity.as_str())
+                        .with_origin(entity.as_str())
+                        .into(),
+                );
+            }
+        }
+        views.push(series(
+            "every motor's torque (N·m): commanded, every run",
+            &runs
+                .iter()
+                .flat_map(|r| {
+                    (1..=crate::params::MAX_JOINTS)
+                        .map(|j| channels::TAU_CMD_NM.joint(j))
+                        .filter(|c| has(r, c))
+                        .map(|c| format!("/{}{c}", r.prefix))
+                        .collect::<Vec<_>>()
+                })
+                .collect::<Vec<_>>(),
+        ));
+        return Grid::new(views)
+            .with_grid_columns(3)
+            .with_name("compare")
+            .into();
+    }
     if any(channels::THEORY_Q2_RAD) {
         views.push(series(
             "joint 2 (rad): every case beside its ideal response (28)",
