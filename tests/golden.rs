@@ -67,8 +67,20 @@ fn every_world_matches_its_golden() {
     let dir = golden_dir();
     let mut failures = String::new();
     let mut checked = 0;
-    for (world, _) in list_worlds() {
-        for (name, actual) in runs(&world, &[]) {
+    // Every world's runs, the worlds in parallel (the test's wall time is its slowest
+    // world's share of the cores, not their sum); compared in the worlds' order.
+    let all: Vec<(String, Vec<(String, Golden)>)> = {
+        use rayon::prelude::*;
+        list_worlds()
+            .into_par_iter()
+            .map(|(world, _)| {
+                let r = runs(&world, &[]);
+                (world, r)
+            })
+            .collect()
+    };
+    for (world, world_runs) in all {
+        for (name, actual) in world_runs {
             let golden = dir.join(format!("{name}.csv"));
             let actual_path = dir.join(format!("{name}.actual.csv"));
             if bless.contains(&world) {

@@ -32,7 +32,23 @@ pub enum Residual {
     Momentum {
         /// f_O, Hz.
         hz: f64,
+        /// The joint rates its momentum p = M q̇ is built on.
+        velocity: ObserverVelocity,
     },
+}
+
+/// The joint rates a momentum observer is fed (issue 39).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObserverVelocity {
+    /// The chain's own estimate: the paper chain's pulse-interval rate, the improved chain's
+    /// edge Kalman filter's.
+    Estimate,
+    /// The pulse-interval rate of the paper's estimator (the last pulse's length) on either
+    /// chain: on the improved chain, run beside its Kalman filter. The Kalman filter's q̇ jumps
+    /// where a joint reverses (its model's Coulomb sign flips with the estimate), and a jump in
+    /// q̇ is a jump in M q̇, so the observer's residual spikes there; the pulse-interval rate
+    /// reads the edges alone.
+    PulseInterval,
 }
 
 /// What the arm does once a collision is declared.
@@ -86,7 +102,7 @@ impl CollisionDetector {
         for &t in &cfg.thresholds_nm {
             crate::error::require_positive("collision thresholds_nm", t)?;
         }
-        if let Residual::Momentum { hz } = cfg.residual {
+        if let Residual::Momentum { hz, .. } = cfg.residual {
             crate::error::require_positive("collision momentum_hz", hz)?;
         }
         Ok(Self {

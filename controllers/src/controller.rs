@@ -238,6 +238,9 @@ pub struct Controller<const N: usize, const T: usize> {
     weight: f64,
     /// The stencil's θ̈ beside the Kalman filter, for the fallback's paper law.
     stencil_qdd: [f64; N],
+    /// The paper estimator's state this tick (pulse-interval rates), for a momentum observer
+    /// fed them ([`crate::collision::ObserverVelocity::PulseInterval`]).
+    pulse_est: [JointEstimate; N],
     /// The held-contact force of each of the last ticks in `force_window_s`, oldest first.
     window: VecDeque<SVector<f64, T>>,
     momentum: Option<MomentumCore<N>>,
@@ -422,6 +425,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
             weight: detector.map_or(1.0, |d| d.weight()),
             detector,
             stencil_qdd: [0.0; N],
+            pulse_est: [JointEstimate::default(); N],
             window: VecDeque::new(),
             momentum: match cfg.control.momentum_hz {
                 Some(f) => Some(MomentumCore::new(f, cfg.control.period_s)?),
@@ -440,7 +444,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 Some(c) => Some((
                     CollisionDetector::new(c.clone(), N)?,
                     match c.residual {
-                        Residual::Momentum { hz } => {
+                        Residual::Momentum { hz, .. } => {
                             Some(MomentumCore::new(hz, cfg.control.period_s)?)
                         }
                         Residual::Model => None,
@@ -606,7 +610,16 @@ impl<const N: usize, const T: usize> Controller<N, T> {
     ) -> Option<([f64; N], f64, bool)> {
         let observer = self.detection.as_ref()?.1.is_some();
         let r = if observer {
-            let (p, model_part) = self.momentum_terms(est, s);
+            let (p, model_part) = if self.pulse_observer() {
+                // On the pulse-interval rates: the model's terms at that state.
+                let pe = self.pulse_est;
+                let q = SVector::<f64, N>::from_fn(|i, _| pe[i].q_rad);
+                let qd = SVector::<f64, N>::from_fn(|i, _| pe[i].qd_rad_s);
+                let sp = self.dynamics(&q, &qd);
+                self.momentum_terms(&pe, &sp)
+            } else {
+                self.momentum_terms(est, s)
+            };
             let core = self.detection.as_mut()?.1.as_mut()?;
             core.update(p, model_part, acted)
         } else {
@@ -616,6 +629,19 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let (det, _) = self.detection.as_mut()?;
         let (_, declared) = det.update(self.now_clock, &r);
         Some((r, det.window_peak(), declared))
+    }
+
+    /// Whether collision detection's momentum observer is fed the pulse-interval rates.
+    fn pulse_observer(&self) -> bool {
+        self.detection.as_ref().is_some_and(|(d, _)| {
+            matches!(
+                d.config().residual,
+                Residual::Momentum {
+                    velocity: crate::collision::ObserverVelocity::PulseInterval,
+                    ..
+                }
+            )
+        })
     }
 
     /// The reaction's torque once a collision is declared ([`Reaction`]) on the estimate.
@@ -1050,11 +1076,12 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         match measured {
             Measurements::Encoders(samples) if self.kalmans.is_some() => {
                 est = self.kalman_estimate(now_clock, samples);
-                if self.detector.is_some() {
-                    // The paper's stencil beside the filter: the fallback's θ̈, measured, so
-                    // zero where a rigid contact holds the arm.
+                if self.detector.is_some() || self.pulse_observer() {
+                    // The paper's estimator beside the filter: the fallback's θ̈, measured, so
+                    // zero where a rigid contact holds the arm; a momentum observer's rates.
                     for (i, e) in self.estimators.iter_mut().enumerate() {
-                        self.stencil_qdd[i] = e.update(now_clock, &samples[i]).qdd_rad_s2;
+                        self.pulse_est[i] = e.update(now_clock, &samples[i]);
+                        self.stencil_qdd[i] = self.pulse_est[i].qdd_rad_s2;
                     }
                 }
             }
@@ -1062,6 +1089,7 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 for (i, e) in self.estimators.iter_mut().enumerate() {
                     est[i] = e.update(now_clock, &samples[i]);
                 }
+                self.pulse_est = est;
             }
             Measurements::TrueState(states) => est.copy_from_slice(&states[..N]),
         }

@@ -86,9 +86,14 @@ pub fn detection_summary(cfg: &RunConfig, r: &DetectionReport) -> String {
     let residual = match cfg.collision.as_ref() {
         Some(c) => match c.residual {
             controllers::collision::Residual::Model => "model residual (27)".to_string(),
-            controllers::collision::Residual::Momentum { hz } => {
-                format!("momentum observer at {hz} Hz")
-            }
+            controllers::collision::Residual::Momentum { hz, velocity } => match velocity {
+                controllers::collision::ObserverVelocity::Estimate => {
+                    format!("momentum observer at {hz} Hz")
+                }
+                controllers::collision::ObserverVelocity::PulseInterval => {
+                    format!("momentum observer at {hz} Hz on the pulse-interval rates")
+                }
+            },
         },
         None => return String::new(),
     };

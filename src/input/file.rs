@@ -1008,6 +1008,9 @@ pub struct CollisionSpec {
     pub residual: ResidualKind,
     /// The momentum observer's bandwidth, Hz.
     pub momentum_hz: f64,
+    /// The rates the momentum observer's p = M q̇ is built on: `estimate` (the chain's own) or
+    /// `pulse-interval` (the paper's estimator's, beside the improved chain's Kalman filter).
+    pub momentum_velocity: MomentumVelocityKind,
     /// r_th per joint, N·m (one value for every joint, or one per joint).
     pub thresholds_nm: Vec<f64>,
     /// `none`: the collision is only reported; `gravity-damping`: the law gives way to
@@ -1027,6 +1030,7 @@ impl Default for CollisionSpec {
         Self {
             residual: ResidualKind::Model,
             momentum_hz: 20.0,
+            momentum_velocity: MomentumVelocityKind::Estimate,
             thresholds_nm: Vec::new(),
             reaction: ReactionKind::None,
             reaction_damping_nms_rad: Vec::new(),
@@ -1034,6 +1038,17 @@ impl Default for CollisionSpec {
             arm_after_s: 0.1,
         }
     }
+}
+
+/// `controller.collision.momentum_velocity`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum MomentumVelocityKind {
+    /// The chain's own estimate.
+    #[default]
+    Estimate,
+    /// The paper estimator's pulse-interval rate.
+    PulseInterval,
 }
 
 /// `controller.collision.residual`.

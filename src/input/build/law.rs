@@ -7,7 +7,7 @@ use crate::input::file::{ExciteJointSpec, LawKind, TargetMode, TargetSpec};
 use crate::input::{World, WorldError};
 use crate::params::PlantParams;
 use crate::params::SpatialLaw;
-use controllers::collision::{CollisionConfig, Reaction, Residual};
+use controllers::collision::{CollisionConfig, ObserverVelocity, Reaction, Residual};
 use controllers::controller::JointRelease;
 use controllers::edge_rate::EdgeRateBandwidth;
 use controllers::excite::{Excitation, JointExcitation, MAX_SPEEDS};
@@ -619,10 +619,24 @@ pub fn collision(
     }
     let per = |key: &str, v: &[f64], positive: bool| per_joint(world, key, v, joints, positive);
     let thresholds_nm = per("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;
+    if c.residual == ResidualKind::Model
+        && c.momentum_velocity != crate::input::file::MomentumVelocityKind::Estimate
+    {
+        return Err(world.invalid(
+            "controller.collision.momentum_velocity",
+            "feeds the momentum observer: set controller.collision.residual = \"momentum\", or remove it",
+        ));
+    }
     let residual = match c.residual {
         ResidualKind::Model => Residual::Model,
         ResidualKind::Momentum => Residual::Momentum {
             hz: check_pos(world, "controller.collision.momentum_hz", c.momentum_hz)?,
+            velocity: match c.momentum_velocity {
+                crate::input::file::MomentumVelocityKind::Estimate => ObserverVelocity::Estimate,
+                crate::input::file::MomentumVelocityKind::PulseInterval => {
+                    ObserverVelocity::PulseInterval
+                }
+            },
         },
     };
     let reaction = match c.reaction {
