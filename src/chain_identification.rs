@@ -47,6 +47,8 @@ pub struct ExcitedRun {
     pub rows: Rows,
     /// The largest contact force on the arm during the run, N (0: it touched nothing).
     pub contact_peak_n: f64,
+    /// The design's seed.
+    pub seed: u64,
 }
 
 /// What the identification found, against the plant.
@@ -169,6 +171,7 @@ fn excite(
         design,
         rows,
         contact_peak_n,
+        seed,
     })
 }
 
@@ -373,7 +376,7 @@ pub fn report_chain(r: &ChainRun) -> String {
             .collect::<Vec<_>>()
             .join(" ")
     };
-    let _ = writeln!(s, "validation another trajectory (seed {}), never fitted: the window-mean torque's RMS error / its RMS, % per joint", r.validation.cfg_seed());
+    let _ = writeln!(s, "validation another trajectory (seed {}), never fitted: the window-mean torque's RMS error / its RMS, % per joint", r.validation.seed);
     let _ = writeln!(s, "  identified  {}", pct(&r.validation_error[0]));
     let _ = writeln!(s, "  prior       {}", pct(&r.validation_error[1]));
     let _ = writeln!(
@@ -430,21 +433,6 @@ fn parameter_table(r: &ChainRun) -> String {
     s
 }
 
-impl ExcitedRun {
-    /// The design seed of this run.
-    pub fn cfg_seed(&self) -> u64 {
-        self.cfg
-            .provenance
-            .overrides
-            .iter()
-            .find_map(|o| {
-                o.strip_prefix("identify.fourier.seed=")
-                    .and_then(|v| v.parse().ok())
-            })
-            .unwrap_or(0)
-    }
-}
-
 /// The model file of an identified chain: `[source]` (where it came from; the model does not
 /// read it) and one `[[joint]]` table per joint; each base parameter with its interval as a
 /// comment. Written whole (`.tmp`, then renamed).
@@ -488,8 +476,5 @@ pub fn write_model_chain(path: &Path, world: &str, r: &ChainRun) -> Result<(), I
             j.coulomb_nm
         );
     }
-    crate::output::write_whole(path, s.as_bytes()).map_err(|source| IdentifyError::Write {
-        path: path.display().to_string(),
-        source,
-    })
+    crate::identification::write_atomically(path, &s)
 }

@@ -492,7 +492,7 @@ pub fn write_model_ls(path: &Path, world: &str, r: &LsRun) -> Result<(), Identif
 }
 
 /// `text` into `path`, whole ([`crate::output::write_whole`]).
-fn write_atomically(path: &Path, text: &str) -> Result<(), IdentifyError> {
+pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<(), IdentifyError> {
     crate::output::write_whole(path, text.as_bytes()).map_err(|source| IdentifyError::Write {
         path: path.display().to_string(),
         source,

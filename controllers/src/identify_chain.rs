@@ -48,7 +48,7 @@
 //! would choose inside the consistent set; this one does not.
 
 use crate::chain::SerialChain;
-use crate::identify_ls::{DriveBelief, EdgeTrack, Estimate, MotorTorque};
+use crate::identify_ls::{weighted_window_fit, DriveBelief, EdgeTrack, Estimate, MotorTorque};
 use crate::regressor::{
     identification_parameters, joint_torque_regressor, IdentBase, EXTRA_PER_JOINT, PARAMS_PER_LINK,
 };
@@ -342,65 +342,11 @@ pub struct ChainFit {
 pub fn fit(rows: &Rows, base: &IdentBase, hac_lags: usize) -> Result<ChainFit, ChainLsError> {
     let n = rows.dof;
     let a = base.base.columns(&rows.a);
-    let r = a.ncols();
-    let m = a.nrows();
-    // Column scales for the conditioning of the normal equations.
-    let scale: Vec<f64> = (0..r).map(|j| a.column(j).amax()).collect();
-    if scale.iter().any(|s| *s <= 0.0 || !s.is_finite()) {
-        return Err(ChainLsError::Singular);
-    }
-    let solve = |wts: &[f64]| -> Option<(DVector<f64>, DMatrix<f64>, DMatrix<f64>, DVector<f64>)> {
-        let aw = DMatrix::from_fn(m, r, |i, j| a[(i, j)] / scale[j] * wts[i % n]);
-        let yw = DVector::from_fn(m, |i, _| rows.b[i] * wts[i % n]);
-        let ata = aw.transpose() * &aw;
-        let inv = ata.try_inverse()?;
-        let x = &inv * (aw.transpose() * &yw);
-        Some((x, inv, aw, yw))
-    };
-    let (x0, ..) = solve(&vec![1.0; n]).ok_or(ChainLsError::Singular)?;
-    let resid_of = |x: &DVector<f64>| -> Vec<f64> {
-        let pred = DVector::from_fn(m, |i, _| {
-            (0..r).map(|j| a[(i, j)] / scale[j] * x[j]).sum::<f64>()
-        });
-        let e = &rows.b - pred;
-        (0..n)
-            .map(|k| {
-                let v: Vec<f64> = (k..m).step_by(n).map(|i| e[i] * e[i]).collect();
-                (v.iter().sum::<f64>() / v.len().max(1) as f64).sqrt()
-            })
-            .collect()
-    };
-    let sig = resid_of(&x0);
-    let wts: Vec<f64> = sig.iter().map(|s| 1.0 / s.max(1e-300)).collect();
-    let (xw, inv, aw, yw) = solve(&wts).ok_or(ChainLsError::Singular)?;
-    let e = &yw - &aw * &xw;
-    let scores: Vec<DVector<f64>> = (0..rows.used)
-        .map(|w| {
-            let mut s = DVector::zeros(r);
-            for i in w * n..(w + 1) * n {
-                s += aw.row(i).transpose() * e[i];
-            }
-            s
-        })
-        .collect();
-    let mut meat = DMatrix::zeros(r, r);
-    for w in 0..rows.used {
-        meat += &scores[w] * scores[w].transpose();
-        for l in 1..=hac_lags.min(w) {
-            let k = 1.0 - l as f64 / (hac_lags as f64 + 1.0);
-            let c = &scores[w] * scores[w - l].transpose();
-            meat += k * (&c + c.transpose());
-        }
-    }
-    let cov = &inv * meat * &inv;
-    let estimates = (0..r)
-        .map(|j| Estimate {
-            value: xw[j] / scale[j],
-            half_width: 1.96 * cov[(j, j)].max(0.0).sqrt() / scale[j],
-        })
-        .collect::<Vec<_>>();
+    let (m, r) = a.shape();
+    let estimates =
+        weighted_window_fit(&a, &rows.b, n, rows.used, hac_lags).ok_or(ChainLsError::Singular)?;
     let values = DVector::from_iterator(r, estimates.iter().map(|e| e.value));
-    let residual_rms_nm = residual_per_joint(rows, &(base.base.columns(&rows.a) * &values));
+    let residual_rms_nm = residual_per_joint(rows, &(&a * &values));
     let torque_rms_nm = (0..n)
         .map(|k| rms((k..m).step_by(n).map(|i| rows.b[i] / rows.half_s)))
         .collect();

@@ -587,64 +587,68 @@ type Row = ([f64; NP], f64, usize);
 /// sides, the inertia columns).
 type WindowMeta = (f64, f64, [f64; 2], [f64; 2], [f64; 2], [f64; 2]);
 
-/// The weighted least-squares estimate of the rows and its Newey–West 95 % intervals: a first,
-/// unweighted pass gives each row type's residual RMS, the second weighs each type by its
-/// inverse; the covariance sums each window's two scores with Bartlett weights over
-/// `hac_lags` windows.
+/// The weighted least-squares estimate of the rows and its Newey–West 95 % intervals
+/// ([`weighted_window_fit`], two rows per window: joint 2's, joint 3's).
 fn weighted_fit(rows: &[Row], used: usize, hac_lags: usize) -> Result<[Estimate; NP], LsError> {
-    // Column scales, so that the normal equations are well conditioned.
-    let mut scale = [0.0f64; NP];
-    for (r, _, _) in rows {
-        for j in 0..NP {
-            scale[j] = scale[j].max(r[j].abs());
-        }
+    let a = DMatrix::from_fn(rows.len(), NP, |i, j| rows[i].0[j]);
+    let b = DVector::from_fn(rows.len(), |i, _| rows[i].1);
+    let v = weighted_window_fit(&a, &b, 2, used, hac_lags).ok_or(LsError::Singular)?;
+    Ok(std::array::from_fn(|j| v[j]))
+}
+
+/// Weighted least squares on rows `a` x = `b` cut into `windows` windows of `per_window`
+/// rows each — row i of a window is row type i — with Newey–West 95 % intervals (Newey & West
+/// 1987): the columns scaled by their largest entry (the normal equations' conditioning), a
+/// first, unweighted pass gives each row type's residual RMS, the second weighs each type by its
+/// inverse; the covariance sums each window's scores with Bartlett weights over `hac_lags`
+/// windows. None where a column is zero or not finite, or the normal equations are singular.
+/// The paper's arm's regression and the chain's both use it.
+pub fn weighted_window_fit(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    per_window: usize,
+    windows: usize,
+    hac_lags: usize,
+) -> Option<Vec<Estimate>> {
+    let n = per_window;
+    let (m, r) = a.shape();
+    let scale: Vec<f64> = (0..r).map(|j| a.column(j).amax()).collect();
+    if scale.iter().any(|s| *s <= 0.0 || !s.is_finite()) {
+        return None;
     }
-    if scale.iter().any(|s| *s <= 0.0) {
-        return Err(LsError::Singular);
-    }
-    let solve =
-        |wts: [f64; 2]| -> Option<(DVector<f64>, DMatrix<f64>, DMatrix<f64>, DVector<f64>)> {
-            let n = rows.len();
-            let mut a = DMatrix::<f64>::zeros(n, NP);
-            let mut y = DVector::<f64>::zeros(n);
-            for (i, (r, b, kind)) in rows.iter().enumerate() {
-                for j in 0..NP {
-                    a[(i, j)] = r[j] / scale[j] * wts[*kind];
-                }
-                y[i] = b * wts[*kind];
-            }
-            let ata = a.transpose() * &a;
-            let inv = ata.clone().try_inverse()?;
-            let x = &inv * (a.transpose() * &y);
-            Some((x, inv, a, y))
-        };
-    let (x, ..) = solve([1.0, 1.0]).ok_or(LsError::Singular)?;
-    let resid = |x: &DVector<f64>, kind: usize| -> f64 {
-        let (mut s, mut n) = (0.0, 0usize);
-        for (r, b, k) in rows {
-            if *k == kind {
-                let pred: f64 = (0..NP).map(|j| r[j] / scale[j] * x[j]).sum();
-                s += (b - pred).powi(2);
-                n += 1;
-            }
-        }
-        (s / n.max(1) as f64).sqrt()
+    let solve = |wts: &[f64]| -> Option<(DVector<f64>, DMatrix<f64>, DMatrix<f64>, DVector<f64>)> {
+        let aw = DMatrix::from_fn(m, r, |i, j| a[(i, j)] / scale[j] * wts[i % n]);
+        let yw = DVector::from_fn(m, |i, _| b[i] * wts[i % n]);
+        let ata = aw.transpose() * &aw;
+        let inv = ata.try_inverse()?;
+        let x = &inv * (aw.transpose() * &yw);
+        Some((x, inv, aw, yw))
     };
-    let sig = [resid(&x, 0).max(1e-300), resid(&x, 1).max(1e-300)];
-    let (xw, inv, a, y) = solve([1.0 / sig[0], 1.0 / sig[1]]).ok_or(LsError::Singular)?;
-    // Newey–West: per-window scores, Bartlett weights over `hac_lags` windows.
-    let e = &y - &a * &xw;
-    let scores: Vec<DVector<f64>> = (0..used)
+    let (x0, ..) = solve(&vec![1.0; n])?;
+    let pred = DVector::from_fn(m, |i, _| {
+        (0..r).map(|j| a[(i, j)] / scale[j] * x0[j]).sum::<f64>()
+    });
+    let e = b - pred;
+    let wts: Vec<f64> = (0..n)
+        .map(|k| {
+            let v: Vec<f64> = (k..m).step_by(n).map(|i| e[i] * e[i]).collect();
+            let sig = (v.iter().sum::<f64>() / v.len().max(1) as f64).sqrt();
+            1.0 / sig.max(1e-300)
+        })
+        .collect();
+    let (xw, inv, aw, yw) = solve(&wts)?;
+    let e = &yw - &aw * &xw;
+    let scores: Vec<DVector<f64>> = (0..windows)
         .map(|w| {
-            let mut s = DVector::<f64>::zeros(NP);
-            for i in [2 * w, 2 * w + 1] {
-                s += a.row(i).transpose() * e[i];
+            let mut s = DVector::zeros(r);
+            for i in w * n..(w + 1) * n {
+                s += aw.row(i).transpose() * e[i];
             }
             s
         })
         .collect();
-    let mut meat = DMatrix::<f64>::zeros(NP, NP);
-    for w in 0..used {
+    let mut meat = DMatrix::zeros(r, r);
+    for w in 0..windows {
         meat += &scores[w] * scores[w].transpose();
         for l in 1..=hac_lags.min(w) {
             let k = 1.0 - l as f64 / (hac_lags as f64 + 1.0);
@@ -653,17 +657,14 @@ fn weighted_fit(rows: &[Row], used: usize, hac_lags: usize) -> Result<[Estimate;
         }
     }
     let cov = &inv * meat * &inv;
-    let mut params = [Estimate {
-        value: 0.0,
-        half_width: 0.0,
-    }; NP];
-    for j in 0..NP {
-        params[j] = Estimate {
-            value: xw[j] / scale[j],
-            half_width: 1.96 * cov[(j, j)].max(0.0).sqrt() / scale[j],
-        };
-    }
-    Ok(params)
+    Some(
+        (0..r)
+            .map(|j| Estimate {
+                value: xw[j] / scale[j],
+                half_width: 1.96 * cov[(j, j)].max(0.0).sqrt() / scale[j],
+            })
+            .collect(),
+    )
 }
 
 /// Each used window's friction torque per joint once the fitted inertia and the known terms are

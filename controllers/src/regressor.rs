@@ -105,6 +105,32 @@ pub fn joint_torque_regressor<'a>(
     &data.regressor
 }
 
+/// `row(q, q̇, q̈)` (n × `cols`) stacked over `states` random states drawn with `seed`: q within
+/// ±π, q̇ within ±3 rad/s, q̈ within ±10 rad/s², each state's n draws in that order.
+fn stacked(
+    model: &SerialChain,
+    states: usize,
+    seed: u64,
+    cols: usize,
+    mut row: impl FnMut(&mut ChainData, &[f64], &[f64], &[f64]) -> DMatrix<f64>,
+) -> DMatrix<f64> {
+    let n = model.dof();
+    let mut data = model.data();
+    let mut rng = crate::seeded::Uniform(seed);
+    let mut w = DMatrix::zeros(states * n, cols);
+    for k in 0..states {
+        let mut draw = |lo: f64, hi: f64| (0..n).map(|_| rng.next(lo, hi)).collect::<Vec<_>>();
+        let (q, qd, qdd) = (
+            draw(-std::f64::consts::PI, std::f64::consts::PI),
+            draw(-3.0, 3.0),
+            draw(-10.0, 10.0),
+        );
+        w.view_mut((k * n, 0), (n, cols))
+            .copy_from(&row(&mut data, &q, &qd, &qdd));
+    }
+    w
+}
+
 /// The base parameters of a chain (Gautier 1990): the combinations of π that the torques
 /// depend on. Some standard parameters never reach a torque (link 1's inertia about axes
 /// other than its joint's) and others only in fixed sums (a link's mass and the next link's
@@ -132,21 +158,10 @@ impl BaseParameters {
     /// The base of `model`, from Y at `states` random states drawn with `seed` (q within ±π,
     /// q̇ within ±3 rad/s, q̈ within ±10 rad/s²).
     pub fn of_chain(model: &SerialChain, states: usize, seed: u64) -> Self {
-        let n = model.dof();
-        let cols = PARAMS_PER_LINK * n;
-        let mut data = model.data();
-        let mut rng = crate::seeded::Uniform(seed);
-        let mut w = DMatrix::zeros(states * n, cols);
-        for k in 0..states {
-            let mut draw = |lo: f64, hi: f64| (0..n).map(|_| rng.next(lo, hi)).collect::<Vec<_>>();
-            let (q, qd, qdd) = (
-                draw(-std::f64::consts::PI, std::f64::consts::PI),
-                draw(-3.0, 3.0),
-                draw(-10.0, 10.0),
-            );
-            let y = joint_torque_regressor(model, &mut data, &q, &qd, &qdd);
-            w.view_mut((k * n, 0), (n, cols)).copy_from(y);
-        }
+        let cols = PARAMS_PER_LINK * model.dof();
+        let w = stacked(model, states, seed, cols, |data, q, qd, qdd| {
+            joint_torque_regressor(model, data, q, qd, qdd).clone()
+        });
         let qr = w.col_piv_qr();
         let r = qr.r();
         let mut order = DMatrix::from_fn(1, cols, |_, j| j as f64);
@@ -279,19 +294,13 @@ impl IdentBase {
         let n = model.dof();
         let inertial = BaseParameters::of_chain(model, states, seed);
         let cols = (PARAMS_PER_LINK + EXTRA_PER_JOINT) * n;
-        let mut data = model.data();
-        let mut rng = crate::seeded::Uniform(seed ^ 0x9e37_79b9_7f4a_7c15);
-        let mut w = DMatrix::zeros(states * n, cols);
-        for k in 0..states {
-            let mut draw = |lo: f64, hi: f64| (0..n).map(|_| rng.next(lo, hi)).collect::<Vec<_>>();
-            let (q, qd, qdd) = (
-                draw(-std::f64::consts::PI, std::f64::consts::PI),
-                draw(-3.0, 3.0),
-                draw(-10.0, 10.0),
-            );
-            let row = identification_row(model, &mut data, &q, &qd, &qdd);
-            w.view_mut((k * n, 0), (n, cols)).copy_from(&row);
-        }
+        let w = stacked(
+            model,
+            states,
+            seed ^ 0x9e37_79b9_7f4a_7c15,
+            cols,
+            |data, q, qd, qdd| identification_row(model, data, q, qd, qdd),
+        );
         let mut independent = inertial.independent.clone();
         let mut dependent = inertial.dependent.clone();
         // Coefficients of each dependent column on the independent ones, by column.

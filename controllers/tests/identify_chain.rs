@@ -184,6 +184,11 @@ fn the_fit_recovers_the_base_parameters() {
     )
     .unwrap();
     assert!((base.project(&near) - &pi_b).amax() <= 1e-9 * pi_b.amax());
+    let near_checks = consistency(&with_parameters(&model, &near));
+    assert!(
+        !near_checks[0].failures.is_empty(),
+        "the nearest set in a diagonal metric keeps link 1 physical: {near_checks:?}"
+    );
     let widths = DVector::from_iterator(
         base.len(),
         f.estimates.iter().map(|e| e.half_width.max(1e-12)),

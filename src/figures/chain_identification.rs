@@ -116,7 +116,6 @@ fn parameter_panel(world: &str, r: &ChainRun) -> Panel {
 /// identified model and the prior.
 fn validation_panel(world: &str, r: &ChainRun) -> Panel {
     let rows = &r.validation.rows;
-    let n = rows.dof;
     let points = |chain: &controllers::chain::SerialChain| -> Vec<(f64, f64)> {
         let pred = &rows.a * identification_parameters(chain);
         (0..rows.b.len())
@@ -126,7 +125,6 @@ fn validation_panel(world: &str, r: &ChainRun) -> Panel {
             })
             .collect()
     };
-    let _ = n;
     Panel::new(
         &format!("{world}: validation run (never fitted), every joint"),
         "applied torque, window mean (N·m)",
