@@ -114,8 +114,8 @@ fn excite(
 ) -> Result<ExcitedRun, IdentifyError> {
     let sets = overrides(world, seed, user);
     let case = Experiment::base(path, &sets, knobs)?;
-    let design = match case.cfg.spatial.as_ref().map(|s| s.law) {
-        Some(SpatialLaw::Excite(_, d)) => d,
+    let design = match case.cfg.spatial.as_ref().map(|s| &s.law) {
+        Some(SpatialLaw::Excite(_, d)) => *d,
         _ => {
             return Err(refuse(
                 "the exciting run did not get the chain's excitation law",

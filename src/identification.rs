@@ -163,7 +163,7 @@ fn release(
     let from = t.iter().position(|&x| x >= 0.5).unwrap_or(0);
     let angle: Vec<f64> = counts[from..].iter().map(|c| c * pulse).collect();
     let turns = turning_points(&t[from..], &angle, 1.5 * pulse);
-    let spring = match (cfg.controller.law, cfg.spatial.as_ref().map(|s| s.law)) {
+    let spring = match (cfg.controller.law, cfg.spatial.as_ref().map(|s| &s.law)) {
         (_, Some(crate::params::SpatialLaw::Release(r))) => r.spring_nm_rad,
         (controllers::Law::Identify(t), _) => t.spring_nm_rad,
         _ => 0.0,

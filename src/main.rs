@@ -122,7 +122,7 @@ enum Command {
         out_dir: PathBuf,
         /// Draw only these figures (fig6, fig7, fig8, fig9, fig10-11, fig13, limit-step,
         /// limit-contact, limit-rigid, limit-coulomb, trajectory, controllable-space,
-        /// least-energy, identification); all by default.
+        /// least-energy, identification, chain-identification, detection); all by default.
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
         /// Run only these cases of the chosen figures' worlds (figures that draw cases only).

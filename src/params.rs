@@ -289,7 +289,7 @@ pub struct SpatialControl {
 /// The 3-DOF arm's law. (A configuration, built once per run: the excitation's fixed-size
 /// series make it large.)
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum SpatialLaw {
     /// No control: the motors command nothing.
     None,
@@ -300,6 +300,9 @@ pub enum SpatialLaw {
     /// The chain identification's exciting motion (`law = "excite"`, `[identify.fourier]`),
     /// designed on the controller's model, and what the design scored.
     Excite(controllers::fourier::FourierExcitation, ExciteDesign),
+    /// Seeded varied free motion (`law = "motion"`, `[motion]`), drawn on the controller's
+    /// model.
+    Motion(std::sync::Arc<controllers::motion::VariedMotion>),
 }
 
 /// What the exciting trajectory's design scored (controllers::fourier::Design).

@@ -106,6 +106,10 @@ pub enum ChainLaw<const T: usize> {
     /// dynamics along the Fourier series plus a PD servo per joint on its encoder. It reads no
     /// plan.
     Fourier(crate::fourier::FourierExcitation),
+    /// Seeded varied free motion ([`crate::motion`], issue 39), by the same law as
+    /// [`ChainLaw::Fourier`]: the model's inverse dynamics along it plus a PD servo per joint.
+    /// It reads no plan.
+    Motion(std::sync::Arc<crate::motion::VariedMotion>),
 }
 
 /// The identification law (23) on a chain, section 3.3: joint `joint` swings on a virtual
@@ -309,6 +313,13 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                     field: "controller.law",
                     requirement: "an exciting trajectory with one series per joint of the arm",
                     value: f.joints as f64,
+                });
+            }
+            ChainLaw::Motion(m) if m.spec.joints != N => {
+                return Err(ControllerError::Invalid {
+                    field: "controller.law",
+                    requirement: "a varied motion with one plan per joint of the arm",
+                    value: m.spec.joints as f64,
                 });
             }
             ChainLaw::Release(r) if r.joint >= N => {
@@ -611,8 +622,21 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         let observer = self.detection.as_ref()?.1.is_some();
         let r = if observer {
             let (p, model_part) = if self.pulse_observer() {
-                // On the pulse-interval rates: the model's terms at that state.
-                let pe = self.pulse_est;
+                // On the pulse-interval rates (or their blend with the estimate's): the model's
+                // terms at that state.
+                let mut pe = self.pulse_est;
+                if let Some(v) = self.observer_velocity() {
+                    if !matches!(v, crate::collision::ObserverVelocity::PulseInterval) {
+                        // The weight from the arm's speed, max_j |q̂̇_j|: one source for
+                        // every joint at a time.
+                        let arm = est.iter().map(|e| e.qd_rad_s.abs()).fold(0.0, f64::max);
+                        let w = v.pulse_weight(arm);
+                        for i in 0..N {
+                            pe[i].q_rad = est[i].q_rad;
+                            pe[i].qd_rad_s = w * pe[i].qd_rad_s + (1.0 - w) * est[i].qd_rad_s;
+                        }
+                    }
+                }
                 let q = SVector::<f64, N>::from_fn(|i, _| pe[i].q_rad);
                 let qd = SVector::<f64, N>::from_fn(|i, _| pe[i].qd_rad_s);
                 let sp = self.dynamics(&q, &qd);
@@ -627,21 +651,24 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         };
         let r: [f64; N] = r.into();
         let (det, _) = self.detection.as_mut()?;
-        let (_, declared) = det.update(self.now_clock, &r);
+        let speed = est.iter().map(|e| e.qd_rad_s.abs()).fold(0.0, f64::max);
+        let (_, declared) = det.update(self.now_clock, &r, speed);
         Some((r, det.window_peak(), declared))
     }
 
-    /// Whether collision detection's momentum observer is fed the pulse-interval rates.
+    /// The rates collision detection's momentum observer is fed (None: no observer).
+    fn observer_velocity(&self) -> Option<crate::collision::ObserverVelocity> {
+        match self.detection.as_ref()?.0.config().residual {
+            Residual::Momentum { velocity, .. } => Some(velocity),
+            Residual::Model => None,
+        }
+    }
+
+    /// Whether collision detection's momentum observer is fed the pulse-interval rates (alone
+    /// or blended).
     fn pulse_observer(&self) -> bool {
-        self.detection.as_ref().is_some_and(|(d, _)| {
-            matches!(
-                d.config().residual,
-                Residual::Momentum {
-                    velocity: crate::collision::ObserverVelocity::PulseInterval,
-                    ..
-                }
-            )
-        })
+        self.observer_velocity()
+            .is_some_and(|v| !matches!(v, crate::collision::ObserverVelocity::Estimate))
     }
 
     /// The reaction's torque once a collision is declared ([`Reaction`]) on the estimate.
@@ -884,6 +911,12 @@ impl<const N: usize, const T: usize> Controller<N, T> {
                 let ex = *ex;
                 SVector::from(self.fourier_law(&ex, est))
             }
+            ChainLaw::Motion(m) => {
+                let t = self.now_clock as f64 * self.cfg.control.encoder.clock_s();
+                let plan = m.at(t);
+                let (kp, kd) = (m.spec.kp_nm_rad, m.spec.kd_nms_rad);
+                SVector::from(self.servo_law(&plan, &kp, &kd, est))
+            }
         }
     }
 
@@ -906,6 +939,24 @@ impl<const N: usize, const T: usize> Controller<N, T> {
         std::array::from_fn(|i| {
             let s = &ex.series[i];
             ff[i] + s.kp_nm_rad * (q[i] - est[i].q_rad) + s.kd_nms_rad * (qd[i] - est[i].qd_rad_s)
+        })
+    }
+
+    /// The varied motion's law ([`crate::motion`]): as [`Self::fourier_law`], on the plan
+    /// (q_d, q̇_d, q̈_d) per joint, τ = ID_model(q_d, q̇_d, q̈_d) + Kp (q_d − q̂) + Kd (q̇_d − q̂̇).
+    fn servo_law(
+        &mut self,
+        plan: &[(f64, f64, f64); crate::fourier::MAX_JOINTS],
+        kp: &[f64; crate::fourier::MAX_JOINTS],
+        kd: &[f64; crate::fourier::MAX_JOINTS],
+        est: &[JointEstimate; N],
+    ) -> [f64; N] {
+        let q: [f64; N] = std::array::from_fn(|i| plan[i].0);
+        let qd: [f64; N] = std::array::from_fn(|i| plan[i].1);
+        let qdd: [f64; N] = std::array::from_fn(|i| plan[i].2);
+        let ff = crate::chain::inverse_dynamics(&self.cfg.chain, &mut self.data, &q, &qd, &qdd);
+        std::array::from_fn(|i| {
+            ff[i] + kp[i] * (q[i] - est[i].q_rad) + kd[i] * (qd[i] - est[i].qd_rad_s)
         })
     }
 

@@ -21,6 +21,8 @@
 //! - [`observer`]: a model-based acceleration observer (an option beyond the paper).
 //! - [`kalman`]: a Kalman filter on the time-stamped edges with a disturbance state (beyond
 //!   the paper).
+//! - [`motion`]: seeded varied free motion for any chain (moves, multi-sines, rests), what
+//!   collision detection is calibrated and judged on (issue 39).
 //! - [`momentum`]: the generalized-momentum observer of the external force (beyond the paper).
 //! - [`edge_rate`]: the force estimate low-passed at a share of each joint's edge rate.
 //! - [`fallback`]: the improved chain's fallback to the paper's law while a contact holds the arm.
@@ -56,6 +58,7 @@ pub mod impedance;
 pub mod kalman;
 pub mod model;
 pub mod momentum;
+pub mod motion;
 pub mod observer;
 pub mod path;
 pub mod regressor;

@@ -93,6 +93,9 @@ pub fn detection_summary(cfg: &RunConfig, r: &DetectionReport) -> String {
                 controllers::collision::ObserverVelocity::PulseInterval => {
                     format!("momentum observer at {hz} Hz on the pulse-interval rates")
                 }
+                controllers::collision::ObserverVelocity::Blend { lo_rad_s, hi_rad_s } => {
+                    format!("momentum observer at {hz} Hz on the pulse-interval rates with the arm below {lo_rad_s} rad/s, the estimate above {hi_rad_s}")
+                }
             },
         },
         None => return String::new(),

@@ -83,6 +83,69 @@ pub struct WorldFile {
     /// Settings of the identification (`ddarm identify`, law `identify`).
     #[serde(default)]
     pub identify: IdentifySpec,
+    /// The varied free motion of `law = "motion"` (controllers::motion, issue 39).
+    #[serde(default)]
+    pub motion: MotionFileSpec,
+}
+
+/// `[motion]`: seeded varied free motion on a 3-DOF or URDF arm (`law = "motion"`): moves to
+/// random targets, multi-sines and rests, drawn on the controller's model within its limits.
+/// Per-joint lists in chain order.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionFileSpec {
+    /// The draws' seed.
+    pub seed: u64,
+    /// Held at the start pose until then, s.
+    pub start_s: f64,
+    /// Segments are drawn until then, s (absent: the run's `duration_s`).
+    pub duration_s: Option<f64>,
+    /// Each joint's range (lower, upper), rad; absent: the URDF's limits.
+    pub range_rad: Option<Vec<[f64; 2]>>,
+    /// Kept clear of each end of the range, rad.
+    pub range_margin_rad: f64,
+    /// Each joint's top speed, rad/s.
+    pub max_speed_rad_s: Vec<f64>,
+    /// A segment's share of the top speed is drawn uniform in [lo, hi].
+    pub speed_share: [f64; 2],
+    /// The share of each actuator's limit the model's torque may use.
+    pub torque_share: f64,
+    /// A plane every link stays above, m; absent: none.
+    pub keep_above_z_m: Option<f64>,
+    /// The links' radius for the clearance checks, m.
+    pub link_radius_m: f64,
+    /// A rest's length is drawn uniform in [lo, hi], s.
+    pub rest_s: [f64; 2],
+    /// The chance a segment is a multi-sine (else a move).
+    pub sine_chance: f64,
+    /// The chance a rest follows a segment.
+    pub rest_chance: f64,
+    /// The servo's proportional gains, N·m/rad.
+    pub kp_nm_rad: Vec<f64>,
+    /// Its derivative gains, N·m·s/rad.
+    pub kd_nms_rad: Vec<f64>,
+}
+
+impl Default for MotionFileSpec {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            start_s: 0.5,
+            duration_s: None,
+            range_rad: None,
+            range_margin_rad: 0.2,
+            max_speed_rad_s: Vec::new(),
+            speed_share: [0.05, 1.0],
+            torque_share: 0.6,
+            keep_above_z_m: None,
+            link_radius_m: 0.05,
+            rest_s: [0.2, 1.5],
+            sine_chance: 0.35,
+            rest_chance: 0.3,
+            kp_nm_rad: Vec::new(),
+            kd_nms_rad: Vec::new(),
+        }
+    }
 }
 
 /// One joint's release in the identification.
@@ -597,6 +660,11 @@ pub struct PlantSpec {
     /// How the real arm differs from its description (`arm.kind = "urdf"`): seeded deviations
     /// of every link's inertial values and every joint's armature and friction.
     pub deviation: Option<DeviationSpec>,
+    /// A payload the controller is not told of (`arm.kind = "urdf"`): a point mass on the last
+    /// link, kg (0: none).
+    pub payload_kg: f64,
+    /// Where the payload sits in the last link's frame, m (absent: at the tip).
+    pub payload_at_m: Option<[f64; 3]>,
 }
 
 /// `[plant.deviation]`: a real robot is not its URDF. Each link's mass, centre of mass and
@@ -648,6 +716,8 @@ impl Default for PlantSpec {
             joint_range_rad: [std::f64::consts::PI, std::f64::consts::PI],
             joints: JointsSpec::default(),
             deviation: None,
+            payload_kg: 0.0,
+            payload_at_m: None,
         }
     }
 }
@@ -969,6 +1039,8 @@ pub enum LawKind {
     Identify,
     /// The exciting motion of the least-squares identification (`[identify.excitation]`).
     Excite,
+    /// Seeded varied free motion (`[motion]`) on a 3-DOF or URDF arm.
+    Motion,
 }
 
 /// `[controller]`: the law and what it is told.
@@ -1008,11 +1080,24 @@ pub struct CollisionSpec {
     pub residual: ResidualKind,
     /// The momentum observer's bandwidth, Hz.
     pub momentum_hz: f64,
-    /// The rates the momentum observer's p = M q̇ is built on: `estimate` (the chain's own) or
-    /// `pulse-interval` (the paper's estimator's, beside the improved chain's Kalman filter).
+    /// The rates the momentum observer's p = M q̇ is built on: `estimate` (the chain's own),
+    /// `pulse-interval` (the paper's estimator's, beside the improved chain's Kalman filter) or
+    /// `blend` (the pulse-interval rate below `momentum_blend_rad_s`'s lo, the estimate above
+    /// its hi).
     pub momentum_velocity: MomentumVelocityKind,
+    /// `blend`'s band (lo, hi) of the arm's speed max_j |q̂̇_j|, rad/s: the pulse-interval rates
+    /// below lo, the estimate above hi.
+    pub momentum_blend_rad_s: [f64; 2],
     /// r_th per joint, N·m (one value for every joint, or one per joint).
     pub thresholds_nm: Vec<f64>,
+    /// Thresholds scheduled on the arm's speed (controllers::collision::SpeedSchedule): each
+    /// band's upper speed max_j |q̂̇_j|, rad/s, ascending (empty: `thresholds_nm` at any speed).
+    pub speed_bands_rad_s: Vec<f64>,
+    /// With `speed_bands_rad_s`: r_th per band (one row more than the bands), one value per
+    /// joint, N·m; `thresholds_nm` is then the fastest band's.
+    pub band_thresholds_nm: Vec<Vec<f64>>,
+    /// The window the arm's speed is taken as its largest over, s.
+    pub speed_window_s: f64,
     /// `none`: the collision is only reported; `gravity-damping`: the law gives way to
     /// τ = g(q) − D_r q̇ once it is declared.
     pub reaction: ReactionKind,
@@ -1031,7 +1116,11 @@ impl Default for CollisionSpec {
             residual: ResidualKind::Model,
             momentum_hz: 20.0,
             momentum_velocity: MomentumVelocityKind::Estimate,
+            momentum_blend_rad_s: [0.25, 0.5],
             thresholds_nm: Vec::new(),
+            speed_bands_rad_s: Vec::new(),
+            band_thresholds_nm: Vec::new(),
+            speed_window_s: 0.05,
             reaction: ReactionKind::None,
             reaction_damping_nms_rad: Vec::new(),
             window_s: 0.02,
@@ -1049,6 +1138,9 @@ pub enum MomentumVelocityKind {
     Estimate,
     /// The paper estimator's pulse-interval rate.
     PulseInterval,
+    /// The pulse-interval rate at low speeds, the estimate at high ones
+    /// (`momentum_blend_rad_s`).
+    Blend,
 }
 
 /// `controller.collision.residual`.

@@ -274,10 +274,13 @@ impl World {
                     return Err(base.invalid(&key, "joint must be 2 or 3"));
                 }
             }
-            // The case's own overrides, then its chain's, then the user's.
+            // The case's chain's overrides, then its own (a case may depart from its chain by
+            // name), then the user's.
             let mut case = case.clone();
             if let Some(chain) = case.chain {
-                case.set.extend(chain.sets().iter().map(|s| s.to_string()));
+                let mut sets: Vec<String> = chain.sets().iter().map(|s| s.to_string()).collect();
+                sets.append(&mut case.set);
+                case.set = sets;
             }
             let sets: Vec<String> = case.set.iter().chain(overrides).cloned().collect();
             let mut w = World::load(path, &sets)?;

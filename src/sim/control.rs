@@ -234,11 +234,12 @@ impl ArmControl {
     pub fn new(cfg: &RunConfig) -> Result<Self, ControllerError> {
         let c = &cfg.controller;
         if let Some(s) = &cfg.spatial {
-            let (law, joint_space) = match s.law {
+            let (law, joint_space) = match &s.law {
                 SpatialLaw::None => return Ok(Self::Passive),
-                SpatialLaw::Cartesian(t) => (ChainLaw::Cartesian(t), false),
-                SpatialLaw::Release(r) => (ChainLaw::Release(r), true),
-                SpatialLaw::Excite(e, _) => (ChainLaw::Fourier(e), true),
+                SpatialLaw::Cartesian(t) => (ChainLaw::Cartesian(*t), false),
+                SpatialLaw::Release(r) => (ChainLaw::Release(*r), true),
+                SpatialLaw::Excite(e, _) => (ChainLaw::Fourier(*e), true),
+                SpatialLaw::Motion(m) => (ChainLaw::Motion(m.clone()), true),
             };
             let chain = s.chain(&c.model);
             let joints = chain.dof();

@@ -222,12 +222,15 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
     let c = &s.controller;
     let t = &c.target;
     if plant.urdf.is_some()
-        && !matches!(c.law, LawKind::None | LawKind::Cartesian | LawKind::Excite)
+        && !matches!(
+            c.law,
+            LawKind::None | LawKind::Cartesian | LawKind::Excite | LawKind::Motion
+        )
     {
         return Err(world.invalid(
             "controller.law",
             format!(
-                "a URDF arm runs `cartesian`, `excite` or `none` (got `{}`)",
+                "a URDF arm runs `cartesian`, `excite`, `motion` or `none` (got `{}`)",
                 format!("{:?}", c.law).to_lowercase()
             ),
         ));
@@ -273,6 +276,12 @@ pub fn law(world: &World, plant: &PlantParams, model: &ArmModel) -> Result<Law, 
         // The 3-DOF and URDF arms' excitation is the chain's Fourier series (`excite_chain`),
         // run by the chain controller: the planar settings carry no law.
         LawKind::Excite if plant.link1.is_some() || plant.urdf.is_some() => Law::None,
+        // The varied motion runs on the chain controller (`motion_chain`).
+        LawKind::Motion if plant.link1.is_some() || plant.urdf.is_some() => Law::None,
+        LawKind::Motion => return Err(world.invalid(
+            "controller.law",
+            "`motion` drives a chain: use it on the 3-DOF arm (arm.kind = \"dd3\") or a URDF arm",
+        )),
         LawKind::Excite => {
             if link3.is_none() {
                 return Err(world.invalid(
@@ -486,6 +495,136 @@ pub fn excite_chain(
     ))
 }
 
+/// The varied free motion (`law = "motion"` on a 3-DOF or URDF arm): `[motion]` checked, then
+/// drawn on the controller's model `chain` from the start pose `start`
+/// ([`controllers::motion::generate`]) within each joint's range (the section's `range_rad`,
+/// else the URDF's limits `urdf_range`) less the margin, its top speed, the torque share, the
+/// keep-out plane and the links' clearance.
+pub fn motion_chain(
+    world: &World,
+    chain: &controllers::chain::SerialChain,
+    start: &[f64],
+    urdf_range: Option<&[[f64; 2]]>,
+) -> Result<SpatialLaw, WorldError> {
+    use controllers::fourier::MAX_JOINTS;
+    use controllers::motion::{generate, MotionSpec};
+    let m = &world.spec.motion;
+    let n = chain.dof();
+    if n > MAX_JOINTS {
+        return Err(world.invalid(
+            "controller.law",
+            format!("`motion` drives at most {MAX_JOINTS} joints (the arm has {n})"),
+        ));
+    }
+    let per_joint = |key: &str, v: &[f64]| -> Result<[f64; MAX_JOINTS], WorldError> {
+        if v.len() != n {
+            return Err(world.invalid(
+                &format!("motion.{key}"),
+                format!("give one value per joint, {n} (got {})", v.len()),
+            ));
+        }
+        let mut out = [0.0; MAX_JOINTS];
+        for (i, &x) in v.iter().enumerate() {
+            out[i] = check_pos(world, &format!("motion.{key}"), x)?;
+        }
+        Ok(out)
+    };
+    let max_speed_rad_s = per_joint("max_speed_rad_s", &m.max_speed_rad_s)?;
+    let kp_nm_rad = per_joint("kp_nm_rad", &m.kp_nm_rad)?;
+    let kd_nms_rad = per_joint("kd_nms_rad", &m.kd_nms_rad)?;
+    let margin = check_nonneg(world, "motion.range_margin_rad", m.range_margin_rad)?;
+    let ranges: Vec<[f64; 2]> = match (&m.range_rad, urdf_range) {
+        (Some(r), _) if r.len() != n => {
+            return Err(world.invalid(
+                "motion.range_rad",
+                format!("give one [lower, upper] per joint, {n} (got {})", r.len()),
+            ))
+        }
+        (Some(r), _) => r.clone(),
+        (None, Some(u)) => u.to_vec(),
+        (None, None) => {
+            return Err(world.invalid(
+                "motion.range_rad",
+                format!(
+                    "the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"
+                ),
+            ))
+        }
+    };
+    let mut range_rad = [[0.0; 2]; MAX_JOINTS];
+    let mut start_rad = [0.0; MAX_JOINTS];
+    for (i, [lo, hi]) in ranges.iter().copied().enumerate() {
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            (lo, hi)
+        } else {
+            (
+                start[i] - std::f64::consts::PI,
+                start[i] + std::f64::consts::PI,
+            )
+        };
+        if hi - lo <= 2.0 * margin {
+            return Err(world.invalid(
+                "motion.range_margin_rad",
+                format!("joint {} has a range of {} rad: nothing is left inside a margin of {margin} rad at each end", i + 1, hi - lo),
+            ));
+        }
+        range_rad[i] = [lo + margin, hi - margin];
+        start_rad[i] = start[i];
+    }
+    let share = m.torque_share;
+    crate::input::check::check(
+        world,
+        "motion.torque_share",
+        share,
+        share.is_finite() && share > 0.0 && share <= 1.0,
+        format_args!("a share of the torque limit, in (0, 1]"),
+    )?;
+    for (key, x) in [
+        ("motion.sine_chance", m.sine_chance),
+        ("motion.rest_chance", m.rest_chance),
+    ] {
+        crate::input::check::check(
+            world,
+            key,
+            x,
+            (0.0..=1.0).contains(&x),
+            format_args!("a chance, in [0, 1]"),
+        )?;
+    }
+    let spec = MotionSpec {
+        seed: m.seed,
+        joints: n,
+        start_rad,
+        start_s: check_nonneg(world, "motion.start_s", m.start_s)?,
+        duration_s: match m.duration_s {
+            Some(d) => check_pos(world, "motion.duration_s", d)?,
+            None => world.spec.duration_s,
+        },
+        range_rad,
+        max_speed_rad_s,
+        speed_share: m.speed_share,
+        torque_share: share,
+        keep_above_z_m: m.keep_above_z_m,
+        link_radius_m: check_nonneg(world, "motion.link_radius_m", m.link_radius_m)?,
+        rest_s: m.rest_s,
+        sine_chance: m.sine_chance,
+        rest_chance: m.rest_chance,
+        kp_nm_rad,
+        kd_nms_rad,
+    };
+    let motion = generate(chain, &spec).map_err(|e| {
+        let key = if e.to_string().contains("speed share") {
+            "motion.speed_share"
+        } else if e.to_string().contains("rest") {
+            "motion.rest_s"
+        } else {
+            "motion"
+        };
+        world.invalid(key, e.to_string())
+    })?;
+    Ok(SpatialLaw::Motion(std::sync::Arc::new(motion)))
+}
+
 /// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default
 /// `default_reference`), fn and ζ, or given directly.
 fn target_mbk(
@@ -608,7 +747,7 @@ pub fn collision(
 ) -> Result<Option<CollisionConfig>, WorldError> {
     use crate::input::file::{ReactionKind, ResidualKind};
     let c = &world.spec.controller.collision;
-    if c.thresholds_nm.is_empty() {
+    if c.thresholds_nm.is_empty() && c.band_thresholds_nm.is_empty() {
         if c.reaction != ReactionKind::None {
             return Err(world.invalid(
                 "controller.collision.reaction",
@@ -618,7 +757,11 @@ pub fn collision(
         return Ok(None);
     }
     let per = |key: &str, v: &[f64], positive: bool| per_joint(world, key, v, joints, positive);
-    let thresholds_nm = per("controller.collision.thresholds_nm", &c.thresholds_nm, true)?;
+    // With a speed schedule `thresholds_nm` is the fastest band's (given or not).
+    let thresholds_nm = match (c.thresholds_nm.is_empty(), c.band_thresholds_nm.last()) {
+        (true, Some(top)) => per("controller.collision.band_thresholds_nm", top, true)?,
+        _ => per("controller.collision.thresholds_nm", &c.thresholds_nm, true)?,
+    };
     if c.residual == ResidualKind::Model
         && c.momentum_velocity != crate::input::file::MomentumVelocityKind::Estimate
     {
@@ -635,6 +778,20 @@ pub fn collision(
                 crate::input::file::MomentumVelocityKind::Estimate => ObserverVelocity::Estimate,
                 crate::input::file::MomentumVelocityKind::PulseInterval => {
                     ObserverVelocity::PulseInterval
+                }
+                crate::input::file::MomentumVelocityKind::Blend => {
+                    let [lo, hi] = c.momentum_blend_rad_s;
+                    crate::input::check::check(
+                        world,
+                        "controller.collision.momentum_blend_rad_s",
+                        lo,
+                        lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi,
+                        format_args!("[lo, hi] with 0 ≤ lo < hi, rad/s (got [{lo}, {hi}])"),
+                    )?;
+                    ObserverVelocity::Blend {
+                        lo_rad_s: lo,
+                        hi_rad_s: hi,
+                    }
                 }
             },
         },
@@ -655,11 +812,88 @@ pub fn collision(
     };
     let window_s = check_pos(world, "controller.collision.window_s", c.window_s)?;
     let arm_s = check_nonneg(world, "controller.collision.arm_after_s", c.arm_after_s)?;
+    let schedule = speed_schedule(world, c, joints, period_s, &thresholds_nm)?;
     Ok(Some(CollisionConfig {
         residual,
         thresholds_nm,
         reaction,
         window_ticks: ((window_s / period_s).round() as usize).max(1),
         arm_after_ticks: (arm_s / period_s).round() as u64,
+        schedule,
     }))
+}
+
+/// `controller.collision.speed_bands_rad_s` and `band_thresholds_nm` checked into the
+/// thresholds' schedule on the arm's speed (None without them); `thresholds_nm` must be the
+/// fastest band's.
+fn speed_schedule(
+    world: &World,
+    c: &crate::input::file::CollisionSpec,
+    joints: usize,
+    period_s: f64,
+    thresholds_nm: &[f64],
+) -> Result<Option<controllers::collision::SpeedSchedule>, WorldError> {
+    if c.speed_bands_rad_s.is_empty() && c.band_thresholds_nm.is_empty() {
+        return Ok(None);
+    }
+    {
+        let bands = &c.speed_bands_rad_s;
+        for (k, w) in bands.windows(2).enumerate() {
+            if w[0].partial_cmp(&w[1]) != Some(std::cmp::Ordering::Less) {
+                return Err(world.invalid(
+                    "controller.collision.speed_bands_rad_s",
+                    format!(
+                        "the bands' upper speeds must ascend (entry {} is {}, entry {} is {})",
+                        k + 1,
+                        w[0],
+                        k + 2,
+                        w[1]
+                    ),
+                ));
+            }
+        }
+        for &u in bands {
+            check_nonneg(world, "controller.collision.speed_bands_rad_s", u)?;
+        }
+        if c.band_thresholds_nm.len() != bands.len() + 1 {
+            return Err(world.invalid(
+                "controller.collision.band_thresholds_nm",
+                format!(
+                    "give one row of thresholds per speed band, {} for the {} upper speeds in speed_bands_rad_s (got {})",
+                    bands.len() + 1,
+                    bands.len(),
+                    c.band_thresholds_nm.len()
+                ),
+            ));
+        }
+        let rows = c
+            .band_thresholds_nm
+            .iter()
+            .map(|row| {
+                per_joint(
+                    world,
+                    "controller.collision.band_thresholds_nm",
+                    row,
+                    joints,
+                    true,
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let window = check_pos(
+            world,
+            "controller.collision.speed_window_s",
+            c.speed_window_s,
+        )?;
+        if rows.last().map(Vec::as_slice) != Some(thresholds_nm) {
+            return Err(world.invalid(
+                "controller.collision.thresholds_nm",
+                "with band_thresholds_nm it is the fastest band's: remove it, or give the last row's values",
+            ));
+        }
+        Ok(Some(controllers::collision::SpeedSchedule {
+            upper_rad_s: bands.clone(),
+            thresholds_nm: rows,
+            window_ticks: ((window / period_s).round() as usize).max(1),
+        }))
+    }
 }

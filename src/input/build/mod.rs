@@ -208,6 +208,13 @@ fn spatial_control(
         };
         let urdf_range = plant.urdf.as_ref().map(|u| u.range_rad.as_slice());
         law::excite_chain(world, &chain, q0_chain, urdf_range)?
+    } else if world.spec.controller.law == crate::input::file::LawKind::Motion {
+        let chain = match &model_chain {
+            Some(c) => (**c).clone(),
+            None => controllers::chain::SerialChain::dd3(model, &model_link1, plant.rod_radius_m),
+        };
+        let urdf_range = plant.urdf.as_ref().map(|u| u.range_rad.as_slice());
+        law::motion_chain(world, &chain, q0_chain, urdf_range)?
     } else {
         law::spatial_law(world)?
     };

@@ -24,6 +24,13 @@ pub fn plant(world: &World, knobs: &Knobs) -> Result<PlantParams, WorldError> {
             "deviates a URDF arm from its file (arm.kind = \"urdf\"); the paper's arms' plant is its [plant.linkN] values: give them there",
         ));
     }
+    if (s.plant.payload_kg != 0.0 || s.plant.payload_at_m.is_some()) && s.arm.kind != ArmKind::Urdf
+    {
+        return Err(world.invalid(
+            "plant.payload_kg",
+            "a payload rides on a URDF arm's last link (arm.kind = \"urdf\"); the paper's arms take [plant.link3] mass_kg and com_m instead",
+        ));
+    }
     let link2 = s.plant.link2.over(&LinkParams::paper_link2());
     let link3 = s
         .plant
@@ -182,12 +189,60 @@ fn urdf_arm(world: &World, knobs: &Knobs, g: f64) -> Result<UrdfArm, WorldError>
     if let Some(d) = &s.plant.deviation {
         deviate(world, d, &mut chain)?;
     }
+    add_payload(world, &mut chain)?;
     Ok(UrdfArm {
         file,
         chain,
         nominal,
         range_rad,
     })
+}
+
+/// `plant.payload_kg` at `plant.payload_at_m` (the tip by default) on the plant's last link, in
+/// place: a point mass m_p at p joins the link's (m, c, I_c) as
+/// m' = m + m_p, c' = (m c + m_p p) / m', I'_c' = I_c + m (|d|² 1 − d dᵀ) + m_p (|e|² 1 − e eᵀ),
+/// d = c − c', e = p − c' (the parallel-axis theorem). The controller's model is not told.
+fn add_payload(world: &World, chain: &mut SerialChain) -> Result<(), WorldError> {
+    let p = &world.spec.plant;
+    let mp = p.payload_kg;
+    crate::input::check::check(
+        world,
+        "plant.payload_kg",
+        mp,
+        mp.is_finite() && (0.0..=100.0).contains(&mp),
+        format_args!("a mass from 0 to 100 kg"),
+    )?;
+    if mp == 0.0 {
+        return Ok(());
+    }
+    let tip = chain.tip_m;
+    let at = match p.payload_at_m {
+        Some(a) => {
+            for x in a {
+                crate::input::check::check(
+                    world,
+                    "plant.payload_at_m",
+                    x,
+                    x.is_finite() && x.abs() <= 2.0,
+                    format_args!("a point within 2 m of the last link's frame, m"),
+                )?;
+            }
+            nalgebra::Vector3::from(a)
+        }
+        None => tip,
+    };
+    let Some(j) = chain.joints.last_mut() else {
+        return Ok(());
+    };
+    let m = j.mass_kg + mp;
+    let c = (j.com_m * j.mass_kg + at * mp) / m;
+    let shift = |mass: f64, r: nalgebra::Vector3<f64>| {
+        (nalgebra::Matrix3::identity() * r.norm_squared() - r * r.transpose()) * mass
+    };
+    j.inertia_com_kgm2 += shift(j.mass_kg, j.com_m - c) + shift(mp, at - c);
+    j.mass_kg = m;
+    j.com_m = c;
+    Ok(())
 }
 
 /// `[plant.deviation]` on `chain`, in place: per link, in chain order, ten draws from the seed
