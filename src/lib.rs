@@ -22,6 +22,7 @@ pub mod accuracy;
 pub mod analysis;
 pub mod chain_identification;
 pub mod channels;
+pub mod detection_study;
 pub mod experiment;
 pub mod figures;
 pub mod identification;

@@ -4,9 +4,11 @@
 //! each a complete image of the drawn size, reports each against its theory, and every
 //! comparison a figure claims holds (Figs. 9–11; the limit figure's improved chain within 10 %
 //! of ζ = 0.1 at every ξ and T; the rigid surface held with a force sensor above ξ_crit; the tracking within 10 % of its offset; the straight line's
-//! energy within 5 % of the model; every least-squares interval holding the plant's value; no false alarm of either chain's
-//! collision detection over 600 s of the Panda's path without the obstacle, at the world's
-//! thresholds) is within its tolerance.
+//! energy within 5 % of the model; every least-squares interval holding the plant's value; the
+//! Panda's collision detection judged on seeds it was not calibrated on — its calibration
+//! reproducing the world's thresholds, the improved residual's no higher than the paper's, no
+//! false alarm at × 1, every strike the paper's residual detects detected no later, isolation on
+//! ≥ 90 % of the strikes) is within its tolerance.
 
 /// Minutes of simulated motion (190 s wall on 2 cores): a long validation, run by `.ci/run`
 /// (`cargo test --test figures -- --ignored`), not by the two-minute `cargo test`.

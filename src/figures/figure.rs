@@ -24,6 +24,9 @@ pub enum FigureError {
     /// The identification behind the figure failed.
     #[error(transparent)]
     Identify(#[from] crate::identification::IdentifyError),
+    /// The detection study behind the figure failed.
+    #[error(transparent)]
+    Study(#[from] crate::detection_study::StudyError),
     /// The runs did not give what the figure needs.
     #[error("{figure}: {problem}")]
     Data {
