@@ -39,11 +39,12 @@ pub const CASES: [&str; 2] = ["paper", "improved"];
 pub const MARGIN: f64 = 1.5;
 /// The calibrating seeds and each one's length, s.
 pub const CALIBRATING: ([u64; 3], f64) = ([1, 2, 3], 200.0);
-/// The judged seeds and each one's length, s (6 × 300 s = 30 min). (Seeds 101–106 were judged
-/// once and showed the schedule's flaw named in [`calibrate`]; they are judged no more.)
-pub const JUDGED: ([u64; 6], f64) = ([111, 112, 113, 114, 115, 116], 300.0);
+/// The judged seeds and each one's length, s (6 × 300 s = 30 min). (Seeds 101–106 and then
+/// 111–116 were judged once each and showed the calibration's two flaws named in [`calibrate`];
+/// they are judged no more.)
+pub const JUDGED: ([u64; 6], f64) = ([121, 122, 123, 124, 125, 126], 300.0);
 /// The judged seeds that carry a payload the model is not told of, and its mass, kg.
-pub const PAYLOAD: ([u64; 2], f64) = ([115, 116], 0.5);
+pub const PAYLOAD: ([u64; 2], f64) = ([125, 126], 0.5);
 /// The speed bands the thresholds are scheduled on: each band's upper arm speed, rad/s
 /// (controllers::collision::SpeedSchedule).
 pub const BANDS_RAD_S: [f64; 5] = [0.1, 0.25, 0.5, 1.0, 1.5];
@@ -162,7 +163,8 @@ pub struct Calibration {
     /// Rows (ticks) per band.
     pub band_rows: Vec<usize>,
     /// r_th per band, per joint, N·m, rounded: [`MARGIN`] × the largest peak of the band and
-    /// every slower one (none yet: the thresholds at any speed).
+    /// every slower one (none yet: the thresholds at any speed), and never below [`MARGIN`] ×
+    /// 2 Cf_i of the model.
     pub band_thresholds_nm: Vec<Vec<f64>>,
 }
 
@@ -262,8 +264,28 @@ pub fn calibrate(case: &str) -> Result<Calibration, StudyError> {
         )
         .collect::<Result<Vec<_>, _>>()?;
     let n = per_seed.first().map_or(0, |p| p.0.len());
+    // The floor no threshold goes below: 2 Cf_i of the controller's own model, the jump its
+    // residual can make where joint i reverses or starts (the friction's sign, and where in
+    // ±Cf_i stiction holds, cannot be known there). Measured on seeds 111–114 without it: every
+    // one of the improved residual's four alarms was joint 5 reversing, |r_5| 1.04–1.16 N·m
+    // against thresholds of 1.0–1.04 (2 Cf_5 = 0.92 N·m).
+    let floor_nm: Vec<f64> = {
+        let c = open(case, &[])?;
+        let sp = c
+            .cfg
+            .spatial
+            .as_ref()
+            .ok_or_else(|| StudyError::Missing("a chain arm".into()))?;
+        sp.chain(&c.cfg.controller.model)
+            .joints
+            .iter()
+            .map(|j| MARGIN * 2.0 * j.coulomb_nm)
+            .collect()
+    };
     let thresholds_nm: Vec<f64> = (0..n)
-        .map(|j| round3(MARGIN * per_seed.iter().map(|p| p.0[j]).fold(0.0, f64::max)))
+        .map(|j| {
+            round3((MARGIN * per_seed.iter().map(|p| p.0[j]).fold(0.0, f64::max)).max(floor_nm[j]))
+        })
         .collect();
     let band_rows: Vec<usize> = (0..nb)
         .map(|b| per_seed.iter().map(|p| p.2[b]).sum())
@@ -280,14 +302,14 @@ pub fn calibrate(case: &str) -> Result<Calibration, StudyError> {
     // hold the fewest rows. Measured on seeds 101–106, with each band's own peak (and its
     // neighbours'): the fastest band's 0.645 N·m on joint 4 of the improved residual, an alarm
     // at 1.62 N·m where joint 4 reversed with the arm at 1.8 rad/s (those seeds then judged
-    // nothing more: the study is judged on seeds 111–116).
+    // nothing more).
     let band_thresholds_nm = (0..nb)
         .map(|b| {
             (0..n)
                 .map(|j| {
                     let peak = (0..=b).map(|k| band_peak_nm[k][j]).fold(0.0, f64::max);
                     if peak > 0.0 {
-                        round3(MARGIN * peak)
+                        round3((MARGIN * peak).max(floor_nm[j]))
                     } else {
                         thresholds_nm[j]
                     }

@@ -15,10 +15,10 @@
 //! it was not calibrated on: the calibration reproduces the world's thresholds; the improved
 //! residual's thresholds are no higher than the paper's in any speed band on any joint; it
 //! detects more strikes than the paper's, and every strike the paper's detects no later; it
-//! isolates ≥ 90 % of those it detects. Printed, not checked, because they fail the issue's
-//! bars (docs/results.md, issue 39): the false alarms per hour at × 1 (an unknown payload's
-//! gravity is an external torque to any residual; without it, events beyond the calibration's
-//! largest) and the ≥ 99 % detection rate (the padded bob's lightest strikes push with 2–6 N,
+//! raises no false alarm over the payload-free judged seeds; it isolates ≥ 90 % of those it
+//! detects. Printed, not checked, because they fail the issue's bars (docs/results.md, issue
+//! 39): the false alarms with the unknown payload (its gravity is an external torque to any
+//! residual) and the ≥ 99 % detection rate (the padded bob's lightest strikes push with 2–6 N,
 //! under either residual's floor); the forces with and without the reaction.
 
 use super::figure::{Check, Figure, FigureError};
@@ -298,6 +298,13 @@ fn comparison_checks(
         theory: 1.0,
         tolerance: 0.0,
         why: "the improved residual must detect more of the strikes than the paper's",
+    });
+    checks.push(Check {
+        what: "the improved residual's false alarms per hour of the judged motion without the payload, at the world's thresholds".into(),
+        simulated: improved.false_alarms_per_h(1.0, Some(false)),
+        theory: 0.0,
+        tolerance: 0.0,
+        why: "a cobot may not stop with nothing touching it: none over the 20 min of payload-free seeds it was not calibrated on (with the unknown payload it alarms: printed)",
     });
     let (right, of) = improved.isolation();
     checks.push(Check {
