@@ -282,19 +282,19 @@ mod isolation_tests {
 mod schedule_tests {
     use super::*;
 
+    fn config(schedule: Option<SpeedSchedule>) -> CollisionConfig {
+        CollisionConfig {
+            residual: Residual::Model,
+            thresholds_nm: vec![1.0, 1.0],
+            reaction: None,
+            window_ticks: 1,
+            arm_after_ticks: 0,
+            schedule,
+        }
+    }
+
     fn detector(schedule: Option<SpeedSchedule>) -> CollisionDetector {
-        CollisionDetector::new(
-            CollisionConfig {
-                residual: Residual::Model,
-                thresholds_nm: vec![1.0, 1.0],
-                reaction: None,
-                window_ticks: 1,
-                arm_after_ticks: 0,
-                schedule,
-            },
-            2,
-        )
-        .expect("valid")
+        CollisionDetector::new(config(schedule), 2).expect("valid")
     }
 
     /// A scheduled detector compares the residual with its speed band's thresholds, the band
@@ -331,18 +331,7 @@ mod schedule_tests {
             thresholds_nm: vec![vec![1.0, 1.0], vec![4.0, 4.0]],
             window_ticks: 3,
         };
-        let err = CollisionDetector::new(
-            CollisionConfig {
-                residual: Residual::Model,
-                thresholds_nm: vec![1.0, 1.0],
-                reaction: None,
-                window_ticks: 1,
-                arm_after_ticks: 0,
-                schedule: Some(bad),
-            },
-            2,
-        )
-        .expect_err("refused");
+        let err = CollisionDetector::new(config(Some(bad)), 2).expect_err("refused");
         assert!(err.to_string().contains("schedule"), "{err}");
     }
 

@@ -198,7 +198,7 @@ pub struct Design {
 
 /// The links as segments between successive joint origins and the tip, after
 /// [`forward_kinematics`].
-fn segments(
+pub(crate) fn segments(
     model: &SerialChain,
     data: &crate::chain::ChainData,
 ) -> Vec<(Vector3<f64>, Vector3<f64>)> {
@@ -256,42 +256,78 @@ pub fn segment_distance(
     ((p1 + d1 * s) - (p2 + d2 * t)).norm()
 }
 
-/// The limits, evaluated on a trajectory.
-struct Limits<'a> {
-    model: &'a SerialChain,
-    spec: &'a DesignSpec,
+/// The links' geometric limits: every segment end that starts above the keep-out plane stays
+/// `link_radius_m` above it, and two links that are not neighbours stay 2 r apart, or no closer
+/// than 0.9 × their distance at the start pose where they start closer.
+pub(crate) struct Clearance {
     /// Per pair (i, j), j ≥ i + 2: the smallest distance allowed.
-    clearance: Vec<(usize, usize, f64)>,
+    pairs: Vec<(usize, usize, f64)>,
     /// Points of the start pose above the plane (by segment end): only those are held above it.
     plane_checked: Vec<bool>,
+    keep_above_z_m: Option<f64>,
+    link_radius_m: f64,
 }
 
-impl<'a> Limits<'a> {
-    fn new(model: &'a SerialChain, spec: &'a DesignSpec, start: &[f64]) -> Self {
+impl Clearance {
+    /// The limits at the start pose `start`.
+    pub(crate) fn new(
+        model: &SerialChain,
+        start: &[f64],
+        link_radius_m: f64,
+        keep_above_z_m: Option<f64>,
+    ) -> Self {
         let mut data = model.data();
         forward_kinematics(model, &mut data, start);
         let segs = segments(model, &data);
         let n = segs.len();
-        let two_r = 2.0 * spec.link_radius_m;
-        let mut clearance = Vec::new();
+        let two_r = 2.0 * link_radius_m;
+        let mut pairs = Vec::new();
         for i in 0..n {
             for j in i + 2..n {
                 let d0 = segment_distance(segs[i].0, segs[i].1, segs[j].0, segs[j].1);
-                clearance.push((i, j, two_r.min(0.9 * d0)));
+                pairs.push((i, j, two_r.min(0.9 * d0)));
             }
         }
         let plane_checked = segs
             .iter()
-            .map(|s| {
-                spec.keep_above_z_m
-                    .is_some_and(|z| s.1.z > z + spec.link_radius_m)
-            })
+            .map(|s| keep_above_z_m.is_some_and(|z| s.1.z > z + link_radius_m))
             .collect();
+        Self {
+            pairs,
+            plane_checked,
+            keep_above_z_m,
+            link_radius_m,
+        }
+    }
+
+    /// Whether the links `segs` (at some pose) are within the limits.
+    pub(crate) fn clear(&self, segs: &[(Vector3<f64>, Vector3<f64>)]) -> bool {
+        if let Some(z) = self.keep_above_z_m {
+            for (s, check) in segs.iter().zip(&self.plane_checked) {
+                if *check && s.1.z < z + self.link_radius_m {
+                    return false;
+                }
+            }
+        }
+        self.pairs
+            .iter()
+            .all(|&(i, j, min)| segment_distance(segs[i].0, segs[i].1, segs[j].0, segs[j].1) >= min)
+    }
+}
+
+/// The limits, evaluated on a trajectory.
+struct Limits<'a> {
+    model: &'a SerialChain,
+    spec: &'a DesignSpec,
+    clearance: Clearance,
+}
+
+impl<'a> Limits<'a> {
+    fn new(model: &'a SerialChain, spec: &'a DesignSpec, start: &[f64]) -> Self {
         Self {
             model,
             spec,
-            clearance,
-            plane_checked,
+            clearance: Clearance::new(model, start, spec.link_radius_m, spec.keep_above_z_m),
         }
     }
 
@@ -318,17 +354,8 @@ impl<'a> Limits<'a> {
                 torque = torque.max(tau[i].abs() / (self.spec.torque_share * j.torque_limit_nm));
             }
             let segs = segments(self.model, data);
-            if let Some(z) = self.spec.keep_above_z_m {
-                for (s, check) in segs.iter().zip(&self.plane_checked) {
-                    if *check && s.1.z < z + self.spec.link_radius_m {
-                        geometry = geometry.max(2.0);
-                    }
-                }
-            }
-            for &(i, j, min) in &self.clearance {
-                if segment_distance(segs[i].0, segs[i].1, segs[j].0, segs[j].1) < min {
-                    geometry = geometry.max(2.0);
-                }
+            if !self.clearance.clear(&segs) {
+                geometry = geometry.max(2.0);
             }
         }
         [

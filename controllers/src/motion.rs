@@ -24,8 +24,8 @@
 //! the model's inverse dynamics along the plan plus a PD servo per joint on its encoder — a
 //! cobot's own position control in free motion.
 
-use crate::chain::{forward_kinematics, inverse_dynamics, SerialChain};
-use crate::fourier::{segment_distance, MAX_JOINTS};
+use crate::chain::{inverse_dynamics, SerialChain};
+use crate::fourier::{segments, Clearance, MAX_JOINTS};
 use crate::seeded::Uniform;
 
 /// What the motion must respect and how it is drawn, per joint in chain order (the first
@@ -266,58 +266,26 @@ impl VariedMotion {
     }
 }
 
-/// The checks of a drawn segment on the model: torque within its share, the plane, the links'
-/// clearance (as at the start pose where they start closer).
+/// The checks of a drawn segment on the model: torque within its share, the plane and the
+/// links' clearance ([`crate::fourier`]'s, from the start pose).
 struct Checks<'a> {
     model: &'a SerialChain,
     spec: &'a MotionSpec,
-    clearance: Vec<(usize, usize, f64)>,
-    plane_checked: Vec<bool>,
-}
-
-fn link_segments(
-    model: &SerialChain,
-    data: &crate::chain::ChainData,
-) -> Vec<(nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)> {
-    let n = model.dof();
-    (0..n)
-        .map(|i| {
-            let b = if i + 1 < n {
-                data.origin_m[i + 1]
-            } else {
-                data.tip_m
-            };
-            (data.origin_m[i], b)
-        })
-        .collect()
+    clearance: Clearance,
 }
 
 impl<'a> Checks<'a> {
     fn new(model: &'a SerialChain, spec: &'a MotionSpec) -> Self {
-        let mut data = model.data();
         let n = model.dof();
-        forward_kinematics(model, &mut data, &spec.start_rad[..n]);
-        let segs = link_segments(model, &data);
-        let two_r = 2.0 * spec.link_radius_m;
-        let mut clearance = Vec::new();
-        for i in 0..n {
-            for j in i + 2..n {
-                let d0 = segment_distance(segs[i].0, segs[i].1, segs[j].0, segs[j].1);
-                clearance.push((i, j, two_r.min(0.9 * d0)));
-            }
-        }
-        let plane_checked = segs
-            .iter()
-            .map(|s| {
-                spec.keep_above_z_m
-                    .is_some_and(|z| s.1.z > z + spec.link_radius_m)
-            })
-            .collect();
         Self {
             model,
             spec,
-            clearance,
-            plane_checked,
+            clearance: Clearance::new(
+                model,
+                &spec.start_rad[..n],
+                spec.link_radius_m,
+                spec.keep_above_z_m,
+            ),
         }
     }
 
@@ -339,18 +307,8 @@ impl<'a> Checks<'a> {
                     torque_ok = false;
                 }
             }
-            let segs = link_segments(self.model, data);
-            if let Some(z) = self.spec.keep_above_z_m {
-                for (s, check) in segs.iter().zip(&self.plane_checked) {
-                    if *check && s.1.z < z + self.spec.link_radius_m {
-                        geometry_ok = false;
-                    }
-                }
-            }
-            for &(i, j, min) in &self.clearance {
-                if segment_distance(segs[i].0, segs[i].1, segs[j].0, segs[j].1) < min {
-                    geometry_ok = false;
-                }
+            if !self.clearance.clear(&segments(self.model, data)) {
+                geometry_ok = false;
             }
             if !torque_ok && !geometry_ok {
                 break;

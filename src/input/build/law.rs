@@ -406,50 +406,14 @@ pub fn excite_chain(
     let max_speed = per_joint("max_speed_rad_s", &f.max_speed_rad_s)?;
     let kp = per_joint("kp_nm_rad", &f.kp_nm_rad)?;
     let kd = per_joint("kd_nms_rad", &f.kd_nms_rad)?;
-    let margin = check_nonneg(
+    let narrowed = narrowed_ranges(
         world,
-        "identify.fourier.range_margin_rad",
+        "identify.fourier",
+        f.range_rad.as_deref(),
+        urdf_range,
+        start,
         f.range_margin_rad,
     )?;
-    let ranges: Vec<[f64; 2]> = match (&f.range_rad, urdf_range) {
-        (Some(r), _) => {
-            if r.len() != n {
-                return Err(world.invalid(
-                    "identify.fourier.range_rad",
-                    format!("give one [lower, upper] per joint, {n} (got {})", r.len()),
-                ));
-            }
-            r.clone()
-        }
-        (None, Some(u)) => u.to_vec(),
-        (None, None) => {
-            return Err(world.invalid(
-                "identify.fourier.range_rad",
-                format!(
-                    "the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"
-                ),
-            ))
-        }
-    };
-    let mut narrowed = Vec::with_capacity(n);
-    for (i, [lo, hi]) in ranges.iter().copied().enumerate() {
-        // A continuous joint (±∞) gets ±π about its start.
-        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
-            (lo, hi)
-        } else {
-            (
-                start[i] - std::f64::consts::PI,
-                start[i] + std::f64::consts::PI,
-            )
-        };
-        if hi - lo <= 2.0 * margin {
-            return Err(world.invalid(
-                "identify.fourier.range_margin_rad",
-                format!("joint {} has a range of {} rad: nothing is left inside a margin of {margin} rad at each end", i + 1, hi - lo),
-            ));
-        }
-        narrowed.push([lo + margin, hi - margin]);
-    }
     let share = f.torque_share;
     crate::input::check::check(
         world,
@@ -532,43 +496,18 @@ pub fn motion_chain(
     let max_speed_rad_s = per_joint("max_speed_rad_s", &m.max_speed_rad_s)?;
     let kp_nm_rad = per_joint("kp_nm_rad", &m.kp_nm_rad)?;
     let kd_nms_rad = per_joint("kd_nms_rad", &m.kd_nms_rad)?;
-    let margin = check_nonneg(world, "motion.range_margin_rad", m.range_margin_rad)?;
-    let ranges: Vec<[f64; 2]> = match (&m.range_rad, urdf_range) {
-        (Some(r), _) if r.len() != n => {
-            return Err(world.invalid(
-                "motion.range_rad",
-                format!("give one [lower, upper] per joint, {n} (got {})", r.len()),
-            ))
-        }
-        (Some(r), _) => r.clone(),
-        (None, Some(u)) => u.to_vec(),
-        (None, None) => {
-            return Err(world.invalid(
-                "motion.range_rad",
-                format!(
-                    "the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"
-                ),
-            ))
-        }
-    };
+    let narrowed = narrowed_ranges(
+        world,
+        "motion",
+        m.range_rad.as_deref(),
+        urdf_range,
+        start,
+        m.range_margin_rad,
+    )?;
     let mut range_rad = [[0.0; 2]; MAX_JOINTS];
     let mut start_rad = [0.0; MAX_JOINTS];
-    for (i, [lo, hi]) in ranges.iter().copied().enumerate() {
-        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
-            (lo, hi)
-        } else {
-            (
-                start[i] - std::f64::consts::PI,
-                start[i] + std::f64::consts::PI,
-            )
-        };
-        if hi - lo <= 2.0 * margin {
-            return Err(world.invalid(
-                "motion.range_margin_rad",
-                format!("joint {} has a range of {} rad: nothing is left inside a margin of {margin} rad at each end", i + 1, hi - lo),
-            ));
-        }
-        range_rad[i] = [lo + margin, hi - margin];
+    for (i, r) in narrowed.iter().enumerate() {
+        range_rad[i] = *r;
         start_rad[i] = start[i];
     }
     let share = m.torque_share;
@@ -623,6 +562,59 @@ pub fn motion_chain(
         world.invalid(key, e.to_string())
     })?;
     Ok(SpatialLaw::Motion(std::sync::Arc::new(motion)))
+}
+
+/// Each joint's range for a designed motion (`section` = `identify.fourier` or `motion`): the
+/// section's `range_rad` (one [lower, upper] per joint), else the URDF's limits `urdf_range`, a
+/// continuous joint ±π about its start, narrowed by `range_margin_rad` at each end.
+fn narrowed_ranges(
+    world: &World,
+    section: &str,
+    given: Option<&[[f64; 2]]>,
+    urdf_range: Option<&[[f64; 2]]>,
+    start: &[f64],
+    margin: f64,
+) -> Result<Vec<[f64; 2]>, WorldError> {
+    let n = start.len();
+    let margin = check_nonneg(world, &format!("{section}.range_margin_rad"), margin)?;
+    let ranges: Vec<[f64; 2]> = match (given, urdf_range) {
+        (Some(r), _) if r.len() != n => {
+            return Err(world.invalid(
+                &format!("{section}.range_rad"),
+                format!("give one [lower, upper] per joint, {n} (got {})", r.len()),
+            ))
+        }
+        (Some(r), _) => r.to_vec(),
+        (None, Some(u)) => u.to_vec(),
+        (None, None) => {
+            return Err(world.invalid(
+                &format!("{section}.range_rad"),
+                format!(
+                    "the 3-DOF arm has no URDF limits: give one [lower, upper] per joint ({n})"
+                ),
+            ))
+        }
+    };
+    let mut narrowed = Vec::with_capacity(n);
+    for (i, [lo, hi]) in ranges.iter().copied().enumerate() {
+        // A continuous joint (±∞) gets ±π about its start.
+        let (lo, hi) = if lo.is_finite() && hi.is_finite() {
+            (lo, hi)
+        } else {
+            (
+                start[i] - std::f64::consts::PI,
+                start[i] + std::f64::consts::PI,
+            )
+        };
+        if hi - lo <= 2.0 * margin {
+            return Err(world.invalid(
+                &format!("{section}.range_margin_rad"),
+                format!("joint {} has a range of {} rad: nothing is left inside a margin of {margin} rad at each end", i + 1, hi - lo),
+            ));
+        }
+        narrowed.push([lo + margin, hi - margin]);
+    }
+    Ok(narrowed)
 }
 
 /// Per-axis (M, B, K) for `n` axes: (A13) from ξ (percent of `reference_mass_kg`, default
