@@ -6,7 +6,7 @@
 //! - **Calibration** ([`calibrate`]): r_th,i = [`MARGIN`] × max |r_i| over the calibrating seeds,
 //!   every tick after the detector's arming (rows every control period).
 //! - **False alarms** ([`free_runs`]): the judged seeds at the world's thresholds scaled by s,
-//!   an alarm a row with ρ > s, re-armed [`REFRACTORY_S`] later; per hour of judged motion.
+//!   an alarm a row with ρ > s, re-armed [`crate::analysis::detection::REFRACTORY_S`] later; per hour of judged motion.
 //! - **Strikes** ([`plan_strikes`], [`run_strike`]): for a target point (the tip; the forearm,
 //!   link 4's segment midway between joints 4 and 5; the upper arm, link 2's segment at 80 %
 //!   of the way from the shoulder to the elbow) and a band of speeds, the first instant of a
@@ -22,7 +22,7 @@
 //! The struck point is predicted on the controller's model chain along its plan; the run
 //! measures where and when the contact really began (the plant's contact force).
 
-use crate::analysis::detection::{contact_span, REFRACTORY_S};
+use crate::analysis::detection::{alarm_episodes, contact_span};
 use crate::channels::{self, Trace};
 use crate::experiment::Experiment;
 use crate::input::WorldError;
@@ -344,17 +344,9 @@ pub struct FreeRun {
 }
 
 impl FreeRun {
-    /// Alarms at threshold scale `scale` ([`REFRACTORY_S`] apart).
+    /// Alarms at threshold scale `scale` ([`crate::analysis::detection::alarm_episodes`]).
     pub fn alarms(&self, scale: f64) -> usize {
-        let mut alarms = 0;
-        let mut rearmed = f64::NEG_INFINITY;
-        for (k, &r) in self.ratio.iter().enumerate() {
-            if r > scale && self.time_s[k] >= rearmed {
-                alarms += 1;
-                rearmed = self.time_s[k] + REFRACTORY_S;
-            }
-        }
-        alarms
+        alarm_episodes(&self.ratio, &self.time_s, scale)
     }
 }
 
@@ -448,6 +440,36 @@ pub const STRIKE_MOTION_S: f64 = 10.0;
 /// next seed from [`STRIKE_SEEDS`] whose plan has an instant (searched every 10 ms from 1.5 s to
 /// 9 s) at which the target moves as [`find_strike`] asks, with the bob clear until then.
 pub fn plan_strikes(per_cell: usize) -> Result<Vec<Strike>, StudyError> {
+    // The world once: its model chain, colliders and motion spec; each seed's motion is drawn
+    // from that spec with the seed changed, as the world draws it.
+    let c = open(
+        "paper",
+        &free_sets(STRIKE_SEEDS, STRIKE_MOTION_S, 0.0, 0.01),
+    )?;
+    let sp = c
+        .cfg
+        .spatial
+        .as_ref()
+        .ok_or_else(|| StudyError::Missing("a chain arm".into()))?;
+    let SpatialLaw::Motion(m) = &sp.law else {
+        return Err(StudyError::Missing(format!("{WORLD} runs law `motion`")));
+    };
+    let contact = c
+        .cfg
+        .env
+        .contact
+        .ok_or_else(|| StudyError::Missing("[contact]".into()))?;
+    let geo = Geometry {
+        chain: sp.chain(&c.cfg.controller.model),
+        tip_r: contact.tip_radius_m,
+        link_r: contact.link_radius_m,
+        bob_r: c
+            .cfg
+            .env
+            .pendulum
+            .map(|p| p.bob_radius_m)
+            .ok_or_else(|| StudyError::Missing("[pendulum]".into()))?,
+    };
     let mut strikes = Vec::new();
     let mut seed = STRIKE_SEEDS;
     for target in Target::ALL {
@@ -465,38 +487,15 @@ pub fn plan_strikes(per_cell: usize) -> Result<Vec<Strike>, StudyError> {
                         }
                         let this = seed;
                         seed += 1;
-                        let c = open("paper", &free_sets(this, STRIKE_MOTION_S, 0.0, 0.01))?;
-                        let sp = c
-                            .cfg
-                            .spatial
-                            .as_ref()
-                            .ok_or_else(|| StudyError::Missing("a chain arm".into()))?;
-                        let SpatialLaw::Motion(m) = &sp.law else {
-                            return Err(StudyError::Missing(format!("{WORLD} runs law `motion`")));
+                        let spec = controllers::motion::MotionSpec {
+                            seed: this,
+                            ..m.spec
                         };
-                        let chain = sp.chain(&c.cfg.controller.model);
-                        let contact = c
-                            .cfg
-                            .env
-                            .contact
-                            .ok_or_else(|| StudyError::Missing("[contact]".into()))?;
-                        let bob_r = c
-                            .cfg
-                            .env
-                            .pendulum
-                            .map(|p| p.bob_radius_m)
-                            .ok_or_else(|| StudyError::Missing("[pendulum]".into()))?;
-                        if let Some(s) = find_strike(
-                            m,
-                            &chain,
-                            contact.tip_radius_m,
-                            contact.link_radius_m,
-                            bob_r,
-                            target,
-                            band,
-                            1.5,
-                            STRIKE_MOTION_S - 1.0,
-                        ) {
+                        let motion = controllers::motion::generate(&geo.chain, &spec)
+                            .map_err(|e| StudyError::Missing(e.to_string()))?;
+                        if let Some(s) =
+                            find_strike(&motion, &geo, target, band, 1.5, STRIKE_MOTION_S - 1.0)
+                        {
                             break Strike {
                                 target,
                                 seed: this,
@@ -516,20 +515,25 @@ pub fn plan_strikes(per_cell: usize) -> Result<Vec<Strike>, StudyError> {
     Ok(strikes)
 }
 
-/// The first instant from `from_s` at which `target` moves within `band` as a strike needs,
-/// with the bob clear until then: (t, speed, bob centre, axis).
-#[allow(clippy::too_many_arguments)]
-fn find_strike(
-    m: &controllers::motion::VariedMotion,
-    chain: &controllers::chain::SerialChain,
+/// What the strikes' geometry needs: the controller's model chain and the colliders' radii.
+struct Geometry {
+    chain: controllers::chain::SerialChain,
     tip_r: f64,
     link_r: f64,
     bob_r: f64,
+}
+
+/// The first instant from `from_s` at which `target` moves within `band` as a strike needs,
+/// with the bob clear until then: (t, speed, bob centre, axis).
+fn find_strike(
+    m: &controllers::motion::VariedMotion,
+    geo: &Geometry,
     target: Target,
     band: [f64; 2],
     from_s: f64,
     to_s: f64,
 ) -> Option<(f64, f64, [f64; 3], &'static str)> {
+    let (chain, tip_r, link_r, bob_r) = (&geo.chain, geo.tip_r, geo.link_r, geo.bob_r);
     let n = chain.dof();
     let mut data = chain.data();
     let pose = |t: f64, data: &mut controllers::chain::ChainData| {
@@ -560,7 +564,7 @@ fn find_strike(
             let c = p + dir * (bob_r + r);
             // Clear of every link until the point is CLEARANCE_M away at its speed.
             let until = t - (CLEARANCE_M / approach).max(0.05);
-            if c.z > 0.1 && clear_until(m, chain, tip_r, link_r, bob_r, c, until) {
+            if c.z > 0.1 && clear_until(m, geo, c, until) {
                 return Some((t, approach, [c.x, c.y, c.z], axis));
             }
         }
@@ -573,32 +577,25 @@ fn find_strike(
 /// until `until_s`, sampled every 5 ms.
 fn clear_until(
     m: &controllers::motion::VariedMotion,
-    chain: &controllers::chain::SerialChain,
-    tip_r: f64,
-    link_r: f64,
-    bob_r: f64,
+    geo: &Geometry,
     c: Vector3<f64>,
     until_s: f64,
 ) -> bool {
-    let n = chain.dof();
-    let mut data = chain.data();
+    let n = geo.chain.dof();
+    let mut data = geo.chain.data();
     let mut t = 0.0;
     while t <= until_s {
         let p = m.at(t);
         let q: Vec<f64> = (0..n).map(|i| p[i].0).collect();
-        forward_kinematics(chain, &mut data, &q);
-        for i in 0..n {
-            let a = data.origin_m[i];
-            let b = if i + 1 < n {
-                data.origin_m[i + 1]
-            } else {
-                data.tip_m
-            };
-            if controllers::fourier::segment_distance(a, b, c, c) < bob_r + link_r + CLEARANCE_M {
-                return false;
-            }
+        forward_kinematics(&geo.chain, &mut data, &q);
+        let links = controllers::fourier::segments(&geo.chain, &data);
+        if links.iter().any(|&(a, b)| {
+            controllers::fourier::segment_distance(a, b, c, c)
+                < geo.bob_r + geo.link_r + CLEARANCE_M
+        }) {
+            return false;
         }
-        if (data.tip_m - c).norm() < bob_r + tip_r + CLEARANCE_M {
+        if (data.tip_m - c).norm() < geo.bob_r + geo.tip_r + CLEARANCE_M {
             return false;
         }
         t += 0.005;
@@ -609,8 +606,6 @@ fn clear_until(
 /// What one strike run gave.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StrikeOutcome {
-    /// The true contact's start, s (None: the bob was never touched).
-    pub contact_s: Option<f64>,
     /// Rows of the first contact: (first, end).
     pub span: Option<(usize, usize)>,
     /// The detection ratio per row.
@@ -632,6 +627,11 @@ pub struct StrikeOutcome {
 }
 
 impl StrikeOutcome {
+    /// The true contact's start, s (None: the bob was never touched).
+    pub fn contact_s(&self) -> Option<f64> {
+        self.span.map(|(c, _)| self.time_s[c])
+    }
+
     /// The delay at threshold scale `scale`: the first row with ρ > s from the contact's start
     /// while the first contact lasts (None: missed).
     pub fn delay_s(&self, scale: f64) -> Option<f64> {
@@ -724,7 +724,6 @@ pub fn run_strike(
         ])
     });
     Ok(StrikeOutcome {
-        contact_s: span.map(|s| t[s.0]),
         span,
         ratio,
         time_s: t,

@@ -198,7 +198,7 @@ pub struct Design {
 
 /// The links as segments between successive joint origins and the tip, after
 /// [`forward_kinematics`].
-pub(crate) fn segments(
+pub fn segments(
     model: &SerialChain,
     data: &crate::chain::ChainData,
 ) -> Vec<(Vector3<f64>, Vector3<f64>)> {

@@ -1,12 +1,13 @@
 //! Collision detection judged against the truth (issue 28): the true contact's start from the
 //! plant's contact force, the detector's declaration from its own flag, the delay between them,
 //! the contact force the arm pressed with before its reaction could act, and the false alarms —
-//! a declaration with no contact. The threshold curve rescales the thresholds by s: an alarm at
-//! s is a recorded detection ratio ρ = max_i |r_i| / r_th,i above s (each row's ρ the peak over the
-//! detector's window, so no tick's peak falls between rows), the detector re-armed
-//! [`REFRACTORY_S`] after each (a protective stop and its restart).
+//! a declaration with no contact. At a scale s of the thresholds an alarm is a recorded detection
+//! ratio ρ = max_i |r_i| / r_th,i above s (each row's ρ the peak over the detector's window, so no
+//! tick's peak falls between rows), the detector re-armed [`REFRACTORY_S`] after each (a
+//! protective stop and its restart): what the threshold curve of `figures --only detection`
+//! counts (crate::detection_study).
 
-use crate::channels::{self, Trace};
+use crate::channels;
 use crate::outcome::RunOutput;
 use crate::params::RunConfig;
 
@@ -115,67 +116,18 @@ pub fn detection_summary(cfg: &RunConfig, r: &DetectionReport) -> String {
     )
 }
 
-/// Alarms at threshold scale `scale` in rows `[from, to)` of `trace`, as a cobot would stop on
-/// them: a row with ρ > `scale` is an alarm (a protective stop), after which the detector is
-/// re-armed [`REFRACTORY_S`] later — so a residual that stays above the threshold raises an
-/// alarm every [`REFRACTORY_S`].
-pub fn alarm_episodes(trace: &Trace, scale: f64, from: usize, to: usize) -> usize {
-    let (Some(ratio), t) = (trace.channel(channels::COLLISION_RATIO), trace.time_s()) else {
-        return 0;
-    };
+/// Alarms at threshold scale `scale` over rows of a detection ratio `ratio` at times `time_s`,
+/// as a cobot would stop on them: a row with ρ > `scale` is an alarm (a protective stop), after
+/// which the detector is re-armed [`REFRACTORY_S`] later — so a residual that stays above the
+/// threshold raises an alarm every [`REFRACTORY_S`].
+pub fn alarm_episodes(ratio: &[f64], time_s: &[f64], scale: f64) -> usize {
     let mut alarms = 0;
     let mut rearmed_s = f64::NEG_INFINITY;
-    for k in from..to.min(ratio.len()) {
-        if ratio[k] > scale && t[k] >= rearmed_s {
+    for (&r, &t) in ratio.iter().zip(time_s) {
+        if r > scale && t >= rearmed_s {
             alarms += 1;
-            rearmed_s = t[k] + REFRACTORY_S;
+            rearmed_s = t + REFRACTORY_S;
         }
     }
     alarms
-}
-
-/// One point of the threshold curve.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ThresholdPoint {
-    /// The thresholds' scale s (1 = the world's).
-    pub scale: f64,
-    /// Detection delay after the true contact at s, s (None: not detected while the first
-    /// contact lasts).
-    pub delay_s: Option<f64>,
-    /// False alarms per hour of free motion at s.
-    pub false_alarms_per_h: f64,
-}
-
-/// The threshold curve: for each scale, the delay in the collision run `strike` (its first row
-/// with ρ > s while the first contact lasts; an alarm before the contact is the free run's
-/// business) and the false alarms per hour over the whole free run `free`.
-pub fn threshold_curve(strike: &Trace, free: &Trace, scales: &[f64]) -> Vec<ThresholdPoint> {
-    let t = strike.time_s();
-    let contact = strike.channel(channels::CONTACT_NORMAL_N).and_then(|n| {
-        let (first, end) = contact_span(n)?;
-        Some((first, end.unwrap_or(n.len())))
-    });
-    let ratio = strike.channel(channels::COLLISION_RATIO);
-    let hours = free.time_s().last().copied().unwrap_or(0.0) / 3600.0;
-    scales
-        .iter()
-        .map(|&scale| {
-            let delay_s = match (contact, ratio) {
-                (Some((c, end)), Some(r)) => (c..end.min(r.len()))
-                    .find(|&k| r[k] > scale)
-                    .map(|k| t[k] - t[c]),
-                _ => None,
-            };
-            let alarms = alarm_episodes(free, scale, 0, free.len());
-            ThresholdPoint {
-                scale,
-                delay_s,
-                false_alarms_per_h: if hours > 0.0 {
-                    alarms as f64 / hours
-                } else {
-                    f64::NAN
-                },
-            }
-        })
-        .collect()
 }

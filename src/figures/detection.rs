@@ -214,18 +214,13 @@ fn study_notes(st: &ResidualStudy, label: &str) -> Vec<String> {
     notes.push(format!(
         "{label}: over the strikes it detects, peak contact force median {pa:.1} N alone, {pr:.1} N with the reaction (largest {ma:.1} N, {mr:.1} N); the force when the reaction can first act, median {before:.1} N"
     ));
-    let torque_peak = st
-        .free
-        .iter()
-        .flat_map(|f| f.torque.iter().enumerate())
-        .fold(vec![(0.0f64, 0.0f64, 0u64); 7], |mut acc, (j, q)| {
-            if j < acc.len() {
-                acc[j].0 = acc[j].0.max(q.peak_nm);
-                acc[j].1 = acc[j].1.max(q.tick_rms_nm);
-                acc[j].2 += q.clamped_ticks;
-            }
-            acc
-        });
+    let joints = st.free.iter().map(|f| f.torque.len()).max().unwrap_or(0);
+    let mut torque_peak = vec![(0.0f64, 0.0f64, 0u64); joints];
+    for (j, q) in st.free.iter().flat_map(|f| f.torque.iter().enumerate()) {
+        torque_peak[j].0 = torque_peak[j].0.max(q.peak_nm);
+        torque_peak[j].1 = torque_peak[j].1.max(q.tick_rms_nm);
+        torque_peak[j].2 += q.clamped_ticks;
+    }
     notes.push(format!(
         "{label}: the judged motion's torque per motor (peak |τ| N·m, largest run's tick RMS N·m, clamped ticks): {}",
         torque_peak
